@@ -1,0 +1,157 @@
+//! The shared model of the nonlinear analyses: elastic laws, the 1-DOF isolator, the 6-DOF
+//! cabin with nonlinear vertical elements, and the per-point outcome. Both solution methods
+//! (time domain and continuation) consume these types and produce [`CurvePoint`]s, so their
+//! results can be compared point by point.
+//!
+//! Equation of motion (thesis eq. 78–80 with DESIGN.md's sign fix — the force is restoring):
+//! `m z̈ = −c (ż − ż_b) − F(z − z_b)`, base `z_b = A sin Ωt`. In the relative coordinate
+//! `y = z − z_b`: `m ÿ + c ẏ + F(y) = m A Ω² sin Ωt`.
+
+use std::sync::Arc;
+
+use crate::dof::{Mat3x6, Mat6, Vec6};
+
+/// A nonlinear elastic element acting on one relative coordinate.
+pub trait Restoring: Send + Sync + std::fmt::Debug {
+    /// Restoring force `F(y)` [N] at relative displacement `y` [m]; `None` outside the domain
+    /// where the law is defined (an NSM at |y| ≥ L), never NaN.
+    fn force_n(&self, y_m: f64) -> Option<f64>;
+    /// Tangent stiffness `dF/dy` [N/m]; `None` outside the domain.
+    fn stiffness_n_per_m(&self, y_m: f64) -> Option<f64>;
+    /// Half-width of the domain of definition [m] (bar length L of an NSM; `f64::INFINITY`
+    /// for laws defined everywhere).
+    fn domain_limit_m(&self) -> f64;
+}
+
+/// Linear spring `F = k y`.
+#[derive(Debug, Clone, Copy)]
+pub struct LinearSpring {
+    pub stiffness_n_per_m: f64,
+}
+
+impl Restoring for LinearSpring {
+    fn force_n(&self, y_m: f64) -> Option<f64> {
+        Some(self.stiffness_n_per_m * y_m)
+    }
+    fn stiffness_n_per_m(&self, _y_m: f64) -> Option<f64> {
+        Some(self.stiffness_n_per_m)
+    }
+    fn domain_limit_m(&self) -> f64 {
+        f64::INFINITY
+    }
+}
+
+/// Duffing spring `F = k y + k3 y³` — the textbook hardening oscillator used to validate the
+/// solvers against first-order harmonic balance.
+#[derive(Debug, Clone, Copy)]
+pub struct DuffingSpring {
+    pub linear_stiffness_n_per_m: f64,
+    pub cubic_stiffness_n_per_m3: f64,
+}
+
+impl Restoring for DuffingSpring {
+    fn force_n(&self, y_m: f64) -> Option<f64> {
+        Some(self.linear_stiffness_n_per_m * y_m + self.cubic_stiffness_n_per_m3 * y_m * y_m * y_m)
+    }
+    fn stiffness_n_per_m(&self, y_m: f64) -> Option<f64> {
+        Some(self.linear_stiffness_n_per_m + 3.0 * self.cubic_stiffness_n_per_m3 * y_m * y_m)
+    }
+    fn domain_limit_m(&self) -> f64 {
+        f64::INFINITY
+    }
+}
+
+/// Optional end stops: a stiff contact spring engaging at |y| > `gap_m` (the hardware's stroke).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndStop {
+    pub gap_m: f64,
+    pub contact_stiffness_n_per_m: f64,
+}
+
+impl EndStop {
+    /// Contact force [N] (restoring, same sign as `y`) and its stiffness.
+    pub fn force_and_stiffness(&self, y_m: f64) -> (f64, f64) {
+        let over = y_m.abs() - self.gap_m;
+        if over > 0.0 {
+            (self.contact_stiffness_n_per_m * over * y_m.signum(), self.contact_stiffness_n_per_m)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+}
+
+/// Base-excited 1-DOF isolator.
+#[derive(Debug, Clone)]
+pub struct Oscillator1 {
+    pub mass_kg: f64,
+    /// Viscous damping on the relative velocity [N·s/m].
+    pub damping_n_s_per_m: f64,
+    pub element: Arc<dyn Restoring>,
+    /// |y| at which the point is reported `stroke_exceeded` (default 0.95 L) — used when there
+    /// are no end stops.
+    pub stroke_limit_m: f64,
+    /// When present the contact spring acts instead of the stroke cut-off.
+    pub end_stop: Option<EndStop>,
+}
+
+/// One nonlinear vertical element of the 6-DOF cabin, at a mount.
+#[derive(Debug, Clone)]
+pub struct VerticalElement {
+    pub mount_name: String,
+    /// Row z of the mount's `T = [I₃, −skew(r)]`: relative vertical deflection `y = t_z·(q − q_b)`.
+    pub t_z: Vec6,
+    pub element: Arc<dyn Restoring>,
+    pub stroke_limit_m: f64,
+    pub end_stop: Option<EndStop>,
+}
+
+/// The cabin with nonlinear vertical elements (thesis §4.3.5). Linear parts are in the
+/// matrices (horizontal springs, any linear vertical spring beside the NSM, all damping);
+/// the force of the vertical elements is `Σ t_z F_e(t_z·(q − q_b))`.
+#[derive(Debug, Clone)]
+pub struct Cabin6 {
+    pub mass: Mat6,
+    pub damping: Mat6,
+    pub linear_stiffness: Mat6,
+    pub vertical_elements: Vec<VerticalElement>,
+    /// Named points `(name, T)` whose translation `T q` is reported.
+    pub points: Vec<(String, Mat3x6)>,
+}
+
+/// How one frequency point ended (argmin-style explicit outcome, never a silent number).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum PointOutcome {
+    /// Steady state found (time domain: successive periods agree; continuation: Newton converged).
+    Converged,
+    /// No steady state within the budget; the numbers are the last period's, flagged.
+    NotConverged,
+    /// The relative motion reached the stroke limit; no transmissibility is reported.
+    StrokeExceeded,
+}
+
+/// One point of a 1-DOF nonlinear transmissibility curve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct CurvePoint {
+    pub frequency_hz: f64,
+    /// Steady-state peak |z| of the absolute payload motion [m]; `None` when stroke exceeded.
+    pub response_amplitude_m: Option<f64>,
+    /// `response_amplitude_m / A` (thesis' normalised transmissibility); `None` when stroke exceeded.
+    pub transmissibility: Option<f64>,
+    /// Peak |z − z_b| over the period [m].
+    pub relative_stroke_m: Option<f64>,
+    /// Floquet/Hill stability where the method knows it (time-domain points are stable by construction).
+    pub stable: Option<bool>,
+    pub converged: bool,
+    pub outcome: PointOutcome,
+}
+
+/// A turning point (saddle-node) of a response curve: where a sweep jumps.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct Fold {
+    pub frequency_hz: f64,
+    pub response_amplitude_m: f64,
+}

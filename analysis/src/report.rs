@@ -1,0 +1,93 @@
+//! The report every analysis returns: `{kind, input_hash, summary, result, plots, warnings}`.
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+/// A finished analysis (DESIGN.md, "The service").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct Report {
+    /// Analysis kind, e.g. `modal`.
+    pub kind: String,
+    /// SHA-256 (hex) of the kind and the canonical JSON of the input: equal inputs, equal hash.
+    pub input_hash: String,
+    /// One paragraph an engineer reads first.
+    pub summary: String,
+    /// The kind's numbers (typed per kind; see the kind's result schema).
+    #[cfg_attr(feature = "openapi", schema(value_type = Object))]
+    pub result: serde_json::Value,
+    /// Vega-Lite v5 specifications with their data inline.
+    pub plots: Vec<Plot>,
+    /// What the numbers depend on: non-convergence, extrapolated mount data, coupling…
+    pub warnings: Vec<String>,
+}
+
+/// One plot: a Vega-Lite v5 spec any Vega renderer shows unchanged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct Plot {
+    /// Stable identifier, e.g. `transmissibility_diagonal`.
+    pub name: String,
+    pub title: String,
+    /// The Vega-Lite v5 specification (`$schema`, `data.values`, marks, encodings).
+    #[cfg_attr(feature = "openapi", schema(value_type = Object))]
+    pub spec: serde_json::Value,
+}
+
+/// Input hash: SHA-256 over `kind`, a newline and the canonical JSON of `input` (object keys
+/// sorted, no whitespace). Independent of key order and formatting of the submitted JSON.
+pub fn input_hash(kind: &str, input: &serde_json::Value) -> String {
+    let mut canon = String::with_capacity(256);
+    canonical_json(input, &mut canon);
+    let mut h = Sha256::new();
+    h.update(kind.as_bytes());
+    h.update(b"\n");
+    h.update(canon.as_bytes());
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Writes `v` with object keys sorted (byte order) and no insignificant whitespace.
+pub fn canonical_json(v: &serde_json::Value, out: &mut String) {
+    use serde_json::Value;
+    match v {
+        Value::Object(map) => {
+            let mut keys: Vec<&String> = map.keys().collect();
+            keys.sort();
+            out.push('{');
+            for (i, k) in keys.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                out.push_str(&Value::String((*k).clone()).to_string());
+                out.push(':');
+                canonical_json(&map[*k], out);
+            }
+            out.push('}');
+        }
+        Value::Array(items) => {
+            out.push('[');
+            for (i, x) in items.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                canonical_json(x, out);
+            }
+            out.push(']');
+        }
+        other => out.push_str(&other.to_string()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hash_ignores_key_order_and_whitespace() {
+        let a: serde_json::Value = serde_json::from_str(r#"{"b": 1, "a": [1, {"y":2,"x":3}]}"#).unwrap();
+        let b: serde_json::Value = serde_json::from_str(r#"{"a":[1,{"x":3,"y":2}],"b":1}"#).unwrap();
+        assert_eq!(input_hash("modal", &a), input_hash("modal", &b));
+        assert_ne!(input_hash("modal", &a), input_hash("transmissibility", &a));
+        assert_eq!(input_hash("modal", &a).len(), 64);
+    }
+}

@@ -1,0 +1,1 @@
+//! HTTP API of deckvib. Being written.

@@ -1,0 +1,1 @@
+fn main() { eprintln!("deckvib-server: not built yet"); std::process::exit(1); }

@@ -1,0 +1,1 @@
+//! Persistence of deckvib (sqlx). Being written.
