@@ -155,3 +155,24 @@ pub struct Fold {
     pub frequency_hz: f64,
     pub response_amplitude_m: f64,
 }
+
+/// One point of a 6-DOF nonlinear transmissibility curve (base excitation in one DOF).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct CurvePoint6 {
+    pub frequency_hz: f64,
+    /// Steady-state peak |q_i| of the absolute cabin motion per DOF over a period
+    /// (m for surge/sway/heave, rad for roll/pitch/yaw); `None` when stroke exceeded.
+    pub response_amplitude: Option<[f64; 6]>,
+    /// `response_amplitude / A` per DOF (rotations in rad per m of base motion).
+    pub transmissibility: Option<[f64; 6]>,
+    /// Peak |x|, |y|, |z| of each named point's absolute translation [m], in `Cabin6::points` order.
+    pub point_amplitude_m: Option<Vec<[f64; 3]>>,
+    /// Largest peak |relative vertical deflection| over the nonlinear elements [m].
+    pub max_relative_stroke_m: Option<f64>,
+    /// The mount whose element reached the stroke limit (or is closest to it).
+    pub critical_mount: Option<String>,
+    pub stable: Option<bool>,
+    pub converged: bool,
+    pub outcome: PointOutcome,
+}
