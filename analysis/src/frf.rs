@@ -1,5 +1,524 @@
-//! (being written)
-use crate::{AnalysisError, Control, InputError, Report};
-pub fn run_report(_input: &serde_json::Value, _ctl: &dyn Control) -> Result<Report, AnalysisError> {
-    Err(InputError::new("/kind", "transmissibility is not available yet").into())
+//! Linear transfer functions of the cabin on its mounts (DESIGN.md analysis 2; SDOF forms
+//! thesis eq. 26–38).
+//!
+//! Harmonic convention `e^{+iΩt}` (a lag is a negative phase). With the complex stiffness
+//! `K*(f) = Σ Tᵀ diag(k'(f)(1 + iη(f))) T` (hysteretic part included) and viscous `C`:
+//! - dynamic stiffness `A(Ω) = K* − Ω² M + iΩ C`;
+//! - compliance `G(Ω) = A⁻¹` (force/moment at the CoG → motion);
+//! - transmissibility `H(Ω) = A⁻¹ (K* + iΩ C)` (base motion `q_b`, referred to the CoG, →
+//!   cabin motion; `H_ij` = response in DOF i per unit base motion in DOF j);
+//! - a point at `r`: `u = T H q_b`, `T = [I₃, −skew(r)]`.
+//!
+//! Hot path: fixed-size `SMatrix` everywhere, one LU per frequency, no allocation per point.
+
+use nalgebra::{Complex, SMatrix};
+use serde::{Deserialize, Serialize};
+
+use crate::cabin::{Cabin, DynamicTable, MountStiffness};
+use crate::dof::{Mat3x6, Mat6, Vec6, AXIS_NAMES, DOF_NAMES};
+use crate::error::{from_value, InputError};
+use crate::plot::{LineChart, Scale};
+use crate::report::Report;
+use crate::{AnalysisError, Control};
+
+/// Complex 6×6.
+pub type CMat6 = SMatrix<Complex<f64>, 6, 6>;
+/// Complex 3×6 (point translation per base DOF).
+pub type CMat3x6 = SMatrix<Complex<f64>, 3, 6>;
+
+const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
+
+/// SDOF base-excitation transmissibility `X/X_b = (1 + 2iζr) / (1 − r² + 2iζr)`, `r = Ω/ωₙ`
+/// (thesis eq. 26 written for `e^{+iΩt}`: the thesis' `−i` belongs to the other convention;
+/// magnitude eq. 27 is the same, the phase of eq. 28 changes sign — DESIGN.md wins).
+pub fn sdof_transmissibility(freq_ratio: f64, damping_ratio: f64) -> Complex<f64> {
+    let num = Complex::new(1.0, 2.0 * damping_ratio * freq_ratio);
+    let den = Complex::new(1.0 - freq_ratio * freq_ratio, 2.0 * damping_ratio * freq_ratio);
+    num / den
+}
+
+/// SDOF compliance `X/F₀ = 1 / (k − mΩ² + icΩ) = (1/k) / (1 − r² + 2iζr)` (thesis eq. 34;
+/// amplitude eq. 37 reads `(2ζr)²` — the thesis prints `(2ζΩωₙ)²`, a typo — and the lag of
+/// eq. 38 is `atan(2ζr / (1 − r²))`).
+pub fn sdof_compliance(stiffness_n_per_m: f64, freq_ratio: f64, damping_ratio: f64) -> Complex<f64> {
+    Complex::new(1.0 / stiffness_n_per_m, 0.0)
+        / Complex::new(1.0 - freq_ratio * freq_ratio, 2.0 * damping_ratio * freq_ratio)
+}
+
+/// A mount whose stiffness depends on frequency: its table and the three axis projectors
+/// `t_d t_dᵀ` (`t_d` = row d of T), so `K*(f)` is rebuilt per frequency without allocating.
+#[derive(Debug, Clone)]
+struct DynamicMount {
+    table: DynamicTable,
+    projectors: [Mat6; 3],
+}
+
+/// The cabin's linear system, assembled once, evaluated at any frequency.
+#[derive(Debug, Clone)]
+pub struct LinearSystem {
+    pub mass: Mat6,
+    /// Viscous damping, including classical modal damping when the cabin asks for it.
+    pub damping: Mat6,
+    /// Complex stiffness of all frequency-independent parts (constant mounts with their loss
+    /// factor, NSM `k(0)`).
+    constant_stiffness: CMat6,
+    dynamic: Vec<DynamicMount>,
+}
+
+/// Transfer matrices at one frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frf {
+    pub transmissibility: CMat6,
+    pub compliance: CMat6,
+    /// Some mount table was evaluated outside its frequency range.
+    pub extrapolated: bool,
+}
+
+impl LinearSystem {
+    /// Assembles M, C and K* of the cabin. Modal damping (if asked) uses the undamped modes at
+    /// the reference frequency: `C_modal = M Φ diag(2ζωᵣ) Φᵀ M` (Φ mass-normalised), which
+    /// gives each mode exactly the ratio ζ.
+    pub fn new(cabin: &Cabin) -> Result<LinearSystem, InputError> {
+        let mass = cabin.mass_matrix();
+        let mut damping = cabin.damping_matrix();
+        if let Some(zeta) = cabin.modal_damping_ratio.filter(|z| *z > 0.0) {
+            let sol = crate::modal::solve_cabin(cabin, "/cabin")?;
+            let mut d = Mat6::zeros();
+            for r in 0..6 {
+                d[(r, r)] = 2.0 * zeta * sol.eigenvalues[r].sqrt();
+            }
+            let mp = mass * sol.shapes;
+            damping += mp * d * mp.transpose();
+        }
+        let mut constant_stiffness = CMat6::zeros();
+        let mut dynamic = Vec::new();
+        for m in &cabin.mounts {
+            let proj: [Mat6; 3] = std::array::from_fn(|axis| {
+                let t: Vec6 = m.transform.row(axis).transpose();
+                t * t.transpose()
+            });
+            match &m.stiffness {
+                MountStiffness::Constant(k) => {
+                    for axis in 0..3 {
+                        let kc = Complex::new(k[axis], k[axis] * m.loss_factor[axis]);
+                        constant_stiffness += proj[axis].map(|x| kc * x);
+                    }
+                }
+                MountStiffness::Table(t) => dynamic.push(DynamicMount {
+                    table: t.clone(),
+                    projectors: proj,
+                }),
+            }
+            if let Some(nsm) = &m.nsm {
+                let k0 = nsm.stiffness_at_zero_n_per_m();
+                constant_stiffness += proj[2].map(|x| Complex::new(k0 * x, 0.0));
+            }
+        }
+        Ok(LinearSystem {
+            mass,
+            damping,
+            constant_stiffness,
+            dynamic,
+        })
+    }
+
+    /// `K*(f)`: constant part plus the tables at `f` (linear in log f).
+    #[inline]
+    pub fn complex_stiffness(&self, f_hz: f64) -> (CMat6, bool) {
+        let mut k = self.constant_stiffness;
+        let mut extrapolated = false;
+        for d in &self.dynamic {
+            let (kv, eta, extra) = d.table.at(f_hz);
+            extrapolated |= extra;
+            for axis in 0..3 {
+                let kc = Complex::new(kv[axis], kv[axis] * eta[axis]);
+                let p = &d.projectors[axis];
+                for (dst, src) in k.iter_mut().zip(p.iter()) {
+                    *dst += kc * *src;
+                }
+            }
+        }
+        (k, extrapolated)
+    }
+
+    /// H and G at `f_hz`; `None` where `A(Ω)` is singular (an undamped system exactly at a
+    /// natural frequency) or the result is not finite.
+    #[inline]
+    pub fn evaluate(&self, f_hz: f64) -> Option<Frf> {
+        let omega = TWO_PI * f_hz;
+        let (k, extrapolated) = self.complex_stiffness(f_hz);
+        let mut a = k;
+        let mut b = k;
+        let w2 = omega * omega;
+        for idx in 0..36 {
+            let ic = Complex::new(0.0, omega * self.damping[idx]);
+            a[idx] += ic - Complex::new(w2 * self.mass[idx], 0.0);
+            b[idx] += ic;
+        }
+        let g = a.lu().try_inverse()?;
+        let h = g * b;
+        if g.iter().chain(h.iter()).all(|z| z.re.is_finite() && z.im.is_finite()) {
+            Some(Frf {
+                transmissibility: h,
+                compliance: g,
+                extrapolated,
+            })
+        } else {
+            None
+        }
+    }
+
+    /// Evaluates every frequency into `out` (cleared first; its capacity is reused, so a
+    /// sweep allocates at most once). Reports progress per point and stops when cancelled.
+    pub fn sweep(&self, freqs_hz: &[f64], out: &mut Vec<Option<Frf>>, ctl: &dyn Control) -> Result<(), AnalysisError> {
+        out.clear();
+        out.reserve(freqs_hz.len());
+        let n = freqs_hz.len() as f64;
+        for (i, &f) in freqs_hz.iter().enumerate() {
+            if ctl.is_cancelled() {
+                return Err(AnalysisError::Cancelled);
+            }
+            out.push(self.evaluate(f));
+            ctl.progress((i + 1) as f64 / n);
+        }
+        Ok(())
+    }
+}
+
+/// 6×6 matrices per frequency, magnitude and phase; `null` where the system is singular.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct MatrixSeries {
+    /// `magnitude[k][i][j]` = |X_ij| at `frequencies_hz[k]`: response in DOF i per unit in DOF j.
+    pub magnitude: Vec<Option<[[f64; 6]; 6]>>,
+    /// `phase_deg[k][i][j]` = arg X_ij in degrees, (−180, 180]; a lag is negative.
+    pub phase_deg: Vec<Option<[[f64; 6]; 6]>>,
+}
+
+/// Translation of a named point per unit base motion of each base DOF.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct PointSeries {
+    pub name: String,
+    pub position_m: [f64; 3],
+    /// `magnitude[k][axis][j]`: |u_axis| (m) per unit base motion in DOF j (m or rad); axis x, y, z.
+    pub magnitude: Vec<Option<[[f64; 6]; 3]>>,
+    pub phase_deg: Vec<Option<[[f64; 6]; 3]>>,
+}
+
+/// Resonance peak of a diagonal transmissibility on the grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct DiagonalPeak {
+    pub dof: String,
+    /// Grid frequency of the largest |H_ii| [Hz].
+    pub frequency_hz: f64,
+    pub magnitude: f64,
+    /// First grid frequency above the peak where |H_ii| < 1 (isolation begins); null if none.
+    pub isolation_from_hz: Option<f64>,
+}
+
+/// The `transmissibility` kind's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct TransmissibilityResult {
+    pub frequencies_hz: Vec<f64>,
+    /// `H = (K* − Ω²M + iΩC)⁻¹ (K* + iΩC)`, dimensionless (rotations: rad/rad; cross terms m/rad, rad/m).
+    pub transmissibility: MatrixSeries,
+    /// `G = (K* − Ω²M + iΩC)⁻¹`: m/N, m/(N·m), rad/N, rad/(N·m) by block.
+    pub compliance: MatrixSeries,
+    pub points: Vec<PointSeries>,
+    pub peaks: Vec<DiagonalPeak>,
+    /// Frequencies at which the dynamic stiffness matrix is singular (undamped resonance).
+    pub singular_frequencies_hz: Vec<f64>,
+}
+
+fn mag_phase<const R: usize>(m: &SMatrix<Complex<f64>, R, 6>) -> ([[f64; 6]; R], [[f64; 6]; R]) {
+    let mut mag = [[0.0; 6]; R];
+    let mut ph = [[0.0; 6]; R];
+    for i in 0..R {
+        for j in 0..6 {
+            let z = m[(i, j)];
+            mag[i][j] = z.norm();
+            // arg in (−180, 180]; −0.0 becomes 0.0 so a real positive entry reads 0°.
+            ph[i][j] = z.im.atan2(z.re).to_degrees() + 0.0;
+        }
+    }
+    (mag, ph)
+}
+
+/// Computes the whole result for a cabin on a grid.
+pub fn analyse(cabin: &Cabin, freqs_hz: &[f64], ctl: &dyn Control) -> Result<(TransmissibilityResult, bool), AnalysisError> {
+    let sys = LinearSystem::new(cabin)?;
+    let mut frfs = Vec::new();
+    sys.sweep(freqs_hz, &mut frfs, ctl)?;
+    let n = freqs_hz.len();
+    let mut h = MatrixSeries {
+        magnitude: Vec::with_capacity(n),
+        phase_deg: Vec::with_capacity(n),
+    };
+    let mut g = h.clone();
+    let transforms: Vec<Mat3x6> = cabin.points.iter().map(|p| p.transform).collect();
+    let mut points: Vec<PointSeries> = cabin
+        .points
+        .iter()
+        .map(|p| PointSeries {
+            name: p.name.clone(),
+            position_m: p.position_m.into(),
+            magnitude: Vec::with_capacity(n),
+            phase_deg: Vec::with_capacity(n),
+        })
+        .collect();
+    let mut singular = Vec::new();
+    let mut extrapolated = false;
+    for (k, frf) in frfs.iter().enumerate() {
+        match frf {
+            Some(frf) => {
+                extrapolated |= frf.extrapolated;
+                let (m, p) = mag_phase(&frf.transmissibility);
+                h.magnitude.push(Some(m));
+                h.phase_deg.push(Some(p));
+                let (m, p) = mag_phase(&frf.compliance);
+                g.magnitude.push(Some(m));
+                g.phase_deg.push(Some(p));
+                for (pt, t) in points.iter_mut().zip(&transforms) {
+                    let u: CMat3x6 = t.map(|x| Complex::new(x, 0.0)) * frf.transmissibility;
+                    let (m, p) = mag_phase(&u);
+                    pt.magnitude.push(Some(m));
+                    pt.phase_deg.push(Some(p));
+                }
+            }
+            None => {
+                singular.push(freqs_hz[k]);
+                h.magnitude.push(None);
+                h.phase_deg.push(None);
+                g.magnitude.push(None);
+                g.phase_deg.push(None);
+                for pt in points.iter_mut() {
+                    pt.magnitude.push(None);
+                    pt.phase_deg.push(None);
+                }
+            }
+        }
+    }
+    let peaks = (0..6)
+        .filter_map(|i| {
+            let mut best: Option<(usize, f64)> = None;
+            for (k, m) in h.magnitude.iter().enumerate() {
+                if let Some(m) = m {
+                    if best.is_none_or(|(_, b)| m[i][i] > b) {
+                        best = Some((k, m[i][i]));
+                    }
+                }
+            }
+            best.map(|(k, mag)| {
+                let isolation_from_hz = (k..n).find_map(|q| {
+                    h.magnitude[q].and_then(|m| (m[i][i] < 1.0 && freqs_hz[q] > freqs_hz[k]).then_some(freqs_hz[q]))
+                });
+                DiagonalPeak {
+                    dof: DOF_NAMES[i].to_string(),
+                    frequency_hz: freqs_hz[k],
+                    magnitude: mag,
+                    isolation_from_hz,
+                }
+            })
+        })
+        .collect();
+    Ok((
+        TransmissibilityResult {
+            frequencies_hz: freqs_hz.to_vec(),
+            transmissibility: h,
+            compliance: g,
+            points,
+            peaks,
+            singular_frequencies_hz: singular,
+        },
+        extrapolated,
+    ))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FrfInput {
+    cabin: serde_json::Value,
+    frequencies_hz: serde_json::Value,
+}
+
+/// Parses `{"cabin": {...}, "frequencies_hz": [...] | {start, stop, points, spacing}}`.
+pub fn parse_input(input: &serde_json::Value) -> Result<(Cabin, Vec<f64>), InputError> {
+    let i: FrfInput = from_value(input, "")?;
+    let cabin = Cabin::from_json(&i.cabin, "/cabin");
+    let grid = crate::grid::parse(&i.frequencies_hz, "/frequencies_hz");
+    match (cabin, grid) {
+        (Ok(c), Ok(g)) => {
+            // A mechanism has no transfer function at 0 Hz and no static equilibrium: reject
+            // it here, naming the free DOFs, rather than reporting singular points.
+            crate::modal::solve_cabin(&c, "/cabin")?;
+            Ok((c, g))
+        }
+        (Err(mut a), Err(b)) => {
+            a.errors.extend(b.errors);
+            Err(a)
+        }
+        (Err(e), _) | (_, Err(e)) => Err(e),
+    }
+}
+
+/// The `transmissibility` report.
+pub fn run_report(input: &serde_json::Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
+    let (cabin, freqs) = parse_input(input)?;
+    let (result, extrapolated) = analyse(&cabin, &freqs, ctl)?;
+    let mut warnings = cabin.warnings.clone();
+    if extrapolated {
+        warnings.push(
+            "some frequencies lie outside a mount's dynamic-stiffness table: the end values were held constant there (extrapolated mount data)"
+                .into(),
+        );
+    }
+    if !result.singular_frequencies_hz.is_empty() {
+        warnings.push(format!(
+            "the dynamic stiffness matrix is singular at {} frequencies (undamped resonance, e.g. {} Hz): those rows are null — add damping or move the grid point",
+            result.singular_frequencies_hz.len(),
+            result.singular_frequencies_hz[0]
+        ));
+    }
+    let damped = cabin.damping_matrix().iter().any(|x| *x != 0.0)
+        || cabin.modal_damping_ratio.is_some_and(|z| z > 0.0)
+        || cabin.mounts.iter().any(|m| {
+            m.loss_factor.iter().any(|e| *e > 0.0)
+                || matches!(&m.stiffness, MountStiffness::Table(t) if t.loss_factor.iter().flatten().any(|e| *e > 0.0))
+        });
+    if !damped {
+        warnings.push("no damping given: resonance peaks are limited only by the frequency grid".into());
+    }
+    let summary = summary(&cabin, &result);
+    let plots = plots(&result);
+    Ok(Report {
+        kind: "transmissibility".into(),
+        input_hash: String::new(),
+        summary,
+        result: serde_json::to_value(&result).expect("finite numbers serialise"),
+        plots,
+        warnings,
+    })
+}
+
+fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {
+    let f = &r.frequencies_hz;
+    let (lo, hi) = f.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+    let peaks: Vec<String> = r
+        .peaks
+        .iter()
+        .take(3)
+        .map(|p| format!("{} {:.2} at {:.2} Hz", p.dof, p.magnitude, p.frequency_hz))
+        .collect();
+    let iso: Vec<String> = r
+        .peaks
+        .iter()
+        .take(3)
+        .map(|p| match p.isolation_from_hz {
+            Some(x) => format!("{} above {:.2} Hz", p.dof, x),
+            None => format!("{} not within the grid", p.dof),
+        })
+        .collect();
+    let mut s = format!(
+        "Transmissibility of {} on {} mounts at {} frequencies, {:.3}–{:.3} Hz. Largest translational amplification (diagonal |H|): {}. Isolation (|H| < 1): {}.",
+        cabin.name.as_deref().unwrap_or("the cabin"),
+        cabin.mounts.len(),
+        f.len(),
+        lo,
+        hi,
+        peaks.join(", "),
+        iso.join(", ")
+    );
+    for p in &r.points {
+        // Vertical response of the point to vertical deck motion: what the dredge master feels.
+        let best = p
+            .magnitude
+            .iter()
+            .enumerate()
+            .filter_map(|(k, m)| m.map(|m| (k, m[2][2])))
+            .fold(None, |b: Option<(usize, f64)>, (k, v)| if b.is_none_or(|(_, bv)| v > bv) { Some((k, v)) } else { b });
+        if let Some((k, v)) = best {
+            s.push_str(&format!(
+                " At `{}` the vertical response to heave peaks at {:.2} ({:.2} Hz).",
+                p.name, v, f[k]
+            ));
+        }
+    }
+    s
+}
+
+fn plots(r: &TransmissibilityResult) -> Vec<crate::report::Plot> {
+    let f = &r.frequencies_hz;
+    let x_scale = if f.iter().all(|x| *x > 0.0) { Scale::Log } else { Scale::Linear };
+    let diag = |series: &MatrixSeries, phase: bool| -> Vec<(f64, f64, String)> {
+        let src = if phase { &series.phase_deg } else { &series.magnitude };
+        let mut rows = Vec::with_capacity(6 * f.len());
+        for i in 0..6 {
+            for (k, m) in src.iter().enumerate() {
+                if let Some(m) = m {
+                    rows.push((f[k], m[i][i], DOF_NAMES[i].to_string()));
+                }
+            }
+        }
+        rows
+    };
+    let mut out = vec![
+        LineChart {
+            name: "transmissibility_diagonal",
+            title: "Transmissibility |H_ii| (base DOF → same cabin DOF)",
+            x_title: "frequency [Hz]",
+            y_title: "|H_ii| [-]",
+            x_scale,
+            y_scale: Scale::Log,
+        }
+        .build(diag(&r.transmissibility, false)),
+        LineChart {
+            name: "transmissibility_phase_diagonal",
+            title: "Transmissibility phase arg H_ii (lag negative)",
+            x_title: "frequency [Hz]",
+            y_title: "phase [deg]",
+            x_scale,
+            y_scale: Scale::Linear,
+        }
+        .build(diag(&r.transmissibility, true)),
+    ];
+    let mut comp = diag(&r.compliance, false);
+    comp.retain(|(_, _, s)| ["surge", "sway", "heave"].contains(&s.as_str()));
+    out.push(
+        LineChart {
+            name: "compliance_translational",
+            title: "Compliance |G_ii|, translations",
+            x_title: "frequency [Hz]",
+            y_title: "|G_ii| [m/N]",
+            x_scale,
+            y_scale: Scale::Log,
+        }
+        .build(comp),
+    );
+    if !r.points.is_empty() {
+        let mut rows = Vec::new();
+        for p in &r.points {
+            for axis in 0..3 {
+                for (k, m) in p.magnitude.iter().enumerate() {
+                    if let Some(m) = m {
+                        rows.push((f[k], m[axis][axis], format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis])));
+                    }
+                }
+            }
+        }
+        out.push(
+            LineChart {
+                name: "points_transmissibility",
+                title: "Named points: translation per unit base translation (same axis)",
+                x_title: "frequency [Hz]",
+                y_title: "|u / q_b| [-]",
+                x_scale,
+                y_scale: Scale::Log,
+            }
+            .build(rows),
+        );
+    }
+    out
 }

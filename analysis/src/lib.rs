@@ -24,7 +24,7 @@ pub mod run;
 pub use control::{Control, NoControl};
 pub use error::{AnalysisError, FieldError, InputError};
 pub use report::{Plot, Report};
-pub use run::{run, Kind};
+pub use run::{run, validate, Kind};
 
 /// Standard gravity [m/s²] (ISO 80000-3), used for all static deflections.
 pub const STANDARD_GRAVITY_M_PER_S2: f64 = 9.80665;

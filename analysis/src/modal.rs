@@ -1,5 +1,375 @@
-//! (being written)
-use crate::{InputError, Report};
-pub fn run_report(_input: &serde_json::Value) -> Result<Report, InputError> {
-    Err(InputError::new("/kind", "modal analysis is not available yet"))
+//! Modal analysis of the cabin on its mounts (DESIGN.md analysis 1, thesis §2.1.4 eq. 51–55).
+//!
+//! `K φ = ω² M φ` is solved as a standard symmetric problem: with the Cholesky factor
+//! `M = L Lᵀ`, `A = L⁻¹ K L⁻ᵀ` is symmetric, `A ψ = ω² ψ`, and `φ = L⁻ᵀ ψ` is mass-normalised
+//! (`Φᵀ M Φ = I`). nalgebra has no generalized symmetric solver, hence the reduction; the
+//! eigenvalues come unsorted and are sorted here.
+
+use nalgebra::{Cholesky, SymmetricEigen, LU};
+use serde::{Deserialize, Serialize};
+
+use crate::cabin::Cabin;
+use crate::dof::{Mat6, Vec6, DOF_NAMES};
+use crate::error::{from_value, InputError};
+use crate::plot;
+use crate::report::Report;
+use crate::STANDARD_GRAVITY_M_PER_S2;
+
+/// Relative size below which an eigenvalue of `L⁻¹ K L⁻ᵀ` counts as zero (a mechanism).
+/// Rounding of a well-posed 6×6 problem is ~1e-15 of the largest; 1e-10 leaves margin while
+/// any real mount (ω ≥ 1e-5 · ω_max) is still seen as stiffness.
+const ZERO_EIGENVALUE_REL: f64 = 1e-10;
+
+/// Sorted eigen-solution of `K φ = ω² M φ`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModalSolution {
+    /// `ω²` [rad²/s²], ascending.
+    pub eigenvalues: [f64; 6],
+    /// Mass-normalised mode shapes as columns, in the order of `eigenvalues`.
+    pub shapes: Mat6,
+}
+
+/// Why `K φ = ω² M φ` has no set of six positive frequencies.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModalTrouble {
+    /// M is not positive definite (cannot happen for a validated cabin).
+    MassNotPositiveDefinite,
+    /// K is singular: these DOFs (participation ≥ 10 % of a zero-frequency mode) are unrestrained.
+    Mechanism(Vec<&'static str>),
+    /// K has negative eigenvalues: statically unstable (e.g. an NSM with k(0) < 0) in these DOFs.
+    Unstable(Vec<&'static str>),
+}
+
+/// Solves `K φ = ω² M φ` for symmetric `M` (positive definite) and `K` (thesis eq. 52–53).
+pub fn solve(m: &Mat6, k: &Mat6) -> Result<ModalSolution, ModalTrouble> {
+    let chol = Cholesky::new(*m).ok_or(ModalTrouble::MassNotPositiveDefinite)?;
+    let l = chol.l();
+    // A = L⁻¹ K L⁻ᵀ via two triangular solves: Y = L⁻¹ K, A = (L⁻¹ Yᵀ)ᵀ.
+    let y = l.solve_lower_triangular(k).expect("L has a positive diagonal");
+    let a_t = l.solve_lower_triangular(&y.transpose()).expect("L has a positive diagonal");
+    let a = (a_t + a_t.transpose()) * 0.5; // remove rounding asymmetry
+    let eig = SymmetricEigen::new(a);
+    let mut order = [0usize, 1, 2, 3, 4, 5];
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let lt = l.transpose();
+    let mut eigenvalues = [0.0; 6];
+    let mut shapes = Mat6::zeros();
+    for (c, &i) in order.iter().enumerate() {
+        eigenvalues[c] = eig.eigenvalues[i];
+        let psi: Vec6 = eig.eigenvectors.column(i).into();
+        let phi = lt.solve_upper_triangular(&psi).expect("Lᵀ has a positive diagonal");
+        shapes.set_column(c, &phi);
+    }
+    let scale = eigenvalues.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+    let zero = ZERO_EIGENVALUE_REL * scale;
+    let negative: Vec<usize> = (0..6).filter(|&c| eigenvalues[c] < -zero).collect();
+    if !negative.is_empty() {
+        return Err(ModalTrouble::Unstable(participating(m, &shapes, &negative)));
+    }
+    let zeros: Vec<usize> = (0..6).filter(|&c| eigenvalues[c] <= zero).collect();
+    if !zeros.is_empty() {
+        return Err(ModalTrouble::Mechanism(participating(m, &shapes, &zeros)));
+    }
+    Ok(ModalSolution { eigenvalues, shapes })
+}
+
+/// DOFs carrying ≥ 10 % of the kinetic energy of the given modes together: the diagonal of the
+/// M-orthogonal projector onto their span, so the answer does not depend on how a degenerate
+/// (e.g. zero-frequency) eigenspace happened to be split into vectors.
+fn participating(m: &Mat6, shapes: &Mat6, cols: &[usize]) -> Vec<&'static str> {
+    let mut share = [0.0; 6];
+    for &c in cols {
+        let phi: Vec6 = shapes.column(c).into();
+        let mphi = m * phi;
+        for j in 0..6 {
+            share[j] += phi[j] * mphi[j];
+        }
+    }
+    (0..6).filter(|&j| share[j] >= 0.1).map(|j| DOF_NAMES[j]).collect()
+}
+
+/// Kinetic-energy distribution of a mass-normalised mode [%]: `100 φᵢ (M φ)ᵢ` (sums to 100;
+/// with products of inertia a rotational entry may hold a small cross term).
+pub fn kinetic_energy_percent(m: &Mat6, phi: &Vec6) -> [f64; 6] {
+    let mphi = m * phi;
+    let total = phi.dot(&mphi);
+    let mut e = [0.0; 6];
+    for j in 0..6 {
+        e[j] = 100.0 * phi[j] * mphi[j] / total + 0.0;
+    }
+    e
+}
+
+/// One mode of the report (issue 2's contract).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct Mode {
+    /// 1-based, by ascending frequency.
+    pub index: usize,
+    pub frequency_hz: f64,
+    /// Cycles per minute (rpm equivalent), as suppliers quote.
+    pub frequency_cpm: f64,
+    /// The DOF holding the largest share of the mode's kinetic energy.
+    pub dominant_dof: String,
+    /// Mode shape scaled so the dominant DOF's entry is 1 (m, rad per unit of that DOF).
+    pub shape: [f64; 6],
+    /// Mass-normalised shape: `φᵀ M φ = 1`; dominant entry positive.
+    pub shape_mass_normalized: [f64; 6],
+    /// Kinetic energy per DOF [%], sums to 100: the decoupling measure.
+    pub kinetic_energy_percent: [f64; 6],
+    /// Effective modal mass per direction, % of the total mass (translations) or of the
+    /// inertia about the CoG axis (rotations); each column sums to 100 over the modes.
+    pub effective_mass_percent: [f64; 6],
+}
+
+/// Static state of one mount under the cabin's weight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct MountStatic {
+    pub name: String,
+    /// Force the mount exerts on the cabin in deck axes [N]; a mount carrying weight has
+    /// positive z. Equals `k ⊙ static_deflection_m` (the mount's static stiffness).
+    pub static_load_n: [f64; 3],
+    /// Mount compression in deck axes [m]: minus the displacement of the cabin at the mount,
+    /// so a mount pressed down shows positive z.
+    pub static_deflection_m: [f64; 3],
+}
+
+/// The `modal` kind's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct ModalResult {
+    /// Six modes, ascending frequency.
+    pub modes: Vec<Mode>,
+    pub mounts: Vec<MountStatic>,
+    pub total_mass_kg: f64,
+    /// Frequency at which frequency-dependent mounts were evaluated [Hz] (null if none).
+    pub reference_frequency_hz: Option<f64>,
+    /// Static displacement of the CoG under gravity `[x, y, z, rx, ry, rz]` (m, rad).
+    pub static_displacement_cog: [f64; 6],
+    /// `M` about the CoG (kg, kg·m²), rows in DOF order — for review by hand.
+    pub mass_matrix: [[f64; 6]; 6],
+    /// `K` at the reference frequency (N/m, N/rad, N·m/rad).
+    pub stiffness_matrix: [[f64; 6]; 6],
+}
+
+/// Solves the cabin's modal problem, mapping trouble to an input error that names the DOFs.
+pub fn solve_cabin(cabin: &Cabin, pointer: &str) -> Result<ModalSolution, InputError> {
+    let m = cabin.mass_matrix();
+    let k = cabin.stiffness_matrix();
+    solve(&m, &k).map_err(|t| match t {
+        ModalTrouble::MassNotPositiveDefinite => {
+            InputError::new(format!("{pointer}/inertia_kg_m2"), "mass matrix is not positive definite")
+        }
+        ModalTrouble::Mechanism(dofs) => InputError::new(
+            format!("{pointer}/mounts"),
+            format!(
+                "the cabin is a mechanism: the stiffness matrix is singular and nothing restrains {} — give the mounts stiffness in that direction (e.g. horizontal stiffness) or spread them out",
+                dofs.join(", ")
+            ),
+        ),
+        ModalTrouble::Unstable(dofs) => InputError::new(
+            format!("{pointer}/mounts"),
+            format!(
+                "the cabin is statically unstable in {}: the stiffness matrix has a negative eigenvalue (an NSM with k(0) = k1 − 2P/L < 0 snaps through)",
+                dofs.join(", ")
+            ),
+        ),
+    })
+}
+
+/// Per-mount static loads and deflections under gravity (see [`statics_with_cog`]).
+pub fn statics(cabin: &Cabin) -> Result<Vec<MountStatic>, InputError> {
+    statics_with_cog(cabin).map(|(_, m)| m)
+}
+
+/// Static equilibrium under gravity (statically indeterminate: `K_s q = W`, `W = −m g e_z`
+/// at the CoG; thesis eq. 40–43 for one mount). Returns the CoG displacement and the mounts.
+pub fn statics_with_cog(cabin: &Cabin) -> Result<(Vec6, Vec<MountStatic>), InputError> {
+    let ks = cabin.static_stiffness_matrix();
+    let mut w = Vec6::zeros();
+    w[2] = -cabin.mass_kg * STANDARD_GRAVITY_M_PER_S2;
+    let q = LU::new(ks)
+        .solve(&w)
+        .filter(|q| q.iter().all(|x| x.is_finite()))
+        .ok_or_else(|| {
+            InputError::new("/cabin/mounts", "the static stiffness matrix is singular: the cabin has no static equilibrium under gravity")
+        })?;
+    let f = cabin.modal_frequency_hz();
+    let mounts = cabin
+        .mounts
+        .iter()
+        .map(|m| {
+            let u = m.transform * q;
+            let k = m.static_stiffness(f);
+            // `+ 0.0` turns −0.0 into 0.0 so an unloaded axis does not print as "-0.0".
+            let d = [-u[0] + 0.0, -u[1] + 0.0, -u[2] + 0.0];
+            MountStatic {
+                name: m.name.clone(),
+                static_load_n: [k[0] * d[0] + 0.0, k[1] * d[1] + 0.0, k[2] * d[2] + 0.0],
+                static_deflection_m: d,
+            }
+        })
+        .collect();
+    Ok((q, mounts))
+}
+
+/// The numbers of the modal report (no text): frequencies, shapes, energies, statics.
+pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
+    let m = cabin.mass_matrix();
+    let sol = solve_cabin(cabin, "/cabin")?;
+    let mut modes = Vec::with_capacity(6);
+    for c in 0..6 {
+        let mut phi: Vec6 = sol.shapes.column(c).into();
+        let ke = kinetic_energy_percent(&m, &phi);
+        let dom = (0..6).fold(0, |b, j| if ke[j] > ke[b] { j } else { b });
+        if phi[dom] < 0.0 {
+            phi = -phi;
+        }
+        let mphi = m * phi;
+        let mut eff = [0.0; 6];
+        for j in 0..6 {
+            // Participation Γ_j = φᵀ M e_j; effective mass Γ_j² as a share of M_jj.
+            eff[j] = 100.0 * mphi[j] * mphi[j] / m[(j, j)];
+        }
+        let f_hz = sol.eigenvalues[c].sqrt() / (2.0 * std::f64::consts::PI);
+        modes.push(Mode {
+            index: c + 1,
+            frequency_hz: f_hz,
+            frequency_cpm: 60.0 * f_hz,
+            dominant_dof: DOF_NAMES[dom].to_string(),
+            shape: std::array::from_fn(|j| phi[j] / phi[dom]),
+            shape_mass_normalized: phi.into(),
+            kinetic_energy_percent: ke,
+            effective_mass_percent: eff,
+        });
+    }
+    let (q, mounts) = statics_with_cog(cabin)?;
+    let k = cabin.stiffness_matrix();
+    Ok(ModalResult {
+        modes,
+        mounts,
+        total_mass_kg: cabin.mass_kg,
+        reference_frequency_hz: cabin.has_dynamic_mounts().then(|| cabin.modal_frequency_hz()),
+        static_displacement_cog: q.into(),
+        mass_matrix: std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])),
+        stiffness_matrix: std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])),
+    })
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ModalInput {
+    cabin: serde_json::Value,
+}
+
+/// Parses `{"cabin": {...}}`.
+pub fn parse_input(input: &serde_json::Value) -> Result<Cabin, InputError> {
+    let i: ModalInput = from_value(input, "")?;
+    Cabin::from_json(&i.cabin, "/cabin")
+}
+
+/// The `modal` report: numbers, summary, warnings, plots.
+pub fn run_report(input: &serde_json::Value) -> Result<Report, InputError> {
+    let cabin = parse_input(input)?;
+    let result = analyse(&cabin)?;
+    let mut warnings = cabin.warnings.clone();
+    warnings.extend(modal_warnings(&result));
+    let summary = summary(&cabin, &result);
+    let plots = vec![plot::modal_energy(&result.modes), plot::modal_frequencies(&result.modes)];
+    Ok(Report {
+        kind: "modal".into(),
+        input_hash: String::new(),
+        summary,
+        result: serde_json::to_value(&result).expect("finite numbers serialise"),
+        plots,
+        warnings,
+    })
+}
+
+/// Share below which a mode is reported as coupled.
+const COUPLED_BELOW_PERCENT: f64 = 80.0;
+/// Engine builders' practice: static compressions under one machine may differ by ≤ 2 mm.
+const DEFLECTION_SPREAD_LIMIT_M: f64 = 0.002;
+
+fn modal_warnings(r: &ModalResult) -> Vec<String> {
+    let mut w = Vec::new();
+    for md in &r.modes {
+        let mut shares: Vec<(usize, f64)> = md.kinetic_energy_percent.iter().copied().enumerate().collect();
+        shares.sort_by(|a, b| b.1.total_cmp(&a.1));
+        if shares[0].1 < COUPLED_BELOW_PERCENT {
+            w.push(format!(
+                "mode {} ({:.2} Hz) is coupled: {:.0} % {}, {:.0} % {} of its kinetic energy — it is excited by, and responds in, both",
+                md.index, md.frequency_hz, shares[0].1, DOF_NAMES[shares[0].0], shares[1].1, DOF_NAMES[shares[1].0]
+            ));
+        }
+    }
+    for pair in r.modes.windows(2) {
+        if pair[1].frequency_hz - pair[0].frequency_hz < 0.01 * pair[1].frequency_hz {
+            w.push(format!(
+                "modes {} and {} are within 1 % ({:.3} and {:.3} Hz): their shapes are not unique, any combination is also a mode",
+                pair[0].index, pair[1].index, pair[0].frequency_hz, pair[1].frequency_hz
+            ));
+        }
+    }
+    for m in &r.mounts {
+        if m.static_load_n[2] < 0.0 {
+            w.push(format!(
+                "mount `{}` is in tension under the cabin's weight ({:.0} N): it must be able to hold down, or the layout changed",
+                m.name, m.static_load_n[2]
+            ));
+        }
+    }
+    if r.mounts.len() > 1 {
+        let (lo, hi) = r.mounts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
+            (lo.min(m.static_deflection_m[2]), hi.max(m.static_deflection_m[2]))
+        });
+        if hi - lo > DEFLECTION_SPREAD_LIMIT_M {
+            w.push(format!(
+                "vertical static deflections differ by {:.1} mm across the mounts (engine builders' practice allows 2 mm): the cabin sits tilted or the mounts are loaded unevenly",
+                (hi - lo) * 1e3
+            ));
+        }
+    }
+    w
+}
+
+fn summary(cabin: &Cabin, r: &ModalResult) -> String {
+    let first = &r.modes[0];
+    let last = &r.modes[5];
+    let coupled: Vec<String> = r
+        .modes
+        .iter()
+        .filter(|m| m.kinetic_energy_percent.iter().cloned().fold(0.0, f64::max) < COUPLED_BELOW_PERCENT)
+        .map(|m| m.index.to_string())
+        .collect();
+    let decoupling = if coupled.is_empty() {
+        "Every mode keeps at least 80 % of its kinetic energy in one DOF (well decoupled).".to_string()
+    } else {
+        format!("Modes {} are coupled (under 80 % of their kinetic energy in one DOF).", coupled.join(", "))
+    };
+    let list: Vec<String> = r
+        .modes
+        .iter()
+        .map(|m| format!("{} {:.2} Hz", m.dominant_dof, m.frequency_hz))
+        .collect();
+    let (lo, hi) = r.mounts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
+        (lo.min(m.static_deflection_m[2]), hi.max(m.static_deflection_m[2]))
+    });
+    format!(
+        "{}{:.0} kg on {} mounts: six rigid-body modes from {:.2} Hz ({}, {:.0} cpm) to {:.2} Hz ({}, {:.0} cpm) — {}. {} Under gravity the mounts deflect {:.1}–{:.1} mm vertically.",
+        cabin.name.as_ref().map(|n| format!("{n}: ")).unwrap_or_default(),
+        cabin.mass_kg,
+        cabin.mounts.len(),
+        first.frequency_hz,
+        first.dominant_dof,
+        first.frequency_cpm,
+        last.frequency_hz,
+        last.dominant_dof,
+        last.frequency_cpm,
+        list.join(", "),
+        decoupling,
+        lo * 1e3,
+        hi * 1e3
+    )
 }

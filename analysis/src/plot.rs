@@ -1,1 +1,133 @@
-//! (being written)
+//! Vega-Lite v5 plot builders. Each plot carries its data inline, so any Vega renderer
+//! (the web UI, a notebook, the Vega editor) shows it unchanged.
+
+use serde_json::{json, Value};
+
+use crate::dof::DOF_NAMES;
+use crate::modal::Mode;
+use crate::report::Plot;
+
+pub const VEGA_LITE_SCHEMA: &str = "https://vega.github.io/schema/vega-lite/v5.json";
+
+/// Axis scale of a line chart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    Linear,
+    Log,
+}
+
+impl Scale {
+    fn name(self) -> &'static str {
+        match self {
+            Scale::Linear => "linear",
+            Scale::Log => "log",
+        }
+    }
+}
+
+/// One line chart: rows `{x, y, series}`; one line per series, coloured, with tooltips.
+pub struct LineChart<'a> {
+    pub name: &'a str,
+    pub title: &'a str,
+    pub x_title: &'a str,
+    pub y_title: &'a str,
+    pub x_scale: Scale,
+    pub y_scale: Scale,
+}
+
+impl LineChart<'_> {
+    /// Builds the plot; rows whose `y` is not finite and positive on a log axis are dropped
+    /// (Vega cannot place them; the numbers stay in `result`).
+    pub fn build(&self, rows: Vec<(f64, f64, String)>) -> Plot {
+        let values: Vec<Value> = rows
+            .into_iter()
+            .filter(|(x, y, _)| {
+                x.is_finite()
+                    && y.is_finite()
+                    && (self.y_scale == Scale::Linear || *y > 0.0)
+                    && (self.x_scale == Scale::Linear || *x > 0.0)
+            })
+            .map(|(x, y, s)| json!({"x": x, "y": y, "series": s}))
+            .collect();
+        Plot {
+            name: self.name.to_string(),
+            title: self.title.to_string(),
+            spec: json!({
+                "$schema": VEGA_LITE_SCHEMA,
+                "title": self.title,
+                "width": 640,
+                "height": 360,
+                "data": {"values": values},
+                "mark": {"type": "line", "point": false, "tooltip": true},
+                "encoding": {
+                    "x": {"field": "x", "type": "quantitative", "title": self.x_title,
+                          "scale": {"type": self.x_scale.name()}},
+                    "y": {"field": "y", "type": "quantitative", "title": self.y_title,
+                          "scale": {"type": self.y_scale.name()}},
+                    "color": {"field": "series", "type": "nominal", "title": null}
+                }
+            }),
+        }
+    }
+}
+
+fn mode_label(m: &Mode) -> String {
+    format!("{} · {} · {:.2} Hz", m.index, m.dominant_dof, m.frequency_hz)
+}
+
+/// Stacked bars: kinetic-energy distribution of each mode (the decoupling measure).
+pub fn modal_energy(modes: &[Mode]) -> Plot {
+    let mut values = Vec::with_capacity(36);
+    for m in modes {
+        for (j, name) in DOF_NAMES.iter().enumerate() {
+            values.push(json!({
+                "mode": mode_label(m), "index": m.index, "dof": name,
+                "kinetic_energy_percent": m.kinetic_energy_percent[j]
+            }));
+        }
+    }
+    Plot {
+        name: "modal_kinetic_energy".into(),
+        title: "Kinetic-energy distribution per mode".into(),
+        spec: json!({
+            "$schema": VEGA_LITE_SCHEMA,
+            "title": "Kinetic-energy distribution per mode",
+            "width": 480, "height": 300,
+            "data": {"values": values},
+            "mark": {"type": "bar", "tooltip": true},
+            "encoding": {
+                "x": {"field": "mode", "type": "ordinal", "sort": {"field": "index"}, "title": "mode"},
+                "y": {"field": "kinetic_energy_percent", "type": "quantitative", "stack": "zero",
+                      "title": "kinetic energy [%]", "scale": {"domain": [0, 100]}},
+                "color": {"field": "dof", "type": "nominal", "sort": DOF_NAMES, "title": "DOF"}
+            }
+        }),
+    }
+}
+
+/// Natural frequencies (Hz, with cycles per minute in the tooltip).
+pub fn modal_frequencies(modes: &[Mode]) -> Plot {
+    let values: Vec<Value> = modes
+        .iter()
+        .map(|m| {
+            json!({"mode": mode_label(m), "index": m.index, "dominant_dof": m.dominant_dof,
+                   "frequency_hz": m.frequency_hz, "frequency_cpm": m.frequency_cpm})
+        })
+        .collect();
+    Plot {
+        name: "modal_frequencies".into(),
+        title: "Natural frequencies".into(),
+        spec: json!({
+            "$schema": VEGA_LITE_SCHEMA,
+            "title": "Natural frequencies",
+            "width": 480, "height": 300,
+            "data": {"values": values},
+            "mark": {"type": "bar", "tooltip": true},
+            "encoding": {
+                "x": {"field": "mode", "type": "ordinal", "sort": {"field": "index"}, "title": "mode"},
+                "y": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]"},
+                "color": {"field": "dominant_dof", "type": "nominal", "sort": DOF_NAMES, "title": "dominant DOF"}
+            }
+        }),
+    }
+}

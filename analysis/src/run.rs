@@ -64,6 +64,21 @@ impl Kind {
     }
 }
 
+/// Checks `input` for `kind` without computing anything (parse only): what the service calls
+/// before it stores a job, so bad input is a 4xx and nothing is written.
+pub fn validate(kind: Kind, input: &serde_json::Value) -> Result<(), InputError> {
+    match kind {
+        Kind::Modal => crate::modal::parse_input(input).map(|_| ()),
+        Kind::Transmissibility => crate::frf::parse_input(input).map(|_| ()),
+        Kind::NsmSizing => crate::nsm::validate(input),
+        Kind::NonlinearTransmissibility => crate::nonlinear::validate(input),
+        Kind::Response | Kind::ApprovalCheck => Err(InputError::new(
+            "/kind",
+            format!("analysis kind `{}` is not available in this version", kind.as_str()),
+        )),
+    }
+}
+
 /// Runs one analysis. Pure: the same `(kind, input)` gives the same report, bit for bit.
 pub fn run(kind: Kind, input: &serde_json::Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
     let hash = crate::report::input_hash(kind.as_str(), input);

@@ -1,6 +1,14 @@
-//! Nonlinear transfer functions (thesis §4.2.3, §4.3.5). (being written)
+//! Nonlinear transfer functions (thesis §4.2.3, §4.3.5; DESIGN.md analysis 4): steady-state
+//! response of the NSM isolator (1 DOF) and of the cabin with NSMs as the vertical elements of
+//! its mounts (6 DOF) to harmonic base motion, by time integration (this crate's
+//! [`time_domain`]) or by continuation (part B's `continuation`, when present).
 pub mod model;
+pub mod time_domain;
+
 use crate::{AnalysisError, Control, InputError, Report};
 pub fn run_report(_input: &serde_json::Value, _ctl: &dyn Control) -> Result<Report, AnalysisError> {
     Err(InputError::new("/kind", "nonlinear_transmissibility is not available yet").into())
+}
+pub fn validate(_input: &serde_json::Value) -> Result<(), InputError> {
+    Err(InputError::new("/kind", "not available yet"))
 }

@@ -1,0 +1,528 @@
+//! Continuation: the periodic steady state of the nonlinear isolator as a whole curve over
+//! frequency — both stable branches, the unstable one between the folds, each point's
+//! stability and the fold (jump) frequencies. The independent second method beside the time
+//! domain (issue 4, part B; thesis §4.2.3, §4.3.5; DESIGN.md "Nonlinear transfer functions").
+//!
+//! # Method, and why
+//! * **Harmonic balance with AFT** ([`hb`]): `y(t) = a0 + Σ_{k≤H} a_k cos kΩt + b_k sin kΩt`
+//!   per DOF, all orders (even ones too — the NSM law is odd, but a symmetry-breaking
+//!   solution or an end stop with an offset must not be excluded by construction). The force
+//!   is evaluated at `N` samples per period (`N ≥ 4H + 2`, so the tangent-stiffness harmonics
+//!   up to `2H` that form the Jacobian are not aliased) and the Jacobian is analytic
+//!   (product-to-sum identities on the discrete sums). HB is chosen over shooting because the
+//!   response is smooth (no impacts unless end stops are fitted), a few harmonics reach 1e-3
+//!   accuracy, and a point costs a few `(2H+1)·ndof` LU solves instead of integrating the
+//!   period repeatedly — which is what makes the 5 ms / 100 ms budgets possible.
+//! * **Pseudo-arclength continuation** ([`tracker`]) in `(x/A, ln f)`: follows the curve
+//!   through its turning points; folds are where the frequency component of the tangent
+//!   changes sign, refined on the arc to |τ_f| < 1e-10 (Seydel 2010, §4.4–4.6).
+//! * **Stability** ([`floquet`]): Floquet multipliers from the monodromy matrix of the
+//!   variational equation integrated (RK4) along the HB orbit; stable iff all |μ| < 1.
+//! * **Domain guard**: a Newton step whose AFT samples reach |y| ≥ L is cut back; a candidate
+//!   whose fine-grid (`peak_samples`) motion reaches |y| ≥ L is rejected — never reported.
+//! * **Stroke**: without end stops, a branch that reaches the stroke limit (default 0.95 L)
+//!   ends there: the crossing is located on the arc, reported as a point with
+//!   [`PointOutcome::StrokeExceeded`] and no transmissibility, and the curve's outcome is
+//!   [`CurveOutcome::StrokeExceeded`] with the frequency (and mount for 6 DOF). With end stops
+//!   the contact spring is part of the force law and the branch continues.
+//!
+//! Output: `response_amplitude_m` is the peak |z| of the **absolute** motion `z = y + z_b`
+//! over a period, reconstructed from the harmonics on `peak_samples` points (relative error
+//! of a sampled sinusoid's peak ≤ (π/peak_samples)²/2 = 7.5e-5 at 256).
+
+mod dense;
+mod floquet;
+mod hb;
+mod tracker;
+
+use std::f64::consts::TAU;
+
+use crate::dof::Vec6;
+use crate::nonlinear::model::{
+    Cabin6, CurvePoint, CurvePoint6, EndStop, Fold, Oscillator1, PointOutcome, Restoring,
+};
+
+use floquet::Floquet;
+use hb::{Element, HbSystem};
+use tracker::{RawCurve, RawOutcome, Tracker};
+
+/// Numerical settings of the continuation. Defaults are what the tests and benchmarks use.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(default, deny_unknown_fields)]
+pub struct ContinuationOptions {
+    /// Harmonics H (orders 0..=H, cos and sin). 7 keeps the NSM up to 0.95 L within 0.1 % of
+    /// H = 15 (test `harmonic_truncation_is_converged_for_the_nsm`).
+    pub harmonics: usize,
+    /// AFT samples per period; raised to `4H + 2` if smaller.
+    pub time_samples: usize,
+    /// First arclength step (scaled units: x/A and ln f).
+    pub initial_step: f64,
+    /// Below this step the branch is given up ([`CurveOutcome::NoConvergence`]).
+    pub min_step: f64,
+    pub max_step: f64,
+    /// Largest advance of ln f per step (0.04 ≈ 100 points over 0.2–10 Hz away from peaks).
+    pub max_log_frequency_step: f64,
+    /// Reject a step whose tangent turns more than this (cosine) — keeps the corrector on
+    /// the branch it started from.
+    pub min_tangent_cos: f64,
+    /// Newton converged when the max-norm step ≤ tol·(1 + ‖u‖∞) in scaled units.
+    pub newton_tolerance: f64,
+    pub max_newton_iterations: usize,
+    /// Accepted points per curve before [`CurveOutcome::MaxPoints`].
+    pub max_points: usize,
+    /// Samples per period for peaks (response, stroke) and the fine-grid domain check.
+    pub peak_samples: usize,
+    /// Compute Floquet stability for every point.
+    pub stability: bool,
+    /// RK4 steps of the monodromy integration: at least this many per period …
+    pub floquet_min_steps: usize,
+    /// … and at least this many per period of the fastest linearised natural frequency …
+    pub floquet_steps_per_natural_period: usize,
+    /// … but never more than this.
+    pub floquet_max_steps: usize,
+}
+
+impl Default for ContinuationOptions {
+    fn default() -> Self {
+        Self {
+            harmonics: 7,
+            time_samples: 64,
+            initial_step: 0.05,
+            min_step: 1e-7,
+            max_step: 0.5,
+            max_log_frequency_step: 0.04,
+            min_tangent_cos: 0.9,
+            newton_tolerance: 1e-10,
+            max_newton_iterations: 12,
+            max_points: 2000,
+            peak_samples: 256,
+            stability: true,
+            floquet_min_steps: 64,
+            floquet_steps_per_natural_period: 40,
+            floquet_max_steps: 20_000,
+        }
+    }
+}
+
+/// How a curve ended. Only `Completed` reached `f_stop`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum CurveOutcome {
+    /// The branch was followed from `f_start` to `f_stop`.
+    Completed,
+    /// The relative motion reached the stroke limit at this frequency (the last point, no
+    /// transmissibility); `mount` names the element for 6 DOF.
+    StrokeExceeded { frequency_hz: f64, mount: Option<String> },
+    /// `max_points` accepted before `f_stop`; the last point's frequency.
+    MaxPoints { frequency_hz: f64 },
+    /// The corrector failed even at the smallest step, at this frequency.
+    NoConvergence { frequency_hz: f64 },
+    /// The branch turned back below `f_start` (an isola-like curve), at this frequency.
+    LeftRange { frequency_hz: f64 },
+    /// The input or the options cannot be analysed; nothing was computed.
+    InvalidInput { detail: String },
+}
+
+/// Per-point numbers behind a curve point (for checks and diagnostics).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct PointDiagnostics {
+    /// Harmonic coefficients [m] of the relative motion `y = q − q_b`, DOF by DOF, each
+    /// `[a0, a1, b1, a2, b2, …, aH, bH]` of `y(θ) = a0 + Σ a_k cos kθ + b_k sin kθ`, θ = Ωt.
+    pub harmonics_m: Vec<f64>,
+    /// Largest Floquet multiplier modulus (None if not computed).
+    pub floquet_multiplier_max: Option<f64>,
+    pub newton_iterations: usize,
+    /// Scaled arclength from the first point.
+    pub arclength: f64,
+}
+
+/// A 1-DOF nonlinear transmissibility curve by continuation.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct ContinuationCurve {
+    /// In arclength order, unstable points included (`stable = Some(false)`).
+    pub points: Vec<CurvePoint>,
+    /// Turning points in arclength order.
+    pub folds: Vec<Fold>,
+    pub outcome: CurveOutcome,
+    /// Parallel to `points`.
+    pub diagnostics: Vec<PointDiagnostics>,
+}
+
+/// A 6-DOF nonlinear transmissibility curve by continuation.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct ContinuationCurve6 {
+    pub points: Vec<CurvePoint6>,
+    /// Folds; `response_amplitude_m` is the excited DOF's absolute peak.
+    pub folds: Vec<Fold>,
+    pub outcome: CurveOutcome,
+    pub diagnostics: Vec<PointDiagnostics>,
+}
+
+fn check_common(
+    a_m: f64,
+    f_start_hz: f64,
+    f_stop_hz: f64,
+    opts: &ContinuationOptions,
+) -> Result<(), String> {
+    if !(a_m.is_finite() && a_m > 0.0) {
+        return Err("base amplitude must be a positive finite number [m]".into());
+    }
+    if !(f_start_hz.is_finite() && f_stop_hz.is_finite() && f_start_hz > 0.0 && f_stop_hz > f_start_hz) {
+        return Err("need 0 < f_start < f_stop, finite [Hz]".into());
+    }
+    let o = opts;
+    if o.harmonics == 0 || o.harmonics > 64 {
+        return Err("harmonics must be 1..=64".into());
+    }
+    let steps_ok = o.min_step > 0.0
+        && o.initial_step >= o.min_step
+        && o.max_step >= o.initial_step
+        && o.max_step.is_finite()
+        && o.max_log_frequency_step > 0.0
+        && o.max_log_frequency_step.is_finite();
+    if !steps_ok {
+        return Err("steps must satisfy 0 < min_step ≤ initial_step ≤ max_step, max_log_frequency_step > 0".into());
+    }
+    if !(o.newton_tolerance > 0.0 && o.newton_tolerance < 1e-2) || o.max_newton_iterations < 2 {
+        return Err("newton_tolerance must be in (0, 1e-2) and max_newton_iterations ≥ 2".into());
+    }
+    if !(o.min_tangent_cos > -1.0 && o.min_tangent_cos < 1.0) {
+        return Err("min_tangent_cos must be in (−1, 1)".into());
+    }
+    if o.max_points < 2 || o.peak_samples < 16 || o.floquet_min_steps == 0 {
+        return Err("max_points ≥ 2, peak_samples ≥ 16, floquet_min_steps ≥ 1".into());
+    }
+    Ok(())
+}
+
+fn time_samples(opts: &ContinuationOptions) -> usize {
+    opts.time_samples.max(4 * opts.harmonics + 2)
+}
+
+fn check_element(name: &str, law: &dyn Restoring, stroke: f64, stop: Option<EndStop>) -> Result<(), String> {
+    let at_rest_ok = matches!(
+        (law.force_n(0.0), law.stiffness_n_per_m(0.0)),
+        (Some(f), Some(k)) if f.is_finite() && k.is_finite()
+    );
+    if !(at_rest_ok && law.domain_limit_m() > 0.0) {
+        return Err(format!("{name}: the force law is not defined at y = 0"));
+    }
+    match stop {
+        None if !(stroke > 0.0) => Err(format!("{name}: stroke limit must be positive [m]")),
+        Some(s)
+            if !(s.gap_m > 0.0
+                && s.contact_stiffness_n_per_m >= 0.0
+                && s.contact_stiffness_n_per_m.is_finite()) =>
+        {
+            Err(format!("{name}: end stop needs gap > 0 and a finite contact stiffness ≥ 0"))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn raw_outcome(raw: &RawOutcome, mount: impl Fn(usize) -> Option<String>) -> CurveOutcome {
+    let hz = |p: f64| p.exp();
+    match *raw {
+        RawOutcome::Completed => CurveOutcome::Completed,
+        RawOutcome::StrokeExceeded { p, element } => CurveOutcome::StrokeExceeded {
+            frequency_hz: hz(p),
+            mount: mount(element),
+        },
+        RawOutcome::MaxPoints { p } => CurveOutcome::MaxPoints { frequency_hz: hz(p) },
+        RawOutcome::NoConvergence { p } => CurveOutcome::NoConvergence { frequency_hz: hz(p) },
+        RawOutcome::LeftRange { p } => CurveOutcome::LeftRange { frequency_hz: hz(p) },
+    }
+}
+
+/// Absolute-motion samples `q(θ_m) = y(θ_m) + A sin θ_m e_j`, DOF-major `[dof][m]`.
+fn absolute_samples(sys: &HbSystem, u: &[f64], nf: usize) -> Vec<Vec<f64>> {
+    (0..sys.ndof)
+        .map(|i| {
+            let mut buf = Vec::with_capacity(nf);
+            sys.synthesize(&sys.dof_coefficients(u, i), nf, &mut buf);
+            if i == sys.base_dof {
+                for (m, v) in buf.iter_mut().enumerate() {
+                    *v += sys.base_amplitude_m * (TAU * m as f64 / nf as f64).sin();
+                }
+            }
+            buf
+        })
+        .collect()
+}
+
+fn peak(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+fn diagnostics(sys: &HbSystem, raw: &RawCurve) -> Vec<PointDiagnostics> {
+    let nx = sys.nx();
+    raw.points
+        .iter()
+        .map(|p| PointDiagnostics {
+            harmonics_m: p.u[..nx].iter().map(|x| x * sys.base_amplitude_m).collect(),
+            floquet_multiplier_max: p.max_multiplier,
+            newton_iterations: p.newton_iterations,
+            arclength: p.arclength,
+        })
+        .collect()
+}
+
+/// The whole 1-DOF steady-state curve from `f_start_hz` to `f_stop_hz` for base amplitude
+/// `A` (thesis eq. 78–80, DESIGN.md sign): `m ÿ + c ẏ + F(y) = m A Ω² sin Ωt`, `y = z − z_b`.
+/// See the module documentation for the method; never panics, never returns NaN — every way
+/// of ending is a [`CurveOutcome`].
+pub fn curve_1dof(
+    osc: &Oscillator1,
+    base_amplitude_m: f64,
+    f_start_hz: f64,
+    f_stop_hz: f64,
+    opts: &ContinuationOptions,
+) -> ContinuationCurve {
+    let invalid = |detail: String| ContinuationCurve {
+        points: vec![],
+        folds: vec![],
+        outcome: CurveOutcome::InvalidInput { detail },
+        diagnostics: vec![],
+    };
+    if let Err(d) = check_common(base_amplitude_m, f_start_hz, f_stop_hz, opts) {
+        return invalid(d);
+    }
+    if !(osc.mass_kg.is_finite() && osc.mass_kg > 0.0) {
+        return invalid("mass must be positive [kg]".into());
+    }
+    if !(osc.damping_n_s_per_m.is_finite() && osc.damping_n_s_per_m >= 0.0) {
+        return invalid("damping must be finite and ≥ 0 [N·s/m]".into());
+    }
+    if let Err(d) = check_element("element", osc.element.as_ref(), osc.stroke_limit_m, osc.end_stop) {
+        return invalid(d);
+    }
+    let sys = HbSystem::new(
+        1,
+        opts.harmonics,
+        time_samples(opts),
+        vec![osc.mass_kg],
+        vec![osc.damping_n_s_per_m],
+        vec![0.0],
+        0,
+        base_amplitude_m,
+        vec![Element {
+            t: vec![1.0],
+            law: osc.element.clone(),
+            stroke_limit_m: osc.stroke_limit_m,
+            end_stop: osc.end_stop,
+        }],
+    );
+    let raw = track(&sys, opts, f_start_hz, f_stop_hz);
+    let a = base_amplitude_m;
+    let nf = opts.peak_samples;
+    let points = raw
+        .points
+        .iter()
+        .map(|p| {
+            let stroke = p.element_peaks_m[0];
+            if p.stroke_exceeded {
+                return CurvePoint {
+                    frequency_hz: p.u[sys.nx()].exp(),
+                    response_amplitude_m: None,
+                    transmissibility: None,
+                    relative_stroke_m: Some(stroke),
+                    stable: None,
+                    converged: true,
+                    outcome: PointOutcome::StrokeExceeded,
+                };
+            }
+            let z = peak(&absolute_samples(&sys, &p.u, nf)[0]);
+            CurvePoint {
+                frequency_hz: p.u[sys.nx()].exp(),
+                response_amplitude_m: Some(z),
+                transmissibility: Some(z / a),
+                relative_stroke_m: Some(stroke),
+                stable: p.stable,
+                converged: true,
+                outcome: PointOutcome::Converged,
+            }
+        })
+        .collect();
+    let folds = raw
+        .folds
+        .iter()
+        .map(|u| Fold {
+            frequency_hz: u[sys.nx()].exp(),
+            response_amplitude_m: peak(&absolute_samples(&sys, u, nf)[0]),
+        })
+        .collect();
+    ContinuationCurve {
+        points,
+        folds,
+        outcome: raw_outcome(&raw.outcome, |_| None),
+        diagnostics: diagnostics(&sys, &raw),
+    }
+}
+
+fn track(sys: &HbSystem, opts: &ContinuationOptions, f_start_hz: f64, f_stop_hz: f64) -> RawCurve {
+    let floquet = if opts.stability {
+        Floquet::new(
+            sys,
+            opts.floquet_min_steps,
+            opts.floquet_steps_per_natural_period,
+            opts.floquet_max_steps,
+        )
+    } else {
+        None
+    };
+    Tracker::new(sys, opts, floquet).run(f_start_hz.ln(), f_stop_hz.ln())
+}
+
+/// The 6-DOF cabin's steady-state curve for base excitation `q_b = A sin(Ωt) e_j` in
+/// `base_dof` (0 surge, 1 sway, 2 heave — base rotations are disregarded, thesis §4.3.5):
+/// `M ÿ + C ẏ + K_lin y + Σ_e t_e F_e(t_eᵀ y) = A Ω² M e_j sin Ωt`, `y = q − q_b`.
+/// Per point: per-DOF absolute peaks and transmissibility, the named points' peaks, the
+/// largest relative vertical deflection and the critical mount (largest peak/stroke ratio).
+pub fn curve_6dof(
+    cabin: &Cabin6,
+    base_dof: usize,
+    base_amplitude_m: f64,
+    f_start_hz: f64,
+    f_stop_hz: f64,
+    opts: &ContinuationOptions,
+) -> ContinuationCurve6 {
+    let invalid = |detail: String| ContinuationCurve6 {
+        points: vec![],
+        folds: vec![],
+        outcome: CurveOutcome::InvalidInput { detail },
+        diagnostics: vec![],
+    };
+    if let Err(d) = check_common(base_amplitude_m, f_start_hz, f_stop_hz, opts) {
+        return invalid(d);
+    }
+    if base_dof > 2 {
+        return invalid("base_dof must be 0 (surge), 1 (sway) or 2 (heave)".into());
+    }
+    let finite = |m: &crate::dof::Mat6| m.iter().all(|v| v.is_finite());
+    if !(finite(&cabin.mass) && finite(&cabin.damping) && finite(&cabin.linear_stiffness)) {
+        return invalid("cabin matrices must be finite".into());
+    }
+    for ve in &cabin.vertical_elements {
+        if !ve.t_z.iter().all(|v| v.is_finite()) {
+            return invalid(format!("{}: t_z must be finite", ve.mount_name));
+        }
+        if let Err(d) = check_element(&ve.mount_name, ve.element.as_ref(), ve.stroke_limit_m, ve.end_stop) {
+            return invalid(d);
+        }
+    }
+    let rows = |m: &crate::dof::Mat6| (0..36).map(|k| m[(k / 6, k % 6)]).collect::<Vec<_>>();
+    let elements = cabin
+        .vertical_elements
+        .iter()
+        .map(|ve| Element {
+            t: ve.t_z.iter().copied().collect(),
+            law: ve.element.clone(),
+            stroke_limit_m: ve.stroke_limit_m,
+            end_stop: ve.end_stop,
+        })
+        .collect();
+    let sys = HbSystem::new(
+        6,
+        opts.harmonics,
+        time_samples(opts),
+        rows(&cabin.mass),
+        rows(&cabin.damping),
+        rows(&cabin.linear_stiffness),
+        base_dof,
+        base_amplitude_m,
+        elements,
+    );
+    if opts.stability
+        && Floquet::new(&sys, opts.floquet_min_steps, opts.floquet_steps_per_natural_period, opts.floquet_max_steps)
+            .is_none()
+    {
+        return invalid("the mass matrix is singular".into());
+    }
+    let raw = track(&sys, opts, f_start_hz, f_stop_hz);
+    let a = base_amplitude_m;
+    let nf = opts.peak_samples;
+    let mount = |e: usize| cabin.vertical_elements.get(e).map(|v| v.mount_name.clone());
+    let critical = |peaks: &[f64]| {
+        let mut best: Option<(usize, f64)> = None;
+        for (e, (ve, &pk)) in cabin.vertical_elements.iter().zip(peaks).enumerate() {
+            let lim = ve.end_stop.map_or(ve.stroke_limit_m, |s| s.gap_m);
+            let r = pk / lim;
+            if best.is_none_or(|(_, b)| r > b) {
+                best = Some((e, r));
+            }
+        }
+        best.map(|(e, _)| e)
+    };
+    let points = raw
+        .points
+        .iter()
+        .map(|p| {
+            let max_stroke = (!p.element_peaks_m.is_empty()).then(|| peak(&p.element_peaks_m));
+            let crit = critical(&p.element_peaks_m).and_then(mount);
+            let frequency_hz = p.u[sys.nx()].exp();
+            if p.stroke_exceeded {
+                return CurvePoint6 {
+                    frequency_hz,
+                    response_amplitude: None,
+                    transmissibility: None,
+                    point_amplitude_m: None,
+                    max_relative_stroke_m: max_stroke,
+                    critical_mount: crit,
+                    stable: None,
+                    converged: true,
+                    outcome: PointOutcome::StrokeExceeded,
+                };
+            }
+            let q = absolute_samples(&sys, &p.u, nf);
+            let mut resp = [0.0; 6];
+            for (r, qi) in resp.iter_mut().zip(&q) {
+                *r = peak(qi);
+            }
+            let pts = cabin
+                .points
+                .iter()
+                .map(|(_, t)| {
+                    let mut pk = [0.0_f64; 3];
+                    for m in 0..nf {
+                        let qm = Vec6::from_fn(|i, _| q[i][m]);
+                        let x = t * qm;
+                        for ax in 0..3 {
+                            pk[ax] = pk[ax].max(x[ax].abs());
+                        }
+                    }
+                    pk
+                })
+                .collect();
+            CurvePoint6 {
+                frequency_hz,
+                response_amplitude: Some(resp),
+                transmissibility: Some(resp.map(|r| r / a)),
+                point_amplitude_m: Some(pts),
+                max_relative_stroke_m: max_stroke,
+                critical_mount: crit,
+                stable: p.stable,
+                converged: true,
+                outcome: PointOutcome::Converged,
+            }
+        })
+        .collect();
+    let folds = raw
+        .folds
+        .iter()
+        .map(|u| Fold {
+            frequency_hz: u[sys.nx()].exp(),
+            response_amplitude_m: peak(&absolute_samples(&sys, u, nf)[base_dof]),
+        })
+        .collect();
+    ContinuationCurve6 {
+        points,
+        folds,
+        outcome: raw_outcome(&raw.outcome, mount),
+        diagnostics: diagnostics(&sys, &raw),
+    }
+}

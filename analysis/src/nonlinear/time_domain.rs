@@ -1,0 +1,695 @@
+//! Time-domain steady states of the base-excited isolator (thesis §4.2.3, §4.3.4–4.3.5):
+//! integrate `m ÿ + c ẏ + F(y) = m A Ω² sin Ωt` (relative coordinate `y = z − z_b`, DESIGN.md
+//! sign) period after period until successive periods agree, then read the peak |z|.
+//!
+//! Integrator: a hand-written Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, *Solving ODEs I*,
+//! §II.5, the DOPRI5 code) with error-per-step control, FSAL, and its 4th-order dense output.
+//! Hand-written on purpose: no crate we could use does this correctly for a *time-dependent*
+//! right-hand side — `ode_solvers`' Dop853 evaluates the stages at wrong node times (its open
+//! PR #42), and that bug is invisible on autonomous test problems. Here every stage `i` is
+//! evaluated at `t + cᵢ h`, and the tests check the integrator on a forced system with a
+//! closed-form solution.
+//!
+//! Steady-state detection (not assumed): the response is sampled at fixed phases of every
+//! period; `d_n` = the largest change of the sampled waveform from period n−1 to n. The
+//! transient decays geometrically, `d_n ~ ρⁿ`, so the distance to the periodic orbit is
+//! `≈ d_n ρ/(1 − ρ)` — far more than `d_n` itself when the decay per period is slow (high
+//! forcing frequency, light damping, and above all near a fold where ρ → 1). ρ is measured
+//! from the envelope (sliding maximum over a window covering a transient oscillation) and
+//! never taken below the linear system's mean contraction. A point converges when that
+//! estimated remaining error is below `steady_tolerance` × the response amplitude; otherwise
+//! it is reported `not_converged` with the last period's numbers.
+//!
+//! Sweeps continue from the previous point's steady state (phase-matched: the absolute motion
+//! at phase 0 is kept, velocities scale with the frequency), so a hardening isolator follows
+//! its upper branch on an up-sweep until it jumps, and its lower branch on a down-sweep.
+
+use std::sync::Arc;
+
+use nalgebra::Complex;
+
+use super::model::{CurvePoint, Oscillator1, PointOutcome, Restoring};
+use crate::{AnalysisError, Control};
+
+const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
+
+/// Sweep direction over the frequency grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum SweepDirection {
+    Up,
+    Down,
+}
+
+/// Tolerances and budgets of the time-domain solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeDomainOptions {
+    /// Relative tolerance of each Runge–Kutta step (absolute parts scale with the base motion).
+    pub rtol: f64,
+    /// Estimated remaining distance to the periodic orbit, relative to the response amplitude,
+    /// below which a point counts as steady.
+    pub steady_tolerance: f64,
+    /// Periods always simulated before convergence is judged.
+    pub min_periods: usize,
+    /// Budget per frequency point; past it the point is `not_converged`.
+    pub max_periods: usize,
+    /// Samples per period at which the waveform is compared and the peak is read (the peak is
+    /// refined by a parabola through the largest sample and its neighbours).
+    pub samples_per_period: usize,
+}
+
+impl Default for TimeDomainOptions {
+    fn default() -> Self {
+        TimeDomainOptions {
+            rtol: 1e-8,
+            steady_tolerance: 1e-4,
+            min_periods: 4,
+            max_periods: 2000,
+            samples_per_period: 64,
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Dormand–Prince 5(4)
+// ---------------------------------------------------------------------------------------------
+
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+// 5th-order weights (= row 7 of A: FSAL).
+const B1: f64 = 35.0 / 384.0;
+const B3: f64 = 500.0 / 1113.0;
+const B4: f64 = 125.0 / 192.0;
+const B5: f64 = -2187.0 / 6784.0;
+const B6: f64 = 11.0 / 84.0;
+// Error weights: 5th minus 4th order.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Dense output (Hairer's DOPRI5 `contd5`).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// A forced first-order system `x' = f(t, x)`; `None` where the model is undefined (an NSM at
+/// |y| ≥ L), which makes the integrator retry with a smaller step.
+pub trait ForcedSystem<const N: usize> {
+    fn rhs(&self, t: f64, x: &[f64; N]) -> Option<[f64; N]>;
+}
+
+impl<const N: usize, F: Fn(f64, &[f64; N]) -> Option<[f64; N]>> ForcedSystem<N> for F {
+    fn rhs(&self, t: f64, x: &[f64; N]) -> Option<[f64; N]> {
+        self(t, x)
+    }
+}
+
+#[inline]
+fn lin<const N: usize>(x: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
+    let mut out = *x;
+    for (c, k) in terms {
+        let ch = c * h;
+        for i in 0..N {
+            out[i] += ch * k[i];
+        }
+    }
+    out
+}
+
+/// Dense output of the last accepted step: `x(t_old + θ h)` for θ ∈ [0, 1].
+#[derive(Debug, Clone, Copy)]
+pub struct Dense<const N: usize> {
+    pub t_old: f64,
+    pub h: f64,
+    r: [[f64; N]; 5],
+}
+
+impl<const N: usize> Dense<N> {
+    pub fn at(&self, t: f64) -> [f64; N] {
+        let th = ((t - self.t_old) / self.h).clamp(0.0, 1.0);
+        let th1 = 1.0 - th;
+        let mut out = [0.0; N];
+        for (i, o) in out.iter_mut().enumerate() {
+            let r = &self.r;
+            *o = r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
+        }
+        out
+    }
+}
+
+/// Adaptive Dormand–Prince 5(4) integrator state.
+#[derive(Debug, Clone)]
+pub struct Dopri5<const N: usize> {
+    pub t: f64,
+    pub x: [f64; N],
+    /// `f(t, x)` (first-same-as-last).
+    k1: [f64; N],
+    pub h: f64,
+    pub rtol: f64,
+    pub atol: [f64; N],
+    err_old: f64,
+    /// Accepted and rejected steps so far (for the benchmarks' figures).
+    pub accepted: u64,
+    pub rejected: u64,
+}
+
+/// Why a step could not be taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepFailure {
+    /// The state left the model's domain and no step down to the minimum size stays inside.
+    OutOfDomain,
+}
+
+impl<const N: usize> Dopri5<N> {
+    /// Starts at `(t, x)`; `h` is the first trial step. `None` if `f(t, x)` is undefined.
+    pub fn new(sys: &impl ForcedSystem<N>, t: f64, x: [f64; N], h: f64, rtol: f64, atol: [f64; N]) -> Option<Self> {
+        let k1 = sys.rhs(t, &x)?;
+        Some(Dopri5 { t, x, k1, h, rtol, atol, err_old: 1e-4, accepted: 0, rejected: 0 })
+    }
+
+    /// Takes one accepted step, not past `t_end` (ends exactly on it when it reaches it).
+    /// Returns the dense output of the step.
+    pub fn step(&mut self, sys: &impl ForcedSystem<N>, t_end: f64) -> Result<Dense<N>, StepFailure> {
+        let min_h = 1e-14 * (self.t.abs() + (t_end - self.t).abs()).max(1e-300);
+        loop {
+            let mut h = self.h.min(t_end - self.t);
+            let hits_end = h >= t_end - self.t;
+            if h < min_h {
+                h = t_end - self.t;
+            }
+            let t = self.t;
+            let x = &self.x;
+            let k1 = &self.k1;
+            let stages = (|| {
+                let k2 = sys.rhs(t + C2 * h, &lin(x, h, &[(A21, k1)]))?;
+                let k3 = sys.rhs(t + C3 * h, &lin(x, h, &[(A31, k1), (A32, &k2)]))?;
+                let k4 = sys.rhs(t + C4 * h, &lin(x, h, &[(A41, k1), (A42, &k2), (A43, &k3)]))?;
+                let k5 = sys.rhs(t + C5 * h, &lin(x, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]))?;
+                let k6 = sys.rhs(t + h, &lin(x, h, &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]))?;
+                let xn = lin(x, h, &[(B1, k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)]);
+                let t_new = if hits_end { t_end } else { t + h };
+                let k7 = sys.rhs(t_new, &xn)?;
+                Some((k2, k3, k4, k5, k6, k7, xn, t_new))
+            })();
+            let Some((_k2, k3, k4, k5, k6, k7, xn, t_new)) = stages else {
+                // Undefined somewhere inside the step: retry smaller.
+                self.rejected += 1;
+                if h <= min_h * 2.0 {
+                    return Err(StepFailure::OutOfDomain);
+                }
+                self.h = 0.25 * h;
+                continue;
+            };
+            let mut err2 = 0.0;
+            for i in 0..N {
+                let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let sc = self.atol[i] + self.rtol * x[i].abs().max(xn[i].abs());
+                err2 += (e / sc) * (e / sc);
+            }
+            let err = (err2 / N as f64).sqrt();
+            // PI step-size control (Gustafsson; DOPRI5's β = 0.04), safety 0.9, factor in [0.2, 10].
+            let fac = if err == 0.0 {
+                10.0
+            } else {
+                (0.9 * err.powf(-0.7 / 5.0) * self.err_old.powf(0.04)).clamp(0.2, 10.0)
+            };
+            if err <= 1.0 || h <= min_h * 2.0 {
+                let mut r = [[0.0; N]; 5];
+                for i in 0..N {
+                    let dx = xn[i] - x[i];
+                    let bspl = h * k1[i] - dx;
+                    r[0][i] = x[i];
+                    r[1][i] = dx;
+                    r[2][i] = bspl;
+                    r[3][i] = dx - h * k7[i] - bspl;
+                    r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+                }
+                let dense = Dense { t_old: t, h: t_new - t, r };
+                self.t = t_new;
+                self.x = xn;
+                self.k1 = k7;
+                self.err_old = err.max(1e-4);
+                // Do not let a short step that was clipped to t_end shrink the next one.
+                if !(hits_end && h < self.h) {
+                    self.h = h * fac;
+                }
+                self.accepted += 1;
+                return Ok(dense);
+            }
+            self.rejected += 1;
+            self.h = h * fac.min(1.0);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Periodic steady state of a base-excited system
+// ---------------------------------------------------------------------------------------------
+
+/// What the steady-state driver needs to know of a model with `N` states, `D` displacements
+/// (the first `D` states; the next `D` are their velocities).
+pub(crate) trait BaseExcited<const N: usize> {
+    /// `x' = f(t, x)` at base amplitude `a` and circular frequency `w`.
+    fn rhs(&self, a: f64, w: f64, t: f64, x: &[f64; N]) -> Option<[f64; N]>;
+    /// Index of the element whose relative stroke is at or past its limit, if any.
+    fn stroke_exceeded(&self, x: &[f64; N]) -> Option<usize>;
+    /// Largest |relative stroke| over the elements and its index.
+    fn max_stroke(&self, x: &[f64; N]) -> (f64, usize);
+    /// Base displacement (per displacement DOF) for `a sin(phase)` = `a sin(w t)`; the relative
+    /// state plus this gives the absolute motion.
+    fn base_unit(&self) -> [f64; N];
+    /// Linear system's mean decay rate of transients, σ = ζω [1/s] (a floor for ρ), and the
+    /// lowest linearised natural frequency [rad/s] (sets the envelope window).
+    fn decay_rate_and_omega(&self) -> (f64, f64);
+    /// Absolute tolerance per state at base amplitude `a` and frequency `w`.
+    fn atol(&self, a: f64, w: f64, rtol: f64) -> [f64; N];
+    /// Number of displacement DOFs (the first `dofs` states).
+    fn dofs(&self) -> usize;
+}
+
+/// One converged (or not) periodic response.
+#[derive(Debug, Clone)]
+pub(crate) struct Steady<const N: usize> {
+    /// Relative state at phase 0 at the end (start of the next point).
+    pub x_end: [f64; N],
+    /// Peak |absolute displacement| per displacement DOF over the last period.
+    pub peak_abs: [f64; N],
+    /// Peak |relative stroke| over the last period and the element index.
+    pub peak_stroke: (f64, usize),
+    /// Samples of the relative displacement over the last period, `samples × dofs`.
+    pub samples: Vec<[f64; N]>,
+    pub outcome: PointOutcome,
+    pub steps: u64,
+    pub periods: usize,
+}
+
+/// Peak of |s| over a periodic sampled signal, refined by a parabola through the extreme
+/// sample and its neighbours (exact for a sampled quadratic; for a sinusoid sampled 64 times
+/// per period the error is ~1e-7 relative instead of 1.2e-3 unrefined).
+pub(crate) fn periodic_peak(s: &[f64]) -> f64 {
+    let n = s.len();
+    if n < 3 {
+        return s.iter().fold(0.0, |m, v| m.max(v.abs()));
+    }
+    let (mut best, mut bi) = (0.0, 0);
+    for (i, v) in s.iter().enumerate() {
+        if v.abs() > best {
+            best = v.abs();
+            bi = i;
+        }
+    }
+    let sign = if s[bi] < 0.0 { -1.0 } else { 1.0 };
+    let a = sign * s[(bi + n - 1) % n];
+    let b = sign * s[bi];
+    let c = sign * s[(bi + 1) % n];
+    let den = a - 2.0 * b + c;
+    if den < 0.0 {
+        (b - (a - c) * (a - c) / (8.0 * den)).max(b)
+    } else {
+        b
+    }
+}
+
+/// Runs one frequency point from the relative state `x0` at phase 0 to its steady state.
+pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
+    sys: &S,
+    a: f64,
+    w: f64,
+    x0: [f64; N],
+    opts: &TimeDomainOptions,
+    with_stroke_limit: bool,
+) -> Steady<N> {
+    let dofs = sys.dofs();
+    let period = TWO_PI / w;
+    let ns = opts.samples_per_period.max(8);
+    let (sigma, w_ref) = sys.decay_rate_and_omega();
+    let rho_floor = (-sigma * period).exp();
+    // Envelope window: at least one transient oscillation (2π/ω_ref) and 2 periods.
+    let win = ((w / w_ref.max(1e-300)).ceil() as usize + 1).clamp(2, 64);
+    let min_periods = opts.min_periods.max(2 * win + 1);
+    let f = |t: f64, x: &[f64; N]| sys.rhs(a, w, t, x);
+    let atol = sys.atol(a, w, opts.rtol);
+    let base = sys.base_unit();
+    let mut out = Steady {
+        x_end: x0,
+        peak_abs: [0.0; N],
+        peak_stroke: (0.0, 0),
+        samples: Vec::new(),
+        outcome: PointOutcome::NotConverged,
+        steps: 0,
+        periods: 0,
+    };
+    let Some(mut rk) = Dopri5::new(&f, 0.0, x0, period / 40.0, opts.rtol, atol) else {
+        out.outcome = PointOutcome::StrokeExceeded;
+        return out;
+    };
+    let mut prev: Vec<[f64; N]> = Vec::new();
+    let mut cur: Vec<[f64; N]> = Vec::with_capacity(ns);
+    let mut diffs: Vec<f64> = Vec::new();
+    for n in 0..opts.max_periods {
+        let t0 = n as f64 * period;
+        let t1 = (n + 1) as f64 * period;
+        cur.clear();
+        let mut k = 1;
+        let mut stroke = (0.0f64, 0usize);
+        let sample_t = |k: usize| if k == ns { t1 } else { t0 + period * k as f64 / ns as f64 };
+        while k <= ns {
+            let dense = match rk.step(&f, t1) {
+                Ok(d) => d,
+                Err(StepFailure::OutOfDomain) => {
+                    out.outcome = PointOutcome::StrokeExceeded;
+                    out.steps = rk.accepted;
+                    out.periods = n;
+                    return out;
+                }
+            };
+            if with_stroke_limit && sys.stroke_exceeded(&rk.x).is_some() {
+                out.outcome = PointOutcome::StrokeExceeded;
+                out.peak_stroke = sys.max_stroke(&rk.x);
+                out.steps = rk.accepted;
+                out.periods = n;
+                return out;
+            }
+            // Samples inside this step (the step ends exactly on t1, the last sample).
+            while k <= ns && sample_t(k) <= rk.t {
+                let xs = if k == ns { rk.x } else { dense.at(sample_t(k)) };
+                if with_stroke_limit && sys.stroke_exceeded(&xs).is_some() {
+                    out.outcome = PointOutcome::StrokeExceeded;
+                    out.peak_stroke = sys.max_stroke(&xs);
+                    out.steps = rk.accepted;
+                    out.periods = n;
+                    return out;
+                }
+                let st = sys.max_stroke(&xs);
+                if st.0 > stroke.0 {
+                    stroke = st;
+                }
+                cur.push(xs);
+                k += 1;
+            }
+        }
+        out.periods = n + 1;
+        out.peak_stroke = stroke;
+        if !prev.is_empty() {
+            // Largest change of the displacement waveform between successive periods.
+            let mut d = 0.0f64;
+            for (p, c) in prev.iter().zip(cur.iter()) {
+                for i in 0..dofs {
+                    d = d.max((p[i] - c[i]).abs());
+                }
+            }
+            diffs.push(d);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+        // Peaks of the absolute motion over this period: relative + base a sin(w t).
+        let mut scale = 0.0f64;
+        for i in 0..dofs {
+            let sig: Vec<f64> = prev
+                .iter()
+                .enumerate()
+                .map(|(j, x)| x[i] + base[i] * a * (TWO_PI * (j + 1) as f64 / ns as f64).sin())
+                .collect();
+            out.peak_abs[i] = periodic_peak(&sig);
+            let rel = prev.iter().fold(0.0f64, |m, x| m.max(x[i].abs()));
+            scale = scale.max(out.peak_abs[i]).max(1e-3 * rel);
+        }
+        let m = diffs.len();
+        if n + 1 >= min_periods && m >= 2 * win {
+            let env_now = diffs[m - win..].iter().cloned().fold(0.0, f64::max);
+            let env_before = diffs[m - 2 * win..m - win].iter().cloned().fold(0.0, f64::max);
+            let noise = 50.0 * opts.rtol * prev.iter().flat_map(|x| x[..dofs].iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+            let rho = if env_before > 0.0 {
+                (env_now / env_before).powf(1.0 / win as f64).max(rho_floor)
+            } else {
+                rho_floor
+            };
+            let remaining = if rho < 1.0 { env_now * rho / (1.0 - rho) } else { f64::INFINITY };
+            if env_now <= noise || remaining <= opts.steady_tolerance * scale {
+                out.outcome = PointOutcome::Converged;
+                break;
+            }
+        }
+    }
+    out.x_end = rk.x;
+    out.samples = prev;
+    out.steps = rk.accepted;
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1 DOF
+// ---------------------------------------------------------------------------------------------
+
+/// The 1-DOF isolator in the relative coordinate: state `[y, ẏ]`.
+struct One<'a> {
+    osc: &'a Oscillator1,
+    k0: f64,
+}
+
+impl BaseExcited<2> for One<'_> {
+    #[inline]
+    fn rhs(&self, a: f64, w: f64, t: f64, x: &[f64; 2]) -> Option<[f64; 2]> {
+        let o = self.osc;
+        let mut f = o.element.force_n(x[0])?;
+        if let Some(es) = &o.end_stop {
+            f += es.force_and_stiffness(x[0]).0;
+        }
+        // m ÿ = m A Ω² sin Ωt − c ẏ − F(y)   (model.rs, DESIGN.md sign)
+        Some([x[1], a * w * w * (w * t).sin() - (o.damping_n_s_per_m * x[1] + f) / o.mass_kg])
+    }
+    fn stroke_exceeded(&self, x: &[f64; 2]) -> Option<usize> {
+        let lim = if self.osc.end_stop.is_some() {
+            // With end stops the contact spring acts; only the mechanism's own domain limits.
+            self.osc.element.domain_limit_m()
+        } else {
+            self.osc.stroke_limit_m
+        };
+        (x[0].abs() >= lim).then_some(0)
+    }
+    fn max_stroke(&self, x: &[f64; 2]) -> (f64, usize) {
+        (x[0].abs(), 0)
+    }
+    fn base_unit(&self) -> [f64; 2] {
+        [1.0, 0.0]
+    }
+    fn decay_rate_and_omega(&self) -> (f64, f64) {
+        let o = self.osc;
+        (o.damping_n_s_per_m / (2.0 * o.mass_kg), (self.k0.max(0.0) / o.mass_kg).sqrt())
+    }
+    fn atol(&self, a: f64, w: f64, rtol: f64) -> [f64; 2] {
+        [rtol * a, rtol * a * w]
+    }
+    fn dofs(&self) -> usize {
+        1
+    }
+}
+
+/// Linearised (k(0)) steady state at phase 0 in the relative coordinate: `y = Im(Y e^{iΩt})`,
+/// `Y = m A Ω² / (k0 − mΩ² + i c Ω)`. The starting guess of a sweep's first point.
+fn linear_start_1dof(osc: &Oscillator1, k0: f64, a: f64, w: f64) -> [f64; 2] {
+    let m = osc.mass_kg;
+    let y = Complex::new(m * a * w * w, 0.0) / Complex::new(k0 - m * w * w, osc.damping_n_s_per_m * w);
+    if y.re.is_finite() && y.im.is_finite() && y.im.abs() < 0.9 * osc.stroke_limit_m {
+        [y.im, w * y.re]
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// Moves a relative state at phase 0 from frequency `w_old` to `w_new`: the absolute motion
+/// `z(0) = y(0)` is kept and the absolute velocity scales with the frequency (the periodic
+/// orbit changes slowly *in phase*), so the new point starts close to its own orbit.
+fn carry_over<const N: usize>(x: &[f64; N], dofs: usize, base: &[f64; N], a: f64, w_old: f64, w_new: f64) -> [f64; N] {
+    let mut out = *x;
+    for i in 0..dofs {
+        let v_abs = x[dofs + i] + base[i] * a * w_old;
+        out[dofs + i] = v_abs * (w_new / w_old) - base[i] * a * w_new;
+    }
+    out
+}
+
+/// Order in which a sweep visits the grid.
+fn visit_order(frequencies_hz: &[f64], dir: SweepDirection) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..frequencies_hz.len()).collect();
+    idx.sort_by(|&i, &j| frequencies_hz[i].total_cmp(&frequencies_hz[j]));
+    if dir == SweepDirection::Down {
+        idx.reverse();
+    }
+    idx
+}
+
+/// Frequency sweep of the 1-DOF isolator at base amplitude `base_amplitude_m` (thesis
+/// §4.2.3.1). Points are returned in ascending frequency order whatever the direction. A
+/// point whose relative motion reaches the stroke limit is `stroke_exceeded` (no
+/// transmissibility) and the next point restarts from rest relative to the deck. Checks
+/// `ctl` between points; progress is reported by the caller (see [`sweep_1dof_with`]).
+pub fn sweep_1dof(
+    osc: &Oscillator1,
+    base_amplitude_m: f64,
+    frequencies_hz: &[f64],
+    dir: SweepDirection,
+    opts: &TimeDomainOptions,
+    ctl: &dyn Control,
+) -> Result<Vec<CurvePoint>, AnalysisError> {
+    sweep_1dof_with(osc, base_amplitude_m, frequencies_hz, dir, opts, ctl, &|| {})
+}
+
+/// [`sweep_1dof`] with a callback after every point (progress accounting across curves).
+pub fn sweep_1dof_with(
+    osc: &Oscillator1,
+    base_amplitude_m: f64,
+    frequencies_hz: &[f64],
+    dir: SweepDirection,
+    opts: &TimeDomainOptions,
+    ctl: &dyn Control,
+    on_point: &(dyn Fn() + Sync),
+) -> Result<Vec<CurvePoint>, AnalysisError> {
+    let k0 = osc.element.stiffness_n_per_m(0.0).unwrap_or(0.0);
+    let sys = One { osc, k0 };
+    let a = base_amplitude_m;
+    let mut pts: Vec<Option<CurvePoint>> = vec![None; frequencies_hz.len()];
+    let mut state: Option<([f64; 2], f64)> = None;
+    for i in visit_order(frequencies_hz, dir) {
+        if ctl.is_cancelled() {
+            return Err(AnalysisError::Cancelled);
+        }
+        let f_hz = frequencies_hz[i];
+        let w = TWO_PI * f_hz;
+        if !(w > 0.0) {
+            // 0 Hz: the payload follows the static base exactly (T = 1, no relative motion).
+            pts[i] = Some(CurvePoint {
+                frequency_hz: f_hz,
+                response_amplitude_m: Some(a),
+                transmissibility: Some(1.0),
+                relative_stroke_m: Some(0.0),
+                stable: Some(true),
+                converged: true,
+                outcome: PointOutcome::Converged,
+            });
+            on_point();
+            continue;
+        }
+        let x0 = match state {
+            Some((x, w_old)) => carry_over(&x, 1, &sys.base_unit(), a, w_old, w),
+            None => linear_start_1dof(osc, k0, a, w),
+        };
+        let s = steady_state(&sys, a, w, x0, opts, true);
+        let p = match s.outcome {
+            PointOutcome::StrokeExceeded => {
+                state = Some(([0.0, 0.0], w)); // restart from rest (relative to the deck)
+                CurvePoint {
+                    frequency_hz: f_hz,
+                    response_amplitude_m: None,
+                    transmissibility: None,
+                    relative_stroke_m: Some(s.peak_stroke.0),
+                    stable: None,
+                    converged: false,
+                    outcome: PointOutcome::StrokeExceeded,
+                }
+            }
+            outcome => {
+                state = Some((s.x_end, w));
+                let converged = outcome == PointOutcome::Converged;
+                CurvePoint {
+                    frequency_hz: f_hz,
+                    response_amplitude_m: Some(s.peak_abs[0]),
+                    transmissibility: Some(s.peak_abs[0] / a),
+                    relative_stroke_m: Some(s.peak_stroke.0),
+                    // A time-domain steady state that persisted is stable by construction.
+                    stable: converged.then_some(true),
+                    converged,
+                    outcome,
+                }
+            }
+        };
+        pts[i] = Some(p);
+        on_point();
+    }
+    Ok(pts.into_iter().map(|p| p.expect("every grid point visited")).collect())
+}
+
+/// A 1-DOF oscillator from any restoring law, damping from a ratio at its k(0):
+/// `c = 2ζ√(m k(0))` (thesis eq. 79 with ζ = 0.03 by default).
+pub fn oscillator_with_damping_ratio(
+    mass_kg: f64,
+    element: Arc<dyn Restoring>,
+    damping_ratio: f64,
+    stroke_limit_m: f64,
+) -> Oscillator1 {
+    let k0 = element.stiffness_n_per_m(0.0).unwrap_or(0.0).max(0.0);
+    Oscillator1 {
+        mass_kg,
+        damping_n_s_per_m: 2.0 * damping_ratio * (mass_kg * k0).sqrt(),
+        element,
+        stroke_limit_m,
+        end_stop: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// DP5 on a forced linear oscillator with a closed-form solution: x'' + 2ζω x' + ω² x =
+    /// sin(Ω t), x(0) = x'(0) = 0, integrated to t = 20 with rtol 1e-10. A wrong node time
+    /// c_i in a stage (the ode_solvers bug) shows as an O(h) error ~1e-3; correct stages give
+    /// ~1e-9. Tolerance 1e-7 (absolute, solution of order 1).
+    #[test]
+    fn dopri5_forced_linear_oscillator_closed_form() {
+        let (z, om, big) = (0.05f64, 2.0f64, 3.0f64);
+        let f = |t: f64, x: &[f64; 2]| Some([x[1], (big * t).sin() - 2.0 * z * om * x[1] - om * om * x[0]]);
+        // Closed form: particular X sin(Ωt − φ) + homogeneous fitted to the initial state.
+        let den = Complex::new(om * om - big * big, 2.0 * z * om * big);
+        let xp = Complex::new(1.0, 0.0) / den; // x_p = Im(xp e^{iΩt})
+        let wd = om * (1.0 - z * z).sqrt();
+        let (x0p, v0p) = (xp.im, big * xp.re);
+        let (c1, c2) = (-x0p, (-v0p + z * om * (-x0p)) / wd);
+        let exact = |t: f64| {
+            let e = (-z * om * t).exp();
+            (xp * Complex::new(0.0, big * t).exp()).im + e * (c1 * (wd * t).cos() + c2 * (wd * t).sin())
+        };
+        let mut rk = Dopri5::new(&f, 0.0, [0.0, 0.0], 0.01, 1e-10, [1e-12, 1e-12]).unwrap();
+        let mut worst = 0.0f64;
+        let mut dense_worst = 0.0f64;
+        while rk.t < 20.0 {
+            let d = rk.step(&f, 20.0).unwrap();
+            worst = worst.max((rk.x[0] - exact(rk.t)).abs());
+            let tm = d.t_old + 0.37 * d.h;
+            dense_worst = dense_worst.max((d.at(tm)[0] - exact(tm)).abs());
+        }
+        assert!(worst < 1e-7, "step-end error {worst}");
+        // The 4th-order dense output of DOPRI5 is accurate to the step tolerance too.
+        assert!(dense_worst < 1e-7, "dense-output error {dense_worst}");
+    }
+
+    #[test]
+    fn periodic_peak_refines_a_sampled_sine() {
+        let n = 64;
+        let s: Vec<f64> = (0..n).map(|k| 2.0 * (TWO_PI * k as f64 / n as f64 + 0.3).sin()).collect();
+        // 2e-6: parabolic refinement error of a sinusoid at 64 samples/period is ~(π/64)^4/… .
+        assert!((periodic_peak(&s) - 2.0).abs() < 2e-6 * 2.0, "{}", periodic_peak(&s));
+    }
+}

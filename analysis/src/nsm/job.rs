@@ -1,0 +1,433 @@
+//! The `nsm_sizing` job: input parsing, per-isolator or per-mount sizing, the report.
+//!
+//! Input (one isolator):
+//! `{mass_kg, target_frequency_hz, main_stiffness_n_per_m | allowable_static_deflection_m,
+//!   bar_length_m | max_deflection_ratio, secondary_stiffness_n_per_m, stroke_m, variant?}`.
+//! For a cabin, `cabin` replaces `mass_kg`: each mount is sized for its own share of the
+//! weight from the modal analysis' statics. Instead of `target_frequency_hz`, an existing
+//! mechanism is evaluated from `preload_compression_m` (spring-preloaded) or `preload_n`
+//! (constant preload) with `main_stiffness_n_per_m` and `bar_length_m`.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+use super::sizing::{self, BarLength, MainSpring, NsmSizing, SizingRequest, Variant};
+use super::{ConstantPreloadNsm, Mechanism, SpringPreloadedNsm};
+use crate::cabin::Cabin;
+use crate::error::{from_value, Errors, InputError};
+use crate::plot::VEGA_LITE_SCHEMA;
+use crate::report::{Plot, Report};
+use crate::{AnalysisError, Control, STANDARD_GRAVITY_M_PER_S2};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NsmSizingInput {
+    #[serde(default)]
+    cabin: Option<Value>,
+    #[serde(default)]
+    mass_kg: Option<f64>,
+    #[serde(default)]
+    target_frequency_hz: Option<f64>,
+    #[serde(default)]
+    main_stiffness_n_per_m: Option<f64>,
+    #[serde(default)]
+    allowable_static_deflection_m: Option<f64>,
+    #[serde(default)]
+    bar_length_m: Option<f64>,
+    #[serde(default)]
+    max_deflection_ratio: Option<f64>,
+    #[serde(default)]
+    secondary_stiffness_n_per_m: Option<f64>,
+    #[serde(default)]
+    preload_compression_m: Option<f64>,
+    #[serde(default)]
+    preload_n: Option<f64>,
+    stroke_m: f64,
+    #[serde(default)]
+    variant: Variant,
+}
+
+/// What the job does, once parsed.
+#[derive(Debug, Clone)]
+enum Task {
+    /// Size one isolator.
+    Size(SizingRequest),
+    /// Evaluate a given mechanism.
+    Evaluate { mech: Mechanism, mass_kg: f64, stroke_m: f64 },
+    /// Size every mount of a cabin from its static load.
+    Cabin { cabin: Box<Cabin>, template: SizingRequest },
+}
+
+fn positive(errs: &mut Errors, field: &str, v: Option<f64>) {
+    if let Some(x) = v {
+        let p = format!("/{field}");
+        if errs.finite(&p, x) && x <= 0.0 {
+            errs.push(p, "must be > 0");
+        }
+    }
+}
+
+fn parse(input: &Value) -> Result<Task, InputError> {
+    let i: NsmSizingInput = from_value(input, "")?;
+    let mut errs = Errors::default();
+    for (name, v) in [
+        ("mass_kg", i.mass_kg),
+        ("target_frequency_hz", i.target_frequency_hz),
+        ("main_stiffness_n_per_m", i.main_stiffness_n_per_m),
+        ("allowable_static_deflection_m", i.allowable_static_deflection_m),
+        ("bar_length_m", i.bar_length_m),
+        ("secondary_stiffness_n_per_m", i.secondary_stiffness_n_per_m),
+        ("stroke_m", Some(i.stroke_m)),
+    ] {
+        positive(&mut errs, name, v);
+    }
+    for (name, v) in [("preload_compression_m", i.preload_compression_m), ("preload_n", i.preload_n)] {
+        if let Some(x) = v {
+            let p = format!("/{name}");
+            if errs.finite(&p, x) && x < 0.0 {
+                errs.push(p, "must be ≥ 0");
+            }
+        }
+    }
+    if let Some(r) = i.max_deflection_ratio {
+        if errs.finite("/max_deflection_ratio", r) && !(r > 0.0 && r < 1.0) {
+            errs.push("/max_deflection_ratio", "|z|/L limit must be in (0, 1): the mechanism is singular at |z| = L");
+        }
+    }
+    match (&i.cabin, i.mass_kg) {
+        (Some(_), Some(_)) => errs.push("/mass_kg", "give either cabin (sized per mount from its static loads) or mass_kg, not both"),
+        (None, None) => errs.push("/mass_kg", "required: the mass carried by the isolator (or a cabin, sized per mount)"),
+        _ => {}
+    }
+    match (i.main_stiffness_n_per_m, i.allowable_static_deflection_m) {
+        (Some(_), Some(_)) => errs.push(
+            "/allowable_static_deflection_m",
+            "give either main_stiffness_n_per_m or allowable_static_deflection_m, not both",
+        ),
+        (None, None) => errs.push(
+            "/main_stiffness_n_per_m",
+            "required: the main spring k1, or allowable_static_deflection_m to derive it (k1 = m g / δ)",
+        ),
+        _ => {}
+    }
+    if i.bar_length_m.is_some() && i.max_deflection_ratio.is_some() {
+        errs.push("/max_deflection_ratio", "give either bar_length_m or max_deflection_ratio, not both");
+    }
+    let preload_given = match i.variant {
+        Variant::SpringPreloaded => {
+            if i.preload_n.is_some() {
+                errs.push("/preload_n", "the spring-preloaded variant takes preload_compression_m (P = k2 Ls); preload_n is for variant constant_preload");
+            }
+            if i.secondary_stiffness_n_per_m.is_none() {
+                errs.push("/secondary_stiffness_n_per_m", "required for the spring-preloaded variant: the preload spring rate k2 of each bar");
+            }
+            i.preload_compression_m.is_some()
+        }
+        Variant::ConstantPreload => {
+            if i.preload_compression_m.is_some() {
+                errs.push("/preload_compression_m", "the constant-preload variant has no preload spring; give preload_n");
+            }
+            if i.secondary_stiffness_n_per_m.is_some() {
+                errs.push("/secondary_stiffness_n_per_m", "the constant-preload variant has no preload spring");
+            }
+            i.preload_n.is_some()
+        }
+    };
+    let preload_field = match i.variant {
+        Variant::SpringPreloaded => "/preload_compression_m",
+        Variant::ConstantPreload => "/preload_n",
+    };
+    match (i.target_frequency_hz.is_some(), preload_given) {
+        (true, true) => errs.push(preload_field, "give either target_frequency_hz (sizing) or the preload (evaluation of an existing mechanism), not both"),
+        (false, false) => errs.push("/target_frequency_hz", "required: the target isolation frequency (or the preload, to evaluate an existing mechanism)"),
+        (false, true) => {
+            if i.cabin.is_some() {
+                errs.push(preload_field, "a cabin is sized from a target frequency; to evaluate its NSM mounts use the modal or nonlinear_transmissibility analyses");
+            }
+            if i.main_stiffness_n_per_m.is_none() {
+                errs.push("/main_stiffness_n_per_m", "evaluating a mechanism needs its main spring k1");
+            }
+            if i.bar_length_m.is_none() {
+                errs.push("/bar_length_m", "evaluating a mechanism needs its bar length");
+            }
+        }
+        (true, false) => {}
+    }
+    // Parse the cabin even when the rest has errors, so every problem is named in one pass.
+    let cabin = match &i.cabin {
+        Some(v) => match Cabin::from_json(v, "/cabin") {
+            Ok(c) => Some(c),
+            Err(e) => {
+                errs.0.extend(e.errors);
+                None
+            }
+        },
+        None => None,
+    };
+    errs.into_result()?;
+
+    let main_spring = match (i.main_stiffness_n_per_m, i.allowable_static_deflection_m) {
+        (Some(k), _) => MainSpring::Stiffness(k),
+        (None, Some(d)) => MainSpring::AllowableStaticDeflection(d),
+        (None, None) => unreachable!("checked above"),
+    };
+    let bar_length = match (i.bar_length_m, i.max_deflection_ratio) {
+        (Some(l), _) => BarLength::Given(l),
+        (None, r) => BarLength::MaxDeflectionRatio(r.unwrap_or(sizing::DEFAULT_MAX_DEFLECTION_RATIO)),
+    };
+    if let Some(f) = i.target_frequency_hz {
+        let template = SizingRequest {
+            mass_kg: i.mass_kg.unwrap_or(0.0),
+            target_frequency_hz: f,
+            main_spring,
+            bar_length,
+            variant: i.variant,
+            secondary_stiffness_n_per_m: i.secondary_stiffness_n_per_m,
+            stroke_m: i.stroke_m,
+        };
+        return Ok(match cabin {
+            Some(c) => Task::Cabin { cabin: Box::new(c), template },
+            None => {
+                sizing::design(&template).map_err(|e| InputError::new(format!("/{}", e.field), e.detail))?;
+                Task::Size(template)
+            }
+        });
+    }
+    let (k1, l) = (i.main_stiffness_n_per_m.unwrap_or(0.0), i.bar_length_m.unwrap_or(0.0));
+    let mech = match i.variant {
+        Variant::SpringPreloaded => Mechanism::SpringPreloaded(SpringPreloadedNsm {
+            main_stiffness_n_per_m: k1,
+            secondary_stiffness_n_per_m: i.secondary_stiffness_n_per_m.unwrap_or(0.0),
+            bar_length_m: l,
+            preload_compression_m: i.preload_compression_m.unwrap_or(0.0),
+        }),
+        Variant::ConstantPreload => Mechanism::ConstantPreload(ConstantPreloadNsm {
+            main_stiffness_n_per_m: k1,
+            preload_n: i.preload_n.unwrap_or(0.0),
+            bar_length_m: l,
+        }),
+    };
+    Ok(Task::Evaluate { mech, mass_kg: i.mass_kg.unwrap_or(0.0), stroke_m: i.stroke_m })
+}
+
+/// Checks an `nsm_sizing` input without computing the report (parse only; for a cabin the
+/// statics are solved too, since a mount in tension cannot be sized).
+pub fn validate(input: &Value) -> Result<(), InputError> {
+    match parse(input)? {
+        Task::Cabin { cabin, template } => cabin_sizing(&cabin, &template).map(|_| ()),
+        _ => Ok(()),
+    }
+}
+
+/// One mount of a cabin-wide sizing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct MountSizing {
+    pub name: String,
+    /// Vertical static load of the mount from the modal analysis' statics [N].
+    pub static_load_n: f64,
+    /// Mass this mount carries, load / g [kg].
+    pub mass_kg: f64,
+    pub sizing: NsmSizing,
+}
+
+/// Result of a cabin-wide sizing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct CabinNsmSizing {
+    pub cabin_mass_kg: f64,
+    pub target_frequency_hz: f64,
+    pub mounts: Vec<MountSizing>,
+}
+
+/// The `nsm_sizing` kind's result: one isolator, or every mount of a cabin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(untagged)]
+pub enum NsmSizingResult {
+    Isolator(NsmSizing),
+    Cabin(CabinNsmSizing),
+}
+
+fn cabin_sizing(cabin: &Cabin, template: &SizingRequest) -> Result<(CabinNsmSizing, Vec<String>), InputError> {
+    let statics = crate::modal::statics(cabin)?;
+    let mut errs = Errors::default();
+    let mut mounts = Vec::with_capacity(statics.len());
+    let mut warnings = Vec::new();
+    for (i, st) in statics.iter().enumerate() {
+        let load = st.static_load_n[2];
+        if load.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            errs.push(
+                format!("/cabin/mounts/{i}"),
+                format!("mount `{}` carries no weight ({load:.3} N under gravity): an NSM cannot be sized for it", st.name),
+            );
+            continue;
+        }
+        let mass = load / STANDARD_GRAVITY_M_PER_S2;
+        let req = SizingRequest { mass_kg: mass, ..*template };
+        match sizing::design(&req) {
+            Ok(mech) => {
+                let (s, w) = sizing::evaluate(&mech, mass, req.stroke_m, Some(req.target_frequency_hz));
+                warnings.extend(w.into_iter().map(|w| format!("mount `{}`: {w}", st.name)));
+                mounts.push(MountSizing { name: st.name.clone(), static_load_n: load, mass_kg: mass, sizing: s });
+            }
+            Err(e) => errs.push(format!("/{}", e.field), format!("mount `{}` ({mass:.3} kg): {}", st.name, e.detail)),
+        }
+    }
+    errs.into_result()?;
+    Ok((
+        CabinNsmSizing { cabin_mass_kg: cabin.mass_kg, target_frequency_hz: template.target_frequency_hz, mounts },
+        warnings,
+    ))
+}
+
+/// Runs the `nsm_sizing` job.
+pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
+    let task = parse(input)?;
+    if ctl.is_cancelled() {
+        return Err(AnalysisError::Cancelled);
+    }
+    let (result, mut warnings, summary, plots) = match task {
+        Task::Size(req) => {
+            let mech = sizing::design(&req).map_err(|e| InputError::new(format!("/{}", e.field), e.detail))?;
+            let (s, w) = sizing::evaluate(&mech, req.mass_kg, req.stroke_m, Some(req.target_frequency_hz));
+            let summary = isolator_summary(&s, None);
+            let plots = curve_plots(&[("isolator".to_string(), &s)]);
+            (NsmSizingResult::Isolator(s), w, summary, plots)
+        }
+        Task::Evaluate { mech, mass_kg, stroke_m } => {
+            let (s, w) = sizing::evaluate(&mech, mass_kg, stroke_m, None);
+            let summary = isolator_summary(&s, None);
+            let plots = curve_plots(&[("isolator".to_string(), &s)]);
+            (NsmSizingResult::Isolator(s), w, summary, plots)
+        }
+        Task::Cabin { cabin, template } => {
+            let (r, w) = cabin_sizing(&cabin, &template)?;
+            let mut summary = format!(
+                "{}NSM sizing of {} mounts for {:.2} Hz from the cabin's static loads ({:.0} kg in total).",
+                cabin.name.as_ref().map(|n| format!("{n}: ")).unwrap_or_default(),
+                r.mounts.len(),
+                template.target_frequency_hz,
+                cabin.mass_kg
+            );
+            for m in &r.mounts {
+                summary.push(' ');
+                summary.push_str(&isolator_summary(&m.sizing, Some(&m.name)));
+            }
+            let series: Vec<(String, &NsmSizing)> = r.mounts.iter().map(|m| (m.name.clone(), &m.sizing)).collect();
+            let plots = curve_plots(&series);
+            let mut warnings = cabin.warnings.clone();
+            warnings.extend(w);
+            (NsmSizingResult::Cabin(r), warnings, summary, plots)
+        }
+    };
+    warnings.push(format!("model assumption — preload springs {}", sizing::PRELOAD_SPRING_MODEL));
+    ctl.progress(1.0);
+    Ok(Report {
+        kind: "nsm_sizing".into(),
+        input_hash: String::new(),
+        summary,
+        result: serde_json::to_value(&result).expect("finite numbers serialise"),
+        plots,
+        warnings,
+    })
+}
+
+fn mm(x: f64) -> String {
+    format!("{:.1} mm", x * 1e3)
+}
+
+fn isolator_summary(s: &NsmSizing, mount: Option<&str>) -> String {
+    let who = mount.map(|m| format!("Mount `{m}` ({:.1} kg)", s.mass_kg)).unwrap_or_else(|| format!("{:.3} kg", s.mass_kg));
+    let target = match s.target_frequency_hz {
+        Some(f) => format!("sized for {f:.3} Hz: k_req = {:.4e} N/m", s.required_stiffness_n_per_m),
+        None => format!("evaluated: k(0) = {:.4e} N/m", s.stiffness_at_zero_n_per_m),
+    };
+    let preload = match (s.preload_compression_m, s.secondary_stiffness_n_per_m) {
+        (Some(ls), Some(k2)) => format!(
+            "preload P = {:.4e} N from k2 = {k2:.4e} N/m compressed Ls = {}",
+            s.preload_n,
+            mm(ls)
+        ),
+        _ => format!("constant preload P = {:.4e} N", s.preload_n),
+    };
+    let iso = s
+        .isolation_frequency_hz
+        .map(|f| format!("{f:.3} Hz"))
+        .unwrap_or_else(|| "none (k(0) ≤ 0, unstable)".into());
+    let lin = s
+        .linear_spring_static_deflection_m
+        .map(|d| format!(" (a linear spring of the same frequency would sag {})", mm(d)))
+        .unwrap_or_default();
+    let doubled = s
+        .doubled_stiffness_deflection_m
+        .map(|d| format!(", the stiffness doubles at ±{}", mm(d)))
+        .unwrap_or_default();
+    let payload: Vec<String> = s
+        .payload_sensitivity
+        .iter()
+        .map(|p| match (p.equilibrium_shift_m, p.isolation_frequency_hz) {
+            (Some(z), Some(f)) => format!("{:.0} % payload moves it {:+.1} mm to {f:.3} Hz", p.payload_factor * 100.0, z * 1e3),
+            _ => format!("{:.0} % payload has no stable equilibrium", p.payload_factor * 100.0),
+        })
+        .collect();
+    format!(
+        "{who} {target}; main spring k1 = {:.4e} N/m ({:.3} Hz alone, static deflection {}{lin}); NSM k_NSM = {:.4e} N/m with bars L = {}, {preload}; isolation frequency {iso}. Linear (±10 %) within ±{}{doubled}; {}.",
+        s.main_stiffness_n_per_m,
+        s.main_spring_frequency_hz,
+        mm(s.static_deflection_m),
+        s.nsm_stiffness_n_per_m,
+        mm(s.bar_length_m),
+        mm(s.linear_range_m),
+        payload.join(", ")
+    )
+}
+
+/// F(z) and k(z) over the stroke, one series per isolator/mount, with the ±linear range marked.
+fn curve_plots(series: &[(String, &NsmSizing)]) -> Vec<Plot> {
+    let mut values = Vec::new();
+    let mut ranges = Vec::new();
+    for (name, s) in series {
+        for c in &s.curve {
+            values.push(json!({
+                "series": name, "deflection_mm": c.deflection_m * 1e3, "force_n": c.force_n,
+                "nsm_force_n": c.nsm_force_n, "stiffness_n_per_m": c.stiffness_n_per_m
+            }));
+        }
+        let r = s.linear_range_m.min(s.stroke_m);
+        ranges.push(json!({"series": name, "from_mm": -r * 1e3, "to_mm": r * 1e3}));
+    }
+    let chart = |name: &str, title: &str, field: &str, y_title: &str| Plot {
+        name: name.into(),
+        title: title.into(),
+        spec: json!({
+            "$schema": VEGA_LITE_SCHEMA,
+            "title": title,
+            "width": 560, "height": 320,
+            "layer": [
+                {
+                    "data": {"values": ranges},
+                    "mark": {"type": "rect", "opacity": 0.12},
+                    "encoding": {
+                        "x": {"field": "from_mm", "type": "quantitative"},
+                        "x2": {"field": "to_mm"},
+                        "color": {"field": "series", "type": "nominal", "title": null}
+                    }
+                },
+                {
+                    "data": {"values": values},
+                    "mark": {"type": "line", "tooltip": true},
+                    "encoding": {
+                        "x": {"field": "deflection_mm", "type": "quantitative", "title": "deflection z from the loaded position [mm] (shaded: linear range ±10 %)"},
+                        "y": {"field": field, "type": "quantitative", "title": y_title},
+                        "color": {"field": "series", "type": "nominal", "title": null}
+                    }
+                }
+            ]
+        }),
+    };
+    vec![
+        chart("nsm_force", "NSM: total force F(z) (thesis eq. 69)", "force_n", "force F [N]"),
+        chart("nsm_stiffness", "NSM: total stiffness k(z) (thesis eq. 71)", "stiffness_n_per_m", "stiffness dF/dz [N/m]"),
+    ]
+}

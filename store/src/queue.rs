@@ -1,0 +1,291 @@
+//! The job queue (worker side), after River/Oban: the job row is the truth.
+//!
+//! - [`Store::claim`]: one `UPDATE … WHERE id IN (SELECT … ORDER BY priority, run_at, id
+//!   LIMIT n) RETURNING …` sets the worker, `attempt + 1` and the lease.
+//! - [`Store::heartbeat`]: progress + lease renewal, fenced on `(locked_by, attempt)`; tells the
+//!   worker whether it still holds the lease and whether cancellation was requested.
+//! - [`Store::finish`]: completions, failures and cancellations, each fenced, in one
+//!   `BEGIN IMMEDIATE` transaction per batch; a success inserts its report in that same
+//!   transaction, so a report exists exactly once.
+//! - [`Store::rescue_expired`]: expired leases back to queued with backoff (or failed).
+
+use sqlx::Row;
+
+use crate::{begin_immediate, now_ms, retry_busy, Result, Store};
+
+/// The fence of one claimed attempt: only this `(job, worker, attempt)` may write the result.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Lease {
+    pub job_id: String,
+    pub worker_id: String,
+    pub attempt: i64,
+}
+
+/// A job handed to a worker by [`Store::claim`].
+#[derive(Debug, Clone)]
+pub struct Claimed {
+    pub lease: Lease,
+    pub kind: String,
+    pub input: serde_json::Value,
+    pub max_attempts: i64,
+}
+
+/// Answer of a heartbeat.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Heartbeat {
+    /// False when the lease was lost (rescued, released or the job finished elsewhere).
+    pub alive: bool,
+    pub cancel_requested: bool,
+}
+
+/// Backoff of retries: `base · 2^(attempt−1)` capped at `cap`, plus up to `base` of jitter.
+#[derive(Debug, Clone, Copy)]
+pub struct RescueSettings {
+    pub backoff_base_ms: i64,
+    pub backoff_cap_ms: i64,
+}
+
+impl Default for RescueSettings {
+    fn default() -> Self {
+        Self {
+            backoff_base_ms: 1_000,
+            backoff_cap_ms: 60_000,
+        }
+    }
+}
+
+/// The end of one attempt.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    Succeeded {
+        lease: Lease,
+        input_hash: String,
+        report_json: String,
+    },
+    /// `retryable`: back to the queue while attempts remain; otherwise failed at once
+    /// (input errors are not retryable).
+    Failed {
+        lease: Lease,
+        error: String,
+        retryable: bool,
+    },
+    /// The analysis stopped because cancellation was requested.
+    Cancelled { lease: Lease },
+    /// Graceful shutdown: back to the queue without spending the attempt.
+    Released { lease: Lease },
+}
+
+impl Outcome {
+    pub fn lease(&self) -> &Lease {
+        match self {
+            Outcome::Succeeded { lease, .. }
+            | Outcome::Failed { lease, .. }
+            | Outcome::Cancelled { lease }
+            | Outcome::Released { lease } => lease,
+        }
+    }
+}
+
+async fn event(
+    tx: &mut sqlx::SqliteConnection,
+    lease: &Lease,
+    event: &str,
+    detail: Option<&str>,
+    now: i64,
+) -> Result<()> {
+    sqlx::query(include_str!("../sql/event_insert.sql"))
+        .bind(&lease.job_id)
+        .bind(lease.attempt)
+        .bind(event)
+        .bind(&lease.worker_id)
+        .bind(detail)
+        .bind(now)
+        .execute(&mut *tx)
+        .await?;
+    Ok(())
+}
+
+impl Store {
+    /// Claims up to `n` due jobs for `worker_id`, leased for `lease_ms`.
+    pub async fn claim(&self, worker_id: &str, n: i64, lease_ms: i64) -> Result<Vec<Claimed>> {
+        let pool = &self.writer;
+        let rows = retry_busy(|| async {
+            Ok(sqlx::query(include_str!("../sql/queue_claim.sql"))
+                .bind(worker_id)
+                .bind(now_ms())
+                .bind(lease_ms)
+                .bind(n)
+                .fetch_all(pool)
+                .await?)
+        })
+        .await?;
+        let mut out = Vec::with_capacity(rows.len());
+        for row in rows {
+            let input: String = row.try_get("input")?;
+            out.push(Claimed {
+                lease: Lease {
+                    job_id: row.try_get("id")?,
+                    worker_id: worker_id.to_string(),
+                    attempt: row.try_get("attempt")?,
+                },
+                kind: row.try_get("kind")?,
+                input: serde_json::from_str(&input).map_err(|e| crate::StoreError::Corrupt(e.to_string()))?,
+                max_attempts: row.try_get("max_attempts")?,
+            });
+        }
+        // Claim order is the queue order (RETURNING has none of its own).
+        out.sort_by(|a, b| a.lease.job_id.cmp(&b.lease.job_id));
+        Ok(out)
+    }
+
+    /// Writes progress (monotone) and renews the lease until now + `lease_ms`, fenced.
+    pub async fn heartbeat(&self, lease: &Lease, progress: f64, lease_ms: i64) -> Result<Heartbeat> {
+        let pool = &self.writer;
+        let progress = if progress.is_finite() { progress.clamp(0.0, 1.0) } else { 0.0 };
+        let row: Option<i64> = retry_busy(|| async {
+            Ok(sqlx::query_scalar(include_str!("../sql/queue_heartbeat.sql"))
+                .bind(&lease.job_id)
+                .bind(&lease.worker_id)
+                .bind(lease.attempt)
+                .bind(progress)
+                .bind(now_ms() + lease_ms)
+                .fetch_optional(pool)
+                .await?)
+        })
+        .await?;
+        Ok(match row {
+            Some(c) => Heartbeat {
+                alive: true,
+                cancel_requested: c != 0,
+            },
+            None => Heartbeat {
+                alive: false,
+                cancel_requested: false,
+            },
+        })
+    }
+
+    /// Applies outcomes in one write transaction; each is fenced on its lease. Returns, per
+    /// outcome, whether it was applied (false: the lease had been lost, nothing written).
+    pub async fn finish(&self, outcomes: &[Outcome], retry: RescueSettings) -> Result<Vec<bool>> {
+        let pool = &self.writer;
+        retry_busy(|| async {
+            let now = now_ms();
+            let mut tx = begin_immediate(pool).await?;
+            let mut applied = Vec::with_capacity(outcomes.len());
+            for o in outcomes {
+                let l = o.lease();
+                let ok = match o {
+                    Outcome::Succeeded {
+                        input_hash,
+                        report_json,
+                        ..
+                    } => {
+                        let n = sqlx::query(include_str!("../sql/queue_succeed.sql"))
+                            .bind(&l.job_id)
+                            .bind(&l.worker_id)
+                            .bind(l.attempt)
+                            .bind(now)
+                            .execute(&mut *tx)
+                            .await?
+                            .rows_affected();
+                        if n == 1 {
+                            sqlx::query(include_str!("../sql/queue_report_insert.sql"))
+                                .bind(&l.job_id)
+                                .bind(input_hash)
+                                .bind(report_json)
+                                .bind(now)
+                                .execute(&mut *tx)
+                                .await?;
+                            event(&mut tx, l, "succeeded", None, now).await?;
+                        }
+                        n == 1
+                    }
+                    Outcome::Failed { error, retryable, .. } => {
+                        let status: Option<String> = sqlx::query_scalar(include_str!("../sql/queue_fail.sql"))
+                            .bind(&l.job_id)
+                            .bind(&l.worker_id)
+                            .bind(l.attempt)
+                            .bind(now)
+                            .bind(*retryable)
+                            .bind(error)
+                            .bind(retry.backoff_base_ms)
+                            .bind(retry.backoff_cap_ms)
+                            .fetch_optional(&mut *tx)
+                            .await?;
+                        if let Some(status) = &status {
+                            let ev = if status == "queued" { "retry" } else { "failed" };
+                            event(&mut tx, l, ev, Some(error), now).await?;
+                        }
+                        status.is_some()
+                    }
+                    Outcome::Cancelled { .. } => {
+                        let n = sqlx::query(include_str!("../sql/queue_cancelled.sql"))
+                            .bind(&l.job_id)
+                            .bind(&l.worker_id)
+                            .bind(l.attempt)
+                            .bind(now)
+                            .execute(&mut *tx)
+                            .await?
+                            .rows_affected();
+                        if n == 1 {
+                            event(&mut tx, l, "cancelled", None, now).await?;
+                        }
+                        n == 1
+                    }
+                    Outcome::Released { .. } => {
+                        let n = sqlx::query(include_str!("../sql/queue_release.sql"))
+                            .bind(&l.job_id)
+                            .bind(&l.worker_id)
+                            .bind(l.attempt)
+                            .bind(now)
+                            .execute(&mut *tx)
+                            .await?
+                            .rows_affected();
+                        if n == 1 {
+                            event(&mut tx, l, "released", Some("worker shut down"), now).await?;
+                        }
+                        n == 1
+                    }
+                };
+                applied.push(ok);
+            }
+            tx.commit().await?;
+            Ok(applied)
+        })
+        .await
+    }
+
+    /// Rescues jobs whose lease expired. Returns `(job_id, new_status)` of each.
+    pub async fn rescue_expired(&self, settings: RescueSettings) -> Result<Vec<(String, String)>> {
+        let pool = &self.writer;
+        retry_busy(|| async {
+            let now = now_ms();
+            let mut tx = begin_immediate(pool).await?;
+            let rows = sqlx::query(include_str!("../sql/queue_rescue.sql"))
+                .bind(now)
+                .bind(settings.backoff_base_ms)
+                .bind(settings.backoff_cap_ms)
+                .fetch_all(&mut *tx)
+                .await?;
+            let mut out = Vec::with_capacity(rows.len());
+            for row in &rows {
+                let lease = Lease {
+                    job_id: row.try_get("id")?,
+                    worker_id: row.try_get::<Option<String>, _>("locked_by")?.unwrap_or_default(),
+                    attempt: row.try_get("attempt")?,
+                };
+                let status: String = row.try_get("status")?;
+                let ev = match status.as_str() {
+                    "queued" => "retry",
+                    other => other,
+                };
+                event(&mut tx, &lease, ev, Some("lease expired"), now).await?;
+                out.push((lease.job_id, status));
+            }
+            tx.commit().await?;
+            Ok(out)
+        })
+        .await
+    }
+}
