@@ -69,11 +69,14 @@ pub fn from_value<T: serde::de::DeserializeOwned>(
             }
         }
         let msg = e.inner().to_string();
-        // serde reports an unknown field at its parent; point at the field itself.
+        // Make sure the pointer ends at the unknown field itself (serde_path_to_error usually
+        // includes it; older behaviour pointed at the parent).
         if let Some(rest) = msg.strip_prefix("unknown field `") {
             if let Some(name) = rest.split('`').next() {
-                pointer.push('/');
-                pointer.push_str(name);
+                let seg = format!("/{}", name.replace('~', "~0").replace('/', "~1"));
+                if !pointer.ends_with(&seg) {
+                    pointer.push_str(&seg);
+                }
             }
         }
         InputError::new(pointer, msg)

@@ -20,6 +20,7 @@ pub mod nsm;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod vessel;
 
 pub use control::{Control, NoControl};
 pub use error::{AnalysisError, FieldError, InputError};

@@ -1,11 +1,14 @@
 use clap::{Parser, Subcommand};
 
-/// deckvib worker: runs vibration-isolation analyses.
+/// deckvib worker: claims analysis jobs from the database and runs them (default), or runs one
+/// analysis offline (`analyze`).
 #[derive(Parser)]
-#[command(name = "deckvib-worker", version)]
+#[command(name = "deckvib-worker", version, args_conflicts_with_subcommands = true)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    #[command(flatten)]
+    worker: worker::WorkerArgs,
 }
 
 #[derive(Subcommand)]
@@ -22,9 +25,26 @@ enum Command {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Analyze { kind, input } => {
+        Some(Command::Analyze { kind, input }) => {
             let code = worker::analyze::analyze(&kind, &input, &mut std::io::stdout(), &mut std::io::stderr());
             std::process::ExitCode::from(code)
+        }
+        None => {
+            worker::init_tracing();
+            let rt = match tokio::runtime::Runtime::new() {
+                Ok(rt) => rt,
+                Err(e) => {
+                    eprintln!("deckvib-worker: cannot start the runtime: {e}");
+                    return std::process::ExitCode::from(1);
+                }
+            };
+            match rt.block_on(worker::run(cli.worker)) {
+                Ok(()) => std::process::ExitCode::SUCCESS,
+                Err(e) => {
+                    tracing::error!("deckvib-worker failed: {e:#}");
+                    std::process::ExitCode::from(1)
+                }
+            }
         }
     }
 }

@@ -2,6 +2,7 @@
 //! response of the NSM isolator (1 DOF) and of the cabin with NSMs as the vertical elements of
 //! its mounts (6 DOF) to harmonic base motion, by time integration (this crate's
 //! [`time_domain`]) or by continuation (part B's `continuation`, when present).
+pub mod continuation;
 pub mod model;
 pub mod time_domain;
 

@@ -304,6 +304,8 @@ pub(crate) struct Steady<const N: usize> {
     pub outcome: PointOutcome,
     pub steps: u64,
     pub periods: usize,
+    /// `d_n` per period: largest change of the displacement waveform from the period before.
+    pub period_changes: Vec<f64>,
 }
 
 /// Peak of |s| over a periodic sampled signal, refined by a parabola through the extreme
@@ -333,6 +335,9 @@ pub(crate) fn periodic_peak(s: &[f64]) -> f64 {
     }
 }
 
+/// Time constants 1/σ of the linear transient after which an unsteady point is given up.
+const BUDGET_TIME_CONSTANTS: f64 = 40.0;
+
 /// Runs one frequency point from the relative state `x0` at phase 0 to its steady state.
 pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     sys: &S,
@@ -350,6 +355,15 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     // Envelope window: at least one transient oscillation (2π/ω_ref) and 2 periods.
     let win = ((w / w_ref.max(1e-300)).ceil() as usize + 1).clamp(2, 64);
     let min_periods = opts.min_periods.max(2 * win + 1);
+    // Budget: a period-1 transient of the linearised system has decayed by e^-40 after 40
+    // time constants 1/σ; a point not steady by then is not approaching a period-1 orbit
+    // (subharmonic or quasi-periodic motion, or a multiplier ≈ 1 at a fold).
+    let budget = if sigma > 0.0 {
+        ((BUDGET_TIME_CONSTANTS / sigma / period).ceil() as usize).max(min_periods + 1)
+    } else {
+        opts.max_periods
+    };
+    let max_periods = opts.max_periods.min(budget);
     let f = |t: f64, x: &[f64; N]| sys.rhs(a, w, t, x);
     let atol = sys.atol(a, w, opts.rtol);
     let base = sys.base_unit();
@@ -361,6 +375,7 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
         outcome: PointOutcome::NotConverged,
         steps: 0,
         periods: 0,
+        period_changes: Vec::new(),
     };
     let Some(mut rk) = Dopri5::new(&f, 0.0, x0, period / 40.0, opts.rtol, atol) else {
         out.outcome = PointOutcome::StrokeExceeded;
@@ -369,7 +384,7 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     let mut prev: Vec<[f64; N]> = Vec::new();
     let mut cur: Vec<[f64; N]> = Vec::with_capacity(ns);
     let mut diffs: Vec<f64> = Vec::new();
-    for n in 0..opts.max_periods {
+    for n in 0..max_periods {
         let t0 = n as f64 * period;
         let t1 = (n + 1) as f64 * period;
         cur.clear();
@@ -456,6 +471,7 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     out.x_end = rk.x;
     out.samples = prev;
     out.steps = rk.accepted;
+    out.period_changes = diffs;
     out
 }
 
@@ -629,6 +645,58 @@ pub fn sweep_1dof_with(
         on_point();
     }
     Ok(pts.into_iter().map(|p| p.expect("every grid point visited")).collect())
+}
+
+/// One periodic response of the 1-DOF isolator (for time-series plots, energy checks and
+/// diagnostics).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodicResponse1 {
+    pub outcome: PointOutcome,
+    /// Period of the forcing [s].
+    pub period_s: f64,
+    /// Relative displacement y = z − z_b and velocity ẏ at phases k/n of the last period,
+    /// k = 1..=n (the last sample is the period's end).
+    pub relative_displacement_m: Vec<f64>,
+    pub relative_velocity_m_per_s: Vec<f64>,
+    /// Peak |z| of the absolute motion over the last period [m].
+    pub response_amplitude_m: f64,
+    /// Peak |y| [m].
+    pub relative_stroke_m: f64,
+    /// State (y, ẏ) at the end of the last period (phase 0).
+    pub final_state: [f64; 2],
+    /// Periods simulated and Runge–Kutta steps accepted.
+    pub periods: usize,
+    pub steps: u64,
+    /// Largest change of the waveform from one period to the next, per period [m].
+    pub period_changes_m: Vec<f64>,
+}
+
+/// Runs one frequency point of the 1-DOF isolator from the relative state `start` at phase 0
+/// (`None`: the linearised steady state) to its steady state.
+pub fn periodic_response_1dof(
+    osc: &Oscillator1,
+    base_amplitude_m: f64,
+    frequency_hz: f64,
+    start: Option<[f64; 2]>,
+    opts: &TimeDomainOptions,
+) -> PeriodicResponse1 {
+    let k0 = osc.element.stiffness_n_per_m(0.0).unwrap_or(0.0);
+    let sys = One { osc, k0 };
+    let w = TWO_PI * frequency_hz;
+    let x0 = start.unwrap_or_else(|| linear_start_1dof(osc, k0, base_amplitude_m, w));
+    let s = steady_state(&sys, base_amplitude_m, w, x0, opts, true);
+    PeriodicResponse1 {
+        outcome: s.outcome,
+        period_s: TWO_PI / w,
+        relative_displacement_m: s.samples.iter().map(|x| x[0]).collect(),
+        relative_velocity_m_per_s: s.samples.iter().map(|x| x[1]).collect(),
+        response_amplitude_m: s.peak_abs[0],
+        relative_stroke_m: s.peak_stroke.0,
+        final_state: s.x_end,
+        periods: s.periods,
+        steps: s.steps,
+        period_changes_m: s.period_changes,
+    }
 }
 
 /// A 1-DOF oscillator from any restoring law, damping from a ratio at its k(0):

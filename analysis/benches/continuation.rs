@@ -1,0 +1,158 @@
+//! Continuation speed (issue 4 part B targets): one full 1-DOF NSM curve over 0.2–10 Hz
+//! under 5 ms; a 6-DOF heave curve of the four-mount NSM cabin under 100 ms.
+//! Run: `cargo bench -p deckvib-analysis --bench continuation`. Figures in BENCHMARKS.md.
+
+use std::f64::consts::TAU;
+use std::hint::black_box;
+use std::sync::Arc;
+
+use analysis::dof::{point_transform, Mat6, Vec6};
+use analysis::nonlinear::continuation::{curve_1dof, curve_6dof, ContinuationOptions};
+use analysis::nonlinear::model::{Cabin6, DuffingSpring, Oscillator1, Restoring, VerticalElement};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{Matrix3, Vector3};
+
+/// Spring-preloaded NSM, thesis eq. 69 (same law as the tests' double).
+#[derive(Debug, Clone, Copy)]
+struct Nsm {
+    k1: f64,
+    k2: f64,
+    ls: f64,
+    l: f64,
+}
+
+impl Restoring for Nsm {
+    fn force_n(&self, y: f64) -> Option<f64> {
+        let s = y / self.l;
+        if s.abs() >= 1.0 {
+            return None;
+        }
+        let c = (1.0 - s * s).sqrt();
+        Some(self.k1 * y - 2.0 * self.k2 * (self.ls - self.l * (1.0 - c)) * s / c)
+    }
+    fn stiffness_n_per_m(&self, y: f64) -> Option<f64> {
+        let s = y / self.l;
+        if s.abs() >= 1.0 {
+            return None;
+        }
+        let c = (1.0 - s * s).sqrt();
+        Some(self.k1 - 2.0 * self.k2 + 2.0 * self.k2 * (self.l - self.ls) / self.l / (c * c * c))
+    }
+    fn domain_limit_m(&self) -> f64 {
+        self.l
+    }
+}
+
+fn nsm() -> Nsm {
+    let k_req = TAU * TAU * 1000.0;
+    Nsm {
+        k1: 2.0 * k_req,
+        k2: k_req * 0.3 / 2.0 / 0.1,
+        ls: 0.1,
+        l: 0.3,
+    }
+}
+
+fn k0(n: &Nsm) -> f64 {
+    n.k1 - 2.0 * n.k2 * n.ls / n.l
+}
+
+fn cabin() -> Cabin6 {
+    let m = 4000.0;
+    let (lx, ly, lz) = (3.0, 2.5, 2.5);
+    let mut mass = Mat6::zeros();
+    for i in 0..3 {
+        mass[(i, i)] = m;
+    }
+    mass[(3, 3)] = m * (ly * ly + lz * lz) / 12.0;
+    mass[(4, 4)] = m * (lx * lx + lz * lz) / 12.0;
+    mass[(5, 5)] = m * (lx * lx + ly * ly) / 12.0;
+    let n = nsm();
+    let k_h = 20_000.0;
+    let c_h = 2.0 * 0.03 * (k_h * m / 4.0).sqrt();
+    let c_v = 2.0 * 0.03 * (k0(&n) * m / 4.0).sqrt();
+    let mut k_lin = Mat6::zeros();
+    let mut damping = Mat6::zeros();
+    let mut elements = Vec::new();
+    for (name, sx, sy) in [("fp", 1.0, 1.0), ("fs", 1.0, -1.0), ("ap", -1.0, 1.0), ("as", -1.0, -1.0)] {
+        let r = Vector3::new(sx * lx / 2.0, sy * ly / 2.0, -lz / 2.0);
+        let t = point_transform(&r);
+        k_lin += t.transpose() * Matrix3::from_diagonal(&Vector3::new(k_h, k_h, 0.0)) * t;
+        damping += t.transpose() * Matrix3::from_diagonal(&Vector3::new(c_h, c_h, c_v)) * t;
+        elements.push(VerticalElement {
+            mount_name: name.into(),
+            t_z: Vec6::from_fn(|i, _| t[(2, i)]),
+            element: Arc::new(n),
+            stroke_limit_m: 0.95 * n.l,
+            end_stop: None,
+        });
+    }
+    Cabin6 {
+        mass,
+        damping,
+        linear_stiffness: k_lin,
+        vertical_elements: elements,
+        points: vec![],
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let opts = ContinuationOptions::default();
+    let n = nsm();
+    let osc = Oscillator1 {
+        mass_kg: 1000.0,
+        damping_n_s_per_m: 2.0 * 0.03 * (1000.0 * k0(&n)).sqrt(),
+        element: Arc::new(n),
+        stroke_limit_m: 0.95 * n.l,
+        end_stop: None,
+    };
+    for a in [0.005, 0.010] {
+        let curve = curve_1dof(&osc, a, 0.2, 10.0, &opts);
+        eprintln!(
+            "1-DOF NSM A = {a} m: {:?}, {} points, {} folds",
+            curve.outcome,
+            curve.points.len(),
+            curve.folds.len()
+        );
+        c.bench_function(&format!("continuation_1dof_nsm_{}mm_0.2-10Hz", a * 1e3), |b| {
+            b.iter(|| curve_1dof(black_box(&osc), a, 0.2, 10.0, &opts))
+        });
+    }
+    let duff = Oscillator1 {
+        mass_kg: 1000.0,
+        damping_n_s_per_m: 2.0 * 0.02 * (1000.0 * TAU * TAU * 1000.0_f64).sqrt(),
+        element: Arc::new(DuffingSpring {
+            linear_stiffness_n_per_m: TAU * TAU * 1000.0,
+            cubic_stiffness_n_per_m3: 1.0e6,
+        }),
+        stroke_limit_m: 10.0,
+        end_stop: None,
+    };
+    c.bench_function("continuation_1dof_duffing_0.2-10Hz", |b| {
+        b.iter(|| curve_1dof(black_box(&duff), 0.01, 0.2, 10.0, &opts))
+    });
+    let cab = cabin();
+    let curve = curve_6dof(&cab, 2, 0.005, 0.2, 10.0, &opts);
+    eprintln!(
+        "6-DOF heave A = 5 mm: {:?}, {} points, {} folds",
+        curve.outcome,
+        curve.points.len(),
+        curve.folds.len()
+    );
+    let mut g = c.benchmark_group("continuation_6dof");
+    g.sample_size(20);
+    g.bench_function("heave_5mm_0.2-10Hz", |b| {
+        b.iter(|| curve_6dof(black_box(&cab), 2, 0.005, 0.2, 10.0, &opts))
+    });
+    g.bench_function("heave_5mm_0.2-10Hz_no_stability", |b| {
+        let o = ContinuationOptions {
+            stability: false,
+            ..opts.clone()
+        };
+        b.iter(|| curve_6dof(black_box(&cab), 2, 0.005, 0.2, 10.0, &o))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

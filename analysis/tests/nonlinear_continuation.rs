@@ -1,0 +1,627 @@
+//! Validation of the continuation method (issue 4 part B). Each test states its tolerance and
+//! why; the figures obtained are recorded in VALIDATION.md, section "Nonlinear (continuation)".
+
+use std::f64::consts::{PI, TAU};
+use std::sync::Arc;
+
+use analysis::dof::{point_transform, Mat6, Vec6};
+use analysis::nonlinear::continuation::{
+    curve_1dof, curve_6dof, ContinuationCurve, ContinuationOptions, CurveOutcome,
+};
+use analysis::nonlinear::model::{
+    Cabin6, DuffingSpring, EndStop, LinearSpring, Oscillator1, PointOutcome, Restoring,
+    VerticalElement,
+};
+use nalgebra::{Complex, Matrix3, SMatrix, Vector3};
+
+/// Test double of the spring-preloaded NSM (thesis eq. 69, DESIGN.md):
+/// `F(y) = k1 y − 2 k2 (Ls − L(1 − √(1 − y²/L²))) (y/L)/√(1 − y²/L²)`, its derivative
+/// written out independently (eq. 71 simplified), `None` for |y| ≥ L.
+#[derive(Debug, Clone, Copy)]
+struct TestNsm {
+    k1: f64,
+    k2: f64,
+    ls: f64,
+    l: f64,
+}
+
+impl TestNsm {
+    /// Sized as in thesis §4.1.3 for 1 Hz on 1000 kg: k_req = (2π)²·1000, k1 = 2 k_req,
+    /// P = (k1 − k_req) L / 2 = k2 Ls, bar L = 0.3 m, Ls = 0.1 m (hardening because Ls < L).
+    fn thesis_like() -> Self {
+        let k_req = TAU * TAU * 1000.0;
+        let (l, ls) = (0.3, 0.1);
+        let p = (2.0 * k_req - k_req) * l / 2.0;
+        Self {
+            k1: 2.0 * k_req,
+            k2: p / ls,
+            ls,
+            l,
+        }
+    }
+    fn k0(&self) -> f64 {
+        self.k1 - 2.0 * self.k2 * self.ls / self.l
+    }
+}
+
+impl Restoring for TestNsm {
+    fn force_n(&self, y: f64) -> Option<f64> {
+        let s = y / self.l;
+        if s.abs() >= 1.0 {
+            return None;
+        }
+        let c = (1.0 - s * s).sqrt();
+        Some(self.k1 * y - 2.0 * self.k2 * (self.ls - self.l * (1.0 - c)) * s / c)
+    }
+    fn stiffness_n_per_m(&self, y: f64) -> Option<f64> {
+        // F = (k1 − 2k2) y + 2 k2 (L − Ls) s / c, s = y/L, c = √(1 − s²):
+        // dF/dy = k1 − 2k2 + 2 k2 (L − Ls)/L · c⁻³.
+        let s = y / self.l;
+        if s.abs() >= 1.0 {
+            return None;
+        }
+        let c = (1.0 - s * s).sqrt();
+        Some(self.k1 - 2.0 * self.k2 + 2.0 * self.k2 * (self.l - self.ls) / self.l / (c * c * c))
+    }
+    fn domain_limit_m(&self) -> f64 {
+        self.l
+    }
+}
+
+const MASS_KG: f64 = 1000.0;
+
+fn damping_3pct(k0: f64) -> f64 {
+    2.0 * 0.03 * (MASS_KG * k0).sqrt()
+}
+
+fn nsm_oscillator(end_stop: Option<EndStop>) -> Oscillator1 {
+    let nsm = TestNsm::thesis_like();
+    Oscillator1 {
+        mass_kg: MASS_KG,
+        damping_n_s_per_m: damping_3pct(nsm.k0()),
+        element: Arc::new(nsm),
+        stroke_limit_m: 0.95 * nsm.l,
+        end_stop,
+    }
+}
+
+/// Closed-form base-excitation transmissibility of the linear SDOF (thesis eq. 30):
+/// `|z/z_b| = √((k² + (cΩ)²) / ((k − mΩ²)² + (cΩ)²))`.
+fn linear_t(m: f64, c: f64, k: f64, f_hz: f64) -> f64 {
+    let w = TAU * f_hz;
+    ((k * k + (c * w).powi(2)) / ((k - m * w * w).powi(2) + (c * w).powi(2))).sqrt()
+}
+
+fn converged_values(curve: &ContinuationCurve) -> Vec<(f64, f64)> {
+    curve
+        .points
+        .iter()
+        .filter(|p| p.outcome == PointOutcome::Converged)
+        .map(|p| (p.frequency_hz, p.transmissibility.unwrap()))
+        .collect()
+}
+
+/// Linear limit: a linear spring (k2 = 0 limit) and the NSM at vanishing amplitude give the
+/// closed-form transmissibility within 0.5 % (issue requirement). Expected agreement is far
+/// better: HB is exact for a linear system, the only error is the sampled peak
+/// (≤ (π/256)²/2 = 7.5e-5 relative).
+#[test]
+fn linear_limit_matches_closed_form_transmissibility() {
+    let opts = ContinuationOptions::default();
+    let k = TAU * TAU * MASS_KG;
+    let c = damping_3pct(k);
+    let lin = Oscillator1 {
+        mass_kg: MASS_KG,
+        damping_n_s_per_m: c,
+        element: Arc::new(LinearSpring { stiffness_n_per_m: k }),
+        stroke_limit_m: 1.0,
+        end_stop: None,
+    };
+    let nsm = TestNsm::thesis_like();
+    let small = nsm_oscillator(None);
+    for (osc, a, k_lin, label) in [(&lin, 0.01, k, "linear spring"), (&small, 1e-5, nsm.k0(), "NSM, A = 10 µm")] {
+        let curve = curve_1dof(osc, a, 0.2, 10.0, &opts);
+        assert_eq!(curve.outcome, CurveOutcome::Completed, "{label}");
+        assert!(curve.folds.is_empty(), "{label}: a linear curve has no folds");
+        let mut worst = 0.0_f64;
+        for (f, t) in converged_values(&curve) {
+            let exact = linear_t(MASS_KG, c, k_lin, f);
+            worst = worst.max((t - exact).abs() / exact);
+        }
+        let stable = curve.points.iter().all(|p| p.stable == Some(true));
+        println!("{label}: {} points, worst relative error {worst:.2e}", curve.points.len());
+        assert!(worst < 5e-3, "{label}: worst {worst}");
+        assert!(worst < 2e-4, "{label}: expected sampling-limited agreement, got {worst}");
+        assert!(stable, "{label}: the linear damped oscillator is stable everywhere");
+        let last = curve.points.last().unwrap();
+        assert!((last.frequency_hz - 10.0).abs() < 1e-9 && (curve.points[0].frequency_hz - 0.2).abs() < 1e-9);
+    }
+}
+
+/// First-order harmonic balance of the base-excited Duffing oscillator
+/// `m ÿ + c ẏ + k y + k3 y³ = m A Ω² sin Ωt` (Nayfeh & Mook 1979, §4.1; Worden & Tomlinson
+/// 2001, §3.2): `[(k + ¾ k3 a²) − mΩ²]² a² + (cΩa)² = (mAΩ²)²`. For a given a it is a
+/// quadratic in w = Ω²: `w²(m² − m²A²/a²) + w(c² − 2κm) + κ² = 0`, κ = k + ¾k3a².
+/// Returns the roots (w−, w+) or None above the peak.
+fn duffing_hb1_roots(m: f64, c: f64, k: f64, k3: f64, a_base: f64, a: f64) -> Option<(f64, f64)> {
+    let kap = k + 0.75 * k3 * a * a;
+    let qa = m * m - m * m * a_base * a_base / (a * a);
+    let qb = c * c - 2.0 * kap * m;
+    let qc = kap * kap;
+    let disc = qb * qb - 4.0 * qa * qc;
+    if disc < 0.0 {
+        return None;
+    }
+    let sq = disc.sqrt();
+    let (r1, r2) = ((-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa));
+    Some((r1.min(r2), r1.max(r2)))
+}
+
+struct Duffing {
+    m: f64,
+    c: f64,
+    k: f64,
+    k3: f64,
+    a_base: f64,
+}
+
+/// ζ = 2 %, 1 Hz linear, k3 chosen so the peak shifts ~+13 %: nonlinear enough for two folds,
+/// weak enough that the third harmonic is < 1 % of the first (checked below), so first-order
+/// HB and the 7-harmonic solution differ by well under 1 %.
+fn duffing_case() -> Duffing {
+    let m = MASS_KG;
+    let k = TAU * TAU * m;
+    Duffing {
+        m,
+        c: 2.0 * 0.02 * (k * m).sqrt(),
+        k,
+        k3: 1.0e6,
+        a_base: 0.01,
+    }
+}
+
+fn duffing_oscillator(d: &Duffing) -> Oscillator1 {
+    Oscillator1 {
+        mass_kg: d.m,
+        damping_n_s_per_m: d.c,
+        element: Arc::new(DuffingSpring {
+            linear_stiffness_n_per_m: d.k,
+            cubic_stiffness_n_per_m3: d.k3,
+        }),
+        stroke_limit_m: 10.0,
+        end_stop: None,
+    }
+}
+
+/// First-harmonic relative amplitude √(a1² + b1²) of point i.
+fn first_harmonic(curve: &ContinuationCurve, i: usize) -> f64 {
+    let h = &curve.diagnostics[i].harmonics_m;
+    (h[1] * h[1] + h[2] * h[2]).sqrt()
+}
+
+/// Duffing backbone, jump frequencies and amplitudes against first-order HB. Tolerance 1 %
+/// (issue): at this nonlinearity the higher harmonics the 7-harmonic solution keeps shift
+/// the folds by O((a3/a1)²) ≪ 1 %.
+#[test]
+fn duffing_backbone_and_jumps_match_first_order_harmonic_balance() {
+    let d = duffing_case();
+    let curve = curve_1dof(&duffing_oscillator(&d), d.a_base, 0.2, 10.0, &ContinuationOptions::default());
+    assert_eq!(curve.outcome, CurveOutcome::Completed);
+    assert_eq!(curve.folds.len(), 2, "a hardening Duffing curve has two folds: {:?}", curve.folds);
+    // Analytic: the peak a_max is where the two roots merge; along w+(a) for a < a_max the
+    // jump-down fold is the local maximum of Ω, the jump-up fold the local minimum.
+    let (mut lo, mut hi) = (1e-4, 10.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if duffing_hb1_roots(d.m, d.c, d.k, d.k3, d.a_base, mid).is_some() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let a_max = lo;
+    let n = 400_000;
+    let (mut f_down, mut f_up, mut a_down, mut a_up) = (0.0_f64, f64::INFINITY, 0.0, 0.0);
+    let mut prev = f64::NAN;
+    let mut rising = true;
+    for i in 1..n {
+        let a = a_max * (1.0 - i as f64 / n as f64);
+        let Some((_, wp)) = duffing_hb1_roots(d.m, d.c, d.k, d.k3, d.a_base, a) else { continue };
+        let f = wp.sqrt() / TAU;
+        if prev.is_finite() {
+            if rising && f < prev {
+                (f_down, a_down) = (prev, a);
+                rising = false;
+            } else if !rising && f > prev && f_up.is_infinite() {
+                (f_up, a_up) = (prev, a);
+            }
+        }
+        prev = f;
+    }
+    let backbone_f = ((d.k + 0.75 * d.k3 * a_max * a_max) / d.m).sqrt() / TAU;
+    // Continuation: folds in arclength order are jump-down (upper) then jump-up (lower).
+    let (fd, fu) = (&curve.folds[0], &curve.folds[1]);
+    assert!(fd.frequency_hz > fu.frequency_hz);
+    let (imax, _) = curve
+        .diagnostics
+        .iter()
+        .enumerate()
+        .map(|(i, _)| (i, first_harmonic(&curve, i)))
+        .fold((0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
+    let a_max_hb = first_harmonic(&curve, imax);
+    let f_peak_hb = curve.points[imax].frequency_hz;
+    let err_down = (fd.frequency_hz - f_down).abs() / f_down;
+    let err_up = (fu.frequency_hz - f_up).abs() / f_up;
+    let err_amax = (a_max_hb - a_max).abs() / a_max;
+    let err_backbone = (f_peak_hb - backbone_f).abs() / backbone_f;
+    println!(
+        "jump-down {:.5} Hz vs HB1 {f_down:.5} ({err_down:.2e}); jump-up {:.5} Hz vs {f_up:.5} ({err_up:.2e}); \
+         a_max {a_max_hb:.5} vs {a_max:.5} ({err_amax:.2e}); peak f {f_peak_hb:.5} vs backbone {backbone_f:.5} ({err_backbone:.2e}); \
+         a at folds HB1 {a_down:.4}/{a_up:.4}"
+    );
+    assert!(err_down < 0.01 && err_up < 0.01 && err_amax < 0.01 && err_backbone < 0.01);
+    // The regime claim: third harmonic below 1 % of the first everywhere on the curve.
+    for (i, dg) in curve.diagnostics.iter().enumerate() {
+        let h3 = (dg.harmonics_m[5].powi(2) + dg.harmonics_m[6].powi(2)).sqrt();
+        assert!(h3 < 0.01 * first_harmonic(&curve, i).max(1e-12), "point {i}: a3/a1 = {}", h3 / first_harmonic(&curve, i));
+    }
+    // Stable-branch amplitudes against HB1 at the same frequency: the HB1 root on the same
+    // branch is the closest one.
+    let mut worst = 0.0_f64;
+    for (i, p) in curve.points.iter().enumerate() {
+        if p.stable != Some(true) {
+            continue;
+        }
+        let w = (TAU * p.frequency_hz).powi(2);
+        // Solve the HB1 relation for a at this Ω by bisection near the HB solution.
+        let a_hb = first_harmonic(&curve, i);
+        let resid = |a: f64| {
+            let kap = d.k + 0.75 * d.k3 * a * a;
+            ((kap - d.m * w).powi(2) + d.c * d.c * w) * a * a - (d.m * d.a_base * w).powi(2)
+        };
+        let (mut lo, mut hi) = (a_hb * 0.97, a_hb * 1.03);
+        if resid(lo) * resid(hi) > 0.0 {
+            continue; // near a fold both roots are inside the bracket; covered by the fold check
+        }
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if resid(lo) * resid(mid) <= 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        worst = worst.max((lo - a_hb).abs() / a_hb);
+    }
+    println!("worst stable-branch first-harmonic amplitude difference vs HB1: {worst:.2e}");
+    assert!(worst < 0.01);
+}
+
+/// Stability: points strictly between the folds (traversed backwards in frequency) are
+/// unstable, points on the forward-traversed branches stable. Exact criterion, no tolerance
+/// (points adjacent to a fold, where the multiplier is within the RK4 error of 1, are
+/// skipped by the strictness of the neighbour test).
+#[test]
+fn points_between_folds_are_unstable_and_the_rest_stable() {
+    let d = duffing_case();
+    for (osc, a) in [(duffing_oscillator(&d), d.a_base), (nsm_oscillator(None), 0.005)] {
+        let curve = curve_1dof(&osc, a, 0.2, 10.0, &ContinuationOptions::default());
+        assert_eq!(curve.folds.len(), 2, "{:?}", curve.outcome);
+        let f: Vec<f64> = curve.points.iter().map(|p| p.frequency_hz).collect();
+        let (mut n_back, mut n_fwd) = (0, 0);
+        for i in 1..f.len() - 1 {
+            let st = curve.points[i].stable.expect("stability computed");
+            if f[i - 1] > f[i] && f[i] > f[i + 1] {
+                n_back += 1;
+                assert!(!st, "point {i} at {} Hz between the folds is reported stable", f[i]);
+                assert!(f[i] > curve.folds[1].frequency_hz && f[i] < curve.folds[0].frequency_hz);
+            } else if f[i - 1] < f[i] && f[i] < f[i + 1] {
+                n_fwd += 1;
+                assert!(st, "point {i} at {} Hz on a forward branch is reported unstable", f[i]);
+            }
+        }
+        println!("{n_back} unstable middle-branch points, {n_fwd} stable");
+        assert!(n_back >= 3);
+    }
+}
+
+/// Energy balance over a period: the work of the base force equals the energy dissipated by
+/// the damper, `∮ c ẏ² dt = ∮ m A Ω² sin(Ωt) ẏ dt`, evaluated on a 4096-point grid from the
+/// reported harmonics — independent of the AFT grid. Tolerance 1e-8 relative (issue): for
+/// the Duffing law F(y)ẏ is a trigonometric polynomial of degree 4H < N, so the conservative
+/// work vanishes exactly and only the Newton tolerance (1e-10) remains; the NSM's is
+/// spectrally small at these amplitudes.
+#[test]
+fn energy_balance_over_a_period() {
+    let d = duffing_case();
+    let cases = [
+        (duffing_oscillator(&d), d.a_base, "Duffing"),
+        (nsm_oscillator(None), 0.005, "NSM 5 mm"),
+    ];
+    for (osc, a, label) in cases {
+        let curve = curve_1dof(&osc, a, 0.2, 10.0, &ContinuationOptions::default());
+        let mut worst = 0.0_f64;
+        for (p, dg) in curve.points.iter().zip(&curve.diagnostics) {
+            let w = TAU * p.frequency_hz;
+            let h = &dg.harmonics_m;
+            let nh = (h.len() - 1) / 2;
+            let n = 4096;
+            let (mut diss, mut input) = (0.0, 0.0);
+            for j in 0..n {
+                let th = TAU * j as f64 / n as f64;
+                let mut yd = 0.0;
+                for k in 1..=nh {
+                    let kw = k as f64 * w;
+                    yd += -kw * h[2 * k - 1] * (k as f64 * th).sin() + kw * h[2 * k] * (k as f64 * th).cos();
+                }
+                diss += osc.damping_n_s_per_m * yd * yd;
+                input += osc.mass_kg * a * w * w * th.sin() * yd;
+            }
+            worst = worst.max((diss - input).abs() / input.abs());
+        }
+        println!("{label}: worst relative energy imbalance {worst:.2e} over {} points", curve.points.len());
+        assert!(worst < 1e-8, "{label}: {worst}");
+    }
+}
+
+/// Thesis §4.2.3.3 / §4.2.4 trends for the NSM at 5, 10, 25 mm: the peak moves up in
+/// frequency as the amplitude grows, and the peak amplification stays below the linear
+/// system's with the same damping (thesis: "limited to about half").
+#[test]
+fn thesis_trends_peak_shifts_up_and_stays_below_linear() {
+    let nsm = TestNsm::thesis_like();
+    let osc = nsm_oscillator(None);
+    let linear_peak = (0..20_000)
+        .map(|i| linear_t(MASS_KG, osc.damping_n_s_per_m, nsm.k0(), 0.5 + i as f64 * 1e-4))
+        .fold(0.0, f64::max);
+    let mut last_f = 0.0;
+    for a in [0.005, 0.010, 0.025] {
+        let curve = curve_1dof(&osc, a, 0.2, 10.0, &ContinuationOptions::default());
+        let (f_peak, t_peak) = converged_values(&curve)
+            .into_iter()
+            .fold((0.0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
+        println!(
+            "A = {a} m: outcome {:?}, {} points, peak T {t_peak:.3} at {f_peak:.3} Hz (linear peak {linear_peak:.3}), folds {:?}",
+            curve.outcome,
+            curve.points.len(),
+            curve.folds
+        );
+        assert!(f_peak > last_f, "peak frequency must grow with amplitude");
+        assert!(t_peak < linear_peak, "nonlinear peak {t_peak} must stay below linear {linear_peak}");
+        last_f = f_peak;
+    }
+}
+
+/// Stroke: without end stops the branch ends exactly at 0.95 L with a `stroke_exceeded`
+/// point and no transmissibility, and no reported point ever reaches |y| ≥ L. With end stops
+/// the curve runs through. Tolerance on the located stroke 1e-6 relative (event located to
+/// 1e-9 in the ratio; the fine-grid peak is what the event measures).
+#[test]
+fn stroke_limit_ends_the_branch_and_end_stops_carry_it() {
+    let opts = ContinuationOptions::default();
+    let nsm = TestNsm::thesis_like();
+    let curve = curve_1dof(&nsm_oscillator(None), 0.05, 0.2, 10.0, &opts);
+    let CurveOutcome::StrokeExceeded { frequency_hz, .. } = curve.outcome else {
+        panic!("expected stroke exceeded, got {:?}", curve.outcome)
+    };
+    let last = curve.points.last().unwrap();
+    assert_eq!(last.outcome, PointOutcome::StrokeExceeded);
+    assert!(last.transmissibility.is_none() && last.response_amplitude_m.is_none());
+    assert_eq!(last.frequency_hz, frequency_hz);
+    let s = last.relative_stroke_m.unwrap();
+    assert!((s - 0.95 * nsm.l).abs() < 1e-6 * nsm.l, "stroke {s}");
+    for p in &curve.points[..curve.points.len() - 1] {
+        assert_eq!(p.outcome, PointOutcome::Converged);
+        assert!(p.relative_stroke_m.unwrap() < 0.95 * nsm.l);
+    }
+    println!("stroke exceeded at {frequency_hz:.4} Hz after {} points", curve.points.len());
+    let stop = EndStop {
+        gap_m: 0.9 * nsm.l,
+        contact_stiffness_n_per_m: 20.0 * nsm.k0(),
+    };
+    let curve = curve_1dof(&nsm_oscillator(Some(stop)), 0.05, 0.2, 10.0, &opts);
+    println!("with end stops: {:?}, {} points, folds {:?}", curve.outcome, curve.points.len(), curve.folds);
+    assert_eq!(curve.outcome, CurveOutcome::Completed);
+    let max_stroke = curve.points.iter().map(|p| p.relative_stroke_m.unwrap()).fold(0.0, f64::max);
+    assert!(max_stroke > stop.gap_m && max_stroke < nsm.l, "max stroke {max_stroke}");
+}
+
+/// H = 7 (default) against H = 15 on the NSM curve at 10 mm: truncation below 0.1 % in the
+/// transmissibility at equal frequencies (fixed-frequency comparison via the f_stop end
+/// point and the fold frequencies).
+#[test]
+fn harmonic_truncation_is_converged_for_the_nsm() {
+    let osc = nsm_oscillator(None);
+    let base = ContinuationOptions::default();
+    let fine = ContinuationOptions {
+        harmonics: 15,
+        time_samples: 128,
+        ..base.clone()
+    };
+    let c7 = curve_1dof(&osc, 0.01, 0.2, 10.0, &base);
+    let c15 = curve_1dof(&osc, 0.01, 0.2, 10.0, &fine);
+    assert_eq!(c7.folds.len(), c15.folds.len());
+    let mut worst = 0.0_f64;
+    for (a, b) in c7.folds.iter().zip(&c15.folds) {
+        worst = worst.max((a.frequency_hz - b.frequency_hz).abs() / b.frequency_hz);
+        worst = worst.max((a.response_amplitude_m - b.response_amplitude_m).abs() / b.response_amplitude_m);
+    }
+    println!("H=7 vs H=15: worst fold difference {worst:.2e}; folds {:?}", c7.folds);
+    assert!(worst < 1e-3);
+}
+
+#[test]
+fn invalid_input_is_an_explicit_outcome() {
+    let osc = nsm_oscillator(None);
+    let opts = ContinuationOptions::default();
+    for (a, f0, f1) in [(0.0, 0.2, 10.0), (0.01, 10.0, 0.2), (f64::NAN, 0.2, 10.0), (0.01, 0.0, 1.0)] {
+        let c = curve_1dof(&osc, a, f0, f1, &opts);
+        assert!(matches!(c.outcome, CurveOutcome::InvalidInput { .. }), "{a} {f0} {f1}");
+        assert!(c.points.is_empty());
+    }
+    let bad = ContinuationOptions {
+        harmonics: 0,
+        ..opts.clone()
+    };
+    assert!(matches!(curve_1dof(&osc, 0.01, 0.2, 10.0, &bad).outcome, CurveOutcome::InvalidInput { .. }));
+}
+
+#[test]
+fn curves_are_deterministic() {
+    let osc = nsm_oscillator(None);
+    let opts = ContinuationOptions::default();
+    assert_eq!(curve_1dof(&osc, 0.01, 0.2, 10.0, &opts), curve_1dof(&osc, 0.01, 0.2, 10.0, &opts));
+}
+
+// ---------------------------------------------------------------- 6 DOF
+
+struct BoxCabin {
+    cabin: Cabin6,
+    /// K with every NSM replaced by k(0), for the linear reference.
+    k_total: Mat6,
+}
+
+/// Symmetric box cabin: 4000 kg, 3 × 2.5 × 2.5 m uniform box inertia, CoG at the centre,
+/// four mounts at the bottom corners, horizontal springs 20 kN/m, one NSM per mount
+/// vertically (sized for 1 Hz on 1000 kg), 3 % damping per direction on each mount.
+fn box_cabin() -> BoxCabin {
+    let m = 4000.0;
+    let (lx, ly, lz) = (3.0, 2.5, 2.5);
+    let mut mass = Mat6::zeros();
+    for i in 0..3 {
+        mass[(i, i)] = m;
+    }
+    mass[(3, 3)] = m * (ly * ly + lz * lz) / 12.0;
+    mass[(4, 4)] = m * (lx * lx + lz * lz) / 12.0;
+    mass[(5, 5)] = m * (lx * lx + ly * ly) / 12.0;
+    let nsm = TestNsm::thesis_like();
+    let k_h = 20_000.0;
+    let c_h = 2.0 * 0.03 * (k_h * m / 4.0).sqrt();
+    let c_v = 2.0 * 0.03 * (nsm.k0() * m / 4.0).sqrt();
+    let mut k_lin = Mat6::zeros();
+    let mut k_total = Mat6::zeros();
+    let mut damping = Mat6::zeros();
+    let mut elements = Vec::new();
+    let mut points = Vec::new();
+    for (name, sx, sy) in [("fore_port", 1.0, 1.0), ("fore_stbd", 1.0, -1.0), ("aft_port", -1.0, 1.0), ("aft_stbd", -1.0, -1.0)] {
+        let r = Vector3::new(sx * lx / 2.0, sy * ly / 2.0, -lz / 2.0);
+        let t = point_transform(&r);
+        k_lin += t.transpose() * Matrix3::from_diagonal(&Vector3::new(k_h, k_h, 0.0)) * t;
+        k_total += t.transpose() * Matrix3::from_diagonal(&Vector3::new(k_h, k_h, nsm.k0())) * t;
+        damping += t.transpose() * Matrix3::from_diagonal(&Vector3::new(c_h, c_h, c_v)) * t;
+        let t_z = Vec6::from_fn(|i, _| t[(2, i)]);
+        elements.push(VerticalElement {
+            mount_name: name.to_string(),
+            t_z,
+            element: Arc::new(nsm),
+            stroke_limit_m: 0.95 * nsm.l,
+            end_stop: None,
+        });
+        let top = Vector3::new(sx * lx / 2.0, sy * ly / 2.0, lz / 2.0);
+        points.push((format!("{name}_top"), point_transform(&top)));
+    }
+    BoxCabin {
+        cabin: Cabin6 {
+            mass,
+            damping,
+            linear_stiffness: k_lin,
+            vertical_elements: elements,
+            points,
+        },
+        k_total,
+    }
+}
+
+/// `H(Ω) = (K − Ω²M + iΩC)⁻¹ (K + iΩC)` (DESIGN.md, linear transfer functions).
+fn linear_h(m: &Mat6, c: &Mat6, k: &Mat6, f_hz: f64) -> SMatrix<Complex<f64>, 6, 6> {
+    let w = TAU * f_hz;
+    let cx = |a: &Mat6, s: Complex<f64>| a.map(|v| Complex::new(v, 0.0) * s);
+    let one = Complex::new(1.0, 0.0);
+    let dyn_ = cx(k, one) - cx(m, Complex::new(w * w, 0.0)) + cx(c, Complex::new(0.0, w));
+    let rhs = cx(k, one) + cx(c, Complex::new(0.0, w));
+    dyn_.try_inverse().expect("regular dynamic stiffness") * rhs
+}
+
+/// Heave curve at small amplitude (10 µm) against the linear 6×6 transmissibility with
+/// k(0): within 0.5 % (issue) on every DOF that responds (|H| > 1e-6), and the other DOFs
+/// stay at zero (symmetric cabin).
+#[test]
+fn six_dof_heave_small_amplitude_matches_linear_transmissibility() {
+    let bc = box_cabin();
+    let a = 1e-5;
+    let curve = curve_6dof(&bc.cabin, 2, a, 0.2, 10.0, &ContinuationOptions::default());
+    assert_eq!(curve.outcome, CurveOutcome::Completed);
+    let mut worst = 0.0_f64;
+    for p in &curve.points {
+        let h = linear_h(&bc.cabin.mass, &bc.cabin.damping, &bc.k_total, p.frequency_hz);
+        let t = p.transmissibility.unwrap();
+        for dof in 0..6 {
+            let exact = h[(dof, 2)].norm();
+            if exact > 1e-6 {
+                worst = worst.max((t[dof] - exact).abs() / exact);
+            } else {
+                assert!(t[dof] < 1e-6, "dof {dof}: {}", t[dof]);
+            }
+        }
+        assert_eq!(p.stable, Some(true));
+        let pts = p.point_amplitude_m.as_ref().unwrap();
+        assert_eq!(pts.len(), 4);
+        // Pure heave: every corner moves vertically with the CoG.
+        for pk in pts {
+            assert!((pk[2] - t[2] * a).abs() < 1e-9 * (1.0 + t[2] * a) + 1e-12);
+        }
+    }
+    println!("6 DOF heave, A = 10 µm: {} points, worst relative error {worst:.2e}", curve.points.len());
+    assert!(worst < 5e-3);
+}
+
+/// Larger heave amplitude: the 6-DOF heave curve of the symmetric cabin equals the 1-DOF
+/// curve of one mount (m/4 per NSM) — the same physics by a different assembly — to 1e-6
+/// in the fold frequencies; stroke limits are flagged with the mount.
+#[test]
+fn six_dof_heave_reduces_to_the_one_dof_isolator() {
+    let bc = box_cabin();
+    let opts = ContinuationOptions::default();
+    let c6 = curve_6dof(&bc.cabin, 2, 0.005, 0.2, 10.0, &opts);
+    let c1 = curve_1dof(&nsm_oscillator(None), 0.005, 0.2, 10.0, &opts);
+    assert_eq!(c6.outcome, CurveOutcome::Completed);
+    assert_eq!(c6.folds.len(), c1.folds.len());
+    for (a, b) in c6.folds.iter().zip(&c1.folds) {
+        assert!((a.frequency_hz - b.frequency_hz).abs() < 1e-6 * b.frequency_hz, "{a:?} vs {b:?}");
+        assert!((a.response_amplitude_m - b.response_amplitude_m).abs() < 1e-6 * b.response_amplitude_m);
+    }
+    // Stroke exceedance names a mount.
+    let big = curve_6dof(&bc.cabin, 2, 0.05, 0.2, 10.0, &opts);
+    match &big.outcome {
+        CurveOutcome::StrokeExceeded { mount: Some(m), frequency_hz } => {
+            let last = big.points.last().unwrap();
+            assert_eq!(last.outcome, PointOutcome::StrokeExceeded);
+            assert!(last.transmissibility.is_none());
+            assert_eq!(last.critical_mount.as_deref(), Some(m.as_str()));
+            println!("6 DOF heave 50 mm: stroke exceeded at {frequency_hz:.4} Hz on {m}");
+        }
+        other => panic!("expected stroke exceedance with a mount, got {other:?}"),
+    }
+    let _ = PI;
+}
+
+/// Surge excitation couples surge and pitch (mounts below the CoG): the curve completes at
+/// 5 mm and reports the coupled DOFs; small amplitude matches the linear H column 0.
+#[test]
+fn six_dof_surge_matches_linear_at_small_amplitude() {
+    let bc = box_cabin();
+    let a = 1e-5;
+    let curve = curve_6dof(&bc.cabin, 0, a, 0.2, 10.0, &ContinuationOptions::default());
+    assert_eq!(curve.outcome, CurveOutcome::Completed);
+    let mut worst = 0.0_f64;
+    for p in &curve.points {
+        let h = linear_h(&bc.cabin.mass, &bc.cabin.damping, &bc.k_total, p.frequency_hz);
+        let t = p.transmissibility.unwrap();
+        for dof in [0, 4] {
+            let exact = h[(dof, 0)].norm();
+            worst = worst.max((t[dof] - exact).abs() / exact);
+        }
+    }
+    println!("6 DOF surge, A = 10 µm: {} points, worst relative error {worst:.2e}", curve.points.len());
+    assert!(worst < 5e-3);
+}

@@ -1,0 +1,172 @@
+//! The one error type of the HTTP edge: every failure leaves as RFC 9457 problem+json.
+//! 5xx are logged with their cause; the client sees only a generic detail.
+
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+use utoipa::ToSchema;
+
+pub const PROBLEM_JSON: &str = "application/problem+json";
+const TYPE_BASE: &str = "https://deckvib.dev/problems/";
+
+/// One offending value of a request.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct ProblemField {
+    /// JSON pointer (RFC 6901) into the request body (or `/query/<name>`, `/header/<name>`).
+    #[schema(example = "/mass_kg")]
+    pub pointer: String,
+    #[schema(example = "must be positive")]
+    pub detail: String,
+}
+
+/// RFC 9457 problem details.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(example = json!({
+    "type": "https://deckvib.dev/problems/invalid-input",
+    "title": "Invalid input",
+    "status": 422,
+    "detail": "invalid input: /mass_kg: must be positive",
+    "pointer": "/mass_kg",
+    "errors": [{"pointer": "/mass_kg", "detail": "must be positive"}]
+}))]
+pub struct Problem {
+    /// URI of the problem type.
+    #[serde(rename = "type")]
+    pub type_: String,
+    pub title: String,
+    pub status: u16,
+    pub detail: String,
+    /// JSON pointer to the (first) offending field, when there is one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pointer: Option<String>,
+    /// Every offending field.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub errors: Vec<ProblemField>,
+}
+
+/// Failures of a request.
+#[derive(Debug, thiserror::Error)]
+pub enum ApiError {
+    /// The body or a parameter broke a rule of the domain or of the schema (422).
+    #[error(transparent)]
+    Invalid(#[from] analysis::InputError),
+    /// Not parseable at all: malformed JSON, a bad query string (400).
+    #[error("{detail}")]
+    BadRequest { pointer: String, detail: String },
+    #[error("{0}")]
+    NotFound(String),
+    #[error("{0}")]
+    Conflict(String),
+    #[error("request body larger than {0} bytes")]
+    PayloadTooLarge(usize),
+    #[error("{0}")]
+    UnsupportedMediaType(String),
+    #[error("{0}")]
+    MethodNotAllowed(String),
+    /// Anything we did not expect: logged with its cause, shown as a generic 500.
+    #[error("internal error: {0:#}")]
+    Internal(anyhow::Error),
+}
+
+impl From<store::StoreError> for ApiError {
+    fn from(e: store::StoreError) -> Self {
+        match e {
+            store::StoreError::NotFound => ApiError::NotFound("not found".into()),
+            // Unique-key and state conflicts of the store are one kind of answer: 409.
+            store::StoreError::Conflict(m) => ApiError::Conflict(m),
+            other => ApiError::Internal(other.into()),
+        }
+    }
+}
+
+impl ApiError {
+    pub fn bad_request(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
+        ApiError::BadRequest {
+            pointer: pointer.into(),
+            detail: detail.into(),
+        }
+    }
+
+    pub fn invalid(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
+        ApiError::Invalid(analysis::InputError::new(pointer, detail))
+    }
+
+    pub fn status(&self) -> StatusCode {
+        match self {
+            ApiError::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
+            ApiError::BadRequest { .. } => StatusCode::BAD_REQUEST,
+            ApiError::NotFound(_) => StatusCode::NOT_FOUND,
+            ApiError::Conflict(_) => StatusCode::CONFLICT,
+            ApiError::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
+            ApiError::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            ApiError::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
+            ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+
+    pub fn to_problem(&self) -> Problem {
+        let status = self.status().as_u16();
+        let (slug, title) = match self {
+            ApiError::Invalid(_) => ("invalid-input", "Invalid input"),
+            ApiError::BadRequest { .. } => ("bad-request", "Bad request"),
+            ApiError::NotFound(_) => ("not-found", "Not found"),
+            ApiError::Conflict(_) => ("conflict", "Conflict"),
+            ApiError::PayloadTooLarge(_) => ("payload-too-large", "Payload too large"),
+            ApiError::UnsupportedMediaType(_) => ("unsupported-media-type", "Unsupported media type"),
+            ApiError::MethodNotAllowed(_) => ("method-not-allowed", "Method not allowed"),
+            ApiError::Internal(_) => ("internal", "Internal server error"),
+        };
+        let (detail, pointer, errors) = match self {
+            ApiError::Invalid(e) => (
+                e.to_string(),
+                e.errors.first().map(|f| f.pointer.clone()),
+                e.errors
+                    .iter()
+                    .map(|f| ProblemField {
+                        pointer: f.pointer.clone(),
+                        detail: f.detail.clone(),
+                    })
+                    .collect(),
+            ),
+            ApiError::BadRequest { pointer, detail } => (
+                detail.clone(),
+                Some(pointer.clone()),
+                vec![ProblemField {
+                    pointer: pointer.clone(),
+                    detail: detail.clone(),
+                }],
+            ),
+            ApiError::Internal(_) => (
+                "the server failed to handle the request; the cause is in its log".to_string(),
+                None,
+                vec![],
+            ),
+            ApiError::PayloadTooLarge(_) => (self.to_string(), Some(String::new()), vec![]),
+            other => (other.to_string(), None, vec![]),
+        };
+        Problem {
+            type_: format!("{TYPE_BASE}{slug}"),
+            title: title.to_string(),
+            status,
+            detail,
+            pointer,
+            errors,
+        }
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        if let ApiError::Internal(cause) = &self {
+            tracing::error!("internal error: {cause:#}");
+        }
+        let status = self.status();
+        let body = serde_json::to_vec(&self.to_problem()).unwrap_or_default();
+        let mut res = (status, body).into_response();
+        res.headers_mut()
+            .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        res
+    }
+}
+
+pub type ApiResult<T> = Result<T, ApiError>;

@@ -1,0 +1,382 @@
+//! The queue loop: claims jobs from the database, runs [`analysis::run`] off the async runtime,
+//! renews leases, writes progress, honours cancellation and commits outcomes.
+//!
+//! Shape of one process:
+//! - a *claimer* loop takes up to `free` jobs in one statement (`free` = in-flight capacity),
+//!   rescues expired leases every `rescue_interval`, and sleeps on a [`Notify`] (in-process
+//!   enqueues wake it at once) or `poll_interval`;
+//! - each job runs on the blocking pool (`spawn_blocking`), at most `slots` at a time, with a
+//!   [`JobControl`] of atomics as its [`analysis::Control`];
+//! - a *heartbeat* task renews the lease and writes progress of jobs running longer than
+//!   `heartbeat_interval`, and reads their cancellation flag;
+//! - a *committer* task applies finished outcomes in batches, one transaction per batch.
+//!
+//! Shutdown (the `shutdown` watch turns true): stop claiming; let in-flight jobs finish for up
+//! to `shutdown_grace`; then stop the rest and release them to the queue (attempt not spent).
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicU8, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use store::{Claimed, Lease, Outcome, RescueSettings, Store};
+use tokio::sync::{mpsc, watch, Notify, Semaphore};
+
+/// Settings of a worker pool (shared by `deckvib-worker` and the server's in-process pool).
+#[derive(Debug, Clone)]
+pub struct PoolConfig {
+    /// Identifies this process in `locked_by` (fencing) and in logs.
+    pub worker_id: String,
+    /// Analyses running at once.
+    pub slots: usize,
+    /// Jobs claimed but not yet running, per slot (claims are batched; short jobs need it).
+    pub prefetch: usize,
+    pub lease: Duration,
+    pub heartbeat_interval: Duration,
+    pub poll_interval: Duration,
+    pub rescue_interval: Duration,
+    pub retry: RescueSettings,
+    pub shutdown_grace: Duration,
+}
+
+impl PoolConfig {
+    pub fn new(slots: usize) -> Self {
+        Self {
+            worker_id: format!("w-{}", uuid::Uuid::new_v4().simple()),
+            slots,
+            prefetch: 4,
+            lease: Duration::from_secs(30),
+            heartbeat_interval: Duration::from_millis(500),
+            poll_interval: Duration::from_millis(250),
+            rescue_interval: Duration::from_secs(1),
+            retry: RescueSettings::default(),
+            shutdown_grace: Duration::from_secs(20),
+        }
+    }
+}
+
+const STOP_NONE: u8 = 0;
+const STOP_CANCEL: u8 = 1;
+const STOP_LOST: u8 = 2;
+const STOP_SHUTDOWN: u8 = 3;
+
+/// [`analysis::Control`] over atomics: the analysis thread writes progress and reads the stop
+/// flag; the heartbeat task reads progress and sets the flag.
+#[derive(Debug, Default)]
+pub struct JobControl {
+    progress_bits: AtomicU64,
+    stop: AtomicU8,
+    cancelled: AtomicBool,
+}
+
+impl JobControl {
+    pub fn progress_value(&self) -> f64 {
+        f64::from_bits(self.progress_bits.load(Ordering::Relaxed))
+    }
+
+    fn stop_with(&self, reason: u8) {
+        // The first reason wins (a cancel request is not turned into a release).
+        let _ = self
+            .stop
+            .compare_exchange(STOP_NONE, reason, Ordering::SeqCst, Ordering::SeqCst);
+        self.cancelled.store(true, Ordering::SeqCst);
+    }
+
+    fn stop_reason(&self) -> u8 {
+        self.stop.load(Ordering::SeqCst)
+    }
+}
+
+impl analysis::Control for JobControl {
+    fn progress(&self, fraction: f64) {
+        if fraction.is_finite() {
+            self.progress_bits.store(fraction.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
+        }
+    }
+
+    fn is_cancelled(&self) -> bool {
+        self.cancelled.load(Ordering::Relaxed)
+    }
+}
+
+struct InFlight {
+    ctl: Arc<JobControl>,
+    started: Instant,
+}
+
+type InFlightMap = Arc<Mutex<HashMap<Lease, InFlight>>>;
+
+/// Runs one analysis to its outcome (blocking; call on the blocking pool).
+pub fn execute(job: &Claimed, ctl: &JobControl) -> Outcome {
+    let lease = job.lease.clone();
+    let kind = match analysis::Kind::parse(&job.kind) {
+        Ok(k) => k,
+        Err(e) => {
+            return Outcome::Failed {
+                lease,
+                error: e.to_string(),
+                retryable: false,
+            }
+        }
+    };
+    match analysis::run(kind, &job.input, ctl) {
+        Ok(report) => match serde_json::to_string(&report) {
+            Ok(report_json) => Outcome::Succeeded {
+                lease,
+                input_hash: report.input_hash,
+                report_json,
+            },
+            Err(e) => Outcome::Failed {
+                lease,
+                error: format!("report not serialisable: {e}"),
+                retryable: false,
+            },
+        },
+        Err(analysis::AnalysisError::Invalid(e)) => Outcome::Failed {
+            lease,
+            error: e.to_string(),
+            retryable: false,
+        },
+        Err(analysis::AnalysisError::Cancelled) => match ctl.stop_reason() {
+            STOP_SHUTDOWN | STOP_LOST => Outcome::Released { lease },
+            _ => Outcome::Cancelled { lease },
+        },
+    }
+}
+
+/// Runs the pool until `shutdown` turns true; then drains as described in the module docs.
+pub async fn run_pool(
+    store: Store,
+    cfg: PoolConfig,
+    notify: Arc<Notify>,
+    mut shutdown: watch::Receiver<bool>,
+) -> anyhow::Result<()> {
+    let cfg = Arc::new(cfg);
+    if cfg.slots == 0 {
+        return Ok(());
+    }
+    tracing::info!(worker = %cfg.worker_id, slots = cfg.slots, "worker pool started");
+    let capacity = cfg.slots * (1 + cfg.prefetch);
+    let inflight_permits = Arc::new(Semaphore::new(capacity));
+    let exec_permits = Arc::new(Semaphore::new(cfg.slots));
+    let inflight: InFlightMap = Arc::new(Mutex::new(HashMap::new()));
+    let (done_tx, done_rx) = mpsc::unbounded_channel::<(Outcome, tokio::sync::OwnedSemaphorePermit)>();
+
+    let committer = tokio::spawn(committer(store.clone(), cfg.clone(), done_rx, inflight.clone()));
+    let (hb_stop_tx, hb_stop_rx) = watch::channel(false);
+    let heartbeat = tokio::spawn(heartbeat(store.clone(), cfg.clone(), inflight.clone(), hb_stop_rx));
+
+    let mut last_rescue = Instant::now() - cfg.rescue_interval;
+    loop {
+        if *shutdown.borrow() {
+            break;
+        }
+        if last_rescue.elapsed() >= cfg.rescue_interval {
+            last_rescue = Instant::now();
+            match store.rescue_expired(cfg.retry).await {
+                Ok(rescued) => {
+                    for (id, status) in rescued {
+                        tracing::warn!(job = %id, %status, "rescued job with an expired lease");
+                    }
+                }
+                Err(e) => tracing::error!("rescue failed: {e}"),
+            }
+        }
+        // Wait for room, then take every free place at once.
+        let first = tokio::select! {
+            p = inflight_permits.clone().acquire_owned() => p?,
+            _ = shutdown.changed() => continue,
+        };
+        let mut permits = vec![first];
+        while let Ok(p) = inflight_permits.clone().try_acquire_owned() {
+            permits.push(p);
+        }
+        let want = permits.len() as i64;
+        let claimed = match store
+            .claim(&cfg.worker_id, want, cfg.lease.as_millis() as i64)
+            .await
+        {
+            Ok(c) => c,
+            Err(e) => {
+                tracing::error!("claim failed: {e}");
+                drop(permits);
+                tokio::time::sleep(cfg.poll_interval).await;
+                continue;
+            }
+        };
+        let got = claimed.len();
+        for job in claimed {
+            let permit = permits.pop().expect("one permit per claimed job");
+            let ctl = Arc::new(JobControl::default());
+            inflight.lock().unwrap().insert(
+                job.lease.clone(),
+                InFlight {
+                    ctl: ctl.clone(),
+                    started: Instant::now(),
+                },
+            );
+            tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = %job.kind, "claimed");
+            let exec = exec_permits.clone();
+            let done = done_tx.clone();
+            tokio::spawn(async move {
+                let Ok(_slot) = exec.acquire_owned().await else { return };
+                let lease = job.lease.clone();
+                let outcome = match tokio::task::spawn_blocking(move || execute(&job, &ctl)).await {
+                    Ok(o) => o,
+                    Err(e) => {
+                        tracing::error!(job = %lease.job_id, "analysis panicked: {e}");
+                        Outcome::Failed {
+                            lease,
+                            error: "internal error while running the analysis".into(),
+                            retryable: true,
+                        }
+                    }
+                };
+                let _ = done.send((outcome, permit));
+            });
+        }
+        drop(permits);
+        if (got as i64) < want {
+            // The queue is empty (for now): sleep until woken, polled, or told to stop.
+            tokio::select! {
+                _ = notify.notified() => {}
+                _ = tokio::time::sleep(cfg.poll_interval) => {}
+                _ = shutdown.changed() => {}
+            }
+        }
+    }
+
+    // ---- shutdown -----------------------------------------------------------------------
+    tracing::info!(worker = %cfg.worker_id, "stopping: no more claims; finishing in-flight jobs");
+    let deadline = Instant::now() + cfg.shutdown_grace;
+    while !inflight.lock().unwrap().is_empty() && Instant::now() < deadline {
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let left: Vec<Lease> = {
+        let map = inflight.lock().unwrap();
+        for f in map.values() {
+            f.ctl.stop_with(STOP_SHUTDOWN);
+        }
+        map.keys().cloned().collect()
+    };
+    if !left.is_empty() {
+        tracing::warn!(count = left.len(), "releasing unfinished jobs to the queue");
+        // Stopped analyses come back through the committer as releases within one point;
+        // whatever is still running after a short wait is released directly (its late result
+        // is fenced out).
+        let until = Instant::now() + Duration::from_secs(2);
+        while !inflight.lock().unwrap().is_empty() && Instant::now() < until {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+        let stuck: Vec<Outcome> = inflight
+            .lock()
+            .unwrap()
+            .keys()
+            .map(|l| Outcome::Released { lease: l.clone() })
+            .collect();
+        if !stuck.is_empty() {
+            if let Err(e) = store.finish(&stuck, cfg.retry).await {
+                tracing::error!("release failed: {e}");
+            }
+        }
+    }
+    drop(done_tx);
+    let _ = hb_stop_tx.send(true);
+    let _ = heartbeat.await;
+    // Jobs still queued on the blocking pool hold senders; don't wait for them past the grace.
+    let _ = tokio::time::timeout(Duration::from_secs(2), committer).await;
+    tracing::info!(worker = %cfg.worker_id, "worker pool stopped");
+    Ok(())
+}
+
+async fn committer(
+    store: Store,
+    cfg: Arc<PoolConfig>,
+    mut rx: mpsc::UnboundedReceiver<(Outcome, tokio::sync::OwnedSemaphorePermit)>,
+    inflight: InFlightMap,
+) {
+    let mut batch = Vec::new();
+    while let Some(first) = rx.recv().await {
+        batch.push(first);
+        while batch.len() < 256 {
+            match rx.try_recv() {
+                Ok(x) => batch.push(x),
+                Err(_) => break,
+            }
+        }
+        let outcomes: Vec<Outcome> = batch.iter().map(|(o, _)| o.clone()).collect();
+        let mut delay = Duration::from_millis(50);
+        for attempt in 0..5 {
+            match store.finish(&outcomes, cfg.retry).await {
+                Ok(applied) => {
+                    for (o, ok) in outcomes.iter().zip(applied) {
+                        let l = o.lease();
+                        if ok {
+                            tracing::debug!(job = %l.job_id, attempt = l.attempt, outcome = outcome_name(o), "finished");
+                        } else {
+                            tracing::warn!(job = %l.job_id, attempt = l.attempt, "lease lost before completion; result dropped");
+                        }
+                    }
+                    break;
+                }
+                Err(e) => {
+                    // The leases stay: if this never succeeds, rescue re-runs the jobs.
+                    tracing::error!(attempt, "committing {} outcomes failed: {e}", outcomes.len());
+                    tokio::time::sleep(delay).await;
+                    delay *= 2;
+                }
+            }
+        }
+        {
+            let mut map = inflight.lock().unwrap();
+            for o in &outcomes {
+                map.remove(o.lease());
+            }
+        }
+        batch.clear(); // frees the in-flight permits
+    }
+}
+
+fn outcome_name(o: &Outcome) -> &'static str {
+    match o {
+        Outcome::Succeeded { .. } => "succeeded",
+        Outcome::Failed { retryable: true, .. } => "failed (retryable)",
+        Outcome::Failed { .. } => "failed",
+        Outcome::Cancelled { .. } => "cancelled",
+        Outcome::Released { .. } => "released",
+    }
+}
+
+async fn heartbeat(store: Store, cfg: Arc<PoolConfig>, inflight: InFlightMap, mut stop: watch::Receiver<bool>) {
+    let tick = cfg.heartbeat_interval.min(cfg.lease / 3).max(Duration::from_millis(20));
+    let lease_ms = cfg.lease.as_millis() as i64;
+    loop {
+        tokio::select! {
+            _ = tokio::time::sleep(tick) => {}
+            _ = stop.changed() => return,
+        }
+        let due: Vec<(Lease, Arc<JobControl>)> = inflight
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|(_, f)| f.started.elapsed() >= tick)
+            .map(|(l, f)| (l.clone(), f.ctl.clone()))
+            .collect();
+        for (lease, ctl) in due {
+            match store.heartbeat(&lease, ctl.progress_value(), lease_ms).await {
+                Ok(hb) if !hb.alive => {
+                    tracing::warn!(job = %lease.job_id, "lease lost; stopping the analysis");
+                    ctl.stop_with(STOP_LOST);
+                }
+                Ok(hb) if hb.cancel_requested => {
+                    if ctl.stop_reason() == STOP_NONE {
+                        tracing::info!(job = %lease.job_id, "cancellation requested; stopping");
+                    }
+                    ctl.stop_with(STOP_CANCEL);
+                }
+                Ok(_) => {}
+                Err(e) => tracing::error!(job = %lease.job_id, "heartbeat failed: {e}"),
+            }
+        }
+    }
+}
