@@ -1,1 +1,75 @@
-fn main() {}
+//! Hot paths of the linear model (issue 2 targets: modal < 5 µs for a 4-mount cabin;
+//! transmissibility + compliance at 1,000 frequencies < 1 ms).
+//! Run: `cargo bench -p deckvib-analysis --bench linear`.
+
+use analysis::cabin::Cabin;
+use analysis::frf::LinearSystem;
+use analysis::{modal, NoControl};
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use serde_json::json;
+
+fn cabin() -> Cabin {
+    let mounts: Vec<_> = [(1.2, 1.0), (1.2, -1.0), (-1.2, 1.0), (-1.2, -1.0)]
+        .iter()
+        .enumerate()
+        .map(|(i, (x, y))| {
+            json!({"name": format!("m{i}"), "position_m": [x, y, 0.0],
+                   "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05, "loss_factor": 0.05})
+        })
+        .collect();
+    let v = json!({"mass_kg": 4000.0, "cog_m": [0.1, 0.0, 1.2],
+                   "inertia_kg_m2": {"ixx": 4000.0, "iyy": 4900.0, "izz": 5100.0, "ixy": 50.0, "ixz": -120.0},
+                   "mounts": mounts,
+                   "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]},
+                              {"name": "corner", "position_m": [1.5, 1.25, 2.4]}]});
+    Cabin::from_json(&v, "/cabin").unwrap()
+}
+
+fn grid(n: usize) -> Vec<f64> {
+    (0..n).map(|i| 0.1 * (1000.0_f64).powf(i as f64 / (n - 1) as f64)).collect()
+}
+
+fn benches(c: &mut Criterion) {
+    let cab = cabin();
+    c.bench_function("modal/eigen_only_4_mounts", |b| {
+        let m = cab.mass_matrix();
+        let k = cab.stiffness_matrix();
+        b.iter(|| modal::solve(black_box(&m), black_box(&k)).unwrap())
+    });
+    c.bench_function("modal/full_result_4_mounts", |b| b.iter(|| modal::analyse(black_box(&cab)).unwrap()));
+
+    let freqs = grid(1000);
+    let sys = LinearSystem::new(&cab).unwrap();
+    let mut out = Vec::with_capacity(1000);
+    c.bench_function("frf/h_and_g_1000_freqs", |b| {
+        b.iter(|| {
+            sys.sweep(black_box(&freqs), &mut out, &NoControl).unwrap();
+            black_box(&out);
+        })
+    });
+    c.bench_function("frf/full_result_1000_freqs_2_points", |b| {
+        b.iter(|| analysis::frf::analyse(black_box(&cab), black_box(&freqs), &NoControl).unwrap())
+    });
+    let input = json!({"cabin": cabin_spec(), "frequencies_hz": {"start": 0.1, "stop": 100.0, "points": 1000}});
+    c.bench_function("frf/report_json_1000_freqs", |b| {
+        b.iter(|| analysis::run(analysis::Kind::Transmissibility, black_box(&input), &NoControl).unwrap())
+    });
+}
+
+fn cabin_spec() -> serde_json::Value {
+    let mounts: Vec<serde_json::Value> = [(1.2, 1.0), (1.2, -1.0), (-1.2, 1.0), (-1.2, -1.0)]
+        .iter()
+        .enumerate()
+        .map(|(i, (x, y))| {
+            json!({"name": format!("m{i}"), "position_m": [x, y, 0.0],
+                   "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05})
+        })
+        .collect();
+    json!({"mass_kg": 4000.0, "cog_m": [0.1, 0.0, 1.2],
+           "inertia_kg_m2": {"ixx": 4000.0, "iyy": 4900.0, "izz": 5100.0, "ixy": 50.0, "ixz": -120.0},
+           "mounts": mounts,
+           "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]}]})
+}
+
+criterion_group!(linear, benches);
+criterion_main!(linear);

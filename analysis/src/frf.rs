@@ -155,8 +155,7 @@ impl LinearSystem {
             a[idx] += ic - Complex::new(w2 * self.mass[idx], 0.0);
             b[idx] += ic;
         }
-        let g = a.lu().try_inverse()?;
-        let h = g * b;
+        let (g, h) = solve_g_h(&a, &b)?;
         if g.iter().chain(h.iter()).all(|z| z.re.is_finite() && z.im.is_finite()) {
             Some(Frf {
                 transmissibility: h,
@@ -183,6 +182,70 @@ impl LinearSystem {
         }
         Ok(())
     }
+}
+
+/// `G = A⁻¹` and `H = A⁻¹ B` in one Gaussian elimination with partial pivoting on the
+/// augmented `[A | B | I]` (6×18), row-major on the stack.
+///
+/// Hand-written because it is the hot path (one call per frequency point): nalgebra's
+/// `lu().try_inverse()` followed by `G·B` does the same arithmetic in ~2× the time through
+/// generic code. Tests compare it with nalgebra's LU to 1e-12. `None` if a pivot is exactly
+/// zero (singular A).
+#[inline]
+pub fn solve_g_h(a: &CMat6, b: &CMat6) -> Option<(CMat6, CMat6)> {
+    const N: usize = 6;
+    const W: usize = 18;
+    let zero = Complex::new(0.0, 0.0);
+    let mut m = [[zero; W]; N];
+    for i in 0..N {
+        for j in 0..N {
+            m[i][j] = a[(i, j)];
+            m[i][N + j] = b[(i, j)];
+        }
+        m[i][2 * N + i] = Complex::new(1.0, 0.0);
+    }
+    for k in 0..N {
+        // Partial pivoting on |re| + |im| (cheap and as robust as |z| for pivot choice).
+        let mut p = k;
+        let mut best = m[k][k].re.abs() + m[k][k].im.abs();
+        for (i, row) in m.iter().enumerate().skip(k + 1) {
+            let v = row[k].re.abs() + row[k].im.abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return None;
+        }
+        m.swap(k, p);
+        let inv = Complex::new(1.0, 0.0) / m[k][k];
+        let pivot_row = m[k];
+        for (i, row) in m.iter_mut().enumerate() {
+            if i == k {
+                continue;
+            }
+            let f = row[k] * inv;
+            if f == zero {
+                continue;
+            }
+            for j in (k + 1)..W {
+                row[j] -= f * pivot_row[j];
+            }
+        }
+        for j in (k + 1)..W {
+            m[k][j] *= inv;
+        }
+    }
+    let mut g = CMat6::zeros();
+    let mut h = CMat6::zeros();
+    for i in 0..N {
+        for j in 0..N {
+            h[(i, j)] = m[i][N + j];
+            g[(i, j)] = m[i][2 * N + j];
+        }
+    }
+    Some((g, h))
 }
 
 /// 6×6 matrices per frequency, magnitude and phase; `null` where the system is singular.

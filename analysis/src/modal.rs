@@ -100,6 +100,14 @@ pub fn kinetic_energy_percent(m: &Mat6, phi: &Vec6) -> [f64; 6] {
     e
 }
 
+/// Sets entries below 1e-12 of the vector's largest magnitude to exactly 0 (and −0.0 to 0):
+/// rounding residue like 1e-30 % of kinetic energy in a DOF that symmetry decouples is noise,
+/// and an engineer reading the report should see the zero the physics has.
+fn chop(v: [f64; 6]) -> [f64; 6] {
+    let max = v.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+    v.map(|x| if x.abs() < 1e-12 * max { 0.0 } else { x + 0.0 })
+}
+
 /// One mode of the report (issue 2's contract).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -238,10 +246,10 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
             frequency_hz: f_hz,
             frequency_cpm: 60.0 * f_hz,
             dominant_dof: DOF_NAMES[dom].to_string(),
-            shape: std::array::from_fn(|j| phi[j] / phi[dom]),
-            shape_mass_normalized: phi.into(),
-            kinetic_energy_percent: ke,
-            effective_mass_percent: eff,
+            shape: chop(std::array::from_fn(|j| phi[j] / phi[dom])),
+            shape_mass_normalized: chop(phi.into()),
+            kinetic_energy_percent: chop(ke),
+            effective_mass_percent: chop(eff),
         });
     }
     let (q, mounts) = statics_with_cog(cabin)?;

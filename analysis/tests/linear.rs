@@ -608,3 +608,31 @@ fn undamped_resonance_is_reported_not_nan() {
     }
     assert!(rep.warnings.iter().any(|w| w.contains("no damping")));
 }
+
+/// The hand-written elimination of the hot path against nalgebra's LU on an ill-conditioned
+/// complex system (near resonance, light damping). Tolerance 1e-12 relative to the largest
+/// entry: both are backward stable with partial pivoting.
+#[test]
+fn hot_path_solver_matches_nalgebra_lu() {
+    let mut v = rotated_cabin(23.0, "tensor", false);
+    for mt in v["mounts"].as_array_mut().unwrap() {
+        mt["damping_ratio"] = json!(0.01);
+        mt["loss_factor"] = json!(0.02);
+    }
+    let c = cabin(&v);
+    let sys = LinearSystem::new(&c).unwrap();
+    let fr = modal::analyse(&c).unwrap().modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>();
+    for f in [0.0, 0.3, fr[0], fr[2] * 1.001, fr[5], 25.0, 400.0] {
+        let w = 2.0 * PI * f;
+        let (k, _) = sys.complex_stiffness(f);
+        let a = k - sys.mass.map(|x| Complex::new(w * w * x, 0.0)) + sys.damping.map(|x| Complex::new(0.0, w * x));
+        let b = k + sys.damping.map(|x| Complex::new(0.0, w * x));
+        let g_ref = a.lu().try_inverse().unwrap();
+        let h_ref = g_ref * b;
+        let frf = sys.evaluate(f).unwrap();
+        let gs = g_ref.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let hs = h_ref.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!((frf.compliance - g_ref).iter().all(|z| z.norm() < 1e-12 * gs), "G at {f} Hz");
+        assert!((frf.transmissibility - h_ref).iter().all(|z| z.norm() < 1e-12 * hs), "H at {f} Hz");
+    }
+}

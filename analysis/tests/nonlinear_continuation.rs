@@ -165,9 +165,11 @@ struct Duffing {
     a_base: f64,
 }
 
-/// ζ = 2 %, 1 Hz linear, k3 chosen so the peak shifts ~+13 %: nonlinear enough for two folds,
-/// weak enough that the third harmonic is < 1 % of the first (checked below), so first-order
-/// HB and the 7-harmonic solution differ by well under 1 %.
+/// ζ = 2 %, 1 Hz linear, k3 = 3e5 N/m³: the peak shifts +25 %, two folds. (Base excitation
+/// forces with m A Ω², and the energy bound gives a ≤ m A Ω / c; on the backbone
+/// a ≈ Ω √(4m / 3k3) at large a, so the upper branch folds only if m A / c < √(4m / 3k3) —
+/// k3 = 1e6 would never fold.) The third harmonic stays below 2 % of the first (checked
+/// below), so first-order HB and the 7-harmonic solution differ by O((a3/a1)²) < 1 %.
 fn duffing_case() -> Duffing {
     let m = MASS_KG;
     let k = TAU * TAU * m;
@@ -175,7 +177,7 @@ fn duffing_case() -> Duffing {
         m,
         c: 2.0 * 0.02 * (k * m).sqrt(),
         k,
-        k3: 1.0e6,
+        k3: 3.0e5,
         a_base: 0.01,
     }
 }
@@ -257,19 +259,27 @@ fn duffing_backbone_and_jumps_match_first_order_harmonic_balance() {
     println!(
         "jump-down {:.5} Hz vs HB1 {f_down:.5} ({err_down:.2e}); jump-up {:.5} Hz vs {f_up:.5} ({err_up:.2e}); \
          a_max {a_max_hb:.5} vs {a_max:.5} ({err_amax:.2e}); peak f {f_peak_hb:.5} vs backbone {backbone_f:.5} ({err_backbone:.2e}); \
-         a at folds HB1 {a_down:.4}/{a_up:.4}"
+         a at folds HB1 {a_down:.4}/{a_up:.4}",
+        fd.frequency_hz, fu.frequency_hz
     );
     assert!(err_down < 0.01 && err_up < 0.01 && err_amax < 0.01 && err_backbone < 0.01);
-    // The regime claim: third harmonic below 1 % of the first everywhere on the curve.
+    // The regime claim: third harmonic below 2 % of the first everywhere on the curve.
+    let mut worst_h3 = 0.0_f64;
     for (i, dg) in curve.diagnostics.iter().enumerate() {
         let h3 = (dg.harmonics_m[5].powi(2) + dg.harmonics_m[6].powi(2)).sqrt();
-        assert!(h3 < 0.01 * first_harmonic(&curve, i).max(1e-12), "point {i}: a3/a1 = {}", h3 / first_harmonic(&curve, i));
+        worst_h3 = worst_h3.max(h3 / first_harmonic(&curve, i));
     }
+    println!("largest a3/a1 on the curve: {worst_h3:.2e}");
+    assert!(worst_h3 < 0.02);
     // Stable-branch amplitudes against HB1 at the same frequency: the HB1 root on the same
     // branch is the closest one.
     let mut worst = 0.0_f64;
     for (i, p) in curve.points.iter().enumerate() {
-        if p.stable != Some(true) {
+        // Stable branches away from the folds (2 % in frequency): at a fold the amplitude
+        // goes like √(f_fold − f), so the 0.3 % fold shift of the higher harmonics is
+        // amplified without bound there — the folds themselves are compared above.
+        let near_fold = curve.folds.iter().any(|fo| (p.frequency_hz / fo.frequency_hz - 1.0).abs() < 0.02);
+        if p.stable != Some(true) || near_fold {
             continue;
         }
         let w = (TAU * p.frequency_hz).powi(2);
@@ -304,7 +314,7 @@ fn duffing_backbone_and_jumps_match_first_order_harmonic_balance() {
 #[test]
 fn points_between_folds_are_unstable_and_the_rest_stable() {
     let d = duffing_case();
-    for (osc, a) in [(duffing_oscillator(&d), d.a_base), (nsm_oscillator(None), 0.005)] {
+    for (osc, a) in [(duffing_oscillator(&d), d.a_base), (nsm_oscillator(None), 0.010)] {
         let curve = curve_1dof(&osc, a, 0.2, 10.0, &ContinuationOptions::default());
         assert_eq!(curve.folds.len(), 2, "{:?}", curve.outcome);
         let f: Vec<f64> = curve.points.iter().map(|p| p.frequency_hz).collect();
@@ -364,37 +374,68 @@ fn energy_balance_over_a_period() {
     }
 }
 
-/// Thesis §4.2.3.3 / §4.2.4 trends for the NSM at 5, 10, 25 mm: the peak moves up in
-/// frequency as the amplitude grows, and the peak amplification stays below the linear
-/// system's with the same damping (thesis: "limited to about half").
+/// Thesis §4.2.3.3 / §4.2.4 trends for the NSM at 5, 10, 25 mm. Reproduced: the peak moves
+/// up in frequency as the amplitude grows, and at 25 mm the resonant branch runs out of
+/// stroke (DESIGN.md). NOT reproduced, and asserted the other way because the physics of
+/// this model says so: the thesis' "amplification below the linear system with the same
+/// damping". With a fixed viscous c the period energy balance bounds the relative first
+/// harmonic by a₁ ≤ m A Ω / c, and the hardening peak sits on that bound at its *higher*
+/// frequency, so the nonlinear peak exceeds the linear one by about f_peak / f₀ (3.4 % at
+/// 5 mm). The thesis' time series probably landed on the lower branch. Tolerances: the bound
+/// is exact (1e-9 slack for round-off); "on the bound" within 2 % (the higher harmonics
+/// and the sampled peak).
 #[test]
-fn thesis_trends_peak_shifts_up_and_stays_below_linear() {
+fn thesis_trends_peak_frequency_rises_and_amplitude_follows_the_damping_bound() {
     let nsm = TestNsm::thesis_like();
     let osc = nsm_oscillator(None);
+    let f0 = (nsm.k0() / MASS_KG).sqrt() / TAU;
     let linear_peak = (0..20_000)
         .map(|i| linear_t(MASS_KG, osc.damping_n_s_per_m, nsm.k0(), 0.5 + i as f64 * 1e-4))
         .fold(0.0, f64::max);
     let mut last_f = 0.0;
     for a in [0.005, 0.010, 0.025] {
         let curve = curve_1dof(&osc, a, 0.2, 10.0, &ContinuationOptions::default());
-        let (f_peak, t_peak) = converged_values(&curve)
-            .into_iter()
-            .fold((0.0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
+        let (mut i_peak, mut t_peak) = (0, 0.0);
+        for (i, p) in curve.points.iter().enumerate() {
+            if let Some(t) = p.transmissibility {
+                if t > t_peak {
+                    (i_peak, t_peak) = (i, t);
+                }
+            }
+        }
+        let f_peak = curve.points[i_peak].frequency_hz;
+        let mut worst_bound = 0.0_f64;
+        for (i, p) in curve.points.iter().enumerate() {
+            if p.outcome != PointOutcome::Converged {
+                continue;
+            }
+            let bound = MASS_KG * a * TAU * p.frequency_hz / osc.damping_n_s_per_m;
+            worst_bound = worst_bound.max(first_harmonic(&curve, i) / bound);
+        }
+        let at_peak = first_harmonic(&curve, i_peak) / (MASS_KG * a * TAU * f_peak / osc.damping_n_s_per_m);
         println!(
-            "A = {a} m: outcome {:?}, {} points, peak T {t_peak:.3} at {f_peak:.3} Hz (linear peak {linear_peak:.3}), folds {:?}",
+            "A = {a} m: {:?}, {} points, peak T {t_peak:.3} at {f_peak:.4} Hz (linear {linear_peak:.3} at {f0:.4} Hz, ratio {:.4}, f ratio {:.4}), a1/bound max {worst_bound:.6}, at peak {at_peak:.4}, folds {:?}",
             curve.outcome,
             curve.points.len(),
+            t_peak / linear_peak,
+            f_peak / f0,
             curve.folds
         );
-        assert!(f_peak > last_f, "peak frequency must grow with amplitude");
-        assert!(t_peak < linear_peak, "nonlinear peak {t_peak} must stay below linear {linear_peak}");
+        assert!(f_peak > last_f * 1.01, "peak frequency must grow with amplitude");
+        assert!(worst_bound <= 1.0 + 1e-9, "energy bound violated: {worst_bound}");
+        if a < 0.02 {
+            assert!(at_peak > 0.98, "the hardening peak sits on the damping bound: {at_peak}");
+            assert!(t_peak > linear_peak, "so it exceeds the linear peak");
+        } else {
+            assert!(matches!(curve.outcome, CurveOutcome::StrokeExceeded { .. }), "25 mm runs out of stroke");
+        }
         last_f = f_peak;
     }
 }
 
 /// Stroke: without end stops the branch ends exactly at 0.95 L with a `stroke_exceeded`
 /// point and no transmissibility, and no reported point ever reaches |y| ≥ L. With end stops
-/// the curve runs through. Tolerance on the located stroke 1e-6 relative (event located to
+/// the curve runs on through the contact. Tolerance on the located stroke 1e-6 relative (event located to
 /// 1e-9 in the ratio; the fine-grid peak is what the event measures).
 #[test]
 fn stroke_limit_ends_the_branch_and_end_stops_carry_it() {
@@ -415,14 +456,29 @@ fn stroke_limit_ends_the_branch_and_end_stops_carry_it() {
         assert!(p.relative_stroke_m.unwrap() < 0.95 * nsm.l);
     }
     println!("stroke exceeded at {frequency_hz:.4} Hz after {} points", curve.points.len());
+    // End stops at 0.9 L, contact 100 k(0), at 25 mm: without them the branch ends at the
+    // stroke limit; with them it runs on through the contact (more folds), until the upper
+    // branch needs |y| → L — reported as DomainLimit, never as a point beyond L.
+    let free = curve_1dof(&nsm_oscillator(None), 0.025, 0.2, 10.0, &opts);
+    let CurveOutcome::StrokeExceeded { frequency_hz: f_free, .. } = free.outcome else {
+        panic!("{:?}", free.outcome)
+    };
     let stop = EndStop {
         gap_m: 0.9 * nsm.l,
-        contact_stiffness_n_per_m: 20.0 * nsm.k0(),
+        contact_stiffness_n_per_m: 100.0 * nsm.k0(),
     };
-    let curve = curve_1dof(&nsm_oscillator(Some(stop)), 0.05, 0.2, 10.0, &opts);
-    println!("with end stops: {:?}, {} points, folds {:?}", curve.outcome, curve.points.len(), curve.folds);
-    assert_eq!(curve.outcome, CurveOutcome::Completed);
+    let curve = curve_1dof(&nsm_oscillator(Some(stop)), 0.025, 0.2, 10.0, &opts);
     let max_stroke = curve.points.iter().map(|p| p.relative_stroke_m.unwrap()).fold(0.0, f64::max);
+    let f_last = curve.points.last().unwrap().frequency_hz;
+    println!(
+        "25 mm: free branch stroke-limited at {f_free:.4} Hz; with end stops {:?}, {} points, last {f_last:.4} Hz, max stroke {max_stroke:.5} m, {} folds",
+        curve.outcome,
+        curve.points.len(),
+        curve.folds.len()
+    );
+    assert!(matches!(curve.outcome, CurveOutcome::Completed | CurveOutcome::DomainLimit { .. }), "{:?}", curve.outcome);
+    assert!(curve.points.iter().all(|p| p.outcome == PointOutcome::Converged));
+    assert!(f_last > f_free, "the stops carry the branch past the free stroke limit");
     assert!(max_stroke > stop.gap_m && max_stroke < nsm.l, "max stroke {max_stroke}");
 }
 

@@ -80,26 +80,21 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequestParts<S> for Query<T> {
 }
 
 fn serde_urlencoded_de<T: DeserializeOwned>(q: &str) -> Result<T, ApiError> {
-    // Parse into a string map first, then type it through serde_json so the error names the field.
+    // Every value is a string; handlers parse numbers themselves (with a pointer).
     let mut map = serde_json::Map::new();
     for pair in q.split('&').filter(|p| !p.is_empty()) {
         let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
-        let k = percent_decode(k);
-        let v = percent_decode(v);
-        let value = match v.parse::<i64>() {
-            Ok(n) if k == "limit" || k == "revision" => serde_json::Value::from(n),
-            _ => match v.as_str() {
-                "true" | "false" if k.starts_with("include") => serde_json::Value::Bool(v == "true"),
-                _ => serde_json::Value::String(v),
-            },
-        };
-        map.insert(k, value);
+        map.insert(percent_decode(k), serde_json::Value::String(percent_decode(v)));
     }
     analysis::error::from_value::<T>(&serde_json::Value::Object(map), "/query").map_err(|e| {
         let f = e.errors.into_iter().next();
         let (p, d) = f.map(|f| (f.pointer, f.detail)).unwrap_or_default();
         ApiError::bad_request(p, format!("bad query parameter: {d}"))
     })
+}
+
+fn hex(b: u8) -> Option<u8> {
+    (b as char).to_digit(16).map(|d| d as u8)
 }
 
 fn percent_decode(s: &str) -> String {
@@ -109,18 +104,42 @@ fn percent_decode(s: &str) -> String {
     while i < bytes.len() {
         match bytes[i] {
             b'+' => out.push(b' '),
-            b'%' if i + 2 < bytes.len() + 0 && i + 2 <= bytes.len() - 1 => {
-                match u8::from_str_radix(&s[i + 1..i + 3], 16) {
-                    Ok(b) => {
-                        out.push(b);
-                        i += 2;
-                    }
-                    Err(_) => out.push(b'%'),
+            b'%' if i + 2 < bytes.len() => match (hex(bytes[i + 1]), hex(bytes[i + 2])) {
+                (Some(h), Some(l)) => {
+                    out.push(h * 16 + l);
+                    i += 2;
                 }
-            }
+                _ => out.push(b'%'),
+            },
             b => out.push(b),
         }
         i += 1;
     }
     String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Parses an optional integer query parameter within `[min, max]`.
+pub fn int_param(name: &str, v: Option<&str>, default: i64, min: i64, max: i64) -> Result<i64, ApiError> {
+    match v {
+        None => Ok(default),
+        Some(s) => match s.parse::<i64>() {
+            Ok(n) if (min..=max).contains(&n) => Ok(n),
+            _ => Err(ApiError::bad_request(
+                format!("/query/{name}"),
+                format!("`{name}` must be an integer from {min} to {max}"),
+            )),
+        },
+    }
+}
+
+/// Parses an optional boolean query parameter.
+pub fn bool_param(name: &str, v: Option<&str>) -> Result<bool, ApiError> {
+    match v {
+        None | Some("false") | Some("0") => Ok(false),
+        Some("true") | Some("1") | Some("") => Ok(true),
+        Some(_) => Err(ApiError::bad_request(
+            format!("/query/{name}"),
+            format!("`{name}` must be true or false"),
+        )),
+    }
 }

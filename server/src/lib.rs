@@ -1,1 +1,250 @@
-//! HTTP API of deckvib. Being written.
+//! HTTP API of deckvib (axum + utoipa): `/api/v1/{cabins,vessels,jobs}`, `/health`,
+//! `/openapi.json` (OpenAPI 3.1) and Swagger UI at `/docs`; runs an in-process worker pool so
+//! that one command starts everything.
+//!
+//! Thin main, fat lib: [`Application::build`] binds (port 0 works) and returns the port, so
+//! tests run the real server; [`run`] is what `deckvib-server` does.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+
+use axum::extract::{DefaultBodyLimit, State};
+use axum::http::StatusCode;
+use axum::response::IntoResponse;
+use axum::{Json, Router};
+use tokio::sync::{watch, Notify};
+use utoipa::OpenApi;
+use utoipa_axum::{router::OpenApiRouter, routes};
+
+pub mod api;
+pub mod error;
+pub mod extract;
+pub mod views;
+
+use error::{ApiError, Problem};
+
+/// Settings of the server.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Config {
+    /// Database URL; the file is created and migrated at start-up.
+    #[arg(long, env = "DECKVIB_DATABASE_URL", default_value = "sqlite://deckvib.db")]
+    pub database_url: String,
+    /// Address to serve on (port 0 picks a free port).
+    #[arg(long, env = "DECKVIB_BIND", default_value = "127.0.0.1:8080")]
+    pub bind: SocketAddr,
+    /// In-process worker slots (default: the machine's cores; 0 = none, run `deckvib-worker`).
+    #[arg(long, env = "DECKVIB_WORKERS")]
+    pub workers: Option<usize>,
+    /// Largest accepted request body.
+    #[arg(long, env = "DECKVIB_BODY_LIMIT_BYTES", default_value_t = 2 * 1024 * 1024)]
+    pub body_limit_bytes: usize,
+    /// Attempts per job before it fails (a worker that dies costs one).
+    #[arg(long, env = "DECKVIB_MAX_ATTEMPTS", default_value_t = 3)]
+    pub max_attempts: i64,
+    /// Complete a job at once with the stored report of an identical input (same input hash).
+    #[arg(long, env = "DECKVIB_REUSE_REPORTS", default_value_t = true, action = clap::ArgAction::Set)]
+    pub reuse_reports: bool,
+    #[command(flatten)]
+    pub queue: worker::QueueArgs,
+}
+
+impl Config {
+    /// Defaults (as the command line has them) for `database_url`, bound to `127.0.0.1:0`.
+    pub fn for_database(database_url: impl Into<String>) -> Self {
+        #[derive(clap::Parser)]
+        struct Wrap {
+            #[command(flatten)]
+            c: Config,
+        }
+        let mut c = <Wrap as clap::Parser>::parse_from(["deckvib-server"]).c;
+        c.database_url = database_url.into();
+        c.bind = SocketAddr::from(([127, 0, 0, 1], 0));
+        c
+    }
+}
+
+/// What the API needs of the configuration.
+#[derive(Debug, Clone)]
+pub struct ApiConfig {
+    pub max_attempts: i64,
+    pub reuse_reports: bool,
+    pub body_limit_bytes: usize,
+    pub workers: usize,
+}
+
+/// Shared state of the handlers.
+#[derive(Clone)]
+pub struct AppState {
+    pub store: store::Store,
+    /// Wakes the in-process pool on enqueue.
+    pub notify: Arc<Notify>,
+    pub cfg: Arc<ApiConfig>,
+}
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "deckvib",
+        description = "Vibration isolation of deck-mounted cabins on working vessels: cabin and vessel specifications with immutable revisions, and analysis jobs (modal, transmissibility, NSM sizing, nonlinear transmissibility) run by a durable queue. SI units; field names carry the unit. Errors are RFC 9457 problem+json with a JSON pointer to the offending field.",
+        license(name = "MIT", identifier = "MIT")
+    ),
+    servers((url = "/", description = "this server")),
+    tags(
+        (name = "cabins", description = "Cabin specifications (rigid body on mounts), with revisions"),
+        (name = "vessels", description = "Vessel specifications, with revisions"),
+        (name = "jobs", description = "Analysis jobs and their reports"),
+        (name = "meta", description = "Health")
+    ),
+    components(schemas(
+        Problem,
+        analysis::modal::ModalResult,
+        analysis::frf::TransmissibilityResult,
+        analysis::FieldError
+    ))
+)]
+struct ApiDoc;
+
+/// `GET /health`: the server and its database answer.
+#[utoipa::path(get, path = "/health", tag = "meta",
+    responses(
+        (status = 200, description = "Healthy", body = views::Health),
+        (status = 503, description = "The database does not answer", body = Problem, content_type = "application/problem+json"),
+    ))]
+async fn health(State(st): State<AppState>) -> axum::response::Response {
+    match st.store.ping().await {
+        Ok(()) => Json(views::Health {
+            status: "ok".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            database: "ok".into(),
+            workers: st.cfg.workers,
+        })
+        .into_response(),
+        Err(e) => {
+            tracing::error!("health check: database error: {e}");
+            let mut p = ApiError::Internal(anyhow::anyhow!("database")).to_problem();
+            p.status = 503;
+            p.title = "Service unavailable".into();
+            p.detail = "the database does not answer".into();
+            p.type_ = "https://deckvib.dev/problems/unavailable".into();
+            let mut res = (StatusCode::SERVICE_UNAVAILABLE, serde_json::to_vec(&p).unwrap_or_default()).into_response();
+            res.headers_mut().insert(
+                axum::http::header::CONTENT_TYPE,
+                axum::http::HeaderValue::from_static(error::PROBLEM_JSON),
+            );
+            res
+        }
+    }
+}
+
+fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
+    let v1 = OpenApiRouter::new().merge(api::specs::router()).merge(api::jobs::router());
+    OpenApiRouter::with_openapi(ApiDoc::openapi())
+        .routes(routes!(health))
+        .nest("/api/v1", v1)
+        .split_for_parts()
+}
+
+/// The OpenAPI 3.1 document the server serves at `/openapi.json`.
+pub fn openapi() -> utoipa::openapi::OpenApi {
+    api_router().1
+}
+
+/// The document as checked in at `openapi/openapi.json` (pretty, trailing newline).
+pub fn openapi_json() -> String {
+    let mut s = openapi().to_pretty_json().expect("the OpenAPI document serialises");
+    s.push('\n');
+    s
+}
+
+/// The whole HTTP application over `state`.
+pub fn router(state: AppState) -> Router {
+    let limit = state.cfg.body_limit_bytes;
+    let (api, doc) = api_router();
+    let swagger: Router = utoipa_swagger_ui::SwaggerUi::new("/docs").url("/openapi.json", doc).into();
+    api.fallback(|| async { ApiError::NotFound("no such route".into()) })
+        .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed("method not allowed on this route".into()) })
+        .layer(DefaultBodyLimit::max(limit))
+        .layer(axum::Extension(extract::BodyLimit(limit)))
+        .layer(tower_http::trace::TraceLayer::new_for_http())
+        .with_state(state)
+        .merge(swagger)
+}
+
+/// A bound, ready server (and its worker pool), not yet serving.
+pub struct Application {
+    listener: tokio::net::TcpListener,
+    router: Router,
+    store: store::Store,
+    pool: Option<(worker::PoolConfig, Arc<Notify>)>,
+    port: u16,
+}
+
+impl Application {
+    /// Opens and migrates the database, builds the router and binds `config.bind`.
+    pub async fn build(config: Config) -> anyhow::Result<Self> {
+        let store = store::Store::open(&config.database_url).await?;
+        let workers = config.workers.unwrap_or_else(worker::config::default_workers);
+        let notify = Arc::new(Notify::new());
+        let state = AppState {
+            store: store.clone(),
+            notify: notify.clone(),
+            cfg: Arc::new(ApiConfig {
+                max_attempts: config.max_attempts.max(1),
+                reuse_reports: config.reuse_reports,
+                body_limit_bytes: config.body_limit_bytes,
+                workers,
+            }),
+        };
+        let listener = tokio::net::TcpListener::bind(config.bind).await?;
+        let port = listener.local_addr()?.port();
+        let pool = (workers > 0).then(|| (config.queue.pool_config(workers), notify));
+        Ok(Application {
+            listener,
+            router: router(state),
+            store,
+            pool,
+            port,
+        })
+    }
+
+    pub fn port(&self) -> u16 {
+        self.port
+    }
+
+    pub fn store(&self) -> &store::Store {
+        &self.store
+    }
+
+    /// Serves until `shutdown` resolves; then stops accepting, lets open requests finish,
+    /// stops the pool (finishing or releasing its jobs) and closes the database.
+    pub async fn run_until(self, shutdown: impl std::future::Future<Output = ()> + Send + 'static) -> anyhow::Result<()> {
+        let (stop_tx, stop_rx) = watch::channel(false);
+        let pool = self.pool.map(|(cfg, notify)| {
+            tracing::info!(slots = cfg.slots, worker = %cfg.worker_id, "in-process worker pool");
+            tokio::spawn(worker::run_pool(self.store.clone(), cfg, notify, stop_rx))
+        });
+        tracing::info!(addr = %self.listener.local_addr()?, "deckvib-server listening");
+        let mut http_stop = stop_tx.subscribe();
+        let serve = axum::serve(self.listener, self.router).with_graceful_shutdown(async move {
+            let _ = http_stop.wait_for(|s| *s).await;
+        });
+        let trigger = tokio::spawn(async move {
+            shutdown.await;
+            let _ = stop_tx.send(true);
+        });
+        serve.await?;
+        trigger.abort();
+        if let Some(p) = pool {
+            p.await??;
+        }
+        self.store.close().await;
+        tracing::info!("deckvib-server stopped");
+        Ok(())
+    }
+}
+
+/// `deckvib-server`: serve until SIGTERM/SIGINT.
+pub async fn run(config: Config) -> anyhow::Result<()> {
+    let app = Application::build(config).await?;
+    app.run_until(worker::shutdown_signal()).await
+}

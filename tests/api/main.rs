@@ -1,1 +1,7 @@
-fn main() {}
+//! End-to-end tests of the service: each test spawns the real server on port 0 with its own
+//! temp database and talks HTTP; queue tests run real `deckvib-worker` processes beside it.
+
+mod bad_inputs;
+mod openapi;
+mod queue;
+mod resources;

@@ -119,6 +119,10 @@ pub enum CurveOutcome {
     MaxPoints { frequency_hz: f64 },
     /// The corrector failed even at the smallest step, at this frequency.
     NoConvergence { frequency_hz: f64 },
+    /// The branch cannot continue without the relative motion reaching |y| ≥ L, where the
+    /// force law is undefined (with end stops: the contact spring is too soft to hold the
+    /// motion inside the mechanism's travel), at this frequency.
+    DomainLimit { frequency_hz: f64 },
     /// The branch turned back below `f_start` (an isola-like curve), at this frequency.
     LeftRange { frequency_hz: f64 },
     /// The input or the options cannot be analysed; nothing was computed.
@@ -236,6 +240,7 @@ fn raw_outcome(raw: &RawOutcome, mount: impl Fn(usize) -> Option<String>) -> Cur
         RawOutcome::MaxPoints { p } => CurveOutcome::MaxPoints { frequency_hz: hz(p) },
         RawOutcome::NoConvergence { p } => CurveOutcome::NoConvergence { frequency_hz: hz(p) },
         RawOutcome::LeftRange { p } => CurveOutcome::LeftRange { frequency_hz: hz(p) },
+        RawOutcome::DomainLimit { p } => CurveOutcome::DomainLimit { frequency_hz: hz(p) },
     }
 }
 

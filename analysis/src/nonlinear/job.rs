@@ -12,7 +12,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::model::{CurvePoint, CurvePoint6, EndStop, Oscillator1, PointOutcome};
+use super::continuation::{self, ContinuationOptions, CurveOutcome};
+use super::model::{CurvePoint, CurvePoint6, EndStop, Fold, Oscillator1, PointOutcome};
 use super::time_domain::{self, SweepDirection, TimeDomainOptions};
 use super::Cabin6;
 use crate::cabin::Cabin;
@@ -150,6 +151,9 @@ struct NonlinearInput {
     end_stop: Option<EndStopSpec>,
     #[serde(default)]
     time_domain: Option<TimeDomainSpec>,
+    /// Options of the continuation method (part B's `ContinuationOptions`, all optional).
+    #[serde(default)]
+    continuation: Option<Value>,
 }
 
 /// The parsed job.
@@ -161,16 +165,13 @@ pub(crate) struct Job {
     directions: Vec<SweepDirection>,
     method: Method,
     opts: TimeDomainOptions,
+    copts: ContinuationOptions,
 }
 
 #[derive(Debug, Clone)]
 enum Model {
     Isolator { osc: Oscillator1, spec: IsolatorSpec, damping_ratio: f64 },
     Cabin { cabin6: Box<Cabin6>, cabin: Box<Cabin>, direction: BaseDirection },
-}
-
-fn continuation_available() -> bool {
-    super::CONTINUATION_AVAILABLE
 }
 
 fn parse_end_stop(errs: &mut Errors, p: &str, es: &EndStopSpec, stroke_limit_m: f64, bar_length_m: f64) -> Option<EndStop> {
@@ -211,8 +212,26 @@ pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
             Vec::new()
         }
     };
-    if i.method == Method::Continuation && !continuation_available() {
-        errs.push("/method", "continuation not available yet in this build; use time_domain");
+    let copts = match &i.continuation {
+        Some(v) => match from_value::<ContinuationOptions>(v, "/continuation") {
+            Ok(o) => o,
+            Err(e) => {
+                errs.0.extend(e.errors);
+                ContinuationOptions::default()
+            }
+        },
+        None => ContinuationOptions::default(),
+    };
+    if i.method == Method::Continuation {
+        if i.time_domain.is_some() {
+            errs.push("/time_domain", "time-domain options apply to method time_domain only");
+        }
+        let (lo, hi) = frequency_range(&frequencies_hz);
+        if !frequencies_hz.is_empty() && !(hi > lo) {
+            errs.push("/frequencies_hz", "continuation follows the curve over a range: give at least two distinct frequencies > 0 Hz");
+        }
+    } else if i.continuation.is_some() {
+        errs.push("/continuation", "continuation options apply to method continuation only");
     }
     let mut opts = TimeDomainOptions::default();
     if let Some(td) = &i.time_domain {
@@ -295,6 +314,7 @@ pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
         directions,
         method: i.method,
         opts,
+        copts,
     })
 }
 
@@ -424,10 +444,14 @@ pub fn validate(input: &Value) -> Result<(), InputError> {
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Curve {
     pub base_amplitude_m: f64,
-    pub sweep: SweepDirection,
+    /// Sweep direction (time domain); `null` for a continuation curve, which holds both
+    /// stable branches and the unstable one between the folds.
+    pub sweep: Option<SweepDirection>,
     pub method: Method,
-    /// Ascending frequency.
+    /// Time domain: ascending frequency. Continuation: arclength order.
     pub points: Vec<CurvePoint>,
+    /// How a continuation curve ended (`null` for time-domain sweeps).
+    pub continuation_outcome: Option<CurveOutcome>,
 }
 
 /// One swept curve of the cabin.
@@ -435,9 +459,10 @@ pub struct Curve {
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Curve6 {
     pub base_amplitude_m: f64,
-    pub sweep: SweepDirection,
+    pub sweep: Option<SweepDirection>,
     pub method: Method,
     pub points: Vec<CurvePoint6>,
+    pub continuation_outcome: Option<CurveOutcome>,
 }
 
 /// Kind of a jump.
@@ -510,7 +535,7 @@ pub struct IsolatorResult {
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct StrokeExceedance {
     pub base_amplitude_m: f64,
-    pub sweep: SweepDirection,
+    pub sweep: Option<SweepDirection>,
     pub frequency_hz: f64,
     pub mount: String,
 }
@@ -601,33 +626,69 @@ fn count(outcomes: impl Iterator<Item = PointOutcome>) -> OutcomeCounts {
     c
 }
 
-/// Computes the job's result (no text): the sweeps, in parallel over curves.
-pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisError> {
-    let combos: Vec<(f64, SweepDirection)> = job
-        .amplitudes_m
+fn fold_reports(a: f64, folds: &[Fold]) -> Vec<FoldReport> {
+    folds
         .iter()
-        .flat_map(|a| job.directions.iter().map(move |d| (*a, *d)))
-        .collect();
-    let progress = Progress { ctl, done: Mutex::new(0), total: combos.len() * job.frequencies_hz.len() };
+        .map(|f| FoldReport {
+            base_amplitude_m: a,
+            sweep: None,
+            kind: JumpKind::Fold,
+            frequency_hz: f.frequency_hz,
+            response_amplitude_m: f.response_amplitude_m,
+            next_frequency_hz: None,
+            next_response_amplitude_m: None,
+        })
+        .collect()
+}
+
+fn frequency_range(f: &[f64]) -> (f64, f64) {
+    f.iter().filter(|f| **f > 0.0).fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)))
+}
+
+/// Computes the job's result (no text): the sweeps or continuation curves, in parallel over
+/// curves (rayon; each curve is sequential, so results do not depend on the thread count).
+pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisError> {
+    let combos: Vec<(f64, Option<SweepDirection>)> = match job.method {
+        Method::TimeDomain => job
+            .amplitudes_m
+            .iter()
+            .flat_map(|a| job.directions.iter().map(move |d| (*a, Some(*d))))
+            .collect(),
+        Method::Continuation => job.amplitudes_m.iter().map(|a| (*a, None)).collect(),
+    };
+    let per_curve = match job.method {
+        Method::TimeDomain => job.frequencies_hz.len(),
+        Method::Continuation => 1,
+    };
+    let progress = Progress { ctl, done: Mutex::new(0), total: combos.len() * per_curve };
     let tick = || progress.tick();
+    let (f_lo, f_hi) = frequency_range(&job.frequencies_hz);
     match &job.model {
         Model::Isolator { osc, spec, damping_ratio } => {
-            let curves: Vec<Curve> = combos
+            let curves: Vec<(Curve, Vec<FoldReport>)> = combos
                 .par_iter()
-                .map(|&(a, dir)| {
-                    time_domain::sweep_1dof_with(osc, a, &job.frequencies_hz, dir, &job.opts, ctl, &tick).map(|points| Curve {
-                        base_amplitude_m: a,
-                        sweep: dir,
-                        method: job.method,
-                        points,
-                    })
+                .map(|&(a, dir)| match dir {
+                    Some(dir) => time_domain::sweep_1dof_with(osc, a, &job.frequencies_hz, dir, &job.opts, ctl, &tick).map(|points| {
+                        let pts: Vec<_> = points.iter().map(|p| (p.frequency_hz, p.response_amplitude_m, p.converged)).collect();
+                        let folds = jumps(a, dir, &pts);
+                        (Curve { base_amplitude_m: a, sweep: Some(dir), method: job.method, points, continuation_outcome: None }, folds)
+                    }),
+                    None => {
+                        if ctl.is_cancelled() {
+                            return Err(AnalysisError::Cancelled);
+                        }
+                        let c = continuation::curve_1dof(osc, a, f_lo, f_hi, &job.copts);
+                        tick();
+                        let folds = fold_reports(a, &c.folds);
+                        Ok((
+                            Curve { base_amplitude_m: a, sweep: None, method: job.method, points: c.points, continuation_outcome: Some(c.outcome) },
+                            folds,
+                        ))
+                    }
                 })
                 .collect::<Result<_, _>>()?;
-            let mut folds = Vec::new();
-            for c in &curves {
-                let pts: Vec<_> = c.points.iter().map(|p| (p.frequency_hz, p.response_amplitude_m, p.converged)).collect();
-                folds.extend(jumps(c.base_amplitude_m, c.sweep, &pts));
-            }
+            let folds = curves.iter().flat_map(|c| c.1.iter().cloned()).collect();
+            let curves: Vec<Curve> = curves.into_iter().map(|c| c.0).collect();
             let k0 = osc.element.stiffness_n_per_m(0.0).unwrap_or(0.0);
             let wn = (k0 / osc.mass_kg).sqrt();
             let mut fl = job.frequencies_hz.clone();
@@ -655,23 +716,32 @@ pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, A
         }
         Model::Cabin { cabin6, direction, .. } => {
             let dof = direction.dof();
-            let curves: Vec<Curve6> = combos
+            let curves: Vec<(Curve6, Vec<FoldReport>)> = combos
                 .par_iter()
-                .map(|&(a, dir)| {
-                    time_domain::sweep_6dof_with(cabin6, dof, a, &job.frequencies_hz, dir, &job.opts, ctl, &tick).map(|points| {
-                        Curve6 { base_amplitude_m: a, sweep: dir, method: job.method, points }
-                    })
+                .map(|&(a, dir)| match dir {
+                    Some(dir) => time_domain::sweep_6dof_with(cabin6, dof, a, &job.frequencies_hz, dir, &job.opts, ctl, &tick).map(|points| {
+                        let pts: Vec<_> = points.iter().map(|p| (p.frequency_hz, p.response_amplitude.map(|r| r[dof]), p.converged)).collect();
+                        let folds = jumps(a, dir, &pts);
+                        (Curve6 { base_amplitude_m: a, sweep: Some(dir), method: job.method, points, continuation_outcome: None }, folds)
+                    }),
+                    None => {
+                        if ctl.is_cancelled() {
+                            return Err(AnalysisError::Cancelled);
+                        }
+                        let c = continuation::curve_6dof(cabin6, dof, a, f_lo, f_hi, &job.copts);
+                        tick();
+                        let folds = fold_reports(a, &c.folds);
+                        Ok((
+                            Curve6 { base_amplitude_m: a, sweep: None, method: job.method, points: c.points, continuation_outcome: Some(c.outcome) },
+                            folds,
+                        ))
+                    }
                 })
                 .collect::<Result<_, _>>()?;
-            let mut folds = Vec::new();
+            let folds = curves.iter().flat_map(|c| c.1.iter().cloned()).collect();
+            let curves: Vec<Curve6> = curves.into_iter().map(|c| c.0).collect();
             let mut exceed = Vec::new();
             for c in &curves {
-                let pts: Vec<_> = c
-                    .points
-                    .iter()
-                    .map(|p| (p.frequency_hz, p.response_amplitude.map(|r| r[dof]), p.converged))
-                    .collect();
-                folds.extend(jumps(c.base_amplitude_m, c.sweep, &pts));
                 for p in &c.points {
                     if p.outcome == PointOutcome::StrokeExceeded {
                         exceed.push(StrokeExceedance {
@@ -719,11 +789,35 @@ pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisEr
     })
 }
 
-fn sweep_name(d: SweepDirection) -> &'static str {
+fn sweep_name(d: Option<SweepDirection>) -> &'static str {
     match d {
-        SweepDirection::Up => "up",
-        SweepDirection::Down => "down",
+        Some(SweepDirection::Up) => "up",
+        Some(SweepDirection::Down) => "down",
+        None => "continuation",
     }
+}
+
+fn method_text(m: Method, tol: f64) -> String {
+    match m {
+        Method::TimeDomain => format!("time-domain steady states (Dormand–Prince 5(4), successive periods agreeing to {tol:.0e})"),
+        Method::Continuation => "continuation (harmonic balance, pseudo-arclength, Floquet stability)".into(),
+    }
+}
+
+fn continuation_warnings(curves: impl Iterator<Item = (f64, Option<CurveOutcome>)>) -> Vec<String> {
+    let mut w = Vec::new();
+    for (a, o) in curves {
+        match o {
+            None | Some(CurveOutcome::Completed) => {}
+            Some(CurveOutcome::StrokeExceeded { frequency_hz, mount }) => w.push(format!(
+                "{}: the continuation curve reached the stroke limit at {frequency_hz:.3} Hz{} and ends there",
+                mm(a),
+                mount.map(|m| format!(" (mount `{m}`)")).unwrap_or_default()
+            )),
+            Some(other) => w.push(format!("{}: the continuation curve did not complete: {other:?}", mm(a))),
+        }
+    }
+    w
 }
 
 fn mm(x: f64) -> String {
@@ -749,15 +843,24 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
     let jumps: Vec<String> = r
         .folds
         .iter()
-        .map(|f| format!("{} {} between {:.2} and {:.2} Hz", mm(f.base_amplitude_m), match f.kind { JumpKind::JumpDown => "jumps down", JumpKind::JumpUp => "jumps up", JumpKind::Fold => "folds" }, f.frequency_hz, f.next_frequency_hz.unwrap_or(f.frequency_hz)))
+        .map(|f| match f.next_frequency_hz {
+            Some(n) => format!(
+                "{} {} between {:.2} and {:.2} Hz",
+                mm(f.base_amplitude_m),
+                if f.kind == JumpKind::JumpDown { "jumps down" } else { "jumps up" },
+                f.frequency_hz,
+                n
+            ),
+            None => format!("{} fold at {:.3} Hz", mm(f.base_amplitude_m), f.frequency_hz),
+        })
         .collect();
     let summary = format!(
-        "NSM isolator {:.3} kg, k(0) = {:.4e} N/m ({:.3} Hz linearised), damping ζ = {:.1} % at k(0); time-domain steady states (Dormand–Prince 5(4), successive periods agreeing to {:.0e}). Transmissibility |z|/A — {}. The linear isolator with the same k(0) and damping peaks at {:.2} at {:.2} Hz.{} {} of {} points converged, {} did not reach a steady state, {} ran past the stroke limit ±{:.1} mm.",
+        "NSM isolator {:.3} kg, k(0) = {:.4e} N/m ({:.3} Hz linearised), damping ζ = {:.1} % at k(0); {}. Transmissibility |z|/A — {}. The linear isolator with the same k(0) and damping peaks at {:.2} at {:.2} Hz.{} {} of {} points converged, {} did not reach a steady state, {} ran past the stroke limit ±{:.1} mm.",
         r.isolator.mass_kg,
         r.stiffness_at_zero_n_per_m,
         r.natural_frequency_hz,
         r.damping_ratio * 100.0,
-        r.steady_tolerance,
+        method_text(r.curves.first().map_or(Method::TimeDomain, |c| c.method), r.steady_tolerance),
         peaks.join("; "),
         lin_peak.0,
         lin_peak.1,
@@ -768,7 +871,7 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
         r.outcomes.stroke_exceeded,
         r.stroke_limit_m * 1e3
     );
-    let mut warnings = Vec::new();
+    let mut warnings = continuation_warnings(r.curves.iter().map(|c| (c.base_amplitude_m, c.continuation_outcome.clone())));
     if r.outcomes.not_converged > 0 {
         let f: Vec<String> = r
             .curves
@@ -881,18 +984,19 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
         peaks.push(format!("{} {}: peak {:.2} at {:.2} Hz", mm(c.base_amplitude_m), sweep_name(c.sweep), pk.0, pk.1));
     }
     let summary = format!(
-        "{}cabin {:.0} kg with NSMs at {} of {} mounts, base excitation in {dof_name}; time-domain steady states of the 6-DOF model (Dormand–Prince 5(4), successive periods agreeing to {:.0e}). {dof_name} transmissibility — {}. {} points converged, {} did not reach a steady state, {} exceeded a mount's stroke.",
+        "{}cabin {:.0} kg with NSMs at {} of {} mounts, base excitation in {dof_name}; 6-DOF model, {}. {dof_name} transmissibility — {}. {} points converged, {} did not reach a steady state, {} exceeded a mount's stroke.",
         cabin.name.as_ref().map(|n| format!("{n}: ")).unwrap_or_default(),
         cabin.mass_kg,
         r.nsm_mounts.len(),
         cabin.mounts.len(),
-        r.steady_tolerance,
+        method_text(r.curves.first().map_or(Method::TimeDomain, |c| c.method), r.steady_tolerance),
         peaks.join("; "),
         r.outcomes.converged,
         r.outcomes.not_converged,
         r.outcomes.stroke_exceeded
     );
     let mut warnings = cabin.warnings.clone();
+    warnings.extend(continuation_warnings(r.curves.iter().map(|c| (c.base_amplitude_m, c.continuation_outcome.clone()))));
     if r.outcomes.not_converged > 0 {
         warnings.push(format!(
             "{} points did not reach a period-1 steady state within the budget (slow decay near a fold, or a subharmonic/quasi-periodic motion): flagged converged = false",

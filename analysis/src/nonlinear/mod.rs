@@ -6,10 +6,8 @@ pub mod continuation;
 pub mod model;
 pub mod time_domain;
 
-use crate::{AnalysisError, Control, InputError, Report};
-pub fn run_report(_input: &serde_json::Value, _ctl: &dyn Control) -> Result<Report, AnalysisError> {
-    Err(InputError::new("/kind", "nonlinear_transmissibility is not available yet").into())
-}
-pub fn validate(_input: &serde_json::Value) -> Result<(), InputError> {
-    Err(InputError::new("/kind", "not available yet"))
-}
+mod cabin6;
+mod job;
+
+pub use job::{run_report, validate};
+pub use model::Cabin6;

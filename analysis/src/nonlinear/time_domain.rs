@@ -28,7 +28,8 @@ use std::sync::Arc;
 
 use nalgebra::Complex;
 
-use super::model::{CurvePoint, Oscillator1, PointOutcome, Restoring};
+use super::model::{Cabin6, CurvePoint, CurvePoint6, Oscillator1, PointOutcome, Restoring};
+use crate::dof::{Mat6, Vec6};
 use crate::{AnalysisError, Control};
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
@@ -715,6 +716,282 @@ pub fn oscillator_with_damping_ratio(
         stroke_limit_m,
         end_stop: None,
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6 DOF
+// ---------------------------------------------------------------------------------------------
+
+/// The cabin in relative coordinates `y = q − q_b`: state `[y (6), ẏ (6)]`,
+/// `M ÿ + C ẏ + K_lin y + Σ_e t_e F_e(t_eᵀ y) = A Ω² M e_j sin Ωt` (base rotations disregarded,
+/// thesis §4.3.5), precomputed as `ÿ = A Ω² e_j sin Ωt − M⁻¹(C ẏ + K_lin y) − Σ (M⁻¹ t_e) F_e`.
+struct Six<'a> {
+    cabin: &'a Cabin6,
+    base_dof: usize,
+    minv_k: Mat6,
+    minv_c: Mat6,
+    minv_t: Vec<Vec6>,
+    sigma: f64,
+    omega_ref: f64,
+    rot_scale_m: f64,
+}
+
+impl<'a> Six<'a> {
+    fn new(cabin: &'a Cabin6, base_dof: usize) -> Option<Six<'a>> {
+        let minv = cabin.mass.try_inverse()?;
+        let minv_t = cabin.vertical_elements.iter().map(|e| minv * e.t_z).collect();
+        // Slowest decay of the linearised (k(0)) damped system: σ = min −Re λ of the state
+        // matrix [[0, I], [−M⁻¹K0, −M⁻¹C]]; lowest natural frequency from K0 φ = ω² M φ.
+        let k0 = cabin.stiffness_at_zero();
+        let mut a = nalgebra::SMatrix::<f64, 12, 12>::zeros();
+        a.fixed_view_mut::<6, 6>(0, 6).copy_from(&Mat6::identity());
+        a.fixed_view_mut::<6, 6>(6, 0).copy_from(&(-(minv * k0)));
+        a.fixed_view_mut::<6, 6>(6, 6).copy_from(&(-(minv * cabin.damping)));
+        let sigma = a.complex_eigenvalues().iter().fold(f64::INFINITY, |m, l| m.min(-l.re)).max(0.0);
+        let omega_ref = crate::modal::solve(&cabin.mass, &k0).map(|s| s.eigenvalues[0].max(0.0).sqrt()).unwrap_or(0.0);
+        // Rotations are compared with translations through the largest lever arm of the mounts.
+        let rot_scale_m = cabin
+            .vertical_elements
+            .iter()
+            .map(|e| (e.t_z[3] * e.t_z[3] + e.t_z[4] * e.t_z[4]).sqrt())
+            .fold(0.1f64, f64::max);
+        Some(Six {
+            cabin,
+            base_dof,
+            minv_k: minv * cabin.linear_stiffness,
+            minv_c: minv * cabin.damping,
+            minv_t,
+            sigma: if sigma.is_finite() { sigma } else { 0.0 },
+            omega_ref,
+            rot_scale_m,
+        })
+    }
+
+    fn deflection(&self, e: usize, x: &[f64; 12]) -> f64 {
+        let t = &self.cabin.vertical_elements[e].t_z;
+        (0..6).map(|i| t[i] * x[i]).sum()
+    }
+}
+
+impl BaseExcited<12> for Six<'_> {
+    #[inline]
+    fn rhs(&self, a: f64, w: f64, t: f64, x: &[f64; 12]) -> Option<[f64; 12]> {
+        let y = Vec6::from_column_slice(&x[..6]);
+        let v = Vec6::from_column_slice(&x[6..]);
+        let mut acc = -(self.minv_k * y + self.minv_c * v);
+        acc[self.base_dof] += a * w * w * (w * t).sin();
+        for (e, el) in self.cabin.vertical_elements.iter().enumerate() {
+            let d = el.t_z.dot(&y);
+            let mut f = el.element.force_n(d)?;
+            if let Some(es) = &el.end_stop {
+                f += es.force_and_stiffness(d).0;
+            }
+            acc -= self.minv_t[e] * f;
+        }
+        let mut out = [0.0; 12];
+        out[..6].copy_from_slice(&x[6..]);
+        out[6..].copy_from_slice(acc.as_slice());
+        Some(out)
+    }
+    fn stroke_exceeded(&self, x: &[f64; 12]) -> Option<usize> {
+        self.cabin.vertical_elements.iter().enumerate().find_map(|(e, el)| {
+            let lim = if el.end_stop.is_some() { el.element.domain_limit_m() } else { el.stroke_limit_m };
+            (self.deflection(e, x).abs() >= lim).then_some(e)
+        })
+    }
+    fn max_stroke(&self, x: &[f64; 12]) -> (f64, usize) {
+        // Largest deflection relative to its own limit (the critical mount), reported in m.
+        let mut best = (0.0, 0, -1.0);
+        for (e, el) in self.cabin.vertical_elements.iter().enumerate() {
+            let d = self.deflection(e, x).abs();
+            let r = d / el.stroke_limit_m;
+            if r > best.2 {
+                best = (d, e, r);
+            }
+        }
+        (best.0, best.1)
+    }
+    fn base_unit(&self) -> [f64; 12] {
+        let mut b = [0.0; 12];
+        b[self.base_dof] = 1.0;
+        b
+    }
+    fn decay_rate_and_omega(&self) -> (f64, f64) {
+        (self.sigma, self.omega_ref)
+    }
+    fn atol(&self, a: f64, w: f64, rtol: f64) -> [f64; 12] {
+        let mut t = [0.0; 12];
+        for i in 0..6 {
+            let s = if i < 3 { a } else { a / self.rot_scale_m };
+            t[i] = rtol * s;
+            t[6 + i] = rtol * s * w;
+        }
+        t
+    }
+    fn dofs(&self) -> usize {
+        6
+    }
+}
+
+/// Frequency sweep of the cabin with NSM mounts, base motion `A sin Ωt` in `base_dof`
+/// (0 surge, 1 sway, 2 heave; thesis §4.3.5). Points in ascending frequency order; a point
+/// where any mount's relative vertical deflection reaches its stroke limit is
+/// `stroke_exceeded` with that mount named, and the next point restarts from rest.
+pub fn sweep_6dof(
+    cabin: &Cabin6,
+    base_dof: usize,
+    base_amplitude_m: f64,
+    frequencies_hz: &[f64],
+    dir: SweepDirection,
+    opts: &TimeDomainOptions,
+    ctl: &dyn Control,
+) -> Result<Vec<CurvePoint6>, AnalysisError> {
+    sweep_6dof_with(cabin, base_dof, base_amplitude_m, frequencies_hz, dir, opts, ctl, &|| {})
+}
+
+/// [`sweep_6dof`] with a callback after every point.
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_6dof_with(
+    cabin: &Cabin6,
+    base_dof: usize,
+    base_amplitude_m: f64,
+    frequencies_hz: &[f64],
+    dir: SweepDirection,
+    opts: &TimeDomainOptions,
+    ctl: &dyn Control,
+    on_point: &(dyn Fn() + Sync),
+) -> Result<Vec<CurvePoint6>, AnalysisError> {
+    assert!(base_dof < 3, "base excitation is a translation: 0 surge, 1 sway, 2 heave");
+    let a = base_amplitude_m;
+    let Some(sys) = Six::new(cabin, base_dof) else {
+        // A singular mass matrix cannot come from a validated cabin; report every point as
+        // not converged rather than panic.
+        return Ok(frequencies_hz
+            .iter()
+            .map(|&f| CurvePoint6 {
+                frequency_hz: f,
+                response_amplitude: None,
+                transmissibility: None,
+                point_amplitude_m: None,
+                max_relative_stroke_m: None,
+                critical_mount: None,
+                stable: None,
+                converged: false,
+                outcome: PointOutcome::NotConverged,
+            })
+            .collect());
+    };
+    let base = sys.base_unit();
+    let ns = opts.samples_per_period.max(8);
+    let mut pts: Vec<Option<CurvePoint6>> = vec![None; frequencies_hz.len()];
+    let mut state: Option<([f64; 12], f64)> = None;
+    for i in visit_order(frequencies_hz, dir) {
+        if ctl.is_cancelled() {
+            return Err(AnalysisError::Cancelled);
+        }
+        let f_hz = frequencies_hz[i];
+        let w = TWO_PI * f_hz;
+        let mount_name = |e: usize| cabin.vertical_elements.get(e).map(|el| el.mount_name.clone());
+        if !(w > 0.0) {
+            let mut r = [0.0; 6];
+            r[base_dof] = a;
+            let mut t = [0.0; 6];
+            t[base_dof] = 1.0;
+            pts[i] = Some(CurvePoint6 {
+                frequency_hz: f_hz,
+                response_amplitude: Some(r),
+                transmissibility: Some(t),
+                point_amplitude_m: Some(cabin.points.iter().map(|(_, tp)| std::array::from_fn(|ax| (tp[(ax, base_dof)] * a).abs())).collect()),
+                max_relative_stroke_m: Some(0.0),
+                critical_mount: None,
+                stable: Some(true),
+                converged: true,
+                outcome: PointOutcome::Converged,
+            });
+            on_point();
+            continue;
+        }
+        let x0 = match state {
+            Some((x, w_old)) => carry_over(&x, 6, &base, a, w_old, w),
+            None => linear_start_6dof(cabin, base_dof, a, w).unwrap_or([0.0; 12]),
+        };
+        let s = steady_state(&sys, a, w, x0, opts, true);
+        let p = match s.outcome {
+            PointOutcome::StrokeExceeded => {
+                state = Some(([0.0; 12], w));
+                CurvePoint6 {
+                    frequency_hz: f_hz,
+                    response_amplitude: None,
+                    transmissibility: None,
+                    point_amplitude_m: None,
+                    max_relative_stroke_m: Some(s.peak_stroke.0),
+                    critical_mount: mount_name(s.peak_stroke.1),
+                    stable: None,
+                    converged: false,
+                    outcome: PointOutcome::StrokeExceeded,
+                }
+            }
+            outcome => {
+                state = Some((s.x_end, w));
+                let converged = outcome == PointOutcome::Converged;
+                let r: [f64; 6] = std::array::from_fn(|d| s.peak_abs[d]);
+                // Named points: peaks of T_p q over the sampled period (absolute motion).
+                let point_amp = cabin
+                    .points
+                    .iter()
+                    .map(|(_, tp)| {
+                        std::array::from_fn(|ax| {
+                            let sig: Vec<f64> = s
+                                .samples
+                                .iter()
+                                .enumerate()
+                                .map(|(j, x)| {
+                                    let zb = a * (TWO_PI * (j + 1) as f64 / ns as f64).sin();
+                                    (0..6).map(|d| tp[(ax, d)] * (x[d] + base[d] * zb)).sum::<f64>()
+                                })
+                                .collect();
+                            periodic_peak(&sig)
+                        })
+                    })
+                    .collect();
+                CurvePoint6 {
+                    frequency_hz: f_hz,
+                    response_amplitude: Some(r),
+                    transmissibility: Some(r.map(|v| v / a)),
+                    point_amplitude_m: Some(point_amp),
+                    max_relative_stroke_m: Some(s.peak_stroke.0),
+                    critical_mount: mount_name(s.peak_stroke.1),
+                    stable: converged.then_some(true),
+                    converged,
+                    outcome,
+                }
+            }
+        };
+        pts[i] = Some(p);
+        on_point();
+    }
+    Ok(pts.into_iter().map(|p| p.expect("every grid point visited")).collect())
+}
+
+/// Linearised (k(0)) steady state of the cabin at phase 0: `Y = (K0 − Ω²M + iΩC)⁻¹ A Ω² M e_j`,
+/// `y = Im(Y e^{iΩt})`.
+fn linear_start_6dof(cabin: &Cabin6, base_dof: usize, a: f64, w: f64) -> Option<[f64; 12]> {
+    type C6 = nalgebra::SMatrix<Complex<f64>, 6, 6>;
+    let k0 = cabin.stiffness_at_zero();
+    let dyn_k = C6::from_fn(|i, j| Complex::new(k0[(i, j)] - w * w * cabin.mass[(i, j)], w * cabin.damping[(i, j)]));
+    let rhs = nalgebra::SVector::<Complex<f64>, 6>::from_fn(|i, _| Complex::new(a * w * w * cabin.mass[(i, base_dof)], 0.0));
+    let y = dyn_k.lu().solve(&rhs)?;
+    let mut x = [0.0; 12];
+    for i in 0..6 {
+        x[i] = y[i].im;
+        x[6 + i] = w * y[i].re;
+    }
+    // Start from rest instead when the linear guess would already be past a stroke limit.
+    let ok = cabin.vertical_elements.iter().all(|e| {
+        let d: f64 = (0..6).map(|i| e.t_z[i] * x[i]).sum();
+        d.abs() < 0.9 * e.stroke_limit_m && x.iter().all(|v| v.is_finite())
+    });
+    ok.then_some(x)
 }
 
 #[cfg(test)]

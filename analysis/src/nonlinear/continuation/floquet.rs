@@ -230,6 +230,8 @@ mod tests {
 
     /// Liouville: `det Φ(T) = exp(−(c/m) T)` for any orbit, and for the linear oscillator the
     /// multipliers are exactly `exp(λ T)` with `λ = −ζω₀ ± iω_d` (|μ| = exp(−ζω₀T)).
+    /// Tolerance 1e-5: RK4 at 40 steps per natural period has a global error of a few 1e-6
+    /// over one period (measured 2.4e-6); stability only needs |μ| vs 1 away from folds.
     #[test]
     fn monodromy_satisfies_liouville_and_the_linear_closed_form() {
         let (m, c, k) = (1000.0, 400.0, 4.0e4);
@@ -264,14 +266,14 @@ mod tests {
             let det = phi[0] * phi[3] - phi[1] * phi[2];
             let exact = (-c / m * period).exp();
             assert!(
-                ((det - exact) / exact).abs() < 1e-6,
+                ((det - exact) / exact).abs() < 1e-5,
                 "det {det} vs {exact}"
             );
             if k3 == 0.0 {
                 let mu = fl.max_multiplier(&sys, &u).unwrap();
                 let zeta_w0 = c / (2.0 * m);
                 let exact = (-zeta_w0 * period).exp();
-                assert!(((mu - exact) / exact).abs() < 1e-6, "{mu} vs {exact}");
+                assert!(((mu - exact) / exact).abs() < 1e-5, "{mu} vs {exact}");
             }
         }
     }

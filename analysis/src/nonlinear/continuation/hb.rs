@@ -41,12 +41,30 @@ impl Element {
         }
         let f = self.law.force_n(y_m)?;
         let k = self.law.stiffness_n_per_m(y_m)?;
-        let (fc, kc) = self
-            .end_stop
-            .map_or((0.0, 0.0), |s| s.force_and_stiffness(y_m));
+        let (fc, kc) = self.end_stop.map_or((0.0, 0.0), |s| smooth_end_stop(&s, y_m));
         let (f, k) = (f + fc, k + kc);
         (f.is_finite() && k.is_finite()).then_some((f, k))
     }
+}
+
+/// Relative width of the end-stop regularisation, `ε = END_STOP_SMOOTHING · gap`.
+pub(crate) const END_STOP_SMOOTHING: f64 = 0.01;
+
+/// The end-stop contact spring of [`EndStop::force_and_stiffness`] with its corner rounded:
+/// `F = k_c [r(y − g) − r(−y − g)]`, `r(d) = (d + √(d² + ε²)) / 2`, `ε = 1 % of the gap`.
+/// Why: the exact law has a stiffness jump at |y| = g, so the AFT residual gets a kink every
+/// time a sample crosses the gap, the discrete branch turns a corner there and Newton fails
+/// at any step size (measured: tangent turns of 60° at steps of 1e-4). The rounded law is
+/// C∞; it differs from the exact one by at most `k_c ε / 2` (at |y| = g), i.e. 0.5 % of the
+/// contact force at 1 gap of penetration … of k_c·g·1 %, and vanishes away from the corner.
+#[inline]
+pub(crate) fn smooth_end_stop(stop: &EndStop, y_m: f64) -> (f64, f64) {
+    let eps = END_STOP_SMOOTHING * stop.gap_m;
+    let r = |d: f64| 0.5 * (d + (d * d + eps * eps).sqrt());
+    let dr = |d: f64| 0.5 * (1.0 + d / (d * d + eps * eps).sqrt());
+    let (dp, dm) = (y_m - stop.gap_m, -y_m - stop.gap_m);
+    let kc = stop.contact_stiffness_n_per_m;
+    (kc * (r(dp) - r(dm)), kc * (dr(dp) + dr(dm)))
 }
 
 /// The harmonic-balance residual of one forced system at a fixed base amplitude.

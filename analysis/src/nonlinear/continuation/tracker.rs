@@ -36,6 +36,7 @@ pub(crate) enum RawOutcome {
     MaxPoints { p: f64 },
     NoConvergence { p: f64 },
     LeftRange { p: f64 },
+    DomainLimit { p: f64 },
 }
 
 #[derive(Debug, Clone)]
@@ -53,6 +54,21 @@ pub(crate) struct Tracker<'a> {
     lu: Lu,
     rhs: Vec<f64>,
     nx: usize,
+}
+
+/// A converged solution whose fine-grid peak reaches `DOMAIN_MARGIN · L` is rejected: at
+/// 0.999 L the NSM's tangent stiffness is already (1 − 0.999²)^{−3/2} ≈ 11 000 times its
+/// far-field value and the sampled peak cannot prove the true peak stays below L. Matters only
+/// with end stops (otherwise the stroke limit, default 0.95 L, ends the branch first).
+const DOMAIN_MARGIN: f64 = 0.999;
+
+/// Why a correction failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fail {
+    /// An iterate left the elements' domain (|y| ≥ L) even after cutting the step back.
+    Domain,
+    /// Newton did not converge (iterations, singular matrix, non-finite step).
+    Newton,
 }
 
 /// Result of checking a converged candidate against the stroke and domain limits.
@@ -80,14 +96,14 @@ impl<'a> Tracker<'a> {
 
     /// Newton corrector from `u_pred` with the hyperplane constraint `τᵀ(u − u_pred) = 0`.
     /// Returns the solution, its unit tangent (oriented so `τᵀ t > 0`) and the iterations.
-    fn correct(&mut self, u_pred: &[f64], tau: &[f64]) -> Option<(Vec<f64>, Vec<f64>, usize)> {
+    fn correct(&mut self, u_pred: &[f64], tau: &[f64]) -> Result<(Vec<f64>, Vec<f64>, usize), Fail> {
         let nx = self.nx;
         let n1 = nx + 1;
         let mut u = u_pred.to_vec();
         let mut trial = vec![0.0; n1];
         for it in 1..=self.opts.max_newton_iterations {
             if !self.sys.eval(&u, &mut self.ws, true) {
-                return None;
+                return Err(Fail::Domain);
             }
             {
                 let a = self.lu.matrix_mut();
@@ -106,7 +122,7 @@ impl<'a> Tracker<'a> {
             }
             self.rhs[nx] = -c;
             if !self.lu.factor() {
-                return None;
+                return Err(Fail::Newton);
             }
             self.lu.solve(&mut self.rhs);
             // Domain guard: cut the step back until every AFT sample is inside |y| < L.
@@ -120,14 +136,14 @@ impl<'a> Tracker<'a> {
                 }
                 lam *= 0.5;
                 if lam < 1.0 / 1024.0 {
-                    return None;
+                    return Err(Fail::Domain);
                 }
             }
             let step = self.rhs.iter().fold(0.0_f64, |m, d| m.max((lam * d).abs()));
             std::mem::swap(&mut u, &mut trial);
             let size = u.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
             if !step.is_finite() {
-                return None;
+                return Err(Fail::Newton);
             }
             if lam == 1.0 && step <= self.opts.newton_tolerance * (1.0 + size) {
                 let mut t = vec![0.0; n1];
@@ -135,22 +151,22 @@ impl<'a> Tracker<'a> {
                 self.lu.solve(&mut t);
                 let norm = t.iter().map(|v| v * v).sum::<f64>().sqrt();
                 if !(norm.is_finite() && norm > 0.0) {
-                    return None;
+                    return Err(Fail::Newton);
                 }
                 for v in t.iter_mut() {
                     *v /= norm;
                 }
-                return Some((u, t, it));
+                return Ok((u, t, it));
             }
         }
-        None
+        Err(Fail::Newton)
     }
 
     fn check(&self, u: &[f64]) -> Check {
         let peaks = self.sys.element_peaks(u, self.opts.peak_samples);
         let mut worst: Option<(usize, f64)> = None;
         for (e, (el, &pk)) in self.sys.elements.iter().zip(&peaks).enumerate() {
-            if !(pk < el.law.domain_limit_m()) {
+            if !(pk < DOMAIN_MARGIN * el.law.domain_limit_m()) {
                 return Check::Domain;
             }
             if el.end_stop.is_none() {
@@ -197,7 +213,7 @@ impl<'a> Tracker<'a> {
                 sig = 0.5 * (a + b);
             }
             let pred: Vec<f64> = u0.iter().zip(tau0).map(|(u, t)| u + sig * t).collect();
-            let (us, ts, _) = self.correct(&pred, tau0)?;
+            let (us, ts, _) = self.correct(&pred, tau0).ok()?;
             let fs = g(self, &us, &ts);
             best = Some((us, ts));
             if fs.abs() <= tol || (b - a).abs() <= 1e-13 * s_hi {
@@ -263,13 +279,19 @@ impl<'a> Tracker<'a> {
         let mut folds = Vec::new();
         // First point: Newton at fixed frequency from rest (its first step is the linearised
         // solution about y = 0).
-        let Some((mut u, mut tau, it)) = self.correct(&u0, &e_p) else {
-            return RawCurve { points, folds, outcome: RawOutcome::NoConvergence { p: p_start } };
+        let (mut u, mut tau, it) = match self.correct(&u0, &e_p) {
+            Ok(v) => v,
+            Err(Fail::Domain) => {
+                return RawCurve { points, folds, outcome: RawOutcome::DomainLimit { p: p_start } }
+            }
+            Err(Fail::Newton) => {
+                return RawCurve { points, folds, outcome: RawOutcome::NoConvergence { p: p_start } }
+            }
         };
         match self.check(&u) {
             Check::Ok(peaks) => points.push(self.raw_point(u.clone(), peaks, it, 0.0)),
             Check::Domain => {
-                return RawCurve { points, folds, outcome: RawOutcome::NoConvergence { p: p_start } }
+                return RawCurve { points, folds, outcome: RawOutcome::DomainLimit { p: p_start } }
             }
             Check::Stroke(e) => {
                 points.push(self.stroke_point(u, 0.0));
@@ -291,15 +313,24 @@ impl<'a> Tracker<'a> {
             }
             let pred: Vec<f64> = u.iter().zip(&tau).map(|(a, t)| a + s_eff * t).collect();
             let cand = self.correct(&pred, &tau.clone());
-            let Some((mut un, mut tn, it)) = cand else {
-                s = 0.5 * s_eff;
-                if s < opts.min_step {
-                    break RawOutcome::NoConvergence { p: u[nx] };
+            let (mut un, mut tn, it) = match cand {
+                Ok(v) => v,
+                Err(why) => {
+                    s = 0.5 * s_eff;
+                    if s < opts.min_step {
+                        break match why {
+                            Fail::Domain => RawOutcome::DomainLimit { p: u[nx] },
+                            Fail::Newton => RawOutcome::NoConvergence { p: u[nx] },
+                        };
+                    }
+                    continue;
                 }
-                continue;
             };
+            // Sharp turn: reject unless the step is already so small that the corrector cannot
+            // reach another branch (a kink of the discrete AFT residual, e.g. first end-stop
+            // contact at one sample, turns the tangent at any step size).
             let dot: f64 = tau.iter().zip(&tn).map(|(a, b)| a * b).sum();
-            if dot < opts.min_tangent_cos && s_eff > 2.0 * opts.min_step {
+            if dot < opts.min_tangent_cos && s_eff > 1e3 * opts.min_step {
                 s = 0.5 * s_eff;
                 continue;
             }
@@ -308,7 +339,7 @@ impl<'a> Tracker<'a> {
                 Check::Domain => {
                     s = 0.5 * s_eff;
                     if s < opts.min_step {
-                        break RawOutcome::NoConvergence { p: u[nx] };
+                        break RawOutcome::DomainLimit { p: u[nx] };
                     }
                     continue;
                 }
@@ -339,20 +370,21 @@ impl<'a> Tracker<'a> {
                 let mut pf = un.clone();
                 pf[nx] = p_end;
                 match self.correct(&pf, &e_p) {
-                    Some((uf, tf, itf)) => match self.check(&uf) {
+                    Ok((uf, tf, itf)) => match self.check(&uf) {
                         Check::Ok(pk) => {
                             un = uf;
                             tn = tf;
                             peaks = pk;
                             it_used = itf;
                         }
-                        Check::Domain => break RawOutcome::NoConvergence { p: un[nx] },
+                        Check::Domain => break RawOutcome::DomainLimit { p: un[nx] },
                         Check::Stroke(e) => {
                             points.push(self.stroke_point(uf, arclength));
                             break RawOutcome::StrokeExceeded { p: p_end, element: e };
                         }
                     },
-                    None => break RawOutcome::NoConvergence { p: un[nx] },
+                    Err(Fail::Domain) => break RawOutcome::DomainLimit { p: un[nx] },
+                    Err(Fail::Newton) => break RawOutcome::NoConvergence { p: un[nx] },
                 }
             }
             let p_new = un[nx];

@@ -1,0 +1,115 @@
+//! Cross-method check (issue 4): continuation (harmonic balance + arclength) against the
+//! time-domain sweeps of part A, on the same NSM isolator, within 1 % on the stable branches
+//! away from the folds. Up and down sweeps sit on different stable branches inside the
+//! hysteresis band; each sweep point is matched to the stable continuation branch closest
+//! to it at its frequency.
+
+use std::f64::consts::TAU;
+use std::sync::Arc;
+
+use analysis::nonlinear::continuation::{curve_1dof, ContinuationCurve, ContinuationOptions, CurveOutcome};
+use analysis::nonlinear::model::{Oscillator1, PointOutcome};
+use analysis::nonlinear::time_domain::{sweep_1dof, SweepDirection, TimeDomainOptions};
+use analysis::nsm::SpringPreloadedNsm;
+use analysis::NoControl;
+
+/// 1 Hz on 1000 kg, k1 = 2 k_req, L = 0.3 m, Ls = 0.1 m (thesis §4.1.3 sizing), 3 % damping.
+fn oscillator() -> Oscillator1 {
+    let k_req = TAU * TAU * 1000.0;
+    let (l, ls) = (0.3, 0.1);
+    let nsm = SpringPreloadedNsm {
+        main_stiffness_n_per_m: 2.0 * k_req,
+        secondary_stiffness_n_per_m: k_req * l / 2.0 / ls,
+        bar_length_m: l,
+        preload_compression_m: ls,
+    };
+    Oscillator1 {
+        mass_kg: 1000.0,
+        damping_n_s_per_m: 2.0 * 0.03 * (1000.0 * k_req).sqrt(),
+        element: Arc::new(nsm),
+        stroke_limit_m: 0.95 * l,
+        end_stop: None,
+    }
+}
+
+/// Transmissibilities of every stable continuation segment bracketing `f_hz`, linearly
+/// interpolated (the dense options keep that interpolation error near 1e-4).
+fn stable_values_at(curve: &ContinuationCurve, f_hz: f64) -> Vec<f64> {
+    curve
+        .points
+        .windows(2)
+        .filter_map(|w| {
+            let (p, q) = (&w[0], &w[1]);
+            if p.stable != Some(true) || q.stable != Some(true) {
+                return None;
+            }
+            let (fa, fb) = (p.frequency_hz.min(q.frequency_hz), p.frequency_hz.max(q.frequency_hz));
+            if f_hz < fa || f_hz > fb || fb == fa {
+                return None;
+            }
+            let s = (f_hz - p.frequency_hz) / (q.frequency_hz - p.frequency_hz);
+            Some(p.transmissibility? * (1.0 - s) + q.transmissibility? * s)
+        })
+        .collect()
+}
+
+#[test]
+fn continuation_and_time_domain_agree_on_stable_branches() {
+    let osc = oscillator();
+    let a = 0.01;
+    let opts = ContinuationOptions {
+        max_log_frequency_step: 0.005,
+        max_step: 0.05,
+        ..ContinuationOptions::default()
+    };
+    let curve = curve_1dof(&osc, a, 0.2, 10.0, &opts);
+    assert_eq!(curve.outcome, CurveOutcome::Completed);
+    assert_eq!(curve.folds.len(), 2);
+    let (f_down, f_up) = (curve.folds[0].frequency_hz, curve.folds[1].frequency_hz);
+    // Frequencies across the resonance and the hysteresis band, plus the isolation tail.
+    let mut freqs: Vec<f64> = (0..36).map(|i| 0.5 + 0.05 * i as f64).chain([3.0, 5.0, 8.0]).collect();
+    freqs.extend((0..14).map(|i| 1.105 + 0.01 * i as f64));
+    freqs.sort_by(f64::total_cmp);
+    let td = TimeDomainOptions::default();
+    let mut worst = 0.0_f64;
+    let mut compared = 0;
+    let mut in_band = [0usize; 2];
+    for (k, dir) in [SweepDirection::Up, SweepDirection::Down].into_iter().enumerate() {
+        let pts = sweep_1dof(&osc, a, &freqs, dir, &td, &NoControl).expect("time-domain sweep");
+        for p in pts {
+            if p.outcome != PointOutcome::Converged {
+                continue;
+            }
+            let f = p.frequency_hz;
+            // Away from the folds: 3 % in frequency, where the slow approach to the saddle-node
+            // makes both methods' "steady state" ill-conditioned.
+            if (f / f_down - 1.0).abs() < 0.03 || (f / f_up - 1.0).abs() < 0.03 {
+                continue;
+            }
+            let t_td = p.transmissibility.unwrap();
+            let cands = stable_values_at(&curve, f);
+            let best = cands
+                .iter()
+                .map(|t| (t - t_td).abs() / t)
+                .fold(f64::INFINITY, f64::min);
+            assert!(best.is_finite(), "{dir:?} {f} Hz: no stable continuation branch");
+            if cands.len() > 1 {
+                // Inside the band the up-sweep must sit on the upper (resonant) branch and
+                // the down-sweep on the lower one.
+                in_band[k] += 1;
+                let hi = cands.iter().copied().fold(f64::MIN, f64::max);
+                let lo = cands.iter().copied().fold(f64::MAX, f64::min);
+                let on_upper = (t_td - hi).abs() < (t_td - lo).abs();
+                assert_eq!(on_upper, dir == SweepDirection::Up, "{dir:?} at {f} Hz: T {t_td}, branches {cands:?}");
+            }
+            worst = worst.max(best);
+            compared += 1;
+        }
+    }
+    println!(
+        "folds {f_up:.4}/{f_down:.4} Hz; {compared} time-domain points compared ({} up, {} down inside the hysteresis band); worst relative difference {worst:.2e}",
+        in_band[0], in_band[1]
+    );
+    assert!(in_band[0] > 0 && in_band[1] > 0, "both sweeps must cross the two-branch band");
+    assert!(worst < 0.01);
+}

@@ -1,0 +1,301 @@
+//! `jobs`: enqueue an analysis, follow it, cancel it, fetch its report.
+
+use axum::extract::{Path, State};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::Deserialize;
+use store::{CancelOutcome, Collection, Enqueued, JobFilter, NewJob};
+use utoipa::IntoParams;
+use utoipa_axum::{router::OpenApiRouter, routes};
+
+use crate::error::{ApiError, ApiResult, Problem};
+use crate::extract::{int_param, JsonBody, Query};
+use crate::views::{Job, JobPage, JobRequest};
+use crate::AppState;
+
+pub(crate) fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new()
+        .routes(routes!(create_job, list_jobs))
+        .routes(routes!(get_job))
+        .routes(routes!(cancel_job))
+        .routes(routes!(get_report))
+}
+
+/// Filters and cursor of `GET /jobs`.
+#[derive(Debug, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct JobListParams {
+    /// Only jobs in this status.
+    #[param(value_type = Option<crate::views::JobStatus>)]
+    pub status: Option<String>,
+    /// Only jobs of this kind.
+    #[param(value_type = Option<analysis::Kind>)]
+    pub kind: Option<String>,
+    /// Page size, 1–500 (default 50).
+    #[param(value_type = Option<i64>, example = 50)]
+    pub limit: Option<String>,
+    /// `next_cursor` of the previous page.
+    pub cursor: Option<String>,
+}
+
+const IDEMPOTENCY_KEY: &str = "idempotency-key";
+
+fn prefix_input(e: analysis::InputError) -> analysis::InputError {
+    analysis::InputError {
+        errors: e
+            .errors
+            .into_iter()
+            .map(|mut f| {
+                f.pointer = format!("/input{}", f.pointer);
+                f
+            })
+            .collect(),
+    }
+}
+
+/// Replaces `cabin_id` (+ `cabin_revision`) by the stored spec; returns the reference used.
+async fn resolve_cabin(
+    st: &AppState,
+    input: &mut serde_json::Map<String, serde_json::Value>,
+) -> ApiResult<Option<(String, i64)>> {
+    let Some(id) = input.remove("cabin_id") else {
+        if input.contains_key("cabin_revision") {
+            return Err(ApiError::invalid("/input/cabin_revision", "cabin_revision needs cabin_id"));
+        }
+        return Ok(None);
+    };
+    let Some(id) = id.as_str().map(str::to_string) else {
+        return Err(ApiError::invalid("/input/cabin_id", "must be a string (the id of a stored cabin)"));
+    };
+    if input.contains_key("cabin") {
+        return Err(ApiError::invalid("/input/cabin", "give either `cabin` or `cabin_id`, not both"));
+    }
+    let rev = match input.remove("cabin_revision") {
+        None | Some(serde_json::Value::Null) => None,
+        Some(v) => match v.as_i64() {
+            Some(n) if n >= 1 => Some(n),
+            _ => return Err(ApiError::invalid("/input/cabin_revision", "must be an integer ≥ 1")),
+        },
+    };
+    let rec = match st.store.get_spec(Collection::Cabin, &id, rev).await? {
+        Some(r) => r,
+        None => {
+            return Err(match rev {
+                Some(n) if st.store.get_spec(Collection::Cabin, &id, None).await?.is_some() => {
+                    ApiError::invalid("/input/cabin_revision", format!("cabin `{id}` has no revision {n}"))
+                }
+                _ => ApiError::invalid("/input/cabin_id", format!("no cabin with id `{id}`")),
+            })
+        }
+    };
+    if rec.archived_at.is_some() {
+        return Err(ApiError::invalid("/input/cabin_id", format!("cabin `{id}` is archived")));
+    }
+    input.insert("cabin".into(), rec.body);
+    Ok(Some((rec.id, rec.revision)))
+}
+
+fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
+    let Some(v) = headers.get(IDEMPOTENCY_KEY) else { return Ok(None) };
+    match v.to_str() {
+        Ok(s) if !s.is_empty() && s.len() <= 255 => Ok(Some(s.to_string())),
+        _ => Err(ApiError::bad_request(
+            "/header/idempotency-key",
+            "Idempotency-Key must be 1–255 visible ASCII characters",
+        )),
+    }
+}
+
+/// Enqueue an analysis.
+///
+/// The input is validated before anything is stored (a bad input is a 4xx and leaves no
+/// row). With an `Idempotency-Key` header, the same request again returns the existing job
+/// (header `Idempotent-Replayed: true`); the same key with a different request is a 409.
+/// A stored report of an identical input (same kind and input hash) may be reused: the job is
+/// then `succeeded` at once and names the job whose report it shares.
+#[utoipa::path(post, path = "/jobs", tag = "jobs",
+    request_body(content = JobRequest, content_type = "application/json", examples(
+        ("modal, stored cabin" = (value = json!({"kind": "modal", "input": {"cabin_id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11"}}))),
+        ("transmissibility, inline" = (value = json!({"kind": "transmissibility", "input": {
+            "cabin": {"mass_kg": 4000.0, "cog_m": [0.0, 0.0, 1.2], "box_m": [3.0, 2.5, 2.4],
+              "mounts": [
+                {"name": "fl", "position_m": [1.2, 1.0, 0.0], "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05},
+                {"name": "fr", "position_m": [1.2, -1.0, 0.0], "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05},
+                {"name": "al", "position_m": [-1.2, 1.0, 0.0], "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05},
+                {"name": "ar", "position_m": [-1.2, -1.0, 0.0], "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05}],
+              "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]}]},
+            "frequencies_hz": {"start": 0.5, "stop": 50.0, "points": 200, "spacing": "log"}}})))
+    )),
+    params(("Idempotency-Key" = Option<String>, Header, description = "Makes a retried POST return the job of the first one")),
+    responses(
+        (status = 202, description = "Accepted (or replayed) job", body = Job,
+            headers(("Location" = String, description = "URL of the job"))),
+        (status = 400, description = "Malformed JSON or header", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "Idempotency-Key reused with a different request", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid request or input (the pointer names the field)", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn create_job(State(st): State<AppState>, headers: HeaderMap, JsonBody(body): JsonBody) -> ApiResult<Response> {
+    let key = idempotency_key(&headers)?;
+    let req: JobRequest = analysis::error::from_value(&body, "")?;
+    let kind = analysis::Kind::parse(&req.kind)?;
+    if !kind.is_available() {
+        return Err(ApiError::invalid(
+            "/kind",
+            format!("analysis kind `{}` is not available in this version", kind.as_str()),
+        ));
+    }
+    let serde_json::Value::Object(mut input) = req.input else {
+        return Err(ApiError::invalid("/input", "must be an object"));
+    };
+    let priority = req.priority.unwrap_or(0);
+    let request_hash = analysis::report::input_hash(
+        kind.as_str(),
+        &serde_json::json!({"input": input, "priority": priority}),
+    );
+    let cabin = resolve_cabin(&st, &mut input).await?;
+    let input = serde_json::Value::Object(input);
+    analysis::validate(kind, &input).map_err(prefix_input)?;
+    let input_hash = analysis::report::input_hash(kind.as_str(), &input);
+    let job = NewJob {
+        kind: kind.as_str().to_string(),
+        input,
+        input_hash,
+        cabin_id: cabin.as_ref().map(|c| c.0.clone()),
+        cabin_revision: cabin.as_ref().map(|c| c.1),
+        priority,
+        max_attempts: st.cfg.max_attempts,
+        idempotency: key.map(|k| (k, request_hash)),
+        reuse_report: st.cfg.reuse_reports,
+    };
+    let (rec, how) = st.store.enqueue(&job).await?;
+    if how == Enqueued::Created && rec.status == store::JobStatus::Queued {
+        st.notify.notify_one();
+    }
+    let location = format!("/api/v1/jobs/{}", rec.id);
+    let mut res = (StatusCode::ACCEPTED, Json(Job::from(rec))).into_response();
+    let h = res.headers_mut();
+    if let Ok(v) = HeaderValue::from_str(&location) {
+        h.insert(header::LOCATION, v);
+    }
+    if how == Enqueued::Replayed {
+        h.insert("idempotent-replayed", HeaderValue::from_static("true"));
+    }
+    Ok(res)
+}
+
+/// List jobs, oldest first, optionally by status and kind.
+#[utoipa::path(get, path = "/jobs", tag = "jobs", params(JobListParams),
+    responses(
+        (status = 200, description = "A page of jobs", body = JobPage),
+        (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn list_jobs(State(st): State<AppState>, Query(p): Query<JobListParams>) -> ApiResult<Json<JobPage>> {
+    let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
+    let status = match p.status.as_deref() {
+        None => None,
+        Some(s) => Some(store::JobStatus::parse(s).ok_or_else(|| {
+            ApiError::bad_request(
+                "/query/status",
+                format!("unknown status `{s}`; expected one of: queued, running, succeeded, failed, cancelled"),
+            )
+        })?),
+    };
+    let kind = match p.kind.as_deref() {
+        None => None,
+        Some(k) => Some(
+            analysis::Kind::parse(k)
+                .map_err(|e| ApiError::bad_request("/query/kind", e.errors[0].detail.clone()))?
+                .as_str()
+                .to_string(),
+        ),
+    };
+    let mut items = st
+        .store
+        .list_jobs(&JobFilter {
+            status,
+            kind,
+            after: p.cursor,
+            limit: limit + 1,
+        })
+        .await?;
+    let next_cursor = if items.len() as i64 > limit {
+        items.truncate(limit as usize);
+        items.last().map(|j| j.id.clone())
+    } else {
+        None
+    };
+    Ok(Json(JobPage {
+        items: items.into_iter().map(Job::from).collect(),
+        next_cursor,
+    }))
+}
+
+fn job_not_found(id: &str) -> ApiError {
+    ApiError::NotFound(format!("no job with id `{id}`"))
+}
+
+/// Get a job: status, attempt, progress, error and times.
+#[utoipa::path(get, path = "/jobs/{id}", tag = "jobs",
+    params(("id" = String, Path, description = "Job id")),
+    responses(
+        (status = 200, description = "The job", body = Job),
+        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn get_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Json<Job>> {
+    match st.store.get_job(&id).await? {
+        Some(j) => Ok(Json(j.into())),
+        None => Err(job_not_found(&id)),
+    }
+}
+
+/// Cancel a job: a queued job at once, a running one at its next progress check.
+///
+/// Cancelling a cancelled job answers it again; a job that already succeeded or failed is a 409.
+#[utoipa::path(post, path = "/jobs/{id}/cancel", tag = "jobs",
+    params(("id" = String, Path, description = "Job id")),
+    responses(
+        (status = 202, description = "Cancelled, or cancellation requested (status still `running`)", body = Job),
+        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job already finished", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn cancel_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<(StatusCode, Json<Job>)> {
+    match st.store.cancel_job(&id).await {
+        Ok(CancelOutcome::Accepted(j)) => Ok((StatusCode::ACCEPTED, Json(j.into()))),
+        Ok(CancelOutcome::AlreadyFinished(j)) if j.status == store::JobStatus::Cancelled => {
+            Ok((StatusCode::ACCEPTED, Json(j.into())))
+        }
+        Ok(CancelOutcome::AlreadyFinished(j)) => Err(ApiError::Conflict(format!(
+            "job `{id}` already {}; it cannot be cancelled",
+            j.status.as_str()
+        ))),
+        Err(store::StoreError::NotFound) => Err(job_not_found(&id)),
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// The report of a succeeded job: `{kind, input_hash, summary, result, plots, warnings}`.
+///
+/// `result` is typed per kind: `ModalResult` for `modal`, `TransmissibilityResult` for
+/// `transmissibility` (see the components). 404 until the job has succeeded.
+#[utoipa::path(get, path = "/jobs/{id}/report", tag = "jobs",
+    params(("id" = String, Path, description = "Job id")),
+    responses(
+        (status = 200, description = "The report", body = analysis::Report),
+        (status = 404, description = "No such job, or it has not succeeded (yet)", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn get_report(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Response> {
+    if let Some(body) = st.store.get_report(&id).await? {
+        return Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response());
+    }
+    match st.store.get_job(&id).await? {
+        None => Err(job_not_found(&id)),
+        Some(j) => Err(ApiError::NotFound(format!(
+            "job `{id}` has no report: it is {}",
+            j.status.as_str()
+        ))),
+    }
+}

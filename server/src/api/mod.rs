@@ -1,0 +1,4 @@
+//! Routers of the resources, one module each.
+
+pub mod jobs;
+pub mod specs;

@@ -1,0 +1,214 @@
+//! Request and response bodies of the API (the OpenAPI schemas).
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// RFC 3339 (UTC, milliseconds) of an epoch-milliseconds time.
+pub fn rfc3339(ms: i64) -> String {
+    chrono::DateTime::from_timestamp_millis(ms)
+        .unwrap_or_default()
+        .to_rfc3339_opts(chrono::SecondsFormat::Millis, true)
+}
+
+fn example_cabin() -> serde_json::Value {
+    let mount = |name: &str, x: f64, y: f64| {
+        serde_json::json!({"name": name, "position_m": [x, y, 0.0],
+            "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05})
+    };
+    serde_json::json!({
+        "mass_kg": 4000.0,
+        "cog_m": [0.0, 0.0, 1.2],
+        "box_m": [3.0, 2.5, 2.4],
+        "mounts": [mount("fl", 1.2, 1.0), mount("fr", 1.2, -1.0), mount("al", -1.2, 1.0), mount("ar", -1.2, -1.0)],
+        "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]}]
+    })
+}
+
+macro_rules! spec_resource {
+    ($name:ident, $page:ident, $spec:ty, $what:literal, $example:expr) => {
+        #[doc = concat!("A stored ", $what, " at one revision. Revisions are immutable; a PUT adds one.")]
+        #[derive(Debug, Serialize, ToSchema)]
+        #[schema(example = json!({
+            "id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11",
+            "revision": 2, "latest_revision": 2,
+            "created_at": "2026-12-14T09:30:00.000Z", "updated_at": "2026-12-14T10:05:12.345Z",
+            "revision_created_at": "2026-12-14T10:05:12.345Z",
+            "archived": false, "archived_at": null,
+            "spec": $example
+        }))]
+        pub struct $name {
+            pub id: String,
+            /// Revision shown (1, 2, …).
+            pub revision: i64,
+            pub latest_revision: i64,
+            pub created_at: String,
+            pub updated_at: String,
+            /// When this revision was stored.
+            pub revision_created_at: String,
+            /// Archived (DELETE): still readable, not listed by default, takes no new revisions.
+            pub archived: bool,
+            pub archived_at: Option<String>,
+            #[schema(value_type = $spec)]
+            pub spec: serde_json::Value,
+        }
+
+        impl From<store::SpecRecord> for $name {
+            fn from(r: store::SpecRecord) -> Self {
+                Self {
+                    id: r.id,
+                    revision: r.revision,
+                    latest_revision: r.latest_revision,
+                    created_at: rfc3339(r.created_at),
+                    updated_at: rfc3339(r.updated_at),
+                    revision_created_at: rfc3339(r.revision_created_at),
+                    archived: r.archived_at.is_some(),
+                    archived_at: r.archived_at.map(rfc3339),
+                    spec: r.body,
+                }
+            }
+        }
+
+        #[doc = concat!("A page of ", $what, "s in creation order.")]
+        #[derive(Debug, Serialize, ToSchema)]
+        pub struct $page {
+            pub items: Vec<$name>,
+            /// Pass as `cursor` to get the next page; null on the last page.
+            pub next_cursor: Option<String>,
+        }
+    };
+}
+
+spec_resource!(CabinResource, CabinPage, analysis::cabin::CabinSpec, "cabin", example_cabin());
+spec_resource!(
+    VesselResource,
+    VesselPage,
+    analysis::vessel::Vessel,
+    "vessel",
+    serde_json::json!({"name": "Shanti Sagar XVI", "vessel_type": "cutter_suction_dredger",
+           "length_overall_m": 86.0, "beam_m": 17.0, "depth_m": 4.8, "draught_m": 3.2,
+           "cutter": {"blades": 6, "rpm_min": 20.0, "rpm_max": 40.0}})
+);
+
+/// Job status.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum JobStatus {
+    Queued,
+    Running,
+    Succeeded,
+    Failed,
+    Cancelled,
+}
+
+impl From<store::JobStatus> for JobStatus {
+    fn from(s: store::JobStatus) -> Self {
+        match s {
+            store::JobStatus::Queued => JobStatus::Queued,
+            store::JobStatus::Running => JobStatus::Running,
+            store::JobStatus::Succeeded => JobStatus::Succeeded,
+            store::JobStatus::Failed => JobStatus::Failed,
+            store::JobStatus::Cancelled => JobStatus::Cancelled,
+        }
+    }
+}
+
+/// `POST /api/v1/jobs`: an analysis to run.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"kind": "modal", "input": {"cabin_id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11"}}))]
+pub struct JobRequest {
+    /// Analysis kind (`response` and `approval_check` are not available yet: 422).
+    #[schema(value_type = analysis::Kind)]
+    pub kind: String,
+    /// The kind's input. Modal: `{"cabin": {…}}`; transmissibility: `{"cabin": {…},
+    /// "frequencies_hz": [..] | {"start", "stop", "points", "spacing"}}`. Instead of `cabin`,
+    /// `cabin_id` (+ optional `cabin_revision`, default the latest) refers to a stored cabin;
+    /// the server resolves it before enqueuing and records the revision in the job.
+    #[schema(value_type = Object, example = json!({"cabin_id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11", "cabin_revision": 1}))]
+    pub input: serde_json::Value,
+    /// Lower runs first (default 0).
+    #[serde(default)]
+    pub priority: Option<i64>,
+}
+
+/// A job of the queue.
+#[derive(Debug, Serialize, ToSchema)]
+#[schema(example = json!({
+    "id": "01937c20-1b4e-7d2a-8f11-6a0c3d9e2f70", "kind": "modal", "status": "succeeded",
+    "attempt": 1, "max_attempts": 3, "progress": 1.0, "error": null, "cancel_requested": false,
+    "priority": 0, "input_hash": "5f1c0e1f1d2a3b4c5d6e7f8091a2b3c4d5e6f708192a3b4c5d6e7f8091a2b3c4",
+    "cabin_id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11", "cabin_revision": 1,
+    "reused_report_of": null, "worker": "w-3f2a9c",
+    "created_at": "2026-12-14T10:06:00.000Z", "started_at": "2026-12-14T10:06:00.004Z",
+    "finished_at": "2026-12-14T10:06:00.009Z"
+}))]
+pub struct Job {
+    pub id: String,
+    #[schema(value_type = analysis::Kind)]
+    pub kind: String,
+    pub status: JobStatus,
+    /// Attempts started so far (a rescued or retried job counts each).
+    pub attempt: i64,
+    pub max_attempts: i64,
+    /// 0–1.
+    pub progress: f64,
+    /// Why the job failed or was cancelled (or why the previous attempt ended, while it is
+    /// queued for a retry).
+    pub error: Option<String>,
+    pub cancel_requested: bool,
+    pub priority: i64,
+    /// SHA-256 of kind + canonical input (identical inputs, identical hash).
+    pub input_hash: String,
+    /// The stored cabin the input referred to, and the revision used.
+    pub cabin_id: Option<String>,
+    pub cabin_revision: Option<i64>,
+    /// Set when the report was reused from an earlier job with the same input hash.
+    pub reused_report_of: Option<String>,
+    /// Worker that holds or held the job.
+    pub worker: Option<String>,
+    pub created_at: String,
+    pub started_at: Option<String>,
+    pub finished_at: Option<String>,
+}
+
+impl From<store::JobRecord> for Job {
+    fn from(j: store::JobRecord) -> Self {
+        Job {
+            id: j.id,
+            kind: j.kind,
+            status: j.status.into(),
+            attempt: j.attempt,
+            max_attempts: j.max_attempts,
+            progress: j.progress,
+            error: j.error,
+            cancel_requested: j.cancel_requested,
+            priority: j.priority,
+            input_hash: j.input_hash,
+            cabin_id: j.cabin_id,
+            cabin_revision: j.cabin_revision,
+            reused_report_of: j.report_job_id,
+            worker: j.locked_by,
+            created_at: rfc3339(j.created_at),
+            started_at: j.started_at.map(rfc3339),
+            finished_at: j.finished_at.map(rfc3339),
+        }
+    }
+}
+
+/// A page of jobs in creation order.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct JobPage {
+    pub items: Vec<Job>,
+    pub next_cursor: Option<String>,
+}
+
+/// `GET /health`.
+#[derive(Debug, Serialize, ToSchema)]
+#[schema(example = json!({"status": "ok", "version": "0.1.0", "database": "ok", "workers": 2}))]
+pub struct Health {
+    pub status: String,
+    pub version: String,
+    pub database: String,
+    /// Size of the in-process worker pool.
+    pub workers: usize,
+}

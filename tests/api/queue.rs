@@ -1,0 +1,141 @@
+//! The queue across real worker processes: crash rescue, many clients, graceful shutdown.
+
+use std::collections::HashSet;
+use std::time::{Duration, Instant};
+
+use deckvib_tests::{cabin, long_transmissibility, TestApp, WorkerProcess};
+use serde_json::{json, Value};
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn worker_killed_mid_analysis_is_rescued_by_another() {
+    let app = TestApp::spawn(0).await;
+    // A short lease so the rescue comes quickly; renewals every 100 ms keep a live worker's.
+    let lease = ["--lease-ms", "1000", "--heartbeat-ms", "100"];
+    let mut a = WorkerProcess::spawn(&app.db_url, "worker-a", 1, &lease);
+
+    let job = app.post_ok("/api/v1/jobs", &long_transmissibility(4300.0), 202).await;
+    let id = job["id"].as_str().unwrap().to_string();
+    // Mid-analysis: worker A holds it and has written progress.
+    let running = app
+        .wait_job_until(&id, Duration::from_secs(60), |j| {
+            j["status"] == "running" && j["worker"] == "worker-a" && j["progress"].as_f64().unwrap_or(0.0) > 0.0
+        })
+        .await;
+    assert!(running["progress"].as_f64().unwrap() < 1.0, "{running}");
+    a.kill();
+    assert_eq!(app.get_json(&format!("/api/v1/jobs/{id}")).await["status"], "running");
+
+    let _b = WorkerProcess::spawn(&app.db_url, "worker-b", 1, &lease);
+    let done = app.wait_job(&id, Duration::from_secs(90)).await;
+    assert_eq!(done["status"], "succeeded", "{done}");
+    assert_eq!(done["attempt"], 2);
+    assert_eq!(done["worker"], "worker-b");
+
+    let per_job = app.store.completions().await.unwrap();
+    assert_eq!(per_job, vec![(id.clone(), 1, 1)], "completed once, one report");
+    let report = app.get_json(&format!("/api/v1/jobs/{id}/report")).await;
+    assert_eq!(report["kind"], "transmissibility");
+    assert_eq!(report["result"]["frequencies_hz"].as_array().unwrap().len(), 20000);
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn thousand_jobs_from_fifty_clients_on_two_worker_processes() {
+    const CLIENTS: usize = 50;
+    const PER_CLIENT: usize = 20;
+    let app = TestApp::spawn(0).await;
+    let _w1 = WorkerProcess::spawn(&app.db_url, "worker-1", 2, &["--prefetch", "8"]);
+    let _w2 = WorkerProcess::spawn(&app.db_url, "worker-2", 2, &["--prefetch", "8"]);
+    let started = Instant::now();
+
+    let mut clients = Vec::new();
+    for c in 0..CLIENTS {
+        let client = app.client.clone();
+        let url = app.url("/api/v1/jobs");
+        clients.push(tokio::spawn(async move {
+            let mut ids = Vec::new();
+            for j in 0..PER_CLIENT {
+                // Distinct inputs: every job really runs (no report reuse).
+                let mass = 3000.0 + (c * PER_CLIENT + j) as f64;
+                let res = client
+                    .post(&url)
+                    .json(&json!({"kind": "modal", "input": {"cabin": cabin(mass)}}))
+                    .send()
+                    .await
+                    .unwrap();
+                assert_eq!(res.status(), 202, "{}", res.text().await.unwrap());
+                let job: Value = res.json().await.unwrap();
+                ids.push(job["id"].as_str().unwrap().to_string());
+            }
+            ids
+        }));
+    }
+    let mut ids = HashSet::new();
+    for c in clients {
+        ids.extend(c.await.unwrap());
+    }
+    assert_eq!(ids.len(), CLIENTS * PER_CLIENT);
+    let posted = started.elapsed();
+
+    loop {
+        let counts = app.store.counts().await.unwrap();
+        if counts.reports as usize >= ids.len() {
+            break;
+        }
+        assert!(started.elapsed() < Duration::from_secs(120), "stuck at {counts:?}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    eprintln!("1000 jobs: posted in {posted:?}, all done in {:?}", started.elapsed());
+
+    let jobs = app
+        .store
+        .list_jobs(&store::JobFilter {
+            limit: 10_000,
+            ..Default::default()
+        })
+        .await
+        .unwrap();
+    assert_eq!(jobs.len(), ids.len());
+    let mut workers = HashSet::new();
+    for j in &jobs {
+        assert_eq!(j.status, store::JobStatus::Succeeded, "{j:?}");
+        assert_eq!(j.attempt, 1, "{j:?}");
+        workers.insert(j.locked_by.clone().unwrap());
+    }
+    assert_eq!(workers.len(), 2, "both worker processes took jobs: {workers:?}");
+    let per_job = app.store.completions().await.unwrap();
+    assert_eq!(per_job.len(), ids.len());
+    for (id, completions, reports) in per_job {
+        assert_eq!((completions, reports), (1, 1), "job {id}");
+    }
+    let counts = app.store.counts().await.unwrap();
+    assert_eq!(counts.reports as usize, ids.len(), "no report twice");
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sigterm_releases_an_unfinished_job_without_spending_its_attempt() {
+    let app = TestApp::spawn(0).await;
+    let mut w = WorkerProcess::spawn(
+        &app.db_url,
+        "worker-t",
+        1,
+        &["--heartbeat-ms", "50", "--shutdown-grace-ms", "0"],
+    );
+    let job = app.post_ok("/api/v1/jobs", &long_transmissibility(4400.0), 202).await;
+    let id = job["id"].as_str().unwrap().to_string();
+    app.wait_job_until(&id, Duration::from_secs(60), |j| {
+        j["status"] == "running" && j["progress"].as_f64().unwrap_or(0.0) > 0.0
+    })
+    .await;
+    let status = w.terminate();
+    assert!(status.success(), "worker exits cleanly on SIGTERM: {status:?}");
+    let j = app.get_json(&format!("/api/v1/jobs/{id}")).await;
+    // Either it finished within the stop, or it went back to the queue unspent.
+    match j["status"].as_str().unwrap() {
+        "queued" => assert_eq!(j["attempt"], 0, "{j}"),
+        "succeeded" => assert_eq!(j["attempt"], 1, "{j}"),
+        other => panic!("unexpected status {other}: {j}"),
+    }
+    app.stop().await;
+}
