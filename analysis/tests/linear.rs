@@ -89,6 +89,7 @@ fn sdof_closed_forms_eq_26_to_38() {
         let ph = (2.0 * zeta * r).atan2(1.0) - lag;
         assert!((h.arg() - ph).abs() < 1e-9, "transmissibility phase at r={r}");
     }
+    eprintln!("VALIDATION sdof_closed_forms: worst relative error {worst:.2e}");
     assert!(worst < 1e-9, "worst relative error {worst:e}");
 }
 
@@ -109,11 +110,13 @@ fn high_frequency_slopes() {
     };
     let undamped = heave_sdof_cabin(m, kz, 0.0);
     let s = slope(&undamped, 2);
+    eprintln!("VALIDATION slopes: undamped {s:.7}");
     assert!((s + 2.0).abs() < 1e-4, "undamped slope {s}");
     // ζ = 2 (heavily damped): c = 2ζ√(km) over 4 mounts.
     let c_each = 2.0 * 2.0 * (4.0 * kz * m).sqrt() / 4.0;
     let damped = heave_sdof_cabin(m, kz, c_each);
     let s = slope(&damped, 2);
+    eprintln!("VALIDATION slopes: zeta=2 {s:.7}");
     assert!((s + 1.0).abs() < 1e-4, "damped slope {s}");
 }
 
@@ -141,6 +144,7 @@ fn symmetric_box_cabin_analytic_frequencies() {
     for (name, w2) in expect {
         let f = w2.sqrt() / (2.0 * PI);
         let mode = r.modes.iter().find(|md| md.dominant_dof == name).expect(name);
+        eprintln!("VALIDATION symmetric_box {name}: {:.6} Hz, analytic {f:.6} Hz, rel {:.1e}", mode.frequency_hz, rel(mode.frequency_hz, f));
         assert!(rel(mode.frequency_hz, f) < 1e-9, "{name}: {} vs {f}", mode.frequency_hz);
         assert!(rel(mode.frequency_cpm, 60.0 * f) < 1e-9);
         let j = analysis::dof::DOF_NAMES.iter().position(|n| *n == name).unwrap();
@@ -174,6 +178,15 @@ fn cog_offset_couples_surge_and_pitch() {
     let lam = [(-qb - disc) / (2.0 * qa), (-qb + disc) / (2.0 * qa)];
     let surge = r.modes.iter().find(|md| md.dominant_dof == "surge").unwrap();
     let pitch = r.modes.iter().find(|md| md.dominant_dof == "pitch").unwrap();
+    eprintln!(
+        "VALIDATION cog_offset: surge {:.6} Hz (rel {:.1e}), pitch {:.6} Hz (rel {:.1e}), surge-mode KE {:.2} % surge / {:.2} % pitch",
+        surge.frequency_hz,
+        rel(surge.frequency_hz, lam[0].sqrt() / (2.0 * PI)),
+        pitch.frequency_hz,
+        rel(pitch.frequency_hz, lam[1].sqrt() / (2.0 * PI)),
+        surge.kinetic_energy_percent[0],
+        surge.kinetic_energy_percent[4]
+    );
     assert!(rel(surge.frequency_hz, lam[0].sqrt() / (2.0 * PI)) < 1e-9);
     assert!(rel(pitch.frequency_hz, lam[1].sqrt() / (2.0 * PI)) < 1e-9);
     // The coupling shows in the energy: both modes carry surge and pitch, nothing else.
@@ -226,6 +239,8 @@ fn products_of_inertia_and_convention() {
     }
     // Feeding tensor entries as CAD products (sign wrong) changes the answer measurably.
     let max_dev = (0..6).map(|i| rel(wrong[i], base[i])).fold(0.0, f64::max);
+    let rot_dev = (0..6).map(|i| rel(rotated[i], base[i]).max(rel(products[i], base[i]))).fold(0.0, f64::max);
+    eprintln!("VALIDATION products_of_inertia: rotated vs unrotated max rel {rot_dev:.1e}; wrong sign moves a frequency by {:.2} %", 100.0 * max_dev);
     assert!(max_dev > 1e-3, "sign convention had no effect ({max_dev:e})");
 }
 
@@ -301,6 +316,7 @@ fn static_deflection_of_a_1_hz_system_is_248_mm() {
     assert!(rel(heave.frequency_hz, 1.0) < 1e-12);
     let delta = G / (2.0 * PI).powi(2);
     assert!((delta - 0.2484).abs() < 1e-4, "{delta}");
+    eprintln!("VALIDATION static_1hz: {:.4} mm (g/(2π)² = {:.4} mm)", r.mounts[0].static_deflection_m[2] * 1e3, delta * 1e3);
     for mt in &r.mounts {
         assert!(rel(mt.static_deflection_m[2], delta) < 1e-12, "{}", mt.static_deflection_m[2]);
         assert!(rel(mt.static_load_n[2], m * G / 4.0) < 1e-12);

@@ -115,11 +115,17 @@ fn duffing_jumps_and_backbone_match_harmonic_balance() {
     };
     // HB curve: scan Y on the right branch; the local min of Ω is the lower fold (jump up on a
     // down-sweep), the following local max the upper fold (jump down on an up-sweep).
+    // Both roots per Y: `left` (below the backbone — the resonant upper branch of an
+    // up-sweep lies here up to the tip) and `right` (above it: the unstable middle branch and
+    // the lower branch).
+    let mut left: Vec<(f64, f64)> = Vec::new();
     let mut right: Vec<(f64, f64)> = Vec::new();
     let mut y = a * 1.0001;
     while y < 2.0 {
-        if let Some(w) = hb_frequencies(m, c, k, k3, a, y).last() {
-            right.push((y, *w / TAU));
+        let w = hb_frequencies(m, c, k, k3, a, y);
+        if let (Some(l), Some(r)) = (w.first(), w.last()) {
+            left.push((y, *l / TAU));
+            right.push((y, *r / TAU));
         }
         y *= 1.0005;
     }
@@ -154,12 +160,14 @@ fn duffing_jumps_and_backbone_match_harmonic_balance() {
     // Upper branch of the up-sweep between the folds: amplitude = HB's largest Y at that Ω.
     let mut worst = 0.0f64;
     for (i, p) in up.iter().enumerate().take(j_up + 1) {
-        if f[i] < lower_fold.1 * 1.02 {
+        // Inside the bistable band only (HB's upper branch ends at its own fold).
+        if f[i] < lower_fold.1 * 1.02 || f[i] > upper_fold.1 {
             continue;
         }
         // HB's upper-branch Y at this frequency: the largest Y on the right branch with Ω = f.
-        let y_hb = right
+        let y_hb = left
             .windows(2)
+            .chain(right.windows(2))
             .filter(|w| (w[0].1 - f[i]) * (w[1].1 - f[i]) <= 0.0)
             .map(|w| w[0].0 + (w[1].0 - w[0].0) * (f[i] - w[0].1) / (w[1].1 - w[0].1))
             .fold(0.0, f64::max);
@@ -406,8 +414,9 @@ fn six_dof_heave_small_amplitude_is_the_linear_isolator() {
 #[test]
 fn six_dof_stroke_flagged_with_the_mount_and_job_report() {
     let cabin = analysis::cabin::Cabin::from_json(&nsm_cabin(), "/cabin").unwrap();
-    let c6 = Cabin6::from_cabin(&cabin);
-    let pts = sweep_6dof(&c6, 2, 0.1, &[1.0], SweepDirection::Up, &TimeDomainOptions::default(), &NoControl).unwrap();
+    // Stroke limit 0.1 L = 30 mm: at 1 Hz and 10 mm the single (resonant) branch needs ~100 mm.
+    let short = Cabin6::from_cabin_with(&cabin, 0.1, None);
+    let pts = sweep_6dof(&short, 2, 0.01, &[1.0], SweepDirection::Up, &TimeDomainOptions::default(), &NoControl).unwrap();
     assert_eq!(pts[0].outcome, PointOutcome::StrokeExceeded);
     assert!(pts[0].critical_mount.is_some() && pts[0].transmissibility.is_none());
 
