@@ -26,7 +26,9 @@ fn cabin() -> Cabin {
 }
 
 fn grid(n: usize) -> Vec<f64> {
-    (0..n).map(|i| 0.1 * (1000.0_f64).powf(i as f64 / (n - 1) as f64)).collect()
+    (0..n)
+        .map(|i| 0.1 * (1000.0_f64).powf(i as f64 / (n - 1) as f64))
+        .collect()
 }
 
 fn benches(c: &mut Criterion) {
@@ -36,7 +38,9 @@ fn benches(c: &mut Criterion) {
         let k = cab.stiffness_matrix();
         b.iter(|| modal::solve(black_box(&m), black_box(&k)).unwrap())
     });
-    c.bench_function("modal/full_result_4_mounts", |b| b.iter(|| modal::analyse(black_box(&cab)).unwrap()));
+    c.bench_function("modal/full_result_4_mounts", |b| {
+        b.iter(|| modal::analyse(black_box(&cab)).unwrap())
+    });
 
     let freqs = grid(1000);
     let sys = LinearSystem::new(&cab).unwrap();
@@ -52,7 +56,14 @@ fn benches(c: &mut Criterion) {
     });
     let input = json!({"cabin": cabin_spec(), "frequencies_hz": {"start": 0.1, "stop": 100.0, "points": 1000}});
     c.bench_function("frf/report_json_1000_freqs", |b| {
-        b.iter(|| analysis::run(analysis::Kind::Transmissibility, black_box(&input), &NoControl).unwrap())
+        b.iter(|| {
+            analysis::run(
+                analysis::Kind::Transmissibility,
+                black_box(&input),
+                &NoControl,
+            )
+            .unwrap()
+        })
     });
 }
 

@@ -95,7 +95,8 @@ impl NsmParams {
     /// Small-deflection stiffness `k(0) = k1 − 2 P / L`, `P = k2 Ls` (thesis eq. 72).
     pub fn stiffness_at_zero_n_per_m(&self) -> f64 {
         self.main_stiffness_n_per_m
-            - 2.0 * self.secondary_stiffness_n_per_m * self.preload_compression_m / self.bar_length_m
+            - 2.0 * self.secondary_stiffness_n_per_m * self.preload_compression_m
+                / self.bar_length_m
     }
 }
 
@@ -199,7 +200,11 @@ impl DynamicTable {
         }
         if f_hz >= self.frequencies_hz[n - 1] {
             let extra = f_hz > self.frequencies_hz[n - 1];
-            return (self.stiffness_n_per_m[n - 1], self.loss_factor[n - 1], extra);
+            return (
+                self.stiffness_n_per_m[n - 1],
+                self.loss_factor[n - 1],
+                extra,
+            );
         }
         // First index with f_i > f: f lies in [i-1, i].
         let i = self.frequencies_hz.partition_point(|&x| x <= f_hz);
@@ -264,7 +269,10 @@ fn check_name(errs: &mut Errors, pointer: &str, name: &str, seen: &mut Vec<Strin
     if name.trim().is_empty() {
         errs.push(pointer, format!("{what} name must not be empty"));
     } else if seen.iter().any(|s| s == name) {
-        errs.push(pointer, format!("{what} name `{name}` is used twice; names must be unique"));
+        errs.push(
+            pointer,
+            format!("{what} name `{name}` is used twice; names must be unique"),
+        );
     } else {
         seen.push(name.to_string());
     }
@@ -311,7 +319,10 @@ impl Cabin {
                 None
             }
             (None, None) => {
-                errs.push(p("inertia_kg_m2"), "required: the inertia tensor about the CoG (or box_m for a uniform box)");
+                errs.push(
+                    p("inertia_kg_m2"),
+                    "required: the inertia tensor about the CoG (or box_m for a uniform box)",
+                );
                 None
             }
             (None, Some(b)) => {
@@ -326,7 +337,10 @@ impl Cabin {
                     }
                 }
                 if spec.inertia_convention != InertiaConvention::Tensor {
-                    errs.push(p("inertia_convention"), "applies to inertia_kg_m2 only, not to box_m");
+                    errs.push(
+                        p("inertia_convention"),
+                        "applies to inertia_kg_m2 only, not to box_m",
+                    );
                 }
                 (ok && spec.mass_kg > 0.0).then(|| {
                     // Uniform box about its centre (thesis §4.3 models the OC as a rigid block).
@@ -338,7 +352,9 @@ impl Cabin {
                     ))
                 })
             }
-            (Some(i), None) => validate_inertia(&mut errs, &p("inertia_kg_m2"), i, spec.inertia_convention),
+            (Some(i), None) => {
+                validate_inertia(&mut errs, &p("inertia_kg_m2"), i, spec.inertia_convention)
+            }
         };
 
         if spec.mounts.is_empty() {
@@ -351,54 +367,85 @@ impl Cabin {
         let mut warnings = Vec::new();
         if let Some(f) = spec.reference_frequency_hz {
             if errs.finite(&p("reference_frequency_hz"), f) && f <= 0.0 {
-                errs.push(p("reference_frequency_hz"), "reference frequency must be > 0");
+                errs.push(
+                    p("reference_frequency_hz"),
+                    "reference frequency must be > 0",
+                );
             }
         }
         if let Some(z) = spec.modal_damping_ratio {
             if errs.finite(&p("modal_damping_ratio"), z) && !(0.0..1.0).contains(&z) {
-                errs.push(p("modal_damping_ratio"), "modal damping ratio must be in [0, 1)");
+                errs.push(
+                    p("modal_damping_ratio"),
+                    "modal damping ratio must be in [0, 1)",
+                );
             }
         }
-        let f_ref = spec.reference_frequency_hz.filter(|f| f.is_finite() && *f > 0.0);
+        let f_ref = spec
+            .reference_frequency_hz
+            .filter(|f| f.is_finite() && *f > 0.0);
 
         for (i, ms) in spec.mounts.iter().enumerate() {
             let mp = format!("{}/{i}", p("mounts"));
-            check_name(&mut errs, &format!("{mp}/name"), &ms.name, &mut names, "mount");
+            check_name(
+                &mut errs,
+                &format!("{mp}/name"),
+                &ms.name,
+                &mut names,
+                "mount",
+            );
             let pos_ok = check_vec3(&mut errs, &format!("{mp}/position_m"), &ms.position_m);
             let stiffness = match (&ms.stiffness_n_per_m, &ms.dynamic_stiffness) {
                 (Some(_), Some(_)) => {
-                    errs.push(format!("{mp}/dynamic_stiffness"), "give either stiffness_n_per_m or dynamic_stiffness, not both");
+                    errs.push(
+                        format!("{mp}/dynamic_stiffness"),
+                        "give either stiffness_n_per_m or dynamic_stiffness, not both",
+                    );
                     None
                 }
                 (None, None) if ms.nsm.is_some() => {
-                    errs.push(format!("{mp}/stiffness_n_per_m"), "required: horizontal stiffness [kx, ky, kz] beside the NSM (kz usually 0)");
+                    errs.push(
+                        format!("{mp}/stiffness_n_per_m"),
+                        "required: horizontal stiffness [kx, ky, kz] beside the NSM (kz usually 0)",
+                    );
                     None
                 }
                 (None, None) => {
-                    errs.push(format!("{mp}/stiffness_n_per_m"), "required: [kx, ky, kz] in N/m (or dynamic_stiffness)");
+                    errs.push(
+                        format!("{mp}/stiffness_n_per_m"),
+                        "required: [kx, ky, kz] in N/m (or dynamic_stiffness)",
+                    );
                     None
                 }
                 (Some(k), None) => {
-                    check_nonneg3(&mut errs, &format!("{mp}/stiffness_n_per_m"), k, "stiffness");
+                    check_nonneg3(
+                        &mut errs,
+                        &format!("{mp}/stiffness_n_per_m"),
+                        k,
+                        "stiffness",
+                    );
                     Some(MountStiffness::Constant(*k))
                 }
                 (None, Some(t)) => {
                     any_table = true;
-                    validate_table(&mut errs, &format!("{mp}/dynamic_stiffness"), t, ms.loss_factor.map(|l| l.get()))
-                        .map(MountStiffness::Table)
+                    validate_table(
+                        &mut errs,
+                        &format!("{mp}/dynamic_stiffness"),
+                        t,
+                        ms.loss_factor.map(|l| l.get()),
+                    )
+                    .map(MountStiffness::Table)
                 }
             };
             let loss = ms.loss_factor.map(|l| l.get()).unwrap_or([0.0; 3]);
-            if ms.loss_factor.is_some() {
+            if let Some(l) = ms.loss_factor {
                 let lp = format!("{mp}/loss_factor");
-                match ms.loss_factor {
-                    Some(PerAxis::Same(v)) => {
-                        if errs.finite(&lp, v) && v < 0.0 {
-                            errs.push(lp, "loss factor must be ≥ 0");
-                        }
+                match l {
+                    PerAxis::Same(v) if errs.finite(&lp, v) && v < 0.0 => {
+                        errs.push(lp, "loss factor must be ≥ 0");
                     }
-                    Some(PerAxis::Each(v)) => check_nonneg3(&mut errs, &lp, &v, "loss factor"),
-                    None => {}
+                    PerAxis::Same(_) => {}
+                    PerAxis::Each(v) => check_nonneg3(&mut errs, &lp, &v, "loss factor"),
                 }
             }
             if let Some(nsm) = &ms.nsm {
@@ -406,18 +453,32 @@ impl Cabin {
                 let mut pos = |name: &str, v: f64, strict: bool| {
                     let q = format!("{np}/{name}");
                     if errs.finite(&q, v) && (v < 0.0 || (strict && v == 0.0)) {
-                        errs.push(q, if strict { "must be > 0" } else { "must be ≥ 0" });
+                        errs.push(
+                            q,
+                            if strict {
+                                "must be > 0"
+                            } else {
+                                "must be ≥ 0"
+                            },
+                        );
                     }
                 };
                 pos("main_stiffness_n_per_m", nsm.main_stiffness_n_per_m, true);
-                pos("secondary_stiffness_n_per_m", nsm.secondary_stiffness_n_per_m, false);
+                pos(
+                    "secondary_stiffness_n_per_m",
+                    nsm.secondary_stiffness_n_per_m,
+                    false,
+                );
                 pos("bar_length_m", nsm.bar_length_m, true);
                 pos("preload_compression_m", nsm.preload_compression_m, false);
             }
             // Damping: viscous coefficients or a ratio, not both; a loss factor may come with either.
             let damping = match (&ms.damping_n_s_per_m, ms.damping_ratio) {
                 (Some(_), Some(_)) => {
-                    errs.push(format!("{mp}/damping_ratio"), "give either damping_n_s_per_m or damping_ratio, not both");
+                    errs.push(
+                        format!("{mp}/damping_ratio"),
+                        "give either damping_n_s_per_m or damping_ratio, not both",
+                    );
                     [0.0; 3]
                 }
                 (Some(c), None) => {
@@ -449,8 +510,8 @@ impl Cabin {
                     // at the reference frequency (for an NSM: its k(0) in parallel).
                     if spec.mass_kg > 0.0 && spec.mass_kg.is_finite() {
                         let (k, _, _) = m.stiffness_at(f_ref.unwrap_or(1.0));
-                        for d in 0..3 {
-                            m.damping_n_s_per_m[d] = 2.0 * z * (k[d].max(0.0) * spec.mass_kg / n_mounts).sqrt();
+                        for (c, kd) in m.damping_n_s_per_m.iter_mut().zip(k) {
+                            *c = 2.0 * z * (kd.max(0.0) * spec.mass_kg / n_mounts).sqrt();
                         }
                     }
                 }
@@ -465,7 +526,13 @@ impl Cabin {
         let mut points = Vec::with_capacity(spec.points.len());
         for (i, ps) in spec.points.iter().enumerate() {
             let pp = format!("{}/{i}", p("points"));
-            check_name(&mut errs, &format!("{pp}/name"), &ps.name, &mut pnames, "point");
+            check_name(
+                &mut errs,
+                &format!("{pp}/name"),
+                &ps.name,
+                &mut pnames,
+                "point",
+            );
             if check_vec3(&mut errs, &format!("{pp}/position_m"), &ps.position_m) && cog_ok {
                 let r = Vector3::from(ps.position_m) - Vector3::from(spec.cog_m);
                 points.push(NamedPoint {
@@ -508,7 +575,8 @@ impl Cabin {
         for i in 0..3 {
             m[(i, i)] = self.mass_kg;
         }
-        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.inertia_kg_m2);
+        m.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&self.inertia_kg_m2);
         m
     }
 
@@ -561,7 +629,9 @@ impl Cabin {
 
     /// Whether any mount's stiffness depends on frequency.
     pub fn has_dynamic_mounts(&self) -> bool {
-        self.mounts.iter().any(|m| matches!(m.stiffness, MountStiffness::Table(_)))
+        self.mounts
+            .iter()
+            .any(|m| matches!(m.stiffness, MountStiffness::Table(_)))
     }
 }
 
@@ -585,7 +655,11 @@ impl Mount {
         if let Some(nsm) = &self.nsm {
             let k_lin = k[2];
             k[2] += nsm.stiffness_at_zero_n_per_m();
-            eta[2] = if k[2] != 0.0 { eta[2] * k_lin / k[2] } else { 0.0 };
+            eta[2] = if k[2] != 0.0 {
+                eta[2] * k_lin / k[2]
+            } else {
+                0.0
+            };
         }
         (k, eta, extra)
     }
@@ -683,14 +757,20 @@ fn validate_table(
     let n = t.frequencies_hz.len();
     let before = errs.0.len();
     if n == 0 {
-        errs.push(format!("{pointer}/frequencies_hz"), "at least one frequency is required");
+        errs.push(
+            format!("{pointer}/frequencies_hz"),
+            "at least one frequency is required",
+        );
         return None;
     }
     for (i, f) in t.frequencies_hz.iter().enumerate() {
         let q = format!("{pointer}/frequencies_hz/{i}");
         if errs.finite(&q, *f) {
             if *f <= 0.0 {
-                errs.push(q, "frequency must be > 0 (the table is interpolated in log f)");
+                errs.push(
+                    q,
+                    "frequency must be > 0 (the table is interpolated in log f)",
+                );
             } else if i > 0 && *f <= t.frequencies_hz[i - 1] {
                 errs.push(q, "frequencies must be strictly increasing");
             }
@@ -699,24 +779,43 @@ fn validate_table(
     if t.stiffness_n_per_m.len() != n {
         errs.push(
             format!("{pointer}/stiffness_n_per_m"),
-            format!("needs one [kx, ky, kz] per frequency: {n} expected, {} given", t.stiffness_n_per_m.len()),
+            format!(
+                "needs one [kx, ky, kz] per frequency: {n} expected, {} given",
+                t.stiffness_n_per_m.len()
+            ),
         );
     }
     for (i, k) in t.stiffness_n_per_m.iter().enumerate() {
-        check_nonneg3(errs, &format!("{pointer}/stiffness_n_per_m/{i}"), k, "stiffness");
+        check_nonneg3(
+            errs,
+            &format!("{pointer}/stiffness_n_per_m/{i}"),
+            k,
+            "stiffness",
+        );
     }
     if let Some(l) = &t.loss_factor {
         if constant_loss.is_some() {
-            errs.push(format!("{pointer}/loss_factor"), "give the loss factor either in the table or as the mount's loss_factor, not both");
+            errs.push(
+                format!("{pointer}/loss_factor"),
+                "give the loss factor either in the table or as the mount's loss_factor, not both",
+            );
         }
         if l.len() != n {
             errs.push(
                 format!("{pointer}/loss_factor"),
-                format!("needs one [ηx, ηy, ηz] per frequency: {n} expected, {} given", l.len()),
+                format!(
+                    "needs one [ηx, ηy, ηz] per frequency: {n} expected, {} given",
+                    l.len()
+                ),
             );
         }
         for (i, e) in l.iter().enumerate() {
-            check_nonneg3(errs, &format!("{pointer}/loss_factor/{i}"), e, "loss factor");
+            check_nonneg3(
+                errs,
+                &format!("{pointer}/loss_factor/{i}"),
+                e,
+                "loss factor",
+            );
         }
     }
     if errs.0.len() != before {
@@ -726,7 +825,10 @@ fn validate_table(
         log_f: t.frequencies_hz.iter().map(|f| f.ln()).collect(),
         frequencies_hz: t.frequencies_hz.clone(),
         stiffness_n_per_m: t.stiffness_n_per_m.clone(),
-        loss_factor: t.loss_factor.clone().unwrap_or_else(|| vec![constant_loss.unwrap_or([0.0; 3]); n]),
+        loss_factor: t
+            .loss_factor
+            .clone()
+            .unwrap_or_else(|| vec![constant_loss.unwrap_or([0.0; 3]); n]),
     })
 }
 

@@ -23,7 +23,8 @@ pub fn skew(r: &Vector3<f64>) -> Matrix3<f64> {
 /// (small rotations: `u = x + θ × r = x − r × θ`). DESIGN.md, modal analysis.
 pub fn point_transform(r: &Vector3<f64>) -> Mat3x6 {
     let mut t = Mat3x6::zeros();
-    t.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
+    t.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&Matrix3::identity());
     t.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(r)));
     t
 }

@@ -33,16 +33,26 @@ const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 /// magnitude eq. 27 is the same, the phase of eq. 28 changes sign — DESIGN.md wins).
 pub fn sdof_transmissibility(freq_ratio: f64, damping_ratio: f64) -> Complex<f64> {
     let num = Complex::new(1.0, 2.0 * damping_ratio * freq_ratio);
-    let den = Complex::new(1.0 - freq_ratio * freq_ratio, 2.0 * damping_ratio * freq_ratio);
+    let den = Complex::new(
+        1.0 - freq_ratio * freq_ratio,
+        2.0 * damping_ratio * freq_ratio,
+    );
     num / den
 }
 
 /// SDOF compliance `X/F₀ = 1 / (k − mΩ² + icΩ) = (1/k) / (1 − r² + 2iζr)` (thesis eq. 34;
 /// amplitude eq. 37 reads `(2ζr)²` — the thesis prints `(2ζΩωₙ)²`, a typo — and the lag of
 /// eq. 38 is `atan(2ζr / (1 − r²))`).
-pub fn sdof_compliance(stiffness_n_per_m: f64, freq_ratio: f64, damping_ratio: f64) -> Complex<f64> {
+pub fn sdof_compliance(
+    stiffness_n_per_m: f64,
+    freq_ratio: f64,
+    damping_ratio: f64,
+) -> Complex<f64> {
     Complex::new(1.0 / stiffness_n_per_m, 0.0)
-        / Complex::new(1.0 - freq_ratio * freq_ratio, 2.0 * damping_ratio * freq_ratio)
+        / Complex::new(
+            1.0 - freq_ratio * freq_ratio,
+            2.0 * damping_ratio * freq_ratio,
+        )
 }
 
 /// A mount whose stiffness depends on frequency: its table and the three axis projectors
@@ -156,7 +166,10 @@ impl LinearSystem {
             b[idx] += ic;
         }
         let (g, h) = solve_g_h(&a, &b)?;
-        if g.iter().chain(h.iter()).all(|z| z.re.is_finite() && z.im.is_finite()) {
+        if g.iter()
+            .chain(h.iter())
+            .all(|z| z.re.is_finite() && z.im.is_finite())
+        {
             Some(Frf {
                 transmissibility: h,
                 compliance: g,
@@ -169,7 +182,12 @@ impl LinearSystem {
 
     /// Evaluates every frequency into `out` (cleared first; its capacity is reused, so a
     /// sweep allocates at most once). Reports progress per point and stops when cancelled.
-    pub fn sweep(&self, freqs_hz: &[f64], out: &mut Vec<Option<Frf>>, ctl: &dyn Control) -> Result<(), AnalysisError> {
+    pub fn sweep(
+        &self,
+        freqs_hz: &[f64],
+        out: &mut Vec<Option<Frf>>,
+        ctl: &dyn Control,
+    ) -> Result<(), AnalysisError> {
         out.clear();
         out.reserve(freqs_hz.len());
         let n = freqs_hz.len() as f64;
@@ -229,12 +247,12 @@ pub fn solve_g_h(a: &CMat6, b: &CMat6) -> Option<(CMat6, CMat6)> {
             if f == zero {
                 continue;
             }
-            for j in (k + 1)..W {
-                row[j] -= f * pivot_row[j];
+            for (x, p) in row.iter_mut().zip(pivot_row.iter()).skip(k + 1) {
+                *x -= f * *p;
             }
         }
-        for j in (k + 1)..W {
-            m[k][j] *= inv;
+        for x in m[k].iter_mut().skip(k + 1) {
+            *x *= inv;
         }
     }
     let mut g = CMat6::zeros();
@@ -311,7 +329,11 @@ fn mag_phase<const R: usize>(m: &SMatrix<Complex<f64>, R, 6>) -> ([[f64; 6]; R],
 }
 
 /// Computes the whole result for a cabin on a grid.
-pub fn analyse(cabin: &Cabin, freqs_hz: &[f64], ctl: &dyn Control) -> Result<(TransmissibilityResult, bool), AnalysisError> {
+pub fn analyse(
+    cabin: &Cabin,
+    freqs_hz: &[f64],
+    ctl: &dyn Control,
+) -> Result<(TransmissibilityResult, bool), AnalysisError> {
     let sys = LinearSystem::new(cabin)?;
     let mut frfs = Vec::new();
     sys.sweep(freqs_hz, &mut frfs, ctl)?;
@@ -376,7 +398,9 @@ pub fn analyse(cabin: &Cabin, freqs_hz: &[f64], ctl: &dyn Control) -> Result<(Tr
             }
             best.map(|(k, mag)| {
                 let isolation_from_hz = (k..n).find_map(|q| {
-                    h.magnitude[q].and_then(|m| (m[i][i] < 1.0 && freqs_hz[q] > freqs_hz[k]).then_some(freqs_hz[q]))
+                    h.magnitude[q].and_then(|m| {
+                        (m[i][i] < 1.0 && freqs_hz[q] > freqs_hz[k]).then_some(freqs_hz[q])
+                    })
                 });
                 DiagonalPeak {
                     dof: DOF_NAMES[i].to_string(),
@@ -452,7 +476,9 @@ pub fn run_report(input: &serde_json::Value, ctl: &dyn Control) -> Result<Report
                 || matches!(&m.stiffness, MountStiffness::Table(t) if t.loss_factor.iter().flatten().any(|e| *e > 0.0))
         });
     if !damped {
-        warnings.push("no damping given: resonance peaks are limited only by the frequency grid".into());
+        warnings.push(
+            "no damping given: resonance peaks are limited only by the frequency grid".into(),
+        );
     }
     let summary = summary(&cabin, &result);
     let plots = plots(&result);
@@ -468,7 +494,11 @@ pub fn run_report(input: &serde_json::Value, ctl: &dyn Control) -> Result<Report
 
 fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {
     let f = &r.frequencies_hz;
-    let (lo, hi) = f.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+    let (lo, hi) = f
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(*x), b.max(*x))
+        });
     let peaks: Vec<String> = r
         .peaks
         .iter()
@@ -501,7 +531,13 @@ fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {
             .iter()
             .enumerate()
             .filter_map(|(k, m)| m.map(|m| (k, m[2][2])))
-            .fold(None, |b: Option<(usize, f64)>, (k, v)| if b.is_none_or(|(_, bv)| v > bv) { Some((k, v)) } else { b });
+            .fold(None, |b: Option<(usize, f64)>, (k, v)| {
+                if b.is_none_or(|(_, bv)| v > bv) {
+                    Some((k, v))
+                } else {
+                    b
+                }
+            });
         if let Some((k, v)) = best {
             s.push_str(&format!(
                 " At `{}` the vertical response to heave peaks at {:.2} ({:.2} Hz).",
@@ -514,9 +550,17 @@ fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {
 
 fn plots(r: &TransmissibilityResult) -> Vec<crate::report::Plot> {
     let f = &r.frequencies_hz;
-    let x_scale = if f.iter().all(|x| *x > 0.0) { Scale::Log } else { Scale::Linear };
+    let x_scale = if f.iter().all(|x| *x > 0.0) {
+        Scale::Log
+    } else {
+        Scale::Linear
+    };
     let diag = |series: &MatrixSeries, phase: bool| -> Vec<(f64, f64, String)> {
-        let src = if phase { &series.phase_deg } else { &series.magnitude };
+        let src = if phase {
+            &series.phase_deg
+        } else {
+            &series.magnitude
+        };
         let mut rows = Vec::with_capacity(6 * f.len());
         for i in 0..6 {
             for (k, m) in src.iter().enumerate() {
@@ -566,7 +610,11 @@ fn plots(r: &TransmissibilityResult) -> Vec<crate::report::Plot> {
             for axis in 0..3 {
                 for (k, m) in p.magnitude.iter().enumerate() {
                     if let Some(m) = m {
-                        rows.push((f[k], m[axis][axis], format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis])));
+                        rows.push((
+                            f[k],
+                            m[axis][axis],
+                            format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis]),
+                        ));
                     }
                 }
             }

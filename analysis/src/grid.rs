@@ -69,7 +69,10 @@ pub fn expand(spec: &GridSpec, pointer: &str) -> Result<Vec<f64>, InputError> {
                 errs.push(pointer, "at least one frequency is required");
             }
             if f.len() > MAX_POINTS {
-                errs.push(pointer, format!("at most {MAX_POINTS} frequencies ({} given)", f.len()));
+                errs.push(
+                    pointer,
+                    format!("at most {MAX_POINTS} frequencies ({} given)", f.len()),
+                );
             }
             for (i, x) in f.iter().enumerate() {
                 let q = format!("{pointer}/{i}");
@@ -81,7 +84,11 @@ pub fn expand(spec: &GridSpec, pointer: &str) -> Result<Vec<f64>, InputError> {
             Ok(f.clone())
         }
         GridSpec::Range(r) => {
-            let (ps, pe, pn) = (format!("{pointer}/start"), format!("{pointer}/stop"), format!("{pointer}/points"));
+            let (ps, pe, pn) = (
+                format!("{pointer}/start"),
+                format!("{pointer}/stop"),
+                format!("{pointer}/points"),
+            );
             let ok_s = errs.finite(&ps, r.start);
             let ok_e = errs.finite(&pe, r.stop);
             if ok_s && r.start < 0.0 {
@@ -96,7 +103,10 @@ pub fn expand(spec: &GridSpec, pointer: &str) -> Result<Vec<f64>, InputError> {
             if r.points == 0 || r.points > MAX_POINTS {
                 errs.push(&pn, format!("points must be in 1..={MAX_POINTS}"));
             } else if r.points == 1 && r.start != r.stop {
-                errs.push(&pn, "one point needs start = stop; use points ≥ 2 for a range");
+                errs.push(
+                    &pn,
+                    "one point needs start = stop; use points ≥ 2 for a range",
+                );
             }
             errs.into_result()?;
             let n = r.points;
@@ -137,7 +147,11 @@ mod tests {
 
     #[test]
     fn lin_grid_and_list() {
-        let f = parse(&json!({"start": 0.0, "stop": 2.0, "points": 3, "spacing": "lin"}), "/f").unwrap();
+        let f = parse(
+            &json!({"start": 0.0, "stop": 2.0, "points": 3, "spacing": "lin"}),
+            "/f",
+        )
+        .unwrap();
         assert_eq!(f, vec![0.0, 1.0, 2.0]);
         assert_eq!(parse(&json!([1.0, 3.0]), "/f").unwrap(), vec![1.0, 3.0]);
     }
@@ -148,7 +162,11 @@ mod tests {
         assert_eq!(e.errors[0].pointer, "/f/start");
         let e = parse(&json!([1.0, -2.0]), "/f").unwrap_err();
         assert_eq!(e.errors[0].pointer, "/f/1");
-        let e = parse(&json!({"start": 1.0, "stop": 2.0, "points": 3, "spacing": "cubic"}), "/f").unwrap_err();
+        let e = parse(
+            &json!({"start": 1.0, "stop": 2.0, "points": 3, "spacing": "cubic"}),
+            "/f",
+        )
+        .unwrap_err();
         assert_eq!(e.errors[0].pointer, "/f/spacing");
         let e = parse(&json!({"start": 1.0, "stop": 2.0, "pts": 3}), "/f").unwrap_err();
         assert_eq!(e.errors[0].pointer, "/f/pts");

@@ -45,8 +45,12 @@ pub fn solve(m: &Mat6, k: &Mat6) -> Result<ModalSolution, ModalTrouble> {
     let chol = Cholesky::new(*m).ok_or(ModalTrouble::MassNotPositiveDefinite)?;
     let l = chol.l();
     // A = L⁻¹ K L⁻ᵀ via two triangular solves: Y = L⁻¹ K, A = (L⁻¹ Yᵀ)ᵀ.
-    let y = l.solve_lower_triangular(k).expect("L has a positive diagonal");
-    let a_t = l.solve_lower_triangular(&y.transpose()).expect("L has a positive diagonal");
+    let y = l
+        .solve_lower_triangular(k)
+        .expect("L has a positive diagonal");
+    let a_t = l
+        .solve_lower_triangular(&y.transpose())
+        .expect("L has a positive diagonal");
     let a = (a_t + a_t.transpose()) * 0.5; // remove rounding asymmetry
     let eig = SymmetricEigen::new(a);
     let mut order = [0usize, 1, 2, 3, 4, 5];
@@ -57,7 +61,9 @@ pub fn solve(m: &Mat6, k: &Mat6) -> Result<ModalSolution, ModalTrouble> {
     for (c, &i) in order.iter().enumerate() {
         eigenvalues[c] = eig.eigenvalues[i];
         let psi: Vec6 = eig.eigenvectors.column(i).into();
-        let phi = lt.solve_upper_triangular(&psi).expect("Lᵀ has a positive diagonal");
+        let phi = lt
+            .solve_upper_triangular(&psi)
+            .expect("Lᵀ has a positive diagonal");
         shapes.set_column(c, &phi);
     }
     let scale = eigenvalues.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
@@ -70,7 +76,10 @@ pub fn solve(m: &Mat6, k: &Mat6) -> Result<ModalSolution, ModalTrouble> {
     if !zeros.is_empty() {
         return Err(ModalTrouble::Mechanism(participating(m, &shapes, &zeros)));
     }
-    Ok(ModalSolution { eigenvalues, shapes })
+    Ok(ModalSolution {
+        eigenvalues,
+        shapes,
+    })
 }
 
 /// DOFs carrying ≥ 10 % of the kinetic energy of the given modes together: the diagonal of the
@@ -85,7 +94,10 @@ fn participating(m: &Mat6, shapes: &Mat6, cols: &[usize]) -> Vec<&'static str> {
             share[j] += phi[j] * mphi[j];
         }
     }
-    (0..6).filter(|&j| share[j] >= 0.1).map(|j| DOF_NAMES[j]).collect()
+    (0..6)
+        .filter(|&j| share[j] >= 0.1)
+        .map(|j| DOF_NAMES[j])
+        .collect()
 }
 
 /// Kinetic-energy distribution of a mass-normalised mode [%]: `100 φᵢ (M φ)ᵢ` (sums to 100;
@@ -258,7 +270,9 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
         modes,
         mounts,
         total_mass_kg: cabin.mass_kg,
-        reference_frequency_hz: cabin.has_dynamic_mounts().then(|| cabin.modal_frequency_hz()),
+        reference_frequency_hz: cabin
+            .has_dynamic_mounts()
+            .then(|| cabin.modal_frequency_hz()),
         static_displacement_cog: q.into(),
         mass_matrix: std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])),
         stiffness_matrix: std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])),
@@ -284,7 +298,10 @@ pub fn run_report(input: &serde_json::Value) -> Result<Report, InputError> {
     let mut warnings = cabin.warnings.clone();
     warnings.extend(modal_warnings(&result));
     let summary = summary(&cabin, &result);
-    let plots = vec![plot::modal_energy(&result.modes), plot::modal_frequencies(&result.modes)];
+    let plots = vec![
+        plot::modal_energy(&result.modes),
+        plot::modal_frequencies(&result.modes),
+    ];
     Ok(Report {
         kind: "modal".into(),
         input_hash: String::new(),
@@ -303,7 +320,12 @@ const DEFLECTION_SPREAD_LIMIT_M: f64 = 0.002;
 fn modal_warnings(r: &ModalResult) -> Vec<String> {
     let mut w = Vec::new();
     for md in &r.modes {
-        let mut shares: Vec<(usize, f64)> = md.kinetic_energy_percent.iter().copied().enumerate().collect();
+        let mut shares: Vec<(usize, f64)> = md
+            .kinetic_energy_percent
+            .iter()
+            .copied()
+            .enumerate()
+            .collect();
         shares.sort_by(|a, b| b.1.total_cmp(&a.1));
         if shares[0].1 < COUPLED_BELOW_PERCENT {
             w.push(format!(
@@ -329,9 +351,15 @@ fn modal_warnings(r: &ModalResult) -> Vec<String> {
         }
     }
     if r.mounts.len() > 1 {
-        let (lo, hi) = r.mounts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
-            (lo.min(m.static_deflection_m[2]), hi.max(m.static_deflection_m[2]))
-        });
+        let (lo, hi) = r
+            .mounts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
+                (
+                    lo.min(m.static_deflection_m[2]),
+                    hi.max(m.static_deflection_m[2]),
+                )
+            });
         if hi - lo > DEFLECTION_SPREAD_LIMIT_M {
             w.push(format!(
                 "vertical static deflections differ by {:.1} mm across the mounts (engine builders' practice allows 2 mm): the cabin sits tilted or the mounts are loaded unevenly",
@@ -348,22 +376,34 @@ fn summary(cabin: &Cabin, r: &ModalResult) -> String {
     let coupled: Vec<String> = r
         .modes
         .iter()
-        .filter(|m| m.kinetic_energy_percent.iter().cloned().fold(0.0, f64::max) < COUPLED_BELOW_PERCENT)
+        .filter(|m| {
+            m.kinetic_energy_percent.iter().cloned().fold(0.0, f64::max) < COUPLED_BELOW_PERCENT
+        })
         .map(|m| m.index.to_string())
         .collect();
     let decoupling = if coupled.is_empty() {
-        "Every mode keeps at least 80 % of its kinetic energy in one DOF (well decoupled).".to_string()
+        "Every mode keeps at least 80 % of its kinetic energy in one DOF (well decoupled)."
+            .to_string()
     } else {
-        format!("Modes {} are coupled (under 80 % of their kinetic energy in one DOF).", coupled.join(", "))
+        format!(
+            "Modes {} are coupled (under 80 % of their kinetic energy in one DOF).",
+            coupled.join(", ")
+        )
     };
     let list: Vec<String> = r
         .modes
         .iter()
         .map(|m| format!("{} {:.2} Hz", m.dominant_dof, m.frequency_hz))
         .collect();
-    let (lo, hi) = r.mounts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
-        (lo.min(m.static_deflection_m[2]), hi.max(m.static_deflection_m[2]))
-    });
+    let (lo, hi) = r
+        .mounts
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
+            (
+                lo.min(m.static_deflection_m[2]),
+                hi.max(m.static_deflection_m[2]),
+            )
+        });
     format!(
         "{}{:.0} kg on {} mounts: six rigid-body modes from {:.2} Hz ({}, {:.0} cpm) to {:.2} Hz ({}, {:.0} cpm) — {}. {} Under gravity the mounts deflect {:.1}–{:.1} mm vertically.",
         cabin.name.as_ref().map(|n| format!("{n}: ")).unwrap_or_default(),

@@ -72,7 +72,10 @@ impl LineChart<'_> {
 }
 
 fn mode_label(m: &Mode) -> String {
-    format!("{} · {} · {:.2} Hz", m.index, m.dominant_dof, m.frequency_hz)
+    format!(
+        "{} · {} · {:.2} Hz",
+        m.index, m.dominant_dof, m.frequency_hz
+    )
 }
 
 /// Stacked bars: kinetic-energy distribution of each mode (the decoupling measure).

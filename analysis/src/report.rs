@@ -84,8 +84,10 @@ mod tests {
 
     #[test]
     fn hash_ignores_key_order_and_whitespace() {
-        let a: serde_json::Value = serde_json::from_str(r#"{"b": 1, "a": [1, {"y":2,"x":3}]}"#).unwrap();
-        let b: serde_json::Value = serde_json::from_str(r#"{"a":[1,{"x":3,"y":2}],"b":1}"#).unwrap();
+        let a: serde_json::Value =
+            serde_json::from_str(r#"{"b": 1, "a": [1, {"y":2,"x":3}]}"#).unwrap();
+        let b: serde_json::Value =
+            serde_json::from_str(r#"{"a":[1,{"x":3,"y":2}],"b":1}"#).unwrap();
         assert_eq!(input_hash("modal", &a), input_hash("modal", &b));
         assert_ne!(input_hash("modal", &a), input_hash("transmissibility", &a));
         assert_eq!(input_hash("modal", &a).len(), 64);

@@ -59,7 +59,10 @@ impl Kind {
     pub fn is_available(self) -> bool {
         matches!(
             self,
-            Kind::Modal | Kind::Transmissibility | Kind::NsmSizing | Kind::NonlinearTransmissibility
+            Kind::Modal
+                | Kind::Transmissibility
+                | Kind::NsmSizing
+                | Kind::NonlinearTransmissibility
         )
     }
 }
@@ -74,13 +77,20 @@ pub fn validate(kind: Kind, input: &serde_json::Value) -> Result<(), InputError>
         Kind::NonlinearTransmissibility => crate::nonlinear::validate(input),
         Kind::Response | Kind::ApprovalCheck => Err(InputError::new(
             "/kind",
-            format!("analysis kind `{}` is not available in this version", kind.as_str()),
+            format!(
+                "analysis kind `{}` is not available in this version",
+                kind.as_str()
+            ),
         )),
     }
 }
 
 /// Runs one analysis. Pure: the same `(kind, input)` gives the same report, bit for bit.
-pub fn run(kind: Kind, input: &serde_json::Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
+pub fn run(
+    kind: Kind,
+    input: &serde_json::Value,
+    ctl: &dyn Control,
+) -> Result<Report, AnalysisError> {
     let hash = crate::report::input_hash(kind.as_str(), input);
     let mut report = match kind {
         Kind::Modal => crate::modal::run_report(input)?,
@@ -90,7 +100,10 @@ pub fn run(kind: Kind, input: &serde_json::Value, ctl: &dyn Control) -> Result<R
         Kind::Response | Kind::ApprovalCheck => {
             return Err(InputError::new(
                 "/kind",
-                format!("analysis kind `{}` is not available in this version", kind.as_str()),
+                format!(
+                    "analysis kind `{}` is not available in this version",
+                    kind.as_str()
+                ),
             )
             .into())
         }

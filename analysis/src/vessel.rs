@@ -168,6 +168,9 @@ mod tests {
         assert_eq!(ptrs, ["/beam_m", "/draught_m"]);
         let mut unknown = csd();
         unknown["colour"] = json!("red");
-        assert_eq!(Vessel::from_json(&unknown, "/v").unwrap_err().errors[0].pointer, "/v/colour");
+        assert_eq!(
+            Vessel::from_json(&unknown, "/v").unwrap_err().errors[0].pointer,
+            "/v/colour"
+        );
     }
 }

@@ -21,7 +21,15 @@ fn crel(a: Complex<f64>, b: Complex<f64>) -> f64 {
 }
 
 /// Four identical mounts at (±a, ±b, h) below a box cabin's CoG at (0, 0, zc).
-fn four_mount_cabin(m: f64, boxm: [f64; 3], a: f64, b: f64, h: f64, k: [f64; 3], mount_extra: Value) -> Value {
+fn four_mount_cabin(
+    m: f64,
+    boxm: [f64; 3],
+    a: f64,
+    b: f64,
+    h: f64,
+    k: [f64; 3],
+    mount_extra: Value,
+) -> Value {
     let zc = 1.0;
     let mounts: Vec<Value> = [(a, b), (a, -b), (-a, b), (-a, -b)]
         .iter()
@@ -77,17 +85,27 @@ fn sdof_closed_forms_eq_26_to_38() {
         let g_ref = sdof_compliance(k, r, zeta);
         worst = worst.max(crel(h, h_ref)).max(crel(g, g_ref));
         // eq. 27: |H| from real and imaginary parts; textbook magnitude as an independent form.
-        let mag = ((1.0 + (2.0 * zeta * r).powi(2)) / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2))).sqrt();
+        let mag = ((1.0 + (2.0 * zeta * r).powi(2))
+            / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)))
+        .sqrt();
         worst = worst.max(rel(h.norm(), mag));
         // eq. 37 (with the thesis' typo (2ζΩωn)² read as (2ζr)²): amplitude per unit F0.
         let amp = (1.0 / k) / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt();
         worst = worst.max(rel(g.norm(), amp));
         // eq. 38: lag φ = atan2(2ζr, 1 − r²); e^{+iΩt} makes the phase −φ.
         let lag = (2.0 * zeta * r).atan2(1.0 - r * r);
-        assert!((g.arg() + lag).abs() < 1e-9, "compliance phase at r={r}: {} vs {}", g.arg(), -lag);
+        assert!(
+            (g.arg() + lag).abs() < 1e-9,
+            "compliance phase at r={r}: {} vs {}",
+            g.arg(),
+            -lag
+        );
         // eq. 28's base-excitation phase: arg H = atan2(2ζr, 1) − atan2(2ζr, 1 − r²).
         let ph = (2.0 * zeta * r).atan2(1.0) - lag;
-        assert!((h.arg() - ph).abs() < 1e-9, "transmissibility phase at r={r}");
+        assert!(
+            (h.arg() - ph).abs() < 1e-9,
+            "transmissibility phase at r={r}"
+        );
     }
     eprintln!("VALIDATION sdof_closed_forms: worst relative error {worst:.2e}");
     assert!(worst < 1e-9, "worst relative error {worst:e}");
@@ -143,16 +161,39 @@ fn symmetric_box_cabin_analytic_frequencies() {
     ];
     for (name, w2) in expect {
         let f = w2.sqrt() / (2.0 * PI);
-        let mode = r.modes.iter().find(|md| md.dominant_dof == name).expect(name);
-        eprintln!("VALIDATION symmetric_box {name}: {:.6} Hz, analytic {f:.6} Hz, rel {:.1e}", mode.frequency_hz, rel(mode.frequency_hz, f));
-        assert!(rel(mode.frequency_hz, f) < 1e-9, "{name}: {} vs {f}", mode.frequency_hz);
+        let mode = r
+            .modes
+            .iter()
+            .find(|md| md.dominant_dof == name)
+            .expect(name);
+        eprintln!(
+            "VALIDATION symmetric_box {name}: {:.6} Hz, analytic {f:.6} Hz, rel {:.1e}",
+            mode.frequency_hz,
+            rel(mode.frequency_hz, f)
+        );
+        assert!(
+            rel(mode.frequency_hz, f) < 1e-9,
+            "{name}: {} vs {f}",
+            mode.frequency_hz
+        );
         assert!(rel(mode.frequency_cpm, 60.0 * f) < 1e-9);
-        let j = analysis::dof::DOF_NAMES.iter().position(|n| *n == name).unwrap();
-        assert!((mode.kinetic_energy_percent[j] - 100.0).abs() < 1e-9, "{name} KE {:?}", mode.kinetic_energy_percent);
+        let j = analysis::dof::DOF_NAMES
+            .iter()
+            .position(|n| *n == name)
+            .unwrap();
+        assert!(
+            (mode.kinetic_energy_percent[j] - 100.0).abs() < 1e-9,
+            "{name} KE {:?}",
+            mode.kinetic_energy_percent
+        );
         assert!((mode.shape[j] - 1.0).abs() < 1e-15);
         assert!((mode.effective_mass_percent[j] - 100.0).abs() < 1e-9);
     }
-    let heave = r.modes.iter().find(|md| md.dominant_dof == "heave").unwrap();
+    let heave = r
+        .modes
+        .iter()
+        .find(|md| md.dominant_dof == "heave")
+        .unwrap();
     assert!(rel(heave.frequency_hz, (4.0 * k[2] / m).sqrt() / (2.0 * PI)) < 1e-12);
     // Sorted ascending, indices 1..6.
     for (i, w) in r.modes.windows(2).enumerate() {
@@ -171,13 +212,30 @@ fn cog_offset_couples_surge_and_pitch() {
     let c = cabin(&four_mount_cabin(m, l, a, b, -h, k, json!({})));
     let r = modal::analyse(&c).unwrap();
     let iyy = m * (l[0] * l[0] + l[2] * l[2]) / 12.0;
-    let kk = Matrix2::new(4.0 * k[0], -4.0 * k[0] * h, -4.0 * k[0] * h, 4.0 * (k[0] * h * h + k[2] * a * a));
+    let kk = Matrix2::new(
+        4.0 * k[0],
+        -4.0 * k[0] * h,
+        -4.0 * k[0] * h,
+        4.0 * (k[0] * h * h + k[2] * a * a),
+    );
     // det(K − λM) = m Iyy λ² − (K11 Iyy + K22 m) λ + det K = 0.
-    let (qa, qb, qc) = (m * iyy, -(kk[(0, 0)] * iyy + kk[(1, 1)] * m), kk.determinant());
+    let (qa, qb, qc) = (
+        m * iyy,
+        -(kk[(0, 0)] * iyy + kk[(1, 1)] * m),
+        kk.determinant(),
+    );
     let disc = (qb * qb - 4.0 * qa * qc).sqrt();
     let lam = [(-qb - disc) / (2.0 * qa), (-qb + disc) / (2.0 * qa)];
-    let surge = r.modes.iter().find(|md| md.dominant_dof == "surge").unwrap();
-    let pitch = r.modes.iter().find(|md| md.dominant_dof == "pitch").unwrap();
+    let surge = r
+        .modes
+        .iter()
+        .find(|md| md.dominant_dof == "surge")
+        .unwrap();
+    let pitch = r
+        .modes
+        .iter()
+        .find(|md| md.dominant_dof == "pitch")
+        .unwrap();
     eprintln!(
         "VALIDATION cog_offset: surge {:.6} Hz (rel {:.1e}), pitch {:.6} Hz (rel {:.1e}), surge-mode KE {:.2} % surge / {:.2} % pitch",
         surge.frequency_hz,
@@ -191,14 +249,22 @@ fn cog_offset_couples_surge_and_pitch() {
     assert!(rel(pitch.frequency_hz, lam[1].sqrt() / (2.0 * PI)) < 1e-9);
     // The coupling shows in the energy: both modes carry surge and pitch, nothing else.
     for md in [surge, pitch] {
-        assert!(md.kinetic_energy_percent[0] > 1.0 && md.kinetic_energy_percent[4] > 1.0, "{:?}", md.kinetic_energy_percent);
+        assert!(
+            md.kinetic_energy_percent[0] > 1.0 && md.kinetic_energy_percent[4] > 1.0,
+            "{:?}",
+            md.kinetic_energy_percent
+        );
         assert!((md.kinetic_energy_percent[0] + md.kinetic_energy_percent[4] - 100.0).abs() < 1e-9);
     }
     // Surge mode rocks about a centre below the CoG: pitch and surge have opposite… the
     // sign follows from K12 < 0; check against the 2×2 eigenvector.
     let v = (kk[(0, 1)], lam[0] * m - kk[(0, 0)]); // (K − λM) v = 0, first row
     let ratio = v.1 / v.0; // θy per unit x
-    assert!(rel(surge.shape[4], ratio) < 1e-9, "{} vs {ratio}", surge.shape[4]);
+    assert!(
+        rel(surge.shape[4], ratio) < 1e-9,
+        "{} vs {ratio}",
+        surge.shape[4]
+    );
 }
 
 fn rotated_cabin(angle_deg: f64, convention: &str, flip: bool) -> Value {
@@ -206,7 +272,9 @@ fn rotated_cabin(angle_deg: f64, convention: &str, flip: bool) -> Value {
     // Horizontal stiffness is isotropic (kx = ky), so the rotated mounts are the same springs.
     let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), angle_deg.to_radians());
     let cog = Vector3::new(0.1, -0.05, 1.3);
-    let j = Matrix3::new(3500.0, 120.0, -80.0, 120.0, 4800.0, 60.0, -80.0, 60.0, 5200.0);
+    let j = Matrix3::new(
+        3500.0, 120.0, -80.0, 120.0, 4800.0, 60.0, -80.0, 60.0, 5200.0,
+    );
     let jr = rot.matrix() * j * rot.matrix().transpose();
     let s = if flip { -1.0 } else { 1.0 };
     let mounts: Vec<Value> = [(1.3, 1.1, 0.0, 9e5), (1.1, -1.0, 0.05, 1.1e6), (-1.2, 0.9, 0.0, 1.0e6), (-1.4, -1.2, -0.05, 8e5), (0.0, 1.2, 0.1, 5e5)]
@@ -228,20 +296,37 @@ fn rotated_cabin(angle_deg: f64, convention: &str, flip: bool) -> Value {
 /// products (`inertia_convention: products`) are the negated entries. Tolerance 1e-9.
 #[test]
 fn products_of_inertia_and_convention() {
-    let f = |v: &Value| -> Vec<f64> { modal::analyse(&cabin(v)).unwrap().modes.iter().map(|m| m.frequency_hz).collect() };
+    let f = |v: &Value| -> Vec<f64> {
+        modal::analyse(&cabin(v))
+            .unwrap()
+            .modes
+            .iter()
+            .map(|m| m.frequency_hz)
+            .collect()
+    };
     let base = f(&rotated_cabin(0.0, "tensor", false));
     let rotated = f(&rotated_cabin(30.0, "tensor", false));
     let products = f(&rotated_cabin(30.0, "products", true));
     let wrong = f(&rotated_cabin(30.0, "products", false));
     for i in 0..6 {
-        assert!(rel(rotated[i], base[i]) < 1e-9, "mode {i}: {} vs {}", rotated[i], base[i]);
+        assert!(
+            rel(rotated[i], base[i]) < 1e-9,
+            "mode {i}: {} vs {}",
+            rotated[i],
+            base[i]
+        );
         assert!(rel(products[i], base[i]) < 1e-9);
     }
     // Feeding tensor entries as CAD products (sign wrong) changes the answer measurably.
     let max_dev = (0..6).map(|i| rel(wrong[i], base[i])).fold(0.0, f64::max);
-    let rot_dev = (0..6).map(|i| rel(rotated[i], base[i]).max(rel(products[i], base[i]))).fold(0.0, f64::max);
+    let rot_dev = (0..6)
+        .map(|i| rel(rotated[i], base[i]).max(rel(products[i], base[i])))
+        .fold(0.0, f64::max);
     eprintln!("VALIDATION products_of_inertia: rotated vs unrotated max rel {rot_dev:.1e}; wrong sign moves a frequency by {:.2} %", 100.0 * max_dev);
-    assert!(max_dev > 1e-3, "sign convention had no effect ({max_dev:e})");
+    assert!(
+        max_dev > 1e-3,
+        "sign convention had no effect ({max_dev:e})"
+    );
 }
 
 /// Invariants on a general cabin (asymmetric, products of inertia, hysteretic + viscous):
@@ -265,9 +350,16 @@ fn invariants_of_a_general_cabin() {
     for i in 0..6 {
         for j in 0..6 {
             let id = if i == j { 1.0 } else { 0.0 };
-            assert!((orth[(i, j)] - id).abs() < 1e-12, "ΦᵀMΦ[{i}{j}] = {}", orth[(i, j)]);
+            assert!(
+                (orth[(i, j)] - id).abs() < 1e-12,
+                "ΦᵀMΦ[{i}{j}] = {}",
+                orth[(i, j)]
+            );
             let lam = if i == j { sol.eigenvalues[i] } else { 0.0 };
-            assert!((kdiag[(i, j)] - lam).abs() < 1e-10 * sol.eigenvalues[5], "ΦᵀKΦ[{i}{j}]");
+            assert!(
+                (kdiag[(i, j)] - lam).abs() < 1e-10 * sol.eigenvalues[5],
+                "ΦᵀKΦ[{i}{j}]"
+            );
         }
     }
     let r = modal::analyse(&c).unwrap();
@@ -280,7 +372,10 @@ fn invariants_of_a_general_cabin() {
     }
     for j in 0..6 {
         let s: f64 = r.modes.iter().map(|md| md.effective_mass_percent[j]).sum();
-        assert!((s - 100.0).abs() < 1e-9, "effective mass column {j} sums to {s}");
+        assert!(
+            (s - 100.0).abs() < 1e-9,
+            "effective mass column {j} sums to {s}"
+        );
     }
     let sys = LinearSystem::new(&c).unwrap();
     let h0 = sys.evaluate(0.0).unwrap();
@@ -289,8 +384,14 @@ fn invariants_of_a_general_cabin() {
     for i in 0..6 {
         for j in 0..6 {
             let id = if i == j { 1.0 } else { 0.0 };
-            assert!((h0.transmissibility[(i, j)] - Complex::new(id, 0.0)).norm() < 1e-12, "H(0)");
-            assert!(crel(h0.compliance[(i, j)], kinv[(i, j)]) < 1e-12 || kinv[(i, j)].norm() < 1e-20, "G(0) = K⁻¹");
+            assert!(
+                (h0.transmissibility[(i, j)] - Complex::new(id, 0.0)).norm() < 1e-12,
+                "H(0)"
+            );
+            assert!(
+                crel(h0.compliance[(i, j)], kinv[(i, j)]) < 1e-12 || kinv[(i, j)].norm() < 1e-20,
+                "G(0) = K⁻¹"
+            );
         }
     }
     for f in [0.7, 2.3, 5.0, 11.0, 40.0] {
@@ -298,7 +399,10 @@ fn invariants_of_a_general_cabin() {
         let scale = g.iter().map(|z| z.norm()).fold(0.0, f64::max);
         for i in 0..6 {
             for j in 0..6 {
-                assert!((g[(i, j)] - g[(j, i)]).norm() < 1e-12 * scale, "G not symmetric at {f} Hz");
+                assert!(
+                    (g[(i, j)] - g[(j, i)]).norm() < 1e-12 * scale,
+                    "G not symmetric at {f} Hz"
+                );
             }
         }
     }
@@ -310,15 +414,35 @@ fn invariants_of_a_general_cabin() {
 fn static_deflection_of_a_1_hz_system_is_248_mm() {
     let m = 4000.0;
     let kz = m * (2.0 * PI).powi(2) / 4.0;
-    let c = cabin(&four_mount_cabin(m, [3.0, 2.5, 2.4], 1.2, 1.0, -0.8, [2e5, 2e5, kz], json!({})));
+    let c = cabin(&four_mount_cabin(
+        m,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        -0.8,
+        [2e5, 2e5, kz],
+        json!({}),
+    ));
     let r = modal::analyse(&c).unwrap();
-    let heave = r.modes.iter().find(|md| md.dominant_dof == "heave").unwrap();
+    let heave = r
+        .modes
+        .iter()
+        .find(|md| md.dominant_dof == "heave")
+        .unwrap();
     assert!(rel(heave.frequency_hz, 1.0) < 1e-12);
     let delta = G / (2.0 * PI).powi(2);
     assert!((delta - 0.2484).abs() < 1e-4, "{delta}");
-    eprintln!("VALIDATION static_1hz: {:.4} mm (g/(2π)² = {:.4} mm)", r.mounts[0].static_deflection_m[2] * 1e3, delta * 1e3);
+    eprintln!(
+        "VALIDATION static_1hz: {:.4} mm (g/(2π)² = {:.4} mm)",
+        r.mounts[0].static_deflection_m[2] * 1e3,
+        delta * 1e3
+    );
     for mt in &r.mounts {
-        assert!(rel(mt.static_deflection_m[2], delta) < 1e-12, "{}", mt.static_deflection_m[2]);
+        assert!(
+            rel(mt.static_deflection_m[2], delta) < 1e-12,
+            "{}",
+            mt.static_deflection_m[2]
+        );
         assert!(rel(mt.static_load_n[2], m * G / 4.0) < 1e-12);
     }
     let total: f64 = r.mounts.iter().map(|mt| mt.static_load_n[2]).sum();
@@ -329,7 +453,15 @@ fn static_deflection_of_a_1_hz_system_is_248_mm() {
 /// carry more and the loads still balance weight and moment. Tolerance 1e-9 of m g.
 #[test]
 fn statics_balance_force_and_moment() {
-    let mut v = four_mount_cabin(5000.0, [3.0, 2.5, 2.4], 1.2, 1.0, -1.0, [3e5, 3e5, 1e6], json!({}));
+    let mut v = four_mount_cabin(
+        5000.0,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        -1.0,
+        [3e5, 3e5, 1e6],
+        json!({}),
+    );
     v["cog_m"] = json!([0.3, -0.1, 1.0]);
     let c = cabin(&v);
     let r = modal::analyse(&c).unwrap();
@@ -343,8 +475,18 @@ fn statics_balance_force_and_moment() {
     }
     assert!((f.z - w).abs() < 1e-9 * w && f.x.abs() < 1e-9 * w && f.y.abs() < 1e-9 * w);
     assert!(mo.norm() < 1e-9 * w, "moment {mo}");
-    let fwd_port = r.mounts.iter().find(|mt| mt.name == "m0").unwrap().static_load_n[2];
-    let aft_stbd = r.mounts.iter().find(|mt| mt.name == "m3").unwrap().static_load_n[2];
+    let fwd_port = r
+        .mounts
+        .iter()
+        .find(|mt| mt.name == "m0")
+        .unwrap()
+        .static_load_n[2];
+    let aft_stbd = r
+        .mounts
+        .iter()
+        .find(|mt| mt.name == "m3")
+        .unwrap()
+        .static_load_n[2];
     assert!(fwd_port > aft_stbd);
 }
 
@@ -354,7 +496,15 @@ fn statics_balance_force_and_moment() {
 fn hysteretic_and_combined_damping() {
     let (m, kz, eta) = (4000.0, 1e6, 0.15);
     for cz in [0.0, 3000.0] {
-        let mut v = four_mount_cabin(m, [3.0, 2.5, 2.4], 1.2, 1.0, 0.0, [3e5, 3e5, kz], json!({"loss_factor": eta}));
+        let mut v = four_mount_cabin(
+            m,
+            [3.0, 2.5, 2.4],
+            1.2,
+            1.0,
+            0.0,
+            [3e5, 3e5, kz],
+            json!({"loss_factor": eta}),
+        );
         for mt in v["mounts"].as_array_mut().unwrap() {
             mt["damping_n_s_per_m"] = json!([0.0, 0.0, cz]);
         }
@@ -393,9 +543,22 @@ fn modal_damping_ratio_gives_sdof_heave() {
 #[test]
 fn mount_damping_ratio_definition() {
     let (m, kz) = (4000.0, 1e6);
-    let v = four_mount_cabin(m, [3.0, 2.5, 2.4], 1.2, 1.0, 0.0, [3e5, 3e5, kz], json!({"damping_ratio": 0.05}));
+    let v = four_mount_cabin(
+        m,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        0.0,
+        [3e5, 3e5, kz],
+        json!({"damping_ratio": 0.05}),
+    );
     let c = cabin(&v);
-    assert!(rel(c.mounts[0].damping_n_s_per_m[2], 2.0 * 0.05 * (kz * m / 4.0).sqrt()) < 1e-15);
+    assert!(
+        rel(
+            c.mounts[0].damping_n_s_per_m[2],
+            2.0 * 0.05 * (kz * m / 4.0).sqrt()
+        ) < 1e-15
+    );
     let sys = LinearSystem::new(&c).unwrap();
     let wn = (4.0 * kz / m).sqrt();
     let h = sys.evaluate(wn / (2.0 * PI)).unwrap().transmissibility[(2, 2)];
@@ -437,7 +600,11 @@ fn frequency_dependent_mounts() {
     assert!(sys.evaluate(50.0).unwrap().extrapolated && !sys.evaluate(10.0).unwrap().extrapolated);
     // Modal at the reference frequency uses k'(2 Hz) = k1.
     let r = modal::analyse(&c).unwrap();
-    let heave = r.modes.iter().find(|md| md.dominant_dof == "heave").unwrap();
+    let heave = r
+        .modes
+        .iter()
+        .find(|md| md.dominant_dof == "heave")
+        .unwrap();
     assert!(rel(heave.frequency_hz, (4.0 * k1 / m).sqrt() / (2.0 * PI)) < 1e-9);
     // A constant table is the constant mount, bit for bit.
     let flat = json!({"frequencies_hz": [1.0, 100.0], "stiffness_n_per_m": [[3e5, 3e5, k1], [3e5, 3e5, k1]]});
@@ -445,9 +612,21 @@ fn frequency_dependent_mounts() {
         mt["dynamic_stiffness"] = flat.clone();
     }
     let tab = LinearSystem::new(&cabin(&v)).unwrap();
-    let cst = LinearSystem::new(&cabin(&four_mount_cabin(m, [3.0, 2.5, 2.4], 1.2, 1.0, 0.0, [3e5, 3e5, k1], json!({})))).unwrap();
+    let cst = LinearSystem::new(&cabin(&four_mount_cabin(
+        m,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        0.0,
+        [3e5, 3e5, k1],
+        json!({}),
+    )))
+    .unwrap();
     for f in [0.5, 3.0, 30.0] {
-        assert_eq!(tab.evaluate(f).unwrap().transmissibility, cst.evaluate(f).unwrap().transmissibility);
+        assert_eq!(
+            tab.evaluate(f).unwrap().transmissibility,
+            cst.evaluate(f).unwrap().transmissibility
+        );
     }
 }
 
@@ -455,7 +634,15 @@ fn frequency_dependent_mounts() {
 /// `T_p e_j` per unit base DOF j: a unit roll moves a point at r by `e_x × r`. Tolerance 1e-12.
 #[test]
 fn point_response_is_rigid_at_zero_frequency() {
-    let c = cabin(&four_mount_cabin(4000.0, [3.0, 2.5, 2.4], 1.2, 1.0, -0.9, [3e5, 2e5, 1e6], json!({"damping_ratio": 0.05})));
+    let c = cabin(&four_mount_cabin(
+        4000.0,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        -0.9,
+        [3e5, 2e5, 1e6],
+        json!({"damping_ratio": 0.05}),
+    ));
     let input = json!({"cabin": four_mount_cabin(4000.0, [3.0, 2.5, 2.4], 1.2, 1.0, -0.9, [3e5, 2e5, 1e6], json!({"damping_ratio": 0.05})),
                        "frequencies_hz": [0.0, 1.0, 10.0]});
     let rep = analysis::run(Kind::Transmissibility, &input, &NoControl).unwrap();
@@ -479,7 +666,9 @@ fn point_response_is_rigid_at_zero_frequency() {
 fn input_error(v: &Value) -> (String, String) {
     let e = analysis::run(Kind::Modal, &json!({"cabin": v}), &NoControl).unwrap_err();
     match e {
-        analysis::AnalysisError::Invalid(e) => (e.errors[0].pointer.clone(), e.errors[0].detail.clone()),
+        analysis::AnalysisError::Invalid(e) => {
+            (e.errors[0].pointer.clone(), e.errors[0].detail.clone())
+        }
         other => panic!("expected invalid input, got {other:?}"),
     }
 }
@@ -487,7 +676,15 @@ fn input_error(v: &Value) -> (String, String) {
 /// Bad input names the field and the rule, and nothing is computed.
 #[test]
 fn validation_names_field_and_rule() {
-    let good = four_mount_cabin(4000.0, [3.0, 2.5, 2.4], 1.2, 1.0, -0.9, [3e5, 3e5, 1e6], json!({}));
+    let good = four_mount_cabin(
+        4000.0,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        -0.9,
+        [3e5, 3e5, 1e6],
+        json!({}),
+    );
     let case = |f: &dyn Fn(&mut Value)| {
         let mut v = good.clone();
         f(&mut v);
@@ -534,7 +731,10 @@ fn validation_names_field_and_rule() {
         }
     });
     assert_eq!(p, "/cabin/mounts");
-    assert!(d.contains("mechanism") && d.contains("surge") && d.contains("sway") && d.contains("yaw"), "{d}");
+    assert!(
+        d.contains("mechanism") && d.contains("surge") && d.contains("sway") && d.contains("yaw"),
+        "{d}"
+    );
     assert!(!d.contains("heave") && !d.contains("roll"), "{d}");
     // Only x stiffness: sway free, but also yaw? yaw is restrained by kx·y² — only sway.
     let (_, d) = case(&|v| {
@@ -542,32 +742,54 @@ fn validation_names_field_and_rule() {
             mt["stiffness_n_per_m"] = json!([3e5, 0.0, 1e6]);
         }
     });
-    assert!(d.contains("sway") && !d.contains("yaw") && !d.contains("surge"), "{d}");
+    assert!(
+        d.contains("sway") && !d.contains("yaw") && !d.contains("surge"),
+        "{d}"
+    );
     // NaN cannot travel in JSON; a spec built in code is still checked.
     let mut spec: analysis::cabin::CabinSpec = serde_json::from_value(good.clone()).unwrap();
     spec.mass_kg = f64::NAN;
     spec.cog_m[1] = f64::INFINITY;
     let e = Cabin::from_spec(&spec, "/cabin").unwrap_err();
     let ptrs: Vec<&str> = e.errors.iter().map(|e| e.pointer.as_str()).collect();
-    assert!(ptrs.contains(&"/cabin/mass_kg") && ptrs.contains(&"/cabin/cog_m/1"), "{ptrs:?}");
+    assert!(
+        ptrs.contains(&"/cabin/mass_kg") && ptrs.contains(&"/cabin/cog_m/1"),
+        "{ptrs:?}"
+    );
 }
 
 /// The report contract of issue 2: keys, array shapes, DOF order, sorted modes; the same
 /// input gives the same report bit for bit.
 #[test]
 fn report_contract_and_determinism() {
-    let cab = four_mount_cabin(4000.0, [3.0, 2.5, 2.4], 1.2, 1.0, -0.9, [3e5, 3e5, 1e6], json!({"damping_ratio": 0.05}));
+    let cab = four_mount_cabin(
+        4000.0,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        -0.9,
+        [3e5, 3e5, 1e6],
+        json!({"damping_ratio": 0.05}),
+    );
     let input = json!({"cabin": cab});
     let a = analysis::run(Kind::Modal, &input, &NoControl).unwrap();
     let b = analysis::run(Kind::Modal, &input, &NoControl).unwrap();
-    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
     assert_eq!(a.kind, "modal");
     assert_eq!(a.input_hash.len(), 64);
     let modes = a.result["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 6);
     for (i, md) in modes.iter().enumerate() {
         assert_eq!(md["index"], i + 1);
-        for key in ["shape", "shape_mass_normalized", "kinetic_energy_percent", "effective_mass_percent"] {
+        for key in [
+            "shape",
+            "shape_mass_normalized",
+            "kinetic_energy_percent",
+            "effective_mass_percent",
+        ] {
             assert_eq!(md[key].as_array().unwrap().len(), 6, "{key}");
         }
         assert!(md["frequency_cpm"].as_f64().unwrap() > 0.0);
@@ -598,7 +820,10 @@ fn report_contract_and_determinism() {
     assert_eq!(pts[0]["magnitude"][3].as_array().unwrap().len(), 3);
     assert_eq!(pts[0]["magnitude"][3][0].as_array().unwrap().len(), 6);
     let t2 = analysis::run(Kind::Transmissibility, &input, &NoControl).unwrap();
-    assert_eq!(serde_json::to_string(&t).unwrap(), serde_json::to_string(&t2).unwrap());
+    assert_eq!(
+        serde_json::to_string(&t).unwrap(),
+        serde_json::to_string(&t2).unwrap()
+    );
     assert_ne!(t.input_hash, a.input_hash);
     assert!(analysis::validate(Kind::Transmissibility, &input).is_ok());
 }
@@ -620,7 +845,12 @@ fn undamped_resonance_is_reported_not_nan() {
         assert!(rep.result["transmissibility"]["magnitude"][1].is_null());
         assert!(rep.warnings.iter().any(|w| w.contains("singular")));
     } else {
-        assert!(rep.result["transmissibility"]["magnitude"][1][2][2].as_f64().unwrap() > 1e6);
+        assert!(
+            rep.result["transmissibility"]["magnitude"][1][2][2]
+                .as_f64()
+                .unwrap()
+                > 1e6
+        );
     }
     assert!(rep.warnings.iter().any(|w| w.contains("no damping")));
 }
@@ -637,18 +867,63 @@ fn hot_path_solver_matches_nalgebra_lu() {
     }
     let c = cabin(&v);
     let sys = LinearSystem::new(&c).unwrap();
-    let fr = modal::analyse(&c).unwrap().modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>();
+    let fr = modal::analyse(&c)
+        .unwrap()
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect::<Vec<_>>();
     for f in [0.0, 0.3, fr[0], fr[2] * 1.001, fr[5], 25.0, 400.0] {
         let w = 2.0 * PI * f;
         let (k, _) = sys.complex_stiffness(f);
-        let a = k - sys.mass.map(|x| Complex::new(w * w * x, 0.0)) + sys.damping.map(|x| Complex::new(0.0, w * x));
+        let a = k - sys.mass.map(|x| Complex::new(w * w * x, 0.0))
+            + sys.damping.map(|x| Complex::new(0.0, w * x));
         let b = k + sys.damping.map(|x| Complex::new(0.0, w * x));
         let g_ref = a.lu().try_inverse().unwrap();
         let h_ref = g_ref * b;
         let frf = sys.evaluate(f).unwrap();
         let gs = g_ref.iter().map(|z| z.norm()).fold(0.0, f64::max);
         let hs = h_ref.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        assert!((frf.compliance - g_ref).iter().all(|z| z.norm() < 1e-12 * gs), "G at {f} Hz");
-        assert!((frf.transmissibility - h_ref).iter().all(|z| z.norm() < 1e-12 * hs), "H at {f} Hz");
+        assert!(
+            (frf.compliance - g_ref)
+                .iter()
+                .all(|z| z.norm() < 1e-12 * gs),
+            "G at {f} Hz"
+        );
+        assert!(
+            (frf.transmissibility - h_ref)
+                .iter()
+                .all(|z| z.norm() < 1e-12 * hs),
+            "H at {f} Hz"
+        );
     }
+}
+
+/// An NSM as the vertical element (issue 4 / DESIGN.md): dynamics use k(0) = k1 − 2 k2 Ls / L
+/// in parallel with kz, statics use the main spring k1 alone — so a 1 Hz NSM cabin sits at
+/// m g / (4 k1), not at the 248 mm a 1 Hz linear spring would need. Tolerance 1e-12.
+#[test]
+fn nsm_mount_uses_k0_dynamically_and_k1_statically() {
+    let m = 4000.0;
+    let k_req = m * (2.0 * PI).powi(2) / 4.0; // per mount, 1 Hz heave
+    let k1 = 4.0 * k_req; // main spring: 4× stiffer → static deflection 62 mm
+    let l = 0.1;
+    let k2 = 2.0e5;
+    let ls = (k1 - k_req) * l / (2.0 * k2); // P = (k1 − k_req) L / 2, Ls = P / k2 (thesis §4.1.3)
+    let nsm = json!({"main_stiffness_n_per_m": k1, "secondary_stiffness_n_per_m": k2,
+                     "bar_length_m": l, "preload_compression_m": ls});
+    let c = cabin(&four_mount_cabin(m, [3.0, 2.5, 2.4], 1.2, 1.0, 0.0, [3e4, 3e4, 0.0], json!({"nsm": nsm})));
+    assert!(rel(c.mounts[0].nsm.unwrap().stiffness_at_zero_n_per_m(), k_req) < 1e-12);
+    let r = modal::analyse(&c).unwrap();
+    let heave = r.modes.iter().find(|md| md.dominant_dof == "heave").unwrap();
+    assert!(rel(heave.frequency_hz, 1.0) < 1e-12, "{}", heave.frequency_hz);
+    let delta = m * G / (4.0 * k1);
+    for mt in &r.mounts {
+        assert!(rel(mt.static_deflection_m[2], delta) < 1e-12);
+        assert!(rel(mt.static_load_n[2], m * G / 4.0) < 1e-12);
+    }
+    eprintln!("VALIDATION nsm_mount: heave {:.6} Hz, static deflection {:.2} mm (a linear 1 Hz spring: 248.41 mm)", heave.frequency_hz, delta * 1e3);
+    let sys = LinearSystem::new(&c).unwrap();
+    let h = sys.evaluate(2.0).unwrap().transmissibility[(2, 2)];
+    assert!(crel(h, sdof_transmissibility(2.0, 0.0)) < 1e-9);
 }

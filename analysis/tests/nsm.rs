@@ -242,7 +242,7 @@ fn derived_bar_length_and_constant_preload_variant() {
         stroke_m: 0.04,
     };
     let m = sizing::design(&req).unwrap();
-    assert_eq!(m.bar_length_m(), 0.1);
+    assert!((m.bar_length_m() - 0.1).abs() < 1e-15); // 0.04 / 0.4, to rounding
     assert!((m.main_stiffness_n_per_m() - 5.0 * G / 0.05).abs() < 1e-9);
     assert!((m.stiffness_at_zero_n_per_m() - TAU * TAU * 5.0).abs() < 1e-9);
     assert!(matches!(m, Mechanism::ConstantPreload(_)));
@@ -254,7 +254,7 @@ fn derived_bar_length_and_constant_preload_variant() {
         &NoControl,
     )
     .unwrap();
-    assert_eq!(r.result["bar_length_m"], 0.1);
+    assert!((r.result["bar_length_m"].as_f64().unwrap() - 0.1).abs() < 1e-15);
     assert_eq!(r.result["variant"], "constant_preload");
     assert!(r.result["preload_compression_m"].is_null());
 }

@@ -10,7 +10,12 @@ pub const EXIT_FAILURE: u8 = 1;
 pub const EXIT_INVALID_INPUT: u8 = 2;
 
 /// Reads the input (`-` = stdin), runs the analysis, writes report or problem. Returns the exit code.
-pub fn analyze(kind: &str, source: &str, out: &mut dyn std::io::Write, err: &mut dyn std::io::Write) -> u8 {
+pub fn analyze(
+    kind: &str,
+    source: &str,
+    out: &mut dyn std::io::Write,
+    err: &mut dyn std::io::Write,
+) -> u8 {
     let text = if source == "-" {
         let mut s = String::new();
         if let Err(e) = std::io::stdin().read_to_string(&mut s) {

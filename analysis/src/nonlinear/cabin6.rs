@@ -23,7 +23,11 @@ impl Cabin6 {
     /// - `damping` = the mounts' viscous `C`, plus the cabin's classical modal damping
     ///   `M Φ diag(2ζω) Φᵀ M` on the linearised (k(0)) modes when it asks for it, as the
     ///   linear transfer functions do, so both analyses see the same damping.
-    pub fn from_cabin_with(cabin: &Cabin, stroke_limit_ratio: f64, end_stop: Option<EndStop>) -> Cabin6 {
+    pub fn from_cabin_with(
+        cabin: &Cabin,
+        stroke_limit_ratio: f64,
+        end_stop: Option<EndStop>,
+    ) -> Cabin6 {
         let mass = cabin.mass_matrix();
         let mut damping = cabin.damping_matrix();
         if let Some(zeta) = cabin.modal_damping_ratio.filter(|z| *z > 0.0) {
@@ -56,7 +60,11 @@ impl Cabin6 {
             damping,
             linear_stiffness: cabin.stiffness_matrix_without_nsm(),
             vertical_elements,
-            points: cabin.points.iter().map(|p| (p.name.clone(), p.transform)).collect(),
+            points: cabin
+                .points
+                .iter()
+                .map(|p| (p.name.clone(), p.transform))
+                .collect(),
         }
     }
 

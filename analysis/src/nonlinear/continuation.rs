@@ -35,8 +35,6 @@ mod floquet;
 mod hb;
 mod tracker;
 
-use std::f64::consts::TAU;
-
 use crate::dof::Vec6;
 use crate::nonlinear::model::{
     Cabin6, CurvePoint, CurvePoint6, EndStop, Fold, Oscillator1, PointOutcome, Restoring,
@@ -114,7 +112,10 @@ pub enum CurveOutcome {
     Completed,
     /// The relative motion reached the stroke limit at this frequency (the last point, no
     /// transmissibility); `mount` names the element for 6 DOF.
-    StrokeExceeded { frequency_hz: f64, mount: Option<String> },
+    StrokeExceeded {
+        frequency_hz: f64,
+        mount: Option<String>,
+    },
     /// `max_points` accepted before `f_stop`; the last point's frequency.
     MaxPoints { frequency_hz: f64 },
     /// The corrector failed even at the smallest step, at this frequency.
@@ -176,7 +177,11 @@ fn check_common(
     if !(a_m.is_finite() && a_m > 0.0) {
         return Err("base amplitude must be a positive finite number [m]".into());
     }
-    if !(f_start_hz.is_finite() && f_stop_hz.is_finite() && f_start_hz > 0.0 && f_stop_hz > f_start_hz) {
+    if !(f_start_hz.is_finite()
+        && f_stop_hz.is_finite()
+        && f_start_hz > 0.0
+        && f_stop_hz > f_start_hz)
+    {
         return Err("need 0 < f_start < f_stop, finite [Hz]".into());
     }
     let o = opts;
@@ -190,7 +195,10 @@ fn check_common(
         && o.max_log_frequency_step > 0.0
         && o.max_log_frequency_step.is_finite();
     if !steps_ok {
-        return Err("steps must satisfy 0 < min_step ≤ initial_step ≤ max_step, max_log_frequency_step > 0".into());
+        return Err(
+            "steps must satisfy 0 < min_step ≤ initial_step ≤ max_step, max_log_frequency_step > 0"
+                .into(),
+        );
     }
     if !(o.newton_tolerance > 0.0 && o.newton_tolerance < 1e-2) || o.max_newton_iterations < 2 {
         return Err("newton_tolerance must be in (0, 1e-2) and max_newton_iterations ≥ 2".into());
@@ -208,7 +216,12 @@ fn time_samples(opts: &ContinuationOptions) -> usize {
     opts.time_samples.max(4 * opts.harmonics + 2)
 }
 
-fn check_element(name: &str, law: &dyn Restoring, stroke: f64, stop: Option<EndStop>) -> Result<(), String> {
+fn check_element(
+    name: &str,
+    law: &dyn Restoring,
+    stroke: f64,
+    stop: Option<EndStop>,
+) -> Result<(), String> {
     let at_rest_ok = matches!(
         (law.force_n(0.0), law.stiffness_n_per_m(0.0)),
         (Some(f), Some(k)) if f.is_finite() && k.is_finite()
@@ -223,7 +236,9 @@ fn check_element(name: &str, law: &dyn Restoring, stroke: f64, stop: Option<EndS
                 && s.contact_stiffness_n_per_m >= 0.0
                 && s.contact_stiffness_n_per_m.is_finite()) =>
         {
-            Err(format!("{name}: end stop needs gap > 0 and a finite contact stiffness ≥ 0"))
+            Err(format!(
+                "{name}: end stop needs gap > 0 and a finite contact stiffness ≥ 0"
+            ))
         }
         _ => Ok(()),
     }
@@ -237,10 +252,18 @@ fn raw_outcome(raw: &RawOutcome, mount: impl Fn(usize) -> Option<String>) -> Cur
             frequency_hz: hz(p),
             mount: mount(element),
         },
-        RawOutcome::MaxPoints { p } => CurveOutcome::MaxPoints { frequency_hz: hz(p) },
-        RawOutcome::NoConvergence { p } => CurveOutcome::NoConvergence { frequency_hz: hz(p) },
-        RawOutcome::LeftRange { p } => CurveOutcome::LeftRange { frequency_hz: hz(p) },
-        RawOutcome::DomainLimit { p } => CurveOutcome::DomainLimit { frequency_hz: hz(p) },
+        RawOutcome::MaxPoints { p } => CurveOutcome::MaxPoints {
+            frequency_hz: hz(p),
+        },
+        RawOutcome::NoConvergence { p } => CurveOutcome::NoConvergence {
+            frequency_hz: hz(p),
+        },
+        RawOutcome::LeftRange { p } => CurveOutcome::LeftRange {
+            frequency_hz: hz(p),
+        },
+        RawOutcome::DomainLimit { p } => CurveOutcome::DomainLimit {
+            frequency_hz: hz(p),
+        },
     }
 }
 
@@ -249,12 +272,12 @@ fn absolute_samples(sys: &HbSystem, u: &[f64], nf: usize) -> Vec<Vec<f64>> {
     (0..sys.ndof)
         .map(|i| {
             let mut buf = Vec::with_capacity(nf);
-            sys.synthesize(&sys.dof_coefficients(u, i), nf, &mut buf);
+            let mut coef = sys.dof_coefficients(u, i);
             if i == sys.base_dof {
-                for (m, v) in buf.iter_mut().enumerate() {
-                    *v += sys.base_amplitude_m * (TAU * m as f64 / nf as f64).sin();
-                }
+                // z = y + A sin θ: the base motion is the sin-1 coefficient A.
+                coef[2] += sys.base_amplitude_m;
             }
+            sys.synthesize(&coef, nf, &mut buf);
             buf
         })
         .collect()
@@ -303,7 +326,12 @@ pub fn curve_1dof(
     if !(osc.damping_n_s_per_m.is_finite() && osc.damping_n_s_per_m >= 0.0) {
         return invalid("damping must be finite and ≥ 0 [N·s/m]".into());
     }
-    if let Err(d) = check_element("element", osc.element.as_ref(), osc.stroke_limit_m, osc.end_stop) {
+    if let Err(d) = check_element(
+        "element",
+        osc.element.as_ref(),
+        osc.stroke_limit_m,
+        osc.end_stop,
+    ) {
         return invalid(d);
     }
     let sys = HbSystem::new(
@@ -321,6 +349,7 @@ pub fn curve_1dof(
             stroke_limit_m: osc.stroke_limit_m,
             end_stop: osc.end_stop,
         }],
+        opts.peak_samples,
     );
     let raw = track(&sys, opts, f_start_hz, f_stop_hz);
     let a = base_amplitude_m;
@@ -416,7 +445,12 @@ pub fn curve_6dof(
         if !ve.t_z.iter().all(|v| v.is_finite()) {
             return invalid(format!("{}: t_z must be finite", ve.mount_name));
         }
-        if let Err(d) = check_element(&ve.mount_name, ve.element.as_ref(), ve.stroke_limit_m, ve.end_stop) {
+        if let Err(d) = check_element(
+            &ve.mount_name,
+            ve.element.as_ref(),
+            ve.stroke_limit_m,
+            ve.end_stop,
+        ) {
             return invalid(d);
         }
     }
@@ -441,10 +475,16 @@ pub fn curve_6dof(
         base_dof,
         base_amplitude_m,
         elements,
+        opts.peak_samples,
     );
     if opts.stability
-        && Floquet::new(&sys, opts.floquet_min_steps, opts.floquet_steps_per_natural_period, opts.floquet_max_steps)
-            .is_none()
+        && Floquet::new(
+            &sys,
+            opts.floquet_min_steps,
+            opts.floquet_steps_per_natural_period,
+            opts.floquet_max_steps,
+        )
+        .is_none()
     {
         return invalid("the mass matrix is singular".into());
     }

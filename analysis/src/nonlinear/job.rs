@@ -170,11 +170,25 @@ pub(crate) struct Job {
 
 #[derive(Debug, Clone)]
 enum Model {
-    Isolator { osc: Oscillator1, spec: IsolatorSpec, damping_ratio: f64 },
-    Cabin { cabin6: Box<Cabin6>, cabin: Box<Cabin>, direction: BaseDirection },
+    Isolator {
+        osc: Oscillator1,
+        spec: IsolatorSpec,
+        damping_ratio: f64,
+    },
+    Cabin {
+        cabin6: Box<Cabin6>,
+        cabin: Box<Cabin>,
+        direction: BaseDirection,
+    },
 }
 
-fn parse_end_stop(errs: &mut Errors, p: &str, es: &EndStopSpec, stroke_limit_m: f64, bar_length_m: f64) -> Option<EndStop> {
+fn parse_end_stop(
+    errs: &mut Errors,
+    p: &str,
+    es: &EndStopSpec,
+    stroke_limit_m: f64,
+    bar_length_m: f64,
+) -> Option<EndStop> {
     let gap = es.gap_m.unwrap_or(stroke_limit_m);
     let mut ok = true;
     if let Some(g) = es.gap_m {
@@ -189,15 +203,24 @@ fn parse_end_stop(errs: &mut Errors, p: &str, es: &EndStopSpec, stroke_limit_m: 
         errs.push(q, "must be > 0");
         ok = false;
     }
-    ok.then_some(EndStop { gap_m: gap, contact_stiffness_n_per_m: es.contact_stiffness_n_per_m })
+    ok.then_some(EndStop {
+        gap_m: gap,
+        contact_stiffness_n_per_m: es.contact_stiffness_n_per_m,
+    })
 }
 
 pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
     let i: NonlinearInput = from_value(input, "")?;
     let mut errs = Errors::default();
-    let amplitudes_m = i.base_amplitudes_m.clone().unwrap_or_else(|| DEFAULT_BASE_AMPLITUDES_M.to_vec());
+    let amplitudes_m = i
+        .base_amplitudes_m
+        .clone()
+        .unwrap_or_else(|| DEFAULT_BASE_AMPLITUDES_M.to_vec());
     if amplitudes_m.is_empty() {
-        errs.push("/base_amplitudes_m", "at least one base amplitude is required");
+        errs.push(
+            "/base_amplitudes_m",
+            "at least one base amplitude is required",
+        );
     }
     for (k, a) in amplitudes_m.iter().enumerate() {
         let p = format!("/base_amplitudes_m/{k}");
@@ -224,14 +247,20 @@ pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
     };
     if i.method == Method::Continuation {
         if i.time_domain.is_some() {
-            errs.push("/time_domain", "time-domain options apply to method time_domain only");
+            errs.push(
+                "/time_domain",
+                "time-domain options apply to method time_domain only",
+            );
         }
         let (lo, hi) = frequency_range(&frequencies_hz);
         if !frequencies_hz.is_empty() && !(hi > lo) {
             errs.push("/frequencies_hz", "continuation follows the curve over a range: give at least two distinct frequencies > 0 Hz");
         }
     } else if i.continuation.is_some() {
-        errs.push("/continuation", "continuation options apply to method continuation only");
+        errs.push(
+            "/continuation",
+            "continuation options apply to method continuation only",
+        );
     }
     let mut opts = TimeDomainOptions::default();
     if let Some(td) = &i.time_domain {
@@ -262,11 +291,17 @@ pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
     }
     let model = match (&i.isolator, &i.cabin) {
         (Some(_), Some(_)) => {
-            errs.push("/cabin", "give either isolator (1 DOF) or cabin (6 DOF), not both");
+            errs.push(
+                "/cabin",
+                "give either isolator (1 DOF) or cabin (6 DOF), not both",
+            );
             None
         }
         (None, None) => {
-            errs.push("/isolator", "required: the 1-DOF isolator (or a cabin with NSM mounts)");
+            errs.push(
+                "/isolator",
+                "required: the 1-DOF isolator (or a cabin with NSM mounts)",
+            );
             None
         }
         (Some(v), None) => {
@@ -290,10 +325,19 @@ pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
         (None, Some(v)) => {
             let ratio = i.stroke_limit_ratio.unwrap_or(DEFAULT_STROKE_LIMIT_RATIO);
             if errs.finite("/stroke_limit_ratio", ratio) && !(ratio > 0.0 && ratio < 1.0) {
-                errs.push("/stroke_limit_ratio", "must be in (0, 1): the mechanism is singular at |z| = L");
+                errs.push(
+                    "/stroke_limit_ratio",
+                    "must be in (0, 1): the mechanism is singular at |z| = L",
+                );
             }
             match Cabin::from_json(v, "/cabin") {
-                Ok(cabin) => parse_cabin(&mut errs, cabin, i.base_direction.unwrap_or_default(), ratio, i.end_stop.as_ref()),
+                Ok(cabin) => parse_cabin(
+                    &mut errs,
+                    cabin,
+                    i.base_direction.unwrap_or_default(),
+                    ratio,
+                    i.end_stop.as_ref(),
+                ),
                 Err(e) => {
                     errs.0.extend(e.errors);
                     None
@@ -324,12 +368,23 @@ fn parse_isolator(errs: &mut Errors, spec: IsolatorSpec) -> Option<Model> {
     for (f, v, strict) in [
         ("mass_kg", spec.mass_kg, true),
         ("main_stiffness_n_per_m", spec.main_stiffness_n_per_m, true),
-        ("secondary_stiffness_n_per_m", spec.secondary_stiffness_n_per_m, false),
+        (
+            "secondary_stiffness_n_per_m",
+            spec.secondary_stiffness_n_per_m,
+            false,
+        ),
         ("bar_length_m", spec.bar_length_m, true),
         ("preload_compression_m", spec.preload_compression_m, false),
     ] {
         if errs.finite(&p(f), v) && (v < 0.0 || (strict && v == 0.0)) {
-            errs.push(p(f), if strict { "must be > 0" } else { "must be ≥ 0" });
+            errs.push(
+                p(f),
+                if strict {
+                    "must be > 0"
+                } else {
+                    "must be ≥ 0"
+                },
+            );
         }
     }
     if errs.0.len() != before {
@@ -351,7 +406,10 @@ fn parse_isolator(errs: &mut Errors, spec: IsolatorSpec) -> Option<Model> {
     }
     let (c, zeta) = match (spec.damping_ratio, spec.damping_n_s_per_m) {
         (Some(_), Some(_)) => {
-            errs.push(p("damping_n_s_per_m"), "give either damping_ratio or damping_n_s_per_m, not both");
+            errs.push(
+                p("damping_n_s_per_m"),
+                "give either damping_ratio or damping_n_s_per_m, not both",
+            );
             return None;
         }
         (None, Some(c)) => {
@@ -371,10 +429,15 @@ fn parse_isolator(errs: &mut Errors, spec: IsolatorSpec) -> Option<Model> {
         }
     };
     let l = spec.bar_length_m;
-    let stroke = spec.stroke_limit_m.unwrap_or(DEFAULT_STROKE_LIMIT_RATIO * l);
+    let stroke = spec
+        .stroke_limit_m
+        .unwrap_or(DEFAULT_STROKE_LIMIT_RATIO * l);
     if let Some(s) = spec.stroke_limit_m {
         if !errs.finite(&p("stroke_limit_m"), s) || s <= 0.0 || s >= l {
-            errs.push(p("stroke_limit_m"), format!("must be in (0, L = {l} m): the mechanism is singular at |z − z_b| = L"));
+            errs.push(
+                p("stroke_limit_m"),
+                format!("must be in (0, L = {l} m): the mechanism is singular at |z − z_b| = L"),
+            );
             return None;
         }
     }
@@ -389,7 +452,11 @@ fn parse_isolator(errs: &mut Errors, spec: IsolatorSpec) -> Option<Model> {
         stroke_limit_m: stroke,
         end_stop,
     };
-    Some(Model::Isolator { osc, spec, damping_ratio: zeta })
+    Some(Model::Isolator {
+        osc,
+        spec,
+        damping_ratio: zeta,
+    })
 }
 
 fn parse_cabin(
@@ -410,7 +477,11 @@ fn parse_cabin(
         );
         return None;
     }
-    if cabin.mounts.iter().any(|m| m.loss_factor.iter().any(|e| *e > 0.0)) {
+    if cabin
+        .mounts
+        .iter()
+        .any(|m| m.loss_factor.iter().any(|e| *e > 0.0))
+    {
         errs.push(
             "/cabin/mounts",
             "a hysteretic loss factor has no time-domain model: give viscous damping (damping_n_s_per_m or damping_ratio) for the nonlinear analysis",
@@ -431,7 +502,11 @@ fn parse_cabin(
         None => None,
     };
     let cabin6 = Cabin6::from_cabin_with(&cabin, ratio, stop);
-    Some(Model::Cabin { cabin6: Box::new(cabin6), cabin: Box::new(cabin), direction })
+    Some(Model::Cabin {
+        cabin6: Box::new(cabin6),
+        cabin: Box::new(cabin),
+        direction,
+    })
 }
 
 /// Checks a `nonlinear_transmissibility` input without computing (parse only).
@@ -590,7 +665,9 @@ fn jumps(a: f64, dir: SweepDirection, pts: &[(f64, Option<f64>, bool)]) -> Vec<F
     };
     for w in order.windows(2) {
         let (p, q) = (&pts[w[0]], &pts[w[1]]);
-        let (Some(x), Some(y)) = (p.1, q.1) else { continue };
+        let (Some(x), Some(y)) = (p.1, q.1) else {
+            continue;
+        };
         if !(p.2 && q.2) || x <= 0.0 || y <= 0.0 {
             continue;
         }
@@ -642,7 +719,9 @@ fn fold_reports(a: f64, folds: &[Fold]) -> Vec<FoldReport> {
 }
 
 fn frequency_range(f: &[f64]) -> (f64, f64) {
-    f.iter().filter(|f| **f > 0.0).fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)))
+    f.iter()
+        .filter(|f| **f > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)))
 }
 
 /// Computes the job's result (no text): the sweeps or continuation curves, in parallel over
@@ -660,18 +739,47 @@ pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, A
         Method::TimeDomain => job.frequencies_hz.len(),
         Method::Continuation => 1,
     };
-    let progress = Progress { ctl, done: Mutex::new(0), total: combos.len() * per_curve };
+    let progress = Progress {
+        ctl,
+        done: Mutex::new(0),
+        total: combos.len() * per_curve,
+    };
     let tick = || progress.tick();
     let (f_lo, f_hi) = frequency_range(&job.frequencies_hz);
     match &job.model {
-        Model::Isolator { osc, spec, damping_ratio } => {
+        Model::Isolator {
+            osc,
+            spec,
+            damping_ratio,
+        } => {
             let curves: Vec<(Curve, Vec<FoldReport>)> = combos
                 .par_iter()
                 .map(|&(a, dir)| match dir {
-                    Some(dir) => time_domain::sweep_1dof_with(osc, a, &job.frequencies_hz, dir, &job.opts, ctl, &tick).map(|points| {
-                        let pts: Vec<_> = points.iter().map(|p| (p.frequency_hz, p.response_amplitude_m, p.converged)).collect();
+                    Some(dir) => time_domain::sweep_1dof_with(
+                        osc,
+                        a,
+                        &job.frequencies_hz,
+                        dir,
+                        &job.opts,
+                        ctl,
+                        &tick,
+                    )
+                    .map(|points| {
+                        let pts: Vec<_> = points
+                            .iter()
+                            .map(|p| (p.frequency_hz, p.response_amplitude_m, p.converged))
+                            .collect();
                         let folds = jumps(a, dir, &pts);
-                        (Curve { base_amplitude_m: a, sweep: Some(dir), method: job.method, points, continuation_outcome: None }, folds)
+                        (
+                            Curve {
+                                base_amplitude_m: a,
+                                sweep: Some(dir),
+                                method: job.method,
+                                points,
+                                continuation_outcome: None,
+                            },
+                            folds,
+                        )
                     }),
                     None => {
                         if ctl.is_cancelled() {
@@ -681,7 +789,13 @@ pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, A
                         tick();
                         let folds = fold_reports(a, &c.folds);
                         Ok((
-                            Curve { base_amplitude_m: a, sweep: None, method: job.method, points: c.points, continuation_outcome: Some(c.outcome) },
+                            Curve {
+                                base_amplitude_m: a,
+                                sweep: None,
+                                method: job.method,
+                                points: c.points,
+                                continuation_outcome: Some(c.outcome),
+                            },
                             folds,
                         ))
                     }
@@ -697,7 +811,11 @@ pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, A
                 .iter()
                 .map(|&f| LinearPoint {
                     frequency_hz: f,
-                    transmissibility: crate::frf::sdof_transmissibility(TWO_PI * f / wn, *damping_ratio).norm(),
+                    transmissibility: crate::frf::sdof_transmissibility(
+                        TWO_PI * f / wn,
+                        *damping_ratio,
+                    )
+                    .norm(),
                 })
                 .collect();
             Ok(NonlinearResult::Isolator(IsolatorResult {
@@ -707,22 +825,56 @@ pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, A
                 damping_n_s_per_m: osc.damping_n_s_per_m,
                 damping_ratio: *damping_ratio,
                 stroke_limit_m: osc.stroke_limit_m,
-                outcomes: count(curves.iter().flat_map(|c| c.points.iter().map(|p| p.outcome))),
+                outcomes: count(
+                    curves
+                        .iter()
+                        .flat_map(|c| c.points.iter().map(|p| p.outcome)),
+                ),
                 curves,
                 folds,
                 linear_reference,
                 steady_tolerance: job.opts.steady_tolerance,
             }))
         }
-        Model::Cabin { cabin6, direction, .. } => {
+        Model::Cabin {
+            cabin6, direction, ..
+        } => {
             let dof = direction.dof();
             let curves: Vec<(Curve6, Vec<FoldReport>)> = combos
                 .par_iter()
                 .map(|&(a, dir)| match dir {
-                    Some(dir) => time_domain::sweep_6dof_with(cabin6, dof, a, &job.frequencies_hz, dir, &job.opts, ctl, &tick).map(|points| {
-                        let pts: Vec<_> = points.iter().map(|p| (p.frequency_hz, p.response_amplitude.map(|r| r[dof]), p.converged)).collect();
+                    Some(dir) => time_domain::sweep_6dof_with(
+                        cabin6,
+                        dof,
+                        a,
+                        &job.frequencies_hz,
+                        dir,
+                        &job.opts,
+                        ctl,
+                        &tick,
+                    )
+                    .map(|points| {
+                        let pts: Vec<_> = points
+                            .iter()
+                            .map(|p| {
+                                (
+                                    p.frequency_hz,
+                                    p.response_amplitude.map(|r| r[dof]),
+                                    p.converged,
+                                )
+                            })
+                            .collect();
                         let folds = jumps(a, dir, &pts);
-                        (Curve6 { base_amplitude_m: a, sweep: Some(dir), method: job.method, points, continuation_outcome: None }, folds)
+                        (
+                            Curve6 {
+                                base_amplitude_m: a,
+                                sweep: Some(dir),
+                                method: job.method,
+                                points,
+                                continuation_outcome: None,
+                            },
+                            folds,
+                        )
                     }),
                     None => {
                         if ctl.is_cancelled() {
@@ -732,7 +884,13 @@ pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, A
                         tick();
                         let folds = fold_reports(a, &c.folds);
                         Ok((
-                            Curve6 { base_amplitude_m: a, sweep: None, method: job.method, points: c.points, continuation_outcome: Some(c.outcome) },
+                            Curve6 {
+                                base_amplitude_m: a,
+                                sweep: None,
+                                method: job.method,
+                                points: c.points,
+                                continuation_outcome: Some(c.outcome),
+                            },
                             folds,
                         ))
                     }
@@ -756,9 +914,21 @@ pub(crate) fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, A
             Ok(NonlinearResult::Cabin(CabinResult {
                 base_direction: *direction,
                 points: cabin6.points.iter().map(|(n, _)| n.clone()).collect(),
-                nsm_mounts: cabin6.vertical_elements.iter().map(|e| e.mount_name.clone()).collect(),
-                stroke_limits_m: cabin6.vertical_elements.iter().map(|e| e.stroke_limit_m).collect(),
-                outcomes: count(curves.iter().flat_map(|c| c.points.iter().map(|p| p.outcome))),
+                nsm_mounts: cabin6
+                    .vertical_elements
+                    .iter()
+                    .map(|e| e.mount_name.clone())
+                    .collect(),
+                stroke_limits_m: cabin6
+                    .vertical_elements
+                    .iter()
+                    .map(|e| e.stroke_limit_m)
+                    .collect(),
+                outcomes: count(
+                    curves
+                        .iter()
+                        .flat_map(|c| c.points.iter().map(|p| p.outcome)),
+                ),
                 curves,
                 folds,
                 stroke_exceedances: exceed,
@@ -775,7 +945,9 @@ pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisEr
     let (summary, warnings, plots) = match &result {
         NonlinearResult::Isolator(r) => isolator_text(r),
         NonlinearResult::Cabin(r) => {
-            let Model::Cabin { cabin, .. } = &job.model else { unreachable!("cabin result from a cabin model") };
+            let Model::Cabin { cabin, .. } = &job.model else {
+                unreachable!("cabin result from a cabin model")
+            };
             cabin_text(r, cabin)
         }
     };
@@ -825,20 +997,46 @@ fn mm(x: f64) -> String {
 }
 
 fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
-    let lin_peak = r.linear_reference.iter().fold((0.0, 0.0), |b, p| if p.transmissibility > b.0 { (p.transmissibility, p.frequency_hz) } else { b });
+    let lin_peak = r.linear_reference.iter().fold((0.0, 0.0), |b, p| {
+        if p.transmissibility > b.0 {
+            (p.transmissibility, p.frequency_hz)
+        } else {
+            b
+        }
+    });
     let mut peaks = Vec::new();
     for c in &r.curves {
-        let pk = c.points.iter().filter(|p| p.converged).fold((0.0, 0.0), |b, p| match p.transmissibility {
-            Some(t) if t > b.0 => (t, p.frequency_hz),
-            _ => b,
-        });
-        let se: Vec<f64> = c.points.iter().filter(|p| p.outcome == PointOutcome::StrokeExceeded).map(|p| p.frequency_hz).collect();
+        let pk = c
+            .points
+            .iter()
+            .filter(|p| p.converged)
+            .fold((0.0, 0.0), |b, p| match p.transmissibility {
+                Some(t) if t > b.0 => (t, p.frequency_hz),
+                _ => b,
+            });
+        let se: Vec<f64> = c
+            .points
+            .iter()
+            .filter(|p| p.outcome == PointOutcome::StrokeExceeded)
+            .map(|p| p.frequency_hz)
+            .collect();
         let stroke = if se.is_empty() {
             String::new()
         } else {
-            format!(", stroke exceeded at {} points ({:.2}–{:.2} Hz)", se.len(), se[0], se[se.len() - 1])
+            format!(
+                ", stroke exceeded at {} points ({:.2}–{:.2} Hz)",
+                se.len(),
+                se[0],
+                se[se.len() - 1]
+            )
         };
-        peaks.push(format!("{} {}: peak {:.2} at {:.2} Hz{stroke}", mm(c.base_amplitude_m), sweep_name(c.sweep), pk.0, pk.1));
+        peaks.push(format!(
+            "{} {}: peak {:.2} at {:.2} Hz{stroke}",
+            mm(c.base_amplitude_m),
+            sweep_name(c.sweep),
+            pk.0,
+            pk.1
+        ));
     }
     let jumps: Vec<String> = r
         .folds
@@ -847,11 +1045,19 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             Some(n) => format!(
                 "{} {} between {:.2} and {:.2} Hz",
                 mm(f.base_amplitude_m),
-                if f.kind == JumpKind::JumpDown { "jumps down" } else { "jumps up" },
+                if f.kind == JumpKind::JumpDown {
+                    "jumps down"
+                } else {
+                    "jumps up"
+                },
                 f.frequency_hz,
                 n
             ),
-            None => format!("{} fold at {:.3} Hz", mm(f.base_amplitude_m), f.frequency_hz),
+            None => format!(
+                "{} fold at {:.3} Hz",
+                mm(f.base_amplitude_m),
+                f.frequency_hz
+            ),
         })
         .collect();
     let summary = format!(
@@ -871,12 +1077,28 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
         r.outcomes.stroke_exceeded,
         r.stroke_limit_m * 1e3
     );
-    let mut warnings = continuation_warnings(r.curves.iter().map(|c| (c.base_amplitude_m, c.continuation_outcome.clone())));
+    let mut warnings = continuation_warnings(
+        r.curves
+            .iter()
+            .map(|c| (c.base_amplitude_m, c.continuation_outcome.clone())),
+    );
     if r.outcomes.not_converged > 0 {
         let f: Vec<String> = r
             .curves
             .iter()
-            .flat_map(|c| c.points.iter().filter(|p| p.outcome == PointOutcome::NotConverged).map(move |p| format!("{:.3} Hz ({} {})", p.frequency_hz, mm(c.base_amplitude_m), sweep_name(c.sweep))))
+            .flat_map(|c| {
+                c.points
+                    .iter()
+                    .filter(|p| p.outcome == PointOutcome::NotConverged)
+                    .map(move |p| {
+                        format!(
+                            "{:.3} Hz ({} {})",
+                            p.frequency_hz,
+                            mm(c.base_amplitude_m),
+                            sweep_name(c.sweep)
+                        )
+                    })
+            })
             .take(12)
             .collect();
         warnings.push(format!(
@@ -977,11 +1199,21 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
     let dof_name = crate::dof::DOF_NAMES[dof];
     let mut peaks = Vec::new();
     for c in &r.curves {
-        let pk = c.points.iter().filter(|p| p.converged).fold((0.0, 0.0), |b, p| match p.transmissibility {
-            Some(t) if t[dof] > b.0 => (t[dof], p.frequency_hz),
-            _ => b,
-        });
-        peaks.push(format!("{} {}: peak {:.2} at {:.2} Hz", mm(c.base_amplitude_m), sweep_name(c.sweep), pk.0, pk.1));
+        let pk = c
+            .points
+            .iter()
+            .filter(|p| p.converged)
+            .fold((0.0, 0.0), |b, p| match p.transmissibility {
+                Some(t) if t[dof] > b.0 => (t[dof], p.frequency_hz),
+                _ => b,
+            });
+        peaks.push(format!(
+            "{} {}: peak {:.2} at {:.2} Hz",
+            mm(c.base_amplitude_m),
+            sweep_name(c.sweep),
+            pk.0,
+            pk.1
+        ));
     }
     let summary = format!(
         "{}cabin {:.0} kg with NSMs at {} of {} mounts, base excitation in {dof_name}; 6-DOF model, {}. {dof_name} transmissibility — {}. {} points converged, {} did not reach a steady state, {} exceeded a mount's stroke.",
@@ -996,7 +1228,11 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
         r.outcomes.stroke_exceeded
     );
     let mut warnings = cabin.warnings.clone();
-    warnings.extend(continuation_warnings(r.curves.iter().map(|c| (c.base_amplitude_m, c.continuation_outcome.clone()))));
+    warnings.extend(continuation_warnings(
+        r.curves
+            .iter()
+            .map(|c| (c.base_amplitude_m, c.continuation_outcome.clone())),
+    ));
     if r.outcomes.not_converged > 0 {
         warnings.push(format!(
             "{} points did not reach a period-1 steady state within the budget (slow decay near a fold, or a subharmonic/quasi-periodic motion): flagged converged = false",
@@ -1008,7 +1244,15 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
             .stroke_exceedances
             .iter()
             .take(12)
-            .map(|s| format!("mount `{}` at {:.3} Hz ({} {})", s.mount, s.frequency_hz, mm(s.base_amplitude_m), sweep_name(s.sweep)))
+            .map(|s| {
+                format!(
+                    "mount `{}` at {:.3} Hz ({} {})",
+                    s.mount,
+                    s.frequency_hz,
+                    mm(s.base_amplitude_m),
+                    sweep_name(s.sweep)
+                )
+            })
             .collect();
         warnings.push(format!(
             "the NSM stroke limit was reached at {} points (no transmissibility there; the sweep restarted from rest): {}",
@@ -1060,7 +1304,9 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
     };
     let mut plots = vec![plot(
         "nonlinear_transmissibility_cog",
-        &format!("Nonlinear transmissibility at the CoG, base in {dof_name} (thesis fig. 4-37–4-39)"),
+        &format!(
+            "Nonlinear transmissibility at the CoG, base in {dof_name} (thesis fig. 4-37–4-39)"
+        ),
         tv,
         "dof",
     )];

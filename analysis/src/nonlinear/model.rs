@@ -73,7 +73,10 @@ impl EndStop {
     pub fn force_and_stiffness(&self, y_m: f64) -> (f64, f64) {
         let over = y_m.abs() - self.gap_m;
         if over > 0.0 {
-            (self.contact_stiffness_n_per_m * over * y_m.signum(), self.contact_stiffness_n_per_m)
+            (
+                self.contact_stiffness_n_per_m * over * y_m.signum(),
+                self.contact_stiffness_n_per_m,
+            )
         } else {
             (0.0, 0.0)
         }

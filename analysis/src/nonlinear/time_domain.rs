@@ -186,14 +186,35 @@ pub enum StepFailure {
 
 impl<const N: usize> Dopri5<N> {
     /// Starts at `(t, x)`; `h` is the first trial step. `None` if `f(t, x)` is undefined.
-    pub fn new(sys: &impl ForcedSystem<N>, t: f64, x: [f64; N], h: f64, rtol: f64, atol: [f64; N]) -> Option<Self> {
+    pub fn new(
+        sys: &impl ForcedSystem<N>,
+        t: f64,
+        x: [f64; N],
+        h: f64,
+        rtol: f64,
+        atol: [f64; N],
+    ) -> Option<Self> {
         let k1 = sys.rhs(t, &x)?;
-        Some(Dopri5 { t, x, k1, h, rtol, atol, err_old: 1e-4, accepted: 0, rejected: 0 })
+        Some(Dopri5 {
+            t,
+            x,
+            k1,
+            h,
+            rtol,
+            atol,
+            err_old: 1e-4,
+            accepted: 0,
+            rejected: 0,
+        })
     }
 
     /// Takes one accepted step, not past `t_end` (ends exactly on it when it reaches it).
     /// Returns the dense output of the step.
-    pub fn step(&mut self, sys: &impl ForcedSystem<N>, t_end: f64) -> Result<Dense<N>, StepFailure> {
+    pub fn step(
+        &mut self,
+        sys: &impl ForcedSystem<N>,
+        t_end: f64,
+    ) -> Result<Dense<N>, StepFailure> {
         let min_h = 1e-14 * (self.t.abs() + (t_end - self.t).abs()).max(1e-300);
         loop {
             let mut h = self.h.min(t_end - self.t);
@@ -208,9 +229,23 @@ impl<const N: usize> Dopri5<N> {
                 let k2 = sys.rhs(t + C2 * h, &lin(x, h, &[(A21, k1)]))?;
                 let k3 = sys.rhs(t + C3 * h, &lin(x, h, &[(A31, k1), (A32, &k2)]))?;
                 let k4 = sys.rhs(t + C4 * h, &lin(x, h, &[(A41, k1), (A42, &k2), (A43, &k3)]))?;
-                let k5 = sys.rhs(t + C5 * h, &lin(x, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]))?;
-                let k6 = sys.rhs(t + h, &lin(x, h, &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]))?;
-                let xn = lin(x, h, &[(B1, k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)]);
+                let k5 = sys.rhs(
+                    t + C5 * h,
+                    &lin(x, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
+                )?;
+                let k6 = sys.rhs(
+                    t + h,
+                    &lin(
+                        x,
+                        h,
+                        &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
+                    ),
+                )?;
+                let xn = lin(
+                    x,
+                    h,
+                    &[(B1, k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)],
+                );
                 let t_new = if hits_end { t_end } else { t + h };
                 let k7 = sys.rhs(t_new, &xn)?;
                 Some((k2, k3, k4, k5, k6, k7, xn, t_new))
@@ -226,7 +261,8 @@ impl<const N: usize> Dopri5<N> {
             };
             let mut err2 = 0.0;
             for i in 0..N {
-                let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let e = h
+                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
                 let sc = self.atol[i] + self.rtol * x[i].abs().max(xn[i].abs());
                 err2 += (e / sc) * (e / sc);
             }
@@ -246,9 +282,19 @@ impl<const N: usize> Dopri5<N> {
                     r[1][i] = dx;
                     r[2][i] = bspl;
                     r[3][i] = dx - h * k7[i] - bspl;
-                    r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+                    r[4][i] = h
+                        * (D1 * k1[i]
+                            + D3 * k3[i]
+                            + D4 * k4[i]
+                            + D5 * k5[i]
+                            + D6 * k6[i]
+                            + D7 * k7[i]);
                 }
-                let dense = Dense { t_old: t, h: t_new - t, r };
+                let dense = Dense {
+                    t_old: t,
+                    h: t_new - t,
+                    r,
+                };
                 self.t = t_new;
                 self.x = xn;
                 self.k1 = k7;
@@ -391,7 +437,13 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
         cur.clear();
         let mut k = 1;
         let mut stroke = (0.0f64, 0usize);
-        let sample_t = |k: usize| if k == ns { t1 } else { t0 + period * k as f64 / ns as f64 };
+        let sample_t = |k: usize| {
+            if k == ns {
+                t1
+            } else {
+                t0 + period * k as f64 / ns as f64
+            }
+        };
         while k <= ns {
             let dense = match rk.step(&f, t1) {
                 Ok(d) => d,
@@ -455,14 +507,26 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
         let m = diffs.len();
         if n + 1 >= min_periods && m >= 2 * win {
             let env_now = diffs[m - win..].iter().cloned().fold(0.0, f64::max);
-            let env_before = diffs[m - 2 * win..m - win].iter().cloned().fold(0.0, f64::max);
-            let noise = 50.0 * opts.rtol * prev.iter().flat_map(|x| x[..dofs].iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+            let env_before = diffs[m - 2 * win..m - win]
+                .iter()
+                .cloned()
+                .fold(0.0, f64::max);
+            let noise = 50.0
+                * opts.rtol
+                * prev
+                    .iter()
+                    .flat_map(|x| x[..dofs].iter())
+                    .fold(0.0f64, |m, v| m.max(v.abs()));
             let rho = if env_before > 0.0 {
                 (env_now / env_before).powf(1.0 / win as f64).max(rho_floor)
             } else {
                 rho_floor
             };
-            let remaining = if rho < 1.0 { env_now * rho / (1.0 - rho) } else { f64::INFINITY };
+            let remaining = if rho < 1.0 {
+                env_now * rho / (1.0 - rho)
+            } else {
+                f64::INFINITY
+            };
             if env_now <= noise || remaining <= opts.steady_tolerance * scale {
                 out.outcome = PointOutcome::Converged;
                 break;
@@ -495,7 +559,10 @@ impl BaseExcited<2> for One<'_> {
             f += es.force_and_stiffness(x[0]).0;
         }
         // m ÿ = m A Ω² sin Ωt − c ẏ − F(y)   (model.rs, DESIGN.md sign)
-        Some([x[1], a * w * w * (w * t).sin() - (o.damping_n_s_per_m * x[1] + f) / o.mass_kg])
+        Some([
+            x[1],
+            a * w * w * (w * t).sin() - (o.damping_n_s_per_m * x[1] + f) / o.mass_kg,
+        ])
     }
     fn stroke_exceeded(&self, x: &[f64; 2]) -> Option<usize> {
         let lim = if self.osc.end_stop.is_some() {
@@ -514,7 +581,10 @@ impl BaseExcited<2> for One<'_> {
     }
     fn decay_rate_and_omega(&self) -> (f64, f64) {
         let o = self.osc;
-        (o.damping_n_s_per_m / (2.0 * o.mass_kg), (self.k0.max(0.0) / o.mass_kg).sqrt())
+        (
+            o.damping_n_s_per_m / (2.0 * o.mass_kg),
+            (self.k0.max(0.0) / o.mass_kg).sqrt(),
+        )
     }
     fn atol(&self, a: f64, w: f64, rtol: f64) -> [f64; 2] {
         [rtol * a, rtol * a * w]
@@ -528,7 +598,8 @@ impl BaseExcited<2> for One<'_> {
 /// `Y = m A Ω² / (k0 − mΩ² + i c Ω)`. The starting guess of a sweep's first point.
 fn linear_start_1dof(osc: &Oscillator1, k0: f64, a: f64, w: f64) -> [f64; 2] {
     let m = osc.mass_kg;
-    let y = Complex::new(m * a * w * w, 0.0) / Complex::new(k0 - m * w * w, osc.damping_n_s_per_m * w);
+    let y =
+        Complex::new(m * a * w * w, 0.0) / Complex::new(k0 - m * w * w, osc.damping_n_s_per_m * w);
     if y.re.is_finite() && y.im.is_finite() && y.im.abs() < 0.9 * osc.stroke_limit_m {
         [y.im, w * y.re]
     } else {
@@ -539,7 +610,14 @@ fn linear_start_1dof(osc: &Oscillator1, k0: f64, a: f64, w: f64) -> [f64; 2] {
 /// Moves a relative state at phase 0 from frequency `w_old` to `w_new`: the absolute motion
 /// `z(0) = y(0)` is kept and the absolute velocity scales with the frequency (the periodic
 /// orbit changes slowly *in phase*), so the new point starts close to its own orbit.
-fn carry_over<const N: usize>(x: &[f64; N], dofs: usize, base: &[f64; N], a: f64, w_old: f64, w_new: f64) -> [f64; N] {
+fn carry_over<const N: usize>(
+    x: &[f64; N],
+    dofs: usize,
+    base: &[f64; N],
+    a: f64,
+    w_old: f64,
+    w_new: f64,
+) -> [f64; N] {
     let mut out = *x;
     for i in 0..dofs {
         let v_abs = x[dofs + i] + base[i] * a * w_old;
@@ -571,7 +649,15 @@ pub fn sweep_1dof(
     opts: &TimeDomainOptions,
     ctl: &dyn Control,
 ) -> Result<Vec<CurvePoint>, AnalysisError> {
-    sweep_1dof_with(osc, base_amplitude_m, frequencies_hz, dir, opts, ctl, &|| {})
+    sweep_1dof_with(
+        osc,
+        base_amplitude_m,
+        frequencies_hz,
+        dir,
+        opts,
+        ctl,
+        &|| {},
+    )
 }
 
 /// [`sweep_1dof`] with a callback after every point (progress accounting across curves).
@@ -645,7 +731,10 @@ pub fn sweep_1dof_with(
         pts[i] = Some(p);
         on_point();
     }
-    Ok(pts.into_iter().map(|p| p.expect("every grid point visited")).collect())
+    Ok(pts
+        .into_iter()
+        .map(|p| p.expect("every grid point visited"))
+        .collect())
 }
 
 /// One periodic response of the 1-DOF isolator (for time-series plots, energy checks and
@@ -739,16 +828,27 @@ struct Six<'a> {
 impl<'a> Six<'a> {
     fn new(cabin: &'a Cabin6, base_dof: usize) -> Option<Six<'a>> {
         let minv = cabin.mass.try_inverse()?;
-        let minv_t = cabin.vertical_elements.iter().map(|e| minv * e.t_z).collect();
+        let minv_t = cabin
+            .vertical_elements
+            .iter()
+            .map(|e| minv * e.t_z)
+            .collect();
         // Slowest decay of the linearised (k(0)) damped system: σ = min −Re λ of the state
         // matrix [[0, I], [−M⁻¹K0, −M⁻¹C]]; lowest natural frequency from K0 φ = ω² M φ.
         let k0 = cabin.stiffness_at_zero();
         let mut a = nalgebra::SMatrix::<f64, 12, 12>::zeros();
         a.fixed_view_mut::<6, 6>(0, 6).copy_from(&Mat6::identity());
         a.fixed_view_mut::<6, 6>(6, 0).copy_from(&(-(minv * k0)));
-        a.fixed_view_mut::<6, 6>(6, 6).copy_from(&(-(minv * cabin.damping)));
-        let sigma = a.complex_eigenvalues().iter().fold(f64::INFINITY, |m, l| m.min(-l.re)).max(0.0);
-        let omega_ref = crate::modal::solve(&cabin.mass, &k0).map(|s| s.eigenvalues[0].max(0.0).sqrt()).unwrap_or(0.0);
+        a.fixed_view_mut::<6, 6>(6, 6)
+            .copy_from(&(-(minv * cabin.damping)));
+        let sigma = a
+            .complex_eigenvalues()
+            .iter()
+            .fold(f64::INFINITY, |m, l| m.min(-l.re))
+            .max(0.0);
+        let omega_ref = crate::modal::solve(&cabin.mass, &k0)
+            .map(|s| s.eigenvalues[0].max(0.0).sqrt())
+            .unwrap_or(0.0);
         // Rotations are compared with translations through the largest lever arm of the mounts.
         let rot_scale_m = cabin
             .vertical_elements
@@ -794,10 +894,18 @@ impl BaseExcited<12> for Six<'_> {
         Some(out)
     }
     fn stroke_exceeded(&self, x: &[f64; 12]) -> Option<usize> {
-        self.cabin.vertical_elements.iter().enumerate().find_map(|(e, el)| {
-            let lim = if el.end_stop.is_some() { el.element.domain_limit_m() } else { el.stroke_limit_m };
-            (self.deflection(e, x).abs() >= lim).then_some(e)
-        })
+        self.cabin
+            .vertical_elements
+            .iter()
+            .enumerate()
+            .find_map(|(e, el)| {
+                let lim = if el.end_stop.is_some() {
+                    el.element.domain_limit_m()
+                } else {
+                    el.stroke_limit_m
+                };
+                (self.deflection(e, x).abs() >= lim).then_some(e)
+            })
     }
     fn max_stroke(&self, x: &[f64; 12]) -> (f64, usize) {
         // Largest deflection relative to its own limit (the critical mount), reported in m.
@@ -846,7 +954,16 @@ pub fn sweep_6dof(
     opts: &TimeDomainOptions,
     ctl: &dyn Control,
 ) -> Result<Vec<CurvePoint6>, AnalysisError> {
-    sweep_6dof_with(cabin, base_dof, base_amplitude_m, frequencies_hz, dir, opts, ctl, &|| {})
+    sweep_6dof_with(
+        cabin,
+        base_dof,
+        base_amplitude_m,
+        frequencies_hz,
+        dir,
+        opts,
+        ctl,
+        &|| {},
+    )
 }
 
 /// [`sweep_6dof`] with a callback after every point.
@@ -861,7 +978,10 @@ pub fn sweep_6dof_with(
     ctl: &dyn Control,
     on_point: &(dyn Fn() + Sync),
 ) -> Result<Vec<CurvePoint6>, AnalysisError> {
-    assert!(base_dof < 3, "base excitation is a translation: 0 surge, 1 sway, 2 heave");
+    assert!(
+        base_dof < 3,
+        "base excitation is a translation: 0 surge, 1 sway, 2 heave"
+    );
     let a = base_amplitude_m;
     let Some(sys) = Six::new(cabin, base_dof) else {
         // A singular mass matrix cannot come from a validated cabin; report every point as
@@ -891,7 +1011,12 @@ pub fn sweep_6dof_with(
         }
         let f_hz = frequencies_hz[i];
         let w = TWO_PI * f_hz;
-        let mount_name = |e: usize| cabin.vertical_elements.get(e).map(|el| el.mount_name.clone());
+        let mount_name = |e: usize| {
+            cabin
+                .vertical_elements
+                .get(e)
+                .map(|el| el.mount_name.clone())
+        };
         if !(w > 0.0) {
             let mut r = [0.0; 6];
             r[base_dof] = a;
@@ -901,7 +1026,13 @@ pub fn sweep_6dof_with(
                 frequency_hz: f_hz,
                 response_amplitude: Some(r),
                 transmissibility: Some(t),
-                point_amplitude_m: Some(cabin.points.iter().map(|(_, tp)| std::array::from_fn(|ax| (tp[(ax, base_dof)] * a).abs())).collect()),
+                point_amplitude_m: Some(
+                    cabin
+                        .points
+                        .iter()
+                        .map(|(_, tp)| std::array::from_fn(|ax| (tp[(ax, base_dof)] * a).abs()))
+                        .collect(),
+                ),
                 max_relative_stroke_m: Some(0.0),
                 critical_mount: None,
                 stable: Some(true),
@@ -947,7 +1078,9 @@ pub fn sweep_6dof_with(
                                 .enumerate()
                                 .map(|(j, x)| {
                                     let zb = a * (TWO_PI * (j + 1) as f64 / ns as f64).sin();
-                                    (0..6).map(|d| tp[(ax, d)] * (x[d] + base[d] * zb)).sum::<f64>()
+                                    (0..6)
+                                        .map(|d| tp[(ax, d)] * (x[d] + base[d] * zb))
+                                        .sum::<f64>()
                                 })
                                 .collect();
                             periodic_peak(&sig)
@@ -970,7 +1103,10 @@ pub fn sweep_6dof_with(
         pts[i] = Some(p);
         on_point();
     }
-    Ok(pts.into_iter().map(|p| p.expect("every grid point visited")).collect())
+    Ok(pts
+        .into_iter()
+        .map(|p| p.expect("every grid point visited"))
+        .collect())
 }
 
 /// Linearised (k(0)) steady state of the cabin at phase 0: `Y = (K0 − Ω²M + iΩC)⁻¹ A Ω² M e_j`,
@@ -978,8 +1114,15 @@ pub fn sweep_6dof_with(
 fn linear_start_6dof(cabin: &Cabin6, base_dof: usize, a: f64, w: f64) -> Option<[f64; 12]> {
     type C6 = nalgebra::SMatrix<Complex<f64>, 6, 6>;
     let k0 = cabin.stiffness_at_zero();
-    let dyn_k = C6::from_fn(|i, j| Complex::new(k0[(i, j)] - w * w * cabin.mass[(i, j)], w * cabin.damping[(i, j)]));
-    let rhs = nalgebra::SVector::<Complex<f64>, 6>::from_fn(|i, _| Complex::new(a * w * w * cabin.mass[(i, base_dof)], 0.0));
+    let dyn_k = C6::from_fn(|i, j| {
+        Complex::new(
+            k0[(i, j)] - w * w * cabin.mass[(i, j)],
+            w * cabin.damping[(i, j)],
+        )
+    });
+    let rhs = nalgebra::SVector::<Complex<f64>, 6>::from_fn(|i, _| {
+        Complex::new(a * w * w * cabin.mass[(i, base_dof)], 0.0)
+    });
     let y = dyn_k.lu().solve(&rhs)?;
     let mut x = [0.0; 12];
     for i in 0..6 {
@@ -1005,7 +1148,9 @@ mod tests {
     #[test]
     fn dopri5_forced_linear_oscillator_closed_form() {
         let (z, om, big) = (0.05f64, 2.0f64, 3.0f64);
-        let f = |t: f64, x: &[f64; 2]| Some([x[1], (big * t).sin() - 2.0 * z * om * x[1] - om * om * x[0]]);
+        let f = |t: f64, x: &[f64; 2]| {
+            Some([x[1], (big * t).sin() - 2.0 * z * om * x[1] - om * om * x[0]])
+        };
         // Closed form: particular X sin(Ωt − φ) + homogeneous fitted to the initial state.
         let den = Complex::new(om * om - big * big, 2.0 * z * om * big);
         let xp = Complex::new(1.0, 0.0) / den; // x_p = Im(xp e^{iΩt})
@@ -1014,7 +1159,8 @@ mod tests {
         let (c1, c2) = (-x0p, (-v0p + z * om * (-x0p)) / wd);
         let exact = |t: f64| {
             let e = (-z * om * t).exp();
-            (xp * Complex::new(0.0, big * t).exp()).im + e * (c1 * (wd * t).cos() + c2 * (wd * t).sin())
+            (xp * Complex::new(0.0, big * t).exp()).im
+                + e * (c1 * (wd * t).cos() + c2 * (wd * t).sin())
         };
         let mut rk = Dopri5::new(&f, 0.0, [0.0, 0.0], 0.01, 1e-10, [1e-12, 1e-12]).unwrap();
         let mut worst = 0.0f64;
@@ -1033,8 +1179,14 @@ mod tests {
     #[test]
     fn periodic_peak_refines_a_sampled_sine() {
         let n = 64;
-        let s: Vec<f64> = (0..n).map(|k| 2.0 * (TWO_PI * k as f64 / n as f64 + 0.3).sin()).collect();
+        let s: Vec<f64> = (0..n)
+            .map(|k| 2.0 * (TWO_PI * k as f64 / n as f64 + 0.3).sin())
+            .collect();
         // 2e-6: parabolic refinement error of a sinusoid at 64 samples/period is ~(π/64)^4/… .
-        assert!((periodic_peak(&s) - 2.0).abs() < 2e-6 * 2.0, "{}", periodic_peak(&s));
+        assert!(
+            (periodic_peak(&s) - 2.0).abs() < 2e-6 * 2.0,
+            "{}",
+            periodic_peak(&s)
+        );
     }
 }

@@ -53,9 +53,16 @@ enum Task {
     /// Size one isolator.
     Size(SizingRequest),
     /// Evaluate a given mechanism.
-    Evaluate { mech: Mechanism, mass_kg: f64, stroke_m: f64 },
+    Evaluate {
+        mech: Mechanism,
+        mass_kg: f64,
+        stroke_m: f64,
+    },
     /// Size every mount of a cabin from its static load.
-    Cabin { cabin: Box<Cabin>, template: SizingRequest },
+    Cabin {
+        cabin: Box<Cabin>,
+        template: SizingRequest,
+    },
 }
 
 fn positive(errs: &mut Errors, field: &str, v: Option<f64>) {
@@ -74,14 +81,20 @@ fn parse(input: &Value) -> Result<Task, InputError> {
         ("mass_kg", i.mass_kg),
         ("target_frequency_hz", i.target_frequency_hz),
         ("main_stiffness_n_per_m", i.main_stiffness_n_per_m),
-        ("allowable_static_deflection_m", i.allowable_static_deflection_m),
+        (
+            "allowable_static_deflection_m",
+            i.allowable_static_deflection_m,
+        ),
         ("bar_length_m", i.bar_length_m),
         ("secondary_stiffness_n_per_m", i.secondary_stiffness_n_per_m),
         ("stroke_m", Some(i.stroke_m)),
     ] {
         positive(&mut errs, name, v);
     }
-    for (name, v) in [("preload_compression_m", i.preload_compression_m), ("preload_n", i.preload_n)] {
+    for (name, v) in [
+        ("preload_compression_m", i.preload_compression_m),
+        ("preload_n", i.preload_n),
+    ] {
         if let Some(x) = v {
             let p = format!("/{name}");
             if errs.finite(&p, x) && x < 0.0 {
@@ -91,12 +104,21 @@ fn parse(input: &Value) -> Result<Task, InputError> {
     }
     if let Some(r) = i.max_deflection_ratio {
         if errs.finite("/max_deflection_ratio", r) && !(r > 0.0 && r < 1.0) {
-            errs.push("/max_deflection_ratio", "|z|/L limit must be in (0, 1): the mechanism is singular at |z| = L");
+            errs.push(
+                "/max_deflection_ratio",
+                "|z|/L limit must be in (0, 1): the mechanism is singular at |z| = L",
+            );
         }
     }
     match (&i.cabin, i.mass_kg) {
-        (Some(_), Some(_)) => errs.push("/mass_kg", "give either cabin (sized per mount from its static loads) or mass_kg, not both"),
-        (None, None) => errs.push("/mass_kg", "required: the mass carried by the isolator (or a cabin, sized per mount)"),
+        (Some(_), Some(_)) => errs.push(
+            "/mass_kg",
+            "give either cabin (sized per mount from its static loads) or mass_kg, not both",
+        ),
+        (None, None) => errs.push(
+            "/mass_kg",
+            "required: the mass carried by the isolator (or a cabin, sized per mount)",
+        ),
         _ => {}
     }
     match (i.main_stiffness_n_per_m, i.allowable_static_deflection_m) {
@@ -111,7 +133,10 @@ fn parse(input: &Value) -> Result<Task, InputError> {
         _ => {}
     }
     if i.bar_length_m.is_some() && i.max_deflection_ratio.is_some() {
-        errs.push("/max_deflection_ratio", "give either bar_length_m or max_deflection_ratio, not both");
+        errs.push(
+            "/max_deflection_ratio",
+            "give either bar_length_m or max_deflection_ratio, not both",
+        );
     }
     let preload_given = match i.variant {
         Variant::SpringPreloaded => {
@@ -125,10 +150,16 @@ fn parse(input: &Value) -> Result<Task, InputError> {
         }
         Variant::ConstantPreload => {
             if i.preload_compression_m.is_some() {
-                errs.push("/preload_compression_m", "the constant-preload variant has no preload spring; give preload_n");
+                errs.push(
+                    "/preload_compression_m",
+                    "the constant-preload variant has no preload spring; give preload_n",
+                );
             }
             if i.secondary_stiffness_n_per_m.is_some() {
-                errs.push("/secondary_stiffness_n_per_m", "the constant-preload variant has no preload spring");
+                errs.push(
+                    "/secondary_stiffness_n_per_m",
+                    "the constant-preload variant has no preload spring",
+                );
             }
             i.preload_n.is_some()
         }
@@ -173,7 +204,9 @@ fn parse(input: &Value) -> Result<Task, InputError> {
     };
     let bar_length = match (i.bar_length_m, i.max_deflection_ratio) {
         (Some(l), _) => BarLength::Given(l),
-        (None, r) => BarLength::MaxDeflectionRatio(r.unwrap_or(sizing::DEFAULT_MAX_DEFLECTION_RATIO)),
+        (None, r) => {
+            BarLength::MaxDeflectionRatio(r.unwrap_or(sizing::DEFAULT_MAX_DEFLECTION_RATIO))
+        }
     };
     if let Some(f) = i.target_frequency_hz {
         let template = SizingRequest {
@@ -186,14 +219,21 @@ fn parse(input: &Value) -> Result<Task, InputError> {
             stroke_m: i.stroke_m,
         };
         return Ok(match cabin {
-            Some(c) => Task::Cabin { cabin: Box::new(c), template },
+            Some(c) => Task::Cabin {
+                cabin: Box::new(c),
+                template,
+            },
             None => {
-                sizing::design(&template).map_err(|e| InputError::new(format!("/{}", e.field), e.detail))?;
+                sizing::design(&template)
+                    .map_err(|e| InputError::new(format!("/{}", e.field), e.detail))?;
                 Task::Size(template)
             }
         });
     }
-    let (k1, l) = (i.main_stiffness_n_per_m.unwrap_or(0.0), i.bar_length_m.unwrap_or(0.0));
+    let (k1, l) = (
+        i.main_stiffness_n_per_m.unwrap_or(0.0),
+        i.bar_length_m.unwrap_or(0.0),
+    );
     let mech = match i.variant {
         Variant::SpringPreloaded => Mechanism::SpringPreloaded(SpringPreloadedNsm {
             main_stiffness_n_per_m: k1,
@@ -207,7 +247,11 @@ fn parse(input: &Value) -> Result<Task, InputError> {
             bar_length_m: l,
         }),
     };
-    Ok(Task::Evaluate { mech, mass_kg: i.mass_kg.unwrap_or(0.0), stroke_m: i.stroke_m })
+    Ok(Task::Evaluate {
+        mech,
+        mass_kg: i.mass_kg.unwrap_or(0.0),
+        stroke_m: i.stroke_m,
+    })
 }
 
 /// Checks an `nsm_sizing` input without computing the report (parse only; for a cabin the
@@ -249,7 +293,10 @@ pub enum NsmSizingResult {
     Cabin(CabinNsmSizing),
 }
 
-fn cabin_sizing(cabin: &Cabin, template: &SizingRequest) -> Result<(CabinNsmSizing, Vec<String>), InputError> {
+fn cabin_sizing(
+    cabin: &Cabin,
+    template: &SizingRequest,
+) -> Result<(CabinNsmSizing, Vec<String>), InputError> {
     let statics = crate::modal::statics(cabin)?;
     let mut errs = Errors::default();
     let mut mounts = Vec::with_capacity(statics.len());
@@ -264,19 +311,35 @@ fn cabin_sizing(cabin: &Cabin, template: &SizingRequest) -> Result<(CabinNsmSizi
             continue;
         }
         let mass = load / STANDARD_GRAVITY_M_PER_S2;
-        let req = SizingRequest { mass_kg: mass, ..*template };
+        let req = SizingRequest {
+            mass_kg: mass,
+            ..*template
+        };
         match sizing::design(&req) {
             Ok(mech) => {
-                let (s, w) = sizing::evaluate(&mech, mass, req.stroke_m, Some(req.target_frequency_hz));
+                let (s, w) =
+                    sizing::evaluate(&mech, mass, req.stroke_m, Some(req.target_frequency_hz));
                 warnings.extend(w.into_iter().map(|w| format!("mount `{}`: {w}", st.name)));
-                mounts.push(MountSizing { name: st.name.clone(), static_load_n: load, mass_kg: mass, sizing: s });
+                mounts.push(MountSizing {
+                    name: st.name.clone(),
+                    static_load_n: load,
+                    mass_kg: mass,
+                    sizing: s,
+                });
             }
-            Err(e) => errs.push(format!("/{}", e.field), format!("mount `{}` ({mass:.3} kg): {}", st.name, e.detail)),
+            Err(e) => errs.push(
+                format!("/{}", e.field),
+                format!("mount `{}` ({mass:.3} kg): {}", st.name, e.detail),
+            ),
         }
     }
     errs.into_result()?;
     Ok((
-        CabinNsmSizing { cabin_mass_kg: cabin.mass_kg, target_frequency_hz: template.target_frequency_hz, mounts },
+        CabinNsmSizing {
+            cabin_mass_kg: cabin.mass_kg,
+            target_frequency_hz: template.target_frequency_hz,
+            mounts,
+        },
         warnings,
     ))
 }
@@ -289,13 +352,23 @@ pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisEr
     }
     let (result, mut warnings, summary, plots) = match task {
         Task::Size(req) => {
-            let mech = sizing::design(&req).map_err(|e| InputError::new(format!("/{}", e.field), e.detail))?;
-            let (s, w) = sizing::evaluate(&mech, req.mass_kg, req.stroke_m, Some(req.target_frequency_hz));
+            let mech = sizing::design(&req)
+                .map_err(|e| InputError::new(format!("/{}", e.field), e.detail))?;
+            let (s, w) = sizing::evaluate(
+                &mech,
+                req.mass_kg,
+                req.stroke_m,
+                Some(req.target_frequency_hz),
+            );
             let summary = isolator_summary(&s, None);
             let plots = curve_plots(&[("isolator".to_string(), &s)]);
             (NsmSizingResult::Isolator(s), w, summary, plots)
         }
-        Task::Evaluate { mech, mass_kg, stroke_m } => {
+        Task::Evaluate {
+            mech,
+            mass_kg,
+            stroke_m,
+        } => {
             let (s, w) = sizing::evaluate(&mech, mass_kg, stroke_m, None);
             let summary = isolator_summary(&s, None);
             let plots = curve_plots(&[("isolator".to_string(), &s)]);
@@ -314,14 +387,21 @@ pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisEr
                 summary.push(' ');
                 summary.push_str(&isolator_summary(&m.sizing, Some(&m.name)));
             }
-            let series: Vec<(String, &NsmSizing)> = r.mounts.iter().map(|m| (m.name.clone(), &m.sizing)).collect();
+            let series: Vec<(String, &NsmSizing)> = r
+                .mounts
+                .iter()
+                .map(|m| (m.name.clone(), &m.sizing))
+                .collect();
             let plots = curve_plots(&series);
             let mut warnings = cabin.warnings.clone();
             warnings.extend(w);
             (NsmSizingResult::Cabin(r), warnings, summary, plots)
         }
     };
-    warnings.push(format!("model assumption — preload springs {}", sizing::PRELOAD_SPRING_MODEL));
+    warnings.push(format!(
+        "model assumption — preload springs {}",
+        sizing::PRELOAD_SPRING_MODEL
+    ));
     ctl.progress(1.0);
     Ok(Report {
         kind: "nsm_sizing".into(),
@@ -338,9 +418,14 @@ fn mm(x: f64) -> String {
 }
 
 fn isolator_summary(s: &NsmSizing, mount: Option<&str>) -> String {
-    let who = mount.map(|m| format!("Mount `{m}` ({:.1} kg)", s.mass_kg)).unwrap_or_else(|| format!("{:.3} kg", s.mass_kg));
+    let who = mount
+        .map(|m| format!("Mount `{m}` ({:.1} kg)", s.mass_kg))
+        .unwrap_or_else(|| format!("{:.3} kg", s.mass_kg));
     let target = match s.target_frequency_hz {
-        Some(f) => format!("sized for {f:.3} Hz: k_req = {:.4e} N/m", s.required_stiffness_n_per_m),
+        Some(f) => format!(
+            "sized for {f:.3} Hz: k_req = {:.4e} N/m",
+            s.required_stiffness_n_per_m
+        ),
         None => format!("evaluated: k(0) = {:.4e} N/m", s.stiffness_at_zero_n_per_m),
     };
     let preload = match (s.preload_compression_m, s.secondary_stiffness_n_per_m) {
@@ -357,7 +442,12 @@ fn isolator_summary(s: &NsmSizing, mount: Option<&str>) -> String {
         .unwrap_or_else(|| "none (k(0) ≤ 0, unstable)".into());
     let lin = s
         .linear_spring_static_deflection_m
-        .map(|d| format!(" (a linear spring of the same frequency would sag {})", mm(d)))
+        .map(|d| {
+            format!(
+                " (a linear spring of the same frequency would sag {})",
+                mm(d)
+            )
+        })
         .unwrap_or_default();
     let doubled = s
         .doubled_stiffness_deflection_m
@@ -366,10 +456,19 @@ fn isolator_summary(s: &NsmSizing, mount: Option<&str>) -> String {
     let payload: Vec<String> = s
         .payload_sensitivity
         .iter()
-        .map(|p| match (p.equilibrium_shift_m, p.isolation_frequency_hz) {
-            (Some(z), Some(f)) => format!("{:.0} % payload moves it {:+.1} mm to {f:.3} Hz", p.payload_factor * 100.0, z * 1e3),
-            _ => format!("{:.0} % payload has no stable equilibrium", p.payload_factor * 100.0),
-        })
+        .map(
+            |p| match (p.equilibrium_shift_m, p.isolation_frequency_hz) {
+                (Some(z), Some(f)) => format!(
+                    "{:.0} % payload moves it {:+.1} mm to {f:.3} Hz",
+                    p.payload_factor * 100.0,
+                    z * 1e3
+                ),
+                _ => format!(
+                    "{:.0} % payload has no stable equilibrium",
+                    p.payload_factor * 100.0
+                ),
+            },
+        )
         .collect();
     format!(
         "{who} {target}; main spring k1 = {:.4e} N/m ({:.3} Hz alone, static deflection {}{lin}); NSM k_NSM = {:.4e} N/m with bars L = {}, {preload}; isolation frequency {iso}. Linear (±10 %) within ±{}{doubled}; {}.",
@@ -427,7 +526,17 @@ fn curve_plots(series: &[(String, &NsmSizing)]) -> Vec<Plot> {
         }),
     };
     vec![
-        chart("nsm_force", "NSM: total force F(z) (thesis eq. 69)", "force_n", "force F [N]"),
-        chart("nsm_stiffness", "NSM: total stiffness k(z) (thesis eq. 71)", "stiffness_n_per_m", "stiffness dF/dz [N/m]"),
+        chart(
+            "nsm_force",
+            "NSM: total force F(z) (thesis eq. 69)",
+            "force_n",
+            "force F [N]",
+        ),
+        chart(
+            "nsm_stiffness",
+            "NSM: total stiffness k(z) (thesis eq. 71)",
+            "stiffness_n_per_m",
+            "stiffness dF/dz [N/m]",
+        ),
     ]
 }

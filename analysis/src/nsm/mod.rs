@@ -64,7 +64,10 @@ impl SpringPreloadedNsm {
     /// Preload at deflection z: `P(z) = k2 (Ls − ΔL)` [N] (thesis eq. 65); negative beyond the
     /// free-length travel (the attached spring pulls).
     pub fn preload_at_n(&self, z_m: f64) -> Option<f64> {
-        Some(self.secondary_stiffness_n_per_m * (self.preload_compression_m - self.spring_extension_m(z_m)?))
+        Some(
+            self.secondary_stiffness_n_per_m
+                * (self.preload_compression_m - self.spring_extension_m(z_m)?),
+        )
     }
 
     /// Small-deflection stiffness `k(0) = k1 − 2 k2 Ls / L = k1 − 2P/L` [N/m] (thesis eq. 72).
@@ -95,7 +98,8 @@ impl SpringPreloadedNsm {
         let l = self.bar_length_m;
         let s = cos_angle(z_m, l)?;
         let u = z_m / l;
-        let bracket = (self.preload_compression_m + l * (s - 1.0)) / (l * s * s * s) - u * u / (s * s);
+        let bracket =
+            (self.preload_compression_m + l * (s - 1.0)) / (l * s * s * s) - u * u / (s * s);
         Some(self.main_stiffness_n_per_m - 2.0 * self.secondary_stiffness_n_per_m * bracket)
     }
 
@@ -277,16 +281,28 @@ mod tests {
     #[test]
     fn stiffness_is_derivative_of_force() {
         let n = proto();
-        let c = ConstantPreloadNsm { main_stiffness_n_per_m: 450.0, preload_n: 12.0, bar_length_m: 0.1 };
+        let c = ConstantPreloadNsm {
+            main_stiffness_n_per_m: 450.0,
+            preload_n: 12.0,
+            bar_length_m: 0.1,
+        };
         for i in -9..=9 {
             let z = 0.01 * i as f64;
             let h = 1e-7;
-            let fd = (n.total_force_n(z + h).unwrap() - n.total_force_n(z - h).unwrap()) / (2.0 * h);
+            let fd =
+                (n.total_force_n(z + h).unwrap() - n.total_force_n(z - h).unwrap()) / (2.0 * h);
             let k = n.total_stiffness_n_per_m(z).unwrap();
-            assert!((fd - k).abs() <= 1e-6 * k.abs().max(450.0), "z={z}: fd {fd} vs k {k}");
-            let fd = (c.total_force_n(z + h).unwrap() - c.total_force_n(z - h).unwrap()) / (2.0 * h);
+            assert!(
+                (fd - k).abs() <= 1e-6 * k.abs().max(450.0),
+                "z={z}: fd {fd} vs k {k}"
+            );
+            let fd =
+                (c.total_force_n(z + h).unwrap() - c.total_force_n(z - h).unwrap()) / (2.0 * h);
             let k = c.total_stiffness_n_per_m(z).unwrap();
-            assert!((fd - k).abs() <= 1e-6 * k.abs().max(450.0), "z={z}: fd {fd} vs k {k}");
+            assert!(
+                (fd - k).abs() <= 1e-6 * k.abs().max(450.0),
+                "z={z}: fd {fd} vs k {k}"
+            );
         }
     }
 
@@ -298,9 +314,14 @@ mod tests {
         for i in -9..=9 {
             let z: f64 = 0.0105 * i as f64;
             let r = (1.0 - z * z / (l * l)).sqrt();
-            let eq71 = k1 + k2 * (-2.0 * l * ls + 2.0 * z * z * r + l * l * (2.0 - 2.0 * r)) / ((l * l - z * z) * r);
+            let eq71 = k1
+                + k2 * (-2.0 * l * ls + 2.0 * z * z * r + l * l * (2.0 - 2.0 * r))
+                    / ((l * l - z * z) * r);
             let k = n.total_stiffness_n_per_m(z).unwrap();
-            assert!((eq71 - k).abs() <= 1e-9 * eq71.abs().max(1.0), "z={z}: {eq71} vs {k}");
+            assert!(
+                (eq71 - k).abs() <= 1e-9 * eq71.abs().max(1.0),
+                "z={z}: {eq71} vs {k}"
+            );
         }
     }
 
@@ -327,7 +348,10 @@ mod tests {
         let pred = 3.0 * n.cubic_stiffness_n_per_m3() * dz * dz;
         assert!((dk - pred).abs() <= 1e-3 * pred.abs(), "{dk} vs {pred}");
         // Ls = L: exactly linear.
-        let lin = SpringPreloadedNsm { preload_compression_m: 0.1, ..n };
+        let lin = SpringPreloadedNsm {
+            preload_compression_m: 0.1,
+            ..n
+        };
         let k0 = lin.stiffness_at_zero_n_per_m();
         assert!((lin.total_stiffness_n_per_m(0.09).unwrap() - k0).abs() < 1e-6 * k0.abs());
     }

@@ -85,9 +85,10 @@ pub fn design(req: &SizingRequest) -> Result<Mechanism, SizingError> {
     let k_req = (TWO_PI * req.target_frequency_hz).powi(2) * req.mass_kg;
     let (k1, k1_field) = match req.main_spring {
         MainSpring::Stiffness(k) => (k, "main_stiffness_n_per_m"),
-        MainSpring::AllowableStaticDeflection(d) => {
-            (req.mass_kg * STANDARD_GRAVITY_M_PER_S2 / d, "allowable_static_deflection_m")
-        }
+        MainSpring::AllowableStaticDeflection(d) => (
+            req.mass_kg * STANDARD_GRAVITY_M_PER_S2 / d,
+            "allowable_static_deflection_m",
+        ),
     };
     if k1 <= k_req {
         let f1 = (k1 / req.mass_kg).sqrt() / TWO_PI;
@@ -497,7 +498,11 @@ mod tests {
 
     #[test]
     fn target_above_main_spring_is_refused() {
-        let e = design(&SizingRequest { target_frequency_hz: 2.0, ..req() }).unwrap_err();
+        let e = design(&SizingRequest {
+            target_frequency_hz: 2.0,
+            ..req()
+        })
+        .unwrap_err();
         assert_eq!(e.field, "target_frequency_hz");
     }
 

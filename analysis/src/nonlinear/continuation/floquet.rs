@@ -40,7 +40,9 @@ impl Floquet {
         let minv = m.try_inverse()?;
         let prod = |a: &[f64]| {
             let b = &minv * DMatrix::from_row_slice(nd, nd, a);
-            (0..nd * nd).map(|k| b[(k / nd, k % nd)]).collect::<Vec<_>>()
+            (0..nd * nd)
+                .map(|k| b[(k / nd, k % nd)])
+                .collect::<Vec<_>>()
         };
         let w = sys
             .elements
@@ -254,6 +256,7 @@ mod tests {
                     stroke_limit_m: f64::INFINITY,
                     end_stop: None,
                 }],
+                256,
             );
             let fl = Floquet::new(&sys, 64, 40, 20_000).unwrap();
             let mut u = vec![0.0; sys.nx() + 1];
@@ -265,10 +268,7 @@ mod tests {
             let period = 1.0 / 0.7;
             let det = phi[0] * phi[3] - phi[1] * phi[2];
             let exact = (-c / m * period).exp();
-            assert!(
-                ((det - exact) / exact).abs() < 1e-5,
-                "det {det} vs {exact}"
-            );
+            assert!(((det - exact) / exact).abs() < 1e-5, "det {det} vs {exact}");
             if k3 == 0.0 {
                 let mu = fl.max_multiplier(&sys, &u).unwrap();
                 let zeta_w0 = c / (2.0 * m);

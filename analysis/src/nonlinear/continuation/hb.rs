@@ -41,10 +41,38 @@ impl Element {
         }
         let f = self.law.force_n(y_m)?;
         let k = self.law.stiffness_n_per_m(y_m)?;
-        let (fc, kc) = self.end_stop.map_or((0.0, 0.0), |s| smooth_end_stop(&s, y_m));
+        let (fc, kc) = self
+            .end_stop
+            .map_or((0.0, 0.0), |s| smooth_end_stop(&s, y_m));
         let (f, k) = (f + fc, k + kc);
         (f.is_finite() && k.is_finite()).then_some((f, k))
     }
+}
+
+impl Element {
+    /// Tangent stiffness only (monodromy), with the same domain rule as `force_stiffness`.
+    #[inline]
+    pub(crate) fn stiffness(&self, y_m: f64) -> Option<f64> {
+        if y_m.abs() >= self.law.domain_limit_m() {
+            return None;
+        }
+        let k = self.law.stiffness_n_per_m(y_m)? + self.end_stop.map_or(0.0, |s| smooth_end_stop(&s, y_m).1);
+        k.is_finite().then_some(k)
+    }
+}
+
+/// `cos(kθ_m)`, `sin(kθ_m)` for `k = 1..=H` on an `nf`-point grid, row-major `[(k−1)·nf + m]`.
+fn synthesis_tables(harmonics: usize, nf: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut c = vec![0.0; harmonics * nf];
+    let mut s = vec![0.0; harmonics * nf];
+    for k in 1..=harmonics {
+        for m in 0..nf {
+            let ang = TAU * ((k * m) % nf) as f64 / nf as f64;
+            c[(k - 1) * nf + m] = ang.cos();
+            s[(k - 1) * nf + m] = ang.sin();
+        }
+    }
+    (c, s)
 }
 
 /// Relative width of the end-stop regularisation, `ε = END_STOP_SMOOTHING · gap`.
@@ -87,9 +115,15 @@ pub(crate) struct HbSystem {
     pub elements: Vec<Element>,
     /// `A·k_scale` [N]: divides every residual.
     pub residual_scale_n: f64,
-    /// `cos(2π m / N)`, `sin(2π m / N)`, `m < N`: `cos(r θ_j) = cos_tab[(r j) mod N]`.
+    /// `cos(r θ_j)`, `sin(r θ_j)` for orders `r ≤ 2H`, row-major `[r·N + j]` (rows up to H
+    /// synthesise, all rows project the tangent stiffness). Contiguous rows keep the AFT
+    /// loops free of index arithmetic so they vectorise.
     cos_tab: Vec<f64>,
     sin_tab: Vec<f64>,
+    /// Synthesis tables `cos(kθ_m)`, `sin(kθ_m)`, `k = 1..=H`, on the `peak_nf`-point grid.
+    peak_nf: usize,
+    peak_cos: Vec<f64>,
+    peak_sin: Vec<f64>,
 }
 
 /// Buffers reused by every residual evaluation (no allocation in the Newton loop).
@@ -101,6 +135,7 @@ pub(crate) struct Workspace {
     /// `∂R̂/∂p`.
     pub jp: Vec<f64>,
     ce: Vec<f64>,
+    ys: Vec<f64>,
     fs: Vec<f64>,
     ks: Vec<f64>,
     dc: Vec<f64>,
@@ -126,6 +161,7 @@ impl HbSystem {
         base_dof: usize,
         base_amplitude_m: f64,
         elements: Vec<Element>,
+        peak_nf: usize,
     ) -> Self {
         let forcing = (0..ndof)
             .map(|i| base_amplitude_m * mass[i * ndof + base_dof])
@@ -142,13 +178,22 @@ impl HbSystem {
             }
         }
         let m_scale = (0..ndof).fold(0.0_f64, |m, i| m.max(mass[i * ndof + i].abs())) * TAU * TAU;
-        let k_scale = k_diag.iter().fold(m_scale, |m, &k| m.max(k.abs())).max(1e-300);
-        let cos_tab = (0..nsamp)
-            .map(|m| (TAU * m as f64 / nsamp as f64).cos())
-            .collect();
-        let sin_tab = (0..nsamp)
-            .map(|m| (TAU * m as f64 / nsamp as f64).sin())
-            .collect();
+        let k_scale = k_diag
+            .iter()
+            .fold(m_scale, |m, &k| m.max(k.abs()))
+            .max(1e-300);
+        let orders = 2 * harmonics + 1;
+        let mut cos_tab = vec![0.0; orders * nsamp];
+        let mut sin_tab = vec![0.0; orders * nsamp];
+        for r in 0..orders {
+            for j in 0..nsamp {
+                // Reduce r·j mod N first so every entry is an exact table angle.
+                let ang = TAU * ((r * j) % nsamp) as f64 / nsamp as f64;
+                cos_tab[r * nsamp + j] = ang.cos();
+                sin_tab[r * nsamp + j] = ang.sin();
+            }
+        }
+        let (peak_cos, peak_sin) = synthesis_tables(harmonics, peak_nf);
         Self {
             ndof,
             harmonics,
@@ -164,6 +209,9 @@ impl HbSystem {
             residual_scale_n: base_amplitude_m * k_scale,
             cos_tab,
             sin_tab,
+            peak_nf,
+            peak_cos,
+            peak_sin,
         }
     }
 
@@ -179,6 +227,7 @@ impl HbSystem {
             jac: vec![0.0; nx * nx],
             jp: vec![0.0; nx],
             ce: vec![0.0; self.ncoef],
+            ys: vec![0.0; self.nsamp],
             fs: vec![0.0; self.nsamp],
             ks: vec![0.0; self.nsamp],
             dc: vec![0.0; 2 * self.harmonics + 1],
@@ -201,16 +250,19 @@ impl HbSystem {
         }
     }
 
-    /// Value at AFT sample `j` of a coefficient vector.
+    /// Values at the N AFT samples of a coefficient vector, into `ys`.
     #[inline]
-    fn sample(&self, ce: &[f64], j: usize) -> f64 {
+    fn samples(&self, ce: &[f64], ys: &mut [f64]) {
         let n = self.nsamp;
-        let mut y = ce[0];
+        ys.fill(ce[0]);
         for k in 1..=self.harmonics {
-            let m = (k * j) % n;
-            y += ce[2 * k - 1] * self.cos_tab[m] + ce[2 * k] * self.sin_tab[m];
+            let (a, b) = (ce[2 * k - 1], ce[2 * k]);
+            let crow = &self.cos_tab[k * n..(k + 1) * n];
+            let srow = &self.sin_tab[k * n..(k + 1) * n];
+            for ((y, &c), &s) in ys.iter_mut().zip(crow).zip(srow) {
+                *y += a * c + b * s;
+            }
         }
-        y
     }
 
     /// True when every AFT sample of every element lies inside its law's domain — the cheap
@@ -218,15 +270,29 @@ impl HbSystem {
     pub(crate) fn in_domain(&self, u: &[f64], ws: &mut Workspace) -> bool {
         for e in &self.elements {
             self.element_coefficients(e, u, &mut ws.ce);
+            self.samples(&ws.ce, &mut ws.ys);
             let lim = e.law.domain_limit_m();
-            for j in 0..self.nsamp {
-                let y = self.sample(&ws.ce, j);
-                if !(y.abs() < lim) {
-                    return false;
-                }
+            if !ws.ys.iter().all(|y| y.abs() < lim) {
+                return false;
             }
         }
         true
+    }
+
+    /// Largest |tangent stiffness| of every element over the N AFT samples (for the
+    /// monodromy step count); `None` outside the domain.
+    pub(crate) fn element_max_stiffness(&self, u: &[f64], ws: &mut Workspace) -> Option<Vec<f64>> {
+        let mut out = Vec::with_capacity(self.elements.len());
+        for e in &self.elements {
+            self.element_coefficients(e, u, &mut ws.ce);
+            self.samples(&ws.ce, &mut ws.ys);
+            let mut m = 0.0_f64;
+            for &y in &ws.ys {
+                m = m.max(e.stiffness(y)?.abs());
+            }
+            out.push(m);
+        }
+        Some(out)
     }
 
     /// Residual `R̂(u)` into `ws.r`, and with `jac` also `∂R̂/∂x̂` (`ws.jac`) and `∂R̂/∂p`
@@ -286,43 +352,33 @@ impl HbSystem {
         let n = self.nsamp;
         let inv_n = 1.0 / n as f64;
         for e in &self.elements {
-            let mut ce = std::mem::take(&mut ws.ce);
-            self.element_coefficients(e, u, &mut ce);
+            self.element_coefficients(e, u, &mut ws.ce);
+            self.samples(&ws.ce, &mut ws.ys);
             for j in 0..n {
-                let y = self.sample(&ce, j);
-                match e.force_stiffness(y) {
+                match e.force_stiffness(ws.ys[j]) {
                     Some((f, k)) => {
                         ws.fs[j] = f;
                         ws.ks[j] = k;
                     }
-                    None => {
-                        ws.ce = ce;
-                        return false;
-                    }
+                    None => return false,
                 }
             }
-            ws.ce = ce;
             // Force harmonics (discrete Fourier sums).
-            let mut g = [0.0_f64; 2];
-            let mut g0 = 0.0;
-            for &f in &ws.fs {
-                g0 += f;
-            }
-            g0 *= inv_n;
+            let g0 = ws.fs.iter().sum::<f64>() * inv_n;
             for (i, &ti) in e.t.iter().enumerate() {
                 if ti != 0.0 {
                     ws.r[i * nc] += ti * g0;
                 }
             }
             for h in 1..=hmax {
-                g[0] = 0.0;
-                g[1] = 0.0;
-                for j in 0..n {
-                    let m = (h * j) % n;
-                    g[0] += ws.fs[j] * self.cos_tab[m];
-                    g[1] += ws.fs[j] * self.sin_tab[m];
+                let crow = &self.cos_tab[h * n..(h + 1) * n];
+                let srow = &self.sin_tab[h * n..(h + 1) * n];
+                let (mut sc, mut ss) = (0.0, 0.0);
+                for ((&f, &c), &s) in ws.fs.iter().zip(crow).zip(srow) {
+                    sc += f * c;
+                    ss += f * s;
                 }
-                let (gc, gs) = (2.0 * inv_n * g[0], 2.0 * inv_n * g[1]);
+                let (gc, gs) = (2.0 * inv_n * sc, 2.0 * inv_n * ss);
                 for (i, &ti) in e.t.iter().enumerate() {
                     if ti != 0.0 {
                         ws.r[i * nc + 2 * h - 1] += ti * gc;
@@ -335,11 +391,12 @@ impl HbSystem {
             }
             // Harmonics of the tangent stiffness up to order 2H.
             for r in 0..=2 * hmax {
+                let crow = &self.cos_tab[r * n..(r + 1) * n];
+                let srow = &self.sin_tab[r * n..(r + 1) * n];
                 let (mut sc, mut ss) = (0.0, 0.0);
-                for j in 0..n {
-                    let m = (r * j) % n;
-                    sc += ws.ks[j] * self.cos_tab[m];
-                    ss += ws.ks[j] * self.sin_tab[m];
+                for ((&k, &c), &s) in ws.ks.iter().zip(crow).zip(srow) {
+                    sc += k * c;
+                    ss += k * s;
                 }
                 ws.dc[r] = sc * inv_n;
                 ws.ds[r] = ss * inv_n;
@@ -413,10 +470,22 @@ impl HbSystem {
         }
     }
 
-    /// Values at `θ_m = 2π m / nf` of a coefficient vector [same unit], using a rotation
-    /// recurrence for `cos kθ, sin kθ` (error ~1e-15·nf, far below any tolerance here).
+    /// Values at `θ_m = 2π m / nf` of a coefficient vector [same unit]: from the tables on the
+    /// peak grid, otherwise by a rotation recurrence for `cos kθ, sin kθ` (error ~1e-15·64).
     pub(crate) fn synthesize(&self, coef: &[f64], nf: usize, out: &mut Vec<f64>) {
         out.clear();
+        if nf == self.peak_nf {
+            out.resize(nf, coef[0]);
+            for k in 1..=self.harmonics {
+                let (a, b) = (coef[2 * k - 1], coef[2 * k]);
+                let crow = &self.peak_cos[(k - 1) * nf..k * nf];
+                let srow = &self.peak_sin[(k - 1) * nf..k * nf];
+                for ((y, &c), &s) in out.iter_mut().zip(crow).zip(srow) {
+                    *y += a * c + b * s;
+                }
+            }
+            return;
+        }
         let (c1, s1) = ((TAU / nf as f64).cos(), (TAU / nf as f64).sin());
         let (mut c, mut s) = (1.0_f64, 0.0_f64);
         for m in 0..nf {
@@ -500,6 +569,7 @@ mod tests {
                 stroke_limit_m: f64::INFINITY,
                 end_stop: None,
             }],
+            256,
         )
     }
 
@@ -525,7 +595,11 @@ mod tests {
                 assert!(sys.eval(&um, &mut ws, false));
                 for row in 0..nx {
                     let fd = (rp[row] - ws.r[row]) / (2.0 * hstep);
-                    let an = if col < nx { jac[row * nx + col] } else { jp[row] };
+                    let an = if col < nx {
+                        jac[row * nx + col]
+                    } else {
+                        jp[row]
+                    };
                     worst = worst.max((fd - an).abs() / (1.0 + an.abs()));
                 }
             }
@@ -541,7 +615,8 @@ mod tests {
         sys.synthesize(&coef, 200, &mut out);
         for (m, y) in out.iter().enumerate() {
             let th = TAU * m as f64 / 200.0;
-            let exact = 0.1 + 0.5 * th.cos() - 0.2 * th.sin() + 0.3 * (2.0 * th).sin()
+            let exact = 0.1 + 0.5 * th.cos() - 0.2 * th.sin()
+                + 0.3 * (2.0 * th).sin()
                 + 0.05 * (3.0 * th).cos()
                 - 0.07 * (3.0 * th).sin();
             assert!((y - exact).abs() < 1e-13);

@@ -81,7 +81,11 @@ enum Check {
 }
 
 impl<'a> Tracker<'a> {
-    pub(crate) fn new(sys: &'a HbSystem, opts: &'a ContinuationOptions, floquet: Option<Floquet>) -> Self {
+    pub(crate) fn new(
+        sys: &'a HbSystem,
+        opts: &'a ContinuationOptions,
+        floquet: Option<Floquet>,
+    ) -> Self {
         let nx = sys.nx();
         Self {
             sys,
@@ -96,7 +100,11 @@ impl<'a> Tracker<'a> {
 
     /// Newton corrector from `u_pred` with the hyperplane constraint `τᵀ(u − u_pred) = 0`.
     /// Returns the solution, its unit tangent (oriented so `τᵀ t > 0`) and the iterations.
-    fn correct(&mut self, u_pred: &[f64], tau: &[f64]) -> Result<(Vec<f64>, Vec<f64>, usize), Fail> {
+    fn correct(
+        &mut self,
+        u_pred: &[f64],
+        tau: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>, usize), Fail> {
         let nx = self.nx;
         let n1 = nx + 1;
         let mut u = u_pred.to_vec();
@@ -108,7 +116,8 @@ impl<'a> Tracker<'a> {
             {
                 let a = self.lu.matrix_mut();
                 for row in 0..nx {
-                    a[row * n1..row * n1 + nx].copy_from_slice(&self.ws.jac[row * nx..(row + 1) * nx]);
+                    a[row * n1..row * n1 + nx]
+                        .copy_from_slice(&self.ws.jac[row * nx..(row + 1) * nx]);
                     a[row * n1 + nx] = self.ws.jp[row];
                 }
                 a[nx * n1..].copy_from_slice(tau);
@@ -282,20 +291,39 @@ impl<'a> Tracker<'a> {
         let (mut u, mut tau, it) = match self.correct(&u0, &e_p) {
             Ok(v) => v,
             Err(Fail::Domain) => {
-                return RawCurve { points, folds, outcome: RawOutcome::DomainLimit { p: p_start } }
+                return RawCurve {
+                    points,
+                    folds,
+                    outcome: RawOutcome::DomainLimit { p: p_start },
+                }
             }
             Err(Fail::Newton) => {
-                return RawCurve { points, folds, outcome: RawOutcome::NoConvergence { p: p_start } }
+                return RawCurve {
+                    points,
+                    folds,
+                    outcome: RawOutcome::NoConvergence { p: p_start },
+                }
             }
         };
         match self.check(&u) {
             Check::Ok(peaks) => points.push(self.raw_point(u.clone(), peaks, it, 0.0)),
             Check::Domain => {
-                return RawCurve { points, folds, outcome: RawOutcome::DomainLimit { p: p_start } }
+                return RawCurve {
+                    points,
+                    folds,
+                    outcome: RawOutcome::DomainLimit { p: p_start },
+                }
             }
             Check::Stroke(e) => {
                 points.push(self.stroke_point(u, 0.0));
-                return RawCurve { points, folds, outcome: RawOutcome::StrokeExceeded { p: p_start, element: e } };
+                return RawCurve {
+                    points,
+                    folds,
+                    outcome: RawOutcome::StrokeExceeded {
+                        p: p_start,
+                        element: e,
+                    },
+                };
             }
         }
         let mut s = opts.initial_step;
@@ -348,7 +376,9 @@ impl<'a> Tracker<'a> {
                     let g_lo = self.stroke_ratio(&u) - 1.0;
                     let g_hi = self.stroke_ratio(&un) - 1.0;
                     let (us, _) = self
-                        .refine(&u, &tau.clone(), s_eff, g_lo, g_hi, 1e-9, |t, u, _| t.stroke_ratio(u) - 1.0)
+                        .refine(&u, &tau.clone(), s_eff, g_lo, g_hi, 1e-9, |t, u, _| {
+                            t.stroke_ratio(u) - 1.0
+                        })
                         .unwrap_or((un, tn));
                     let p = us[nx];
                     points.push(self.stroke_point(us, arclength + s_eff));
@@ -357,14 +387,17 @@ impl<'a> Tracker<'a> {
             };
             if tn[nx] * tp < 0.0 {
                 let (uf, _) = self
-                    .refine(&u, &tau.clone(), s_eff, tp, tn[nx], 1e-10, |_, _, t| t[t.len() - 1])
+                    .refine(&u, &tau.clone(), s_eff, tp, tn[nx], 1e-10, |_, _, t| {
+                        t[t.len() - 1]
+                    })
                     .unwrap_or((un.clone(), tn.clone()));
                 folds.push(uf);
             }
             arclength += s_eff;
             let mut peaks = peaks;
             let mut it_used = it;
-            let done = un[nx] >= p_end - 1e-12 || (finishing && (un[nx] - p_end).abs() < 0.25 * s_eff * tp.abs());
+            let done = un[nx] >= p_end - 1e-12
+                || (finishing && (un[nx] - p_end).abs() < 0.25 * s_eff * tp.abs());
             if done {
                 // Land exactly on f_stop with a fixed-frequency correction from the arc point.
                 let mut pf = un.clone();
@@ -380,7 +413,10 @@ impl<'a> Tracker<'a> {
                         Check::Domain => break RawOutcome::DomainLimit { p: un[nx] },
                         Check::Stroke(e) => {
                             points.push(self.stroke_point(uf, arclength));
-                            break RawOutcome::StrokeExceeded { p: p_end, element: e };
+                            break RawOutcome::StrokeExceeded {
+                                p: p_end,
+                                element: e,
+                            };
                         }
                     },
                     Err(Fail::Domain) => break RawOutcome::DomainLimit { p: un[nx] },
@@ -406,6 +442,10 @@ impl<'a> Tracker<'a> {
             u = un;
             tau = tn;
         };
-        RawCurve { points, folds, outcome }
+        RawCurve {
+            points,
+            folds,
+            outcome,
+        }
     }
 }
