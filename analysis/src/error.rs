@@ -69,9 +69,12 @@ pub fn from_value<T: serde::de::DeserializeOwned>(
             }
         }
         let msg = e.inner().to_string();
-        // Make sure the pointer ends at the unknown field itself (serde_path_to_error usually
-        // includes it; older behaviour pointed at the parent).
-        if let Some(rest) = msg.strip_prefix("unknown field `") {
+        // Make sure the pointer ends at the unknown or missing field itself (serde reports a
+        // missing field at its parent object).
+        if let Some(rest) = msg
+            .strip_prefix("unknown field `")
+            .or_else(|| msg.strip_prefix("missing field `"))
+        {
             if let Some(name) = rest.split('`').next() {
                 let seg = format!("/{}", name.replace('~', "~0").replace('/', "~1"));
                 if !pointer.ends_with(&seg) {

@@ -702,6 +702,11 @@ fn validation_names_field_and_rule() {
     let (p, d) = case(&|v| v["mounts"][1]["stiffness_n_per_m"][2] = json!(-5.0));
     assert_eq!(p, "/cabin/mounts/1/stiffness_n_per_m/2");
     assert!(d.contains("≥ 0"));
+    let (p, d) = case(&|v| {
+        v.as_object_mut().unwrap().remove("mass_kg");
+    });
+    assert_eq!(p, "/cabin/mass_kg");
+    assert!(d.contains("missing"), "{d}");
     let (p, _) = case(&|v| v["mounts"] = json!([]));
     assert_eq!(p, "/cabin/mounts");
     let (p, d) = case(&|v| v["mounts"][3]["name"] = json!("m0"));

@@ -11,9 +11,9 @@
 //! natural frequency along the orbit (Gershgorin bound), at least `min_steps` per period.
 //! Liouville's formula `det Φ(T) = exp(−tr(M⁻¹C) T)` checks it (unit test).
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, SMatrix};
 
-use super::hb::{omega_of, HbSystem};
+use super::hb::{omega_of, HbSystem, Workspace};
 
 /// Precomputed `M⁻¹K`, `M⁻¹C`, `M⁻¹ t_e` of one system.
 #[derive(Debug, Clone)]
@@ -66,23 +66,14 @@ impl Floquet {
 
     /// Monodromy matrix `Φ(T)` (row-major `2nd×2nd`, state `(δy, δẏ)`), or `None` when the
     /// orbit leaves the elements' domain.
-    pub(crate) fn monodromy(&self, sys: &HbSystem, u: &[f64]) -> Option<Vec<f64>> {
+    pub(crate) fn monodromy(&self, sys: &HbSystem, u: &[f64], ws: &mut Workspace) -> Option<Vec<f64>> {
         let nd = self.nd;
-        let ns = 2 * nd;
         let nx = sys.nx();
         let omega = omega_of(u[nx]);
         let period_s = std::f64::consts::TAU / omega;
-        let coefs = sys.all_element_coefficients(u);
-        let mut buf = Vec::new();
-        // Fastest linearised frequency along the orbit (Gershgorin bound on M⁻¹K_t).
-        let mut kmax = vec![0.0_f64; sys.elements.len()];
-        for (e, (el, ce)) in sys.elements.iter().zip(&coefs).enumerate() {
-            sys.synthesize(ce, 64, &mut buf);
-            for &y in &buf {
-                let (_, k) = el.force_stiffness(y)?;
-                kmax[e] = kmax[e].max(k.abs());
-            }
-        }
+        // Fastest linearised frequency along the orbit (Gershgorin bound on M⁻¹K_t, from the
+        // tangent stiffness at the AFT samples) plus the damping rate bound.
+        let kmax = sys.element_max_stiffness(u, ws)?;
         let mut w2 = 0.0_f64;
         let mut rate = 0.0_f64;
         for i in 0..nd {
@@ -102,98 +93,41 @@ impl Floquet {
         } else {
             self.max_steps
         };
-        // Element stiffness at the RK4 stage times t = m T / (2·steps).
+        // K_eff(t) = M⁻¹(K + Σ t_e t_eᵀ k_e(t)) at the RK4 stage times t = m T / (2·steps).
         let nstage = 2 * steps;
-        let mut kappa: Vec<Vec<f64>> = Vec::with_capacity(sys.elements.len());
-        for (el, ce) in sys.elements.iter().zip(&coefs) {
-            sys.synthesize(ce, nstage, &mut buf);
-            let mut ks = Vec::with_capacity(nstage);
-            for &y in &buf {
-                ks.push(el.force_stiffness(y)?.1);
+        let mut keff = vec![0.0; nstage * nd * nd];
+        for blk in keff.chunks_exact_mut(nd * nd) {
+            blk.copy_from_slice(&self.minv_k);
+        }
+        let mut buf = Vec::with_capacity(nstage);
+        for (e, (el, ce)) in sys.elements.iter().zip(sys.all_element_coefficients(u)).enumerate() {
+            sys.synthesize(&ce, nstage, &mut buf);
+            for (m, &y) in buf.iter().enumerate() {
+                let k = el.stiffness(y)?;
+                let blk = &mut keff[m * nd * nd..(m + 1) * nd * nd];
+                for i in 0..nd {
+                    let wi = self.w[e][i] * k;
+                    if wi != 0.0 {
+                        for (l, &tl) in el.t.iter().enumerate() {
+                            blk[i * nd + l] += wi * tl;
+                        }
+                    }
+                }
             }
-            kappa.push(ks);
         }
         let h = period_s / steps as f64;
-        let mut x = vec![0.0; ns * ns];
-        for i in 0..ns {
-            x[i * ns + i] = 1.0;
-        }
-        let mut k1 = vec![0.0; ns * ns];
-        let mut k2 = vec![0.0; ns * ns];
-        let mut k3 = vec![0.0; ns * ns];
-        let mut k4 = vec![0.0; ns * ns];
-        let mut tmp = vec![0.0; ns * ns];
-        let mut ty = vec![0.0; ns];
-        for s in 0..steps {
-            let (m0, m1, m2) = (2 * s, 2 * s + 1, (2 * s + 2) % nstage);
-            self.rhs(sys, &kappa, m0, &x, &mut k1, &mut ty);
-            axpy_into(&mut tmp, &x, 0.5 * h, &k1);
-            self.rhs(sys, &kappa, m1, &tmp, &mut k2, &mut ty);
-            axpy_into(&mut tmp, &x, 0.5 * h, &k2);
-            self.rhs(sys, &kappa, m1, &tmp, &mut k3, &mut ty);
-            axpy_into(&mut tmp, &x, h, &k3);
-            self.rhs(sys, &kappa, m2, &tmp, &mut k4, &mut ty);
-            for idx in 0..ns * ns {
-                x[idx] += h / 6.0 * (k1[idx] + 2.0 * (k2[idx] + k3[idx]) + k4[idx]);
-            }
-        }
-        x.iter().all(|v| v.is_finite()).then_some(x)
-    }
-
-    /// `dX/dt` of the variational equation for the state matrix `X = [Y; V]`.
-    fn rhs(
-        &self,
-        sys: &HbSystem,
-        kappa: &[Vec<f64>],
-        stage: usize,
-        x: &[f64],
-        dx: &mut [f64],
-        ty: &mut [f64],
-    ) {
-        let nd = self.nd;
-        let ns = 2 * nd;
-        let (y, v) = x.split_at(nd * ns);
-        let (dy, dv) = dx.split_at_mut(nd * ns);
-        dy.copy_from_slice(v);
-        for i in 0..nd {
-            let row = &mut dv[i * ns..(i + 1) * ns];
-            row.fill(0.0);
-            for l in 0..nd {
-                let (mk, mc) = (self.minv_k[i * nd + l], self.minv_c[i * nd + l]);
-                let (yl, vl) = (&y[l * ns..(l + 1) * ns], &v[l * ns..(l + 1) * ns]);
-                if mk != 0.0 || mc != 0.0 {
-                    for c in 0..ns {
-                        row[c] -= mk * yl[c] + mc * vl[c];
-                    }
-                }
-            }
-        }
-        for (e, el) in sys.elements.iter().enumerate() {
-            // tᵀ Y (a row of ns), then dV −= w κ (tᵀ Y).
-            ty.fill(0.0);
-            for (l, &tl) in el.t.iter().enumerate() {
-                if tl != 0.0 {
-                    for c in 0..ns {
-                        ty[c] += tl * y[l * ns + c];
-                    }
-                }
-            }
-            let ke = kappa[e][stage];
-            for i in 0..nd {
-                let f = self.w[e][i] * ke;
-                if f != 0.0 {
-                    for c in 0..ns {
-                        dv[i * ns + c] -= f * ty[c];
-                    }
-                }
-            }
-        }
+        let phi = match nd {
+            1 => rk4_fixed::<1, 2>(&keff, &self.minv_c, h, steps),
+            6 => rk4_fixed::<6, 12>(&keff, &self.minv_c, h, steps),
+            _ => rk4_dynamic(nd, &keff, &self.minv_c, h, steps),
+        };
+        phi.iter().all(|v| v.is_finite()).then_some(phi)
     }
 
     /// Largest Floquet multiplier modulus; `None` if the orbit leaves the domain or the
     /// eigenvalues are not finite.
-    pub(crate) fn max_multiplier(&self, sys: &HbSystem, u: &[f64]) -> Option<f64> {
-        let phi = self.monodromy(sys, u)?;
+    pub(crate) fn max_multiplier(&self, sys: &HbSystem, u: &[f64], ws: &mut Workspace) -> Option<f64> {
+        let phi = self.monodromy(sys, u, ws)?;
         let ns = 2 * self.nd;
         let r = if ns == 2 {
             let tr = phi[0] + phi[3];
@@ -215,11 +149,75 @@ impl Floquet {
     }
 }
 
-/// `out = x + a·k`.
-fn axpy_into(out: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
-    for ((o, &xi), &ki) in out.iter_mut().zip(x).zip(k) {
-        *o = xi + a * ki;
+/// Classical RK4 for `Ẏ = V`, `V̇ = −K_eff(t) Y − M⁻¹C V` from `Φ(0) = I`, with
+/// stack-allocated fixed-size matrices (`NS = 2·ND`). Stage `m` of `K_eff` is at
+/// `t = m h / 2`. Returns `Φ(T)` row-major.
+fn rk4_fixed<const ND: usize, const NS: usize>(keff: &[f64], minv_c: &[f64], h: f64, steps: usize) -> Vec<f64> {
+    let kmat = |m: usize| SMatrix::<f64, ND, ND>::from_row_slice(&keff[m * ND * ND..(m + 1) * ND * ND]);
+    let mc = SMatrix::<f64, ND, ND>::from_row_slice(minv_c);
+    let mut y = SMatrix::<f64, ND, NS>::zeros();
+    let mut v = SMatrix::<f64, ND, NS>::zeros();
+    for i in 0..ND {
+        y[(i, i)] = 1.0;
+        v[(i, ND + i)] = 1.0;
     }
+    let nstage = 2 * steps;
+    let f = |k: &SMatrix<f64, ND, ND>, y: &SMatrix<f64, ND, NS>, v: &SMatrix<f64, ND, NS>| -(k * y + mc * v);
+    for s in 0..steps {
+        let (k0, k1, k2) = (kmat(2 * s), kmat(2 * s + 1), kmat((2 * s + 2) % nstage));
+        let (y1, v1) = (v, f(&k0, &y, &v));
+        let (ya, va) = (y + y1 * (0.5 * h), v + v1 * (0.5 * h));
+        let (y2, v2) = (va, f(&k1, &ya, &va));
+        let (yb, vb) = (y + y2 * (0.5 * h), v + v2 * (0.5 * h));
+        let (y3, v3) = (vb, f(&k1, &yb, &vb));
+        let (yc, vc) = (y + y3 * h, v + v3 * h);
+        let (y4, v4) = (vc, f(&k2, &yc, &vc));
+        y += (y1 + (y2 + y3) * 2.0 + y4) * (h / 6.0);
+        v += (v1 + (v2 + v3) * 2.0 + v4) * (h / 6.0);
+    }
+    let mut out = vec![0.0; NS * NS];
+    for c in 0..NS {
+        for i in 0..ND {
+            out[i * NS + c] = y[(i, c)];
+            out[(ND + i) * NS + c] = v[(i, c)];
+        }
+    }
+    out
+}
+
+/// [`rk4_fixed`] for any DOF count, on heap matrices.
+fn rk4_dynamic(nd: usize, keff: &[f64], minv_c: &[f64], h: f64, steps: usize) -> Vec<f64> {
+    let ns = 2 * nd;
+    let kmat = |m: usize| DMatrix::from_row_slice(nd, nd, &keff[m * nd * nd..(m + 1) * nd * nd]);
+    let mc = DMatrix::from_row_slice(nd, nd, minv_c);
+    let mut y = DMatrix::<f64>::zeros(nd, ns);
+    let mut v = DMatrix::<f64>::zeros(nd, ns);
+    for i in 0..nd {
+        y[(i, i)] = 1.0;
+        v[(i, nd + i)] = 1.0;
+    }
+    let nstage = 2 * steps;
+    let f = |k: &DMatrix<f64>, y: &DMatrix<f64>, v: &DMatrix<f64>| -(k * y + &mc * v);
+    for s in 0..steps {
+        let (k0, k1, k2) = (kmat(2 * s), kmat(2 * s + 1), kmat((2 * s + 2) % nstage));
+        let (y1, v1) = (v.clone(), f(&k0, &y, &v));
+        let (ya, va) = (&y + &y1 * (0.5 * h), &v + &v1 * (0.5 * h));
+        let (y2, v2) = (va.clone(), f(&k1, &ya, &va));
+        let (yb, vb) = (&y + &y2 * (0.5 * h), &v + &v2 * (0.5 * h));
+        let (y3, v3) = (vb.clone(), f(&k1, &yb, &vb));
+        let (yc, vc) = (&y + &y3 * h, &v + &v3 * h);
+        let (y4, v4) = (vc.clone(), f(&k2, &yc, &vc));
+        y += (y1 + (y2 + y3) * 2.0 + y4) * (h / 6.0);
+        v += (v1 + (v2 + v3) * 2.0 + v4) * (h / 6.0);
+    }
+    let mut out = vec![0.0; ns * ns];
+    for c in 0..ns {
+        for i in 0..nd {
+            out[i * ns + c] = y[(i, c)];
+            out[(nd + i) * ns + c] = v[(i, c)];
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -264,13 +262,14 @@ mod tests {
             u[2] = -1.0;
             u[5] = 0.1;
             u[sys.nx()] = 0.7_f64.ln();
-            let phi = fl.monodromy(&sys, &u).unwrap();
+            let mut ws = sys.workspace();
+            let phi = fl.monodromy(&sys, &u, &mut ws).unwrap();
             let period = 1.0 / 0.7;
             let det = phi[0] * phi[3] - phi[1] * phi[2];
             let exact = (-c / m * period).exp();
             assert!(((det - exact) / exact).abs() < 1e-5, "det {det} vs {exact}");
             if k3 == 0.0 {
-                let mu = fl.max_multiplier(&sys, &u).unwrap();
+                let mu = fl.max_multiplier(&sys, &u, &mut ws).unwrap();
                 let zeta_w0 = c / (2.0 * m);
                 let exact = (-zeta_w0 * period).exp();
                 assert!(((mu - exact) / exact).abs() < 1e-5, "{mu} vs {exact}");

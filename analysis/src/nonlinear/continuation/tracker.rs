@@ -240,9 +240,9 @@ impl<'a> Tracker<'a> {
         best
     }
 
-    fn stability(&self, u: &[f64]) -> (Option<bool>, Option<f64>) {
+    fn stability(&mut self, u: &[f64]) -> (Option<bool>, Option<f64>) {
         match &self.floquet {
-            Some(f) => match f.max_multiplier(self.sys, u) {
+            Some(f) => match f.max_multiplier(self.sys, u, &mut self.ws) {
                 Some(mu) => (Some(mu < 1.0), Some(mu)),
                 None => (None, None),
             },
@@ -250,7 +250,7 @@ impl<'a> Tracker<'a> {
         }
     }
 
-    fn raw_point(&self, u: Vec<f64>, peaks: Vec<f64>, it: usize, arclength: f64) -> RawPoint {
+    fn raw_point(&mut self, u: Vec<f64>, peaks: Vec<f64>, it: usize, arclength: f64) -> RawPoint {
         let (stable, mu) = self.stability(&u);
         RawPoint {
             u,
