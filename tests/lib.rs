@@ -31,7 +31,9 @@ impl TestApp {
         cfg.queue.poll_ms = 20;
         cfg.queue.rescue_ms = 200;
         configure(&mut cfg);
-        let app = server::Application::build(cfg).await.expect("server builds");
+        let app = server::Application::build(cfg)
+            .await
+            .expect("server builds");
         let base = format!("http://127.0.0.1:{}", app.port());
         let store = app.store().clone();
         let (tx, rx) = tokio::sync::oneshot::channel::<()>();
@@ -66,7 +68,11 @@ impl TestApp {
     }
 
     pub async fn get(&self, path: &str) -> reqwest::Response {
-        self.client.get(self.url(path)).send().await.expect("request")
+        self.client
+            .get(self.url(path))
+            .send()
+            .await
+            .expect("request")
     }
 
     /// POST and expect `status`; returns the JSON body.
@@ -89,19 +95,30 @@ impl TestApp {
     /// Polls `GET /api/v1/jobs/{id}` until the job is terminal.
     pub async fn wait_job(&self, id: &str, timeout: Duration) -> Value {
         self.wait_job_until(id, timeout, |j| {
-            matches!(j["status"].as_str(), Some("succeeded" | "failed" | "cancelled"))
+            matches!(
+                j["status"].as_str(),
+                Some("succeeded" | "failed" | "cancelled")
+            )
         })
         .await
     }
 
-    pub async fn wait_job_until(&self, id: &str, timeout: Duration, done: impl Fn(&Value) -> bool) -> Value {
+    pub async fn wait_job_until(
+        &self,
+        id: &str,
+        timeout: Duration,
+        done: impl Fn(&Value) -> bool,
+    ) -> Value {
         let start = Instant::now();
         loop {
             let j = self.get_json(&format!("/api/v1/jobs/{id}")).await;
             if done(&j) {
                 return j;
             }
-            assert!(start.elapsed() < timeout, "job {id} not done within {timeout:?}: {j}");
+            assert!(
+                start.elapsed() < timeout,
+                "job {id} not done within {timeout:?}: {j}"
+            );
             tokio::time::sleep(Duration::from_millis(20)).await;
         }
     }
@@ -140,8 +157,22 @@ pub struct WorkerProcess {
 impl WorkerProcess {
     pub fn spawn(db_url: &str, id: &str, slots: usize, extra: &[&str]) -> WorkerProcess {
         let child = Command::new(worker_bin())
-            .args(["--database-url", db_url, "--workers", &slots.to_string(), "--worker-id", id])
-            .args(["--poll-ms", "20", "--rescue-ms", "200", "--retry-backoff-ms", "50"])
+            .args([
+                "--database-url",
+                db_url,
+                "--workers",
+                &slots.to_string(),
+                "--worker-id",
+                id,
+            ])
+            .args([
+                "--poll-ms",
+                "20",
+                "--rescue-ms",
+                "200",
+                "--retry-backoff-ms",
+                "50",
+            ])
             .args(extra)
             .env("DECKVIB_LOG", "warn")
             .stdin(Stdio::null())
@@ -180,9 +211,7 @@ impl Drop for WorkerProcess {
 
 /// The minimal valid cabin of the brief, with a chosen mass.
 pub fn cabin(mass_kg: f64) -> Value {
-    let mount = |name: &str, x: f64, y: f64| {
-        json!({"name": name, "position_m": [x, y, 0.0], "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05})
-    };
+    let mount = |name: &str, x: f64, y: f64| json!({"name": name, "position_m": [x, y, 0.0], "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05});
     json!({
         "mass_kg": mass_kg,
         "cog_m": [0.0, 0.0, 1.2],
@@ -192,11 +221,21 @@ pub fn cabin(mass_kg: f64) -> Value {
     })
 }
 
-/// A real, long analysis: transmissibility over the largest grid the analysis accepts.
-pub fn long_transmissibility(mass_kg: f64) -> Value {
-    json!({"kind": "transmissibility", "input": {
-        "cabin": cabin(mass_kg),
-        "frequencies_hz": {"start": 0.1, "stop": 100.0, "points": 20000, "spacing": "log"}
+/// A real, long analysis (seconds): the 6-DOF nonlinear transmissibility of a cabin on NSM
+/// mounts by time integration, progress reported per frequency point.
+pub fn long_analysis(mass_kg: f64) -> Value {
+    let k = (2.0 * std::f64::consts::PI).powi(2) * 1000.0;
+    let nsm = json!({"main_stiffness_n_per_m": 2.0 * k, "secondary_stiffness_n_per_m": k * 0.3 / 2.0 / 0.1,
+                     "bar_length_m": 0.3, "preload_compression_m": 0.1});
+    let mount = |name: &str, x: f64, y: f64| json!({"name": name, "position_m": [x, y, 0.0], "stiffness_n_per_m": [k, k, 0.0], "damping_ratio": 0.03, "nsm": nsm});
+    json!({"kind": "nonlinear_transmissibility", "input": {
+        "cabin": {"mass_kg": mass_kg, "cog_m": [0.0, 0.0, 1.2], "box_m": [3.0, 2.5, 2.4],
+                  "mounts": [mount("fl", 1.2, 1.0), mount("fr", 1.2, -1.0), mount("al", -1.2, 1.0), mount("ar", -1.2, -1.0)],
+                  "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]}]},
+        "base_direction": "heave",
+        "frequencies_hz": {"start": 0.2, "stop": 10.0, "points": 400},
+        "sweep": "up",
+        "method": "time_domain"
     }})
 }
 

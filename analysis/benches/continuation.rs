@@ -74,7 +74,12 @@ fn cabin() -> Cabin6 {
     let mut k_lin = Mat6::zeros();
     let mut damping = Mat6::zeros();
     let mut elements = Vec::new();
-    for (name, sx, sy) in [("fp", 1.0, 1.0), ("fs", 1.0, -1.0), ("ap", -1.0, 1.0), ("as", -1.0, -1.0)] {
+    for (name, sx, sy) in [
+        ("fp", 1.0, 1.0),
+        ("fs", 1.0, -1.0),
+        ("ap", -1.0, 1.0),
+        ("as", -1.0, -1.0),
+    ] {
         let r = Vector3::new(sx * lx / 2.0, sy * ly / 2.0, -lz / 2.0);
         let t = point_transform(&r);
         k_lin += t.transpose() * Matrix3::from_diagonal(&Vector3::new(k_h, k_h, 0.0)) * t;
@@ -108,15 +113,18 @@ fn bench(c: &mut Criterion) {
     };
     for a in [0.005, 0.010] {
         let curve = curve_1dof(&osc, a, 0.2, 10.0, &opts);
+        let iters: usize = curve.diagnostics.iter().map(|d| d.newton_iterations).sum();
         eprintln!(
-            "1-DOF NSM A = {a} m: {:?}, {} points, {} folds",
+            "1-DOF NSM A = {a} m: {:?}, {} points, {} folds, {:.2} Newton iterations per point",
             curve.outcome,
             curve.points.len(),
-            curve.folds.len()
+            curve.folds.len(),
+            iters as f64 / curve.points.len() as f64
         );
-        c.bench_function(&format!("continuation_1dof_nsm_{}mm_0.2-10Hz", a * 1e3), |b| {
-            b.iter(|| curve_1dof(black_box(&osc), a, 0.2, 10.0, &opts))
-        });
+        c.bench_function(
+            &format!("continuation_1dof_nsm_{}mm_0.2-10Hz", a * 1e3),
+            |b| b.iter(|| curve_1dof(black_box(&osc), a, 0.2, 10.0, &opts)),
+        );
     }
     let duff = Oscillator1 {
         mass_kg: 1000.0,
@@ -128,6 +136,13 @@ fn bench(c: &mut Criterion) {
         stroke_limit_m: 10.0,
         end_stop: None,
     };
+    let o = ContinuationOptions {
+        stability: false,
+        ..opts.clone()
+    };
+    c.bench_function("continuation_1dof_nsm_10mm_0.2-10Hz_no_stability", |b| {
+        b.iter(|| curve_1dof(black_box(&osc), 0.010, 0.2, 10.0, &o))
+    });
     c.bench_function("continuation_1dof_duffing_0.2-10Hz", |b| {
         b.iter(|| curve_1dof(black_box(&duff), 0.01, 0.2, 10.0, &opts))
     });
@@ -143,6 +158,17 @@ fn bench(c: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("heave_5mm_0.2-10Hz", |b| {
         b.iter(|| curve_6dof(black_box(&cab), 2, 0.005, 0.2, 10.0, &opts))
+    });
+    let curve10 = curve_6dof(&cab, 2, 0.010, 0.2, 10.0, &opts);
+    eprintln!(
+        "6-DOF heave A = 10 mm: {:?}, {} points, {} folds, {} bifurcations",
+        curve10.outcome,
+        curve10.points.len(),
+        curve10.folds.len(),
+        curve10.bifurcations.len()
+    );
+    g.bench_function("heave_10mm_0.2-10Hz", |b| {
+        b.iter(|| curve_6dof(black_box(&cab), 2, 0.010, 0.2, 10.0, &opts))
     });
     g.bench_function("heave_5mm_0.2-10Hz_no_stability", |b| {
         let o = ContinuationOptions {

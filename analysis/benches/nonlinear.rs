@@ -11,7 +11,9 @@ use std::f64::consts::TAU;
 use std::hint::black_box;
 use std::sync::Arc;
 
-use analysis::nonlinear::time_domain::{oscillator_with_damping_ratio, sweep_1dof, SweepDirection, TimeDomainOptions};
+use analysis::nonlinear::time_domain::{
+    oscillator_with_damping_ratio, sweep_1dof, SweepDirection, TimeDomainOptions,
+};
 use analysis::nsm::SpringPreloadedNsm;
 use analysis::{run, Kind, NoControl};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -64,18 +66,39 @@ fn bench(c: &mut Criterion) {
         b.iter(|| run(Kind::NonlinearTransmissibility, black_box(&job), &NoControl).unwrap())
     });
     let osc = oscillator_with_damping_ratio(1000.0, Arc::new(nsm()), 0.03, 0.285);
-    let f: Vec<f64> = (0..200).map(|i| 0.2 * 50f64.powf(i as f64 / 199.0)).collect();
+    let f: Vec<f64> = (0..200)
+        .map(|i| 0.2 * 50f64.powf(i as f64 / 199.0))
+        .collect();
     g.bench_function("1dof_one_curve_200f_10mm_up_serial", |b| {
-        b.iter(|| sweep_1dof(&osc, 0.01, black_box(&f), SweepDirection::Up, &TimeDomainOptions::default(), &NoControl).unwrap())
+        b.iter(|| {
+            sweep_1dof(
+                &osc,
+                0.01,
+                black_box(&f),
+                SweepDirection::Up,
+                &TimeDomainOptions::default(),
+                &NoControl,
+            )
+            .unwrap()
+        })
     });
     let job6 = cabin_job();
     g.bench_function("6dof_heave_job_100f_x3A_up", |b| {
-        b.iter(|| run(Kind::NonlinearTransmissibility, black_box(&job6), &NoControl).unwrap())
+        b.iter(|| {
+            run(
+                Kind::NonlinearTransmissibility,
+                black_box(&job6),
+                &NoControl,
+            )
+            .unwrap()
+        })
     });
     g.finish();
     let sizing = json!({"mass_kg": 5.0, "target_frequency_hz": 1.0, "main_stiffness_n_per_m": 450.0,
                         "bar_length_m": 0.1, "secondary_stiffness_n_per_m": 2000.0, "stroke_m": 0.03});
-    c.bench_function("nsm_sizing_report", |b| b.iter(|| run(Kind::NsmSizing, black_box(&sizing), &NoControl).unwrap()));
+    c.bench_function("nsm_sizing_report", |b| {
+        b.iter(|| run(Kind::NsmSizing, black_box(&sizing), &NoControl).unwrap())
+    });
 }
 
 criterion_group!(benches, bench);

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use analysis::dof::{point_transform, Mat6, Vec6};
 use analysis::nonlinear::continuation::{
-    curve_1dof, curve_6dof, ContinuationCurve, ContinuationOptions, CurveOutcome,
+    curve_1dof, curve_6dof, BifurcationKind, ContinuationCurve, ContinuationOptions, CurveOutcome,
 };
 use analysis::nonlinear::model::{
     Cabin6, DuffingSpring, EndStop, LinearSpring, Oscillator1, PointOutcome, Restoring,
@@ -113,28 +113,48 @@ fn linear_limit_matches_closed_form_transmissibility() {
     let lin = Oscillator1 {
         mass_kg: MASS_KG,
         damping_n_s_per_m: c,
-        element: Arc::new(LinearSpring { stiffness_n_per_m: k }),
+        element: Arc::new(LinearSpring {
+            stiffness_n_per_m: k,
+        }),
         stroke_limit_m: 1.0,
         end_stop: None,
     };
     let nsm = TestNsm::thesis_like();
     let small = nsm_oscillator(None);
-    for (osc, a, k_lin, label) in [(&lin, 0.01, k, "linear spring"), (&small, 1e-5, nsm.k0(), "NSM, A = 10 µm")] {
+    for (osc, a, k_lin, label) in [
+        (&lin, 0.01, k, "linear spring"),
+        (&small, 1e-5, nsm.k0(), "NSM, A = 10 µm"),
+    ] {
         let curve = curve_1dof(osc, a, 0.2, 10.0, &opts);
         assert_eq!(curve.outcome, CurveOutcome::Completed, "{label}");
-        assert!(curve.folds.is_empty(), "{label}: a linear curve has no folds");
+        assert!(
+            curve.folds.is_empty(),
+            "{label}: a linear curve has no folds"
+        );
         let mut worst = 0.0_f64;
         for (f, t) in converged_values(&curve) {
             let exact = linear_t(MASS_KG, c, k_lin, f);
             worst = worst.max((t - exact).abs() / exact);
         }
         let stable = curve.points.iter().all(|p| p.stable == Some(true));
-        println!("{label}: {} points, worst relative error {worst:.2e}", curve.points.len());
+        println!(
+            "{label}: {} points, worst relative error {worst:.2e}",
+            curve.points.len()
+        );
         assert!(worst < 5e-3, "{label}: worst {worst}");
-        assert!(worst < 2e-4, "{label}: expected sampling-limited agreement, got {worst}");
-        assert!(stable, "{label}: the linear damped oscillator is stable everywhere");
+        assert!(
+            worst < 2e-4,
+            "{label}: expected sampling-limited agreement, got {worst}"
+        );
+        assert!(
+            stable,
+            "{label}: the linear damped oscillator is stable everywhere"
+        );
         let last = curve.points.last().unwrap();
-        assert!((last.frequency_hz - 10.0).abs() < 1e-9 && (curve.points[0].frequency_hz - 0.2).abs() < 1e-9);
+        assert!(
+            (last.frequency_hz - 10.0).abs() < 1e-9
+                && (curve.points[0].frequency_hz - 0.2).abs() < 1e-9
+        );
     }
 }
 
@@ -207,9 +227,20 @@ fn first_harmonic(curve: &ContinuationCurve, i: usize) -> f64 {
 #[test]
 fn duffing_backbone_and_jumps_match_first_order_harmonic_balance() {
     let d = duffing_case();
-    let curve = curve_1dof(&duffing_oscillator(&d), d.a_base, 0.2, 10.0, &ContinuationOptions::default());
+    let curve = curve_1dof(
+        &duffing_oscillator(&d),
+        d.a_base,
+        0.2,
+        10.0,
+        &ContinuationOptions::default(),
+    );
     assert_eq!(curve.outcome, CurveOutcome::Completed);
-    assert_eq!(curve.folds.len(), 2, "a hardening Duffing curve has two folds: {:?}", curve.folds);
+    assert_eq!(
+        curve.folds.len(),
+        2,
+        "a hardening Duffing curve has two folds: {:?}",
+        curve.folds
+    );
     // Analytic: the peak a_max is where the two roots merge; along w+(a) for a < a_max the
     // jump-down fold is the local maximum of Ω, the jump-up fold the local minimum.
     let (mut lo, mut hi) = (1e-4, 10.0);
@@ -228,7 +259,9 @@ fn duffing_backbone_and_jumps_match_first_order_harmonic_balance() {
     let mut rising = true;
     for i in 1..n {
         let a = a_max * (1.0 - i as f64 / n as f64);
-        let Some((_, wp)) = duffing_hb1_roots(d.m, d.c, d.k, d.k3, d.a_base, a) else { continue };
+        let Some((_, wp)) = duffing_hb1_roots(d.m, d.c, d.k, d.k3, d.a_base, a) else {
+            continue;
+        };
         let f = wp.sqrt() / TAU;
         if prev.is_finite() {
             if rising && f < prev {
@@ -278,7 +311,10 @@ fn duffing_backbone_and_jumps_match_first_order_harmonic_balance() {
         // Stable branches away from the folds (2 % in frequency): at a fold the amplitude
         // goes like √(f_fold − f), so the 0.3 % fold shift of the higher harmonics is
         // amplified without bound there — the folds themselves are compared above.
-        let near_fold = curve.folds.iter().any(|fo| (p.frequency_hz / fo.frequency_hz - 1.0).abs() < 0.02);
+        let near_fold = curve
+            .folds
+            .iter()
+            .any(|fo| (p.frequency_hz / fo.frequency_hz - 1.0).abs() < 0.02);
         if p.stable != Some(true) || near_fold {
             continue;
         }
@@ -314,7 +350,10 @@ fn duffing_backbone_and_jumps_match_first_order_harmonic_balance() {
 #[test]
 fn points_between_folds_are_unstable_and_the_rest_stable() {
     let d = duffing_case();
-    for (osc, a) in [(duffing_oscillator(&d), d.a_base), (nsm_oscillator(None), 0.010)] {
+    for (osc, a) in [
+        (duffing_oscillator(&d), d.a_base),
+        (nsm_oscillator(None), 0.010),
+    ] {
         let curve = curve_1dof(&osc, a, 0.2, 10.0, &ContinuationOptions::default());
         assert_eq!(curve.folds.len(), 2, "{:?}", curve.outcome);
         let f: Vec<f64> = curve.points.iter().map(|p| p.frequency_hz).collect();
@@ -323,11 +362,19 @@ fn points_between_folds_are_unstable_and_the_rest_stable() {
             let st = curve.points[i].stable.expect("stability computed");
             if f[i - 1] > f[i] && f[i] > f[i + 1] {
                 n_back += 1;
-                assert!(!st, "point {i} at {} Hz between the folds is reported stable", f[i]);
+                assert!(
+                    !st,
+                    "point {i} at {} Hz between the folds is reported stable",
+                    f[i]
+                );
                 assert!(f[i] > curve.folds[1].frequency_hz && f[i] < curve.folds[0].frequency_hz);
             } else if f[i - 1] < f[i] && f[i] < f[i + 1] {
                 n_fwd += 1;
-                assert!(st, "point {i} at {} Hz on a forward branch is reported unstable", f[i]);
+                assert!(
+                    st,
+                    "point {i} at {} Hz on a forward branch is reported unstable",
+                    f[i]
+                );
             }
         }
         println!("{n_back} unstable middle-branch points, {n_fwd} stable");
@@ -362,35 +409,46 @@ fn energy_balance_over_a_period() {
                 let mut yd = 0.0;
                 for k in 1..=nh {
                     let kw = k as f64 * w;
-                    yd += -kw * h[2 * k - 1] * (k as f64 * th).sin() + kw * h[2 * k] * (k as f64 * th).cos();
+                    yd += -kw * h[2 * k - 1] * (k as f64 * th).sin()
+                        + kw * h[2 * k] * (k as f64 * th).cos();
                 }
                 diss += osc.damping_n_s_per_m * yd * yd;
                 input += osc.mass_kg * a * w * w * th.sin() * yd;
             }
             worst = worst.max((diss - input).abs() / input.abs());
         }
-        println!("{label}: worst relative energy imbalance {worst:.2e} over {} points", curve.points.len());
+        println!(
+            "{label}: worst relative energy imbalance {worst:.2e} over {} points",
+            curve.points.len()
+        );
         assert!(worst < 1e-8, "{label}: {worst}");
     }
 }
 
 /// Thesis §4.2.3.3 / §4.2.4 trends for the NSM at 5, 10, 25 mm. Reproduced: the peak moves
 /// up in frequency as the amplitude grows, and at 25 mm the resonant branch runs out of
-/// stroke (DESIGN.md). NOT reproduced, and asserted the other way because the physics of
-/// this model says so: the thesis' "amplification below the linear system with the same
-/// damping". With a fixed viscous c the period energy balance bounds the relative first
-/// harmonic by a₁ ≤ m A Ω / c, and the hardening peak sits on that bound at its *higher*
-/// frequency, so the nonlinear peak exceeds the linear one by about f_peak / f₀ (3.4 % at
-/// 5 mm). The thesis' time series probably landed on the lower branch. Tolerances: the bound
-/// is exact (1e-9 slack for round-off); "on the bound" within 2 % (the higher harmonics
-/// and the sampled peak).
+/// stroke (DESIGN.md) with the amplification below the linear peak (0.73 of it here; the
+/// thesis says "about half"). NOT reproduced at 5 and 10 mm, and asserted the other way
+/// because the physics of this model says so: with a fixed viscous c the period energy
+/// balance bounds the relative first harmonic by a₁ ≤ m A Ω / c, and a hardening peak that
+/// does not run out of stroke sits on that bound at its *higher* frequency, so it exceeds
+/// the linear peak by about f_peak / f₀ (+3.4 % at 5 mm, +25.5 % at 10 mm). Tolerances: the
+/// bound is exact (1e-9 slack for round-off); "on the bound" within 2 % (higher harmonics,
+/// sampled peak).
 #[test]
 fn thesis_trends_peak_frequency_rises_and_amplitude_follows_the_damping_bound() {
     let nsm = TestNsm::thesis_like();
     let osc = nsm_oscillator(None);
     let f0 = (nsm.k0() / MASS_KG).sqrt() / TAU;
     let linear_peak = (0..20_000)
-        .map(|i| linear_t(MASS_KG, osc.damping_n_s_per_m, nsm.k0(), 0.5 + i as f64 * 1e-4))
+        .map(|i| {
+            linear_t(
+                MASS_KG,
+                osc.damping_n_s_per_m,
+                nsm.k0(),
+                0.5 + i as f64 * 1e-4,
+            )
+        })
         .fold(0.0, f64::max);
     let mut last_f = 0.0;
     for a in [0.005, 0.010, 0.025] {
@@ -412,7 +470,8 @@ fn thesis_trends_peak_frequency_rises_and_amplitude_follows_the_damping_bound() 
             let bound = MASS_KG * a * TAU * p.frequency_hz / osc.damping_n_s_per_m;
             worst_bound = worst_bound.max(first_harmonic(&curve, i) / bound);
         }
-        let at_peak = first_harmonic(&curve, i_peak) / (MASS_KG * a * TAU * f_peak / osc.damping_n_s_per_m);
+        let at_peak =
+            first_harmonic(&curve, i_peak) / (MASS_KG * a * TAU * f_peak / osc.damping_n_s_per_m);
         println!(
             "A = {a} m: {:?}, {} points, peak T {t_peak:.3} at {f_peak:.4} Hz (linear {linear_peak:.3} at {f0:.4} Hz, ratio {:.4}, f ratio {:.4}), a1/bound max {worst_bound:.6}, at peak {at_peak:.4}, folds {:?}",
             curve.outcome,
@@ -421,13 +480,26 @@ fn thesis_trends_peak_frequency_rises_and_amplitude_follows_the_damping_bound() 
             f_peak / f0,
             curve.folds
         );
-        assert!(f_peak > last_f * 1.01, "peak frequency must grow with amplitude");
-        assert!(worst_bound <= 1.0 + 1e-9, "energy bound violated: {worst_bound}");
+        assert!(
+            f_peak > last_f * 1.01,
+            "peak frequency must grow with amplitude"
+        );
+        assert!(
+            worst_bound <= 1.0 + 1e-9,
+            "energy bound violated: {worst_bound}"
+        );
         if a < 0.02 {
-            assert!(at_peak > 0.98, "the hardening peak sits on the damping bound: {at_peak}");
+            assert!(
+                at_peak > 0.98,
+                "the hardening peak sits on the damping bound: {at_peak}"
+            );
             assert!(t_peak > linear_peak, "so it exceeds the linear peak");
         } else {
-            assert!(matches!(curve.outcome, CurveOutcome::StrokeExceeded { .. }), "25 mm runs out of stroke");
+            assert!(
+                matches!(curve.outcome, CurveOutcome::StrokeExceeded { .. }),
+                "25 mm runs out of stroke"
+            );
+            assert!(t_peak < linear_peak, "stroke-limited: below the linear peak");
         }
         last_f = f_peak;
     }
@@ -455,12 +527,19 @@ fn stroke_limit_ends_the_branch_and_end_stops_carry_it() {
         assert_eq!(p.outcome, PointOutcome::Converged);
         assert!(p.relative_stroke_m.unwrap() < 0.95 * nsm.l);
     }
-    println!("stroke exceeded at {frequency_hz:.4} Hz after {} points", curve.points.len());
+    println!(
+        "stroke exceeded at {frequency_hz:.4} Hz after {} points",
+        curve.points.len()
+    );
     // End stops at 0.9 L, contact 100 k(0), at 25 mm: without them the branch ends at the
     // stroke limit; with them it runs on through the contact (more folds), until the upper
     // branch needs |y| → L — reported as DomainLimit, never as a point beyond L.
     let free = curve_1dof(&nsm_oscillator(None), 0.025, 0.2, 10.0, &opts);
-    let CurveOutcome::StrokeExceeded { frequency_hz: f_free, .. } = free.outcome else {
+    let CurveOutcome::StrokeExceeded {
+        frequency_hz: f_free,
+        ..
+    } = free.outcome
+    else {
         panic!("{:?}", free.outcome)
     };
     let stop = EndStop {
@@ -468,7 +547,11 @@ fn stroke_limit_ends_the_branch_and_end_stops_carry_it() {
         contact_stiffness_n_per_m: 100.0 * nsm.k0(),
     };
     let curve = curve_1dof(&nsm_oscillator(Some(stop)), 0.025, 0.2, 10.0, &opts);
-    let max_stroke = curve.points.iter().map(|p| p.relative_stroke_m.unwrap()).fold(0.0, f64::max);
+    let max_stroke = curve
+        .points
+        .iter()
+        .map(|p| p.relative_stroke_m.unwrap())
+        .fold(0.0, f64::max);
     let f_last = curve.points.last().unwrap().frequency_hz;
     println!(
         "25 mm: free branch stroke-limited at {f_free:.4} Hz; with end stops {:?}, {} points, last {f_last:.4} Hz, max stroke {max_stroke:.5} m, {} folds",
@@ -476,10 +559,26 @@ fn stroke_limit_ends_the_branch_and_end_stops_carry_it() {
         curve.points.len(),
         curve.folds.len()
     );
-    assert!(matches!(curve.outcome, CurveOutcome::Completed | CurveOutcome::DomainLimit { .. }), "{:?}", curve.outcome);
-    assert!(curve.points.iter().all(|p| p.outcome == PointOutcome::Converged));
-    assert!(f_last > f_free, "the stops carry the branch past the free stroke limit");
-    assert!(max_stroke > stop.gap_m && max_stroke < nsm.l, "max stroke {max_stroke}");
+    assert!(
+        matches!(
+            curve.outcome,
+            CurveOutcome::Completed | CurveOutcome::DomainLimit { .. }
+        ),
+        "{:?}",
+        curve.outcome
+    );
+    assert!(curve
+        .points
+        .iter()
+        .all(|p| p.outcome == PointOutcome::Converged));
+    assert!(
+        f_last > f_free,
+        "the stops carry the branch past the free stroke limit"
+    );
+    assert!(
+        max_stroke > stop.gap_m && max_stroke < nsm.l,
+        "max stroke {max_stroke}"
+    );
 }
 
 /// H = 7 (default) against H = 15 on the NSM curve at 10 mm: truncation below 0.1 % in the
@@ -500,9 +599,13 @@ fn harmonic_truncation_is_converged_for_the_nsm() {
     let mut worst = 0.0_f64;
     for (a, b) in c7.folds.iter().zip(&c15.folds) {
         worst = worst.max((a.frequency_hz - b.frequency_hz).abs() / b.frequency_hz);
-        worst = worst.max((a.response_amplitude_m - b.response_amplitude_m).abs() / b.response_amplitude_m);
+        worst = worst
+            .max((a.response_amplitude_m - b.response_amplitude_m).abs() / b.response_amplitude_m);
     }
-    println!("H=7 vs H=15: worst fold difference {worst:.2e}; folds {:?}", c7.folds);
+    println!(
+        "H=7 vs H=15: worst fold difference {worst:.2e}; folds {:?}",
+        c7.folds
+    );
     assert!(worst < 1e-3);
 }
 
@@ -510,23 +613,37 @@ fn harmonic_truncation_is_converged_for_the_nsm() {
 fn invalid_input_is_an_explicit_outcome() {
     let osc = nsm_oscillator(None);
     let opts = ContinuationOptions::default();
-    for (a, f0, f1) in [(0.0, 0.2, 10.0), (0.01, 10.0, 0.2), (f64::NAN, 0.2, 10.0), (0.01, 0.0, 1.0)] {
+    for (a, f0, f1) in [
+        (0.0, 0.2, 10.0),
+        (0.01, 10.0, 0.2),
+        (f64::NAN, 0.2, 10.0),
+        (0.01, 0.0, 1.0),
+    ] {
         let c = curve_1dof(&osc, a, f0, f1, &opts);
-        assert!(matches!(c.outcome, CurveOutcome::InvalidInput { .. }), "{a} {f0} {f1}");
+        assert!(
+            matches!(c.outcome, CurveOutcome::InvalidInput { .. }),
+            "{a} {f0} {f1}"
+        );
         assert!(c.points.is_empty());
     }
     let bad = ContinuationOptions {
         harmonics: 0,
         ..opts.clone()
     };
-    assert!(matches!(curve_1dof(&osc, 0.01, 0.2, 10.0, &bad).outcome, CurveOutcome::InvalidInput { .. }));
+    assert!(matches!(
+        curve_1dof(&osc, 0.01, 0.2, 10.0, &bad).outcome,
+        CurveOutcome::InvalidInput { .. }
+    ));
 }
 
 #[test]
 fn curves_are_deterministic() {
     let osc = nsm_oscillator(None);
     let opts = ContinuationOptions::default();
-    assert_eq!(curve_1dof(&osc, 0.01, 0.2, 10.0, &opts), curve_1dof(&osc, 0.01, 0.2, 10.0, &opts));
+    assert_eq!(
+        curve_1dof(&osc, 0.01, 0.2, 10.0, &opts),
+        curve_1dof(&osc, 0.01, 0.2, 10.0, &opts)
+    );
 }
 
 // ---------------------------------------------------------------- 6 DOF
@@ -559,7 +676,12 @@ fn box_cabin() -> BoxCabin {
     let mut damping = Mat6::zeros();
     let mut elements = Vec::new();
     let mut points = Vec::new();
-    for (name, sx, sy) in [("fore_port", 1.0, 1.0), ("fore_stbd", 1.0, -1.0), ("aft_port", -1.0, 1.0), ("aft_stbd", -1.0, -1.0)] {
+    for (name, sx, sy) in [
+        ("fore_port", 1.0, 1.0),
+        ("fore_stbd", 1.0, -1.0),
+        ("aft_port", -1.0, 1.0),
+        ("aft_stbd", -1.0, -1.0),
+    ] {
         let r = Vector3::new(sx * lx / 2.0, sy * ly / 2.0, -lz / 2.0);
         let t = point_transform(&r);
         k_lin += t.transpose() * Matrix3::from_diagonal(&Vector3::new(k_h, k_h, 0.0)) * t;
@@ -609,7 +731,12 @@ fn six_dof_heave_small_amplitude_matches_linear_transmissibility() {
     assert_eq!(curve.outcome, CurveOutcome::Completed);
     let mut worst = 0.0_f64;
     for p in &curve.points {
-        let h = linear_h(&bc.cabin.mass, &bc.cabin.damping, &bc.k_total, p.frequency_hz);
+        let h = linear_h(
+            &bc.cabin.mass,
+            &bc.cabin.damping,
+            &bc.k_total,
+            p.frequency_hz,
+        );
         let t = p.transmissibility.unwrap();
         for dof in 0..6 {
             let exact = h[(dof, 2)].norm();
@@ -627,29 +754,78 @@ fn six_dof_heave_small_amplitude_matches_linear_transmissibility() {
             assert!((pk[2] - t[2] * a).abs() < 1e-9 * (1.0 + t[2] * a) + 1e-12);
         }
     }
-    println!("6 DOF heave, A = 10 µm: {} points, worst relative error {worst:.2e}", curve.points.len());
+    println!(
+        "6 DOF heave, A = 10 µm: {} points, worst relative error {worst:.2e}",
+        curve.points.len()
+    );
     assert!(worst < 5e-3);
 }
 
-/// Larger heave amplitude: the 6-DOF heave curve of the symmetric cabin equals the 1-DOF
-/// curve of one mount (m/4 per NSM) — the same physics by a different assembly — to 1e-6
-/// in the fold frequencies; stroke limits are flagged with the mount.
+/// Larger heave amplitude (10 mm, two folds): the 6-DOF heave response of the symmetric
+/// cabin equals the 1-DOF curve of one mount (m/4 per NSM) — the same physics by a
+/// different assembly (6×6 matrices, four elements through t_z) — to 1e-6 in the fold
+/// frequencies and amplitudes (both are refined to |τ_f| < 1e-10, so only round-off and the
+/// continuation path differ). Stability differs where it should: the 12×12 monodromy also
+/// sees the rocking modes. Stroke limits are flagged with the mount.
 #[test]
 fn six_dof_heave_reduces_to_the_one_dof_isolator() {
     let bc = box_cabin();
     let opts = ContinuationOptions::default();
-    let c6 = curve_6dof(&bc.cabin, 2, 0.005, 0.2, 10.0, &opts);
-    let c1 = curve_1dof(&nsm_oscillator(None), 0.005, 0.2, 10.0, &opts);
+    let c6 = curve_6dof(&bc.cabin, 2, 0.010, 0.2, 10.0, &opts);
+    let c1 = curve_1dof(&nsm_oscillator(None), 0.010, 0.2, 10.0, &opts);
     assert_eq!(c6.outcome, CurveOutcome::Completed);
+    assert_eq!(c6.folds.len(), 2);
     assert_eq!(c6.folds.len(), c1.folds.len());
+    // Same frequency sequence (same path), and every heave instability of the 1-DOF model
+    // is one of the cabin too.
+    assert_eq!(c6.points.len(), c1.points.len());
+    for (a, b) in c6.points.iter().zip(&c1.points) {
+        assert!((a.frequency_hz - b.frequency_hz).abs() < 1e-9 * b.frequency_hz);
+        if b.stable == Some(false) {
+            assert_eq!(a.stable, Some(false), "at {} Hz", b.frequency_hz);
+        }
+    }
+    // The cabin has one more instability: before its fold the upper heave branch loses
+    // stability to rocking (roll/pitch, driven parametrically by the NSM stiffness that the
+    // heave motion modulates). The critical multipliers are a complex pair near −1 (measured
+    // −1.0014 ± 0.076i at the first unstable point), so the kind is Neimark–Sacker; the
+    // multiplier is independent of the RK4 step count (1e-6 at 40 vs 200 steps per natural
+    // period, measured) and the growth is confirmed by direct integration below.
+    println!("6 DOF heave 10 mm: bifurcations {:?}", c6.bifurcations);
+    assert!(c1.bifurcations.is_empty());
+    assert_eq!(c6.bifurcations.len(), 1);
+    let bp = &c6.bifurcations[0];
+    assert_eq!(bp.kind, BifurcationKind::NeimarkSacker);
+    assert!(!bp.becomes_stable);
+    assert!(
+        bp.frequency_hz > c6.folds[1].frequency_hz && bp.frequency_hz < c6.folds[0].frequency_hz
+    );
+    // Lock the rocking DOFs (roll/pitch stiffness ×~100, modes near 8 Hz, far from the
+    // parametric resonance) and the cabin's stability is the 1-DOF one point by point.
+    let mut stiff = bc.cabin.clone();
+    stiff.linear_stiffness[(3, 3)] += 1e7;
+    stiff.linear_stiffness[(4, 4)] += 1e7;
+    let c6s = curve_6dof(&stiff, 2, 0.010, 0.2, 10.0, &opts);
+    assert!(c6s.bifurcations.is_empty(), "{:?}", c6s.bifurcations);
+    for (a, b) in c6s.points.iter().zip(&c1.points) {
+        assert_eq!(a.stable, b.stable, "locked rocking, {} Hz", b.frequency_hz);
+    }
     for (a, b) in c6.folds.iter().zip(&c1.folds) {
-        assert!((a.frequency_hz - b.frequency_hz).abs() < 1e-6 * b.frequency_hz, "{a:?} vs {b:?}");
-        assert!((a.response_amplitude_m - b.response_amplitude_m).abs() < 1e-6 * b.response_amplitude_m);
+        assert!(
+            (a.frequency_hz - b.frequency_hz).abs() < 1e-6 * b.frequency_hz,
+            "{a:?} vs {b:?}"
+        );
+        assert!(
+            (a.response_amplitude_m - b.response_amplitude_m).abs() < 1e-6 * b.response_amplitude_m
+        );
     }
     // Stroke exceedance names a mount.
     let big = curve_6dof(&bc.cabin, 2, 0.05, 0.2, 10.0, &opts);
     match &big.outcome {
-        CurveOutcome::StrokeExceeded { mount: Some(m), frequency_hz } => {
+        CurveOutcome::StrokeExceeded {
+            mount: Some(m),
+            frequency_hz,
+        } => {
             let last = big.points.last().unwrap();
             assert_eq!(last.outcome, PointOutcome::StrokeExceeded);
             assert!(last.transmissibility.is_none());
@@ -671,13 +847,115 @@ fn six_dof_surge_matches_linear_at_small_amplitude() {
     assert_eq!(curve.outcome, CurveOutcome::Completed);
     let mut worst = 0.0_f64;
     for p in &curve.points {
-        let h = linear_h(&bc.cabin.mass, &bc.cabin.damping, &bc.k_total, p.frequency_hz);
+        let h = linear_h(
+            &bc.cabin.mass,
+            &bc.cabin.damping,
+            &bc.k_total,
+            p.frequency_hz,
+        );
         let t = p.transmissibility.unwrap();
         for dof in [0, 4] {
             let exact = h[(dof, 0)].norm();
             worst = worst.max((t[dof] - exact).abs() / exact);
         }
     }
-    println!("6 DOF surge, A = 10 µm: {} points, worst relative error {worst:.2e}", curve.points.len());
+    println!(
+        "6 DOF surge, A = 10 µm: {} points, worst relative error {worst:.2e}",
+        curve.points.len()
+    );
     assert!(worst < 5e-3);
+}
+
+/// Direct check of the 6-DOF Floquet result with the full nonlinear equations: start on the
+/// HB orbit plus a 1e-7 rad roll/pitch perturbation, integrate 250 periods (RK4, 400 steps
+/// per period — independent of the monodromy code; growth stays < 1e-3 rad, linear regime),
+/// and compare the rocking envelope's growth per period with the largest multiplier.
+/// Tolerance 1 % on the per-period rate: the envelope is read from window maxima, which
+/// converge to |μ| only as the dominant pair takes over.
+#[test]
+fn six_dof_rocking_instability_is_confirmed_by_direct_integration() {
+    let bc = box_cabin();
+    let a = 0.010;
+    let curve = curve_6dof(&bc.cabin, 2, a, 0.2, 10.0, &ContinuationOptions::default());
+    let minv = bc.cabin.mass.try_inverse().unwrap();
+    let mut checked = 0;
+    for (p, dg) in curve.points.iter().zip(&curve.diagnostics) {
+        let mu = dg.floquet_multiplier_max.unwrap();
+        // One clearly unstable and one clearly stable point on the upper branch.
+        let f = p.frequency_hz;
+        let want =
+            (mu > 1.02 && checked == 0) || (mu < 0.99 && mu > 0.95 && f > 1.13 && checked == 1);
+        if !want {
+            continue;
+        }
+        let w = TAU * f;
+        let h = &dg.harmonics_m;
+        let nc = h.len() / 6;
+        let nh = (nc - 1) / 2;
+        let mut y = Vec6::zeros();
+        let mut v = Vec6::zeros();
+        for i in 0..6 {
+            let c = &h[i * nc..(i + 1) * nc];
+            y[i] = c[0] + (1..=nh).map(|k| c[2 * k - 1]).sum::<f64>();
+            v[i] = (1..=nh).map(|k| k as f64 * w * c[2 * k]).sum::<f64>();
+        }
+        y[3] += 1e-7;
+        y[4] += 1e-7;
+        let force = |t: f64, y: &Vec6, v: &Vec6| -> Vec6 {
+            let mut fnl = Vec6::zeros();
+            for e in &bc.cabin.vertical_elements {
+                fnl += e.t_z * e.element.force_n(e.t_z.dot(y)).unwrap();
+            }
+            let mut f_base = Vec6::zeros();
+            f_base[2] = 4000.0 * a * w * w * (w * t).sin();
+            minv * (f_base - bc.cabin.damping * v - bc.cabin.linear_stiffness * y - fnl)
+        };
+        let steps = 400;
+        let dt = 1.0 / f / steps as f64;
+        let mut rock = Vec::new();
+        let mut t = 0.0;
+        for _period in 0..250 {
+            let mut peak = 0.0_f64;
+            for _ in 0..steps {
+                let (k1y, k1v) = (v, force(t, &y, &v));
+                let (k2y, k2v) = (
+                    v + k1v * (dt / 2.0),
+                    force(
+                        t + dt / 2.0,
+                        &(y + k1y * (dt / 2.0)),
+                        &(v + k1v * (dt / 2.0)),
+                    ),
+                );
+                let (k3y, k3v) = (
+                    v + k2v * (dt / 2.0),
+                    force(
+                        t + dt / 2.0,
+                        &(y + k2y * (dt / 2.0)),
+                        &(v + k2v * (dt / 2.0)),
+                    ),
+                );
+                let (k4y, k4v) = (
+                    v + k3v * dt,
+                    force(t + dt, &(y + k3y * dt), &(v + k3v * dt)),
+                );
+                y += (k1y + (k2y + k3y) * 2.0 + k4y) * (dt / 6.0);
+                v += (k1v + (k2v + k3v) * 2.0 + k4v) * (dt / 6.0);
+                t += dt;
+                peak = peak.max(y[3].abs() + y[4].abs());
+            }
+            rock.push(peak);
+        }
+        // The critical pair is complex (arg ≈ π ± 0.076): the per-period peak beats with a
+        // period of ~83 periods, so compare envelope maxima over two successive 83-period
+        // windows once the other modes have decayed.
+        let env = |r: std::ops::Range<usize>| rock[r].iter().copied().fold(0.0, f64::max);
+        let rate = (env(167..250) / env(84..167)).powf(1.0 / 83.0);
+        println!("{f:.4} Hz: |μ|max {mu:.5}, rocking growth per period {rate:.5} (first {:.2e}, last {:.2e})", rock[0], rock[249]);
+        assert!((rate - mu).abs() < 0.01 * mu, "{rate} vs {mu}");
+        checked += 1;
+        if checked == 2 {
+            break;
+        }
+    }
+    assert_eq!(checked, 2);
 }

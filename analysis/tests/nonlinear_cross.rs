@@ -7,7 +7,9 @@
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
-use analysis::nonlinear::continuation::{curve_1dof, ContinuationCurve, ContinuationOptions, CurveOutcome};
+use analysis::nonlinear::continuation::{
+    curve_1dof, ContinuationCurve, ContinuationOptions, CurveOutcome,
+};
 use analysis::nonlinear::model::{Oscillator1, PointOutcome};
 use analysis::nonlinear::time_domain::{sweep_1dof, SweepDirection, TimeDomainOptions};
 use analysis::nsm::SpringPreloadedNsm;
@@ -43,7 +45,10 @@ fn stable_values_at(curve: &ContinuationCurve, f_hz: f64) -> Vec<f64> {
             if p.stable != Some(true) || q.stable != Some(true) {
                 return None;
             }
-            let (fa, fb) = (p.frequency_hz.min(q.frequency_hz), p.frequency_hz.max(q.frequency_hz));
+            let (fa, fb) = (
+                p.frequency_hz.min(q.frequency_hz),
+                p.frequency_hz.max(q.frequency_hz),
+            );
             if f_hz < fa || f_hz > fb || fb == fa {
                 return None;
             }
@@ -67,14 +72,20 @@ fn continuation_and_time_domain_agree_on_stable_branches() {
     assert_eq!(curve.folds.len(), 2);
     let (f_down, f_up) = (curve.folds[0].frequency_hz, curve.folds[1].frequency_hz);
     // Frequencies across the resonance and the hysteresis band, plus the isolation tail.
-    let mut freqs: Vec<f64> = (0..36).map(|i| 0.5 + 0.05 * i as f64).chain([3.0, 5.0, 8.0]).collect();
+    let mut freqs: Vec<f64> = (0..36)
+        .map(|i| 0.5 + 0.05 * i as f64)
+        .chain([3.0, 5.0, 8.0])
+        .collect();
     freqs.extend((0..14).map(|i| 1.105 + 0.01 * i as f64));
     freqs.sort_by(f64::total_cmp);
     let td = TimeDomainOptions::default();
     let mut worst = 0.0_f64;
     let mut compared = 0;
     let mut in_band = [0usize; 2];
-    for (k, dir) in [SweepDirection::Up, SweepDirection::Down].into_iter().enumerate() {
+    for (k, dir) in [SweepDirection::Up, SweepDirection::Down]
+        .into_iter()
+        .enumerate()
+    {
         let pts = sweep_1dof(&osc, a, &freqs, dir, &td, &NoControl).expect("time-domain sweep");
         for p in pts {
             if p.outcome != PointOutcome::Converged {
@@ -92,7 +103,10 @@ fn continuation_and_time_domain_agree_on_stable_branches() {
                 .iter()
                 .map(|t| (t - t_td).abs() / t)
                 .fold(f64::INFINITY, f64::min);
-            assert!(best.is_finite(), "{dir:?} {f} Hz: no stable continuation branch");
+            assert!(
+                best.is_finite(),
+                "{dir:?} {f} Hz: no stable continuation branch"
+            );
             if cands.len() > 1 {
                 // Inside the band the up-sweep must sit on the upper (resonant) branch and
                 // the down-sweep on the lower one.
@@ -100,7 +114,11 @@ fn continuation_and_time_domain_agree_on_stable_branches() {
                 let hi = cands.iter().copied().fold(f64::MIN, f64::max);
                 let lo = cands.iter().copied().fold(f64::MAX, f64::min);
                 let on_upper = (t_td - hi).abs() < (t_td - lo).abs();
-                assert_eq!(on_upper, dir == SweepDirection::Up, "{dir:?} at {f} Hz: T {t_td}, branches {cands:?}");
+                assert_eq!(
+                    on_upper,
+                    dir == SweepDirection::Up,
+                    "{dir:?} at {f} Hz: T {t_td}, branches {cands:?}"
+                );
             }
             worst = worst.max(best);
             compared += 1;
@@ -110,6 +128,9 @@ fn continuation_and_time_domain_agree_on_stable_branches() {
         "folds {f_up:.4}/{f_down:.4} Hz; {compared} time-domain points compared ({} up, {} down inside the hysteresis band); worst relative difference {worst:.2e}",
         in_band[0], in_band[1]
     );
-    assert!(in_band[0] > 0 && in_band[1] > 0, "both sweeps must cross the two-branch band");
+    assert!(
+        in_band[0] > 0 && in_band[1] > 0,
+        "both sweeps must cross the two-branch band"
+    );
     assert!(worst < 0.01);
 }

@@ -14,7 +14,9 @@ use analysis::{run, AnalysisError, Control, Kind, NoControl};
 use serde_json::{json, Value};
 
 fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64)).collect()
+    (0..n)
+        .map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64))
+        .collect()
 }
 
 /// |H| = √((1 + (2ζr)²) / ((1 − r²)² + (2ζr)²)), thesis eq. 27.
@@ -49,11 +51,23 @@ fn worst_vs_linear(pts: &[CurvePoint], f0_hz: f64, zeta: f64) -> f64 {
 /// solver's own error (steady tolerance 1e-4, rtol 1e-8, refined peak) is ~1e-4.
 #[test]
 fn linear_limit_k2_zero_matches_sdof_closed_form() {
-    let nsm = SpringPreloadedNsm { secondary_stiffness_n_per_m: 0.0, bar_length_m: 1.0, ..nsm_1hz() };
+    let nsm = SpringPreloadedNsm {
+        secondary_stiffness_n_per_m: 0.0,
+        bar_length_m: 1.0,
+        ..nsm_1hz()
+    };
     let osc = oscillator_with_damping_ratio(1000.0, Arc::new(nsm), 0.03, 0.95);
     let f0 = (nsm.main_stiffness_n_per_m / 1000.0).sqrt() / TAU;
     let f = [0.3, 0.8, 1.2, 1.35, 1.414, 1.5, 1.7, 2.5, 5.0];
-    let pts = sweep_1dof(&osc, 0.005, &f, SweepDirection::Up, &TimeDomainOptions::default(), &NoControl).unwrap();
+    let pts = sweep_1dof(
+        &osc,
+        0.005,
+        &f,
+        SweepDirection::Up,
+        &TimeDomainOptions::default(),
+        &NoControl,
+    )
+    .unwrap();
     let worst = worst_vs_linear(&pts, f0, 0.03);
     println!("k2 = 0: worst relative deviation {worst:.2e}");
     assert!(worst < 5e-3, "{worst}");
@@ -66,12 +80,22 @@ fn linear_limit_small_amplitude_matches_k0_closed_form() {
     let osc = oscillator_with_damping_ratio(1000.0, Arc::new(nsm_1hz()), 0.03, 0.285);
     let f = [0.3, 0.9, 1.0, 1.05, 1.3, 3.0];
     for dir in [SweepDirection::Up, SweepDirection::Down] {
-        let pts = sweep_1dof(&osc, 1e-5, &f, dir, &TimeDomainOptions::default(), &NoControl).unwrap();
+        let pts = sweep_1dof(
+            &osc,
+            1e-5,
+            &f,
+            dir,
+            &TimeDomainOptions::default(),
+            &NoControl,
+        )
+        .unwrap();
         let worst = worst_vs_linear(&pts, 1.0, 0.03);
         println!("A → 0 ({dir:?}): worst relative deviation {worst:.2e}");
         assert!(worst < 5e-3, "{worst}");
         // Points come back in ascending frequency whatever the direction.
-        assert!(pts.windows(2).all(|w| w[0].frequency_hz < w[1].frequency_hz));
+        assert!(pts
+            .windows(2)
+            .all(|w| w[0].frequency_hz < w[1].frequency_hz));
     }
 }
 
@@ -88,11 +112,14 @@ fn hb_frequencies(m: f64, c: f64, k: f64, k3: f64, a: f64, y: f64) -> Vec<f64> {
     if disc < 0.0 || qa <= 0.0 {
         return vec![];
     }
-    [(-qb - disc.sqrt()) / (2.0 * qa), (-qb + disc.sqrt()) / (2.0 * qa)]
-        .into_iter()
-        .filter(|s| *s > 0.0)
-        .map(|s| s.sqrt())
-        .collect()
+    [
+        (-qb - disc.sqrt()) / (2.0 * qa),
+        (-qb + disc.sqrt()) / (2.0 * qa),
+    ]
+    .into_iter()
+    .filter(|s| *s > 0.0)
+    .map(|s| s.sqrt())
+    .collect()
 }
 
 /// Duffing oscillator against first-order harmonic balance: the up-sweep jumps down where the
@@ -109,7 +136,10 @@ fn duffing_jumps_and_backbone_match_harmonic_balance() {
     let osc = Oscillator1 {
         mass_kg: m,
         damping_n_s_per_m: c,
-        element: Arc::new(DuffingSpring { linear_stiffness_n_per_m: k, cubic_stiffness_n_per_m3: k3 }),
+        element: Arc::new(DuffingSpring {
+            linear_stiffness_n_per_m: k,
+            cubic_stiffness_n_per_m3: k3,
+        }),
         stroke_limit_m: 10.0,
         end_stop: None,
     };
@@ -140,7 +170,10 @@ fn duffing_jumps_and_backbone_match_harmonic_balance() {
         }
     }
     let (lower_fold, upper_fold) = (lower_fold.expect("bistable"), upper_fold.expect("bistable"));
-    println!("HB folds: lower {:.4} Hz (Y {:.4} m), upper {:.4} Hz (Y {:.4} m)", lower_fold.1, lower_fold.0, upper_fold.1, upper_fold.0);
+    println!(
+        "HB folds: lower {:.4} Hz (Y {:.4} m), upper {:.4} Hz (Y {:.4} m)",
+        lower_fold.1, lower_fold.0, upper_fold.1, upper_fold.0
+    );
 
     let f = log_grid(0.9, 1.5 * upper_fold.1, 70);
     let opts = TimeDomainOptions::default();
@@ -148,15 +181,28 @@ fn duffing_jumps_and_backbone_match_harmonic_balance() {
     let down = sweep_1dof(&osc, a, &f, SweepDirection::Down, &opts, &NoControl).unwrap();
     let stroke = |p: &CurvePoint| p.relative_stroke_m.unwrap();
     // Up-sweep: last point before the amplitude falls by more than 2×.
-    let j_up = (0..f.len() - 1).find(|&i| stroke(&up[i]) > 2.0 * stroke(&up[i + 1])).expect("up-sweep jumps down");
+    let j_up = (0..f.len() - 1)
+        .find(|&i| stroke(&up[i]) > 2.0 * stroke(&up[i + 1]))
+        .expect("up-sweep jumps down");
     let (fa, fb) = (f[j_up], f[j_up + 1]);
     println!("up-sweep jumps down between {fa:.4} and {fb:.4} Hz");
-    assert!(fa <= upper_fold.1 * 1.01 && fb >= upper_fold.1 * 0.99, "HB fold {} not in [{fa}, {fb}]", upper_fold.1);
+    assert!(
+        fa <= upper_fold.1 * 1.01 && fb >= upper_fold.1 * 0.99,
+        "HB fold {} not in [{fa}, {fb}]",
+        upper_fold.1
+    );
     // Down-sweep: first point (going down) after the amplitude rises by more than 2×.
-    let j_dn = (1..f.len()).rev().find(|&i| stroke(&down[i - 1]) > 2.0 * stroke(&down[i])).expect("down-sweep jumps up");
+    let j_dn = (1..f.len())
+        .rev()
+        .find(|&i| stroke(&down[i - 1]) > 2.0 * stroke(&down[i]))
+        .expect("down-sweep jumps up");
     let (ga, gb) = (f[j_dn - 1], f[j_dn]);
     println!("down-sweep jumps up between {ga:.4} and {gb:.4} Hz");
-    assert!(ga <= lower_fold.1 * 1.01 && gb >= lower_fold.1 * 0.99, "HB fold {} not in [{ga}, {gb}]", lower_fold.1);
+    assert!(
+        ga <= lower_fold.1 * 1.01 && gb >= lower_fold.1 * 0.99,
+        "HB fold {} not in [{ga}, {gb}]",
+        lower_fold.1
+    );
     // Upper branch of the up-sweep between the folds: amplitude = HB's largest Y at that Ω.
     let mut worst = 0.0f64;
     for (i, p) in up.iter().enumerate().take(j_up + 1) {
@@ -223,9 +269,13 @@ fn thesis_trends_peak_shifts_up_and_amplification_stays_below_linear() {
     let f = log_grid(0.7, 2.0, 50);
     let opts = TimeDomainOptions::default();
     let peak = |pts: &[CurvePoint]| {
-        pts.iter()
-            .filter(|p| p.converged)
-            .fold((0.0, 0.0), |b, p| if p.transmissibility.unwrap() > b.0 { (p.transmissibility.unwrap(), p.frequency_hz) } else { b })
+        pts.iter().filter(|p| p.converged).fold((0.0, 0.0), |b, p| {
+            if p.transmissibility.unwrap() > b.0 {
+                (p.transmissibility.unwrap(), p.frequency_hz)
+            } else {
+                b
+            }
+        })
     };
     let mut last_up = 0.0;
     let mut last_down = 0.0;
@@ -235,15 +285,24 @@ fn thesis_trends_peak_shifts_up_and_amplification_stays_below_linear() {
         let (pu, fu) = peak(&up);
         let (pd, fd) = peak(&down);
         println!("A = {a}: up peak {pu:.3} at {fu:.3} Hz, down peak {pd:.3} at {fd:.3} Hz");
-        assert!(fu > last_up && fd > last_down, "peak frequency must grow with the amplitude");
+        assert!(
+            fu > last_up && fd > last_down,
+            "peak frequency must grow with the amplitude"
+        );
         last_up = fu;
         last_down = fd;
         if a >= 0.01 {
-            assert!(pd < 1.0 / (2.0 * 0.03), "down-sweep amplification {pd} not below linear");
+            assert!(
+                pd < 1.0 / (2.0 * 0.03),
+                "down-sweep amplification {pd} not below linear"
+            );
         }
         if up.iter().all(|p| p.outcome != PointOutcome::StrokeExceeded) {
             let backbone = (1.0 + (fu / 1.0 / (2.0 * 0.03)).powi(2)).sqrt();
-            assert!((pu / backbone - 1.0).abs() < 0.02, "up-sweep peak {pu} vs backbone {backbone}");
+            assert!(
+                (pu / backbone - 1.0).abs() < 0.02,
+                "up-sweep peak {pu} vs backbone {backbone}"
+            );
         }
     }
 }
@@ -252,14 +311,32 @@ fn thesis_trends_peak_shifts_up_and_amplification_stays_below_linear() {
 /// are `stroke_exceeded` with no transmissibility, and the sweep recovers on the lower branch.
 #[test]
 fn stroke_exceedance_is_an_outcome_not_a_number() {
-    let nsm = SpringPreloadedNsm { bar_length_m: 0.12, preload_compression_m: 0.04, ..nsm_1hz() };
+    let nsm = SpringPreloadedNsm {
+        bar_length_m: 0.12,
+        preload_compression_m: 0.04,
+        ..nsm_1hz()
+    };
     let osc = oscillator_with_damping_ratio(1000.0, Arc::new(nsm), 0.03, 0.95 * 0.12);
     let f = log_grid(0.8, 3.0, 25);
-    let pts = sweep_1dof(&osc, 0.025, &f, SweepDirection::Up, &TimeDomainOptions::default(), &NoControl).unwrap();
-    let exceeded: Vec<&CurvePoint> = pts.iter().filter(|p| p.outcome == PointOutcome::StrokeExceeded).collect();
+    let pts = sweep_1dof(
+        &osc,
+        0.025,
+        &f,
+        SweepDirection::Up,
+        &TimeDomainOptions::default(),
+        &NoControl,
+    )
+    .unwrap();
+    let exceeded: Vec<&CurvePoint> = pts
+        .iter()
+        .filter(|p| p.outcome == PointOutcome::StrokeExceeded)
+        .collect();
     assert!(!exceeded.is_empty());
     for p in &exceeded {
-        assert_eq!((p.transmissibility, p.response_amplitude_m, p.converged), (None, None, false));
+        assert_eq!(
+            (p.transmissibility, p.response_amplitude_m, p.converged),
+            (None, None, false)
+        );
         assert!(p.relative_stroke_m.unwrap() >= 0.95 * 0.12 - 1e-12);
     }
     // The high-frequency end is isolated and converged again.
@@ -267,11 +344,24 @@ fn stroke_exceedance_is_an_outcome_not_a_number() {
     assert!(last.converged && last.transmissibility.unwrap() < 0.5);
     // End stops instead: the contact spring holds the motion, no point is cut off.
     let stopped = Oscillator1 {
-        end_stop: Some(EndStop { gap_m: 0.95 * 0.12 * 0.9, contact_stiffness_n_per_m: 1e3 * nsm.main_stiffness_n_per_m }),
+        end_stop: Some(EndStop {
+            gap_m: 0.95 * 0.12 * 0.9,
+            contact_stiffness_n_per_m: 1e3 * nsm.main_stiffness_n_per_m,
+        }),
         ..osc
     };
-    let pts = sweep_1dof(&stopped, 0.025, &f, SweepDirection::Up, &TimeDomainOptions::default(), &NoControl).unwrap();
-    assert!(pts.iter().all(|p| p.outcome != PointOutcome::StrokeExceeded));
+    let pts = sweep_1dof(
+        &stopped,
+        0.025,
+        &f,
+        SweepDirection::Up,
+        &TimeDomainOptions::default(),
+        &NoControl,
+    )
+    .unwrap();
+    assert!(pts
+        .iter()
+        .all(|p| p.outcome != PointOutcome::StrokeExceeded));
     assert!(pts.iter().all(|p| p.relative_stroke_m.unwrap() < 0.12));
 }
 
@@ -308,26 +398,56 @@ fn isolator_input() -> Value {
 /// deterministic output under rayon; report shape.
 #[test]
 fn job_progress_cancellation_determinism_and_report() {
-    let rec = Recorder { progress: Mutex::new(vec![]), cancel_after: usize::MAX, cancelled: AtomicBool::new(false) };
+    let rec = Recorder {
+        progress: Mutex::new(vec![]),
+        cancel_after: usize::MAX,
+        cancelled: AtomicBool::new(false),
+    };
     let r1 = run(Kind::NonlinearTransmissibility, &isolator_input(), &rec).unwrap();
     let p = rec.progress.lock().unwrap().clone();
-    assert_eq!(p.len(), 3 * 2 * 12, "one progress call per point of 3 amplitudes × 2 sweeps");
+    assert_eq!(
+        p.len(),
+        3 * 2 * 12,
+        "one progress call per point of 3 amplitudes × 2 sweeps"
+    );
     assert!(p.windows(2).all(|w| w[0] < w[1]) && *p.last().unwrap() == 1.0);
-    let r2 = run(Kind::NonlinearTransmissibility, &isolator_input(), &NoControl).unwrap();
-    assert_eq!(serde_json::to_string(&r1).unwrap(), serde_json::to_string(&r2).unwrap());
+    let r2 = run(
+        Kind::NonlinearTransmissibility,
+        &isolator_input(),
+        &NoControl,
+    )
+    .unwrap();
+    assert_eq!(
+        serde_json::to_string(&r1).unwrap(),
+        serde_json::to_string(&r2).unwrap()
+    );
     let res = &r1.result;
     assert_eq!(res["curves"].as_array().unwrap().len(), 6);
     let pt = &res["curves"][0]["points"][0];
-    for f in ["frequency_hz", "response_amplitude_m", "transmissibility", "relative_stroke_m", "stable", "converged"] {
+    for f in [
+        "frequency_hz",
+        "response_amplitude_m",
+        "transmissibility",
+        "relative_stroke_m",
+        "stable",
+        "converged",
+    ] {
         assert!(pt.get(f).is_some(), "point field {f}");
     }
     assert!(res["folds"].is_array());
     for plot in &r1.plots {
-        assert_eq!(plot.spec["$schema"], "https://vega.github.io/schema/vega-lite/v5.json");
+        assert_eq!(
+            plot.spec["$schema"],
+            "https://vega.github.io/schema/vega-lite/v5.json"
+        );
     }
     assert!(!serde_json::to_string(&r1).unwrap().contains("NaN"));
     // Cancelled after 5 points: the job stops with Cancelled.
-    let rec = Recorder { progress: Mutex::new(vec![]), cancel_after: 5, cancelled: AtomicBool::new(false) };
+    let rec = Recorder {
+        progress: Mutex::new(vec![]),
+        cancel_after: 5,
+        cancelled: AtomicBool::new(false),
+    };
     let e = run(Kind::NonlinearTransmissibility, &isolator_input(), &rec).unwrap_err();
     assert_eq!(e, AnalysisError::Cancelled);
     assert!(rec.progress.lock().unwrap().len() < 3 * 2 * 12);
@@ -344,8 +464,16 @@ fn job_continuation_method() {
     let curve = &r.result["curves"][0];
     assert_eq!(curve["method"], "continuation");
     assert!(curve["sweep"].is_null());
-    assert!(r.result["folds"].as_array().unwrap().len() >= 2, "{}", r.summary);
-    assert!(curve["points"].as_array().unwrap().iter().any(|p| p["stable"] == json!(false)));
+    assert!(
+        r.result["folds"].as_array().unwrap().len() >= 2,
+        "{}",
+        r.summary
+    );
+    assert!(curve["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|p| p["stable"] == json!(false)));
 }
 
 #[test]
@@ -354,18 +482,49 @@ fn bad_input_names_the_field() {
         let mut input = isolator_input();
         patch(&mut input);
         let e = analysis::validate(Kind::NonlinearTransmissibility, &input).unwrap_err();
-        assert!(e.errors.iter().any(|x| x.pointer == pointer), "{pointer}: {e}");
+        assert!(
+            e.errors.iter().any(|x| x.pointer == pointer),
+            "{pointer}: {e}"
+        );
         assert!(run(Kind::NonlinearTransmissibility, &input, &NoControl).is_err());
     };
-    check(&|v| v["isolator"]["mass_kg"] = json!(-1.0), "/isolator/mass_kg");
-    check(&|v| v["isolator"]["colour"] = json!("red"), "/isolator/colour");
-    check(&|v| v["isolator"]["preload_compression_m"] = json!(0.5), "/isolator/preload_compression_m");
+    check(
+        &|v| v["isolator"]["mass_kg"] = json!(-1.0),
+        "/isolator/mass_kg",
+    );
+    check(
+        &|v| v["isolator"]["colour"] = json!("red"),
+        "/isolator/colour",
+    );
+    check(
+        &|v| v["isolator"]["preload_compression_m"] = json!(0.5),
+        "/isolator/preload_compression_m",
+    );
     check(&|v| v["method"] = json!("magic"), "/method");
     check(&|v| v["sweep"] = json!("sideways"), "/sweep");
-    check(&|v| v["base_amplitudes_m"] = json!([0.01, 0.0]), "/base_amplitudes_m/1");
-    check(&|v| v["isolator"]["stroke_limit_m"] = json!(0.3), "/isolator/stroke_limit_m");
-    check(&|v| v["frequencies_hz"] = json!({"start": 0.0, "stop": 2.0, "points": 3}), "/frequencies_hz/start");
+    check(
+        &|v| v["base_amplitudes_m"] = json!([0.01, 0.0]),
+        "/base_amplitudes_m/1",
+    );
+    check(
+        &|v| v["isolator"]["stroke_limit_m"] = json!(0.3),
+        "/isolator/stroke_limit_m",
+    );
+    check(
+        &|v| v["frequencies_hz"] = json!({"start": 0.0, "stop": 2.0, "points": 3}),
+        "/frequencies_hz/start",
+    );
     check(&|v| v["base_direction"] = json!("heave"), "/base_direction");
+    check(
+        &|v| v["isolator"]["damping_ratio"] = json!(0.0),
+        "/isolator/damping_ratio",
+    );
+    let mut undamped = json!({"cabin": nsm_cabin(), "frequencies_hz": [1.0]});
+    for m in undamped["cabin"]["mounts"].as_array_mut().unwrap() {
+        m.as_object_mut().unwrap().remove("damping_ratio");
+    }
+    let e = analysis::validate(Kind::NonlinearTransmissibility, &undamped).unwrap_err();
+    assert_eq!(e.errors[0].pointer, "/cabin/mounts");
     assert!(analysis::validate(Kind::NonlinearTransmissibility, &isolator_input()).is_ok());
 }
 
@@ -392,10 +551,21 @@ fn six_dof_heave_small_amplitude_is_the_linear_isolator() {
     let cabin = analysis::cabin::Cabin::from_json(&nsm_cabin(), "/cabin").unwrap();
     let c6 = Cabin6::from_cabin(&cabin);
     assert_eq!(c6.vertical_elements.len(), 4);
-    let dk = (c6.stiffness_at_zero() - cabin.stiffness_matrix()).abs().max();
+    let dk = (c6.stiffness_at_zero() - cabin.stiffness_matrix())
+        .abs()
+        .max();
     assert!(dk <= 1e-9 * cabin.stiffness_matrix().abs().max());
     let f = [0.5, 0.95, 1.0, 1.1, 2.0];
-    let pts = sweep_6dof(&c6, 2, 1e-5, &f, SweepDirection::Up, &TimeDomainOptions::default(), &NoControl).unwrap();
+    let pts = sweep_6dof(
+        &c6,
+        2,
+        1e-5,
+        &f,
+        SweepDirection::Up,
+        &TimeDomainOptions::default(),
+        &NoControl,
+    )
+    .unwrap();
     let mut worst = 0.0f64;
     for p in &pts {
         assert!(p.converged);
@@ -403,7 +573,10 @@ fn six_dof_heave_small_amplitude_is_the_linear_isolator() {
         worst = worst.max((t[2] / sdof_t(p.frequency_hz, 0.03) - 1.0).abs());
         let chair = p.point_amplitude_m.as_ref().unwrap()[0];
         assert!((chair[2] / p.response_amplitude.unwrap()[2] - 1.0).abs() < 1e-6);
-        assert!(t[0] < 1e-6 && t[4] < 1e-6, "heave must not excite surge or pitch: {t:?}");
+        assert!(
+            t[0] < 1e-6 && t[4] < 1e-6,
+            "heave must not excite surge or pitch: {t:?}"
+        );
     }
     println!("6 DOF heave, A → 0: worst relative deviation {worst:.2e}");
     assert!(worst < 5e-3);
@@ -416,7 +589,16 @@ fn six_dof_stroke_flagged_with_the_mount_and_job_report() {
     let cabin = analysis::cabin::Cabin::from_json(&nsm_cabin(), "/cabin").unwrap();
     // Stroke limit 0.1 L = 30 mm: at 1 Hz and 10 mm the single (resonant) branch needs ~100 mm.
     let short = Cabin6::from_cabin_with(&cabin, 0.1, None);
-    let pts = sweep_6dof(&short, 2, 0.01, &[1.0], SweepDirection::Up, &TimeDomainOptions::default(), &NoControl).unwrap();
+    let pts = sweep_6dof(
+        &short,
+        2,
+        0.01,
+        &[1.0],
+        SweepDirection::Up,
+        &TimeDomainOptions::default(),
+        &NoControl,
+    )
+    .unwrap();
     assert_eq!(pts[0].outcome, PointOutcome::StrokeExceeded);
     assert!(pts[0].critical_mount.is_some() && pts[0].transmissibility.is_none());
 
@@ -425,7 +607,74 @@ fn six_dof_stroke_flagged_with_the_mount_and_job_report() {
     let r = run(Kind::NonlinearTransmissibility, &input, &NoControl).unwrap();
     assert_eq!(r.result["base_direction"], "surge");
     let p = &r.result["curves"][0]["points"][3];
-    assert!(p["transmissibility"][0].as_f64().unwrap() < 0.5, "isolated in surge at 4 Hz: {p}");
+    assert!(
+        p["transmissibility"][0].as_f64().unwrap() < 0.5,
+        "isolated in surge at 4 Hz: {p}"
+    );
     assert_eq!(r.result["points"][0], "chair");
     assert!(r.plots.len() == 2);
+}
+
+/// 6 DOF against the linear FRF of the lead's `frf` module (an independent implementation:
+/// complex 6×6 solve of `(K − Ω²M + iΩC)⁻¹(K + iΩC)`): an asymmetric cabin (CoG off centre
+/// and 1.2 m above the mounts, unequal mounts, modal damping on top of mount damping) at a
+/// base amplitude of 10 µm, excited in surge, sway and heave. Every DOF's |q_i|/A and the
+/// named point's translation must equal |H_ij| and |T_p H e_j| within 0.5 % wherever the
+/// response is not negligible (> 1e-3 of the largest; tiny cross terms are compared to 1e-3
+/// of it absolutely).
+#[test]
+fn six_dof_small_amplitude_matches_linear_frf_of_a_coupled_cabin() {
+    let mut spec = nsm_cabin();
+    spec["cog_m"] = json!([0.3, 0.15, 1.2]);
+    spec["modal_damping_ratio"] = json!(0.01);
+    for (i, m) in spec["mounts"]
+        .as_array_mut()
+        .unwrap()
+        .iter_mut()
+        .enumerate()
+    {
+        m["position_m"][2] = json!(0.0);
+        m["stiffness_n_per_m"] = json!([3.0e4 + 5.0e3 * i as f64, 4.0e4, 0.0]);
+    }
+    let cabin = analysis::cabin::Cabin::from_json(&spec, "/cabin").unwrap();
+    let c6 = Cabin6::from_cabin(&cabin);
+    let lin = analysis::frf::LinearSystem::new(&cabin).unwrap();
+    let f = [0.4, 0.8, 1.1, 2.5];
+    let mut worst = 0.0f64;
+    for base in 0..3 {
+        let pts = sweep_6dof(
+            &c6,
+            base,
+            1e-5,
+            &f,
+            SweepDirection::Up,
+            &TimeDomainOptions::default(),
+            &NoControl,
+        )
+        .unwrap();
+        for p in &pts {
+            assert!(p.converged, "{p:?}");
+            let h = lin.evaluate(p.frequency_hz).unwrap().transmissibility;
+            let t = p.transmissibility.unwrap();
+            let hmax = (0..6).map(|i| h[(i, base)].norm()).fold(0.0, f64::max);
+            for i in 0..6 {
+                let hl = h[(i, base)].norm();
+                if hl > 1e-3 * hmax {
+                    worst = worst.max((t[i] / hl - 1.0).abs());
+                } else {
+                    assert!((t[i] - hl).abs() < 1e-3 * hmax, "DOF {i}: {} vs {hl}", t[i]);
+                }
+            }
+            let tp = cabin.points[0].transform.map(|x| nalgebra::Complex::new(x, 0.0)) * h;
+            let pa = p.point_amplitude_m.as_ref().unwrap()[0];
+            for ax in 0..3 {
+                let hl = tp[(ax, base)].norm();
+                if hl > 1e-3 * hmax {
+                    worst = worst.max((pa[ax] / 1e-5 / hl - 1.0).abs());
+                }
+            }
+        }
+    }
+    println!("6 DOF coupled cabin vs linear FRF: worst relative deviation {worst:.2e}");
+    assert!(worst < 5e-3, "{worst}");
 }

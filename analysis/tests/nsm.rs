@@ -36,6 +36,20 @@ fn thesis_prototype_1_51_hz_to_1_0_hz() {
     let f1 = s["main_spring_frequency_hz"].as_f64().unwrap();
     assert!((f1 - 1.51).abs() < 0.005, "{f1}");
     assert!((f1 - (90.0f64).sqrt() / TAU).abs() < 1e-12);
+    println!(
+        "VALIDATION prototype: f1 = {f1:.6} Hz, f_is = {:.12} Hz, k_req = {:.6} N/m, P = {:.6} N, Ls = {:.6} mm, δ = {:.3} mm, linear 1 Hz spring {:.3} mm, linear range ±{:.3} mm, k doubles at ±{:.3} mm, free length at ±{:.3} mm, +10 % payload shift {:.3} mm → {:.4} Hz",
+        s["isolation_frequency_hz"].as_f64().unwrap(),
+        s["required_stiffness_n_per_m"].as_f64().unwrap(),
+        s["preload_n"].as_f64().unwrap(),
+        s["preload_compression_m"].as_f64().unwrap() * 1e3,
+        s["static_deflection_m"].as_f64().unwrap() * 1e3,
+        s["linear_spring_static_deflection_m"].as_f64().unwrap() * 1e3,
+        s["linear_range_m"].as_f64().unwrap() * 1e3,
+        s["doubled_stiffness_deflection_m"].as_f64().unwrap() * 1e3,
+        s["free_length_deflection_m"].as_f64().unwrap() * 1e3,
+        s["payload_sensitivity"][1]["equilibrium_shift_m"].as_f64().unwrap() * 1e3,
+        s["payload_sensitivity"][1]["isolation_frequency_hz"].as_f64().unwrap(),
+    );
     let f_is = s["isolation_frequency_hz"].as_f64().unwrap();
     assert!((f_is - 1.0).abs() < 1e-9, "{f_is}");
     let k_req = TAU * TAU * 5.0;
@@ -44,16 +58,29 @@ fn thesis_prototype_1_51_hz_to_1_0_hz() {
     let p = (450.0 - k_req) * 0.1 / 2.0; // eq. 75
     assert!((s["preload_n"].as_f64().unwrap() - p).abs() < 1e-9 * p);
     assert!((s["preload_compression_m"].as_f64().unwrap() - p / 2000.0).abs() < 1e-12); // eq. 76
-    // Static deflection of the main spring m g / k1 = 109.0 mm; a linear 1 Hz spring: 248 mm.
+                                                                                        // Static deflection of the main spring m g / k1 = 109.0 mm; a linear 1 Hz spring: 248 mm.
     assert!((s["static_deflection_m"].as_f64().unwrap() - 5.0 * G / 450.0).abs() < 1e-12);
     let lin = s["linear_spring_static_deflection_m"].as_f64().unwrap();
-    assert!((lin - G / (TAU * TAU)).abs() < 1e-12 && (lin * 1e3).round() == 248.0, "{lin}");
-    for f in ["required_stiffness_n_per_m", "nsm_stiffness_n_per_m", "preload_n", "preload_compression_m", "static_deflection_m", "linear_range_m"] {
+    assert!(
+        (lin - G / (TAU * TAU)).abs() < 1e-12 && (lin * 1e3).round() == 248.0,
+        "{lin}"
+    );
+    for f in [
+        "required_stiffness_n_per_m",
+        "nsm_stiffness_n_per_m",
+        "preload_n",
+        "preload_compression_m",
+        "static_deflection_m",
+        "linear_range_m",
+    ] {
         assert!(s[f].is_number(), "result field {f}");
     }
     assert!(all_finite(&r.result));
     assert_eq!(r.plots.len(), 2);
-    assert_eq!(r.plots[0].spec["$schema"], "https://vega.github.io/schema/vega-lite/v5.json");
+    assert_eq!(
+        r.plots[0].spec["$schema"],
+        "https://vega.github.io/schema/vega-lite/v5.json"
+    );
     assert!(r.summary.contains("1.510 Hz alone"), "{}", r.summary);
     assert!(r.warnings.iter().any(|w| w.contains("attached")));
 }
@@ -69,13 +96,22 @@ fn linear_spring_of_1_hz_deflects_248_mm() {
 /// curves in the report equal to the laws (1e-12: the same arithmetic).
 #[test]
 fn force_laws_and_curves() {
-    let n = SpringPreloadedNsm { main_stiffness_n_per_m: 450.0, secondary_stiffness_n_per_m: 2000.0, bar_length_m: 0.1, preload_compression_m: 0.006 };
+    let n = SpringPreloadedNsm {
+        main_stiffness_n_per_m: 450.0,
+        secondary_stiffness_n_per_m: 2000.0,
+        bar_length_m: 0.1,
+        preload_compression_m: 0.006,
+    };
     // z = 0.06 = 0.6 L: s = 0.8, ΔL = 0.02, P(z) = 2000 (0.006 − 0.02) = −28 N (spring pulls),
     // F_NSM = −2 (−28) (0.6/0.8) = 42 N, F = 27 + 42 = 69 N.
     assert!((n.nsm_force_n(0.06).unwrap() - 42.0).abs() < 1e-9);
     assert!((n.total_force_n(0.06).unwrap() - 69.0).abs() < 1e-9);
     assert!((n.preload_at_n(0.06).unwrap() + 28.0).abs() < 1e-9);
-    let c = ConstantPreloadNsm { main_stiffness_n_per_m: 450.0, preload_n: 12.0, bar_length_m: 0.1 };
+    let c = ConstantPreloadNsm {
+        main_stiffness_n_per_m: 450.0,
+        preload_n: 12.0,
+        bar_length_m: 0.1,
+    };
     // Constant P = 12 N at 0.6 L: F_NSM = −24 · 0.75 = −18 N; k = 450 − 24/(0.1 · 0.512).
     assert!((c.nsm_force_n(0.06).unwrap() + 18.0).abs() < 1e-9);
     assert!((c.total_stiffness_n_per_m(0.06).unwrap() - (450.0 - 24.0 / 0.0512)).abs() < 1e-9);
@@ -100,7 +136,11 @@ fn force_laws_and_curves() {
         let z = c["deflection_m"].as_f64().unwrap();
         assert!(z.abs() <= 0.03 + 1e-15);
         assert!((c["force_n"].as_f64().unwrap() - mech.total_force_n(z).unwrap()).abs() < 1e-12);
-        assert!((c["stiffness_n_per_m"].as_f64().unwrap() - mech.total_stiffness_n_per_m(z).unwrap()).abs() < 1e-9);
+        assert!(
+            (c["stiffness_n_per_m"].as_f64().unwrap() - mech.total_stiffness_n_per_m(z).unwrap())
+                .abs()
+                < 1e-9
+        );
     }
 }
 
@@ -111,7 +151,12 @@ fn force_laws_and_curves() {
 fn linear_range_doubling_and_free_length() {
     let r = run(Kind::NsmSizing, &prototype_input(), &NoControl).unwrap();
     let s = &r.result;
-    let n = SpringPreloadedNsm { main_stiffness_n_per_m: 450.0, secondary_stiffness_n_per_m: 2000.0, bar_length_m: 0.1, preload_compression_m: s["preload_compression_m"].as_f64().unwrap() };
+    let n = SpringPreloadedNsm {
+        main_stiffness_n_per_m: 450.0,
+        secondary_stiffness_n_per_m: 2000.0,
+        bar_length_m: 0.1,
+        preload_compression_m: s["preload_compression_m"].as_f64().unwrap(),
+    };
     let k0 = n.stiffness_at_zero_n_per_m();
     let lr = s["linear_range_m"].as_f64().unwrap();
     assert_eq!(s["linear_range_limited_by"], "stiffness");
@@ -133,7 +178,12 @@ fn linear_range_doubling_and_free_length() {
 fn payload_sensitivity() {
     let r = run(Kind::NsmSizing, &prototype_input(), &NoControl).unwrap();
     let s = &r.result;
-    let n = SpringPreloadedNsm { main_stiffness_n_per_m: 450.0, secondary_stiffness_n_per_m: 2000.0, bar_length_m: 0.1, preload_compression_m: s["preload_compression_m"].as_f64().unwrap() };
+    let n = SpringPreloadedNsm {
+        main_stiffness_n_per_m: 450.0,
+        secondary_stiffness_n_per_m: 2000.0,
+        bar_length_m: 0.1,
+        preload_compression_m: s["preload_compression_m"].as_f64().unwrap(),
+    };
     let k0 = n.stiffness_at_zero_n_per_m();
     let cases = s["payload_sensitivity"].as_array().unwrap();
     assert_eq!(cases.len(), 2);
@@ -141,7 +191,10 @@ fn payload_sensitivity() {
         let factor = c["payload_factor"].as_f64().unwrap();
         let dw = (factor - 1.0) * 5.0 * G;
         let z = c["equilibrium_shift_m"].as_f64().unwrap();
-        assert!((n.total_force_n(z).unwrap() + dw).abs() < 1e-9, "F(z) = −ΔW");
+        assert!(
+            (n.total_force_n(z).unwrap() + dw).abs() < 1e-9,
+            "F(z) = −ΔW"
+        );
         assert_eq!(z < 0.0, factor > 1.0, "heavier sinks");
         assert!(z.abs() > 0.01 && z.abs() <= dw.abs() / k0, "{z}");
         let f = c["isolation_frequency_hz"].as_f64().unwrap();
@@ -167,9 +220,15 @@ fn cabin_sizing_round_trips_into_the_modal_analysis() {
     let r = run(Kind::NsmSizing, &input, &NoControl).unwrap();
     let mounts = r.result["mounts"].as_array().unwrap();
     assert_eq!(mounts.len(), 4);
-    let loads: Vec<f64> = mounts.iter().map(|m| m["static_load_n"].as_f64().unwrap()).collect();
+    let loads: Vec<f64> = mounts
+        .iter()
+        .map(|m| m["static_load_n"].as_f64().unwrap())
+        .collect();
     assert!((loads.iter().sum::<f64>() - 4000.0 * G).abs() < 1e-6 * 4000.0 * G);
-    assert!(loads[0] > loads[2] * 1.2, "fwd mounts carry more: {loads:?}");
+    assert!(
+        loads[0] > loads[2] * 1.2,
+        "fwd mounts carry more: {loads:?}"
+    );
     let mut with_nsm = cabin.clone();
     for (i, m) in mounts.iter().enumerate() {
         let s = &m["sizing"];
@@ -178,18 +237,50 @@ fn cabin_sizing_round_trips_into_the_modal_analysis() {
         // Same static deflection at every mount: k1 = load / δ.
         assert!((s["static_deflection_m"].as_f64().unwrap() - 0.02).abs() < 1e-12);
         let p: analysis::cabin::NsmParams = serde_json::from_value(s["nsm"].clone()).unwrap();
-        assert!((p.stiffness_at_zero_n_per_m() - k_req).abs() < 1e-9 * k_req, "round trip k(0) = k_req");
+        assert!(
+            (p.stiffness_at_zero_n_per_m() - k_req).abs() < 1e-9 * k_req,
+            "round trip k(0) = k_req"
+        );
         with_nsm["mounts"][i]["stiffness_n_per_m"] = json!([2.0e4, 2.0e4, 0.0]);
         with_nsm["mounts"][i]["nsm"] = s["nsm"].clone();
     }
+    assert!(!r.warnings.iter().any(|w| w.contains("tilted")));
+    // One k1 for all mounts instead: unequal sag, warned.
+    let mut same_k1 = input.clone();
+    same_k1
+        .as_object_mut()
+        .unwrap()
+        .remove("allowable_static_deflection_m");
+    same_k1["main_stiffness_n_per_m"] = json!(1.0e6); // sags 12.3 and 7.4 mm
+    let r1 = run(Kind::NsmSizing, &same_k1, &NoControl).unwrap();
+    assert!(
+        r1.warnings.iter().any(|w| w.contains("tilted")),
+        "{:?}",
+        r1.warnings
+    );
     let modal = run(Kind::Modal, &json!({"cabin": with_nsm}), &NoControl).unwrap();
-    let heave = modal.result["modes"].as_array().unwrap().iter().find(|m| m["dominant_dof"] == "heave").unwrap();
+    let heave = modal.result["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["dominant_dof"] == "heave")
+        .unwrap();
     // Each mount's k(0) is proportional to its load, so the stiffness centre is under the CoG
     // and heave decouples from pitch: exactly the target.
-    assert!((heave["frequency_hz"].as_f64().unwrap() - 1.0).abs() < 1e-9, "{heave}");
+    println!(
+        "VALIDATION cabin round trip: loads {loads:?} N, heave {:.12} Hz",
+        heave["frequency_hz"].as_f64().unwrap()
+    );
+    assert!(
+        (heave["frequency_hz"].as_f64().unwrap() - 1.0).abs() < 1e-9,
+        "{heave}"
+    );
     for m in modal.result["mounts"].as_array().unwrap() {
         let d = m["static_deflection_m"][2].as_f64().unwrap();
-        assert!((d - 0.02).abs() < 1e-9, "statics on the main spring: {d} m, not 0.248 m");
+        assert!(
+            (d - 0.02).abs() < 1e-9,
+            "statics on the main spring: {d} m, not 0.248 m"
+        );
     }
 }
 
@@ -206,9 +297,26 @@ fn evaluation_warnings_snap_through_and_singular_stroke() {
     assert!(s["isolation_frequency_hz"].is_null() && s["target_frequency_hz"].is_null());
     assert!(s["positive_stiffness_deflection_m"].as_f64().unwrap() > 0.0);
     assert!(s["payload_sensitivity"][0]["equilibrium_shift_m"].is_null());
-    assert!(r.warnings.iter().any(|w| w.contains("≤ 0") && w.contains("snaps through")), "{:?}", r.warnings);
-    assert!(r.warnings.iter().any(|w| w.contains("reaches the bar length")), "{:?}", r.warnings);
-    let zmax = s["curve"].as_array().unwrap().iter().map(|c| c["deflection_m"].as_f64().unwrap().abs()).fold(0.0, f64::max);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("≤ 0") && w.contains("snaps through")),
+        "{:?}",
+        r.warnings
+    );
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("reaches the bar length")),
+        "{:?}",
+        r.warnings
+    );
+    let zmax = s["curve"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["deflection_m"].as_f64().unwrap().abs())
+        .fold(0.0, f64::max);
     assert!(zmax < 0.1);
     assert!(all_finite(&r.result));
 }
@@ -221,8 +329,18 @@ fn preload_the_secondary_spring_cannot_give() {
     input["secondary_stiffness_n_per_m"] = json!(100.0); // Ls = 12.6 N / 100 N/m = 126 mm > L
     input["stroke_m"] = json!(0.096);
     let r = run(Kind::NsmSizing, &input, &NoControl).unwrap();
-    assert!(r.warnings.iter().any(|w| w.contains("cannot give the preload")), "{:?}", r.warnings);
-    assert!(r.warnings.iter().any(|w| w.contains("|z| → L")), "{:?}", r.warnings);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("cannot give the preload")),
+        "{:?}",
+        r.warnings
+    );
+    assert!(
+        r.warnings.iter().any(|w| w.contains("|z| → L")),
+        "{:?}",
+        r.warnings
+    );
     assert!(r.warnings.iter().any(|w| w.contains("softens")));
     assert!(r.result["free_length_deflection_m"].is_null());
     assert!(r.result["cubic_stiffness_n_per_m3"].as_f64().unwrap() < 0.0);
@@ -265,17 +383,44 @@ fn bad_input_names_the_field() {
         let mut input = prototype_input();
         patch(&mut input);
         let e = validate(Kind::NsmSizing, &input).unwrap_err();
-        assert!(e.errors.iter().any(|x| x.pointer == pointer), "{pointer}: {e}");
+        assert!(
+            e.errors.iter().any(|x| x.pointer == pointer),
+            "{pointer}: {e}"
+        );
     };
-    check(&|v| v["target_frequency_hz"] = json!(2.0), "/target_frequency_hz");
-    check(&|v| v["allowable_static_deflection_m"] = json!(0.1), "/allowable_static_deflection_m");
+    check(
+        &|v| v["target_frequency_hz"] = json!(2.0),
+        "/target_frequency_hz",
+    );
+    check(
+        &|v| v["allowable_static_deflection_m"] = json!(0.1),
+        "/allowable_static_deflection_m",
+    );
     check(&|v| v["mass_kg"] = json!(-5.0), "/mass_kg");
     check(&|v| v["stroke"] = json!(0.1), "/stroke");
-    check(&|v| v["max_deflection_ratio"] = json!(0.5), "/max_deflection_ratio");
-    check(&|v| v["preload_compression_m"] = json!(0.01), "/preload_compression_m");
+    check(
+        &|v| v["max_deflection_ratio"] = json!(0.5),
+        "/max_deflection_ratio",
+    );
+    check(
+        &|v| v["preload_compression_m"] = json!(0.01),
+        "/preload_compression_m",
+    );
     check(&|v| v["variant"] = json!("magnetic"), "/variant");
-    check(&|v| { v.as_object_mut().unwrap().remove("secondary_stiffness_n_per_m"); }, "/secondary_stiffness_n_per_m");
-    check(&|v| { v.as_object_mut().unwrap().remove("target_frequency_hz"); }, "/target_frequency_hz");
+    check(
+        &|v| {
+            v.as_object_mut()
+                .unwrap()
+                .remove("secondary_stiffness_n_per_m");
+        },
+        "/secondary_stiffness_n_per_m",
+    );
+    check(
+        &|v| {
+            v.as_object_mut().unwrap().remove("target_frequency_hz");
+        },
+        "/target_frequency_hz",
+    );
     check(&|v| v["cabin"] = json!({"mass_kg": 1.0}), "/mass_kg");
     assert!(validate(Kind::NsmSizing, &prototype_input()).is_ok());
 }
@@ -285,5 +430,8 @@ fn bad_input_names_the_field() {
 fn deterministic() {
     let a = run(Kind::NsmSizing, &prototype_input(), &NoControl).unwrap();
     let b = run(Kind::NsmSizing, &prototype_input(), &NoControl).unwrap();
-    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
 }

@@ -22,7 +22,12 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
             .get(header::CONTENT_TYPE)
             .and_then(|v| v.to_str().ok())
             .unwrap_or("");
-        let essence = ct.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
+        let essence = ct
+            .split(';')
+            .next()
+            .unwrap_or("")
+            .trim()
+            .to_ascii_lowercase();
         let is_json = essence == "application/json"
             || (essence.starts_with("application/") && essence.ends_with("+json"));
         if !is_json {
@@ -50,13 +55,25 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
                     ApiError::bad_request("", format!("cannot read the request body: {e}"))
                 });
             }
-            Err(e) => return Err(ApiError::bad_request("", format!("cannot read the request body: {e}"))),
+            Err(e) => {
+                return Err(ApiError::bad_request(
+                    "",
+                    format!("cannot read the request body: {e}"),
+                ))
+            }
         };
         if bytes.len() > limit {
             return Err(ApiError::PayloadTooLarge(limit));
         }
         let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
-            ApiError::bad_request("", format!("malformed JSON at line {} column {}: {e}", e.line(), e.column()))
+            ApiError::bad_request(
+                "",
+                format!(
+                    "malformed JSON at line {} column {}: {e}",
+                    e.line(),
+                    e.column()
+                ),
+            )
         })?;
         Ok(JsonBody(value))
     }
@@ -84,7 +101,10 @@ fn serde_urlencoded_de<T: DeserializeOwned>(q: &str) -> Result<T, ApiError> {
     let mut map = serde_json::Map::new();
     for pair in q.split('&').filter(|p| !p.is_empty()) {
         let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
-        map.insert(percent_decode(k), serde_json::Value::String(percent_decode(v)));
+        map.insert(
+            percent_decode(k),
+            serde_json::Value::String(percent_decode(v)),
+        );
     }
     analysis::error::from_value::<T>(&serde_json::Value::Object(map), "/query").map_err(|e| {
         let f = e.errors.into_iter().next();
@@ -119,7 +139,13 @@ fn percent_decode(s: &str) -> String {
 }
 
 /// Parses an optional integer query parameter within `[min, max]`.
-pub fn int_param(name: &str, v: Option<&str>, default: i64, min: i64, max: i64) -> Result<i64, ApiError> {
+pub fn int_param(
+    name: &str,
+    v: Option<&str>,
+    default: i64,
+    min: i64,
+    max: i64,
+) -> Result<i64, ApiError> {
     match v {
         None => Ok(default),
         Some(s) => match s.parse::<i64>() {

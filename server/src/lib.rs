@@ -27,7 +27,11 @@ use error::{ApiError, Problem};
 #[derive(Debug, Clone, clap::Args)]
 pub struct Config {
     /// Database URL; the file is created and migrated at start-up.
-    #[arg(long, env = "DECKVIB_DATABASE_URL", default_value = "sqlite://deckvib.db")]
+    #[arg(
+        long,
+        env = "DECKVIB_DATABASE_URL",
+        default_value = "sqlite://deckvib.db"
+    )]
     pub database_url: String,
     /// Address to serve on (port 0 picks a free port).
     #[arg(long, env = "DECKVIB_BIND", default_value = "127.0.0.1:8080")]
@@ -79,6 +83,31 @@ pub struct AppState {
     /// Wakes the in-process pool on enqueue.
     pub notify: Arc<Notify>,
     pub cfg: Arc<ApiConfig>,
+    /// Serialised views of jobs in a terminal state. A terminal job row never changes again
+    /// (no statement moves a job out of succeeded/failed/cancelled), so this cache is exact
+    /// across processes; polling a finished job then costs no database round trip.
+    pub finished_jobs: Arc<FinishedJobs>,
+}
+
+/// Bounded cache of terminal job views (cleared when full; rows are cheap to re-read).
+#[derive(Default)]
+pub struct FinishedJobs(std::sync::RwLock<std::collections::HashMap<String, axum::body::Bytes>>);
+
+impl FinishedJobs {
+    const CAPACITY: usize = 20_000;
+
+    pub fn get(&self, id: &str) -> Option<axum::body::Bytes> {
+        self.0.read().ok()?.get(id).cloned()
+    }
+
+    pub fn put(&self, id: String, body: axum::body::Bytes) {
+        if let Ok(mut m) = self.0.write() {
+            if m.len() >= Self::CAPACITY {
+                m.clear();
+            }
+            m.insert(id, body);
+        }
+    }
 }
 
 #[derive(OpenApi)]
@@ -126,7 +155,11 @@ async fn health(State(st): State<AppState>) -> axum::response::Response {
             p.title = "Service unavailable".into();
             p.detail = "the database does not answer".into();
             p.type_ = "https://deckvib.dev/problems/unavailable".into();
-            let mut res = (StatusCode::SERVICE_UNAVAILABLE, serde_json::to_vec(&p).unwrap_or_default()).into_response();
+            let mut res = (
+                StatusCode::SERVICE_UNAVAILABLE,
+                serde_json::to_vec(&p).unwrap_or_default(),
+            )
+                .into_response();
             res.headers_mut().insert(
                 axum::http::header::CONTENT_TYPE,
                 axum::http::HeaderValue::from_static(error::PROBLEM_JSON),
@@ -137,7 +170,9 @@ async fn health(State(st): State<AppState>) -> axum::response::Response {
 }
 
 fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
-    let v1 = OpenApiRouter::new().merge(api::specs::router()).merge(api::jobs::router());
+    let v1 = OpenApiRouter::new()
+        .merge(api::specs::router())
+        .merge(api::jobs::router());
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(health))
         .nest("/api/v1", v1)
@@ -151,7 +186,9 @@ pub fn openapi() -> utoipa::openapi::OpenApi {
 
 /// The document as checked in at `openapi/openapi.json` (pretty, trailing newline).
 pub fn openapi_json() -> String {
-    let mut s = openapi().to_pretty_json().expect("the OpenAPI document serialises");
+    let mut s = openapi()
+        .to_pretty_json()
+        .expect("the OpenAPI document serialises");
     s.push('\n');
     s
 }
@@ -160,9 +197,13 @@ pub fn openapi_json() -> String {
 pub fn router(state: AppState) -> Router {
     let limit = state.cfg.body_limit_bytes;
     let (api, doc) = api_router();
-    let swagger: Router = utoipa_swagger_ui::SwaggerUi::new("/docs").url("/openapi.json", doc).into();
+    let swagger: Router = utoipa_swagger_ui::SwaggerUi::new("/docs")
+        .url("/openapi.json", doc)
+        .into();
     api.fallback(|| async { ApiError::NotFound("no such route".into()) })
-        .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed("method not allowed on this route".into()) })
+        .method_not_allowed_fallback(|| async {
+            ApiError::MethodNotAllowed("method not allowed on this route".into())
+        })
         .layer(DefaultBodyLimit::max(limit))
         .layer(axum::Extension(extract::BodyLimit(limit)))
         .layer(tower_http::trace::TraceLayer::new_for_http())
@@ -183,7 +224,9 @@ impl Application {
     /// Opens and migrates the database, builds the router and binds `config.bind`.
     pub async fn build(config: Config) -> anyhow::Result<Self> {
         let store = store::Store::open(&config.database_url).await?;
-        let workers = config.workers.unwrap_or_else(worker::config::default_workers);
+        let workers = config
+            .workers
+            .unwrap_or_else(worker::config::default_workers);
         let notify = Arc::new(Notify::new());
         let state = AppState {
             store: store.clone(),
@@ -194,6 +237,7 @@ impl Application {
                 body_limit_bytes: config.body_limit_bytes,
                 workers,
             }),
+            finished_jobs: Arc::default(),
         };
         let listener = tokio::net::TcpListener::bind(config.bind).await?;
         let port = listener.local_addr()?.port();
@@ -217,7 +261,10 @@ impl Application {
 
     /// Serves until `shutdown` resolves; then stops accepting, lets open requests finish,
     /// stops the pool (finishing or releasing its jobs) and closes the database.
-    pub async fn run_until(self, shutdown: impl std::future::Future<Output = ()> + Send + 'static) -> anyhow::Result<()> {
+    pub async fn run_until(
+        self,
+        shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+    ) -> anyhow::Result<()> {
         let (stop_tx, stop_rx) = watch::channel(false);
         let pool = self.pool.map(|(cfg, notify)| {
             tracing::info!(slots = cfg.slots, worker = %cfg.worker_id, "in-process worker pool");

@@ -3,7 +3,11 @@ use clap::{Parser, Subcommand};
 /// deckvib-server: the HTTP API with an in-process worker pool. Every flag can also be set in
 /// the environment (`DECKVIB_…`, shown in `--help`).
 #[derive(Parser)]
-#[command(name = "deckvib-server", version, args_conflicts_with_subcommands = true)]
+#[command(
+    name = "deckvib-server",
+    version,
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

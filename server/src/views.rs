@@ -78,7 +78,13 @@ macro_rules! spec_resource {
     };
 }
 
-spec_resource!(CabinResource, CabinPage, analysis::cabin::CabinSpec, "cabin", example_cabin());
+spec_resource!(
+    CabinResource,
+    CabinPage,
+    analysis::cabin::CabinSpec,
+    "cabin",
+    example_cabin()
+);
 spec_resource!(
     VesselResource,
     VesselPage,

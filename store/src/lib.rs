@@ -135,7 +135,10 @@ impl JobStatus {
     }
 
     pub fn is_terminal(self) -> bool {
-        matches!(self, JobStatus::Succeeded | JobStatus::Failed | JobStatus::Cancelled)
+        matches!(
+            self,
+            JobStatus::Succeeded | JobStatus::Failed | JobStatus::Cancelled
+        )
     }
 }
 
@@ -316,6 +319,7 @@ impl Store {
             .foreign_keys(true)
             .pragma("temp_store", "memory");
         let writer = SqlitePoolOptions::new()
+            .test_before_acquire(false)
             .max_connections(1)
             .min_connections(1)
             .acquire_timeout(Duration::from_secs(60))
@@ -326,6 +330,7 @@ impl Store {
         // Several processes may start at once on a new file: migrations take the write lock.
         retry_busy(|| async { Ok(MIGRATOR.run(&writer).await?) }).await?;
         let reader = SqlitePoolOptions::new()
+            .test_before_acquire(false)
             .max_connections(opts.read_connections.max(1))
             .min_connections(1)
             .acquire_timeout(Duration::from_secs(60))
@@ -349,7 +354,11 @@ impl Store {
     // ---- specs --------------------------------------------------------------------------
 
     /// Stores a new spec at revision 1.
-    pub async fn create_spec(&self, collection: Collection, body: &serde_json::Value) -> Result<SpecRecord> {
+    pub async fn create_spec(
+        &self,
+        collection: Collection,
+        body: &serde_json::Value,
+    ) -> Result<SpecRecord> {
         let id = new_id();
         let text = body.to_string();
         let pool = &self.writer;
@@ -390,18 +399,20 @@ impl Store {
         retry_busy(|| async {
             let now = now_ms();
             let mut tx = begin_immediate(pool).await?;
-            let rev: Option<i64> = sqlx::query_scalar(include_str!("../sql/spec_bump_revision.sql"))
-                .bind(id)
-                .bind(collection.as_str())
-                .bind(now)
-                .fetch_optional(&mut *tx)
-                .await?;
-            let Some(rev) = rev else {
-                let state: Option<Option<i64>> = sqlx::query_scalar(include_str!("../sql/spec_state.sql"))
+            let rev: Option<i64> =
+                sqlx::query_scalar(include_str!("../sql/spec_bump_revision.sql"))
                     .bind(id)
                     .bind(collection.as_str())
+                    .bind(now)
                     .fetch_optional(&mut *tx)
                     .await?;
+            let Some(rev) = rev else {
+                let state: Option<Option<i64>> =
+                    sqlx::query_scalar(include_str!("../sql/spec_state.sql"))
+                        .bind(id)
+                        .bind(collection.as_str())
+                        .fetch_optional(&mut *tx)
+                        .await?;
                 return Err(match state {
                     None => StoreError::NotFound,
                     Some(_) => StoreError::Conflict(format!(
@@ -433,7 +444,8 @@ impl Store {
         id: &str,
         revision: Option<i64>,
     ) -> Result<Option<SpecRecord>> {
-        self.get_spec_on(&self.reader, collection, id, revision).await
+        self.get_spec_on(&self.reader, collection, id, revision)
+            .await
     }
 
     async fn get_spec_on(
@@ -443,12 +455,15 @@ impl Store {
         id: &str,
         revision: Option<i64>,
     ) -> Result<Option<SpecRecord>> {
-        let row = sqlx::query(include_str!("../sql/spec_get.sql"))
-            .bind(id)
-            .bind(collection.as_str())
-            .bind(revision)
-            .fetch_optional(pool)
-            .await?;
+        let row = retry_busy(|| async {
+            Ok(sqlx::query(include_str!("../sql/spec_get.sql"))
+                .bind(id)
+                .bind(collection.as_str())
+                .bind(revision)
+                .fetch_optional(pool)
+                .await?)
+        })
+        .await?;
         row.as_ref().map(spec_from_row).transpose()
     }
 
@@ -460,13 +475,17 @@ impl Store {
         limit: i64,
         include_archived: bool,
     ) -> Result<Vec<SpecRecord>> {
-        let rows = sqlx::query(include_str!("../sql/spec_list.sql"))
-            .bind(collection.as_str())
-            .bind(after)
-            .bind(include_archived)
-            .bind(limit)
-            .fetch_all(&self.reader)
-            .await?;
+        let pool = &self.reader;
+        let rows = retry_busy(|| async {
+            Ok(sqlx::query(include_str!("../sql/spec_list.sql"))
+                .bind(collection.as_str())
+                .bind(after)
+                .bind(include_archived)
+                .bind(limit)
+                .fetch_all(pool)
+                .await?)
+        })
+        .await?;
         rows.iter().map(spec_from_row).collect()
     }
 
@@ -526,7 +545,11 @@ impl Store {
             } else {
                 None
             };
-            let status = if reuse.is_some() { "succeeded" } else { "queued" };
+            let status = if reuse.is_some() {
+                "succeeded"
+            } else {
+                "queued"
+            };
             let row = sqlx::query(include_str!("../sql/job_insert.sql"))
                 .bind(new_id())
                 .bind(&job.kind)
@@ -545,7 +568,9 @@ impl Store {
                 .await;
             let row = match row {
                 Err(e) if is_unique_violation(&e) => {
-                    return Err(StoreError::Conflict("idempotency key already in use".into()))
+                    return Err(StoreError::Conflict(
+                        "idempotency key already in use".into(),
+                    ))
                 }
                 other => other?,
             };
@@ -568,21 +593,29 @@ impl Store {
     }
 
     pub async fn get_job(&self, id: &str) -> Result<Option<JobRecord>> {
-        let row = sqlx::query(include_str!("../sql/job_get.sql"))
-            .bind(id)
-            .fetch_optional(&self.reader)
-            .await?;
+        let pool = &self.reader;
+        let row = retry_busy(|| async {
+            Ok(sqlx::query(include_str!("../sql/job_get.sql"))
+                .bind(id)
+                .fetch_optional(pool)
+                .await?)
+        })
+        .await?;
         row.as_ref().map(job_from_row).transpose()
     }
 
     pub async fn list_jobs(&self, filter: &JobFilter) -> Result<Vec<JobRecord>> {
-        let rows = sqlx::query(include_str!("../sql/job_list.sql"))
-            .bind(filter.status.map(|s| s.as_str()))
-            .bind(filter.kind.as_deref())
-            .bind(filter.after.as_deref())
-            .bind(filter.limit)
-            .fetch_all(&self.reader)
-            .await?;
+        let pool = &self.reader;
+        let rows = retry_busy(|| async {
+            Ok(sqlx::query(include_str!("../sql/job_list.sql"))
+                .bind(filter.status.map(|s| s.as_str()))
+                .bind(filter.kind.as_deref())
+                .bind(filter.after.as_deref())
+                .bind(filter.limit)
+                .fetch_all(pool)
+                .await?)
+        })
+        .await?;
         rows.iter().map(job_from_row).collect()
     }
 
@@ -616,10 +649,14 @@ impl Store {
 
     /// The report JSON text of a succeeded job, `None` until then.
     pub async fn get_report(&self, job_id: &str) -> Result<Option<String>> {
-        Ok(sqlx::query_scalar(include_str!("../sql/report_get.sql"))
-            .bind(job_id)
-            .fetch_optional(&self.reader)
-            .await?)
+        let pool = &self.reader;
+        retry_busy(|| async {
+            Ok(sqlx::query_scalar(include_str!("../sql/report_get.sql"))
+                .bind(job_id)
+                .fetch_optional(pool)
+                .await?)
+        })
+        .await
     }
 
     // ---- diagnostics --------------------------------------------------------------------
@@ -643,7 +680,13 @@ impl Store {
             .fetch_all(&self.writer)
             .await?;
         rows.iter()
-            .map(|r| Ok((r.try_get("job_id")?, r.try_get("completions")?, r.try_get("reports")?)))
+            .map(|r| {
+                Ok((
+                    r.try_get("job_id")?,
+                    r.try_get("completions")?,
+                    r.try_get("reports")?,
+                ))
+            })
             .collect()
     }
 }

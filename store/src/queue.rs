@@ -129,7 +129,8 @@ impl Store {
                     attempt: row.try_get("attempt")?,
                 },
                 kind: row.try_get("kind")?,
-                input: serde_json::from_str(&input).map_err(|e| crate::StoreError::Corrupt(e.to_string()))?,
+                input: serde_json::from_str(&input)
+                    .map_err(|e| crate::StoreError::Corrupt(e.to_string()))?,
                 max_attempts: row.try_get("max_attempts")?,
             });
         }
@@ -139,18 +140,29 @@ impl Store {
     }
 
     /// Writes progress (monotone) and renews the lease until now + `lease_ms`, fenced.
-    pub async fn heartbeat(&self, lease: &Lease, progress: f64, lease_ms: i64) -> Result<Heartbeat> {
+    pub async fn heartbeat(
+        &self,
+        lease: &Lease,
+        progress: f64,
+        lease_ms: i64,
+    ) -> Result<Heartbeat> {
         let pool = &self.writer;
-        let progress = if progress.is_finite() { progress.clamp(0.0, 1.0) } else { 0.0 };
+        let progress = if progress.is_finite() {
+            progress.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let row: Option<i64> = retry_busy(|| async {
-            Ok(sqlx::query_scalar(include_str!("../sql/queue_heartbeat.sql"))
-                .bind(&lease.job_id)
-                .bind(&lease.worker_id)
-                .bind(lease.attempt)
-                .bind(progress)
-                .bind(now_ms() + lease_ms)
-                .fetch_optional(pool)
-                .await?)
+            Ok(
+                sqlx::query_scalar(include_str!("../sql/queue_heartbeat.sql"))
+                    .bind(&lease.job_id)
+                    .bind(&lease.worker_id)
+                    .bind(lease.attempt)
+                    .bind(progress)
+                    .bind(now_ms() + lease_ms)
+                    .fetch_optional(pool)
+                    .await?,
+            )
         })
         .await?;
         Ok(match row {
@@ -201,20 +213,27 @@ impl Store {
                         }
                         n == 1
                     }
-                    Outcome::Failed { error, retryable, .. } => {
-                        let status: Option<String> = sqlx::query_scalar(include_str!("../sql/queue_fail.sql"))
-                            .bind(&l.job_id)
-                            .bind(&l.worker_id)
-                            .bind(l.attempt)
-                            .bind(now)
-                            .bind(*retryable)
-                            .bind(error)
-                            .bind(retry.backoff_base_ms)
-                            .bind(retry.backoff_cap_ms)
-                            .fetch_optional(&mut *tx)
-                            .await?;
+                    Outcome::Failed {
+                        error, retryable, ..
+                    } => {
+                        let status: Option<String> =
+                            sqlx::query_scalar(include_str!("../sql/queue_fail.sql"))
+                                .bind(&l.job_id)
+                                .bind(&l.worker_id)
+                                .bind(l.attempt)
+                                .bind(now)
+                                .bind(*retryable)
+                                .bind(error)
+                                .bind(retry.backoff_base_ms)
+                                .bind(retry.backoff_cap_ms)
+                                .fetch_optional(&mut *tx)
+                                .await?;
                         if let Some(status) = &status {
-                            let ev = if status == "queued" { "retry" } else { "failed" };
+                            let ev = if status == "queued" {
+                                "retry"
+                            } else {
+                                "failed"
+                            };
                             event(&mut tx, l, ev, Some(error), now).await?;
                         }
                         status.is_some()
@@ -272,7 +291,9 @@ impl Store {
             for row in &rows {
                 let lease = Lease {
                     job_id: row.try_get("id")?,
-                    worker_id: row.try_get::<Option<String>, _>("locked_by")?.unwrap_or_default(),
+                    worker_id: row
+                        .try_get::<Option<String>, _>("locked_by")?
+                        .unwrap_or_default(),
                     attempt: row.try_get("attempt")?,
                 };
                 let status: String = row.try_get("status")?;
@@ -287,5 +308,162 @@ impl Store {
             Ok(out)
         })
         .await
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Counts, JobStatus, NewJob};
+
+    async fn store() -> (Store, tempfile::TempDir) {
+        let dir = tempfile::tempdir().unwrap();
+        let url = format!("sqlite://{}", dir.path().join("q.db").display());
+        (Store::open(&url).await.unwrap(), dir)
+    }
+
+    fn job(n: i64) -> NewJob {
+        NewJob {
+            kind: "modal".into(),
+            input: serde_json::json!({"n": n}),
+            input_hash: format!("h{n}"),
+            cabin_id: None,
+            cabin_revision: None,
+            priority: 0,
+            max_attempts: 2,
+            idempotency: None,
+            reuse_report: false,
+        }
+    }
+
+    fn success(lease: &Lease) -> Outcome {
+        Outcome::Succeeded {
+            lease: lease.clone(),
+            input_hash: "h".into(),
+            report_json: "{}".into(),
+        }
+    }
+
+    const FAST: RescueSettings = RescueSettings {
+        backoff_base_ms: 0,
+        backoff_cap_ms: 0,
+    };
+
+    #[tokio::test]
+    async fn a_stale_lease_cannot_complete_and_the_report_exists_once() {
+        let (s, _d) = store().await;
+        s.enqueue(&job(1)).await.unwrap();
+        let a = s.claim("a", 10, 0).await.unwrap();
+        assert_eq!(a.len(), 1);
+        assert_eq!(a[0].lease.attempt, 1);
+        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+        // The lease (0 ms) has expired: rescue puts it back, b claims attempt 2.
+        let rescued = s.rescue_expired(FAST).await.unwrap();
+        assert_eq!(rescued[0].1, "queued");
+        let b = s.claim("b", 10, 60_000).await.unwrap();
+        assert_eq!(b[0].lease.attempt, 2);
+        assert!(!s.heartbeat(&a[0].lease, 0.5, 60_000).await.unwrap().alive);
+        assert!(s.heartbeat(&b[0].lease, 0.5, 60_000).await.unwrap().alive);
+        // a's late completion is fenced out; b's lands; a second b completion is a no-op.
+        assert_eq!(
+            s.finish(&[success(&a[0].lease)], FAST).await.unwrap(),
+            vec![false]
+        );
+        assert_eq!(
+            s.finish(&[success(&b[0].lease)], FAST).await.unwrap(),
+            vec![true]
+        );
+        assert_eq!(
+            s.finish(&[success(&b[0].lease)], FAST).await.unwrap(),
+            vec![false]
+        );
+        let j = s.get_job(&b[0].lease.job_id).await.unwrap().unwrap();
+        assert_eq!((j.status, j.attempt), (JobStatus::Succeeded, 2));
+        let c: Counts = s.counts().await.unwrap();
+        assert_eq!(c.reports, 1);
+    }
+
+    #[tokio::test]
+    async fn attempts_run_out_and_input_errors_fail_at_once() {
+        let (s, _d) = store().await;
+        s.enqueue(&job(1)).await.unwrap();
+        s.enqueue(&job(2)).await.unwrap();
+        let c = s.claim("a", 1, 0).await.unwrap();
+        assert_eq!(c.len(), 1, "claims at most n");
+        let bad = Outcome::Failed {
+            lease: c[0].lease.clone(),
+            error: "invalid input: /cabin/mass_kg: mass must be > 0".into(),
+            retryable: false,
+        };
+        assert_eq!(s.finish(&[bad], FAST).await.unwrap(), vec![true]);
+        let j = s.get_job(&c[0].lease.job_id).await.unwrap().unwrap();
+        assert_eq!((j.status, j.attempt), (JobStatus::Failed, 1));
+        assert!(j.error.unwrap().contains("mass_kg"));
+
+        // Job 2: two expired leases with max_attempts = 2 → failed with the reason.
+        for attempt in 1..=2 {
+            let c = s.claim("w", 1, 0).await.unwrap();
+            assert_eq!(c[0].lease.attempt, attempt);
+            tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+            s.rescue_expired(FAST).await.unwrap();
+        }
+        assert!(s.claim("w", 1, 0).await.unwrap().is_empty());
+        let jobs = s
+            .list_jobs(&crate::JobFilter {
+                limit: 10,
+                ..Default::default()
+            })
+            .await
+            .unwrap();
+        let j2 = &jobs[1];
+        assert_eq!((j2.status, j2.attempt), (JobStatus::Failed, 2));
+        assert!(
+            j2.error.as_deref().unwrap().contains("no attempts left"),
+            "{j2:?}"
+        );
+    }
+
+    #[tokio::test]
+    async fn release_gives_the_attempt_back_and_cancel_flags_running_jobs() {
+        let (s, _d) = store().await;
+        let (queued, _) = s.enqueue(&job(1)).await.unwrap();
+        let c = s.claim("a", 1, 60_000).await.unwrap();
+        let cancel = s.cancel_job(&queued.id).await.unwrap();
+        match cancel {
+            crate::CancelOutcome::Accepted(j) => {
+                assert_eq!(j.status, JobStatus::Running);
+                assert!(j.cancel_requested);
+            }
+            other => panic!("{other:?}"),
+        }
+        let hb = s.heartbeat(&c[0].lease, 0.3, 60_000).await.unwrap();
+        assert!(hb.alive && hb.cancel_requested);
+        // A release of a job whose cancellation was requested cancels it.
+        s.finish(
+            &[Outcome::Released {
+                lease: c[0].lease.clone(),
+            }],
+            FAST,
+        )
+        .await
+        .unwrap();
+        let j = s.get_job(&queued.id).await.unwrap().unwrap();
+        assert_eq!(j.status, JobStatus::Cancelled);
+
+        let (other, _) = s.enqueue(&job(2)).await.unwrap();
+        let c = s.claim("a", 1, 60_000).await.unwrap();
+        s.finish(
+            &[Outcome::Released {
+                lease: c[0].lease.clone(),
+            }],
+            FAST,
+        )
+        .await
+        .unwrap();
+        let j = s.get_job(&other.id).await.unwrap().unwrap();
+        assert_eq!(
+            (j.status, j.attempt, j.locked_by),
+            (JobStatus::Queued, 0, None)
+        );
     }
 }

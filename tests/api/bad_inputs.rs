@@ -28,7 +28,8 @@ fn case(name: &'static str, path: &str, body: Value, status: u16, pointer: &'sta
 }
 
 fn with(mut v: Value, pointer: &str, x: Value) -> Value {
-    *v.pointer_mut(pointer).unwrap_or_else(|| panic!("{pointer}")) = x;
+    *v.pointer_mut(pointer)
+        .unwrap_or_else(|| panic!("{pointer}")) = x;
     v
 }
 
@@ -43,7 +44,8 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
     unknown_field["colour"] = json!("red");
     let mut non_pd = cabin(4000.0);
     non_pd.as_object_mut().unwrap().remove("box_m");
-    non_pd["inertia_kg_m2"] = json!({"ixx": 1000.0, "iyy": 1000.0, "izz": 1000.0, "ixy": 2000.0, "ixz": 0.0, "iyz": 0.0});
+    non_pd["inertia_kg_m2"] =
+        json!({"ixx": 1000.0, "iyy": 1000.0, "izz": 1000.0, "ixy": 2000.0, "ixz": 0.0, "iyz": 0.0});
     let mut big = cabin(4000.0);
     big["description"] = json!("x".repeat(3 * 1024 * 1024));
 
@@ -69,9 +71,27 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
             status: 400,
             pointer: Some(""),
         },
-        case("wrong type", "/api/v1/cabins", with(cabin(4000.0), "/mass_kg", json!("heavy")), 422, "/mass_kg"),
-        case("wrong type in array", "/api/v1/cabins", with(cabin(4000.0), "/cog_m/1", json!(true)), 422, "/cog_m/1"),
-        case("negative mass", "/api/v1/cabins", with(cabin(4000.0), "/mass_kg", json!(-4000.0)), 422, "/mass_kg"),
+        case(
+            "wrong type",
+            "/api/v1/cabins",
+            with(cabin(4000.0), "/mass_kg", json!("heavy")),
+            422,
+            "/mass_kg",
+        ),
+        case(
+            "wrong type in array",
+            "/api/v1/cabins",
+            with(cabin(4000.0), "/cog_m/1", json!(true)),
+            422,
+            "/cog_m/1",
+        ),
+        case(
+            "negative mass",
+            "/api/v1/cabins",
+            with(cabin(4000.0), "/mass_kg", json!(-4000.0)),
+            422,
+            "/mass_kg",
+        ),
         case(
             "negative stiffness",
             "/api/v1/cabins",
@@ -79,9 +99,27 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
             422,
             "/mounts/2/stiffness_n_per_m/2",
         ),
-        case("non-positive-definite inertia", "/api/v1/cabins", non_pd.clone(), 422, "/inertia_kg_m2"),
-        case("unknown field", "/api/v1/cabins", unknown_field.clone(), 422, "/colour"),
-        case("missing field", "/api/v1/cabins", json!({"mass_kg": 1.0}), 422, ""),
+        case(
+            "non-positive-definite inertia",
+            "/api/v1/cabins",
+            non_pd.clone(),
+            422,
+            "/inertia_kg_m2",
+        ),
+        case(
+            "unknown field",
+            "/api/v1/cabins",
+            unknown_field.clone(),
+            422,
+            "/colour",
+        ),
+        case(
+            "missing field",
+            "/api/v1/cabins",
+            json!({"mass_kg": 1.0}),
+            422,
+            "",
+        ),
         Case {
             name: "oversized body",
             method: "POST",
@@ -109,13 +147,55 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
             status: 422,
             pointer: Some("/mass_kg"),
         },
-        case("vessel draught over depth", "/api/v1/vessels", with(vessel("V"), "/draught_m", json!(9.0)), 422, "/draught_m"),
-        case("vessel unknown type", "/api/v1/vessels", with(vessel("V"), "/vessel_type", json!("yacht")), 422, "/vessel_type"),
-        case("unknown kind", "/api/v1/jobs", json!({"kind": "astrology", "input": {"cabin": cabin(4000.0)}}), 422, "/kind"),
-        case("kind not available", "/api/v1/jobs", json!({"kind": "approval_check", "input": {}}), 422, "/kind"),
-        case("kind of wrong type", "/api/v1/jobs", json!({"kind": 7, "input": {}}), 422, "/kind"),
-        case("unknown job field", "/api/v1/jobs", json!({"kind": "modal", "input": {"cabin": cabin(4000.0)}, "urgent": true}), 422, "/urgent"),
-        case("input not an object", "/api/v1/jobs", json!({"kind": "modal", "input": [1, 2]}), 422, "/input"),
+        case(
+            "vessel draught over depth",
+            "/api/v1/vessels",
+            with(vessel("V"), "/draught_m", json!(9.0)),
+            422,
+            "/draught_m",
+        ),
+        case(
+            "vessel unknown type",
+            "/api/v1/vessels",
+            with(vessel("V"), "/vessel_type", json!("yacht")),
+            422,
+            "/vessel_type",
+        ),
+        case(
+            "unknown kind",
+            "/api/v1/jobs",
+            json!({"kind": "astrology", "input": {"cabin": cabin(4000.0)}}),
+            422,
+            "/kind",
+        ),
+        case(
+            "kind not available",
+            "/api/v1/jobs",
+            json!({"kind": "approval_check", "input": {}}),
+            422,
+            "/kind",
+        ),
+        case(
+            "kind of wrong type",
+            "/api/v1/jobs",
+            json!({"kind": 7, "input": {}}),
+            422,
+            "/kind",
+        ),
+        case(
+            "unknown job field",
+            "/api/v1/jobs",
+            json!({"kind": "modal", "input": {"cabin": cabin(4000.0)}, "urgent": true}),
+            422,
+            "/urgent",
+        ),
+        case(
+            "input not an object",
+            "/api/v1/jobs",
+            json!({"kind": "modal", "input": [1, 2]}),
+            422,
+            "/input",
+        ),
         case(
             "negative mass inline",
             "/api/v1/jobs",
@@ -137,7 +217,13 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
             422,
             "/input/cabin/colour",
         ),
-        case("unknown cabin id", "/api/v1/jobs", json!({"kind": "modal", "input": {"cabin_id": "nope"}}), 422, "/input/cabin_id"),
+        case(
+            "unknown cabin id",
+            "/api/v1/jobs",
+            json!({"kind": "modal", "input": {"cabin_id": "nope"}}),
+            422,
+            "/input/cabin_id",
+        ),
         case(
             "unknown cabin revision",
             "/api/v1/jobs",
@@ -157,7 +243,7 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
             "/api/v1/jobs",
             json!({"kind": "transmissibility", "input": {"cabin": cabin(4000.0), "frequencies_hz": {"start": 10.0, "stop": 1.0, "points": 10}}}),
             422,
-            "/input/frequencies_hz",
+            "/input/frequencies_hz/stop",
         ),
         Case {
             name: "oversized job",
@@ -194,24 +280,35 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
         let text = res.text().await.unwrap();
         assert_eq!(status, c.status, "{}: {text}", c.name);
         assert_eq!(ct, "application/problem+json", "{}", c.name);
-        let p: Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}: {text}", c.name));
+        let p: Value =
+            serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}: {text}", c.name));
         assert_eq!(p["status"], c.status, "{}", c.name);
-        assert!(p["type"].as_str().unwrap().starts_with("https://"), "{}", c.name);
-        assert!(p["title"].is_string() && p["detail"].is_string(), "{}", c.name);
-        match c.pointer {
-            Some(ptr) if ptr.is_empty() => {}
-            Some(ptr) => assert!(
+        assert!(
+            p["type"].as_str().unwrap().starts_with("https://"),
+            "{}",
+            c.name
+        );
+        assert!(
+            p["title"].is_string() && p["detail"].is_string(),
+            "{}",
+            c.name
+        );
+        if let Some(ptr) = c.pointer {
+            assert!(
                 p["pointer"] == ptr
                     || p["errors"]
                         .as_array()
                         .is_some_and(|es| es.iter().any(|e| e["pointer"] == ptr)),
                 "{}: expected pointer {ptr}: {p}",
                 c.name
-            ),
-            None => {}
+            );
         }
         // Internal details never reach the client.
-        assert!(!text.contains("sqlx") && !text.contains("SQLITE"), "{}: {text}", c.name);
+        assert!(
+            !text.contains("sqlx") && !text.contains("SQLITE"),
+            "{}: {text}",
+            c.name
+        );
     }
     let after = app.store.counts().await.unwrap();
     assert_eq!(before, after, "bad requests stored nothing");

@@ -30,7 +30,10 @@ fn checked_in_openapi_document_is_current() {
         "/api/v1/jobs/{id}/cancel",
         "/api/v1/jobs/{id}/report",
     ] {
-        assert!(paths.contains_key(p), "{p} missing from the OpenAPI document");
+        assert!(
+            paths.contains_key(p),
+            "{p} missing from the OpenAPI document"
+        );
     }
 }
 

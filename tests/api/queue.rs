@@ -3,7 +3,7 @@
 use std::collections::HashSet;
 use std::time::{Duration, Instant};
 
-use deckvib_tests::{cabin, long_transmissibility, TestApp, WorkerProcess};
+use deckvib_tests::{cabin, long_analysis, TestApp, WorkerProcess};
 use serde_json::{json, Value};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -13,17 +13,24 @@ async fn worker_killed_mid_analysis_is_rescued_by_another() {
     let lease = ["--lease-ms", "1000", "--heartbeat-ms", "100"];
     let mut a = WorkerProcess::spawn(&app.db_url, "worker-a", 1, &lease);
 
-    let job = app.post_ok("/api/v1/jobs", &long_transmissibility(4300.0), 202).await;
+    let job = app
+        .post_ok("/api/v1/jobs", &long_analysis(4000.0), 202)
+        .await;
     let id = job["id"].as_str().unwrap().to_string();
     // Mid-analysis: worker A holds it and has written progress.
     let running = app
         .wait_job_until(&id, Duration::from_secs(60), |j| {
-            j["status"] == "running" && j["worker"] == "worker-a" && j["progress"].as_f64().unwrap_or(0.0) > 0.0
+            j["status"] == "running"
+                && j["worker"] == "worker-a"
+                && j["progress"].as_f64().unwrap_or(0.0) > 0.0
         })
         .await;
     assert!(running["progress"].as_f64().unwrap() < 1.0, "{running}");
     a.kill();
-    assert_eq!(app.get_json(&format!("/api/v1/jobs/{id}")).await["status"], "running");
+    assert_eq!(
+        app.get_json(&format!("/api/v1/jobs/{id}")).await["status"],
+        "running"
+    );
 
     let _b = WorkerProcess::spawn(&app.db_url, "worker-b", 1, &lease);
     let done = app.wait_job(&id, Duration::from_secs(90)).await;
@@ -32,10 +39,14 @@ async fn worker_killed_mid_analysis_is_rescued_by_another() {
     assert_eq!(done["worker"], "worker-b");
 
     let per_job = app.store.completions().await.unwrap();
-    assert_eq!(per_job, vec![(id.clone(), 1, 1)], "completed once, one report");
+    assert_eq!(
+        per_job,
+        vec![(id.clone(), 1, 1)],
+        "completed once, one report"
+    );
     let report = app.get_json(&format!("/api/v1/jobs/{id}/report")).await;
-    assert_eq!(report["kind"], "transmissibility");
-    assert_eq!(report["result"]["frequencies_hz"].as_array().unwrap().len(), 20000);
+    assert_eq!(report["kind"], "nonlinear_transmissibility");
+    assert_eq!(report["input_hash"], done["input_hash"]);
     app.stop().await;
 }
 
@@ -82,10 +93,16 @@ async fn thousand_jobs_from_fifty_clients_on_two_worker_processes() {
         if counts.reports as usize >= ids.len() {
             break;
         }
-        assert!(started.elapsed() < Duration::from_secs(120), "stuck at {counts:?}");
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "stuck at {counts:?}"
+        );
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
-    eprintln!("1000 jobs: posted in {posted:?}, all done in {:?}", started.elapsed());
+    eprintln!(
+        "1000 jobs: posted in {posted:?}, all done in {:?}",
+        started.elapsed()
+    );
 
     let jobs = app
         .store
@@ -102,7 +119,11 @@ async fn thousand_jobs_from_fifty_clients_on_two_worker_processes() {
         assert_eq!(j.attempt, 1, "{j:?}");
         workers.insert(j.locked_by.clone().unwrap());
     }
-    assert_eq!(workers.len(), 2, "both worker processes took jobs: {workers:?}");
+    assert_eq!(
+        workers.len(),
+        2,
+        "both worker processes took jobs: {workers:?}"
+    );
     let per_job = app.store.completions().await.unwrap();
     assert_eq!(per_job.len(), ids.len());
     for (id, completions, reports) in per_job {
@@ -122,14 +143,19 @@ async fn sigterm_releases_an_unfinished_job_without_spending_its_attempt() {
         1,
         &["--heartbeat-ms", "50", "--shutdown-grace-ms", "0"],
     );
-    let job = app.post_ok("/api/v1/jobs", &long_transmissibility(4400.0), 202).await;
+    let job = app
+        .post_ok("/api/v1/jobs", &long_analysis(4000.0), 202)
+        .await;
     let id = job["id"].as_str().unwrap().to_string();
     app.wait_job_until(&id, Duration::from_secs(60), |j| {
         j["status"] == "running" && j["progress"].as_f64().unwrap_or(0.0) > 0.0
     })
     .await;
     let status = w.terminate();
-    assert!(status.success(), "worker exits cleanly on SIGTERM: {status:?}");
+    assert!(
+        status.success(),
+        "worker exits cleanly on SIGTERM: {status:?}"
+    );
     let j = app.get_json(&format!("/api/v1/jobs/{id}")).await;
     // Either it finished within the stop, or it went back to the queue unspent.
     match j["status"].as_str().unwrap() {

@@ -17,18 +17,34 @@ async fn cabin_modal_job_report_equals_direct_analysis() {
     assert_eq!(c["revision"], 1);
 
     let job = app
-        .post_ok("/api/v1/jobs", &json!({"kind": "modal", "input": {"cabin_id": id}}), 202)
+        .post_ok(
+            "/api/v1/jobs",
+            &json!({"kind": "modal", "input": {"cabin_id": id}}),
+            202,
+        )
         .await;
     assert_eq!(job["cabin_id"], id);
     assert_eq!(job["cabin_revision"], 1);
-    let done = app.wait_job(job["id"].as_str().unwrap(), Duration::from_secs(20)).await;
+    let done = app
+        .wait_job(job["id"].as_str().unwrap(), Duration::from_secs(20))
+        .await;
     assert_eq!(done["status"], "succeeded", "{done}");
     assert_eq!(done["attempt"], 1);
     assert_eq!(done["progress"], 1.0);
     assert!(done["started_at"].is_string() && done["finished_at"].is_string());
 
-    let report = app.get_json(&format!("/api/v1/jobs/{}/report", job["id"].as_str().unwrap())).await;
-    let direct = analysis::run(analysis::Kind::Modal, &json!({"cabin": cabin(4000.0)}), &analysis::NoControl).unwrap();
+    let report = app
+        .get_json(&format!(
+            "/api/v1/jobs/{}/report",
+            job["id"].as_str().unwrap()
+        ))
+        .await;
+    let direct = analysis::run(
+        analysis::Kind::Modal,
+        &json!({"cabin": cabin(4000.0)}),
+        &analysis::NoControl,
+    )
+    .unwrap();
     assert_eq!(report, serde_json::to_value(&direct).unwrap());
     assert_eq!(report["input_hash"], done["input_hash"]);
     app.stop().await;
@@ -52,17 +68,35 @@ async fn revisions_are_immutable_archive_keeps_them() {
     assert_eq!(r2["spec"]["mass_kg"], 5000.0);
 
     let latest = app.get_json(&format!("/api/v1/cabins/{id}")).await;
-    assert_eq!((latest["revision"].clone(), latest["spec"]["mass_kg"].clone()), (json!(2), json!(5000.0)));
-    let r1 = app.get_json(&format!("/api/v1/cabins/{id}/revisions/1")).await;
-    assert_eq!((r1["revision"].clone(), r1["spec"]["mass_kg"].clone()), (json!(1), json!(4000.0)));
+    assert_eq!(
+        (
+            latest["revision"].clone(),
+            latest["spec"]["mass_kg"].clone()
+        ),
+        (json!(2), json!(5000.0))
+    );
+    let r1 = app
+        .get_json(&format!("/api/v1/cabins/{id}/revisions/1"))
+        .await;
+    assert_eq!(
+        (r1["revision"].clone(), r1["spec"]["mass_kg"].clone()),
+        (json!(1), json!(4000.0))
+    );
     assert_eq!(r1["latest_revision"], 2);
     let missing = app.get(&format!("/api/v1/cabins/{id}/revisions/3")).await;
     assert_eq!(missing.status(), 404);
-    assert_eq!(missing.headers()["content-type"], "application/problem+json");
+    assert_eq!(
+        missing.headers()["content-type"],
+        "application/problem+json"
+    );
 
     // A job on an explicit old revision runs that revision and records it.
     let job = app
-        .post_ok("/api/v1/jobs", &json!({"kind": "modal", "input": {"cabin_id": id, "cabin_revision": 1}}), 202)
+        .post_ok(
+            "/api/v1/jobs",
+            &json!({"kind": "modal", "input": {"cabin_id": id, "cabin_revision": 1}}),
+            202,
+        )
         .await;
     assert_eq!(job["cabin_revision"], 1);
     assert_eq!(
@@ -70,22 +104,42 @@ async fn revisions_are_immutable_archive_keeps_them() {
         analysis::report::input_hash("modal", &json!({"cabin": cabin(4000.0)}))
     );
     let latest_job = app
-        .post_ok("/api/v1/jobs", &json!({"kind": "modal", "input": {"cabin_id": id}}), 202)
+        .post_ok(
+            "/api/v1/jobs",
+            &json!({"kind": "modal", "input": {"cabin_id": id}}),
+            202,
+        )
         .await;
     assert_eq!(latest_job["cabin_revision"], 2);
-    let done = app.wait_job(job["id"].as_str().unwrap(), Duration::from_secs(20)).await;
-    let report = app.get_json(&format!("/api/v1/jobs/{}/report", done["id"].as_str().unwrap())).await;
+    let done = app
+        .wait_job(job["id"].as_str().unwrap(), Duration::from_secs(20))
+        .await;
+    let report = app
+        .get_json(&format!(
+            "/api/v1/jobs/{}/report",
+            done["id"].as_str().unwrap()
+        ))
+        .await;
     assert_eq!(report["result"]["total_mass_kg"], 4000.0);
 
     // Archive: still readable (every revision), not listed, no new revisions, no new jobs.
-    let del = app.client.delete(app.url(&format!("/api/v1/cabins/{id}"))).send().await.unwrap();
+    let del = app
+        .client
+        .delete(app.url(&format!("/api/v1/cabins/{id}")))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(del.status(), 204);
     let archived = app.get_json(&format!("/api/v1/cabins/{id}")).await;
     assert_eq!(archived["archived"], true);
     assert!(archived["archived_at"].is_string());
-    app.get_json(&format!("/api/v1/cabins/{id}/revisions/1")).await;
+    app.get_json(&format!("/api/v1/cabins/{id}/revisions/1"))
+        .await;
     assert_eq!(app.get_json("/api/v1/cabins").await["items"], json!([]));
-    assert_eq!(app.get_json("/api/v1/cabins?include_archived=true").await["items"][0]["id"], id);
+    assert_eq!(
+        app.get_json("/api/v1/cabins?include_archived=true").await["items"][0]["id"],
+        id
+    );
     let put = app
         .client
         .put(app.url(&format!("/api/v1/cabins/{id}")))
@@ -94,11 +148,21 @@ async fn revisions_are_immutable_archive_keeps_them() {
         .await
         .unwrap();
     assert_eq!(put.status(), 409);
-    let res = app.post("/api/v1/jobs", &json!({"kind": "modal", "input": {"cabin_id": id}})).await;
+    let res = app
+        .post(
+            "/api/v1/jobs",
+            &json!({"kind": "modal", "input": {"cabin_id": id}}),
+        )
+        .await;
     assert_eq!(res.status(), 422);
     let p: Value = res.json().await.unwrap();
     assert_eq!(p["pointer"], "/input/cabin_id");
-    let del = app.client.delete(app.url("/api/v1/cabins/nope")).send().await.unwrap();
+    let del = app
+        .client
+        .delete(app.url("/api/v1/cabins/nope"))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(del.status(), 404);
     app.stop().await;
 }
@@ -108,7 +172,9 @@ async fn cursor_pagination_walks_every_item_once() {
     let app = TestApp::spawn(0).await;
     let mut ids = Vec::new();
     for i in 0..7 {
-        let v = app.post_ok("/api/v1/vessels", &vessel(&format!("CSD {i}")), 201).await;
+        let v = app
+            .post_ok("/api/v1/vessels", &vessel(&format!("CSD {i}")), 201)
+            .await;
         ids.push(v["id"].as_str().unwrap().to_string());
     }
     let mut seen = Vec::new();
@@ -134,17 +200,31 @@ async fn cursor_pagination_walks_every_item_once() {
 
     // Jobs: the same cursor scheme, with filters.
     for m in [1000.0, 2000.0, 3000.0] {
-        app.post_ok("/api/v1/jobs", &json!({"kind": "modal", "input": {"cabin": cabin(m)}}), 202)
-            .await;
+        app.post_ok(
+            "/api/v1/jobs",
+            &json!({"kind": "modal", "input": {"cabin": cabin(m)}}),
+            202,
+        )
+        .await;
     }
-    let p1 = app.get_json("/api/v1/jobs?status=queued&kind=modal&limit=2").await;
+    let p1 = app
+        .get_json("/api/v1/jobs?status=queued&kind=modal&limit=2")
+        .await;
     assert_eq!(p1["items"].as_array().unwrap().len(), 2);
     let c = p1["next_cursor"].as_str().unwrap();
-    let p2 = app.get_json(&format!("/api/v1/jobs?status=queued&limit=2&cursor={c}")).await;
+    let p2 = app
+        .get_json(&format!("/api/v1/jobs?status=queued&limit=2&cursor={c}"))
+        .await;
     assert_eq!(p2["items"].as_array().unwrap().len(), 1);
     assert!(p2["next_cursor"].is_null());
-    assert_eq!(app.get_json("/api/v1/jobs?status=succeeded").await["items"], json!([]));
-    assert_eq!(app.get_json("/api/v1/jobs?kind=transmissibility").await["items"], json!([]));
+    assert_eq!(
+        app.get_json("/api/v1/jobs?status=succeeded").await["items"],
+        json!([])
+    );
+    assert_eq!(
+        app.get_json("/api/v1/jobs?kind=transmissibility").await["items"],
+        json!([])
+    );
 
     for (q, pointer) in [
         ("/api/v1/vessels?limit=0", "/query/limit"),
@@ -182,23 +262,43 @@ async fn idempotency_key_and_report_reuse() {
     assert_eq!(b.headers()["idempotent-replayed"], "true");
     let b: Value = b.json().await.unwrap();
     assert_eq!(a["id"], b["id"]);
-    let other = send("order-42", json!({"kind": "modal", "input": {"cabin": cabin(9999.0)}})).await;
+    let other = send(
+        "order-42",
+        json!({"kind": "modal", "input": {"cabin": cabin(9999.0)}}),
+    )
+    .await;
     assert_eq!(other.status(), 409);
     assert_eq!(other.headers()["content-type"], "application/problem+json");
     assert_eq!(app.store.counts().await.unwrap().jobs, 1);
 
     // Identical input, no key: a new job that reuses the stored report.
-    let first = app.wait_job(a["id"].as_str().unwrap(), Duration::from_secs(20)).await;
+    let first = app
+        .wait_job(a["id"].as_str().unwrap(), Duration::from_secs(20))
+        .await;
     assert_eq!(first["status"], "succeeded");
     let again = app.post_ok("/api/v1/jobs", &body, 202).await;
     assert_ne!(again["id"], a["id"]);
     assert_eq!(again["status"], "succeeded");
     assert_eq!(again["reused_report_of"], a["id"]);
     assert_eq!(again["attempt"], 0);
-    let r1 = app.get_json(&format!("/api/v1/jobs/{}/report", a["id"].as_str().unwrap())).await;
-    let r2 = app.get_json(&format!("/api/v1/jobs/{}/report", again["id"].as_str().unwrap())).await;
+    let r1 = app
+        .get_json(&format!(
+            "/api/v1/jobs/{}/report",
+            a["id"].as_str().unwrap()
+        ))
+        .await;
+    let r2 = app
+        .get_json(&format!(
+            "/api/v1/jobs/{}/report",
+            again["id"].as_str().unwrap()
+        ))
+        .await;
     assert_eq!(r1, r2);
-    assert_eq!(app.store.counts().await.unwrap().reports, 1, "the report is stored once");
+    assert_eq!(
+        app.store.counts().await.unwrap().reports,
+        1,
+        "the report is stored once"
+    );
     app.stop().await;
 }
 
@@ -207,10 +307,19 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
     // No workers: the job stays queued until cancelled.
     let app = TestApp::spawn(0).await;
     let job = app
-        .post_ok("/api/v1/jobs", &json!({"kind": "modal", "input": {"cabin": cabin(4000.0)}}), 202)
+        .post_ok(
+            "/api/v1/jobs",
+            &json!({"kind": "modal", "input": {"cabin": cabin(4000.0)}}),
+            202,
+        )
         .await;
     let id = job["id"].as_str().unwrap();
-    let res = app.client.post(app.url(&format!("/api/v1/jobs/{id}/cancel"))).send().await.unwrap();
+    let res = app
+        .client
+        .post(app.url(&format!("/api/v1/jobs/{id}/cancel")))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(res.status(), 202);
     let c: Value = res.json().await.unwrap();
     assert_eq!(c["status"], "cancelled");
@@ -218,7 +327,12 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
     let report = app.get(&format!("/api/v1/jobs/{id}/report")).await;
     assert_eq!(report.status(), 404);
     assert_eq!(report.headers()["content-type"], "application/problem+json");
-    let missing = app.client.post(app.url("/api/v1/jobs/nope/cancel")).send().await.unwrap();
+    let missing = app
+        .client
+        .post(app.url("/api/v1/jobs/nope/cancel"))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(missing.status(), 404);
     app.stop().await;
 
@@ -228,26 +342,49 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
         c.queue.heartbeat_ms = 50;
     })
     .await;
-    let job = app.post_ok("/api/v1/jobs", &deckvib_tests::long_transmissibility(4100.0), 202).await;
+    let job = app
+        .post_ok("/api/v1/jobs", &deckvib_tests::long_analysis(4000.0), 202)
+        .await;
     let id = job["id"].as_str().unwrap().to_string();
-    app.wait_job_until(&id, Duration::from_secs(30), |j| j["status"] == "running").await;
-    let res = app.client.post(app.url(&format!("/api/v1/jobs/{id}/cancel"))).send().await.unwrap();
+    app.wait_job_until(&id, Duration::from_secs(30), |j| j["status"] == "running")
+        .await;
+    let res = app
+        .client
+        .post(app.url(&format!("/api/v1/jobs/{id}/cancel")))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(res.status(), 202);
     let c: Value = res.json().await.unwrap();
-    assert!(c["status"] == "running" || c["status"] == "cancelled", "{c}");
+    assert!(
+        c["status"] == "running" || c["status"] == "cancelled",
+        "{c}"
+    );
     assert_eq!(c["cancel_requested"], true);
     let done = app.wait_job(&id, Duration::from_secs(30)).await;
     assert_eq!(done["status"], "cancelled", "{done}");
-    assert_eq!(app.get(&format!("/api/v1/jobs/{id}/report")).await.status(), 404);
+    assert_eq!(
+        app.get(&format!("/api/v1/jobs/{id}/report")).await.status(),
+        404
+    );
     assert_eq!(app.store.counts().await.unwrap().reports, 0);
 
     // A finished job cannot be cancelled.
     let quick = app
-        .post_ok("/api/v1/jobs", &json!({"kind": "modal", "input": {"cabin": cabin(4000.0)}}), 202)
+        .post_ok(
+            "/api/v1/jobs",
+            &json!({"kind": "modal", "input": {"cabin": cabin(4000.0)}}),
+            202,
+        )
         .await;
     let qid = quick["id"].as_str().unwrap();
     app.wait_job(qid, Duration::from_secs(20)).await;
-    let res = app.client.post(app.url(&format!("/api/v1/jobs/{qid}/cancel"))).send().await.unwrap();
+    let res = app
+        .client
+        .post(app.url(&format!("/api/v1/jobs/{qid}/cancel")))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(res.status(), 409);
     app.stop().await;
 }
@@ -264,7 +401,12 @@ async fn health_docs_and_unknown_routes() {
     let res = app.get("/api/v1/nothing-here").await;
     assert_eq!(res.status(), 404);
     assert_eq!(res.headers()["content-type"], "application/problem+json");
-    let res = app.client.patch(app.url("/api/v1/jobs")).send().await.unwrap();
+    let res = app
+        .client
+        .patch(app.url("/api/v1/jobs"))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(res.status(), 405);
     assert_eq!(res.headers()["content-type"], "application/problem+json");
     let res = app.get("/api/v1/jobs/does-not-exist").await;

@@ -25,7 +25,12 @@ fn analyze(kind: &str, input: &serde_json::Value) -> std::process::Output {
 fn analyze_prints_the_same_report_as_the_library() {
     let input = serde_json::json!({"cabin": deckvib_tests::cabin(4000.0)});
     let out = analyze("modal", &input);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let direct = analysis::run(analysis::Kind::Modal, &input, &analysis::NoControl).unwrap();
     assert_eq!(report, serde_json::to_value(direct).unwrap());

@@ -6,7 +6,9 @@ use crate::PoolConfig;
 
 /// Default number of analysis slots: the machine's cores.
 pub fn default_workers() -> usize {
-    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
 }
 
 /// Queue settings; every flag can also come from the environment.
@@ -66,7 +68,11 @@ impl QueueArgs {
 #[derive(Debug, Clone, clap::Args)]
 pub struct WorkerArgs {
     /// Database URL, e.g. `sqlite://deckvib.db` (the server's database).
-    #[arg(long, env = "DECKVIB_DATABASE_URL", default_value = "sqlite://deckvib.db")]
+    #[arg(
+        long,
+        env = "DECKVIB_DATABASE_URL",
+        default_value = "sqlite://deckvib.db"
+    )]
     pub database_url: String,
     /// Analyses at once (default: the machine's cores).
     #[arg(long, env = "DECKVIB_WORKERS")]

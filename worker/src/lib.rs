@@ -47,10 +47,17 @@ pub async fn shutdown_signal() {
 /// The `deckvib-worker` process: opens the database and runs the pool until SIGTERM/SIGINT.
 pub async fn run(args: WorkerArgs) -> anyhow::Result<()> {
     let store = store::Store::open(&args.database_url).await?;
-    let cfg = args.queue.pool_config(args.workers.unwrap_or_else(config::default_workers));
+    let cfg = args
+        .queue
+        .pool_config(args.workers.unwrap_or_else(config::default_workers));
     tracing::info!(worker = %cfg.worker_id, database = %args.database_url, "deckvib-worker starting");
     let (tx, rx) = tokio::sync::watch::channel(false);
-    let pool = tokio::spawn(run_pool(store.clone(), cfg, Arc::new(tokio::sync::Notify::new()), rx));
+    let pool = tokio::spawn(run_pool(
+        store.clone(),
+        cfg,
+        Arc::new(tokio::sync::Notify::new()),
+        rx,
+    ));
     shutdown_signal().await;
     let _ = tx.send(true);
     pool.await??;

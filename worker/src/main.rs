@@ -3,7 +3,11 @@ use clap::{Parser, Subcommand};
 /// deckvib worker: claims analysis jobs from the database and runs them (default), or runs one
 /// analysis offline (`analyze`).
 #[derive(Parser)]
-#[command(name = "deckvib-worker", version, args_conflicts_with_subcommands = true)]
+#[command(
+    name = "deckvib-worker",
+    version,
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -26,7 +30,12 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Analyze { kind, input }) => {
-            let code = worker::analyze::analyze(&kind, &input, &mut std::io::stdout(), &mut std::io::stderr());
+            let code = worker::analyze::analyze(
+                &kind,
+                &input,
+                &mut std::io::stdout(),
+                &mut std::io::stderr(),
+            );
             std::process::ExitCode::from(code)
         }
         None => {

@@ -90,7 +90,8 @@ impl JobControl {
 impl analysis::Control for JobControl {
     fn progress(&self, fraction: f64) {
         if fraction.is_finite() {
-            self.progress_bits.store(fraction.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
+            self.progress_bits
+                .store(fraction.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
         }
     }
 
@@ -160,11 +161,22 @@ pub async fn run_pool(
     let inflight_permits = Arc::new(Semaphore::new(capacity));
     let exec_permits = Arc::new(Semaphore::new(cfg.slots));
     let inflight: InFlightMap = Arc::new(Mutex::new(HashMap::new()));
-    let (done_tx, done_rx) = mpsc::unbounded_channel::<(Outcome, tokio::sync::OwnedSemaphorePermit)>();
+    let (done_tx, done_rx) =
+        mpsc::unbounded_channel::<(Outcome, tokio::sync::OwnedSemaphorePermit)>();
 
-    let committer = tokio::spawn(committer(store.clone(), cfg.clone(), done_rx, inflight.clone()));
+    let committer = tokio::spawn(committer(
+        store.clone(),
+        cfg.clone(),
+        done_rx,
+        inflight.clone(),
+    ));
     let (hb_stop_tx, hb_stop_rx) = watch::channel(false);
-    let heartbeat = tokio::spawn(heartbeat(store.clone(), cfg.clone(), inflight.clone(), hb_stop_rx));
+    let heartbeat = tokio::spawn(heartbeat(
+        store.clone(),
+        cfg.clone(),
+        inflight.clone(),
+        hb_stop_rx,
+    ));
 
     let mut last_rescue = Instant::now() - cfg.rescue_interval;
     loop {
@@ -219,7 +231,9 @@ pub async fn run_pool(
             let exec = exec_permits.clone();
             let done = done_tx.clone();
             tokio::spawn(async move {
-                let Ok(_slot) = exec.acquire_owned().await else { return };
+                let Ok(_slot) = exec.acquire_owned().await else {
+                    return;
+                };
                 let lease = job.lease.clone();
                 let outcome = match tokio::task::spawn_blocking(move || execute(&job, &ctl)).await {
                     Ok(o) => o,
@@ -321,7 +335,11 @@ async fn committer(
                 }
                 Err(e) => {
                     // The leases stay: if this never succeeds, rescue re-runs the jobs.
-                    tracing::error!(attempt, "committing {} outcomes failed: {e}", outcomes.len());
+                    tracing::error!(
+                        attempt,
+                        "committing {} outcomes failed: {e}",
+                        outcomes.len()
+                    );
                     tokio::time::sleep(delay).await;
                     delay *= 2;
                 }
@@ -340,15 +358,25 @@ async fn committer(
 fn outcome_name(o: &Outcome) -> &'static str {
     match o {
         Outcome::Succeeded { .. } => "succeeded",
-        Outcome::Failed { retryable: true, .. } => "failed (retryable)",
+        Outcome::Failed {
+            retryable: true, ..
+        } => "failed (retryable)",
         Outcome::Failed { .. } => "failed",
         Outcome::Cancelled { .. } => "cancelled",
         Outcome::Released { .. } => "released",
     }
 }
 
-async fn heartbeat(store: Store, cfg: Arc<PoolConfig>, inflight: InFlightMap, mut stop: watch::Receiver<bool>) {
-    let tick = cfg.heartbeat_interval.min(cfg.lease / 3).max(Duration::from_millis(20));
+async fn heartbeat(
+    store: Store,
+    cfg: Arc<PoolConfig>,
+    inflight: InFlightMap,
+    mut stop: watch::Receiver<bool>,
+) {
+    let tick = cfg
+        .heartbeat_interval
+        .min(cfg.lease / 3)
+        .max(Duration::from_millis(20));
     let lease_ms = cfg.lease.as_millis() as i64;
     loop {
         tokio::select! {
@@ -363,7 +391,10 @@ async fn heartbeat(store: Store, cfg: Arc<PoolConfig>, inflight: InFlightMap, mu
             .map(|(l, f)| (l.clone(), f.ctl.clone()))
             .collect();
         for (lease, ctl) in due {
-            match store.heartbeat(&lease, ctl.progress_value(), lease_ms).await {
+            match store
+                .heartbeat(&lease, ctl.progress_value(), lease_ms)
+                .await
+            {
                 Ok(hb) if !hb.alive => {
                     tracing::warn!(job = %lease.job_id, "lease lost; stopping the analysis");
                     ctl.stop_with(STOP_LOST);

@@ -11,7 +11,11 @@ fn analyze_unknown_kind_is_problem_json_exit_2() {
     std::fs::create_dir_all(&dir).unwrap();
     let input = dir.join("in.json");
     std::fs::write(&input, "{}").unwrap();
-    let out = Command::new(BIN).args(["analyze", "no_such_kind"]).arg(&input).output().unwrap();
+    let out = Command::new(BIN)
+        .args(["analyze", "no_such_kind"])
+        .arg(&input)
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let problem: serde_json::Value = serde_json::from_slice(&out.stderr).unwrap();
     assert_eq!(problem["status"], 422);

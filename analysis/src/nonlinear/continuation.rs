@@ -91,13 +91,13 @@ impl Default for ContinuationOptions {
             max_step: 0.5,
             max_log_frequency_step: 0.04,
             min_tangent_cos: 0.9,
-            newton_tolerance: 1e-10,
+            newton_tolerance: 1e-8,
             max_newton_iterations: 12,
             max_points: 2000,
             peak_samples: 256,
             stability: true,
-            floquet_min_steps: 64,
-            floquet_steps_per_natural_period: 40,
+            floquet_min_steps: 32,
+            floquet_steps_per_natural_period: 20,
             floquet_max_steps: 20_000,
         }
     }
@@ -130,6 +130,67 @@ pub enum CurveOutcome {
     InvalidInput { detail: String },
 }
 
+/// How a Floquet multiplier leaves (or enters) the unit circle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum BifurcationKind {
+    /// Real multiplier through +1 away from a fold: a branch point — for the symmetric cabin
+    /// the symmetry-breaking onset of rocking.
+    BranchPoint,
+    /// Real multiplier through −1: a period-2T (subharmonic) response branches off.
+    PeriodDoubling,
+    /// Complex pair through |μ| = 1: a quasi-periodic (beating) response branches off.
+    NeimarkSacker,
+}
+
+/// A stability change of the followed branch that is not a fold. Past it the physical
+/// response leaves this period-T branch (rocking, subharmonic or quasi-periodic motion);
+/// the continuation keeps following the now-unstable branch and does not switch onto the
+/// new one — a time-domain run shows where the motion goes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct Bifurcation {
+    /// Interpolated where |μ| = 1 between the two bracketing points.
+    pub frequency_hz: f64,
+    pub kind: BifurcationKind,
+    /// True when the branch regains stability here (in arclength order).
+    pub becomes_stable: bool,
+}
+
+/// Stability changes between consecutive points with no fold between them.
+fn bifurcations(raw: &RawCurve, nx: usize) -> Vec<Bifurcation> {
+    let mut out = Vec::new();
+    for (i, w) in raw.points.windows(2).enumerate() {
+        let (a, b) = (&w[0], &w[1]);
+        let (Some(sa), Some(sb), Some(ma), Some(mb)) =
+            (a.stable, b.stable, a.max_multiplier, b.max_multiplier)
+        else {
+            continue;
+        };
+        if sa == sb || raw.fold_after.contains(&i) {
+            continue;
+        }
+        let (na, nb) = (ma.0.hypot(ma.1), mb.0.hypot(mb.1));
+        let (fa, fb) = (a.u[nx].exp(), b.u[nx].exp());
+        let s = ((1.0 - na) / (nb - na)).clamp(0.0, 1.0);
+        let crit = if sa { mb } else { ma };
+        let kind = if crit.1 > 1e-3 * crit.0.hypot(crit.1) {
+            BifurcationKind::NeimarkSacker
+        } else if crit.0 < 0.0 {
+            BifurcationKind::PeriodDoubling
+        } else {
+            BifurcationKind::BranchPoint
+        };
+        out.push(Bifurcation {
+            frequency_hz: fa + s * (fb - fa),
+            kind,
+            becomes_stable: sb,
+        });
+    }
+    out
+}
+
 /// Per-point numbers behind a curve point (for checks and diagnostics).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -139,6 +200,8 @@ pub struct PointDiagnostics {
     pub harmonics_m: Vec<f64>,
     /// Largest Floquet multiplier modulus (None if not computed).
     pub floquet_multiplier_max: Option<f64>,
+    /// That multiplier as `[re, |im|]`.
+    pub floquet_multiplier_critical: Option<[f64; 2]>,
     pub newton_iterations: usize,
     /// Scaled arclength from the first point.
     pub arclength: f64,
@@ -152,6 +215,8 @@ pub struct ContinuationCurve {
     pub points: Vec<CurvePoint>,
     /// Turning points in arclength order.
     pub folds: Vec<Fold>,
+    /// Stability changes that are not folds (see [`Bifurcation`]).
+    pub bifurcations: Vec<Bifurcation>,
     pub outcome: CurveOutcome,
     /// Parallel to `points`.
     pub diagnostics: Vec<PointDiagnostics>,
@@ -164,6 +229,9 @@ pub struct ContinuationCurve6 {
     pub points: Vec<CurvePoint6>,
     /// Folds; `response_amplitude_m` is the excited DOF's absolute peak.
     pub folds: Vec<Fold>,
+    /// Stability changes that are not folds, e.g. the heave branch becoming unstable to
+    /// rocking (parametric excitation of roll/pitch through the NSM stiffness at 2Ω).
+    pub bifurcations: Vec<Bifurcation>,
     pub outcome: CurveOutcome,
     pub diagnostics: Vec<PointDiagnostics>,
 }
@@ -200,10 +268,12 @@ fn check_common(
                 .into(),
         );
     }
-    if !(o.newton_tolerance > 0.0 && o.newton_tolerance < 1e-2) || o.max_newton_iterations < 2 {
+    let tol_ok = o.newton_tolerance > 0.0 && o.newton_tolerance < 1e-2;
+    if !tol_ok || o.max_newton_iterations < 2 {
         return Err("newton_tolerance must be in (0, 1e-2) and max_newton_iterations ≥ 2".into());
     }
-    if !(o.min_tangent_cos > -1.0 && o.min_tangent_cos < 1.0) {
+    let cos_ok = o.min_tangent_cos > -1.0 && o.min_tangent_cos < 1.0;
+    if !cos_ok {
         return Err("min_tangent_cos must be in (−1, 1)".into());
     }
     if o.max_points < 2 || o.peak_samples < 16 || o.floquet_min_steps == 0 {
@@ -230,7 +300,10 @@ fn check_element(
         return Err(format!("{name}: the force law is not defined at y = 0"));
     }
     match stop {
-        None if !(stroke > 0.0) => Err(format!("{name}: stroke limit must be positive [m]")),
+        // NaN-safe: a NaN stroke fails `> 0` and is refused.
+        None if stroke.is_nan() || stroke <= 0.0 => {
+            Err(format!("{name}: stroke limit must be positive [m]"))
+        }
         Some(s)
             if !(s.gap_m > 0.0
                 && s.contact_stiffness_n_per_m >= 0.0
@@ -293,7 +366,8 @@ fn diagnostics(sys: &HbSystem, raw: &RawCurve) -> Vec<PointDiagnostics> {
         .iter()
         .map(|p| PointDiagnostics {
             harmonics_m: p.u[..nx].iter().map(|x| x * sys.base_amplitude_m).collect(),
-            floquet_multiplier_max: p.max_multiplier,
+            floquet_multiplier_max: p.max_multiplier.map(|(re, im)| re.hypot(im)),
+            floquet_multiplier_critical: p.max_multiplier.map(|(re, im)| [re, im]),
             newton_iterations: p.newton_iterations,
             arclength: p.arclength,
         })
@@ -314,6 +388,7 @@ pub fn curve_1dof(
     let invalid = |detail: String| ContinuationCurve {
         points: vec![],
         folds: vec![],
+        bifurcations: vec![],
         outcome: CurveOutcome::InvalidInput { detail },
         diagnostics: vec![],
     };
@@ -393,6 +468,7 @@ pub fn curve_1dof(
     ContinuationCurve {
         points,
         folds,
+        bifurcations: bifurcations(&raw, sys.nx()),
         outcome: raw_outcome(&raw.outcome, |_| None),
         diagnostics: diagnostics(&sys, &raw),
     }
@@ -428,6 +504,7 @@ pub fn curve_6dof(
     let invalid = |detail: String| ContinuationCurve6 {
         points: vec![],
         folds: vec![],
+        bifurcations: vec![],
         outcome: CurveOutcome::InvalidInput { detail },
         diagnostics: vec![],
     };
@@ -438,7 +515,9 @@ pub fn curve_6dof(
         return invalid("base_dof must be 0 (surge), 1 (sway) or 2 (heave)".into());
     }
     let finite = |m: &crate::dof::Mat6| m.iter().all(|v| v.is_finite());
-    if !(finite(&cabin.mass) && finite(&cabin.damping) && finite(&cabin.linear_stiffness)) {
+    let all_finite =
+        finite(&cabin.mass) && finite(&cabin.damping) && finite(&cabin.linear_stiffness);
+    if !all_finite {
         return invalid("cabin matrices must be finite".into());
     }
     for ve in &cabin.vertical_elements {
@@ -533,11 +612,12 @@ pub fn curve_6dof(
                 .iter()
                 .map(|(_, t)| {
                     let mut pk = [0.0_f64; 3];
-                    for m in 0..nf {
-                        let qm = Vec6::from_fn(|i, _| q[i][m]);
+                    // Sample m of the absolute motion is column m across the DOF rows of q.
+                    let columns = (0..nf).map(|m| Vec6::from_fn(|i, _| q[i][m]));
+                    for qm in columns {
                         let x = t * qm;
-                        for ax in 0..3 {
-                            pk[ax] = pk[ax].max(x[ax].abs());
+                        for (p, v) in pk.iter_mut().zip(x.iter()) {
+                            *p = p.max(v.abs());
                         }
                     }
                     pk
@@ -567,6 +647,7 @@ pub fn curve_6dof(
     ContinuationCurve6 {
         points,
         folds,
+        bifurcations: bifurcations(&raw, sys.nx()),
         outcome: raw_outcome(&raw.outcome, mount),
         diagnostics: diagnostics(&sys, &raw),
     }

@@ -125,35 +125,49 @@ pub struct TimeDomainSpec {
     pub rtol: Option<f64>,
     #[serde(default)]
     pub samples_per_period: Option<usize>,
+    /// Poincaré-map extrapolation to accelerate the transient's decay (default true).
+    #[serde(default)]
+    pub extrapolate: Option<bool>,
 }
 
-#[derive(Debug, Clone, Deserialize)]
+/// Input of the `nonlinear_transmissibility` kind (schema; the job parses it field by field
+/// so errors carry the exact JSON pointer). Give `isolator` (1 DOF) or `cabin` (6 DOF).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-struct NonlinearInput {
+pub struct NonlinearInput {
     #[serde(default)]
-    isolator: Option<Value>,
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<IsolatorSpec>))]
+    pub isolator: Option<Value>,
+    /// A cabin spec whose mounts carry `nsm` elements.
     #[serde(default)]
-    cabin: Option<Value>,
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<crate::cabin::CabinSpec>))]
+    pub cabin: Option<Value>,
+    /// 6 DOF: base excitation direction (default heave).
     #[serde(default)]
-    base_direction: Option<BaseDirection>,
+    pub base_direction: Option<BaseDirection>,
+    /// Base amplitudes A [m] (default 0.005, 0.010, 0.025).
     #[serde(default)]
-    base_amplitudes_m: Option<Vec<f64>>,
-    frequencies_hz: Value,
+    pub base_amplitudes_m: Option<Vec<f64>>,
+    /// Frequencies [Hz]: a list or `{start, stop, points, spacing}`.
+    #[cfg_attr(feature = "openapi", schema(value_type = crate::grid::GridSpec))]
+    pub frequencies_hz: Value,
     #[serde(default)]
-    sweep: SweepSpec,
+    pub sweep: SweepSpec,
     #[serde(default)]
-    method: Method,
+    pub method: Method,
     /// 6 DOF: stroke limit as a fraction of each NSM's bar length (default 0.95).
     #[serde(default)]
-    stroke_limit_ratio: Option<f64>,
+    pub stroke_limit_ratio: Option<f64>,
     /// 6 DOF: end stops at every NSM mount.
     #[serde(default)]
-    end_stop: Option<EndStopSpec>,
+    pub end_stop: Option<EndStopSpec>,
     #[serde(default)]
-    time_domain: Option<TimeDomainSpec>,
-    /// Options of the continuation method (part B's `ContinuationOptions`, all optional).
+    pub time_domain: Option<TimeDomainSpec>,
+    /// Options of the continuation method (all optional).
     #[serde(default)]
-    continuation: Option<Value>,
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<ContinuationOptions>))]
+    pub continuation: Option<Value>,
 }
 
 /// The parsed job.
@@ -253,7 +267,7 @@ pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
             );
         }
         let (lo, hi) = frequency_range(&frequencies_hz);
-        if !frequencies_hz.is_empty() && !(hi > lo) {
+        if !frequencies_hz.is_empty() && hi <= lo {
             errs.push("/frequencies_hz", "continuation follows the curve over a range: give at least two distinct frequencies > 0 Hz");
         }
     } else if i.continuation.is_some() {
@@ -287,6 +301,9 @@ pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
                 errs.push("/time_domain/samples_per_period", "must be in 16..=4096");
             }
             opts.samples_per_period = v;
+        }
+        if let Some(v) = td.extrapolate {
+            opts.extrapolate = v;
         }
     }
     let model = match (&i.isolator, &i.cabin) {
@@ -346,13 +363,41 @@ pub(crate) fn parse(input: &Value) -> Result<Job, InputError> {
         }
     };
     errs.into_result()?;
+    let model = model.expect("no errors means a model");
+    if i.method == Method::TimeDomain {
+        // A steady state is detected by the transient dying out: without damping it never does.
+        match &model {
+            Model::Isolator { osc, .. } if osc.damping_n_s_per_m <= 0.0 => {
+                let field = if i
+                    .isolator
+                    .as_ref()
+                    .is_some_and(|v| v.get("damping_n_s_per_m").is_some())
+                {
+                    "/isolator/damping_n_s_per_m"
+                } else {
+                    "/isolator/damping_ratio"
+                };
+                return Err(InputError::new(
+                    field,
+                    "must be > 0 for method time_domain: an undamped isolator never settles to a steady state (use method continuation for the undamped curve)",
+                ));
+            }
+            Model::Cabin { cabin6, .. } if time_domain::slowest_decay_rate_per_s(cabin6) <= 0.0 => {
+                return Err(InputError::new(
+                    "/cabin/mounts",
+                    "a mode of the cabin has no damping: the time-domain method needs the transients of every mode to decay — give the mounts damping_ratio or damping_n_s_per_m, or the cabin a modal_damping_ratio",
+                ));
+            }
+            _ => {}
+        }
+    }
     let directions = match i.sweep {
         SweepSpec::Up => vec![SweepDirection::Up],
         SweepSpec::Down => vec![SweepDirection::Down],
         SweepSpec::Both => vec![SweepDirection::Up, SweepDirection::Down],
     };
     Ok(Job {
-        model: model.expect("no errors means a model"),
+        model,
         amplitudes_m,
         frequencies_hz,
         directions,
@@ -1024,18 +1069,19 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             String::new()
         } else {
             format!(
-                ", stroke exceeded at {} points ({:.2}–{:.2} Hz)",
+                ", stroke exceeded at {} point(s) ({:.2}–{:.2} Hz)",
                 se.len(),
                 se[0],
                 se[se.len() - 1]
             )
         };
         peaks.push(format!(
-            "{} {}: peak {:.2} at {:.2} Hz{stroke}",
+            "{} {}: peak {:.2} at {:.2} Hz ({:.0} cpm){stroke}",
             mm(c.base_amplitude_m),
             sweep_name(c.sweep),
             pk.0,
-            pk.1
+            pk.1,
+            60.0 * pk.1
         ));
     }
     let jumps: Vec<String> = r
@@ -1102,14 +1148,14 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             .take(12)
             .collect();
         warnings.push(format!(
-            "{} points did not reach a period-1 steady state within the budget (near a fold the decay is slow; after a restart the isolator can settle on a subharmonic or quasi-periodic motion): their numbers are the last period's and are flagged converged = false — e.g. {}",
+            "{} point(s) did not reach a period-1 steady state within the budget (near a fold the decay is slow; after a restart the isolator can settle on a subharmonic or quasi-periodic motion): their numbers are the last period's and are flagged converged = false — e.g. {}",
             r.outcomes.not_converged,
             f.join(", ")
         ));
     }
     if r.outcomes.stroke_exceeded > 0 {
         warnings.push(format!(
-            "at {} points the relative motion |z − z_b| reached the stroke limit {:.1} mm (the mechanism is singular at L = {:.1} mm): no transmissibility is reported there and the sweep restarted the next point from rest relative to the deck; add end stops (`end_stop`) to model the hardware's contact instead",
+            "at {} point(s) the relative motion |z − z_b| reached the stroke limit {:.1} mm (the mechanism is singular at L = {:.1} mm): no transmissibility is reported there and the sweep restarted the next point from rest relative to the deck; add end stops (`end_stop`) to model the hardware's contact instead",
             r.outcomes.stroke_exceeded,
             r.stroke_limit_m * 1e3,
             r.isolator.bar_length_m * 1e3
@@ -1208,11 +1254,12 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
                 _ => b,
             });
         peaks.push(format!(
-            "{} {}: peak {:.2} at {:.2} Hz",
+            "{} {}: peak {:.2} at {:.2} Hz ({:.0} cpm)",
             mm(c.base_amplitude_m),
             sweep_name(c.sweep),
             pk.0,
-            pk.1
+            pk.1,
+            60.0 * pk.1
         ));
     }
     let summary = format!(
@@ -1235,7 +1282,7 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
     ));
     if r.outcomes.not_converged > 0 {
         warnings.push(format!(
-            "{} points did not reach a period-1 steady state within the budget (slow decay near a fold, or a subharmonic/quasi-periodic motion): flagged converged = false",
+            "{} point(s) did not reach a period-1 steady state within the budget (slow decay near a fold, or a subharmonic/quasi-periodic motion): flagged converged = false",
             r.outcomes.not_converged
         ));
     }
@@ -1255,7 +1302,7 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
             })
             .collect();
         warnings.push(format!(
-            "the NSM stroke limit was reached at {} points (no transmissibility there; the sweep restarted from rest): {}",
+            "the NSM stroke limit was reached at {} point(s) (no transmissibility there; the sweep restarted from rest): {}",
             r.stroke_exceedances.len(),
             list.join(", ")
         ));

@@ -7,7 +7,7 @@ pub mod model;
 pub mod time_domain;
 
 mod cabin6;
-mod job;
+pub mod job;
 
 pub use job::{run_report, validate};
 pub use model::Cabin6;

@@ -58,6 +58,9 @@ pub struct TimeDomainOptions {
     /// Samples per period at which the waveform is compared and the peak is read (the peak is
     /// refined by a parabola through the largest sample and its neighbours).
     pub samples_per_period: usize,
+    /// Accelerate the decay of the transient by minimal-polynomial extrapolation of the
+    /// period-to-period (Poincaré) map — see [`steady_state`]. Off: plain integration.
+    pub extrapolate: bool,
 }
 
 impl Default for TimeDomainOptions {
@@ -68,6 +71,7 @@ impl Default for TimeDomainOptions {
             min_periods: 4,
             max_periods: 2000,
             samples_per_period: 64,
+            extrapolate: true,
         }
     }
 }
@@ -335,6 +339,8 @@ pub(crate) trait BaseExcited<const N: usize> {
     fn atol(&self, a: f64, w: f64, rtol: f64) -> [f64; N];
     /// Number of displacement DOFs (the first `dofs` states).
     fn dofs(&self) -> usize;
+    /// Order k of the Poincaré-map extrapolation (number of multipliers fitted).
+    fn extrapolation_order(&self) -> usize;
 }
 
 /// One converged (or not) periodic response.
@@ -351,7 +357,8 @@ pub(crate) struct Steady<const N: usize> {
     pub outcome: PointOutcome,
     pub steps: u64,
     pub periods: usize,
-    /// `d_n` per period: largest change of the displacement waveform from the period before.
+    /// `d_n` per period since the last extrapolation: largest change of the displacement
+    /// waveform from the period before.
     pub period_changes: Vec<f64>,
 }
 
@@ -384,8 +391,69 @@ pub(crate) fn periodic_peak(s: &[f64]) -> f64 {
 
 /// Time constants 1/σ of the linear transient after which an unsteady point is given up.
 const BUDGET_TIME_CONSTANTS: f64 = 40.0;
+/// Largest modulus of a fitted Poincaré multiplier for which an extrapolation is taken: the
+/// fitted fixed point must be attracting, so a jump can never land on an unstable orbit.
+const MAX_EXTRAPOLATION_MULTIPLIER: f64 = 0.995;
+/// Two extrapolations from overlapping windows must agree to this fraction of the jump: true
+/// only once the transient is in its linear (asymptotic) regime. Without it a jump taken
+/// from a far, nonlinear transient can cross into the other branch's basin of attraction
+/// near a fold (seen in the cross-method test before this guard).
+const EXTRAPOLATION_CONSISTENCY: f64 = 0.01;
+/// Extrapolations per frequency point.
+const MAX_EXTRAPOLATIONS: usize = 8;
+
+/// Minimal-polynomial extrapolation (Cabay & Jackson 1976; Sidi, *Vector Extrapolation
+/// Methods*, ch. 1) of the period map from the k + 2 states `xs` at successive period ends:
+/// with `u_i = x_{i+1} − x_i`, find `c` (c_k = 1) minimising `‖Σ c_i u_i‖` (weighted by
+/// `1/scale`), then `s = Σ γ_i x_i`, `γ = c / Σ c`. Exact for a linear map with ≤ k
+/// multipliers. The roots of `Σ c_i λ^i` estimate the multipliers; `None` unless all lie
+/// inside [`MAX_EXTRAPOLATION_MULTIPLIER`] (an attracting fixed point) and `s` is finite.
+fn mpe<const N: usize>(xs: &[[f64; N]], scale: &[f64; N]) -> Option<[f64; N]> {
+    use nalgebra::{DMatrix, DVector};
+    let k = xs.len().checked_sub(2).filter(|k| *k >= 1)?;
+    let u = |i: usize, r: usize| (xs[i + 1][r] - xs[i][r]) / scale[r];
+    let um = DMatrix::<f64>::from_fn(N, k, |r, c| u(c, r));
+    let rhs = DVector::<f64>::from_fn(N, |r, _| -u(k, r));
+    let svd = um.svd(true, true);
+    let smax = svd.singular_values.iter().cloned().fold(0.0, f64::max);
+    if smax.is_nan() || smax <= 0.0 {
+        return None;
+    }
+    let c = svd.solve(&rhs, 1e-10 * smax).ok()?;
+    // Multipliers: eigenvalues of the companion matrix of λ^k + c_{k−1} λ^{k−1} + … + c_0.
+    let mut comp = DMatrix::<f64>::zeros(k, k);
+    for i in 0..k {
+        if i + 1 < k {
+            comp[(i + 1, i)] = 1.0;
+        }
+        comp[(i, k - 1)] = -c[i];
+    }
+    let radius = comp
+        .complex_eigenvalues()
+        .iter()
+        .fold(0.0f64, |m, l| m.max(l.norm()));
+    if radius.is_nan() || radius >= MAX_EXTRAPOLATION_MULTIPLIER {
+        return None;
+    }
+    let sum: f64 = c.iter().sum::<f64>() + 1.0;
+    let mut s = [0.0; N];
+    for (i, x) in xs.iter().take(k + 1).enumerate() {
+        let g = if i == k { 1.0 } else { c[i] } / sum;
+        for r in 0..N {
+            s[r] += g * x[r];
+        }
+    }
+    s.iter().all(|v| v.is_finite()).then_some(s)
+}
 
 /// Runs one frequency point from the relative state `x0` at phase 0 to its steady state.
+///
+/// Acceleration (when `opts.extrapolate`): the states at the period ends are iterates of the
+/// period map P; every k + 1 periods the fixed point of P is extrapolated from them ([`mpe`])
+/// and the integration restarts there — only when the fitted multipliers show an attracting
+/// orbit. The extrapolation only chooses a better starting state: convergence is still
+/// decided by successive periods of the integration agreeing, with the waveform history
+/// cleared after every jump.
 pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     sys: &S,
     a: f64,
@@ -431,6 +499,11 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     let mut prev: Vec<[f64; N]> = Vec::new();
     let mut cur: Vec<[f64; N]> = Vec::with_capacity(ns);
     let mut diffs: Vec<f64> = Vec::new();
+    let k_ext = sys.extrapolation_order();
+    let mut poincare: Vec<[f64; N]> = vec![x0];
+    let mut since_reset = 0usize;
+    let mut jumps = 0usize;
+    let mut steps_before = 0u64;
     for n in 0..max_periods {
         let t0 = n as f64 * period;
         let t1 = (n + 1) as f64 * period;
@@ -505,7 +578,8 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
             scale = scale.max(out.peak_abs[i]).max(1e-3 * rel);
         }
         let m = diffs.len();
-        if n + 1 >= min_periods && m >= 2 * win {
+        since_reset += 1;
+        if since_reset >= min_periods && m >= 2 * win {
             let env_now = diffs[m - win..].iter().cloned().fold(0.0, f64::max);
             let env_before = diffs[m - 2 * win..m - win]
                 .iter()
@@ -532,10 +606,46 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
                 break;
             }
         }
+        poincare.push(rk.x);
+        // No jump that would leave too few periods to confirm the result.
+        let room = n + 1 + min_periods < max_periods;
+        if opts.extrapolate && room && jumps < MAX_EXTRAPOLATIONS && poincare.len() >= k_ext + 3 {
+            let len = poincare.len();
+            let s1 = mpe(&poincare[len - k_ext - 3..len - 1], &atol);
+            let s2 = mpe(&poincare[len - k_ext - 2..], &atol);
+            let dist = |a: &[f64; N], b: &[f64; N]| {
+                (0..N)
+                    .map(|r| ((a[r] - b[r]) / atol[r]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            };
+            let jump = match (s1, s2) {
+                (Some(s1), Some(s2))
+                    if dist(&s1, &s2) <= EXTRAPOLATION_CONSISTENCY * dist(&s2, &rk.x) =>
+                {
+                    Some(s2)
+                }
+                _ => None,
+            }
+            .filter(|s| sys.stroke_exceeded(s).is_none());
+            if let Some(rk_new) = jump.and_then(|s| Dopri5::new(&f, rk.t, s, rk.h, opts.rtol, atol))
+            {
+                steps_before += rk.accepted;
+                rk = rk_new;
+                poincare = vec![rk.x];
+                prev.clear();
+                diffs.clear();
+                since_reset = 0;
+                jumps += 1;
+            } else {
+                // Keep the last k + 2 states for the next attempt.
+                poincare.drain(..poincare.len() - (k_ext + 2));
+            }
+        }
     }
     out.x_end = rk.x;
     out.samples = prev;
-    out.steps = rk.accepted;
+    out.steps = steps_before + rk.accepted;
     out.period_changes = diffs;
     out
 }
@@ -591,6 +701,9 @@ impl BaseExcited<2> for One<'_> {
     }
     fn dofs(&self) -> usize {
         1
+    }
+    fn extrapolation_order(&self) -> usize {
+        2 // the 2×2 period map: exact for its two multipliers
     }
 }
 
@@ -681,7 +794,7 @@ pub fn sweep_1dof_with(
         }
         let f_hz = frequencies_hz[i];
         let w = TWO_PI * f_hz;
-        if !(w > 0.0) {
+        if w.is_nan() || w <= 0.0 {
             // 0 Hz: the payload follows the static base exactly (T = 1, no relative motion).
             pts[i] = Some(CurvePoint {
                 frequency_hz: f_hz,
@@ -939,6 +1052,22 @@ impl BaseExcited<12> for Six<'_> {
     fn dofs(&self) -> usize {
         6
     }
+    fn extrapolation_order(&self) -> usize {
+        // The slowest three mode pairs; faster modes have decayed by the time it matters.
+        6
+    }
+}
+
+/// Slowest decay rate σ = min(−Re λ) [1/s] of the cabin's transients, linearised about the
+/// loaded position (k(0)); 0 when some mode is undamped (or the mass matrix is singular).
+pub fn slowest_decay_rate_per_s(cabin: &Cabin6) -> f64 {
+    Six::new(cabin, 2).map_or(0.0, |s| {
+        if s.sigma > 1e-9 * s.omega_ref {
+            s.sigma
+        } else {
+            0.0
+        }
+    })
 }
 
 /// Frequency sweep of the cabin with NSM mounts, base motion `A sin Ωt` in `base_dof`
@@ -1017,7 +1146,7 @@ pub fn sweep_6dof_with(
                 .get(e)
                 .map(|el| el.mount_name.clone())
         };
-        if !(w > 0.0) {
+        if w.is_nan() || w <= 0.0 {
             let mut r = [0.0; 6];
             r[base_dof] = a;
             let mut t = [0.0; 6];
@@ -1143,8 +1272,9 @@ mod tests {
 
     /// DP5 on a forced linear oscillator with a closed-form solution: x'' + 2ζω x' + ω² x =
     /// sin(Ω t), x(0) = x'(0) = 0, integrated to t = 20 with rtol 1e-10. A wrong node time
-    /// c_i in a stage (the ode_solvers bug) shows as an O(h) error ~1e-3; correct stages give
-    /// ~1e-9. Tolerance 1e-7 (absolute, solution of order 1).
+    /// c_i in a stage (the ode_solvers bug) breaks the order conditions: evaluating stage 3
+    /// at c2 instead of c3 gave 1.2e-5 (checked by hand), correct stages give ~1e-11.
+    /// Tolerance 1e-7 (absolute, solution of order 1).
     #[test]
     fn dopri5_forced_linear_oscillator_closed_form() {
         let (z, om, big) = (0.05f64, 2.0f64, 3.0f64);
@@ -1171,6 +1301,7 @@ mod tests {
             let tm = d.t_old + 0.37 * d.h;
             dense_worst = dense_worst.max((d.at(tm)[0] - exact(tm)).abs());
         }
+        println!("VALIDATION dopri5 forced oscillator: step-end error {worst:.2e}, dense-output error {dense_worst:.2e}");
         assert!(worst < 1e-7, "step-end error {worst}");
         // The 4th-order dense output of DOPRI5 is accurate to the step tolerance too.
         assert!(dense_worst < 1e-7, "dense-output error {dense_worst}");

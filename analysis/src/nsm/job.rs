@@ -19,32 +19,48 @@ use crate::plot::VEGA_LITE_SCHEMA;
 use crate::report::{Plot, Report};
 use crate::{AnalysisError, Control, STANDARD_GRAVITY_M_PER_S2};
 
-#[derive(Debug, Clone, Deserialize)]
+/// Input of the `nsm_sizing` kind (schema; the job parses it field by field so errors carry
+/// the exact JSON pointer). Give `mass_kg` (one isolator) or `cabin` (every mount sized for
+/// its own static load); `target_frequency_hz` to size, or the preload to evaluate.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-struct NsmSizingInput {
+pub struct NsmSizingInput {
+    /// A cabin spec: each mount is sized from its vertical static load.
     #[serde(default)]
-    cabin: Option<Value>,
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<crate::cabin::CabinSpec>))]
+    pub cabin: Option<Value>,
+    /// Mass carried by the isolator [kg].
     #[serde(default)]
-    mass_kg: Option<f64>,
+    pub mass_kg: Option<f64>,
+    /// Target isolation frequency [Hz] (sizing).
     #[serde(default)]
-    target_frequency_hz: Option<f64>,
+    pub target_frequency_hz: Option<f64>,
+    /// Main spring k1 [N/m]; or `allowable_static_deflection_m`.
     #[serde(default)]
-    main_stiffness_n_per_m: Option<f64>,
+    pub main_stiffness_n_per_m: Option<f64>,
+    /// Allowable static deflection δ [m]: k1 = m g / δ.
     #[serde(default)]
-    allowable_static_deflection_m: Option<f64>,
+    pub allowable_static_deflection_m: Option<f64>,
+    /// Bar length L [m]; or `max_deflection_ratio`.
     #[serde(default)]
-    bar_length_m: Option<f64>,
+    pub bar_length_m: Option<f64>,
+    /// Limit of |z|/L over the stroke; L = stroke / limit (default 0.5).
     #[serde(default)]
-    max_deflection_ratio: Option<f64>,
+    pub max_deflection_ratio: Option<f64>,
+    /// Secondary (preload) spring k2 per bar [N/m] (spring-preloaded variant).
     #[serde(default)]
-    secondary_stiffness_n_per_m: Option<f64>,
+    pub secondary_stiffness_n_per_m: Option<f64>,
+    /// Evaluate an existing spring-preloaded mechanism with this preload compression Ls [m].
     #[serde(default)]
-    preload_compression_m: Option<f64>,
+    pub preload_compression_m: Option<f64>,
+    /// Evaluate an existing constant-preload mechanism with this preload P [N].
     #[serde(default)]
-    preload_n: Option<f64>,
-    stroke_m: f64,
+    pub preload_n: Option<f64>,
+    /// Travel ± from the loaded position the design must allow [m].
+    pub stroke_m: f64,
     #[serde(default)]
-    variant: Variant,
+    pub variant: Variant,
 }
 
 /// What the job does, once parsed.
@@ -289,7 +305,7 @@ pub struct CabinNsmSizing {
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(untagged)]
 pub enum NsmSizingResult {
-    Isolator(NsmSizing),
+    Isolator(Box<NsmSizing>),
     Cabin(CabinNsmSizing),
 }
 
@@ -334,6 +350,23 @@ fn cabin_sizing(
         }
     }
     errs.into_result()?;
+    // One k1 for unequal loads sags the mounts unequally: the cabin sits tilted (the modal
+    // report's 2 mm practice); an allowable deflection gives every mount the same sag.
+    let (lo, hi) = mounts
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| {
+            (
+                a.min(m.sizing.static_deflection_m),
+                b.max(m.sizing.static_deflection_m),
+            )
+        });
+    if mounts.len() > 1 && hi - lo > 0.002 {
+        warnings.push(format!(
+            "with one main spring k1 for all mounts the static deflections range {:.1}–{:.1} mm (more than 2 mm apart): the cabin sits tilted — give allowable_static_deflection_m to size k1 per mount for an equal sag",
+            lo * 1e3,
+            hi * 1e3
+        ));
+    }
     Ok((
         CabinNsmSizing {
             cabin_mass_kg: cabin.mass_kg,
@@ -362,7 +395,7 @@ pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisEr
             );
             let summary = isolator_summary(&s, None);
             let plots = curve_plots(&[("isolator".to_string(), &s)]);
-            (NsmSizingResult::Isolator(s), w, summary, plots)
+            (NsmSizingResult::Isolator(Box::new(s)), w, summary, plots)
         }
         Task::Evaluate {
             mech,
@@ -372,7 +405,7 @@ pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisEr
             let (s, w) = sizing::evaluate(&mech, mass_kg, stroke_m, None);
             let summary = isolator_summary(&s, None);
             let plots = curve_plots(&[("isolator".to_string(), &s)]);
-            (NsmSizingResult::Isolator(s), w, summary, plots)
+            (NsmSizingResult::Isolator(Box::new(s)), w, summary, plots)
         }
         Task::Cabin { cabin, template } => {
             let (r, w) = cabin_sizing(&cabin, &template)?;
@@ -444,7 +477,7 @@ fn isolator_summary(s: &NsmSizing, mount: Option<&str>) -> String {
         .linear_spring_static_deflection_m
         .map(|d| {
             format!(
-                " (a linear spring of the same frequency would sag {})",
+                "; a linear spring of the same frequency would sag {}",
                 mm(d)
             )
         })

@@ -11,7 +11,7 @@
 //! The laws are singular at |z| = L (θ = 90°) and undefined beyond: every evaluation returns
 //! `None` outside |z| < L, never NaN.
 
-mod job;
+pub mod job;
 pub mod sizing;
 
 pub use job::{run_report, validate};

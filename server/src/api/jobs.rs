@@ -62,43 +62,71 @@ async fn resolve_cabin(
 ) -> ApiResult<Option<(String, i64)>> {
     let Some(id) = input.remove("cabin_id") else {
         if input.contains_key("cabin_revision") {
-            return Err(ApiError::invalid("/input/cabin_revision", "cabin_revision needs cabin_id"));
+            return Err(ApiError::invalid(
+                "/input/cabin_revision",
+                "cabin_revision needs cabin_id",
+            ));
         }
         return Ok(None);
     };
     let Some(id) = id.as_str().map(str::to_string) else {
-        return Err(ApiError::invalid("/input/cabin_id", "must be a string (the id of a stored cabin)"));
+        return Err(ApiError::invalid(
+            "/input/cabin_id",
+            "must be a string (the id of a stored cabin)",
+        ));
     };
     if input.contains_key("cabin") {
-        return Err(ApiError::invalid("/input/cabin", "give either `cabin` or `cabin_id`, not both"));
+        return Err(ApiError::invalid(
+            "/input/cabin",
+            "give either `cabin` or `cabin_id`, not both",
+        ));
     }
     let rev = match input.remove("cabin_revision") {
         None | Some(serde_json::Value::Null) => None,
         Some(v) => match v.as_i64() {
             Some(n) if n >= 1 => Some(n),
-            _ => return Err(ApiError::invalid("/input/cabin_revision", "must be an integer ≥ 1")),
+            _ => {
+                return Err(ApiError::invalid(
+                    "/input/cabin_revision",
+                    "must be an integer ≥ 1",
+                ))
+            }
         },
     };
     let rec = match st.store.get_spec(Collection::Cabin, &id, rev).await? {
         Some(r) => r,
         None => {
             return Err(match rev {
-                Some(n) if st.store.get_spec(Collection::Cabin, &id, None).await?.is_some() => {
-                    ApiError::invalid("/input/cabin_revision", format!("cabin `{id}` has no revision {n}"))
+                Some(n)
+                    if st
+                        .store
+                        .get_spec(Collection::Cabin, &id, None)
+                        .await?
+                        .is_some() =>
+                {
+                    ApiError::invalid(
+                        "/input/cabin_revision",
+                        format!("cabin `{id}` has no revision {n}"),
+                    )
                 }
                 _ => ApiError::invalid("/input/cabin_id", format!("no cabin with id `{id}`")),
             })
         }
     };
     if rec.archived_at.is_some() {
-        return Err(ApiError::invalid("/input/cabin_id", format!("cabin `{id}` is archived")));
+        return Err(ApiError::invalid(
+            "/input/cabin_id",
+            format!("cabin `{id}` is archived"),
+        ));
     }
     input.insert("cabin".into(), rec.body);
     Ok(Some((rec.id, rec.revision)))
 }
 
 fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
-    let Some(v) = headers.get(IDEMPOTENCY_KEY) else { return Ok(None) };
+    let Some(v) = headers.get(IDEMPOTENCY_KEY) else {
+        return Ok(None);
+    };
     match v.to_str() {
         Ok(s) if !s.is_empty() && s.len() <= 255 => Ok(Some(s.to_string())),
         _ => Err(ApiError::bad_request(
@@ -138,14 +166,21 @@ fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
         (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid request or input (the pointer names the field)", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn create_job(State(st): State<AppState>, headers: HeaderMap, JsonBody(body): JsonBody) -> ApiResult<Response> {
+pub async fn create_job(
+    State(st): State<AppState>,
+    headers: HeaderMap,
+    JsonBody(body): JsonBody,
+) -> ApiResult<Response> {
     let key = idempotency_key(&headers)?;
     let req: JobRequest = analysis::error::from_value(&body, "")?;
     let kind = analysis::Kind::parse(&req.kind)?;
     if !kind.is_available() {
         return Err(ApiError::invalid(
             "/kind",
-            format!("analysis kind `{}` is not available in this version", kind.as_str()),
+            format!(
+                "analysis kind `{}` is not available in this version",
+                kind.as_str()
+            ),
         ));
     }
     let serde_json::Value::Object(mut input) = req.input else {
@@ -193,7 +228,10 @@ pub async fn create_job(State(st): State<AppState>, headers: HeaderMap, JsonBody
         (status = 200, description = "A page of jobs", body = JobPage),
         (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn list_jobs(State(st): State<AppState>, Query(p): Query<JobListParams>) -> ApiResult<Json<JobPage>> {
+pub async fn list_jobs(
+    State(st): State<AppState>,
+    Query(p): Query<JobListParams>,
+) -> ApiResult<Json<JobPage>> {
     let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
     let status = match p.status.as_deref() {
         None => None,
@@ -245,11 +283,24 @@ fn job_not_found(id: &str) -> ApiError {
         (status = 200, description = "The job", body = Job),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Json<Job>> {
-    match st.store.get_job(&id).await? {
-        Some(j) => Ok(Json(j.into())),
-        None => Err(job_not_found(&id)),
-    }
+pub async fn get_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Response> {
+    let body = match st.finished_jobs.get(&id) {
+        Some(b) => b,
+        None => {
+            let Some(j) = st.store.get_job(&id).await? else {
+                return Err(job_not_found(&id));
+            };
+            let terminal = j.status.is_terminal();
+            let body = axum::body::Bytes::from(
+                serde_json::to_vec(&Job::from(j)).map_err(|e| ApiError::Internal(e.into()))?,
+            );
+            if terminal {
+                st.finished_jobs.put(id, body.clone());
+            }
+            body
+        }
+    };
+    Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response())
 }
 
 /// Cancel a job: a queued job at once, a running one at its next progress check.
@@ -262,7 +313,10 @@ pub async fn get_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiR
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job already finished", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn cancel_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<(StatusCode, Json<Job>)> {
+pub async fn cancel_job(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+) -> ApiResult<(StatusCode, Json<Job>)> {
     match st.store.cancel_job(&id).await {
         Ok(CancelOutcome::Accepted(j)) => Ok((StatusCode::ACCEPTED, Json(j.into()))),
         Ok(CancelOutcome::AlreadyFinished(j)) if j.status == store::JobStatus::Cancelled => {

@@ -51,24 +51,40 @@ fn not_found(collection: Collection, id: &str) -> ApiError {
     ApiError::NotFound(format!("no {} with id `{id}`", collection.as_str()))
 }
 
-async fn create(st: &AppState, collection: Collection, body: serde_json::Value) -> ApiResult<store::SpecRecord> {
+async fn create(
+    st: &AppState,
+    collection: Collection,
+    body: serde_json::Value,
+) -> ApiResult<store::SpecRecord> {
     validate(collection, &body)?;
     Ok(st.store.create_spec(collection, &body).await?)
 }
 
-async fn get(st: &AppState, collection: Collection, id: &str, rev: Option<i64>) -> ApiResult<store::SpecRecord> {
+async fn get(
+    st: &AppState,
+    collection: Collection,
+    id: &str,
+    rev: Option<i64>,
+) -> ApiResult<store::SpecRecord> {
     match st.store.get_spec(collection, id, rev).await? {
         Some(r) => Ok(r),
         None => match rev {
-            Some(n) if st.store.get_spec(collection, id, None).await?.is_some() => Err(ApiError::NotFound(
-                format!("{} `{id}` has no revision {n}", collection.as_str()),
-            )),
+            Some(n) if st.store.get_spec(collection, id, None).await?.is_some() => {
+                Err(ApiError::NotFound(format!(
+                    "{} `{id}` has no revision {n}",
+                    collection.as_str()
+                )))
+            }
             _ => Err(not_found(collection, id)),
         },
     }
 }
 
-async fn list(st: &AppState, collection: Collection, p: ListParams) -> ApiResult<(Vec<store::SpecRecord>, Option<String>)> {
+async fn list(
+    st: &AppState,
+    collection: Collection,
+    p: ListParams,
+) -> ApiResult<(Vec<store::SpecRecord>, Option<String>)> {
     let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
     let archived = bool_param("include_archived", p.include_archived.as_deref())?;
     let mut items = st
@@ -84,7 +100,12 @@ async fn list(st: &AppState, collection: Collection, p: ListParams) -> ApiResult
     Ok((items, next))
 }
 
-async fn revise(st: &AppState, collection: Collection, id: &str, body: serde_json::Value) -> ApiResult<store::SpecRecord> {
+async fn revise(
+    st: &AppState,
+    collection: Collection,
+    id: &str,
+    body: serde_json::Value,
+) -> ApiResult<store::SpecRecord> {
     validate(collection, &body)?;
     match st.store.revise_spec(collection, id, &body).await {
         Err(store::StoreError::NotFound) => Err(not_found(collection, id)),
@@ -126,7 +147,10 @@ fn created<T: serde::Serialize>(prefix: &str, id: &str, body: T) -> impl IntoRes
         (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid cabin", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn create_cabin(State(st): State<AppState>, JsonBody(body): JsonBody) -> ApiResult<impl IntoResponse> {
+pub async fn create_cabin(
+    State(st): State<AppState>,
+    JsonBody(body): JsonBody,
+) -> ApiResult<impl IntoResponse> {
     let r = create(&st, Collection::Cabin, body).await?;
     Ok(created("cabins", &r.id.clone(), CabinResource::from(r)))
 }
@@ -137,7 +161,10 @@ pub async fn create_cabin(State(st): State<AppState>, JsonBody(body): JsonBody) 
         (status = 200, description = "A page of cabins", body = CabinPage),
         (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn list_cabins(State(st): State<AppState>, Query(p): Query<ListParams>) -> ApiResult<Json<CabinPage>> {
+pub async fn list_cabins(
+    State(st): State<AppState>,
+    Query(p): Query<ListParams>,
+) -> ApiResult<Json<CabinPage>> {
     let (items, next_cursor) = list(&st, Collection::Cabin, p).await?;
     Ok(Json(CabinPage {
         items: items.into_iter().map(Into::into).collect(),
@@ -152,7 +179,10 @@ pub async fn list_cabins(State(st): State<AppState>, Query(p): Query<ListParams>
         (status = 200, description = "The cabin", body = CabinResource),
         (status = 404, description = "No such cabin", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_cabin(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Json<CabinResource>> {
+pub async fn get_cabin(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+) -> ApiResult<Json<CabinResource>> {
     Ok(Json(get(&st, Collection::Cabin, &id, None).await?.into()))
 }
 
@@ -163,9 +193,14 @@ pub async fn get_cabin(State(st): State<AppState>, Path(id): Path<String>) -> Ap
         (status = 200, description = "The cabin at that revision", body = CabinResource),
         (status = 404, description = "No such cabin or revision", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_cabin_revision(State(st): State<AppState>, Path((id, rev)): Path<(String, String)>) -> ApiResult<Json<CabinResource>> {
+pub async fn get_cabin_revision(
+    State(st): State<AppState>,
+    Path((id, rev)): Path<(String, String)>,
+) -> ApiResult<Json<CabinResource>> {
     let rev = parse_revision(&rev)?;
-    Ok(Json(get(&st, Collection::Cabin, &id, Some(rev)).await?.into()))
+    Ok(Json(
+        get(&st, Collection::Cabin, &id, Some(rev)).await?.into(),
+    ))
 }
 
 /// Replace a cabin's spec: stores a new immutable revision (the old ones stay readable).
@@ -180,8 +215,14 @@ pub async fn get_cabin_revision(State(st): State<AppState>, Path((id, rev)): Pat
         (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid cabin", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn put_cabin(State(st): State<AppState>, Path(id): Path<String>, JsonBody(body): JsonBody) -> ApiResult<Json<CabinResource>> {
-    Ok(Json(revise(&st, Collection::Cabin, &id, body).await?.into()))
+pub async fn put_cabin(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+    JsonBody(body): JsonBody,
+) -> ApiResult<Json<CabinResource>> {
+    Ok(Json(
+        revise(&st, Collection::Cabin, &id, body).await?.into(),
+    ))
 }
 
 /// Archive a cabin: kept (with every revision) for traceability, no longer listed or revisable.
@@ -191,7 +232,10 @@ pub async fn put_cabin(State(st): State<AppState>, Path(id): Path<String>, JsonB
         (status = 204, description = "Archived"),
         (status = 404, description = "No such cabin", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn delete_cabin(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<StatusCode> {
+pub async fn delete_cabin(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+) -> ApiResult<StatusCode> {
     archive(&st, Collection::Cabin, &id).await
 }
 
@@ -208,7 +252,10 @@ pub async fn delete_cabin(State(st): State<AppState>, Path(id): Path<String>) ->
         (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid vessel", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn create_vessel(State(st): State<AppState>, JsonBody(body): JsonBody) -> ApiResult<impl IntoResponse> {
+pub async fn create_vessel(
+    State(st): State<AppState>,
+    JsonBody(body): JsonBody,
+) -> ApiResult<impl IntoResponse> {
     let r = create(&st, Collection::Vessel, body).await?;
     Ok(created("vessels", &r.id.clone(), VesselResource::from(r)))
 }
@@ -219,7 +266,10 @@ pub async fn create_vessel(State(st): State<AppState>, JsonBody(body): JsonBody)
         (status = 200, description = "A page of vessels", body = VesselPage),
         (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn list_vessels(State(st): State<AppState>, Query(p): Query<ListParams>) -> ApiResult<Json<VesselPage>> {
+pub async fn list_vessels(
+    State(st): State<AppState>,
+    Query(p): Query<ListParams>,
+) -> ApiResult<Json<VesselPage>> {
     let (items, next_cursor) = list(&st, Collection::Vessel, p).await?;
     Ok(Json(VesselPage {
         items: items.into_iter().map(Into::into).collect(),
@@ -234,7 +284,10 @@ pub async fn list_vessels(State(st): State<AppState>, Query(p): Query<ListParams
         (status = 200, description = "The vessel", body = VesselResource),
         (status = 404, description = "No such vessel", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_vessel(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Json<VesselResource>> {
+pub async fn get_vessel(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+) -> ApiResult<Json<VesselResource>> {
     Ok(Json(get(&st, Collection::Vessel, &id, None).await?.into()))
 }
 
@@ -245,9 +298,14 @@ pub async fn get_vessel(State(st): State<AppState>, Path(id): Path<String>) -> A
         (status = 200, description = "The vessel at that revision", body = VesselResource),
         (status = 404, description = "No such vessel or revision", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_vessel_revision(State(st): State<AppState>, Path((id, rev)): Path<(String, String)>) -> ApiResult<Json<VesselResource>> {
+pub async fn get_vessel_revision(
+    State(st): State<AppState>,
+    Path((id, rev)): Path<(String, String)>,
+) -> ApiResult<Json<VesselResource>> {
     let rev = parse_revision(&rev)?;
-    Ok(Json(get(&st, Collection::Vessel, &id, Some(rev)).await?.into()))
+    Ok(Json(
+        get(&st, Collection::Vessel, &id, Some(rev)).await?.into(),
+    ))
 }
 
 /// Replace a vessel's spec: stores a new immutable revision.
@@ -262,8 +320,14 @@ pub async fn get_vessel_revision(State(st): State<AppState>, Path((id, rev)): Pa
         (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid vessel", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn put_vessel(State(st): State<AppState>, Path(id): Path<String>, JsonBody(body): JsonBody) -> ApiResult<Json<VesselResource>> {
-    Ok(Json(revise(&st, Collection::Vessel, &id, body).await?.into()))
+pub async fn put_vessel(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+    JsonBody(body): JsonBody,
+) -> ApiResult<Json<VesselResource>> {
+    Ok(Json(
+        revise(&st, Collection::Vessel, &id, body).await?.into(),
+    ))
 }
 
 /// Archive a vessel (kept for traceability).
@@ -273,13 +337,18 @@ pub async fn put_vessel(State(st): State<AppState>, Path(id): Path<String>, Json
         (status = 204, description = "Archived"),
         (status = 404, description = "No such vessel", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn delete_vessel(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<StatusCode> {
+pub async fn delete_vessel(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+) -> ApiResult<StatusCode> {
     archive(&st, Collection::Vessel, &id).await
 }
 
 fn parse_revision(s: &str) -> ApiResult<i64> {
     match s.parse::<i64>() {
         Ok(n) if n >= 1 => Ok(n),
-        _ => Err(ApiError::NotFound(format!("revision `{s}` does not exist (revisions are 1, 2, …)"))),
+        _ => Err(ApiError::NotFound(format!(
+            "revision `{s}` does not exist (revisions are 1, 2, …)"
+        ))),
     }
 }

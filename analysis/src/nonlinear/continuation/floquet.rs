@@ -66,7 +66,12 @@ impl Floquet {
 
     /// Monodromy matrix `Φ(T)` (row-major `2nd×2nd`, state `(δy, δẏ)`), or `None` when the
     /// orbit leaves the elements' domain.
-    pub(crate) fn monodromy(&self, sys: &HbSystem, u: &[f64], ws: &mut Workspace) -> Option<Vec<f64>> {
+    pub(crate) fn monodromy(
+        &self,
+        sys: &HbSystem,
+        u: &[f64],
+        ws: &mut Workspace,
+    ) -> Option<Vec<f64>> {
         let nd = self.nd;
         let nx = sys.nx();
         let omega = omega_of(u[nx]);
@@ -100,7 +105,12 @@ impl Floquet {
             blk.copy_from_slice(&self.minv_k);
         }
         let mut buf = Vec::with_capacity(nstage);
-        for (e, (el, ce)) in sys.elements.iter().zip(sys.all_element_coefficients(u)).enumerate() {
+        for (e, (el, ce)) in sys
+            .elements
+            .iter()
+            .zip(sys.all_element_coefficients(u))
+            .enumerate()
+        {
             sys.synthesize(&ce, nstage, &mut buf);
             for (m, &y) in buf.iter().enumerate() {
                 let k = el.stiffness(y)?;
@@ -124,36 +134,50 @@ impl Floquet {
         phi.iter().all(|v| v.is_finite()).then_some(phi)
     }
 
-    /// Largest Floquet multiplier modulus; `None` if the orbit leaves the domain or the
-    /// eigenvalues are not finite.
-    pub(crate) fn max_multiplier(&self, sys: &HbSystem, u: &[f64], ws: &mut Workspace) -> Option<f64> {
+    /// The Floquet multiplier of largest modulus as `(re, |im|)`; `None` if the orbit leaves
+    /// the domain or the eigenvalues are not finite.
+    pub(crate) fn max_multiplier(
+        &self,
+        sys: &HbSystem,
+        u: &[f64],
+        ws: &mut Workspace,
+    ) -> Option<(f64, f64)> {
         let phi = self.monodromy(sys, u, ws)?;
         let ns = 2 * self.nd;
-        let r = if ns == 2 {
+        let (re, im) = if ns == 2 {
             let tr = phi[0] + phi[3];
             let det = phi[0] * phi[3] - phi[1] * phi[2];
             let disc = 0.25 * tr * tr - det;
             if disc >= 0.0 {
                 let sq = disc.sqrt();
-                (0.5 * tr + sq).abs().max((0.5 * tr - sq).abs())
+                let (a, b) = (0.5 * tr + sq, 0.5 * tr - sq);
+                (if a.abs() >= b.abs() { a } else { b }, 0.0)
             } else {
-                det.abs().sqrt()
+                (0.5 * tr, (-disc).sqrt())
             }
         } else {
             let m = DMatrix::from_row_slice(ns, ns, &phi);
-            m.complex_eigenvalues()
-                .iter()
-                .fold(0.0_f64, |acc, z| acc.max(z.norm()))
+            let z = m.complex_eigenvalues().iter().copied().fold(
+                nalgebra::Complex::new(0.0, 0.0),
+                |acc, z| if z.norm() > acc.norm() { z } else { acc },
+            );
+            (z.re, z.im.abs())
         };
-        r.is_finite().then_some(r)
+        (re.is_finite() && im.is_finite()).then_some((re, im))
     }
 }
 
 /// Classical RK4 for `Ẏ = V`, `V̇ = −K_eff(t) Y − M⁻¹C V` from `Φ(0) = I`, with
 /// stack-allocated fixed-size matrices (`NS = 2·ND`). Stage `m` of `K_eff` is at
 /// `t = m h / 2`. Returns `Φ(T)` row-major.
-fn rk4_fixed<const ND: usize, const NS: usize>(keff: &[f64], minv_c: &[f64], h: f64, steps: usize) -> Vec<f64> {
-    let kmat = |m: usize| SMatrix::<f64, ND, ND>::from_row_slice(&keff[m * ND * ND..(m + 1) * ND * ND]);
+fn rk4_fixed<const ND: usize, const NS: usize>(
+    keff: &[f64],
+    minv_c: &[f64],
+    h: f64,
+    steps: usize,
+) -> Vec<f64> {
+    let kmat =
+        |m: usize| SMatrix::<f64, ND, ND>::from_row_slice(&keff[m * ND * ND..(m + 1) * ND * ND]);
     let mc = SMatrix::<f64, ND, ND>::from_row_slice(minv_c);
     let mut y = SMatrix::<f64, ND, NS>::zeros();
     let mut v = SMatrix::<f64, ND, NS>::zeros();
@@ -162,7 +186,9 @@ fn rk4_fixed<const ND: usize, const NS: usize>(keff: &[f64], minv_c: &[f64], h: 
         v[(i, ND + i)] = 1.0;
     }
     let nstage = 2 * steps;
-    let f = |k: &SMatrix<f64, ND, ND>, y: &SMatrix<f64, ND, NS>, v: &SMatrix<f64, ND, NS>| -(k * y + mc * v);
+    let f = |k: &SMatrix<f64, ND, ND>, y: &SMatrix<f64, ND, NS>, v: &SMatrix<f64, ND, NS>| {
+        -(k * y + mc * v)
+    };
     for s in 0..steps {
         let (k0, k1, k2) = (kmat(2 * s), kmat(2 * s + 1), kmat((2 * s + 2) % nstage));
         let (y1, v1) = (v, f(&k0, &y, &v));
@@ -269,11 +295,31 @@ mod tests {
             let exact = (-c / m * period).exp();
             assert!(((det - exact) / exact).abs() < 1e-5, "det {det} vs {exact}");
             if k3 == 0.0 {
-                let mu = fl.max_multiplier(&sys, &u, &mut ws).unwrap();
+                let (re, im) = fl.max_multiplier(&sys, &u, &mut ws).unwrap();
+                let mu = re.hypot(im);
                 let zeta_w0 = c / (2.0 * m);
                 let exact = (-zeta_w0 * period).exp();
                 assert!(((mu - exact) / exact).abs() < 1e-5, "{mu} vs {exact}");
             }
+        }
+    }
+
+    /// The heap-matrix integrator (any DOF count) reproduces the fixed-size one.
+    #[test]
+    fn dynamic_and_fixed_integrators_agree() {
+        let nd = 2;
+        let steps = 50;
+        let keff: Vec<f64> = (0..2 * steps)
+            .flat_map(|m| {
+                let k = 40.0 + 10.0 * (m as f64 * 0.1).sin();
+                [k, -3.0, -3.0, 25.0]
+            })
+            .collect();
+        let mc = [0.4, 0.05, 0.05, 0.3];
+        let a = rk4_dynamic(nd, &keff, &mc, 0.01, steps);
+        let b = rk4_fixed::<2, 4>(&keff, &mc, 0.01, steps);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-13 * (1.0 + y.abs()));
         }
     }
 }

@@ -56,7 +56,8 @@ impl Element {
         if y_m.abs() >= self.law.domain_limit_m() {
             return None;
         }
-        let k = self.law.stiffness_n_per_m(y_m)? + self.end_stop.map_or(0.0, |s| smooth_end_stop(&s, y_m).1);
+        let k = self.law.stiffness_n_per_m(y_m)?
+            + self.end_stop.map_or(0.0, |s| smooth_end_stop(&s, y_m).1);
         k.is_finite().then_some(k)
     }
 }

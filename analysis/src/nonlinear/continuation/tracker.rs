@@ -11,6 +11,8 @@
 //! Events between two accepted points: a fold where the frequency component of the tangent
 //! changes sign (`τ_p = 0`), and the stroke limit (peak |y_e| / stroke = 1).
 
+use rayon::prelude::*;
+
 use super::dense::Lu;
 use super::floquet::Floquet;
 use super::hb::{HbSystem, Workspace};
@@ -21,7 +23,8 @@ use super::ContinuationOptions;
 pub(crate) struct RawPoint {
     pub u: Vec<f64>,
     pub stable: Option<bool>,
-    pub max_multiplier: Option<f64>,
+    /// Floquet multiplier of largest modulus `(re, |im|)`.
+    pub max_multiplier: Option<(f64, f64)>,
     pub newton_iterations: usize,
     pub arclength: f64,
     /// Peak |deflection| of every element [m] on the fine grid.
@@ -43,6 +46,8 @@ pub(crate) enum RawOutcome {
 pub(crate) struct RawCurve {
     pub points: Vec<RawPoint>,
     pub folds: Vec<Vec<f64>>,
+    /// For each fold, the index of the accepted point it follows.
+    pub fold_after: Vec<usize>,
     pub outcome: RawOutcome,
 }
 
@@ -69,6 +74,16 @@ enum Fail {
     Domain,
     /// Newton did not converge (iterations, singular matrix, non-finite step).
     Newton,
+}
+
+/// An event bracket on the arc from an accepted point: `g(0) = g_lo`, `g(s_hi) = g_hi` of
+/// opposite signs; refine until |g| ≤ tol.
+#[derive(Debug, Clone, Copy)]
+struct Bracket {
+    s_hi: f64,
+    g_lo: f64,
+    g_hi: f64,
+    tol: f64,
 }
 
 /// Result of checking a converged candidate against the stroke and domain limits.
@@ -175,7 +190,9 @@ impl<'a> Tracker<'a> {
         let peaks = self.sys.element_peaks(u, self.opts.peak_samples);
         let mut worst: Option<(usize, f64)> = None;
         for (e, (el, &pk)) in self.sys.elements.iter().zip(&peaks).enumerate() {
-            if !(pk < DOMAIN_MARGIN * el.law.domain_limit_m()) {
+            // NaN-safe: a NaN peak fails the `<` and is rejected too.
+            let inside = pk < DOMAIN_MARGIN * el.law.domain_limit_m();
+            if !inside {
                 return Check::Domain;
             }
             if el.end_stop.is_none() {
@@ -202,18 +219,21 @@ impl<'a> Tracker<'a> {
             .fold(0.0_f64, |m, (el, pk)| m.max(pk / el.stroke_limit_m))
     }
 
-    /// Locates `g = 0` on the arc `σ ∈ (0, s_hi)` from `(u0, τ0)` by Illinois regula falsi;
-    /// `g_lo`, `g_hi` are the values at the ends (opposite signs).
+    /// Locates `g = 0` on the arc `σ ∈ (0, s_hi)` from `(u0, τ0)` by Illinois regula falsi
+    /// (see [`Bracket`]).
     fn refine(
         &mut self,
         u0: &[f64],
         tau0: &[f64],
-        s_hi: f64,
-        g_lo: f64,
-        g_hi: f64,
-        tol: f64,
+        bracket: Bracket,
         g: fn(&Self, &[f64], &[f64]) -> f64,
     ) -> Option<(Vec<f64>, Vec<f64>)> {
+        let Bracket {
+            s_hi,
+            g_lo,
+            g_hi,
+            tol,
+        } = bracket;
         let (mut a, mut fa, mut b, mut fb) = (0.0, g_lo, s_hi, g_hi);
         let mut best = None;
         for _ in 0..40 {
@@ -240,22 +260,11 @@ impl<'a> Tracker<'a> {
         best
     }
 
-    fn stability(&mut self, u: &[f64]) -> (Option<bool>, Option<f64>) {
-        match &self.floquet {
-            Some(f) => match f.max_multiplier(self.sys, u, &mut self.ws) {
-                Some(mu) => (Some(mu < 1.0), Some(mu)),
-                None => (None, None),
-            },
-            None => (None, None),
-        }
-    }
-
-    fn raw_point(&mut self, u: Vec<f64>, peaks: Vec<f64>, it: usize, arclength: f64) -> RawPoint {
-        let (stable, mu) = self.stability(&u);
+    fn raw_point(&self, u: Vec<f64>, peaks: Vec<f64>, it: usize, arclength: f64) -> RawPoint {
         RawPoint {
             u,
-            stable,
-            max_multiplier: mu,
+            stable: None,
+            max_multiplier: None,
             newton_iterations: it,
             arclength,
             element_peaks_m: peaks,
@@ -276,8 +285,33 @@ impl<'a> Tracker<'a> {
         }
     }
 
-    /// Follows the branch from the solution at `p_start` until `p_end` or an explicit stop.
+    /// Follows the branch from the solution at `p_start` until `p_end` or an explicit stop,
+    /// then adds every point's Floquet stability.
     pub(crate) fn run(&mut self, p_start: f64, p_end: f64) -> RawCurve {
+        let mut curve = self.track(p_start, p_end);
+        if let Some(fl) = &self.floquet {
+            // Points are independent: evaluate them in parallel, each with its own
+            // workspace. Same arithmetic per point whatever the thread, so the result is
+            // bit-for-bit deterministic.
+            let sys = self.sys;
+            curve
+                .points
+                .par_iter_mut()
+                .filter(|p| !p.stroke_exceeded)
+                .for_each_init(
+                    || sys.workspace(),
+                    |ws, p| {
+                        if let Some(mu) = fl.max_multiplier(sys, &p.u, ws) {
+                            p.stable = Some(mu.0.hypot(mu.1) < 1.0);
+                            p.max_multiplier = Some(mu);
+                        }
+                    },
+                );
+        }
+        curve
+    }
+
+    fn track(&mut self, p_start: f64, p_end: f64) -> RawCurve {
         let nx = self.nx;
         let opts = self.opts;
         let mut e_p = vec![0.0; nx + 1];
@@ -286,6 +320,7 @@ impl<'a> Tracker<'a> {
         u0[nx] = p_start;
         let mut points = Vec::new();
         let mut folds = Vec::new();
+        let mut fold_after = Vec::new();
         // First point: Newton at fixed frequency from rest (its first step is the linearised
         // solution about y = 0).
         let (mut u, mut tau, it) = match self.correct(&u0, &e_p) {
@@ -294,6 +329,7 @@ impl<'a> Tracker<'a> {
                 return RawCurve {
                     points,
                     folds,
+                    fold_after,
                     outcome: RawOutcome::DomainLimit { p: p_start },
                 }
             }
@@ -301,6 +337,7 @@ impl<'a> Tracker<'a> {
                 return RawCurve {
                     points,
                     folds,
+                    fold_after,
                     outcome: RawOutcome::NoConvergence { p: p_start },
                 }
             }
@@ -311,6 +348,7 @@ impl<'a> Tracker<'a> {
                 return RawCurve {
                     points,
                     folds,
+                    fold_after,
                     outcome: RawOutcome::DomainLimit { p: p_start },
                 }
             }
@@ -319,6 +357,7 @@ impl<'a> Tracker<'a> {
                 return RawCurve {
                     points,
                     folds,
+                    fold_after,
                     outcome: RawOutcome::StrokeExceeded {
                         p: p_start,
                         element: e,
@@ -376,9 +415,17 @@ impl<'a> Tracker<'a> {
                     let g_lo = self.stroke_ratio(&u) - 1.0;
                     let g_hi = self.stroke_ratio(&un) - 1.0;
                     let (us, _) = self
-                        .refine(&u, &tau.clone(), s_eff, g_lo, g_hi, 1e-9, |t, u, _| {
-                            t.stroke_ratio(u) - 1.0
-                        })
+                        .refine(
+                            &u,
+                            &tau.clone(),
+                            Bracket {
+                                s_hi: s_eff,
+                                g_lo,
+                                g_hi,
+                                tol: 1e-9,
+                            },
+                            |t, u, _| t.stroke_ratio(u) - 1.0,
+                        )
                         .unwrap_or((un, tn));
                     let p = us[nx];
                     points.push(self.stroke_point(us, arclength + s_eff));
@@ -387,11 +434,20 @@ impl<'a> Tracker<'a> {
             };
             if tn[nx] * tp < 0.0 {
                 let (uf, _) = self
-                    .refine(&u, &tau.clone(), s_eff, tp, tn[nx], 1e-10, |_, _, t| {
-                        t[t.len() - 1]
-                    })
+                    .refine(
+                        &u,
+                        &tau.clone(),
+                        Bracket {
+                            s_hi: s_eff,
+                            g_lo: tp,
+                            g_hi: tn[nx],
+                            tol: 1e-10,
+                        },
+                        |_, _, t| t[t.len() - 1],
+                    )
                     .unwrap_or((un.clone(), tn.clone()));
                 folds.push(uf);
+                fold_after.push(points.len() - 1);
             }
             arclength += s_eff;
             let mut peaks = peaks;
@@ -445,6 +501,7 @@ impl<'a> Tracker<'a> {
         RawCurve {
             points,
             folds,
+            fold_after,
             outcome,
         }
     }
