@@ -499,7 +499,10 @@ fn thesis_trends_peak_frequency_rises_and_amplitude_follows_the_damping_bound() 
                 matches!(curve.outcome, CurveOutcome::StrokeExceeded { .. }),
                 "25 mm runs out of stroke"
             );
-            assert!(t_peak < linear_peak, "stroke-limited: below the linear peak");
+            assert!(
+                t_peak < linear_peak,
+                "stroke-limited: below the linear peak"
+            );
         }
         last_f = f_peak;
     }
@@ -530,6 +533,49 @@ fn stroke_limit_ends_the_branch_and_end_stops_carry_it() {
     println!(
         "stroke exceeded at {frequency_hz:.4} Hz after {} points",
         curve.points.len()
+    );
+    // The rest of the curve comes from f_stop downwards: the stable isolation branch, its
+    // fold (the jump-up frequency), then the unstable branch until it reaches the stroke too.
+    let rb = curve
+        .return_branch
+        .as_ref()
+        .expect("return branch after a stroke stop");
+    assert_eq!(rb.points[0].frequency_hz, 10.0);
+    assert!(
+        matches!(rb.outcome, CurveOutcome::StrokeExceeded { .. }),
+        "{:?}",
+        rb.outcome
+    );
+    assert_eq!(rb.folds.len(), 1);
+    let f_jump_up = rb.folds[0].frequency_hz;
+    assert!(
+        f_jump_up < frequency_hz,
+        "jump-up {f_jump_up} below the stroke stop {frequency_hz}"
+    );
+    let last = rb.points.last().unwrap();
+    assert_eq!(last.outcome, PointOutcome::StrokeExceeded);
+    assert!((last.relative_stroke_m.unwrap() - 0.95 * nsm.l).abs() < 1e-6 * nsm.l);
+    let f: Vec<f64> = rb.points.iter().map(|p| p.frequency_hz).collect();
+    for i in 1..f.len() - 2 {
+        let st = rb.points[i].stable.unwrap();
+        if f[i - 1] > f[i] && f[i] > f[i + 1] {
+            assert!(
+                st,
+                "return branch above the fold is the stable isolation branch, {} Hz",
+                f[i]
+            );
+        } else if f[i - 1] < f[i] && f[i] < f[i + 1] {
+            assert!(
+                !st,
+                "after the fold it is the unstable middle branch, {} Hz",
+                f[i]
+            );
+        }
+    }
+    println!(
+        "50 mm return branch: {} points from 10 Hz, jump-up fold {f_jump_up:.4} Hz, ends {:?}",
+        rb.points.len(),
+        rb.outcome
     );
     // End stops at 0.9 L, contact 100 k(0), at 25 mm: without them the branch ends at the
     // stroke limit; with them it runs on through the contact (more folds), until the upper
@@ -579,11 +625,26 @@ fn stroke_limit_ends_the_branch_and_end_stops_carry_it() {
         max_stroke > stop.gap_m && max_stroke < nsm.l,
         "max stroke {max_stroke}"
     );
+    // Ten times stiffer stops are under-resolved by 64 AFT samples: the discrete curve
+    // closes on itself between two folds. That must end explicitly, not circle to max_points.
+    let stiff = EndStop {
+        gap_m: 0.9 * nsm.l,
+        contact_stiffness_n_per_m: 1000.0 * nsm.k0(),
+    };
+    let c = curve_1dof(&nsm_oscillator(Some(stiff)), 0.025, 0.2, 10.0, &opts);
+    println!(
+        "stiff stops: {:?}, {} points, {} folds",
+        c.outcome,
+        c.points.len(),
+        c.folds.len()
+    );
+    assert!(c.points.len() < opts.max_points / 2, "{:?}", c.outcome);
+    assert!(!matches!(c.outcome, CurveOutcome::MaxPoints { .. }));
 }
 
-/// H = 7 (default) against H = 15 on the NSM curve at 10 mm: truncation below 0.1 % in the
-/// transmissibility at equal frequencies (fixed-frequency comparison via the f_stop end
-/// point and the fold frequencies).
+/// H = 7 (default) against H = 15 (128 samples) on the NSM: at 10 mm (peak stroke 0.7 L)
+/// the fold frequencies and amplitudes agree to 1e-3 (they are refined to |τ_f| < 1e-10, so
+/// the difference is truncation only); at 25 mm, up to the stroke limit, see below.
 #[test]
 fn harmonic_truncation_is_converged_for_the_nsm() {
     let osc = nsm_oscillator(None);
@@ -607,6 +668,35 @@ fn harmonic_truncation_is_converged_for_the_nsm() {
         c7.folds
     );
     assert!(worst < 1e-3);
+    // Up to the stroke limit (25 mm: the branch reaches 0.95 L, where the NSM stiffness is
+    // 32× its far-field value): the located stroke frequency and the last transmissibility.
+    let s7 = curve_1dof(&osc, 0.025, 0.2, 10.0, &base);
+    let s15 = curve_1dof(&osc, 0.025, 0.2, 10.0, &fine);
+    let (
+        CurveOutcome::StrokeExceeded {
+            frequency_hz: f7, ..
+        },
+        CurveOutcome::StrokeExceeded {
+            frequency_hz: f15, ..
+        },
+    ) = (&s7.outcome, &s15.outcome)
+    else {
+        panic!("{:?} {:?}", s7.outcome, s15.outcome)
+    };
+    let last_t = |c: &ContinuationCurve| {
+        c.points
+            .iter()
+            .rev()
+            .find_map(|p| p.transmissibility)
+            .unwrap()
+    };
+    let d_f = (f7 - f15).abs() / f15;
+    let d_t = (last_t(&s7) - last_t(&s15)).abs() / last_t(&s15);
+    println!("25 mm: stroke frequency H=7 {f7:.6} vs H=15 {f15:.6} ({d_f:.2e}); last T {:.5} vs {:.5} ({d_t:.2e})", last_t(&s7), last_t(&s15));
+    // Near 0.95 L the force is spiky and the amplitude steep in frequency: H = 7 truncation
+    // is a few 1e-3 there (measured 3.3e-3 in the located frequency, 1.1e-3 in T), still
+    // well inside the 1 % the two methods must agree to. Guard: 5e-3 and 2e-3.
+    assert!(d_f < 5e-3 && d_t < 2e-3);
 }
 
 #[test]
@@ -831,6 +921,20 @@ fn six_dof_heave_reduces_to_the_one_dof_isolator() {
             assert!(last.transmissibility.is_none());
             assert_eq!(last.critical_mount.as_deref(), Some(m.as_str()));
             println!("6 DOF heave 50 mm: stroke exceeded at {frequency_hz:.4} Hz on {m}");
+            let rb = big.return_branch.as_ref().expect("return branch");
+            assert_eq!(rb.points[0].frequency_hz, 10.0);
+            assert!(
+                rb.points[0].transmissibility.unwrap()[2] < 0.05,
+                "isolated at 10 Hz"
+            );
+            assert!(
+                matches!(
+                    &rb.outcome,
+                    CurveOutcome::StrokeExceeded { mount: Some(_), .. }
+                ),
+                "{:?}",
+                rb.outcome
+            );
         }
         other => panic!("expected stroke exceedance with a mount, got {other:?}"),
     }
@@ -958,4 +1062,76 @@ fn six_dof_rocking_instability_is_confirmed_by_direct_integration() {
         }
     }
     assert_eq!(checked, 2);
+}
+
+/// Degenerate designs end with explicit outcomes and finite numbers: an undamped linear
+/// isolator (the response is unbounded at resonance) and an NSM with negative total stiffness
+/// at rest (k1 < 2P/L: the equilibrium y = 0 is unstable, every low-frequency solution about
+/// it is reported unstable).
+#[test]
+fn degenerate_designs_end_explicitly_without_nan() {
+    let opts = ContinuationOptions::default();
+    let k = TAU * TAU * MASS_KG;
+    let undamped = Oscillator1 {
+        mass_kg: MASS_KG,
+        damping_n_s_per_m: 0.0,
+        element: Arc::new(LinearSpring {
+            stiffness_n_per_m: k,
+        }),
+        stroke_limit_m: 0.3,
+        end_stop: None,
+    };
+    // Exactly at f0/k the undamped k-th harmonic is resonant and the HB Jacobian singular:
+    // that is an explicit `no_convergence` at the start, not a number.
+    let at_superharmonic = curve_1dof(&undamped, 0.01, 0.2, 10.0, &opts);
+    assert!(
+        matches!(at_superharmonic.outcome, CurveOutcome::NoConvergence { .. }),
+        "{:?}",
+        at_superharmonic.outcome
+    );
+    let c = curve_1dof(&undamped, 0.01, 0.21, 10.0, &opts);
+    println!("undamped: {:?}, {} points", c.outcome, c.points.len());
+    assert!(
+        matches!(c.outcome, CurveOutcome::StrokeExceeded { .. }),
+        "{:?}",
+        c.outcome
+    );
+    let rb = c.return_branch.as_ref().unwrap();
+    assert!(
+        matches!(rb.outcome, CurveOutcome::StrokeExceeded { .. }),
+        "{:?}",
+        rb.outcome
+    );
+    let mut soft = TestNsm::thesis_like();
+    soft.k1 *= 0.4; // k(0) = k1 − 2 k2 Ls / L = −0.2 k_req < 0
+    assert!(soft.k0() < 0.0);
+    let unstable = Oscillator1 {
+        mass_kg: MASS_KG,
+        damping_n_s_per_m: 500.0,
+        element: Arc::new(soft),
+        stroke_limit_m: 0.95 * soft.l,
+        end_stop: None,
+    };
+    let c2 = curve_1dof(&unstable, 0.001, 0.2, 10.0, &opts);
+    println!(
+        "negative k(0): {:?}, {} points, first stable {:?}",
+        c2.outcome,
+        c2.points.len(),
+        c2.points[0].stable
+    );
+    assert_eq!(c2.points[0].stable, Some(false));
+    for curve in [&c, &c2] {
+        for p in &curve.points {
+            for v in [
+                p.response_amplitude_m,
+                p.transmissibility,
+                p.relative_stroke_m,
+            ]
+            .into_iter()
+            .flatten()
+            {
+                assert!(v.is_finite());
+            }
+        }
+    }
 }

@@ -134,3 +134,69 @@ fn continuation_and_time_domain_agree_on_stable_branches() {
     );
     assert!(worst < 0.01);
 }
+
+/// 25 mm: the up-branch runs out of stroke (continuation ends it there); the down-sweep of
+/// the time domain stays on the isolation branch, which the continuation's return branch
+/// (traced from f_stop down) gives. Same 1 % away from the fold and the stroke stop.
+#[test]
+fn stroke_limited_curve_return_branch_matches_the_down_sweep() {
+    let osc = oscillator();
+    let a = 0.025;
+    let opts = ContinuationOptions {
+        max_log_frequency_step: 0.005,
+        max_step: 0.05,
+        ..ContinuationOptions::default()
+    };
+    let curve = curve_1dof(&osc, a, 0.2, 10.0, &opts);
+    let CurveOutcome::StrokeExceeded {
+        frequency_hz: f_stroke,
+        ..
+    } = curve.outcome
+    else {
+        panic!("{:?}", curve.outcome)
+    };
+    let rb = curve.return_branch.as_ref().unwrap();
+    let f_up = rb.folds[0].frequency_hz;
+    let as_curve = ContinuationCurve {
+        points: rb.points.clone(),
+        folds: rb.folds.clone(),
+        bifurcations: vec![],
+        outcome: rb.outcome.clone(),
+        diagnostics: vec![],
+        return_branch: None,
+    };
+    let freqs: Vec<f64> = (0..21)
+        .map(|i| 1.0 + 0.1 * i as f64)
+        .chain([4.0, 6.0, 9.0])
+        .collect();
+    let pts = sweep_1dof(
+        &osc,
+        a,
+        &freqs,
+        SweepDirection::Down,
+        &TimeDomainOptions::default(),
+        &NoControl,
+    )
+    .expect("time-domain sweep");
+    let (mut worst, mut n) = (0.0_f64, 0);
+    for p in pts {
+        let f = p.frequency_hz;
+        if p.outcome != PointOutcome::Converged
+            || (f / f_up - 1.0).abs() < 0.03
+            || (f / f_stroke - 1.0).abs() < 0.03
+        {
+            continue;
+        }
+        let t_td = p.transmissibility.unwrap();
+        let best = stable_values_at(&curve, f)
+            .into_iter()
+            .chain(stable_values_at(&as_curve, f))
+            .map(|t| (t - t_td).abs() / t)
+            .fold(f64::INFINITY, f64::min);
+        assert!(best.is_finite(), "{f} Hz: no stable continuation branch");
+        worst = worst.max(best);
+        n += 1;
+    }
+    println!("25 mm: stroke stop {f_stroke:.4} Hz, jump-up fold {f_up:.4} Hz; {n} down-sweep points, worst {worst:.2e}");
+    assert!(n > 10 && worst < 0.01);
+}

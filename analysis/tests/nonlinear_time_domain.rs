@@ -665,7 +665,10 @@ fn six_dof_small_amplitude_matches_linear_frf_of_a_coupled_cabin() {
                     assert!((t[i] - hl).abs() < 1e-3 * hmax, "DOF {i}: {} vs {hl}", t[i]);
                 }
             }
-            let tp = cabin.points[0].transform.map(|x| nalgebra::Complex::new(x, 0.0)) * h;
+            let tp = cabin.points[0]
+                .transform
+                .map(|x| nalgebra::Complex::new(x, 0.0))
+                * h;
             let pa = p.point_amplitude_m.as_ref().unwrap()[0];
             for ax in 0..3 {
                 let hl = tp[(ax, base)].norm();

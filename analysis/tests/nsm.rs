@@ -216,7 +216,7 @@ fn cabin_sizing_round_trips_into_the_modal_analysis() {
         "mounts": [mount("fwd-port", 1.2, 1.0), mount("fwd-stbd", 1.2, -1.0), mount("aft-port", -1.2, 1.0), mount("aft-stbd", -1.2, -1.0)]
     });
     let input = json!({"cabin": cabin, "target_frequency_hz": 1.0, "allowable_static_deflection_m": 0.02,
-                       "secondary_stiffness_n_per_m": 2.0e5, "stroke_m": 0.05});
+                       "secondary_stiffness_n_per_m": 2.0e6, "stroke_m": 0.05});
     let r = run(Kind::NsmSizing, &input, &NoControl).unwrap();
     let mounts = r.result["mounts"].as_array().unwrap();
     assert_eq!(mounts.len(), 4);
@@ -245,6 +245,14 @@ fn cabin_sizing_round_trips_into_the_modal_analysis() {
         with_nsm["mounts"][i]["nsm"] = s["nsm"].clone();
     }
     assert!(!r.warnings.iter().any(|w| w.contains("tilted")));
+    // k2 = 2e6 N/m gives Ls ≈ 74 mm < L = 100 mm (L = stroke / 0.5): a hardening design.
+    assert!(
+        !r.warnings
+            .iter()
+            .any(|w| w.contains("cannot give") || w.contains("softens")),
+        "{:?}",
+        r.warnings
+    );
     // One k1 for all mounts instead: unequal sag, warned.
     let mut same_k1 = input.clone();
     same_k1

@@ -118,7 +118,7 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
             "/api/v1/cabins",
             json!({"mass_kg": 1.0}),
             422,
-            "",
+            "/cog_m",
         ),
         Case {
             name: "oversized body",

@@ -4,27 +4,36 @@
 //! domain (issue 4, part B; thesis §4.2.3, §4.3.5; DESIGN.md "Nonlinear transfer functions").
 //!
 //! # Method, and why
-//! * **Harmonic balance with AFT** ([`hb`]): `y(t) = a0 + Σ_{k≤H} a_k cos kΩt + b_k sin kΩt`
-//!   per DOF, all orders (even ones too — the NSM law is odd, but a symmetry-breaking
-//!   solution or an end stop with an offset must not be excluded by construction). The force
-//!   is evaluated at `N` samples per period (`N ≥ 4H + 2`, so the tangent-stiffness harmonics
-//!   up to `2H` that form the Jacobian are not aliased) and the Jacobian is analytic
-//!   (product-to-sum identities on the discrete sums). HB is chosen over shooting because the
-//!   response is smooth (no impacts unless end stops are fitted), a few harmonics reach 1e-3
-//!   accuracy, and a point costs a few `(2H+1)·ndof` LU solves instead of integrating the
-//!   period repeatedly — which is what makes the 5 ms / 100 ms budgets possible.
-//! * **Pseudo-arclength continuation** ([`tracker`]) in `(x/A, ln f)`: follows the curve
-//!   through its turning points; folds are where the frequency component of the tangent
-//!   changes sign, refined on the arc to |τ_f| < 1e-10 (Seydel 2010, §4.4–4.6).
-//! * **Stability** ([`floquet`]): Floquet multipliers from the monodromy matrix of the
-//!   variational equation integrated (RK4) along the HB orbit; stable iff all |μ| < 1.
+//! * **Harmonic balance with AFT** (`continuation/hb.rs`):
+//!   `y(t) = a0 + Σ_{k≤H} (a_k cos kΩt + b_k sin kΩt)` per DOF, all orders (even ones too — the NSM law is odd, but a
+//!   symmetry-breaking solution or an end stop with an offset must not be excluded by
+//!   construction). The force is evaluated at `N` samples per period (`N ≥ 4H + 2`, so the
+//!   tangent-stiffness harmonics up to `2H` that form the Jacobian are not aliased) and the
+//!   Jacobian is analytic (product-to-sum identities on the discrete sums). HB is chosen over
+//!   shooting because the response is smooth (no impacts unless end stops are fitted), seven
+//!   harmonics reach 1e-5 on the folds, and a point costs about three `(2H+1)·ndof` LU solves
+//!   instead of integrating the period repeatedly — which is what makes the 5 ms / 100 ms
+//!   budgets possible.
+//! * **Pseudo-arclength continuation** (`continuation/tracker.rs`) in `(x/A, ln f)`: follows
+//!   the curve through its turning points; folds are where the frequency component of the
+//!   tangent changes sign, refined on the arc to |τ_f| < 1e-10 (Seydel 2010, §4.4–4.6).
+//! * **Stability** (`continuation/floquet.rs`): Floquet multipliers from the monodromy matrix
+//!   of the variational equation integrated (RK4) along the HB orbit; stable iff all
+//!   |μ| < 1. Chosen over Hill's method: no spurious-eigenvalue sorting, and `2·ndof`
+//!   columns over one period cost less than a `2·ndof·(2H+1)` eigenproblem. The points are
+//!   independent, so they are evaluated in parallel (rayon) — bit-for-bit deterministic.
+//!   A stability change away from a fold is reported as a [`Bifurcation`] (branch point,
+//!   period doubling, Neimark–Sacker); the continuation stays on the period-T branch.
 //! * **Domain guard**: a Newton step whose AFT samples reach |y| ≥ L is cut back; a candidate
-//!   whose fine-grid (`peak_samples`) motion reaches |y| ≥ L is rejected — never reported.
+//!   whose fine-grid (`peak_samples`) motion reaches 0.999 L is rejected — never reported;
+//!   a branch that cannot go on without it ends as [`CurveOutcome::DomainLimit`].
 //! * **Stroke**: without end stops, a branch that reaches the stroke limit (default 0.95 L)
 //!   ends there: the crossing is located on the arc, reported as a point with
 //!   [`PointOutcome::StrokeExceeded`] and no transmissibility, and the curve's outcome is
-//!   [`CurveOutcome::StrokeExceeded`] with the frequency (and mount for 6 DOF). With end stops
-//!   the contact spring is part of the force law and the branch continues.
+//!   [`CurveOutcome::StrokeExceeded`] with the frequency (and mount for 6 DOF). The rest of
+//!   the curve is then traced from `f_stop` downwards ([`ReturnBranch`]). With end stops the
+//!   contact spring (corner rounded over ±1 % of the gap, so the AFT residual stays smooth)
+//!   is part of the force law and the branch continues.
 //!
 //! Output: `response_amplitude_m` is the peak |z| of the **absolute** motion `z = y + z_b`
 //! over a period, reconstructed from the harmonics on `peak_samples` points (relative error
@@ -49,8 +58,9 @@ use tracker::{RawCurve, RawOutcome, Tracker};
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct ContinuationOptions {
-    /// Harmonics H (orders 0..=H, cos and sin). 7 keeps the NSM up to 0.95 L within 0.1 % of
-    /// H = 15 (test `harmonic_truncation_is_converged_for_the_nsm`).
+    /// Harmonics H (orders 0..=H, cos and sin). 7 is within 1.2e-5 of H = 15 on the NSM's
+    /// folds at 0.7 L and within 3.3e-3 on the located stroke frequency at 0.95 L (test
+    /// `harmonic_truncation_is_converged_for_the_nsm`).
     pub harmonics: usize,
     /// AFT samples per period; raised to `4H + 2` if smaller.
     pub time_samples: usize,
@@ -124,8 +134,12 @@ pub enum CurveOutcome {
     /// force law is undefined (with end stops: the contact spring is too soft to hold the
     /// motion inside the mechanism's travel), at this frequency.
     DomainLimit { frequency_hz: f64 },
-    /// The branch turned back below `f_start` (an isola-like curve), at this frequency.
+    /// The branch turned back past its starting frequency (an isola-like curve), here.
     LeftRange { frequency_hz: f64 },
+    /// The branch came back onto a fold it had already passed (here): the discretised curve
+    /// is a closed loop. Physically a forced curve from rest is not; it happens when stiff
+    /// end stops are under-resolved — raise `harmonics` and `time_samples`.
+    ClosedLoop { frequency_hz: f64 },
     /// The input or the options cannot be analysed; nothing was computed.
     InvalidInput { detail: String },
 }
@@ -195,7 +209,7 @@ fn bifurcations(raw: &RawCurve, nx: usize) -> Vec<Bifurcation> {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PointDiagnostics {
-    /// Harmonic coefficients [m] of the relative motion `y = q − q_b`, DOF by DOF, each
+    /// Harmonic coefficients (m) of the relative motion `y = q − q_b`, DOF by DOF, each
     /// `[a0, a1, b1, a2, b2, …, aH, bH]` of `y(θ) = a0 + Σ a_k cos kθ + b_k sin kθ`, θ = Ωt.
     pub harmonics_m: Vec<f64>,
     /// Largest Floquet multiplier modulus (None if not computed).
@@ -220,6 +234,35 @@ pub struct ContinuationCurve {
     pub outcome: CurveOutcome,
     /// Parallel to `points`.
     pub diagnostics: Vec<PointDiagnostics>,
+    /// Present when `outcome` is `stroke_exceeded`, `domain_limit`, `no_convergence` or
+    /// `closed_loop`.
+    pub return_branch: Option<ReturnBranch>,
+}
+
+/// The rest of a 1-DOF curve whose branch from `f_start` stopped early (stroke, domain, no
+/// convergence): traced from `f_stop` down in frequency — the isolation branch, its fold and
+/// the unstable branch above it — until it stops too. Without it a stroke-limited curve would
+/// report nothing above the resonance, where the excitation (cutter 2–4 Hz) usually is.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct ReturnBranch {
+    /// In arclength order from `f_stop`.
+    pub points: Vec<CurvePoint>,
+    pub folds: Vec<Fold>,
+    pub bifurcations: Vec<Bifurcation>,
+    pub outcome: CurveOutcome,
+    pub diagnostics: Vec<PointDiagnostics>,
+}
+
+/// [`ReturnBranch`] of a 6-DOF curve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct ReturnBranch6 {
+    pub points: Vec<CurvePoint6>,
+    pub folds: Vec<Fold>,
+    pub bifurcations: Vec<Bifurcation>,
+    pub outcome: CurveOutcome,
+    pub diagnostics: Vec<PointDiagnostics>,
 }
 
 /// A 6-DOF nonlinear transmissibility curve by continuation.
@@ -234,6 +277,32 @@ pub struct ContinuationCurve6 {
     pub bifurcations: Vec<Bifurcation>,
     pub outcome: CurveOutcome,
     pub diagnostics: Vec<PointDiagnostics>,
+    /// Present when `outcome` is `stroke_exceeded`, `domain_limit`, `no_convergence` or
+    /// `closed_loop`.
+    pub return_branch: Option<ReturnBranch6>,
+}
+
+/// Frequency [Hz] of the log-frequency parameter; the range ends are solved at exactly
+/// `ln f`, so they are reported as the caller's numbers rather than `exp(ln f)`.
+fn frequency_of(p: f64, f_start_hz: f64, f_stop_hz: f64) -> f64 {
+    if p == f_start_hz.ln() {
+        f_start_hz
+    } else if p == f_stop_hz.ln() {
+        f_stop_hz
+    } else {
+        p.exp()
+    }
+}
+
+/// Whether a branch that ended like this leaves part of the range unexplored from above.
+fn needs_return_branch(o: &RawOutcome) -> bool {
+    matches!(
+        o,
+        RawOutcome::StrokeExceeded { .. }
+            | RawOutcome::DomainLimit { .. }
+            | RawOutcome::NoConvergence { .. }
+            | RawOutcome::ClosedLoop { .. }
+    )
 }
 
 fn check_common(
@@ -337,6 +406,9 @@ fn raw_outcome(raw: &RawOutcome, mount: impl Fn(usize) -> Option<String>) -> Cur
         RawOutcome::DomainLimit { p } => CurveOutcome::DomainLimit {
             frequency_hz: hz(p),
         },
+        RawOutcome::ClosedLoop { p } => CurveOutcome::ClosedLoop {
+            frequency_hz: hz(p),
+        },
     }
 }
 
@@ -391,6 +463,7 @@ pub fn curve_1dof(
         bifurcations: vec![],
         outcome: CurveOutcome::InvalidInput { detail },
         diagnostics: vec![],
+        return_branch: None,
     };
     if let Err(d) = check_common(base_amplitude_m, f_start_hz, f_stop_hz, opts) {
         return invalid(d);
@@ -426,51 +499,65 @@ pub fn curve_1dof(
         }],
         opts.peak_samples,
     );
-    let raw = track(&sys, opts, f_start_hz, f_stop_hz);
     let a = base_amplitude_m;
     let nf = opts.peak_samples;
-    let points = raw
-        .points
-        .iter()
-        .map(|p| {
-            let stroke = p.element_peaks_m[0];
-            if p.stroke_exceeded {
-                return CurvePoint {
-                    frequency_hz: p.u[sys.nx()].exp(),
-                    response_amplitude_m: None,
-                    transmissibility: None,
+    let hz = |p: f64| frequency_of(p, f_start_hz, f_stop_hz);
+    let assemble = |raw: &RawCurve| {
+        let points = raw
+            .points
+            .iter()
+            .map(|p| {
+                let stroke = p.element_peaks_m[0];
+                if p.stroke_exceeded {
+                    return CurvePoint {
+                        frequency_hz: hz(p.u[sys.nx()]),
+                        response_amplitude_m: None,
+                        transmissibility: None,
+                        relative_stroke_m: Some(stroke),
+                        stable: None,
+                        converged: true,
+                        outcome: PointOutcome::StrokeExceeded,
+                    };
+                }
+                let z = peak(&absolute_samples(&sys, &p.u, nf)[0]);
+                CurvePoint {
+                    frequency_hz: hz(p.u[sys.nx()]),
+                    response_amplitude_m: Some(z),
+                    transmissibility: Some(z / a),
                     relative_stroke_m: Some(stroke),
-                    stable: None,
+                    stable: p.stable,
                     converged: true,
-                    outcome: PointOutcome::StrokeExceeded,
-                };
-            }
-            let z = peak(&absolute_samples(&sys, &p.u, nf)[0]);
-            CurvePoint {
-                frequency_hz: p.u[sys.nx()].exp(),
-                response_amplitude_m: Some(z),
-                transmissibility: Some(z / a),
-                relative_stroke_m: Some(stroke),
-                stable: p.stable,
-                converged: true,
-                outcome: PointOutcome::Converged,
-            }
-        })
-        .collect();
-    let folds = raw
-        .folds
-        .iter()
-        .map(|u| Fold {
-            frequency_hz: u[sys.nx()].exp(),
-            response_amplitude_m: peak(&absolute_samples(&sys, u, nf)[0]),
-        })
-        .collect();
+                    outcome: PointOutcome::Converged,
+                }
+            })
+            .collect();
+        let folds = raw
+            .folds
+            .iter()
+            .map(|u| Fold {
+                frequency_hz: hz(u[sys.nx()]),
+                response_amplitude_m: peak(&absolute_samples(&sys, u, nf)[0]),
+            })
+            .collect();
+        ReturnBranch {
+            points,
+            folds,
+            bifurcations: bifurcations(raw, sys.nx()),
+            outcome: raw_outcome(&raw.outcome, |_| None),
+            diagnostics: diagnostics(&sys, raw),
+        }
+    };
+    let raw = track(&sys, opts, f_start_hz, f_stop_hz);
+    let main = assemble(&raw);
+    let return_branch = needs_return_branch(&raw.outcome)
+        .then(|| assemble(&track(&sys, opts, f_stop_hz, f_start_hz)));
     ContinuationCurve {
-        points,
-        folds,
-        bifurcations: bifurcations(&raw, sys.nx()),
-        outcome: raw_outcome(&raw.outcome, |_| None),
-        diagnostics: diagnostics(&sys, &raw),
+        points: main.points,
+        folds: main.folds,
+        bifurcations: main.bifurcations,
+        outcome: main.outcome,
+        diagnostics: main.diagnostics,
+        return_branch,
     }
 }
 
@@ -507,6 +594,7 @@ pub fn curve_6dof(
         bifurcations: vec![],
         outcome: CurveOutcome::InvalidInput { detail },
         diagnostics: vec![],
+        return_branch: None,
     };
     if let Err(d) = check_common(base_amplitude_m, f_start_hz, f_stop_hz, opts) {
         return invalid(d);
@@ -567,9 +655,9 @@ pub fn curve_6dof(
     {
         return invalid("the mass matrix is singular".into());
     }
-    let raw = track(&sys, opts, f_start_hz, f_stop_hz);
     let a = base_amplitude_m;
     let nf = opts.peak_samples;
+    let hz = |p: f64| frequency_of(p, f_start_hz, f_stop_hz);
     let mount = |e: usize| cabin.vertical_elements.get(e).map(|v| v.mount_name.clone());
     let critical = |peaks: &[f64]| {
         let mut best: Option<(usize, f64)> = None;
@@ -582,73 +670,87 @@ pub fn curve_6dof(
         }
         best.map(|(e, _)| e)
     };
-    let points = raw
-        .points
-        .iter()
-        .map(|p| {
-            let max_stroke = (!p.element_peaks_m.is_empty()).then(|| peak(&p.element_peaks_m));
-            let crit = critical(&p.element_peaks_m).and_then(mount);
-            let frequency_hz = p.u[sys.nx()].exp();
-            if p.stroke_exceeded {
-                return CurvePoint6 {
+    let assemble = |raw: &RawCurve| {
+        let points = raw
+            .points
+            .iter()
+            .map(|p| {
+                let max_stroke = (!p.element_peaks_m.is_empty()).then(|| peak(&p.element_peaks_m));
+                let crit = critical(&p.element_peaks_m).and_then(mount);
+                let frequency_hz = hz(p.u[sys.nx()]);
+                if p.stroke_exceeded {
+                    return CurvePoint6 {
+                        frequency_hz,
+                        response_amplitude: None,
+                        transmissibility: None,
+                        point_amplitude_m: None,
+                        max_relative_stroke_m: max_stroke,
+                        critical_mount: crit,
+                        stable: None,
+                        converged: true,
+                        outcome: PointOutcome::StrokeExceeded,
+                    };
+                }
+                let q = absolute_samples(&sys, &p.u, nf);
+                let mut resp = [0.0; 6];
+                for (r, qi) in resp.iter_mut().zip(&q) {
+                    *r = peak(qi);
+                }
+                let pts = cabin
+                    .points
+                    .iter()
+                    .map(|(_, t)| {
+                        let mut pk = [0.0_f64; 3];
+                        // Sample m of the absolute motion is column m across the DOF rows of q.
+                        let columns = (0..nf).map(|m| Vec6::from_fn(|i, _| q[i][m]));
+                        for qm in columns {
+                            let x = t * qm;
+                            for (p, v) in pk.iter_mut().zip(x.iter()) {
+                                *p = p.max(v.abs());
+                            }
+                        }
+                        pk
+                    })
+                    .collect();
+                CurvePoint6 {
                     frequency_hz,
-                    response_amplitude: None,
-                    transmissibility: None,
-                    point_amplitude_m: None,
+                    response_amplitude: Some(resp),
+                    transmissibility: Some(resp.map(|r| r / a)),
+                    point_amplitude_m: Some(pts),
                     max_relative_stroke_m: max_stroke,
                     critical_mount: crit,
-                    stable: None,
+                    stable: p.stable,
                     converged: true,
-                    outcome: PointOutcome::StrokeExceeded,
-                };
-            }
-            let q = absolute_samples(&sys, &p.u, nf);
-            let mut resp = [0.0; 6];
-            for (r, qi) in resp.iter_mut().zip(&q) {
-                *r = peak(qi);
-            }
-            let pts = cabin
-                .points
-                .iter()
-                .map(|(_, t)| {
-                    let mut pk = [0.0_f64; 3];
-                    // Sample m of the absolute motion is column m across the DOF rows of q.
-                    let columns = (0..nf).map(|m| Vec6::from_fn(|i, _| q[i][m]));
-                    for qm in columns {
-                        let x = t * qm;
-                        for (p, v) in pk.iter_mut().zip(x.iter()) {
-                            *p = p.max(v.abs());
-                        }
-                    }
-                    pk
-                })
-                .collect();
-            CurvePoint6 {
-                frequency_hz,
-                response_amplitude: Some(resp),
-                transmissibility: Some(resp.map(|r| r / a)),
-                point_amplitude_m: Some(pts),
-                max_relative_stroke_m: max_stroke,
-                critical_mount: crit,
-                stable: p.stable,
-                converged: true,
-                outcome: PointOutcome::Converged,
-            }
-        })
-        .collect();
-    let folds = raw
-        .folds
-        .iter()
-        .map(|u| Fold {
-            frequency_hz: u[sys.nx()].exp(),
-            response_amplitude_m: peak(&absolute_samples(&sys, u, nf)[base_dof]),
-        })
-        .collect();
+                    outcome: PointOutcome::Converged,
+                }
+            })
+            .collect();
+        let folds = raw
+            .folds
+            .iter()
+            .map(|u| Fold {
+                frequency_hz: hz(u[sys.nx()]),
+                response_amplitude_m: peak(&absolute_samples(&sys, u, nf)[base_dof]),
+            })
+            .collect();
+        ReturnBranch6 {
+            points,
+            folds,
+            bifurcations: bifurcations(raw, sys.nx()),
+            outcome: raw_outcome(&raw.outcome, mount),
+            diagnostics: diagnostics(&sys, raw),
+        }
+    };
+    let raw = track(&sys, opts, f_start_hz, f_stop_hz);
+    let main = assemble(&raw);
+    let return_branch = needs_return_branch(&raw.outcome)
+        .then(|| assemble(&track(&sys, opts, f_stop_hz, f_start_hz)));
     ContinuationCurve6 {
-        points,
-        folds,
-        bifurcations: bifurcations(&raw, sys.nx()),
-        outcome: raw_outcome(&raw.outcome, mount),
-        diagnostics: diagnostics(&sys, &raw),
+        points: main.points,
+        folds: main.folds,
+        bifurcations: main.bifurcations,
+        outcome: main.outcome,
+        diagnostics: main.diagnostics,
+        return_branch,
     }
 }

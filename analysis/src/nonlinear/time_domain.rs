@@ -399,6 +399,9 @@ const MAX_EXTRAPOLATION_MULTIPLIER: f64 = 0.995;
 /// from a far, nonlinear transient can cross into the other branch's basin of attraction
 /// near a fold (seen in the cross-method test before this guard).
 const EXTRAPOLATION_CONSISTENCY: f64 = 0.01;
+/// The waveform may change by at most this fraction of the response amplitude from one
+/// period to the next before an extrapolation is tried (the motion is near a period-1 orbit).
+const NEAR_ORBIT: f64 = 0.05;
 /// Extrapolations per frequency point.
 const MAX_EXTRAPOLATIONS: usize = 8;
 
@@ -607,9 +610,19 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
             }
         }
         poincare.push(rk.x);
-        // No jump that would leave too few periods to confirm the result.
+        // No jump that would leave too few periods to confirm the result, and none before
+        // the motion itself is already close to a period-1 orbit: the extrapolation may only
+        // speed up the approach the dynamics is making, never pick an attractor for it (from
+        // rest, the prototype NSM at 4 Hz heads for a 3T subharmonic; a jump taken early
+        // would have landed on the coexisting period-1 orbit instead).
         let room = n + 1 + min_periods < max_periods;
-        if opts.extrapolate && room && jumps < MAX_EXTRAPOLATIONS && poincare.len() >= k_ext + 3 {
+        let near_orbit = diffs.last().is_some_and(|d| *d <= NEAR_ORBIT * scale);
+        if opts.extrapolate
+            && room
+            && near_orbit
+            && jumps < MAX_EXTRAPOLATIONS
+            && poincare.len() >= k_ext + 3
+        {
             let len = poincare.len();
             let s1 = mpe(&poincare[len - k_ext - 3..len - 1], &atol);
             let s2 = mpe(&poincare[len - k_ext - 2..], &atol);

@@ -79,21 +79,36 @@ impl Lu {
         for k in 0..n {
             b.swap(k, self.piv[k]);
         }
-        for i in 0..n {
-            let mut s = b[i];
-            for j in 0..i {
-                s -= a[i * n + j] * b[j];
-            }
-            b[i] = s;
+        for i in 1..n {
+            let (done, rest) = b.split_at_mut(i);
+            rest[0] -= dot(&a[i * n..i * n + i], done);
         }
         for i in (0..n).rev() {
-            let mut s = b[i];
-            for j in (i + 1)..n {
-                s -= a[i * n + j] * b[j];
-            }
-            b[i] = s / a[i * n + i];
+            let (head, tail) = b.split_at_mut(i + 1);
+            let s = head[i] - dot(&a[i * n + i + 1..(i + 1) * n], tail);
+            head[i] = s / a[i * n + i];
         }
     }
+}
+
+/// Dot product with four independent accumulators: the substitutions are latency-bound
+/// otherwise (one dependent add per element); this lets them pipeline.
+#[inline]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0_f64; 4];
+    let (xc, xr) = x.split_at(x.len() - x.len() % 4);
+    let (yc, yr) = y.split_at(xc.len());
+    for (a, b) in xc.chunks_exact(4).zip(yc.chunks_exact(4)) {
+        acc[0] += a[0] * b[0];
+        acc[1] += a[1] * b[1];
+        acc[2] += a[2] * b[2];
+        acc[3] += a[3] * b[3];
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (a, b) in xr.iter().zip(yr) {
+        s += a * b;
+    }
+    s
 }
 
 #[cfg(test)]

@@ -84,8 +84,8 @@ pub(crate) const END_STOP_SMOOTHING: f64 = 0.01;
 /// Why: the exact law has a stiffness jump at |y| = g, so the AFT residual gets a kink every
 /// time a sample crosses the gap, the discrete branch turns a corner there and Newton fails
 /// at any step size (measured: tangent turns of 60° at steps of 1e-4). The rounded law is
-/// C∞; it differs from the exact one by at most `k_c ε / 2` (at |y| = g), i.e. 0.5 % of the
-/// contact force at 1 gap of penetration … of k_c·g·1 %, and vanishes away from the corner.
+/// C∞; it differs from the exact one by at most `k_c ε / 2 = k_c · 0.005 g` (at |y| = g)
+/// and the difference vanishes away from the corner.
 #[inline]
 pub(crate) fn smooth_end_stop(stop: &EndStop, y_m: f64) -> (f64, f64) {
     let eps = END_STOP_SMOOTHING * stop.gap_m;

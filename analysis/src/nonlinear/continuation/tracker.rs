@@ -40,6 +40,7 @@ pub(crate) enum RawOutcome {
     NoConvergence { p: f64 },
     LeftRange { p: f64 },
     DomainLimit { p: f64 },
+    ClosedLoop { p: f64 },
 }
 
 #[derive(Debug, Clone)]
@@ -285,8 +286,8 @@ impl<'a> Tracker<'a> {
         }
     }
 
-    /// Follows the branch from the solution at `p_start` until `p_end` or an explicit stop,
-    /// then adds every point's Floquet stability.
+    /// Follows the branch from the solution at `p_start` until `p_end` (either direction) or
+    /// an explicit stop, then adds every point's Floquet stability.
     pub(crate) fn run(&mut self, p_start: f64, p_end: f64) -> RawCurve {
         let mut curve = self.track(p_start, p_end);
         if let Some(fl) = &self.floquet {
@@ -323,8 +324,10 @@ impl<'a> Tracker<'a> {
         let mut fold_after = Vec::new();
         // First point: Newton at fixed frequency from rest (its first step is the linearised
         // solution about y = 0).
+        // Direction of travel: up in frequency unless p_end lies below p_start.
+        let dir = if p_end >= p_start { 1.0 } else { -1.0 };
         let (mut u, mut tau, it) = match self.correct(&u0, &e_p) {
-            Ok(v) => v,
+            Ok((u, t, it)) => (u, t.iter().map(|v| dir * v).collect::<Vec<f64>>(), it),
             Err(Fail::Domain) => {
                 return RawCurve {
                     points,
@@ -374,7 +377,7 @@ impl<'a> Tracker<'a> {
             let tp = tau[nx];
             let mut s_eff = s.min(opts.max_log_frequency_step / tp.abs().max(1e-300));
             let mut finishing = false;
-            if tp > 0.0 && u[nx] + s_eff * tp >= p_end {
+            if dir * tp > 0.0 && dir * (u[nx] + s_eff * tp - p_end) >= 0.0 {
                 s_eff = (p_end - u[nx]) / tp;
                 finishing = true;
             }
@@ -446,13 +449,24 @@ impl<'a> Tracker<'a> {
                         |_, _, t| t[t.len() - 1],
                     )
                     .unwrap_or((un.clone(), tn.clone()));
+                // A fold met a second time means the branch closed on itself: a forced
+                // response curve from rest cannot do that, the discrete problem can (e.g. stiff
+                // end stops under-resolved by the AFT grid). Stop instead of circling.
+                let seen = folds.iter().any(|f: &Vec<f64>| {
+                    f.iter()
+                        .zip(&uf)
+                        .all(|(a, b)| (a - b).abs() <= 1e-6 * (1.0 + b.abs()))
+                });
+                if seen {
+                    break RawOutcome::ClosedLoop { p: uf[nx] };
+                }
                 folds.push(uf);
                 fold_after.push(points.len() - 1);
             }
             arclength += s_eff;
             let mut peaks = peaks;
             let mut it_used = it;
-            let done = un[nx] >= p_end - 1e-12
+            let done = dir * (un[nx] - p_end) >= -1e-12
                 || (finishing && (un[nx] - p_end).abs() < 0.25 * s_eff * tp.abs());
             if done {
                 // Land exactly on f_stop with a fixed-frequency correction from the arc point.
@@ -484,7 +498,7 @@ impl<'a> Tracker<'a> {
             if done {
                 break RawOutcome::Completed;
             }
-            if p_new < p_start - 1e-9 {
+            if dir * (p_new - p_start) < -1e-9 {
                 break RawOutcome::LeftRange { p: p_new };
             }
             s = if it <= 3 {
