@@ -200,3 +200,104 @@ fn stroke_limited_curve_return_branch_matches_the_down_sweep() {
     println!("25 mm: stroke stop {f_stroke:.4} Hz, jump-up fold {f_up:.4} Hz; {n} down-sweep points, worst {worst:.2e}");
     assert!(n > 10 && worst < 0.01);
 }
+
+/// 6-DOF cross-method check (added by the lead): the cabin of four 1 Hz NSM mounts (CoG 0.1 m
+/// off centre so heave couples into pitch), 5 mm heave and surge base motion. Continuation's
+/// stable branch, interpolated to each time-domain frequency, against the time-domain steady
+/// state, away from the resonance band (0.85–1.5 Hz, where folds and the rocking instability
+/// live). Tolerance 1 % (issue 4) on every DOF whose transmissibility exceeds 1e-3 of the
+/// excited one (smaller entries are rounding-level cross terms).
+#[test]
+fn six_dof_continuation_and_time_domain_agree_away_from_resonance() {
+    use analysis::cabin::Cabin;
+    use analysis::nonlinear::continuation::curve_6dof;
+    use analysis::nonlinear::model::Cabin6;
+    use analysis::nonlinear::time_domain::sweep_6dof;
+
+    let m = 4000.0;
+    let k_req = TAU * TAU * m / 4.0;
+    let (l, ls) = (0.3, 0.1);
+    let nsm = serde_json::json!({"main_stiffness_n_per_m": 2.0 * k_req,
+        "secondary_stiffness_n_per_m": k_req * l / 2.0 / ls, "bar_length_m": l, "preload_compression_m": ls});
+    let mounts: Vec<serde_json::Value> = [(1.2, 1.0), (1.2, -1.0), (-1.2, 1.0), (-1.2, -1.0)]
+        .iter()
+        .enumerate()
+        .map(|(i, (x, y))| {
+            serde_json::json!({"name": format!("m{i}"), "position_m": [x, y, 0.0],
+                "stiffness_n_per_m": [k_req, k_req, 0.0], "damping_ratio": 0.03, "nsm": nsm})
+        })
+        .collect();
+    let spec = serde_json::json!({"mass_kg": m, "cog_m": [0.1, 0.0, 1.2], "box_m": [3.0, 2.5, 2.4],
+        "mounts": mounts, "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]}]});
+    let cabin = Cabin::from_json(&spec, "/cabin").unwrap();
+    let c6 = Cabin6::from_cabin(&cabin);
+    let freqs: Vec<f64> = [0.3, 0.45, 0.6, 0.75, 0.85, 1.5, 2.0, 3.0, 4.5, 6.0].to_vec();
+    let mut worst = 0.0_f64;
+    for base_dof in [2usize, 0] {
+        let td = sweep_6dof(
+            &c6,
+            base_dof,
+            0.005,
+            &freqs,
+            SweepDirection::Up,
+            &TimeDomainOptions::default(),
+            &NoControl,
+        )
+        .unwrap();
+        // Fine frequency steps keep the linear interpolation between continuation points
+        // well under the tolerance; the surge resonance (T ≈ 30 at 0.63 Hz) needs many points.
+        let opts = ContinuationOptions {
+            max_log_frequency_step: 0.01,
+            max_points: 20_000,
+            ..ContinuationOptions::default()
+        };
+        let curve = curve_6dof(&c6, base_dof, 0.005, 0.2, 8.0, &opts);
+        for p in &td {
+            assert_eq!(
+                p.outcome,
+                PointOutcome::Converged,
+                "time domain at {} Hz",
+                p.frequency_hz
+            );
+            let t_td = p.transmissibility.unwrap();
+            // Stable continuation segment bracketing this frequency.
+            let seg = curve.points.windows(2).find(|w| {
+                let (a, b) = (
+                    w[0].frequency_hz.min(w[1].frequency_hz),
+                    w[0].frequency_hz.max(w[1].frequency_hz),
+                );
+                w[0].stable == Some(true)
+                    && w[1].stable == Some(true)
+                    && a <= p.frequency_hz
+                    && p.frequency_hz <= b
+                    && b > a
+            });
+            let w = seg.unwrap_or_else(|| {
+                panic!(
+                    "no stable continuation segment at {} Hz (base {base_dof})",
+                    p.frequency_hz
+                )
+            });
+            let s = (p.frequency_hz - w[0].frequency_hz) / (w[1].frequency_hz - w[0].frequency_hz);
+            let (ta, tb) = (
+                w[0].transmissibility.unwrap(),
+                w[1].transmissibility.unwrap(),
+            );
+            for d in 0..6 {
+                if t_td[d] < 1e-3 * t_td[base_dof] {
+                    continue;
+                }
+                let t_c = ta[d] * (1.0 - s) + tb[d] * s;
+                let e = (t_c - t_td[d]).abs() / t_td[d];
+                worst = worst.max(e);
+                assert!(
+                    e < 0.01,
+                    "base {base_dof}, DOF {d}, {} Hz: continuation {t_c} vs time domain {}",
+                    p.frequency_hz,
+                    t_td[d]
+                );
+            }
+        }
+    }
+    eprintln!("VALIDATION six_dof_cross: worst relative difference {worst:.2e}");
+}
