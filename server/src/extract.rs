@@ -1,8 +1,8 @@
 //! Request extractors whose rejections are problem+json with JSON pointers.
 
 use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
 use axum::extract::{FromRequest, FromRequestParts, Request};
+use futures::StreamExt;
 use axum::http::{header, request::Parts};
 use serde::de::DeserializeOwned;
 
@@ -13,10 +13,13 @@ use crate::error::ApiError;
 /// (with [`analysis::error::from_value`]) so every schema error carries a pointer.
 pub struct JsonBody(pub serde_json::Value);
 
+/// How far past the limit a body is still read (and dropped) to answer 413 cleanly.
+const DRAIN_FACTOR: usize = 8;
+
 impl<S: Send + Sync> FromRequest<S> for JsonBody {
     type Rejection = ApiError;
 
-    async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
+    async fn from_request(req: Request, _state: &S) -> Result<Self, Self::Rejection> {
         let ct = req
             .headers()
             .get(header::CONTENT_TYPE)
@@ -42,29 +45,35 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
             .get::<BodyLimit>()
             .map(|l| l.0)
             .unwrap_or(usize::MAX);
-        let bytes = match Bytes::from_request(req, state).await {
-            Ok(b) => b,
-            Err(BytesRejection::FailedToBufferBody(e)) => {
-                let too_large = std::error::Error::source(&e)
-                    .map(|s| s.to_string().contains("length limit"))
-                    .unwrap_or(false)
-                    || e.to_string().contains("length limit");
-                return Err(if too_large {
-                    ApiError::PayloadTooLarge(limit)
-                } else {
-                    ApiError::bad_request("", format!("cannot read the request body: {e}"))
-                });
-            }
-            Err(e) => {
-                return Err(ApiError::bad_request(
-                    "",
-                    format!("cannot read the request body: {e}"),
-                ))
-            }
-        };
-        if bytes.len() > limit {
+        let declared = req
+            .headers()
+            .get(header::CONTENT_LENGTH)
+            .and_then(|v| v.to_str().ok())
+            .and_then(|v| v.parse::<usize>().ok());
+        // Past the limit the rest of a body is read and dropped (up to DRAIN_FACTOR × limit), so
+        // the client has sent it all and reads the 413 instead of a reset connection.
+        let drain_cap = limit.saturating_mul(DRAIN_FACTOR);
+        if declared.is_some_and(|n| n > drain_cap) {
             return Err(ApiError::PayloadTooLarge(limit));
         }
+        let mut stream = req.into_body().into_data_stream();
+        let mut buf = Vec::with_capacity(declared.unwrap_or(0).min(limit));
+        let mut seen = 0usize;
+        while let Some(chunk) = stream.next().await {
+            let chunk = chunk.map_err(|e| {
+                ApiError::bad_request("", format!("cannot read the request body: {e}"))
+            })?;
+            seen += chunk.len();
+            if seen <= limit {
+                buf.extend_from_slice(&chunk);
+            } else if seen > drain_cap {
+                break;
+            }
+        }
+        if seen > limit {
+            return Err(ApiError::PayloadTooLarge(limit));
+        }
+        let bytes = Bytes::from(buf);
         let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
             ApiError::bad_request(
                 "",

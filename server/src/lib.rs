@@ -204,7 +204,8 @@ pub fn router(state: AppState) -> Router {
         .method_not_allowed_fallback(|| async {
             ApiError::MethodNotAllowed("method not allowed on this route".into())
         })
-        .layer(DefaultBodyLimit::max(limit))
+        // JsonBody enforces the limit itself (and answers 413 after draining the body).
+        .layer(DefaultBodyLimit::disable())
         .layer(axum::Extension(extract::BodyLimit(limit)))
         .layer(tower_http::trace::TraceLayer::new_for_http())
         .with_state(state)
