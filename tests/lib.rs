@@ -221,7 +221,7 @@ pub fn cabin(mass_kg: f64) -> Value {
     })
 }
 
-/// A real, long analysis (seconds): the 6-DOF nonlinear transmissibility of a cabin on NSM
+/// A real, long analysis (about 5 s in the dev profile): the 6-DOF nonlinear transmissibility of a cabin on NSM
 /// mounts by time integration, progress reported per frequency point.
 pub fn long_analysis(mass_kg: f64) -> Value {
     let k = (2.0 * std::f64::consts::PI).powi(2) * 1000.0;
@@ -233,7 +233,8 @@ pub fn long_analysis(mass_kg: f64) -> Value {
                   "mounts": [mount("fl", 1.2, 1.0), mount("fr", 1.2, -1.0), mount("al", -1.2, 1.0), mount("ar", -1.2, -1.0)],
                   "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]}]},
         "base_direction": "heave",
-        "frequencies_hz": {"start": 0.2, "stop": 10.0, "points": 400},
+        "frequencies_hz": {"start": 0.2, "stop": 10.0, "points": 2000},
+        "base_amplitudes_m": [0.005, 0.01, 0.025],
         "sweep": "up",
         "method": "time_domain"
     }})

@@ -51,6 +51,25 @@ fn benches(c: &mut Criterion) {
             black_box(&out);
         })
     });
+    // Baseline for the hand-written elimination: nalgebra's LU inverse and G·B, same arithmetic.
+    c.bench_function("frf/h_and_g_1000_freqs_nalgebra_lu_baseline", |b| {
+        use analysis::frf::CMat6;
+        use nalgebra::Complex;
+        b.iter(|| {
+            let mut acc = Complex::new(0.0, 0.0);
+            for &f in black_box(&freqs) {
+                let w = 2.0 * std::f64::consts::PI * f;
+                let (k, _) = sys.complex_stiffness(f);
+                let a: CMat6 = k - sys.mass.map(|x| Complex::new(w * w * x, 0.0))
+                    + sys.damping.map(|x| Complex::new(0.0, w * x));
+                let bm: CMat6 = k + sys.damping.map(|x| Complex::new(0.0, w * x));
+                let g = a.lu().try_inverse().unwrap();
+                let h = g * bm;
+                acc += h[(2, 2)] + g[(2, 2)];
+            }
+            acc
+        })
+    });
     c.bench_function("frf/full_result_1000_freqs_2_points", |b| {
         b.iter(|| analysis::frf::analyse(black_box(&cab), black_box(&freqs), &NoControl).unwrap())
     });

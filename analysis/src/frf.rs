@@ -202,32 +202,34 @@ impl LinearSystem {
     }
 }
 
-/// `G = A⁻¹` and `H = A⁻¹ B` in one Gaussian elimination with partial pivoting on the
-/// augmented `[A | B | I]` (6×18), row-major on the stack.
+/// `G = A⁻¹` and `H = A⁻¹ B` in one Gauss–Jordan elimination with partial pivoting on the
+/// augmented `[A | B | I]` (6×18), kept on the stack as separate real and imaginary planes.
 ///
-/// Hand-written because it is the hot path (one call per frequency point): nalgebra's
-/// `lu().try_inverse()` followed by `G·B` does the same arithmetic in ~2× the time through
-/// generic code. Tests compare it with nalgebra's LU to 1e-12. `None` if a pivot is exactly
-/// zero (singular A).
+/// Hand-written because it is the hot path (one call per frequency point): the split planes
+/// let the compiler vectorise the row updates, which interleaved `Complex<f64>` (nalgebra's
+/// `lu().try_inverse()` then `G·B`) does not. Tests compare it with nalgebra's LU to 1e-12.
+/// `None` if a pivot is exactly zero (singular A).
 #[inline]
 pub fn solve_g_h(a: &CMat6, b: &CMat6) -> Option<(CMat6, CMat6)> {
     const N: usize = 6;
     const W: usize = 18;
-    let zero = Complex::new(0.0, 0.0);
-    let mut m = [[zero; W]; N];
+    let mut re = [[0.0_f64; W]; N];
+    let mut im = [[0.0_f64; W]; N];
     for i in 0..N {
         for j in 0..N {
-            m[i][j] = a[(i, j)];
-            m[i][N + j] = b[(i, j)];
+            re[i][j] = a[(i, j)].re;
+            im[i][j] = a[(i, j)].im;
+            re[i][N + j] = b[(i, j)].re;
+            im[i][N + j] = b[(i, j)].im;
         }
-        m[i][2 * N + i] = Complex::new(1.0, 0.0);
+        re[i][2 * N + i] = 1.0;
     }
     for k in 0..N {
         // Partial pivoting on |re| + |im| (cheap and as robust as |z| for pivot choice).
         let mut p = k;
-        let mut best = m[k][k].re.abs() + m[k][k].im.abs();
-        for (i, row) in m.iter().enumerate().skip(k + 1) {
-            let v = row[k].re.abs() + row[k].im.abs();
+        let mut best = re[k][k].abs() + im[k][k].abs();
+        for i in (k + 1)..N {
+            let v = re[i][k].abs() + im[i][k].abs();
             if v > best {
                 best = v;
                 p = i;
@@ -236,31 +238,43 @@ pub fn solve_g_h(a: &CMat6, b: &CMat6) -> Option<(CMat6, CMat6)> {
         if best == 0.0 {
             return None;
         }
-        m.swap(k, p);
-        let inv = Complex::new(1.0, 0.0) / m[k][k];
-        let pivot_row = m[k];
-        for (i, row) in m.iter_mut().enumerate() {
+        re.swap(k, p);
+        im.swap(k, p);
+        // Normalise the pivot row: row_k /= a_kk.
+        let (ar, ai) = (re[k][k], im[k][k]);
+        let d = ar * ar + ai * ai;
+        let (vr, vi) = (ar / d, -ai / d);
+        let (mut pr, mut pi) = (re[k], im[k]);
+        for j in 0..W {
+            let (x, y) = (pr[j], pi[j]);
+            pr[j] = x * vr - y * vi;
+            pi[j] = x * vi + y * vr;
+        }
+        re[k] = pr;
+        im[k] = pi;
+        // Eliminate column k from every other row: row_i −= a_ik · row_k.
+        for i in 0..N {
             if i == k {
                 continue;
             }
-            let f = row[k] * inv;
-            if f == zero {
+            let (fr, fi) = (re[i][k], im[i][k]);
+            if fr == 0.0 && fi == 0.0 {
                 continue;
             }
-            for (x, p) in row.iter_mut().zip(pivot_row.iter()).skip(k + 1) {
-                *x -= f * *p;
+            let (ri, ii) = (&mut re[i], &mut im[i]);
+            for j in 0..W {
+                let (x, y) = (pr[j], pi[j]);
+                ri[j] -= fr * x - fi * y;
+                ii[j] -= fr * y + fi * x;
             }
-        }
-        for x in m[k].iter_mut().skip(k + 1) {
-            *x *= inv;
         }
     }
     let mut g = CMat6::zeros();
     let mut h = CMat6::zeros();
     for i in 0..N {
         for j in 0..N {
-            h[(i, j)] = m[i][N + j];
-            g[(i, j)] = m[i][2 * N + j];
+            h[(i, j)] = Complex::new(re[i][N + j], im[i][N + j]);
+            g[(i, j)] = Complex::new(re[i][2 * N + j], im[i][2 * N + j]);
         }
     }
     Some((g, h))

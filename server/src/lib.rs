@@ -200,16 +200,23 @@ pub fn router(state: AppState) -> Router {
     let swagger: Router = utoipa_swagger_ui::SwaggerUi::new("/docs")
         .url("/openapi.json", doc)
         .into();
-    api.fallback(|| async { ApiError::NotFound("no such route".into()) })
+    let app = api
+        .fallback(|| async { ApiError::NotFound("no such route".into()) })
         .method_not_allowed_fallback(|| async {
             ApiError::MethodNotAllowed("method not allowed on this route".into())
         })
         // JsonBody enforces the limit itself (and answers 413 after draining the body).
         .layer(DefaultBodyLimit::disable())
-        .layer(axum::Extension(extract::BodyLimit(limit)))
-        .layer(tower_http::trace::TraceLayer::new_for_http())
-        .with_state(state)
-        .merge(swagger)
+        .layer(axum::Extension(extract::BodyLimit(limit)));
+    // Per-request spans cost ~15 % of GET throughput: only when the log filter wants them
+    // (e.g. DECKVIB_LOG=info,tower_http=debug).
+    let app = if tracing::enabled!(target: "tower_http::trace::on_response", tracing::Level::DEBUG)
+    {
+        app.layer(tower_http::trace::TraceLayer::new_for_http())
+    } else {
+        app
+    };
+    app.with_state(state).merge(swagger)
 }
 
 /// A bound, ready server (and its worker pool), not yet serving.

@@ -318,24 +318,46 @@ impl Store {
             .busy_timeout(opts.busy_timeout)
             .foreign_keys(true)
             .pragma("temp_store", "memory");
-        let writer = SqlitePoolOptions::new()
-            .test_before_acquire(false)
-            .max_connections(1)
-            .min_connections(1)
-            .acquire_timeout(Duration::from_secs(60))
-            .idle_timeout(None)
-            .max_lifetime(None)
-            .connect_with(base.clone())
-            .await?;
-        // Several processes may start at once on a new file: migrations take the write lock.
-        retry_busy(|| async { Ok(MIGRATOR.run(&writer).await?) }).await?;
-        let reader = SqlitePoolOptions::new()
-            .test_before_acquire(false)
-            .max_connections(opts.read_connections.max(1))
-            .min_connections(1)
-            .acquire_timeout(Duration::from_secs(60))
-            .connect_with(base.read_only(true))
-            .await?;
+        // Switching a new file to WAL needs the file lock, and SQLite answers busy at once
+        // (no busy handler) when another process holds it: retried like any write.
+        let writer = retry_busy(|| async {
+            Ok(SqlitePoolOptions::new()
+                .test_before_acquire(false)
+                .max_connections(1)
+                .min_connections(1)
+                .acquire_timeout(Duration::from_secs(60))
+                .idle_timeout(None)
+                .max_lifetime(None)
+                .connect_with(base.clone())
+                .await?)
+        })
+        .await?;
+        // Several processes may start at once on a new file: one applies the migrations, the
+        // others wait for the lock (busy) or fail on the half-seen state ("table exists") and
+        // then find everything applied on the next try.
+        let mut tries = 0;
+        loop {
+            match retry_busy(|| async { Ok(MIGRATOR.run(&writer).await?) }).await {
+                Ok(()) => break,
+                Err(e) if tries < 5 => {
+                    tries += 1;
+                    tracing::debug!("migration attempt {tries} failed, retrying: {e}");
+                    tokio::time::sleep(Duration::from_millis(100 * tries)).await;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        let read_options = base.read_only(true);
+        let reader = retry_busy(|| async {
+            Ok(SqlitePoolOptions::new()
+                .test_before_acquire(false)
+                .max_connections(opts.read_connections.max(1))
+                .min_connections(1)
+                .acquire_timeout(Duration::from_secs(60))
+                .connect_with(read_options.clone())
+                .await?)
+        })
+        .await?;
         Ok(Store { writer, reader })
     }
 
@@ -688,5 +710,67 @@ impl Store {
                 ))
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn processes_opening_a_new_database_at_once_all_succeed() {
+        let dir = tempfile::tempdir().unwrap();
+        let url = format!("sqlite://{}", dir.path().join("new.db").display());
+        let handles: Vec<_> = (0..4)
+            .map(|_| {
+                let url = url.clone();
+                tokio::spawn(async move { Store::open(&url).await })
+            })
+            .collect();
+        for h in handles {
+            h.await.unwrap().unwrap().ping().await.unwrap();
+        }
+    }
+
+    #[tokio::test]
+    async fn revisions_keep_old_bodies_and_archived_specs_refuse_new_ones() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = Store::open(&format!("sqlite://{}", dir.path().join("s.db").display()))
+            .await
+            .unwrap();
+        let a = s
+            .create_spec(Collection::Vessel, &serde_json::json!({"v": 1}))
+            .await
+            .unwrap();
+        let b = s
+            .revise_spec(Collection::Vessel, &a.id, &serde_json::json!({"v": 2}))
+            .await
+            .unwrap();
+        assert_eq!((b.revision, b.latest_revision), (2, 2));
+        let old = s
+            .get_spec(Collection::Vessel, &a.id, Some(1))
+            .await
+            .unwrap()
+            .unwrap();
+        assert_eq!(old.body, serde_json::json!({"v": 1}));
+        assert!(
+            s.get_spec(Collection::Cabin, &a.id, None)
+                .await
+                .unwrap()
+                .is_none(),
+            "collections are separate"
+        );
+        s.archive_spec(Collection::Vessel, &a.id).await.unwrap();
+        assert!(matches!(
+            s.revise_spec(Collection::Vessel, &a.id, &serde_json::json!({"v": 3}))
+                .await,
+            Err(StoreError::Conflict(_))
+        ));
+        assert!(matches!(
+            s.revise_spec(Collection::Vessel, "nope", &serde_json::json!({}))
+                .await,
+            Err(StoreError::NotFound)
+        ));
+        assert_eq!(s.counts().await.unwrap().spec_revisions, 2);
     }
 }

@@ -120,7 +120,13 @@ pub fn execute(job: &Claimed, ctl: &JobControl) -> Outcome {
             }
         }
     };
-    match analysis::run(kind, &job.input, ctl) {
+    // Stopped before it started (cancel requested or shutdown while it waited for a slot).
+    let result = if analysis::Control::is_cancelled(ctl) {
+        Err(analysis::AnalysisError::Cancelled)
+    } else {
+        analysis::run(kind, &job.input, ctl)
+    };
+    match result {
         Ok(report) => match serde_json::to_string(&report) {
             Ok(report_json) => Outcome::Succeeded {
                 lease,
