@@ -207,21 +207,22 @@ async fn main() -> anyhow::Result<()> {
     let rss_after_jobs = rss_kib(pid);
 
     // ---- GET latency ---------------------------------------------------------------------
-    let ids = Arc::new(ids);
+    let urls: Arc<Vec<reqwest::Url>> = Arc::new(
+        ids.iter()
+            .map(|id| reqwest::Url::parse(&format!("{base}/api/v1/jobs/{id}")))
+            .collect::<Result<_, _>>()?,
+    );
     let per_conn = args.requests.div_ceil(args.connections);
     let lat_start = Instant::now();
     let mut tasks = Vec::new();
     for c in 0..args.connections {
-        let (client, ids, base) = (client.clone(), ids.clone(), base.clone());
+        let (client, urls) = (client.clone(), urls.clone());
         tasks.push(tokio::spawn(async move {
             let mut lat = Vec::with_capacity(per_conn);
             for k in 0..per_conn {
-                let id = &ids[(c * per_conn + k) % ids.len()];
+                let url = urls[(c * per_conn + k) % urls.len()].clone();
                 let t = Instant::now();
-                let res = client
-                    .get(format!("{base}/api/v1/jobs/{id}"))
-                    .send()
-                    .await?;
+                let res = client.get(url).send().await?;
                 anyhow::ensure!(res.status() == 200, "GET {}", res.status());
                 let _ = res.bytes().await?;
                 lat.push(t.elapsed());
