@@ -917,11 +917,27 @@ fn nsm_mount_uses_k0_dynamically_and_k1_statically() {
     let ls = (k1 - k_req) * l / (2.0 * k2); // P = (k1 − k_req) L / 2, Ls = P / k2 (thesis §4.1.3)
     let nsm = json!({"main_stiffness_n_per_m": k1, "secondary_stiffness_n_per_m": k2,
                      "bar_length_m": l, "preload_compression_m": ls});
-    let c = cabin(&four_mount_cabin(m, [3.0, 2.5, 2.4], 1.2, 1.0, 0.0, [3e4, 3e4, 0.0], json!({"nsm": nsm})));
+    let c = cabin(&four_mount_cabin(
+        m,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        0.0,
+        [3e4, 3e4, 0.0],
+        json!({"nsm": nsm}),
+    ));
     assert!(rel(c.mounts[0].nsm.unwrap().stiffness_at_zero_n_per_m(), k_req) < 1e-12);
     let r = modal::analyse(&c).unwrap();
-    let heave = r.modes.iter().find(|md| md.dominant_dof == "heave").unwrap();
-    assert!(rel(heave.frequency_hz, 1.0) < 1e-12, "{}", heave.frequency_hz);
+    let heave = r
+        .modes
+        .iter()
+        .find(|md| md.dominant_dof == "heave")
+        .unwrap();
+    assert!(
+        rel(heave.frequency_hz, 1.0) < 1e-12,
+        "{}",
+        heave.frequency_hz
+    );
     let delta = m * G / (4.0 * k1);
     for mt in &r.mounts {
         assert!(rel(mt.static_deflection_m[2], delta) < 1e-12);
