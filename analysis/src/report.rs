@@ -13,13 +13,26 @@ pub struct Report {
     pub input_hash: String,
     /// One paragraph an engineer reads first.
     pub summary: String,
-    /// The kind's numbers (typed per kind; see the kind's result schema).
-    #[cfg_attr(feature = "openapi", schema(value_type = Object))]
+    /// The kind's numbers: `ModalResult`, `TransmissibilityResult`, `NsmSizingResult` or
+    /// `NonlinearResult` according to `kind`.
+    #[cfg_attr(feature = "openapi", schema(value_type = AnyResult))]
     pub result: serde_json::Value,
     /// Vega-Lite v5 specifications with their data inline.
     pub plots: Vec<Plot>,
     /// What the numbers depend on: non-convergence, extrapolated mount data, coupling…
     pub warnings: Vec<String>,
+}
+
+/// The result of any kind, for the OpenAPI document: `kind` says which one it is.
+#[cfg(feature = "openapi")]
+#[derive(utoipa::ToSchema, Serialize)]
+#[allow(dead_code)] // schema only: reports carry the result as JSON
+#[serde(untagged)]
+pub enum AnyResult {
+    Modal(crate::modal::ModalResult),
+    Transmissibility(crate::frf::TransmissibilityResult),
+    NsmSizing(crate::nsm::job::NsmSizingResult),
+    Nonlinear(crate::nonlinear::job::NonlinearResult),
 }
 
 /// One plot: a Vega-Lite v5 spec any Vega renderer shows unchanged.
