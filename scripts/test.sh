@@ -4,8 +4,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SQLX_OFFLINE=true
-cargo test --workspace --all-targets
-cargo test --workspace --doc
+log="$(mktemp)"
+trap 'rm -f "$log"' EXIT
+# --all-targets also runs each criterion bench once in test mode, so benches cannot rot.
+cargo test --workspace --all-targets 2>&1 | tee "$log"
+cargo test --workspace --doc 2>&1 | tee -a "$log"
 
 # ---- OpenAPI 3.1: openapi/openapi.json must be a valid document ------------------------------
 # (tests/api/openapi.rs checks that it equals what the server generates; regenerate with
@@ -31,3 +34,6 @@ assert doc["openapi"].startswith("3.1"), doc["openapi"]
 validate(doc, cls=OpenAPIV31SpecValidator)
 print(f"{sys.argv[1]}: valid OpenAPI {doc['openapi']} ({len(doc['paths'])} paths)")
 PY
+
+# One closing line for the whole run (cargo prints one summary per test binary).
+awk '/^test result:/ { p += $4; f += $6 } END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
