@@ -5,7 +5,8 @@
 //! - a *claimer* loop takes up to `free` jobs in one statement (`free` = in-flight capacity),
 //!   rescues expired leases every `rescue_interval`, and sleeps on a [`Notify`] (in-process
 //!   enqueues wake it at once) or `poll_interval`;
-//! - each job runs on the blocking pool (`spawn_blocking`), at most `slots` at a time, with a
+//! - each job runs on a dedicated rayon pool of `slots` threads (fed through a oneshot
+//!   channel; never `block_on` inside rayon), at most `slots` at a time, with a
 //!   [`JobControl`] of atomics as its [`analysis::Control`];
 //! - a *heartbeat* task renews the lease and writes progress of jobs running longer than
 //!   `heartbeat_interval`, and reads their cancellation flag;
@@ -166,6 +167,15 @@ pub async fn run_pool(
     let capacity = cfg.slots * (1 + cfg.prefetch);
     let inflight_permits = Arc::new(Semaphore::new(capacity));
     let exec_permits = Arc::new(Semaphore::new(cfg.slots));
+    // A dedicated rayon pool for the analyses (issue 4): CPU-bound work never occupies tokio's
+    // threads, `slots` bounds it, and rayon's nested parallelism inside an analysis stays here.
+    let analysis_pool = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(cfg.slots)
+            .thread_name(|i| format!("deckvib-analysis-{i}"))
+            .build()
+            .expect("the analysis thread pool starts"),
+    );
     let inflight: InFlightMap = Arc::new(Mutex::new(HashMap::new()));
     let (done_tx, done_rx) =
         mpsc::unbounded_channel::<(Outcome, tokio::sync::OwnedSemaphorePermit)>();
@@ -236,15 +246,25 @@ pub async fn run_pool(
             tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = %job.kind, "claimed");
             let exec = exec_permits.clone();
             let done = done_tx.clone();
+            let analysis_pool = analysis_pool.clone();
             tokio::spawn(async move {
                 let Ok(_slot) = exec.acquire_owned().await else {
                     return;
                 };
                 let lease = job.lease.clone();
-                let outcome = match tokio::task::spawn_blocking(move || execute(&job, &ctl)).await {
-                    Ok(o) => o,
-                    Err(e) => {
-                        tracing::error!(job = %lease.job_id, "analysis panicked: {e}");
+                // The analysis runs on the dedicated rayon pool (its own parallel curves and
+                // points stay on that pool too); the async side only awaits the oneshot.
+                let (tx, rx) = tokio::sync::oneshot::channel();
+                analysis_pool.spawn(move || {
+                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        execute(&job, &ctl)
+                    }));
+                    let _ = tx.send(r);
+                });
+                let outcome = match rx.await {
+                    Ok(Ok(o)) => o,
+                    Ok(Err(_)) | Err(_) => {
+                        tracing::error!(job = %lease.job_id, "analysis panicked");
                         Outcome::Failed {
                             lease,
                             error: "internal error while running the analysis".into(),
