@@ -26,7 +26,7 @@ pub struct Report {
 /// The result of any kind, for the OpenAPI document: `kind` says which one it is.
 #[cfg(feature = "openapi")]
 #[derive(utoipa::ToSchema, Serialize)]
-#[allow(dead_code)] // schema only: reports carry the result as JSON
+#[allow(dead_code, clippy::large_enum_variant)] // schema only: reports carry the result as JSON
 #[serde(untagged)]
 pub enum AnyResult {
     Modal(crate::modal::ModalResult),
