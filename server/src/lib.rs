@@ -216,7 +216,15 @@ pub fn router(state: AppState) -> Router {
     } else {
         app
     };
-    app.with_state(state).merge(swagger)
+    app.with_state(state)
+        .merge(swagger)
+        .route("/", axum::routing::get(index))
+}
+
+/// `GET /`: a landing page for people with a browser (links to the docs and the API); not
+/// part of the API, so not in the OpenAPI document.
+async fn index() -> axum::response::Html<&'static str> {
+    axum::response::Html(include_str!("index.html"))
 }
 
 /// A bound, ready server (and its worker pool), not yet serving.

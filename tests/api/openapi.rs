@@ -45,3 +45,17 @@ async fn served_document_equals_generated() {
     assert_eq!(served, generated);
     app.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn landing_page_links_the_docs() {
+    let app = TestApp::spawn(0).await;
+    let res = app.client.get(app.url("/")).send().await.unwrap();
+    assert_eq!(res.status(), 200);
+    assert!(res.headers()["content-type"]
+        .to_str()
+        .unwrap()
+        .starts_with("text/html"));
+    let body = res.text().await.unwrap();
+    assert!(body.contains("/docs/") && body.contains("/openapi.json"));
+    app.stop().await;
+}
