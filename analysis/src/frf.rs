@@ -508,11 +508,7 @@ pub fn run_report(input: &serde_json::Value, ctl: &dyn Control) -> Result<Report
 
 fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {
     let f = &r.frequencies_hz;
-    let (lo, hi) = f
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(*x), b.max(*x))
-        });
+    let (lo, hi) = crate::report::min_max(f.iter().copied());
     let peaks: Vec<String> = r
         .peaks
         .iter()

@@ -12,7 +12,7 @@ use crate::cabin::Cabin;
 use crate::dof::{Mat6, Vec6, DOF_NAMES};
 use crate::error::{from_value, InputError};
 use crate::plot;
-use crate::report::Report;
+use crate::report::{min_max, Report};
 use crate::STANDARD_GRAVITY_M_PER_S2;
 
 /// Relative size below which an eigenvalue of `L⁻¹ K L⁻ᵀ` counts as zero (a mechanism).
@@ -175,9 +175,12 @@ pub struct ModalResult {
 
 /// Solves the cabin's modal problem, mapping trouble to an input error that names the DOFs.
 pub fn solve_cabin(cabin: &Cabin, pointer: &str) -> Result<ModalSolution, InputError> {
-    let m = cabin.mass_matrix();
-    let k = cabin.stiffness_matrix();
-    solve(&m, &k).map_err(|t| match t {
+    solve_matrices(&cabin.mass_matrix(), &cabin.stiffness_matrix(), pointer)
+}
+
+/// [`solve`] with its trouble turned into an input error naming the DOFs (see [`solve_cabin`]).
+fn solve_matrices(m: &Mat6, k: &Mat6, pointer: &str) -> Result<ModalSolution, InputError> {
+    solve(m, k).map_err(|t| match t {
         ModalTrouble::MassNotPositiveDefinite => {
             InputError::new(format!("{pointer}/inertia_kg_m2"), "mass matrix is not positive definite")
         }
@@ -237,7 +240,8 @@ pub fn statics_with_cog(cabin: &Cabin) -> Result<(Vec6, Vec<MountStatic>), Input
 /// The numbers of the modal report (no text): frequencies, shapes, energies, statics.
 pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
     let m = cabin.mass_matrix();
-    let sol = solve_cabin(cabin, "/cabin")?;
+    let k = cabin.stiffness_matrix();
+    let sol = solve_matrices(&m, &k, "/cabin")?;
     let mut modes = Vec::with_capacity(6);
     for c in 0..6 {
         let mut phi: Vec6 = sol.shapes.column(c).into();
@@ -265,7 +269,6 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
         });
     }
     let (q, mounts) = statics_with_cog(cabin)?;
-    let k = cabin.stiffness_matrix();
     Ok(ModalResult {
         modes,
         mounts,
@@ -315,7 +318,7 @@ pub fn run_report(input: &serde_json::Value) -> Result<Report, InputError> {
 /// Share below which a mode is reported as coupled.
 const COUPLED_BELOW_PERCENT: f64 = 80.0;
 /// Engine builders' practice: static compressions under one machine may differ by ≤ 2 mm.
-const DEFLECTION_SPREAD_LIMIT_M: f64 = 0.002;
+pub(crate) const DEFLECTION_SPREAD_LIMIT_M: f64 = 0.002;
 
 fn modal_warnings(r: &ModalResult) -> Vec<String> {
     let mut w = Vec::new();
@@ -351,15 +354,7 @@ fn modal_warnings(r: &ModalResult) -> Vec<String> {
         }
     }
     if r.mounts.len() > 1 {
-        let (lo, hi) = r
-            .mounts
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
-                (
-                    lo.min(m.static_deflection_m[2]),
-                    hi.max(m.static_deflection_m[2]),
-                )
-            });
+        let (lo, hi) = min_max(r.mounts.iter().map(|m| m.static_deflection_m[2]));
         if hi - lo > DEFLECTION_SPREAD_LIMIT_M {
             w.push(format!(
                 "vertical static deflections differ by {:.1} mm across the mounts (engine builders' practice allows 2 mm): the cabin sits tilted or the mounts are loaded unevenly",
@@ -395,15 +390,7 @@ fn summary(cabin: &Cabin, r: &ModalResult) -> String {
         .iter()
         .map(|m| format!("{} {:.2} Hz", m.dominant_dof, m.frequency_hz))
         .collect();
-    let (lo, hi) = r
-        .mounts
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
-            (
-                lo.min(m.static_deflection_m[2]),
-                hi.max(m.static_deflection_m[2]),
-            )
-        });
+    let (lo, hi) = min_max(r.mounts.iter().map(|m| m.static_deflection_m[2]));
     format!(
         "{}{:.0} kg on {} mounts: six rigid-body modes from {:.2} Hz ({}, {:.0} cpm) to {:.2} Hz ({}, {:.0} cpm) — {}. {} Under gravity the mounts deflect {:.1}–{:.1} mm vertically.",
         cabin.name.as_ref().map(|n| format!("{n}: ")).unwrap_or_default(),

@@ -47,6 +47,16 @@ pub struct Plot {
     pub spec: serde_json::Value,
 }
 
+/// Smallest and largest of `values` (`(∞, −∞)` when empty): the ranges quoted in summaries
+/// and spread warnings.
+pub(crate) fn min_max(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x), hi.max(x))
+        })
+}
+
 /// Input hash: SHA-256 over `kind`, a newline and the canonical JSON of `input` (object keys
 /// sorted, no whitespace). Independent of key order and formatting of the submitted JSON.
 pub fn input_hash(kind: &str, input: &serde_json::Value) -> String {

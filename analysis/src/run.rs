@@ -67,6 +67,17 @@ impl Kind {
     }
 }
 
+/// The error for a kind this build names but cannot run ([`Kind::is_available`] is false).
+fn unavailable(kind: Kind) -> InputError {
+    InputError::new(
+        "/kind",
+        format!(
+            "analysis kind `{}` is not available in this version",
+            kind.as_str()
+        ),
+    )
+}
+
 /// Checks `input` for `kind` without computing anything (parse only): what the service calls
 /// before it stores a job, so bad input is a 4xx and nothing is written.
 pub fn validate(kind: Kind, input: &serde_json::Value) -> Result<(), InputError> {
@@ -75,13 +86,7 @@ pub fn validate(kind: Kind, input: &serde_json::Value) -> Result<(), InputError>
         Kind::Transmissibility => crate::frf::parse_input(input).map(|_| ()),
         Kind::NsmSizing => crate::nsm::validate(input),
         Kind::NonlinearTransmissibility => crate::nonlinear::validate(input),
-        Kind::Response | Kind::ApprovalCheck => Err(InputError::new(
-            "/kind",
-            format!(
-                "analysis kind `{}` is not available in this version",
-                kind.as_str()
-            ),
-        )),
+        Kind::Response | Kind::ApprovalCheck => Err(unavailable(kind)),
     }
 }
 
@@ -97,16 +102,7 @@ pub fn run(
         Kind::Transmissibility => crate::frf::run_report(input, ctl)?,
         Kind::NsmSizing => crate::nsm::run_report(input, ctl)?,
         Kind::NonlinearTransmissibility => crate::nonlinear::run_report(input, ctl)?,
-        Kind::Response | Kind::ApprovalCheck => {
-            return Err(InputError::new(
-                "/kind",
-                format!(
-                    "analysis kind `{}` is not available in this version",
-                    kind.as_str()
-                ),
-            )
-            .into())
-        }
+        Kind::Response | Kind::ApprovalCheck => return Err(unavailable(kind).into()),
     };
     report.kind = kind.as_str().to_string();
     report.input_hash = hash;

@@ -352,15 +352,8 @@ fn cabin_sizing(
     errs.into_result()?;
     // One k1 for unequal loads sags the mounts unequally: the cabin sits tilted (the modal
     // report's 2 mm practice); an allowable deflection gives every mount the same sag.
-    let (lo, hi) = mounts
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| {
-            (
-                a.min(m.sizing.static_deflection_m),
-                b.max(m.sizing.static_deflection_m),
-            )
-        });
-    if mounts.len() > 1 && hi - lo > 0.002 {
+    let (lo, hi) = crate::report::min_max(mounts.iter().map(|m| m.sizing.static_deflection_m));
+    if mounts.len() > 1 && hi - lo > crate::modal::DEFLECTION_SPREAD_LIMIT_M {
         warnings.push(format!(
             "with one main spring k1 for all mounts the static deflections range {:.1}–{:.1} mm (more than 2 mm apart): the cabin sits tilted — give allowable_static_deflection_m to size k1 per mount for an equal sag",
             lo * 1e3,
