@@ -86,6 +86,25 @@ impl Outcome {
     }
 }
 
+/// Runs one fenced transition (`… WHERE id = ? AND locked_by = ? AND attempt = ? AND
+/// status = 'running'`, binding job, worker, attempt and now) and tells whether it applied.
+async fn fenced_transition(
+    tx: &mut sqlx::SqliteConnection,
+    sql: &'static str,
+    lease: &Lease,
+    now: i64,
+) -> Result<bool> {
+    let n = sqlx::query(sql)
+        .bind(&lease.job_id)
+        .bind(&lease.worker_id)
+        .bind(lease.attempt)
+        .bind(now)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected();
+    Ok(n == 1)
+}
+
 async fn event(
     tx: &mut sqlx::SqliteConnection,
     lease: &Lease,
@@ -193,15 +212,14 @@ impl Store {
                         report_json,
                         ..
                     } => {
-                        let n = sqlx::query(include_str!("../sql/queue_succeed.sql"))
-                            .bind(&l.job_id)
-                            .bind(&l.worker_id)
-                            .bind(l.attempt)
-                            .bind(now)
-                            .execute(&mut *tx)
-                            .await?
-                            .rows_affected();
-                        if n == 1 {
+                        let ok = fenced_transition(
+                            &mut tx,
+                            include_str!("../sql/queue_succeed.sql"),
+                            l,
+                            now,
+                        )
+                        .await?;
+                        if ok {
                             sqlx::query(include_str!("../sql/queue_report_insert.sql"))
                                 .bind(&l.job_id)
                                 .bind(input_hash)
@@ -211,7 +229,7 @@ impl Store {
                                 .await?;
                             event(&mut tx, l, "succeeded", None, now).await?;
                         }
-                        n == 1
+                        ok
                     }
                     Outcome::Failed {
                         error, retryable, ..
@@ -239,32 +257,30 @@ impl Store {
                         status.is_some()
                     }
                     Outcome::Cancelled { .. } => {
-                        let n = sqlx::query(include_str!("../sql/queue_cancelled.sql"))
-                            .bind(&l.job_id)
-                            .bind(&l.worker_id)
-                            .bind(l.attempt)
-                            .bind(now)
-                            .execute(&mut *tx)
-                            .await?
-                            .rows_affected();
-                        if n == 1 {
+                        let ok = fenced_transition(
+                            &mut tx,
+                            include_str!("../sql/queue_cancelled.sql"),
+                            l,
+                            now,
+                        )
+                        .await?;
+                        if ok {
                             event(&mut tx, l, "cancelled", None, now).await?;
                         }
-                        n == 1
+                        ok
                     }
                     Outcome::Released { .. } => {
-                        let n = sqlx::query(include_str!("../sql/queue_release.sql"))
-                            .bind(&l.job_id)
-                            .bind(&l.worker_id)
-                            .bind(l.attempt)
-                            .bind(now)
-                            .execute(&mut *tx)
-                            .await?
-                            .rows_affected();
-                        if n == 1 {
+                        let ok = fenced_transition(
+                            &mut tx,
+                            include_str!("../sql/queue_release.sql"),
+                            l,
+                            now,
+                        )
+                        .await?;
+                        if ok {
                             event(&mut tx, l, "released", Some("worker shut down"), now).await?;
                         }
-                        n == 1
+                        ok
                     }
                 };
                 applied.push(ok);
