@@ -119,6 +119,24 @@ impl Errors {
         }
     }
 
+    /// Requires `x` finite and > 0 (`"must be > 0"`); `false` when a rule was broken.
+    pub fn positive(&mut self, pointer: &str, x: f64) -> bool {
+        self.finite(pointer, x) && self.rule(pointer, x > 0.0, "must be > 0")
+    }
+
+    /// Requires `x` finite and ≥ 0 (`"must be ≥ 0"`); `false` when a rule was broken.
+    pub fn non_negative(&mut self, pointer: &str, x: f64) -> bool {
+        self.finite(pointer, x) && self.rule(pointer, x >= 0.0, "must be ≥ 0")
+    }
+
+    /// Records `detail` at `pointer` unless `ok`; returns `ok`.
+    pub fn rule(&mut self, pointer: &str, ok: bool, detail: impl Into<String>) -> bool {
+        if !ok {
+            self.push(pointer, detail);
+        }
+        ok
+    }
+
     pub fn into_result(self) -> Result<(), InputError> {
         if self.0.is_empty() {
             Ok(())

@@ -14,6 +14,7 @@ pub mod dof;
 pub mod error;
 pub mod frf;
 pub mod grid;
+pub mod kinds;
 pub mod modal;
 pub mod nonlinear;
 pub mod nsm;

@@ -5,7 +5,7 @@ use serde_json::{json, Value};
 
 use crate::dof::DOF_NAMES;
 use crate::modal::Mode;
-use crate::report::Plot;
+use serde::{Deserialize, Serialize};
 
 pub const VEGA_LITE_SCHEMA: &str = "https://vega.github.io/schema/vega-lite/v5.json";
 
@@ -133,4 +133,16 @@ pub fn modal_frequencies(modes: &[Mode]) -> Plot {
             }
         }),
     }
+}
+
+/// One plot: a Vega-Lite v5 spec any Vega renderer shows unchanged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct Plot {
+    /// Stable identifier, e.g. `transmissibility_diagonal`.
+    pub name: String,
+    pub title: String,
+    /// The Vega-Lite v5 specification (`$schema`, `data.values`, marks, encodings).
+    #[cfg_attr(feature = "openapi", schema(value_type = Object))]
+    pub spec: serde_json::Value,
 }

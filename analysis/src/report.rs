@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+pub use crate::plot::Plot;
+
 /// A finished analysis (DESIGN.md, "The service").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -33,18 +35,6 @@ pub enum AnyResult {
     Transmissibility(crate::frf::TransmissibilityResult),
     NsmSizing(crate::nsm::job::NsmSizingResult),
     Nonlinear(crate::nonlinear::job::NonlinearResult),
-}
-
-/// One plot: a Vega-Lite v5 spec any Vega renderer shows unchanged.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-pub struct Plot {
-    /// Stable identifier, e.g. `transmissibility_diagonal`.
-    pub name: String,
-    pub title: String,
-    /// The Vega-Lite v5 specification (`$schema`, `data.values`, marks, encodings).
-    #[cfg_attr(feature = "openapi", schema(value_type = Object))]
-    pub spec: serde_json::Value,
 }
 
 /// Smallest and largest of `values` (`(∞, −∞)` when empty): the ranges quoted in summaries
