@@ -79,6 +79,18 @@ impl From<store::StoreError> for ApiError {
     }
 }
 
+impl From<crate::app::AppError> for ApiError {
+    fn from(e: crate::app::AppError) -> Self {
+        use crate::app::AppError;
+        match e {
+            AppError::Invalid(e) => ApiError::Invalid(e),
+            AppError::NotFound(m) => ApiError::NotFound(m),
+            AppError::Conflict(m) => ApiError::Conflict(m),
+            AppError::Store(e) => ApiError::Internal(e.into()),
+        }
+    }
+}
+
 impl ApiError {
     pub fn bad_request(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
         ApiError::BadRequest {

@@ -17,6 +17,7 @@ use utoipa::OpenApi;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 pub mod api;
+pub mod app;
 pub mod error;
 pub mod extract;
 pub mod views;

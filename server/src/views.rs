@@ -55,7 +55,7 @@ macro_rules! spec_resource {
         impl From<store::SpecRecord> for $name {
             fn from(r: store::SpecRecord) -> Self {
                 Self {
-                    id: r.id,
+                    id: r.id.to_string(),
                     revision: r.revision,
                     latest_revision: r.latest_revision,
                     created_at: rfc3339(r.created_at),
@@ -95,28 +95,8 @@ spec_resource!(
            "cutter": {"blades": 6, "rpm_min": 20.0, "rpm_max": 40.0}})
 );
 
-/// Job status.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum JobStatus {
-    Queued,
-    Running,
-    Succeeded,
-    Failed,
-    Cancelled,
-}
-
-impl From<store::JobStatus> for JobStatus {
-    fn from(s: store::JobStatus) -> Self {
-        match s {
-            store::JobStatus::Queued => JobStatus::Queued,
-            store::JobStatus::Running => JobStatus::Running,
-            store::JobStatus::Succeeded => JobStatus::Succeeded,
-            store::JobStatus::Failed => JobStatus::Failed,
-            store::JobStatus::Cancelled => JobStatus::Cancelled,
-        }
-    }
-}
+/// The job status of the store is the schema (same names on the wire and in the database).
+pub use store::JobStatus;
 
 /// `POST /api/v1/jobs`: an analysis to run.
 #[derive(Debug, Deserialize, ToSchema)]
@@ -150,8 +130,7 @@ pub struct JobRequest {
 }))]
 pub struct Job {
     pub id: String,
-    #[schema(value_type = analysis::Kind)]
-    pub kind: String,
+    pub kind: analysis::Kind,
     pub status: JobStatus,
     /// Attempts started so far (a rescued or retried job counts each).
     pub attempt: i64,
@@ -180,9 +159,9 @@ pub struct Job {
 impl From<store::JobRecord> for Job {
     fn from(j: store::JobRecord) -> Self {
         Job {
-            id: j.id,
+            id: j.id.to_string(),
             kind: j.kind,
-            status: j.status.into(),
+            status: j.status,
             attempt: j.attempt,
             max_attempts: j.max_attempts,
             progress: j.progress,
@@ -190,9 +169,9 @@ impl From<store::JobRecord> for Job {
             cancel_requested: j.cancel_requested,
             priority: j.priority,
             input_hash: j.input_hash,
-            cabin_id: j.cabin_id,
+            cabin_id: j.cabin_id.map(String::from),
             cabin_revision: j.cabin_revision,
-            reused_report_of: j.report_job_id,
+            reused_report_of: j.report_job_id.map(String::from),
             worker: j.locked_by,
             created_at: rfc3339(j.created_at),
             started_at: j.started_at.map(rfc3339),

@@ -9,14 +9,18 @@
 //!   transaction, so a report exists exactly once.
 //! - [`Store::rescue_expired`]: expired leases back to queued with backoff (or failed).
 
+use analysis::Kind;
 use sqlx::Row;
 
-use crate::{begin_immediate, now_ms, retry_busy, Result, Store};
+use crate::db::{begin_immediate, now_ms};
+use crate::error::{retry_busy, Result};
+use crate::records::{json_column, kind_column, JobId, JobStatus};
+use crate::{Store, StoreError};
 
 /// The fence of one claimed attempt: only this `(job, worker, attempt)` may write the result.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Lease {
-    pub job_id: String,
+    pub job_id: JobId,
     pub worker_id: String,
     pub attempt: i64,
 }
@@ -25,7 +29,9 @@ pub struct Lease {
 #[derive(Debug, Clone)]
 pub struct Claimed {
     pub lease: Lease,
-    pub kind: String,
+    /// The kind, or why this build cannot run it (a row written by a newer build): the worker
+    /// fails that one job instead of the whole claim failing.
+    pub kind: Result<Kind, analysis::InputError>,
     pub input: serde_json::Value,
     pub max_attempts: i64,
 }
@@ -95,7 +101,7 @@ async fn fenced_transition(
     now: i64,
 ) -> Result<bool> {
     let n = sqlx::query(sql)
-        .bind(&lease.job_id)
+        .bind(lease.job_id)
         .bind(&lease.worker_id)
         .bind(lease.attempt)
         .bind(now)
@@ -113,7 +119,7 @@ async fn event(
     now: i64,
 ) -> Result<()> {
     sqlx::query(include_str!("../sql/event_insert.sql"))
-        .bind(&lease.job_id)
+        .bind(lease.job_id)
         .bind(lease.attempt)
         .bind(event)
         .bind(&lease.worker_id)
@@ -140,16 +146,14 @@ impl Store {
         .await?;
         let mut out = Vec::with_capacity(rows.len());
         for row in rows {
-            let input: String = row.try_get("input")?;
             out.push(Claimed {
                 lease: Lease {
                     job_id: row.try_get("id")?,
                     worker_id: worker_id.to_string(),
                     attempt: row.try_get("attempt")?,
                 },
-                kind: row.try_get("kind")?,
-                input: serde_json::from_str(&input)
-                    .map_err(|e| crate::StoreError::Corrupt(e.to_string()))?,
+                kind: kind_column(&row)?,
+                input: json_column(&row, "input")?,
                 max_attempts: row.try_get("max_attempts")?,
             });
         }
@@ -174,7 +178,7 @@ impl Store {
         let row: Option<i64> = retry_busy(|| async {
             Ok(
                 sqlx::query_scalar(include_str!("../sql/queue_heartbeat.sql"))
-                    .bind(&lease.job_id)
+                    .bind(lease.job_id)
                     .bind(&lease.worker_id)
                     .bind(lease.attempt)
                     .bind(progress)
@@ -221,7 +225,7 @@ impl Store {
                         .await?;
                         if ok {
                             sqlx::query(include_str!("../sql/queue_report_insert.sql"))
-                                .bind(&l.job_id)
+                                .bind(l.job_id)
                                 .bind(input_hash)
                                 .bind(report_json)
                                 .bind(now)
@@ -236,7 +240,7 @@ impl Store {
                     } => {
                         let status: Option<String> =
                             sqlx::query_scalar(include_str!("../sql/queue_fail.sql"))
-                                .bind(&l.job_id)
+                                .bind(l.job_id)
                                 .bind(&l.worker_id)
                                 .bind(l.attempt)
                                 .bind(now)
@@ -292,7 +296,10 @@ impl Store {
     }
 
     /// Rescues jobs whose lease expired. Returns `(job_id, new_status)` of each.
-    pub async fn rescue_expired(&self, settings: RescueSettings) -> Result<Vec<(String, String)>> {
+    pub async fn rescue_expired(
+        &self,
+        settings: RescueSettings,
+    ) -> Result<Vec<(JobId, JobStatus)>> {
         let pool = &self.writer;
         retry_busy(|| async {
             let now = now_ms();
@@ -312,10 +319,12 @@ impl Store {
                         .unwrap_or_default(),
                     attempt: row.try_get("attempt")?,
                 };
-                let status: String = row.try_get("status")?;
-                let ev = match status.as_str() {
-                    "queued" => "retry",
-                    other => other,
+                let status: &str = row.try_get("status")?;
+                let status = JobStatus::parse(status)
+                    .ok_or_else(|| StoreError::Corrupt(format!("job status `{status}`")))?;
+                let ev = match status {
+                    JobStatus::Queued => "retry",
+                    other => other.as_str(),
                 };
                 event(&mut tx, &lease, ev, Some("lease expired"), now).await?;
                 out.push((lease.job_id, status));
@@ -330,7 +339,7 @@ impl Store {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Counts, JobStatus, NewJob};
+    use crate::{Counts, NewJob};
 
     async fn store() -> (Store, tempfile::TempDir) {
         let dir = tempfile::tempdir().unwrap();
@@ -340,7 +349,7 @@ mod tests {
 
     fn job(n: i64) -> NewJob {
         NewJob {
-            kind: "modal".into(),
+            kind: Kind::Modal,
             input: serde_json::json!({"n": n}),
             input_hash: format!("h{n}"),
             cabin_id: None,
@@ -375,7 +384,7 @@ mod tests {
         tokio::time::sleep(std::time::Duration::from_millis(5)).await;
         // The lease (0 ms) has expired: rescue puts it back, b claims attempt 2.
         let rescued = s.rescue_expired(FAST).await.unwrap();
-        assert_eq!(rescued[0].1, "queued");
+        assert_eq!(rescued[0].1, JobStatus::Queued);
         let b = s.claim("b", 10, 60_000).await.unwrap();
         assert_eq!(b[0].lease.attempt, 2);
         assert!(!s.heartbeat(&a[0].lease, 0.5, 60_000).await.unwrap().alive);
@@ -393,7 +402,7 @@ mod tests {
             s.finish(&[success(&b[0].lease)], FAST).await.unwrap(),
             vec![false]
         );
-        let j = s.get_job(&b[0].lease.job_id).await.unwrap().unwrap();
+        let j = s.get_job(b[0].lease.job_id).await.unwrap().unwrap();
         assert_eq!((j.status, j.attempt), (JobStatus::Succeeded, 2));
         let c: Counts = s.counts().await.unwrap();
         assert_eq!(c.reports, 1);
@@ -412,7 +421,7 @@ mod tests {
             retryable: false,
         };
         assert_eq!(s.finish(&[bad], FAST).await.unwrap(), vec![true]);
-        let j = s.get_job(&c[0].lease.job_id).await.unwrap().unwrap();
+        let j = s.get_job(c[0].lease.job_id).await.unwrap().unwrap();
         assert_eq!((j.status, j.attempt), (JobStatus::Failed, 1));
         assert!(j.error.unwrap().contains("mass_kg"));
 
@@ -444,7 +453,7 @@ mod tests {
         let (s, _d) = store().await;
         let (queued, _) = s.enqueue(&job(1)).await.unwrap();
         let c = s.claim("a", 1, 60_000).await.unwrap();
-        let cancel = s.cancel_job(&queued.id).await.unwrap();
+        let cancel = s.cancel_job(queued.id).await.unwrap();
         match cancel {
             crate::CancelOutcome::Accepted(j) => {
                 assert_eq!(j.status, JobStatus::Running);
@@ -463,7 +472,7 @@ mod tests {
         )
         .await
         .unwrap();
-        let j = s.get_job(&queued.id).await.unwrap().unwrap();
+        let j = s.get_job(queued.id).await.unwrap().unwrap();
         assert_eq!(j.status, JobStatus::Cancelled);
 
         let (other, _) = s.enqueue(&job(2)).await.unwrap();
@@ -476,7 +485,7 @@ mod tests {
         )
         .await
         .unwrap();
-        let j = s.get_job(&other.id).await.unwrap().unwrap();
+        let j = s.get_job(other.id).await.unwrap().unwrap();
         assert_eq!(
             (j.status, j.attempt, j.locked_by),
             (JobStatus::Queued, 0, None)

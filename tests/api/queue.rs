@@ -41,7 +41,7 @@ async fn worker_killed_mid_analysis_is_rescued_by_another() {
     let per_job = app.store.completions().await.unwrap();
     assert_eq!(
         per_job,
-        vec![(id.clone(), 1, 1)],
+        vec![(store::JobId::parse(&id).expect("a job id"), 1, 1)],
         "completed once, one report"
     );
     let report = app.get_json(&format!("/api/v1/jobs/{id}/report")).await;

@@ -111,8 +111,8 @@ type InFlightMap = Arc<Mutex<HashMap<Lease, InFlight>>>;
 /// Runs one analysis to its outcome (blocking; call on the blocking pool).
 pub fn execute(job: &Claimed, ctl: &JobControl) -> Outcome {
     let lease = job.lease.clone();
-    let kind = match analysis::Kind::parse(&job.kind) {
-        Ok(k) => k,
+    let kind = match &job.kind {
+        Ok(k) => *k,
         Err(e) => {
             return Outcome::Failed {
                 lease,
@@ -167,8 +167,8 @@ pub async fn run_pool(
     let capacity = cfg.slots * (1 + cfg.prefetch);
     let inflight_permits = Arc::new(Semaphore::new(capacity));
     let exec_permits = Arc::new(Semaphore::new(cfg.slots));
-    // A dedicated rayon pool for the analyses (issue 4): CPU-bound work never occupies tokio's
-    // threads, `slots` bounds it, and rayon's nested parallelism inside an analysis stays here.
+    // A dedicated rayon pool for the analyses, so CPU-bound work never occupies tokio's worker
+    // threads: `slots` bounds it, and rayon's nested parallelism inside an analysis stays here.
     let analysis_pool = Arc::new(
         rayon::ThreadPoolBuilder::new()
             .num_threads(cfg.slots)
@@ -243,7 +243,7 @@ pub async fn run_pool(
                     started: Instant::now(),
                 },
             );
-            tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = %job.kind, "claimed");
+            tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = ?job.kind.as_ref().map(|k| k.as_str()), "claimed");
             let exec = exec_permits.clone();
             let done = done_tx.clone();
             let analysis_pool = analysis_pool.clone();

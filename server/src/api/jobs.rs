@@ -5,10 +5,10 @@ use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Deserialize;
-use store::{CancelOutcome, Collection, Enqueued, JobFilter, NewJob};
 use utoipa::IntoParams;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
+use crate::app::{self, JobPolicy};
 use crate::error::{ApiError, ApiResult, Problem};
 use crate::extract::{int_param, JsonBody, Query};
 use crate::views::{Job, JobPage, JobRequest};
@@ -41,87 +41,6 @@ pub struct JobListParams {
 }
 
 const IDEMPOTENCY_KEY: &str = "idempotency-key";
-
-fn prefix_input(e: analysis::InputError) -> analysis::InputError {
-    analysis::InputError {
-        errors: e
-            .errors
-            .into_iter()
-            .map(|mut f| {
-                f.pointer = format!("/input{}", f.pointer);
-                f
-            })
-            .collect(),
-    }
-}
-
-/// Replaces `cabin_id` (+ `cabin_revision`) by the stored spec; returns the reference used.
-async fn resolve_cabin(
-    st: &AppState,
-    input: &mut serde_json::Map<String, serde_json::Value>,
-) -> ApiResult<Option<(String, i64)>> {
-    let Some(id) = input.remove("cabin_id") else {
-        if input.contains_key("cabin_revision") {
-            return Err(ApiError::invalid(
-                "/input/cabin_revision",
-                "cabin_revision needs cabin_id",
-            ));
-        }
-        return Ok(None);
-    };
-    let Some(id) = id.as_str().map(str::to_string) else {
-        return Err(ApiError::invalid(
-            "/input/cabin_id",
-            "must be a string (the id of a stored cabin)",
-        ));
-    };
-    if input.contains_key("cabin") {
-        return Err(ApiError::invalid(
-            "/input/cabin",
-            "give either `cabin` or `cabin_id`, not both",
-        ));
-    }
-    let rev = match input.remove("cabin_revision") {
-        None | Some(serde_json::Value::Null) => None,
-        Some(v) => match v.as_i64() {
-            Some(n) if n >= 1 => Some(n),
-            _ => {
-                return Err(ApiError::invalid(
-                    "/input/cabin_revision",
-                    "must be an integer ≥ 1",
-                ))
-            }
-        },
-    };
-    let rec = match st.store.get_spec(Collection::Cabin, &id, rev).await? {
-        Some(r) => r,
-        None => {
-            return Err(match rev {
-                Some(n)
-                    if st
-                        .store
-                        .get_spec(Collection::Cabin, &id, None)
-                        .await?
-                        .is_some() =>
-                {
-                    ApiError::invalid(
-                        "/input/cabin_revision",
-                        format!("cabin `{id}` has no revision {n}"),
-                    )
-                }
-                _ => ApiError::invalid("/input/cabin_id", format!("no cabin with id `{id}`")),
-            })
-        }
-    };
-    if rec.archived_at.is_some() {
-        return Err(ApiError::invalid(
-            "/input/cabin_id",
-            format!("cabin `{id}` is archived"),
-        ));
-    }
-    input.insert("cabin".into(), rec.body);
-    Ok(Some((rec.id, rec.revision)))
-}
 
 fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
     let Some(v) = headers.get(IDEMPOTENCY_KEY) else {
@@ -173,50 +92,22 @@ pub async fn create_job(
 ) -> ApiResult<Response> {
     let key = idempotency_key(&headers)?;
     let req: JobRequest = analysis::error::from_value(&body, "")?;
-    let kind = analysis::Kind::parse(&req.kind)?;
-    if !kind.is_available() {
-        return Err(ApiError::invalid(
-            "/kind",
-            format!(
-                "analysis kind `{}` is not available in this version",
-                kind.as_str()
-            ),
-        ));
-    }
-    let serde_json::Value::Object(mut input) = req.input else {
-        return Err(ApiError::invalid("/input", "must be an object"));
-    };
-    let priority = req.priority.unwrap_or(0);
-    let request_hash = analysis::report::input_hash(
-        kind.as_str(),
-        &serde_json::json!({"input": input, "priority": priority}),
-    );
-    let cabin = resolve_cabin(&st, &mut input).await?;
-    let input = serde_json::Value::Object(input);
-    analysis::validate(kind, &input).map_err(prefix_input)?;
-    let input_hash = analysis::report::input_hash(kind.as_str(), &input);
-    let job = NewJob {
-        kind: kind.as_str().to_string(),
-        input,
-        input_hash,
-        cabin_id: cabin.as_ref().map(|c| c.0.clone()),
-        cabin_revision: cabin.as_ref().map(|c| c.1),
-        priority,
+    let policy = JobPolicy {
         max_attempts: st.cfg.max_attempts,
-        idempotency: key.map(|k| (k, request_hash)),
-        reuse_report: st.cfg.reuse_reports,
+        reuse_reports: st.cfg.reuse_reports,
     };
-    let (rec, how) = st.store.enqueue(&job).await?;
-    if how == Enqueued::Created && rec.status == store::JobStatus::Queued {
+    let submitted = app::submit_job(&st.store, policy, req, key).await?;
+    if submitted.wants_worker() {
         st.notify.notify_one();
     }
+    let (rec, replayed) = (submitted.job, submitted.replayed);
     let location = format!("/api/v1/jobs/{}", rec.id);
     let mut res = (StatusCode::ACCEPTED, Json(Job::from(rec))).into_response();
     let h = res.headers_mut();
     if let Ok(v) = HeaderValue::from_str(&location) {
         h.insert(header::LOCATION, v);
     }
-    if how == Enqueued::Replayed {
+    if replayed {
         h.insert("idempotent-replayed", HeaderValue::from_static("true"));
     }
     Ok(res)
@@ -246,34 +137,14 @@ pub async fn list_jobs(
         None => None,
         Some(k) => Some(
             analysis::Kind::parse(k)
-                .map_err(|e| ApiError::bad_request("/query/kind", e.errors[0].detail.clone()))?
-                .as_str()
-                .to_string(),
+                .map_err(|e| ApiError::bad_request("/query/kind", e.errors[0].detail.clone()))?,
         ),
     };
-    let mut items = st
-        .store
-        .list_jobs(&JobFilter {
-            status,
-            kind,
-            after: p.cursor,
-            limit: limit + 1,
-        })
-        .await?;
-    let next_cursor = if items.len() as i64 > limit {
-        items.truncate(limit as usize);
-        items.last().map(|j| j.id.clone())
-    } else {
-        None
-    };
+    let (items, next_cursor) = app::list_jobs(&st.store, status, kind, p.cursor, limit).await?;
     Ok(Json(JobPage {
         items: items.into_iter().map(Job::from).collect(),
         next_cursor,
     }))
-}
-
-fn job_not_found(id: &str) -> ApiError {
-    ApiError::NotFound(format!("no job with id `{id}`"))
 }
 
 /// Get a job: status, attempt, progress, error and times.
@@ -287,9 +158,7 @@ pub async fn get_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiR
     let body = match st.finished_jobs.get(&id) {
         Some(b) => b,
         None => {
-            let Some(j) = st.store.get_job(&id).await? else {
-                return Err(job_not_found(&id));
-            };
+            let j = app::get_job(&st.store, &id).await?;
             let terminal = j.status.is_terminal();
             let body = axum::body::Bytes::from(
                 serde_json::to_vec(&Job::from(j)).map_err(|e| ApiError::Internal(e.into()))?,
@@ -317,18 +186,8 @@ pub async fn cancel_job(
     State(st): State<AppState>,
     Path(id): Path<String>,
 ) -> ApiResult<(StatusCode, Json<Job>)> {
-    match st.store.cancel_job(&id).await {
-        Ok(CancelOutcome::Accepted(j)) => Ok((StatusCode::ACCEPTED, Json(j.into()))),
-        Ok(CancelOutcome::AlreadyFinished(j)) if j.status == store::JobStatus::Cancelled => {
-            Ok((StatusCode::ACCEPTED, Json(j.into())))
-        }
-        Ok(CancelOutcome::AlreadyFinished(j)) => Err(ApiError::Conflict(format!(
-            "job `{id}` already {}; it cannot be cancelled",
-            j.status.as_str()
-        ))),
-        Err(store::StoreError::NotFound) => Err(job_not_found(&id)),
-        Err(e) => Err(e.into()),
-    }
+    let j = app::cancel_job(&st.store, &id).await?;
+    Ok((StatusCode::ACCEPTED, Json(j.into())))
 }
 
 /// The report of a succeeded job: `{kind, input_hash, summary, result, plots, warnings}`.
@@ -342,14 +201,6 @@ pub async fn cancel_job(
         (status = 404, description = "No such job, or it has not succeeded (yet)", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn get_report(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Response> {
-    if let Some(body) = st.store.get_report(&id).await? {
-        return Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response());
-    }
-    match st.store.get_job(&id).await? {
-        None => Err(job_not_found(&id)),
-        Some(j) => Err(ApiError::NotFound(format!(
-            "job `{id}` has no report: it is {}",
-            j.status.as_str()
-        ))),
-    }
+    let body = app::get_report(&st.store, &id).await?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response())
 }

@@ -9,6 +9,7 @@ use store::Collection;
 use utoipa::IntoParams;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
+use crate::app;
 use crate::error::{ApiError, ApiResult, Problem};
 use crate::extract::{bool_param, int_param, JsonBody, Query};
 use crate::views::{CabinPage, CabinResource, VesselPage, VesselResource};
@@ -39,47 +40,6 @@ pub(crate) fn router() -> OpenApiRouter<AppState> {
         .routes(routes!(get_vessel_revision))
 }
 
-fn validate(collection: Collection, body: &serde_json::Value) -> ApiResult<()> {
-    match collection {
-        Collection::Cabin => analysis::cabin::Cabin::from_json(body, "").map(|_| ())?,
-        Collection::Vessel => analysis::vessel::Vessel::from_json(body, "").map(|_| ())?,
-    }
-    Ok(())
-}
-
-fn not_found(collection: Collection, id: &str) -> ApiError {
-    ApiError::NotFound(format!("no {} with id `{id}`", collection.as_str()))
-}
-
-async fn create(
-    st: &AppState,
-    collection: Collection,
-    body: serde_json::Value,
-) -> ApiResult<store::SpecRecord> {
-    validate(collection, &body)?;
-    Ok(st.store.create_spec(collection, &body).await?)
-}
-
-async fn get(
-    st: &AppState,
-    collection: Collection,
-    id: &str,
-    rev: Option<i64>,
-) -> ApiResult<store::SpecRecord> {
-    match st.store.get_spec(collection, id, rev).await? {
-        Some(r) => Ok(r),
-        None => match rev {
-            Some(n) if st.store.get_spec(collection, id, None).await?.is_some() => {
-                Err(ApiError::NotFound(format!(
-                    "{} `{id}` has no revision {n}",
-                    collection.as_str()
-                )))
-            }
-            _ => Err(not_found(collection, id)),
-        },
-    }
-}
-
 async fn list(
     st: &AppState,
     collection: Collection,
@@ -87,40 +47,7 @@ async fn list(
 ) -> ApiResult<(Vec<store::SpecRecord>, Option<String>)> {
     let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
     let archived = bool_param("include_archived", p.include_archived.as_deref())?;
-    let mut items = st
-        .store
-        .list_specs(collection, p.cursor.as_deref(), limit + 1, archived)
-        .await?;
-    let next = if items.len() as i64 > limit {
-        items.truncate(limit as usize);
-        items.last().map(|r| r.id.clone())
-    } else {
-        None
-    };
-    Ok((items, next))
-}
-
-async fn revise(
-    st: &AppState,
-    collection: Collection,
-    id: &str,
-    body: serde_json::Value,
-) -> ApiResult<store::SpecRecord> {
-    validate(collection, &body)?;
-    match st.store.revise_spec(collection, id, &body).await {
-        Err(store::StoreError::NotFound) => Err(not_found(collection, id)),
-        other => Ok(other?),
-    }
-}
-
-async fn archive(st: &AppState, collection: Collection, id: &str) -> ApiResult<StatusCode> {
-    match st.store.archive_spec(collection, id).await {
-        Err(store::StoreError::NotFound) => Err(not_found(collection, id)),
-        other => {
-            other?;
-            Ok(StatusCode::NO_CONTENT)
-        }
-    }
+    Ok(app::list_specs(&st.store, collection, p.cursor.as_deref(), limit, archived).await?)
 }
 
 fn created<T: serde::Serialize>(prefix: &str, id: &str, body: T) -> impl IntoResponse {
@@ -151,8 +78,8 @@ pub async fn create_cabin(
     State(st): State<AppState>,
     JsonBody(body): JsonBody,
 ) -> ApiResult<impl IntoResponse> {
-    let r = create(&st, Collection::Cabin, body).await?;
-    Ok(created("cabins", &r.id.clone(), CabinResource::from(r)))
+    let r = app::create_spec(&st.store, Collection::Cabin, body).await?;
+    Ok(created("cabins", &r.id.to_string(), CabinResource::from(r)))
 }
 
 /// List cabins (latest revisions), oldest first, with cursor pagination.
@@ -183,7 +110,11 @@ pub async fn get_cabin(
     State(st): State<AppState>,
     Path(id): Path<String>,
 ) -> ApiResult<Json<CabinResource>> {
-    Ok(Json(get(&st, Collection::Cabin, &id, None).await?.into()))
+    Ok(Json(
+        app::get_spec(&st.store, Collection::Cabin, &id, None)
+            .await?
+            .into(),
+    ))
 }
 
 /// Get one revision of a cabin.
@@ -199,7 +130,9 @@ pub async fn get_cabin_revision(
 ) -> ApiResult<Json<CabinResource>> {
     let rev = parse_revision(&rev)?;
     Ok(Json(
-        get(&st, Collection::Cabin, &id, Some(rev)).await?.into(),
+        app::get_spec(&st.store, Collection::Cabin, &id, Some(rev))
+            .await?
+            .into(),
     ))
 }
 
@@ -221,7 +154,9 @@ pub async fn put_cabin(
     JsonBody(body): JsonBody,
 ) -> ApiResult<Json<CabinResource>> {
     Ok(Json(
-        revise(&st, Collection::Cabin, &id, body).await?.into(),
+        app::revise_spec(&st.store, Collection::Cabin, &id, body)
+            .await?
+            .into(),
     ))
 }
 
@@ -236,7 +171,8 @@ pub async fn delete_cabin(
     State(st): State<AppState>,
     Path(id): Path<String>,
 ) -> ApiResult<StatusCode> {
-    archive(&st, Collection::Cabin, &id).await
+    app::archive_spec(&st.store, Collection::Cabin, &id).await?;
+    Ok(StatusCode::NO_CONTENT)
 }
 
 // ---- vessels --------------------------------------------------------------------------------
@@ -256,8 +192,12 @@ pub async fn create_vessel(
     State(st): State<AppState>,
     JsonBody(body): JsonBody,
 ) -> ApiResult<impl IntoResponse> {
-    let r = create(&st, Collection::Vessel, body).await?;
-    Ok(created("vessels", &r.id.clone(), VesselResource::from(r)))
+    let r = app::create_spec(&st.store, Collection::Vessel, body).await?;
+    Ok(created(
+        "vessels",
+        &r.id.to_string(),
+        VesselResource::from(r),
+    ))
 }
 
 /// List vessels (latest revisions), oldest first, with cursor pagination.
@@ -288,7 +228,11 @@ pub async fn get_vessel(
     State(st): State<AppState>,
     Path(id): Path<String>,
 ) -> ApiResult<Json<VesselResource>> {
-    Ok(Json(get(&st, Collection::Vessel, &id, None).await?.into()))
+    Ok(Json(
+        app::get_spec(&st.store, Collection::Vessel, &id, None)
+            .await?
+            .into(),
+    ))
 }
 
 /// Get one revision of a vessel.
@@ -304,7 +248,9 @@ pub async fn get_vessel_revision(
 ) -> ApiResult<Json<VesselResource>> {
     let rev = parse_revision(&rev)?;
     Ok(Json(
-        get(&st, Collection::Vessel, &id, Some(rev)).await?.into(),
+        app::get_spec(&st.store, Collection::Vessel, &id, Some(rev))
+            .await?
+            .into(),
     ))
 }
 
@@ -326,7 +272,9 @@ pub async fn put_vessel(
     JsonBody(body): JsonBody,
 ) -> ApiResult<Json<VesselResource>> {
     Ok(Json(
-        revise(&st, Collection::Vessel, &id, body).await?.into(),
+        app::revise_spec(&st.store, Collection::Vessel, &id, body)
+            .await?
+            .into(),
     ))
 }
 
@@ -341,7 +289,8 @@ pub async fn delete_vessel(
     State(st): State<AppState>,
     Path(id): Path<String>,
 ) -> ApiResult<StatusCode> {
-    archive(&st, Collection::Vessel, &id).await
+    app::archive_spec(&st.store, Collection::Vessel, &id).await?;
+    Ok(StatusCode::NO_CONTENT)
 }
 
 fn parse_revision(s: &str) -> ApiResult<i64> {

@@ -10,7 +10,9 @@
 //!    (`--requests` in all): p50, p99, max;
 //! 4. RSS after the load, and again idle.
 //!
-//! Run: `cargo run --release -p deckvib-server --bin deckvib-bench` (builds both binaries).
+//! Run: `cargo build --release -p deckvib-server -p deckvib-bench && target/release/deckvib-bench`
+//! (the server is a separate process so that its RSS is its own; it is found next to this
+//! binary, hence built by the same command).
 
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -18,6 +20,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
+use deckvib_tests::cabin;
 use serde_json::{json, Value};
 
 #[derive(Parser)]
@@ -70,13 +73,6 @@ fn rss_kib(pid: u32) -> u64 {
         .unwrap_or(0)
 }
 
-fn cabin(mass_kg: f64) -> Value {
-    let mount = |name: &str, x: f64, y: f64| json!({"name": name, "position_m": [x, y, 0.0], "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05});
-    json!({"mass_kg": mass_kg, "cog_m": [0.0, 0.0, 1.2], "box_m": [3.0, 2.5, 2.4],
-        "mounts": [mount("fl", 1.2, 1.0), mount("fr", 1.2, -1.0), mount("al", -1.2, 1.0), mount("ar", -1.2, -1.0)],
-        "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]}]})
-}
-
 fn percentile(sorted: &[Duration], p: f64) -> Duration {
     if sorted.is_empty() {
         return Duration::ZERO;
@@ -90,7 +86,11 @@ async fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let exe = std::env::current_exe()?;
     let server_bin = exe.with_file_name(format!("deckvib-server{}", std::env::consts::EXE_SUFFIX));
-    anyhow::ensure!(server_bin.exists(), "{} not built", server_bin.display());
+    anyhow::ensure!(
+        server_bin.exists(),
+        "{} not built: `cargo build --release -p deckvib-server -p deckvib-bench`",
+        server_bin.display()
+    );
     let dir = std::env::temp_dir().join(format!("deckvib-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let port = std::net::TcpListener::bind("127.0.0.1:0")?

@@ -1,0 +1,286 @@
+//! The rows of the store as typed values: ids, statuses, specs and jobs. Text columns are
+//! parsed into these types here, at the SQL edge, so callers never handle raw strings.
+
+use std::fmt;
+
+use analysis::Kind;
+use sqlx::sqlite::{Sqlite, SqliteRow};
+use sqlx::Row;
+
+use crate::error::{Result, StoreError};
+
+/// Ids are time-ordered UUIDs (v7): creation order is id order, which the cursors use.
+macro_rules! uuid_id {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub struct $name(uuid::Uuid);
+
+        impl $name {
+            /// A new id, later in order than every id made before it.
+            pub fn new() -> Self {
+                Self(uuid::Uuid::now_v7())
+            }
+
+            /// The id written as the store writes it (lowercase, hyphenated), else `None`:
+            /// other spellings of the same UUID name no row, as with the text ids before.
+            pub fn parse(s: &str) -> Option<Self> {
+                if s.len() != 36 || s.bytes().any(|b| b.is_ascii_uppercase()) {
+                    return None;
+                }
+                uuid::Uuid::try_parse(s).ok().map(Self)
+            }
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self::new()
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                self.0.hyphenated().fmt(f)
+            }
+        }
+
+        impl From<$name> for String {
+            fn from(id: $name) -> String {
+                id.to_string()
+            }
+        }
+
+        impl sqlx::Type<Sqlite> for $name {
+            fn type_info() -> sqlx::sqlite::SqliteTypeInfo {
+                <String as sqlx::Type<Sqlite>>::type_info()
+            }
+            fn compatible(ty: &sqlx::sqlite::SqliteTypeInfo) -> bool {
+                <String as sqlx::Type<Sqlite>>::compatible(ty)
+            }
+        }
+
+        impl<'q> sqlx::Encode<'q, Sqlite> for $name {
+            fn encode_by_ref(
+                &self,
+                buf: &mut <Sqlite as sqlx::Database>::ArgumentBuffer<'q>,
+            ) -> std::result::Result<sqlx::encode::IsNull, sqlx::error::BoxDynError> {
+                <String as sqlx::Encode<'q, Sqlite>>::encode(self.to_string(), buf)
+            }
+        }
+
+        impl<'r> sqlx::Decode<'r, Sqlite> for $name {
+            fn decode(
+                value: <Sqlite as sqlx::Database>::ValueRef<'r>,
+            ) -> std::result::Result<Self, sqlx::error::BoxDynError> {
+                let s = <&str as sqlx::Decode<'r, Sqlite>>::decode(value)?;
+                Self::parse(s).ok_or_else(|| format!("not an id: `{s}`").into())
+            }
+        }
+    };
+}
+
+uuid_id!(
+    /// Id of a job (and of its report and events).
+    JobId
+);
+uuid_id!(
+    /// Id of a spec (a cabin or a vessel), the same for all its revisions.
+    SpecId
+);
+
+/// Which spec collection a row belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Collection {
+    Cabin,
+    Vessel,
+}
+
+impl Collection {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Collection::Cabin => "cabin",
+            Collection::Vessel => "vessel",
+        }
+    }
+}
+
+/// A spec at one revision.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpecRecord {
+    pub id: SpecId,
+    pub latest_revision: i64,
+    pub revision: i64,
+    pub body: serde_json::Value,
+    pub created_at: i64,
+    pub updated_at: i64,
+    pub revision_created_at: i64,
+    pub archived_at: Option<i64>,
+}
+
+/// Job status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum JobStatus {
+    Queued,
+    Running,
+    Succeeded,
+    Failed,
+    Cancelled,
+}
+
+impl JobStatus {
+    pub const ALL: [JobStatus; 5] = [
+        JobStatus::Queued,
+        JobStatus::Running,
+        JobStatus::Succeeded,
+        JobStatus::Failed,
+        JobStatus::Cancelled,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobStatus::Queued => "queued",
+            JobStatus::Running => "running",
+            JobStatus::Succeeded => "succeeded",
+            JobStatus::Failed => "failed",
+            JobStatus::Cancelled => "cancelled",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<JobStatus> {
+        JobStatus::ALL.into_iter().find(|x| x.as_str() == s)
+    }
+
+    pub fn is_terminal(self) -> bool {
+        matches!(
+            self,
+            JobStatus::Succeeded | JobStatus::Failed | JobStatus::Cancelled
+        )
+    }
+}
+
+impl fmt::Display for JobStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A job row as the API shows it (the input itself is not carried).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobRecord {
+    pub id: JobId,
+    pub kind: Kind,
+    pub status: JobStatus,
+    pub input_hash: String,
+    pub cabin_id: Option<SpecId>,
+    pub cabin_revision: Option<i64>,
+    pub priority: i64,
+    pub attempt: i64,
+    pub max_attempts: i64,
+    pub progress: f64,
+    pub error: Option<String>,
+    pub cancel_requested: bool,
+    pub locked_by: Option<String>,
+    pub report_job_id: Option<JobId>,
+    pub created_at: i64,
+    pub started_at: Option<i64>,
+    pub finished_at: Option<i64>,
+}
+
+/// A job to enqueue: the input is already resolved to its inline form and validated.
+#[derive(Debug, Clone)]
+pub struct NewJob {
+    pub kind: Kind,
+    pub input: serde_json::Value,
+    pub input_hash: String,
+    pub cabin_id: Option<SpecId>,
+    pub cabin_revision: Option<i64>,
+    pub priority: i64,
+    pub max_attempts: i64,
+    /// `Idempotency-Key` header and the hash of the request it came with.
+    pub idempotency: Option<(String, String)>,
+    /// Reuse a stored report of the same kind and input hash instead of running again.
+    pub reuse_report: bool,
+}
+
+/// Whether [`Store::enqueue`](crate::Store::enqueue) created the job or found it by its
+/// idempotency key.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Enqueued {
+    Created,
+    Replayed,
+}
+
+/// What [`Store::cancel_job`](crate::Store::cancel_job) did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CancelOutcome {
+    /// Queued → cancelled at once, or running → flagged (its worker stops at the next check).
+    Accepted(JobRecord),
+    /// Already terminal; nothing changed.
+    AlreadyFinished(JobRecord),
+}
+
+/// Filter of [`Store::list_jobs`](crate::Store::list_jobs).
+#[derive(Debug, Clone, Default)]
+pub struct JobFilter {
+    pub status: Option<JobStatus>,
+    pub kind: Option<Kind>,
+    /// The cursor: an id as the client sent it (opaque, compared as text).
+    pub after: Option<String>,
+    pub limit: i64,
+}
+
+fn corrupt(what: impl fmt::Display) -> StoreError {
+    StoreError::Corrupt(what.to_string())
+}
+
+/// A JSON text column.
+pub(crate) fn json_column(row: &SqliteRow, column: &str) -> Result<serde_json::Value> {
+    let text: &str = row.try_get(column)?;
+    serde_json::from_str(text).map_err(corrupt)
+}
+
+/// The `kind` column; a kind this build does not know (a row written by a newer build) is an
+/// `Err` the caller decides about.
+pub(crate) fn kind_column(row: &SqliteRow) -> Result<Result<Kind, analysis::InputError>> {
+    let kind: &str = row.try_get("kind")?;
+    Ok(Kind::parse(kind))
+}
+
+pub(crate) fn spec_from_row(row: &SqliteRow) -> Result<SpecRecord> {
+    Ok(SpecRecord {
+        id: row.try_get("id")?,
+        latest_revision: row.try_get("latest_revision")?,
+        revision: row.try_get("revision")?,
+        body: json_column(row, "body")?,
+        created_at: row.try_get("created_at")?,
+        updated_at: row.try_get("updated_at")?,
+        revision_created_at: row.try_get("revision_created_at")?,
+        archived_at: row.try_get("archived_at")?,
+    })
+}
+
+pub(crate) fn job_from_row(row: &SqliteRow) -> Result<JobRecord> {
+    let status: &str = row.try_get("status")?;
+    Ok(JobRecord {
+        id: row.try_get("id")?,
+        kind: kind_column(row)?.map_err(corrupt)?,
+        status: JobStatus::parse(status)
+            .ok_or_else(|| corrupt(format!("job status `{status}`")))?,
+        input_hash: row.try_get("input_hash")?,
+        cabin_id: row.try_get("cabin_id")?,
+        cabin_revision: row.try_get("cabin_revision")?,
+        priority: row.try_get("priority")?,
+        attempt: row.try_get("attempt")?,
+        max_attempts: row.try_get("max_attempts")?,
+        progress: row.try_get("progress")?,
+        error: row.try_get("error")?,
+        cancel_requested: row.try_get::<i64, _>("cancel_requested")? != 0,
+        locked_by: row.try_get("locked_by")?,
+        report_job_id: row.try_get("report_job_id")?,
+        created_at: row.try_get("created_at")?,
+        started_at: row.try_get("started_at")?,
+        finished_at: row.try_get("finished_at")?,
+    })
+}
