@@ -260,29 +260,22 @@ impl Store {
                         }
                         status.is_some()
                     }
-                    Outcome::Cancelled { .. } => {
-                        let ok = fenced_transition(
-                            &mut tx,
-                            include_str!("../sql/queue_cancelled.sql"),
-                            l,
-                            now,
-                        )
-                        .await?;
+                    Outcome::Cancelled { .. } | Outcome::Released { .. } => {
+                        let (sql, ev, detail) = match o {
+                            Outcome::Cancelled { .. } => (
+                                include_str!("../sql/queue_cancelled.sql"),
+                                "cancelled",
+                                None,
+                            ),
+                            _ => (
+                                include_str!("../sql/queue_release.sql"),
+                                "released",
+                                Some("worker shut down"),
+                            ),
+                        };
+                        let ok = fenced_transition(&mut tx, sql, l, now).await?;
                         if ok {
-                            event(&mut tx, l, "cancelled", None, now).await?;
-                        }
-                        ok
-                    }
-                    Outcome::Released { .. } => {
-                        let ok = fenced_transition(
-                            &mut tx,
-                            include_str!("../sql/queue_release.sql"),
-                            l,
-                            now,
-                        )
-                        .await?;
-                        if ok {
-                            event(&mut tx, l, "released", Some("worker shut down"), now).await?;
+                            event(&mut tx, l, ev, detail, now).await?;
                         }
                         ok
                     }

@@ -7,6 +7,24 @@ use crate::error::{retry_busy, Result, StoreError};
 use crate::records::{spec_from_row, Collection, SpecId, SpecRecord};
 use crate::Store;
 
+/// Writes one immutable revision body.
+async fn insert_revision(
+    tx: &mut sqlx::SqliteConnection,
+    id: SpecId,
+    revision: i64,
+    body: &str,
+    now: i64,
+) -> Result<()> {
+    sqlx::query(include_str!("../sql/spec_revision_insert.sql"))
+        .bind(id)
+        .bind(revision)
+        .bind(body)
+        .bind(now)
+        .execute(&mut *tx)
+        .await?;
+    Ok(())
+}
+
 impl Store {
     /// Stores a new spec at revision 1.
     pub async fn create_spec(
@@ -26,13 +44,7 @@ impl Store {
                 .bind(now)
                 .execute(&mut *tx)
                 .await?;
-            sqlx::query(include_str!("../sql/spec_revision_insert.sql"))
-                .bind(id)
-                .bind(1i64)
-                .bind(&text)
-                .bind(now)
-                .execute(&mut *tx)
-                .await?;
+            insert_revision(&mut tx, id, 1, &text, now).await?;
             tx.commit().await?;
             Ok(())
         })
@@ -74,13 +86,7 @@ impl Store {
                     )),
                 });
             };
-            sqlx::query(include_str!("../sql/spec_revision_insert.sql"))
-                .bind(id)
-                .bind(rev)
-                .bind(&text)
-                .bind(now)
-                .execute(&mut *tx)
-                .await?;
+            insert_revision(&mut tx, id, rev, &text, now).await?;
             tx.commit().await?;
             Ok(())
         })

@@ -56,12 +56,8 @@ async fn revisions_are_immutable_archive_keeps_them() {
     let c = app.post_ok("/api/v1/cabins", &cabin(4000.0), 201).await;
     let id = c["id"].as_str().unwrap().to_string();
     let res = app
-        .client
-        .put(app.url(&format!("/api/v1/cabins/{id}")))
-        .json(&cabin(5000.0))
-        .send()
-        .await
-        .unwrap();
+        .put(&format!("/api/v1/cabins/{id}"), &cabin(5000.0))
+        .await;
     assert_eq!(res.status(), 200);
     let r2: Value = res.json().await.unwrap();
     assert_eq!(r2["revision"], 2);
@@ -123,12 +119,7 @@ async fn revisions_are_immutable_archive_keeps_them() {
     assert_eq!(report["result"]["total_mass_kg"], 4000.0);
 
     // Archive: still readable (every revision), not listed, no new revisions, no new jobs.
-    let del = app
-        .client
-        .delete(app.url(&format!("/api/v1/cabins/{id}")))
-        .send()
-        .await
-        .unwrap();
+    let del = app.delete(&format!("/api/v1/cabins/{id}")).await;
     assert_eq!(del.status(), 204);
     let archived = app.get_json(&format!("/api/v1/cabins/{id}")).await;
     assert_eq!(archived["archived"], true);
@@ -141,12 +132,8 @@ async fn revisions_are_immutable_archive_keeps_them() {
         id
     );
     let put = app
-        .client
-        .put(app.url(&format!("/api/v1/cabins/{id}")))
-        .json(&cabin(6000.0))
-        .send()
-        .await
-        .unwrap();
+        .put(&format!("/api/v1/cabins/{id}"), &cabin(6000.0))
+        .await;
     assert_eq!(put.status(), 409);
     let res = app
         .post(
@@ -157,12 +144,7 @@ async fn revisions_are_immutable_archive_keeps_them() {
     assert_eq!(res.status(), 422);
     let p: Value = res.json().await.unwrap();
     assert_eq!(p["pointer"], "/input/cabin_id");
-    let del = app
-        .client
-        .delete(app.url("/api/v1/cabins/nope"))
-        .send()
-        .await
-        .unwrap();
+    let del = app.delete("/api/v1/cabins/nope").await;
     assert_eq!(del.status(), 404);
     app.stop().await;
 }
@@ -314,12 +296,7 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
         )
         .await;
     let id = job["id"].as_str().unwrap();
-    let res = app
-        .client
-        .post(app.url(&format!("/api/v1/jobs/{id}/cancel")))
-        .send()
-        .await
-        .unwrap();
+    let res = app.post_empty(&format!("/api/v1/jobs/{id}/cancel")).await;
     assert_eq!(res.status(), 202);
     let c: Value = res.json().await.unwrap();
     assert_eq!(c["status"], "cancelled");
@@ -327,12 +304,7 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
     let report = app.get(&format!("/api/v1/jobs/{id}/report")).await;
     assert_eq!(report.status(), 404);
     assert_eq!(report.headers()["content-type"], "application/problem+json");
-    let missing = app
-        .client
-        .post(app.url("/api/v1/jobs/nope/cancel"))
-        .send()
-        .await
-        .unwrap();
+    let missing = app.post_empty("/api/v1/jobs/nope/cancel").await;
     assert_eq!(missing.status(), 404);
     app.stop().await;
 
@@ -348,12 +320,7 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
     let id = job["id"].as_str().unwrap().to_string();
     app.wait_job_until(&id, Duration::from_secs(30), |j| j["status"] == "running")
         .await;
-    let res = app
-        .client
-        .post(app.url(&format!("/api/v1/jobs/{id}/cancel")))
-        .send()
-        .await
-        .unwrap();
+    let res = app.post_empty(&format!("/api/v1/jobs/{id}/cancel")).await;
     assert_eq!(res.status(), 202);
     let c: Value = res.json().await.unwrap();
     assert!(
@@ -379,12 +346,7 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
         .await;
     let qid = quick["id"].as_str().unwrap();
     app.wait_job(qid, Duration::from_secs(20)).await;
-    let res = app
-        .client
-        .post(app.url(&format!("/api/v1/jobs/{qid}/cancel")))
-        .send()
-        .await
-        .unwrap();
+    let res = app.post_empty(&format!("/api/v1/jobs/{qid}/cancel")).await;
     assert_eq!(res.status(), 409);
     app.stop().await;
 }

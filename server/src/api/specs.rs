@@ -30,6 +30,126 @@ pub struct ListParams {
     pub include_archived: Option<String>,
 }
 
+/// Both collections have the same six endpoints, written once here; what differs (names,
+/// paths, schemas, doc text) is passed in, so the OpenAPI document describes each fully.
+macro_rules! spec_endpoints {
+    (
+        collection: $collection:expr, what: $what:tt, id_doc: $id_doc:tt, location_doc: $location_doc:tt,
+        tag: $tag:tt,
+        spec: $spec:ty, resource: $resource:ident, page: $page:ident,
+        paths: ($items:tt, $item:tt, $revision:tt),
+        $(#[$create_doc:meta])* create: $create:ident,
+        $(#[$list_doc:meta])* list: $list:ident,
+        $(#[$get_doc:meta])* get: $get:ident,
+        $(#[$revision_doc:meta])* revision: $get_revision:ident,
+        $(#[$put_doc:meta])* put: $put:ident,
+        $(#[$delete_doc:meta])* delete: $delete:ident $(,)?
+    ) => {
+        $(#[$create_doc])*
+        #[utoipa::path(post, path = $items, tag = $tag,
+            request_body(content = $spec, content_type = "application/json"),
+            responses(
+                (status = 201, description = "Stored", body = $resource,
+                    headers(("Location" = String, description = $location_doc))),
+                (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
+                (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+                (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
+                (status = 422, description = concat!("Invalid ", $what), body = Problem, content_type = "application/problem+json"),
+            ))]
+        pub async fn $create(
+            State(st): State<AppState>,
+            JsonBody(body): JsonBody,
+        ) -> ApiResult<impl IntoResponse> {
+            let r = app::create_spec(&st.store, $collection, body).await?;
+            Ok(created($tag, &r.id.to_string(), $resource::from(r)))
+        }
+
+        $(#[$list_doc])*
+        #[utoipa::path(get, path = $items, tag = $tag, params(ListParams),
+            responses(
+                (status = 200, description = concat!("A page of ", $what, "s"), body = $page),
+                (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
+            ))]
+        pub async fn $list(
+            State(st): State<AppState>,
+            Query(p): Query<ListParams>,
+        ) -> ApiResult<Json<$page>> {
+            let (items, next_cursor) = list(&st, $collection, p).await?;
+            Ok(Json($page {
+                items: items.into_iter().map(Into::into).collect(),
+                next_cursor,
+            }))
+        }
+
+        $(#[$get_doc])*
+        #[utoipa::path(get, path = $item, tag = $tag,
+            params(("id" = String, Path, description = $id_doc)),
+            responses(
+                (status = 200, description = concat!("The ", $what), body = $resource),
+                (status = 404, description = concat!("No such ", $what), body = Problem, content_type = "application/problem+json"),
+            ))]
+        pub async fn $get(
+            State(st): State<AppState>,
+            Path(id): Path<String>,
+        ) -> ApiResult<Json<$resource>> {
+            let r = app::get_spec(&st.store, $collection, &id, None).await?;
+            Ok(Json(r.into()))
+        }
+
+        $(#[$revision_doc])*
+        #[utoipa::path(get, path = $revision, tag = $tag,
+            params(("id" = String, Path, description = $id_doc), ("revision" = i64, Path, description = "Revision, from 1")),
+            responses(
+                (status = 200, description = concat!("The ", $what, " at that revision"), body = $resource),
+                (status = 404, description = concat!("No such ", $what, " or revision"), body = Problem, content_type = "application/problem+json"),
+            ))]
+        pub async fn $get_revision(
+            State(st): State<AppState>,
+            Path((id, rev)): Path<(String, String)>,
+        ) -> ApiResult<Json<$resource>> {
+            let rev = parse_revision(&rev)?;
+            let r = app::get_spec(&st.store, $collection, &id, Some(rev)).await?;
+            Ok(Json(r.into()))
+        }
+
+        $(#[$put_doc])*
+        #[utoipa::path(put, path = $item, tag = $tag,
+            params(("id" = String, Path, description = $id_doc)),
+            request_body(content = $spec, content_type = "application/json"),
+            responses(
+                (status = 200, description = "The new revision", body = $resource),
+                (status = 404, description = concat!("No such ", $what), body = Problem, content_type = "application/problem+json"),
+                (status = 409, description = concat!("The ", $what, " is archived"), body = Problem, content_type = "application/problem+json"),
+                (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+                (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
+                (status = 422, description = concat!("Invalid ", $what), body = Problem, content_type = "application/problem+json"),
+            ))]
+        pub async fn $put(
+            State(st): State<AppState>,
+            Path(id): Path<String>,
+            JsonBody(body): JsonBody,
+        ) -> ApiResult<Json<$resource>> {
+            let r = app::revise_spec(&st.store, $collection, &id, body).await?;
+            Ok(Json(r.into()))
+        }
+
+        $(#[$delete_doc])*
+        #[utoipa::path(delete, path = $item, tag = $tag,
+            params(("id" = String, Path, description = $id_doc)),
+            responses(
+                (status = 204, description = "Archived"),
+                (status = 404, description = concat!("No such ", $what), body = Problem, content_type = "application/problem+json"),
+            ))]
+        pub async fn $delete(
+            State(st): State<AppState>,
+            Path(id): Path<String>,
+        ) -> ApiResult<StatusCode> {
+            app::archive_spec(&st.store, $collection, &id).await?;
+            Ok(StatusCode::NO_CONTENT)
+        }
+    };
+}
+
 pub(crate) fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
         .routes(routes!(create_cabin, list_cabins))
@@ -58,239 +178,45 @@ fn created<T: serde::Serialize>(prefix: &str, id: &str, body: T) -> impl IntoRes
     )
 }
 
-// ---- cabins ---------------------------------------------------------------------------------
-
-/// Store a new cabin (revision 1).
-///
-/// The body is the cabin spec; it is validated completely (every broken rule is named by its
-/// JSON pointer) and nothing is stored when it is invalid.
-#[utoipa::path(post, path = "/cabins", tag = "cabins",
-    request_body(content = analysis::cabin::CabinSpec, content_type = "application/json"),
-    responses(
-        (status = 201, description = "Stored", body = CabinResource,
-            headers(("Location" = String, description = "URL of the new cabin"))),
-        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid cabin", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn create_cabin(
-    State(st): State<AppState>,
-    JsonBody(body): JsonBody,
-) -> ApiResult<impl IntoResponse> {
-    let r = app::create_spec(&st.store, Collection::Cabin, body).await?;
-    Ok(created("cabins", &r.id.to_string(), CabinResource::from(r)))
+spec_endpoints! {
+    collection: Collection::Cabin, what: "cabin", id_doc: "Cabin id",
+    location_doc: "URL of the new cabin", tag: "cabins",
+    spec: analysis::cabin::CabinSpec, resource: CabinResource, page: CabinPage,
+    paths: ("/cabins", "/cabins/{id}", "/cabins/{id}/revisions/{revision}"),
+    /// Store a new cabin (revision 1).
+    ///
+    /// The body is the cabin spec; it is validated completely (every broken rule is named by its
+    /// JSON pointer) and nothing is stored when it is invalid.
+    create: create_cabin,
+    /// List cabins (latest revisions), oldest first, with cursor pagination.
+    list: list_cabins,
+    /// Get a cabin at its latest revision (archived cabins stay readable).
+    get: get_cabin,
+    /// Get one revision of a cabin.
+    revision: get_cabin_revision,
+    /// Replace a cabin's spec: stores a new immutable revision (the old ones stay readable).
+    put: put_cabin,
+    /// Archive a cabin: kept (with every revision) for traceability, no longer listed or revisable.
+    delete: delete_cabin,
 }
 
-/// List cabins (latest revisions), oldest first, with cursor pagination.
-#[utoipa::path(get, path = "/cabins", tag = "cabins", params(ListParams),
-    responses(
-        (status = 200, description = "A page of cabins", body = CabinPage),
-        (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn list_cabins(
-    State(st): State<AppState>,
-    Query(p): Query<ListParams>,
-) -> ApiResult<Json<CabinPage>> {
-    let (items, next_cursor) = list(&st, Collection::Cabin, p).await?;
-    Ok(Json(CabinPage {
-        items: items.into_iter().map(Into::into).collect(),
-        next_cursor,
-    }))
-}
-
-/// Get a cabin at its latest revision (archived cabins stay readable).
-#[utoipa::path(get, path = "/cabins/{id}", tag = "cabins",
-    params(("id" = String, Path, description = "Cabin id")),
-    responses(
-        (status = 200, description = "The cabin", body = CabinResource),
-        (status = 404, description = "No such cabin", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn get_cabin(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-) -> ApiResult<Json<CabinResource>> {
-    Ok(Json(
-        app::get_spec(&st.store, Collection::Cabin, &id, None)
-            .await?
-            .into(),
-    ))
-}
-
-/// Get one revision of a cabin.
-#[utoipa::path(get, path = "/cabins/{id}/revisions/{revision}", tag = "cabins",
-    params(("id" = String, Path, description = "Cabin id"), ("revision" = i64, Path, description = "Revision, from 1")),
-    responses(
-        (status = 200, description = "The cabin at that revision", body = CabinResource),
-        (status = 404, description = "No such cabin or revision", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn get_cabin_revision(
-    State(st): State<AppState>,
-    Path((id, rev)): Path<(String, String)>,
-) -> ApiResult<Json<CabinResource>> {
-    let rev = parse_revision(&rev)?;
-    Ok(Json(
-        app::get_spec(&st.store, Collection::Cabin, &id, Some(rev))
-            .await?
-            .into(),
-    ))
-}
-
-/// Replace a cabin's spec: stores a new immutable revision (the old ones stay readable).
-#[utoipa::path(put, path = "/cabins/{id}", tag = "cabins",
-    params(("id" = String, Path, description = "Cabin id")),
-    request_body(content = analysis::cabin::CabinSpec, content_type = "application/json"),
-    responses(
-        (status = 200, description = "The new revision", body = CabinResource),
-        (status = 404, description = "No such cabin", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The cabin is archived", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid cabin", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn put_cabin(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-    JsonBody(body): JsonBody,
-) -> ApiResult<Json<CabinResource>> {
-    Ok(Json(
-        app::revise_spec(&st.store, Collection::Cabin, &id, body)
-            .await?
-            .into(),
-    ))
-}
-
-/// Archive a cabin: kept (with every revision) for traceability, no longer listed or revisable.
-#[utoipa::path(delete, path = "/cabins/{id}", tag = "cabins",
-    params(("id" = String, Path, description = "Cabin id")),
-    responses(
-        (status = 204, description = "Archived"),
-        (status = 404, description = "No such cabin", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn delete_cabin(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-) -> ApiResult<StatusCode> {
-    app::archive_spec(&st.store, Collection::Cabin, &id).await?;
-    Ok(StatusCode::NO_CONTENT)
-}
-
-// ---- vessels --------------------------------------------------------------------------------
-
-/// Store a new vessel (revision 1).
-#[utoipa::path(post, path = "/vessels", tag = "vessels",
-    request_body(content = analysis::vessel::Vessel, content_type = "application/json"),
-    responses(
-        (status = 201, description = "Stored", body = VesselResource,
-            headers(("Location" = String, description = "URL of the new vessel"))),
-        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid vessel", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn create_vessel(
-    State(st): State<AppState>,
-    JsonBody(body): JsonBody,
-) -> ApiResult<impl IntoResponse> {
-    let r = app::create_spec(&st.store, Collection::Vessel, body).await?;
-    Ok(created(
-        "vessels",
-        &r.id.to_string(),
-        VesselResource::from(r),
-    ))
-}
-
-/// List vessels (latest revisions), oldest first, with cursor pagination.
-#[utoipa::path(get, path = "/vessels", tag = "vessels", params(ListParams),
-    responses(
-        (status = 200, description = "A page of vessels", body = VesselPage),
-        (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn list_vessels(
-    State(st): State<AppState>,
-    Query(p): Query<ListParams>,
-) -> ApiResult<Json<VesselPage>> {
-    let (items, next_cursor) = list(&st, Collection::Vessel, p).await?;
-    Ok(Json(VesselPage {
-        items: items.into_iter().map(Into::into).collect(),
-        next_cursor,
-    }))
-}
-
-/// Get a vessel at its latest revision (archived vessels stay readable).
-#[utoipa::path(get, path = "/vessels/{id}", tag = "vessels",
-    params(("id" = String, Path, description = "Vessel id")),
-    responses(
-        (status = 200, description = "The vessel", body = VesselResource),
-        (status = 404, description = "No such vessel", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn get_vessel(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-) -> ApiResult<Json<VesselResource>> {
-    Ok(Json(
-        app::get_spec(&st.store, Collection::Vessel, &id, None)
-            .await?
-            .into(),
-    ))
-}
-
-/// Get one revision of a vessel.
-#[utoipa::path(get, path = "/vessels/{id}/revisions/{revision}", tag = "vessels",
-    params(("id" = String, Path, description = "Vessel id"), ("revision" = i64, Path, description = "Revision, from 1")),
-    responses(
-        (status = 200, description = "The vessel at that revision", body = VesselResource),
-        (status = 404, description = "No such vessel or revision", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn get_vessel_revision(
-    State(st): State<AppState>,
-    Path((id, rev)): Path<(String, String)>,
-) -> ApiResult<Json<VesselResource>> {
-    let rev = parse_revision(&rev)?;
-    Ok(Json(
-        app::get_spec(&st.store, Collection::Vessel, &id, Some(rev))
-            .await?
-            .into(),
-    ))
-}
-
-/// Replace a vessel's spec: stores a new immutable revision.
-#[utoipa::path(put, path = "/vessels/{id}", tag = "vessels",
-    params(("id" = String, Path, description = "Vessel id")),
-    request_body(content = analysis::vessel::Vessel, content_type = "application/json"),
-    responses(
-        (status = 200, description = "The new revision", body = VesselResource),
-        (status = 404, description = "No such vessel", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The vessel is archived", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid vessel", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn put_vessel(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-    JsonBody(body): JsonBody,
-) -> ApiResult<Json<VesselResource>> {
-    Ok(Json(
-        app::revise_spec(&st.store, Collection::Vessel, &id, body)
-            .await?
-            .into(),
-    ))
-}
-
-/// Archive a vessel (kept for traceability).
-#[utoipa::path(delete, path = "/vessels/{id}", tag = "vessels",
-    params(("id" = String, Path, description = "Vessel id")),
-    responses(
-        (status = 204, description = "Archived"),
-        (status = 404, description = "No such vessel", body = Problem, content_type = "application/problem+json"),
-    ))]
-pub async fn delete_vessel(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-) -> ApiResult<StatusCode> {
-    app::archive_spec(&st.store, Collection::Vessel, &id).await?;
-    Ok(StatusCode::NO_CONTENT)
+spec_endpoints! {
+    collection: Collection::Vessel, what: "vessel", id_doc: "Vessel id",
+    location_doc: "URL of the new vessel", tag: "vessels",
+    spec: analysis::vessel::Vessel, resource: VesselResource, page: VesselPage,
+    paths: ("/vessels", "/vessels/{id}", "/vessels/{id}/revisions/{revision}"),
+    /// Store a new vessel (revision 1).
+    create: create_vessel,
+    /// List vessels (latest revisions), oldest first, with cursor pagination.
+    list: list_vessels,
+    /// Get a vessel at its latest revision (archived vessels stay readable).
+    get: get_vessel,
+    /// Get one revision of a vessel.
+    revision: get_vessel_revision,
+    /// Replace a vessel's spec: stores a new immutable revision.
+    put: put_vessel,
+    /// Archive a vessel (kept for traceability).
+    delete: delete_vessel,
 }
 
 fn parse_revision(s: &str) -> ApiResult<i64> {
