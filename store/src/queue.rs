@@ -158,7 +158,7 @@ impl Store {
             });
         }
         // Claim order is the queue order (RETURNING has none of its own).
-        out.sort_by(|a, b| a.lease.job_id.cmp(&b.lease.job_id));
+        out.sort_by_key(|c| c.lease.job_id);
         Ok(out)
     }
 
