@@ -17,8 +17,8 @@ macro_rules! uuid_id {
         pub struct $name(uuid::Uuid);
 
         impl $name {
-            /// A new id, later in order than every id made before it.
-            pub fn new() -> Self {
+            /// A new id, later in order than every id made before it (only the store mints ids).
+            pub(crate) fn new() -> Self {
                 Self(uuid::Uuid::now_v7())
             }
 
@@ -29,12 +29,6 @@ macro_rules! uuid_id {
                     return None;
                 }
                 uuid::Uuid::try_parse(s).ok().map(Self)
-            }
-        }
-
-        impl Default for $name {
-            fn default() -> Self {
-                Self::new()
             }
         }
 
@@ -283,4 +277,24 @@ pub(crate) fn job_from_row(row: &SqliteRow) -> Result<JobRecord> {
         started_at: row.try_get("started_at")?,
         finished_at: row.try_get("finished_at")?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_parse_only_in_the_form_the_store_writes() {
+        let id = JobId::new();
+        let text = id.to_string();
+        assert_eq!(JobId::parse(&text), Some(id));
+        assert_eq!(JobId::parse(&text.to_uppercase()), None);
+        assert_eq!(JobId::parse(&text.replace('-', "")), None);
+        assert_eq!(JobId::parse(&format!("{{{text}}}")), None);
+        assert_eq!(SpecId::parse("nope"), None);
+        assert!(
+            JobId::new() > id,
+            "later ids sort later (the cursors rely on it)"
+        );
+    }
 }
