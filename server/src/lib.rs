@@ -77,6 +77,16 @@ pub struct ApiConfig {
     pub workers: usize,
 }
 
+impl ApiConfig {
+    /// How the application layer enqueues.
+    pub fn job_policy(&self) -> app::JobPolicy {
+        app::JobPolicy {
+            max_attempts: self.max_attempts,
+            reuse_reports: self.reuse_reports,
+        }
+    }
+}
+
 /// Shared state of the handlers.
 #[derive(Clone)]
 pub struct AppState {

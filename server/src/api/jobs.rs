@@ -8,7 +8,7 @@ use serde::Deserialize;
 use utoipa::IntoParams;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use crate::app::{self, JobPolicy};
+use crate::app;
 use crate::error::{ApiError, ApiResult, Problem};
 use crate::extract::{int_param, JsonBody, Query};
 use crate::views::{Job, JobPage, JobRequest};
@@ -92,11 +92,7 @@ pub async fn create_job(
 ) -> ApiResult<Response> {
     let key = idempotency_key(&headers)?;
     let req: JobRequest = analysis::error::from_value(&body, "")?;
-    let policy = JobPolicy {
-        max_attempts: st.cfg.max_attempts,
-        reuse_reports: st.cfg.reuse_reports,
-    };
-    let submitted = app::submit_job(&st.store, policy, req, key).await?;
+    let submitted = app::submit_job(&st.store, st.cfg.job_policy(), req, key).await?;
     if submitted.wants_worker() {
         st.notify.notify_one();
     }
