@@ -17,6 +17,7 @@ use utoipa::OpenApi;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 pub mod api;
+pub mod app;
 pub mod error;
 pub mod extract;
 pub mod views;
@@ -74,6 +75,16 @@ pub struct ApiConfig {
     pub reuse_reports: bool,
     pub body_limit_bytes: usize,
     pub workers: usize,
+}
+
+impl ApiConfig {
+    /// How the application layer enqueues.
+    pub fn job_policy(&self) -> app::JobPolicy {
+        app::JobPolicy {
+            max_attempts: self.max_attempts,
+            reuse_reports: self.reuse_reports,
+        }
+    }
 }
 
 /// Shared state of the handlers.
