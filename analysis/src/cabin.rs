@@ -249,20 +249,67 @@ pub struct NamedPoint {
     pub transform: Mat3x6,
 }
 
-/// A validated cabin: only [`Cabin::from_json`] builds one.
+/// A validated cabin: only [`Cabin::from_json`] builds one, and its fields are read through
+/// the accessors of the same names, so a `Cabin` stays what was validated. (Crate-visible,
+/// not private, only while `nonlinear/` still reads the fields directly.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cabin {
-    pub name: Option<String>,
-    pub mass_kg: f64,
-    pub cog_m: Vector3<f64>,
+    pub(crate) name: Option<String>,
+    pub(crate) mass_kg: f64,
+    pub(crate) cog_m: Vector3<f64>,
     /// Inertia tensor about the CoG in deck axes (off-diagonals = −products) [kg·m²].
-    pub inertia_kg_m2: Matrix3<f64>,
-    pub mounts: Vec<Mount>,
-    pub points: Vec<NamedPoint>,
-    pub reference_frequency_hz: Option<f64>,
-    pub modal_damping_ratio: Option<f64>,
+    pub(crate) inertia_kg_m2: Matrix3<f64>,
+    pub(crate) mounts: Vec<Mount>,
+    pub(crate) points: Vec<NamedPoint>,
+    pub(crate) reference_frequency_hz: Option<f64>,
+    pub(crate) modal_damping_ratio: Option<f64>,
     /// Notes for the report (e.g. extrapolated mount data at the reference frequency).
-    pub warnings: Vec<String>,
+    pub(crate) warnings: Vec<String>,
+}
+
+impl Cabin {
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// Total mass [kg], > 0.
+    pub fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    /// Centre of gravity in deck axes [m].
+    pub fn cog_m(&self) -> Vector3<f64> {
+        self.cog_m
+    }
+
+    /// Inertia tensor about the CoG in deck axes (off-diagonals = −products) [kg·m²];
+    /// positive definite.
+    pub fn inertia_kg_m2(&self) -> Matrix3<f64> {
+        self.inertia_kg_m2
+    }
+
+    /// At least one mount, names unique.
+    pub fn mounts(&self) -> &[Mount] {
+        &self.mounts
+    }
+
+    pub fn points(&self) -> &[NamedPoint] {
+        &self.points
+    }
+
+    pub fn reference_frequency_hz(&self) -> Option<f64> {
+        self.reference_frequency_hz
+    }
+
+    /// Classical modal damping ratio in [0, 1), if given.
+    pub fn modal_damping_ratio(&self) -> Option<f64> {
+        self.modal_damping_ratio
+    }
+
+    /// Notes for the report (e.g. extrapolated mount data at the reference frequency).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
 }
 
 fn check_name(errs: &mut Errors, pointer: &str, name: &str, seen: &mut Vec<String>, what: &str) {

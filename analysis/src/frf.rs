@@ -1,5 +1,6 @@
-//! Linear transfer functions of the cabin on its mounts (DESIGN.md analysis 2; SDOF forms
-//! thesis eq. 26–38).
+//! Linear transfer functions of the cabin on its mounts (SDOF forms thesis eq. 26–38): the
+//! numbers only; the `transmissibility` kind (input, summary, warnings, plots) is
+//! `kinds::transmissibility`.
 //!
 //! Harmonic convention `e^{+iΩt}` (a lag is a negative phase). With the complex stiffness
 //! `K*(f) = Σ Tᵀ diag(k'(f)(1 + iη(f))) T` (hysteretic part included) and viscous `C`:
@@ -15,10 +16,8 @@ use nalgebra::{Complex, SMatrix};
 use serde::{Deserialize, Serialize};
 
 use crate::cabin::{Cabin, DynamicTable, MountStiffness};
-use crate::dof::{Mat3x6, Mat6, Vec6, AXIS_NAMES, DOF_NAMES};
-use crate::error::{from_value, InputError};
-use crate::plot::{LineChart, Scale};
-use crate::report::Report;
+use crate::dof::{Mat3x6, Mat6, Vec6, DOF_NAMES};
+use crate::error::InputError;
 use crate::{AnalysisError, Control};
 
 /// Complex 6×6.
@@ -438,208 +437,11 @@ pub fn analyse(
     ))
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FrfInput {
-    cabin: serde_json::Value,
-    frequencies_hz: serde_json::Value,
-}
-
-/// Parses `{"cabin": {...}, "frequencies_hz": [...] | {start, stop, points, spacing}}`.
-pub fn parse_input(input: &serde_json::Value) -> Result<(Cabin, Vec<f64>), InputError> {
-    let i: FrfInput = from_value(input, "")?;
-    let cabin = Cabin::from_json(&i.cabin, "/cabin");
-    let grid = crate::grid::parse(&i.frequencies_hz, "/frequencies_hz");
-    match (cabin, grid) {
-        (Ok(c), Ok(g)) => {
-            // A mechanism has no transfer function at 0 Hz and no static equilibrium: reject
-            // it here, naming the free DOFs, rather than reporting singular points.
-            crate::modal::solve_cabin(&c, "/cabin")?;
-            Ok((c, g))
-        }
-        (Err(mut a), Err(b)) => {
-            a.errors.extend(b.errors);
-            Err(a)
-        }
-        (Err(e), _) | (_, Err(e)) => Err(e),
-    }
-}
-
-/// The `transmissibility` report.
-pub fn run_report(input: &serde_json::Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
-    let (cabin, freqs) = parse_input(input)?;
-    let (result, extrapolated) = analyse(&cabin, &freqs, ctl)?;
-    let mut warnings = cabin.warnings.clone();
-    if extrapolated {
-        warnings.push(
-            "some frequencies lie outside a mount's dynamic-stiffness table: the end values were held constant there (extrapolated mount data)"
-                .into(),
-        );
-    }
-    if !result.singular_frequencies_hz.is_empty() {
-        warnings.push(format!(
-            "the dynamic stiffness matrix is singular at {} frequencies (undamped resonance, e.g. {} Hz): those rows are null — add damping or move the grid point",
-            result.singular_frequencies_hz.len(),
-            result.singular_frequencies_hz[0]
-        ));
-    }
-    let damped = cabin.damping_matrix().iter().any(|x| *x != 0.0)
-        || cabin.modal_damping_ratio.is_some_and(|z| z > 0.0)
-        || cabin.mounts.iter().any(|m| {
-            m.loss_factor.iter().any(|e| *e > 0.0)
-                || matches!(&m.stiffness, MountStiffness::Table(t) if t.loss_factor.iter().flatten().any(|e| *e > 0.0))
-        });
-    if !damped {
-        warnings.push(
-            "no damping given: resonance peaks are limited only by the frequency grid".into(),
-        );
-    }
-    let summary = summary(&cabin, &result);
-    let plots = plots(&result);
-    Ok(Report {
-        kind: "transmissibility".into(),
-        input_hash: String::new(),
-        summary,
-        result: serde_json::to_value(&result).expect("finite numbers serialise"),
-        plots,
-        warnings,
+/// Whether some mount table is evaluated outside its frequency range at `f_hz` (the end value
+/// is held there), as [`Frf::extrapolated`] reports it.
+pub fn extrapolated_at(cabin: &Cabin, f_hz: f64) -> bool {
+    cabin.mounts().iter().any(|m| match &m.stiffness {
+        MountStiffness::Table(t) => t.at(f_hz).2,
+        MountStiffness::Constant(_) => false,
     })
-}
-
-fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {
-    let f = &r.frequencies_hz;
-    let (lo, hi) = crate::report::min_max(f.iter().copied());
-    let peaks: Vec<String> = r
-        .peaks
-        .iter()
-        .take(3)
-        .map(|p| format!("{} {:.2} at {:.2} Hz", p.dof, p.magnitude, p.frequency_hz))
-        .collect();
-    let iso: Vec<String> = r
-        .peaks
-        .iter()
-        .take(3)
-        .map(|p| match p.isolation_from_hz {
-            Some(x) => format!("{} above {:.2} Hz", p.dof, x),
-            None => format!("{} not within the grid", p.dof),
-        })
-        .collect();
-    let mut s = format!(
-        "Transmissibility of {} on {} mounts at {} frequencies, {:.3}–{:.3} Hz. Largest translational amplification (diagonal |H|): {}. Isolation (|H| < 1): {}.",
-        cabin.name.as_deref().unwrap_or("the cabin"),
-        cabin.mounts.len(),
-        f.len(),
-        lo,
-        hi,
-        peaks.join(", "),
-        iso.join(", ")
-    );
-    for p in &r.points {
-        // Vertical response of the point to vertical deck motion: what the dredge master feels.
-        let best = p
-            .magnitude
-            .iter()
-            .enumerate()
-            .filter_map(|(k, m)| m.map(|m| (k, m[2][2])))
-            .fold(None, |b: Option<(usize, f64)>, (k, v)| {
-                if b.is_none_or(|(_, bv)| v > bv) {
-                    Some((k, v))
-                } else {
-                    b
-                }
-            });
-        if let Some((k, v)) = best {
-            s.push_str(&format!(
-                " At `{}` the vertical response to heave peaks at {:.2} ({:.2} Hz).",
-                p.name, v, f[k]
-            ));
-        }
-    }
-    s
-}
-
-fn plots(r: &TransmissibilityResult) -> Vec<crate::report::Plot> {
-    let f = &r.frequencies_hz;
-    let x_scale = if f.iter().all(|x| *x > 0.0) {
-        Scale::Log
-    } else {
-        Scale::Linear
-    };
-    let diag = |series: &MatrixSeries, phase: bool| -> Vec<(f64, f64, String)> {
-        let src = if phase {
-            &series.phase_deg
-        } else {
-            &series.magnitude
-        };
-        let mut rows = Vec::with_capacity(6 * f.len());
-        for i in 0..6 {
-            for (k, m) in src.iter().enumerate() {
-                if let Some(m) = m {
-                    rows.push((f[k], m[i][i], DOF_NAMES[i].to_string()));
-                }
-            }
-        }
-        rows
-    };
-    let mut out = vec![
-        LineChart {
-            name: "transmissibility_diagonal",
-            title: "Transmissibility |H_ii| (base DOF → same cabin DOF)",
-            x_title: "frequency [Hz]",
-            y_title: "|H_ii| [-]",
-            x_scale,
-            y_scale: Scale::Log,
-        }
-        .build(diag(&r.transmissibility, false)),
-        LineChart {
-            name: "transmissibility_phase_diagonal",
-            title: "Transmissibility phase arg H_ii (lag negative)",
-            x_title: "frequency [Hz]",
-            y_title: "phase [deg]",
-            x_scale,
-            y_scale: Scale::Linear,
-        }
-        .build(diag(&r.transmissibility, true)),
-    ];
-    let mut comp = diag(&r.compliance, false);
-    comp.retain(|(_, _, s)| ["surge", "sway", "heave"].contains(&s.as_str()));
-    out.push(
-        LineChart {
-            name: "compliance_translational",
-            title: "Compliance |G_ii|, translations",
-            x_title: "frequency [Hz]",
-            y_title: "|G_ii| [m/N]",
-            x_scale,
-            y_scale: Scale::Log,
-        }
-        .build(comp),
-    );
-    if !r.points.is_empty() {
-        let mut rows = Vec::new();
-        for p in &r.points {
-            for axis in 0..3 {
-                for (k, m) in p.magnitude.iter().enumerate() {
-                    if let Some(m) = m {
-                        rows.push((
-                            f[k],
-                            m[axis][axis],
-                            format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis]),
-                        ));
-                    }
-                }
-            }
-        }
-        out.push(
-            LineChart {
-                name: "points_transmissibility",
-                title: "Named points: translation per unit base translation (same axis)",
-                x_title: "frequency [Hz]",
-                y_title: "|u / q_b| [-]",
-                x_scale,
-                y_scale: Scale::Log,
-            }
-            .build(rows),
-        );
-    }
-    out
 }

@@ -44,20 +44,49 @@ pub struct RangeSpec {
     pub spacing: Spacing,
 }
 
-/// Parses and expands a grid; `pointer` names the field (e.g. `/frequencies_hz`).
+/// A validated frequency grid [Hz]: 1 to [`MAX_POINTS`] finite frequencies ≥ 0, in the order
+/// given (a range ascends). Only [`FrequencyGrid::parse`] builds one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrequencyGrid(Vec<f64>);
+
+impl FrequencyGrid {
+    /// Parses and expands a grid; `pointer` names the field (e.g. `/frequencies_hz`).
+    pub fn parse(value: &serde_json::Value, pointer: &str) -> Result<FrequencyGrid, InputError> {
+        // Untagged enums lose serde's message; dispatch on the JSON shape so errors name the field.
+        let spec = match value {
+            serde_json::Value::Array(_) => GridSpec::List(from_value(value, pointer)?),
+            serde_json::Value::Object(_) => GridSpec::Range(from_value(value, pointer)?),
+            _ => {
+                return Err(InputError::new(
+                    pointer,
+                    "must be a list of frequencies in Hz or {start, stop, points, spacing}",
+                ))
+            }
+        };
+        expand(&spec, pointer).map(FrequencyGrid)
+    }
+
+    pub fn as_slice(&self) -> &[f64] {
+        &self.0
+    }
+
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Always false: a grid has at least one frequency.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    pub fn into_vec(self) -> Vec<f64> {
+        self.0
+    }
+}
+
+/// [`FrequencyGrid::parse`] as a plain vector, for callers that keep a `Vec<f64>`.
 pub fn parse(value: &serde_json::Value, pointer: &str) -> Result<Vec<f64>, InputError> {
-    // Untagged enums lose serde's message; dispatch on the JSON shape so errors name the field.
-    let spec = match value {
-        serde_json::Value::Array(_) => GridSpec::List(from_value(value, pointer)?),
-        serde_json::Value::Object(_) => GridSpec::Range(from_value(value, pointer)?),
-        _ => {
-            return Err(InputError::new(
-                pointer,
-                "must be a list of frequencies in Hz or {start, stop, points, spacing}",
-            ))
-        }
-    };
-    expand(&spec, pointer)
+    FrequencyGrid::parse(value, pointer).map(FrequencyGrid::into_vec)
 }
 
 /// Validates and expands a grid spec into frequencies [Hz].
@@ -76,8 +105,8 @@ pub fn expand(spec: &GridSpec, pointer: &str) -> Result<Vec<f64>, InputError> {
             }
             for (i, x) in f.iter().enumerate() {
                 let q = format!("{pointer}/{i}");
-                if errs.finite(&q, *x) && *x < 0.0 {
-                    errs.push(q, "frequency must be ≥ 0 Hz");
+                if errs.finite(&q, *x) {
+                    errs.rule(&q, *x >= 0.0, "frequency must be ≥ 0 Hz");
                 }
             }
             errs.into_result()?;
@@ -91,8 +120,8 @@ pub fn expand(spec: &GridSpec, pointer: &str) -> Result<Vec<f64>, InputError> {
             );
             let ok_s = errs.finite(&ps, r.start);
             let ok_e = errs.finite(&pe, r.stop);
-            if ok_s && r.start < 0.0 {
-                errs.push(&ps, "frequency must be ≥ 0 Hz");
+            if ok_s {
+                errs.rule(&ps, r.start >= 0.0, "frequency must be ≥ 0 Hz");
             }
             if ok_s && ok_e && r.stop < r.start {
                 errs.push(&pe, "stop must be ≥ start");

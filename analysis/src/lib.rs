@@ -4,7 +4,7 @@
 //! `input JSON -> Report` (see [`run`]), deterministic bit for bit, so reports can be cached
 //! by [`report::input_hash`] and tests can compare exact numbers.
 //!
-//! Conventions (DESIGN.md): SI units, unit in the field name; DOF order
+//! Conventions: SI units, unit in the field name; DOF order
 //! `[surge x, sway y, heave z, roll rx, pitch ry, yaw rz]` about the CoG in deck axes
 //! (x forward, y port, z up); harmonic convention `e^{+iΩt}` so a phase lag is negative.
 
@@ -14,6 +14,7 @@ pub mod dof;
 pub mod error;
 pub mod frf;
 pub mod grid;
+pub mod kind;
 pub mod kinds;
 pub mod modal;
 pub mod nonlinear;
@@ -21,12 +22,13 @@ pub mod nsm;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod stats;
 pub mod vessel;
 
 pub use control::{Control, NoControl};
 pub use error::{AnalysisError, FieldError, InputError};
-pub use report::{Plot, Report};
-pub use run::{run, validate, Kind};
+pub use plot::Plot;
+pub use run::{run, validate, Kind, KindResult, Report};
 
 /// Standard gravity [m/s²] (ISO 80000-3), used for all static deflections.
 pub const STANDARD_GRAVITY_M_PER_S2: f64 = 9.80665;

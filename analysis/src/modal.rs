@@ -1,4 +1,5 @@
-//! Modal analysis of the cabin on its mounts (DESIGN.md analysis 1, thesis §2.1.4 eq. 51–55).
+//! Modal analysis of the cabin on its mounts (thesis §2.1.4 eq. 51–55): the numbers only;
+//! the `modal` kind (input, summary, warnings, plots) is `kinds::modal`.
 //!
 //! `K φ = ω² M φ` is solved as a standard symmetric problem: with the Cholesky factor
 //! `M = L Lᵀ`, `A = L⁻¹ K L⁻ᵀ` is symmetric, `A ψ = ω² ψ`, and `φ = L⁻ᵀ ψ` is mass-normalised
@@ -10,9 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cabin::Cabin;
 use crate::dof::{Mat6, Vec6, DOF_NAMES};
-use crate::error::{from_value, InputError};
-use crate::plot;
-use crate::report::{min_max, Report};
+use crate::error::InputError;
 use crate::STANDARD_GRAVITY_M_PER_S2;
 
 /// Relative size below which an eigenvalue of `L⁻¹ K L⁻ᵀ` counts as zero (a mechanism).
@@ -282,129 +281,6 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
     })
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ModalInput {
-    cabin: serde_json::Value,
-}
-
-/// Parses `{"cabin": {...}}`.
-pub fn parse_input(input: &serde_json::Value) -> Result<Cabin, InputError> {
-    let i: ModalInput = from_value(input, "")?;
-    Cabin::from_json(&i.cabin, "/cabin")
-}
-
-/// The `modal` report: numbers, summary, warnings, plots.
-pub fn run_report(input: &serde_json::Value) -> Result<Report, InputError> {
-    let cabin = parse_input(input)?;
-    let result = analyse(&cabin)?;
-    let mut warnings = cabin.warnings.clone();
-    warnings.extend(modal_warnings(&result));
-    let summary = summary(&cabin, &result);
-    let plots = vec![
-        plot::modal_energy(&result.modes),
-        plot::modal_frequencies(&result.modes),
-    ];
-    Ok(Report {
-        kind: "modal".into(),
-        input_hash: String::new(),
-        summary,
-        result: serde_json::to_value(&result).expect("finite numbers serialise"),
-        plots,
-        warnings,
-    })
-}
-
-/// Share below which a mode is reported as coupled.
-const COUPLED_BELOW_PERCENT: f64 = 80.0;
-/// Engine builders' practice: static compressions under one machine may differ by ≤ 2 mm.
-pub(crate) const DEFLECTION_SPREAD_LIMIT_M: f64 = 0.002;
-
-fn modal_warnings(r: &ModalResult) -> Vec<String> {
-    let mut w = Vec::new();
-    for md in &r.modes {
-        let mut shares: Vec<(usize, f64)> = md
-            .kinetic_energy_percent
-            .iter()
-            .copied()
-            .enumerate()
-            .collect();
-        shares.sort_by(|a, b| b.1.total_cmp(&a.1));
-        if shares[0].1 < COUPLED_BELOW_PERCENT {
-            w.push(format!(
-                "mode {} ({:.2} Hz) is coupled: {:.0} % {}, {:.0} % {} of its kinetic energy — it is excited by, and responds in, both",
-                md.index, md.frequency_hz, shares[0].1, DOF_NAMES[shares[0].0], shares[1].1, DOF_NAMES[shares[1].0]
-            ));
-        }
-    }
-    for pair in r.modes.windows(2) {
-        if pair[1].frequency_hz - pair[0].frequency_hz < 0.01 * pair[1].frequency_hz {
-            w.push(format!(
-                "modes {} and {} are within 1 % ({:.3} and {:.3} Hz): their shapes are not unique, any combination is also a mode",
-                pair[0].index, pair[1].index, pair[0].frequency_hz, pair[1].frequency_hz
-            ));
-        }
-    }
-    for m in &r.mounts {
-        if m.static_load_n[2] < 0.0 {
-            w.push(format!(
-                "mount `{}` is in tension under the cabin's weight ({:.0} N): it must be able to hold down, or the layout changed",
-                m.name, m.static_load_n[2]
-            ));
-        }
-    }
-    if r.mounts.len() > 1 {
-        let (lo, hi) = min_max(r.mounts.iter().map(|m| m.static_deflection_m[2]));
-        if hi - lo > DEFLECTION_SPREAD_LIMIT_M {
-            w.push(format!(
-                "vertical static deflections differ by {:.1} mm across the mounts (engine builders' practice allows 2 mm): the cabin sits tilted or the mounts are loaded unevenly",
-                (hi - lo) * 1e3
-            ));
-        }
-    }
-    w
-}
-
-fn summary(cabin: &Cabin, r: &ModalResult) -> String {
-    let first = &r.modes[0];
-    let last = &r.modes[5];
-    let coupled: Vec<String> = r
-        .modes
-        .iter()
-        .filter(|m| {
-            m.kinetic_energy_percent.iter().cloned().fold(0.0, f64::max) < COUPLED_BELOW_PERCENT
-        })
-        .map(|m| m.index.to_string())
-        .collect();
-    let decoupling = if coupled.is_empty() {
-        "Every mode keeps at least 80 % of its kinetic energy in one DOF (well decoupled)."
-            .to_string()
-    } else {
-        format!(
-            "Modes {} are coupled (under 80 % of their kinetic energy in one DOF).",
-            coupled.join(", ")
-        )
-    };
-    let list: Vec<String> = r
-        .modes
-        .iter()
-        .map(|m| format!("{} {:.2} Hz", m.dominant_dof, m.frequency_hz))
-        .collect();
-    let (lo, hi) = min_max(r.mounts.iter().map(|m| m.static_deflection_m[2]));
-    format!(
-        "{}{:.0} kg on {} mounts: six rigid-body modes from {:.2} Hz ({}, {:.0} cpm) to {:.2} Hz ({}, {:.0} cpm) — {}. {} Under gravity the mounts deflect {:.1}–{:.1} mm vertically.",
-        cabin.name.as_ref().map(|n| format!("{n}: ")).unwrap_or_default(),
-        cabin.mass_kg,
-        cabin.mounts.len(),
-        first.frequency_hz,
-        first.dominant_dof,
-        first.frequency_cpm,
-        last.frequency_hz,
-        last.dominant_dof,
-        last.frequency_cpm,
-        list.join(", "),
-        decoupling,
-        lo * 1e3,
-        hi * 1e3
-    )
-}
+/// Engine builders' practice: static compressions under one machine may differ by ≤ 2 mm
+/// (the modal report warns above it; NSM sizing of a cabin too).
+pub const DEFLECTION_SPREAD_LIMIT_M: f64 = 0.002;

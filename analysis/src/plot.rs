@@ -1,10 +1,10 @@
 //! Vega-Lite v5 plot builders. Each plot carries its data inline, so any Vega renderer
 //! (the web UI, a notebook, the Vega editor) shows it unchanged.
+//!
+//! A leaf: generic builders only; the kind-specific charts live with their kind in `kinds/`.
 
 use serde_json::{json, Value};
 
-use crate::dof::DOF_NAMES;
-use crate::modal::Mode;
 use serde::{Deserialize, Serialize};
 
 pub const VEGA_LITE_SCHEMA: &str = "https://vega.github.io/schema/vega-lite/v5.json";
@@ -68,70 +68,6 @@ impl LineChart<'_> {
                 }
             }),
         }
-    }
-}
-
-fn mode_label(m: &Mode) -> String {
-    format!(
-        "{} · {} · {:.2} Hz",
-        m.index, m.dominant_dof, m.frequency_hz
-    )
-}
-
-/// Stacked bars: kinetic-energy distribution of each mode (the decoupling measure).
-pub fn modal_energy(modes: &[Mode]) -> Plot {
-    let mut values = Vec::with_capacity(36);
-    for m in modes {
-        for (j, name) in DOF_NAMES.iter().enumerate() {
-            values.push(json!({
-                "mode": mode_label(m), "index": m.index, "dof": name,
-                "kinetic_energy_percent": m.kinetic_energy_percent[j]
-            }));
-        }
-    }
-    Plot {
-        name: "modal_kinetic_energy".into(),
-        title: "Kinetic-energy distribution per mode".into(),
-        spec: json!({
-            "$schema": VEGA_LITE_SCHEMA,
-            "title": "Kinetic-energy distribution per mode",
-            "width": 480, "height": 300,
-            "data": {"values": values},
-            "mark": {"type": "bar", "tooltip": true},
-            "encoding": {
-                "x": {"field": "mode", "type": "ordinal", "sort": {"field": "index"}, "title": "mode"},
-                "y": {"field": "kinetic_energy_percent", "type": "quantitative", "stack": "zero",
-                      "title": "kinetic energy [%]", "scale": {"domain": [0, 100]}},
-                "color": {"field": "dof", "type": "nominal", "sort": DOF_NAMES, "title": "DOF"}
-            }
-        }),
-    }
-}
-
-/// Natural frequencies (Hz, with cycles per minute in the tooltip).
-pub fn modal_frequencies(modes: &[Mode]) -> Plot {
-    let values: Vec<Value> = modes
-        .iter()
-        .map(|m| {
-            json!({"mode": mode_label(m), "index": m.index, "dominant_dof": m.dominant_dof,
-                   "frequency_hz": m.frequency_hz, "frequency_cpm": m.frequency_cpm})
-        })
-        .collect();
-    Plot {
-        name: "modal_frequencies".into(),
-        title: "Natural frequencies".into(),
-        spec: json!({
-            "$schema": VEGA_LITE_SCHEMA,
-            "title": "Natural frequencies",
-            "width": 480, "height": 300,
-            "data": {"values": values},
-            "mark": {"type": "bar", "tooltip": true},
-            "encoding": {
-                "x": {"field": "mode", "type": "ordinal", "sort": {"field": "index"}, "title": "mode"},
-                "y": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]"},
-                "color": {"field": "dominant_dof", "type": "nominal", "sort": DOF_NAMES, "title": "dominant DOF"}
-            }
-        }),
     }
 }
 

@@ -1,50 +1,24 @@
-//! The report every analysis returns: `{kind, input_hash, summary, result, plots, warnings}`.
+//! The report's input hash and the canonical JSON it is computed over. The typed report
+//! itself is [`crate::run::Report`], assembled in one place by `run`.
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 pub use crate::plot::Plot;
 
-/// A finished analysis (DESIGN.md, "The service").
+/// Temporary: the untyped report the not yet converted `nonlinear_transmissibility` kind still
+/// builds (`nonlinear::run_report`). `run` turns it into a [`crate::run::Report`]; this goes
+/// once that kind implements [`crate::kinds::AnalysisKind`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Report {
-    /// Analysis kind, e.g. `modal`.
+    /// Ignored: `run` sets the kind.
     pub kind: String,
-    /// SHA-256 (hex) of the kind and the canonical JSON of the input: equal inputs, equal hash.
+    /// Ignored: `run` sets the hash.
     pub input_hash: String,
-    /// One paragraph an engineer reads first.
     pub summary: String,
-    /// The kind's numbers: `ModalResult`, `TransmissibilityResult`, `NsmSizingResult` or
-    /// `NonlinearResult` according to `kind`.
-    #[cfg_attr(feature = "openapi", schema(value_type = AnyResult))]
     pub result: serde_json::Value,
-    /// Vega-Lite v5 specifications with their data inline.
     pub plots: Vec<Plot>,
-    /// What the numbers depend on: non-convergence, extrapolated mount data, coupling…
     pub warnings: Vec<String>,
-}
-
-/// The result of any kind, for the OpenAPI document: `kind` says which one it is.
-#[cfg(feature = "openapi")]
-#[derive(utoipa::ToSchema, Serialize)]
-#[allow(dead_code, clippy::large_enum_variant)] // schema only: reports carry the result as JSON
-#[serde(untagged)]
-pub enum AnyResult {
-    Modal(crate::modal::ModalResult),
-    Transmissibility(crate::frf::TransmissibilityResult),
-    NsmSizing(crate::nsm::job::NsmSizingResult),
-    Nonlinear(crate::nonlinear::job::NonlinearResult),
-}
-
-/// Smallest and largest of `values` (`(∞, −∞)` when empty): the ranges quoted in summaries
-/// and spread warnings.
-pub(crate) fn min_max(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
-    values
-        .into_iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-            (lo.min(x), hi.max(x))
-        })
 }
 
 /// Input hash: SHA-256 over `kind`, a newline and the canonical JSON of `input` (object keys

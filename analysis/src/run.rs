@@ -1,70 +1,34 @@
 //! One entry point for every analysis kind: `run(kind, input, control) -> Report`.
 //! The CLI (`deckvib-worker analyze`) and the job queue both call exactly this.
+//!
+//! Every kind is registered once in the `registry!` invocation below; that one line gives its
+//! `validate` and `run` arms and its [`KindResult`] variant.
 
-use crate::{AnalysisError, Control, InputError, Report};
+use serde::Serialize;
+use serde_json::Value;
 
-/// Analysis kinds of DESIGN.md. `response` and `approval_check` are named so that clients see
-/// the whole vocabulary, but [`Kind::is_available`] is false until they are built.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+use crate::kinds::{self, AnalysisKind, Presentation};
+use crate::plot::Plot;
+use crate::{AnalysisError, Control, InputError};
+
+pub use crate::kind::Kind;
+
+/// A finished analysis: what the queue stores and `GET /jobs/{id}/report` returns.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-#[serde(rename_all = "snake_case")]
-pub enum Kind {
-    Modal,
-    Transmissibility,
-    NonlinearTransmissibility,
-    NsmSizing,
-    Response,
-    ApprovalCheck,
-}
-
-impl Kind {
-    pub const ALL: [Kind; 6] = [
-        Kind::Modal,
-        Kind::Transmissibility,
-        Kind::NonlinearTransmissibility,
-        Kind::NsmSizing,
-        Kind::Response,
-        Kind::ApprovalCheck,
-    ];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Kind::Modal => "modal",
-            Kind::Transmissibility => "transmissibility",
-            Kind::NonlinearTransmissibility => "nonlinear_transmissibility",
-            Kind::NsmSizing => "nsm_sizing",
-            Kind::Response => "response",
-            Kind::ApprovalCheck => "approval_check",
-        }
-    }
-
-    /// Parses a kind name; the error names the accepted values.
-    pub fn parse(s: &str) -> Result<Kind, InputError> {
-        Kind::ALL
-            .iter()
-            .copied()
-            .find(|k| k.as_str() == s)
-            .ok_or_else(|| {
-                InputError::new(
-                    "/kind",
-                    format!(
-                        "unknown analysis kind `{s}`; expected one of: {}",
-                        Kind::ALL.map(|k| k.as_str()).join(", ")
-                    ),
-                )
-            })
-    }
-
-    /// Whether this build can run the kind.
-    pub fn is_available(self) -> bool {
-        matches!(
-            self,
-            Kind::Modal
-                | Kind::Transmissibility
-                | Kind::NsmSizing
-                | Kind::NonlinearTransmissibility
-        )
-    }
+pub struct Report {
+    /// Analysis kind, e.g. `modal`.
+    pub kind: Kind,
+    /// SHA-256 (hex) of the kind and the canonical JSON of the input: equal inputs, equal hash.
+    pub input_hash: String,
+    /// One paragraph an engineer reads first.
+    pub summary: String,
+    /// The kind's numbers; which ones `kind` says.
+    pub result: KindResult,
+    /// Vega-Lite v5 specifications with their data inline.
+    pub plots: Vec<Plot>,
+    /// What the numbers depend on: non-convergence, extrapolated mount data, coupling…
+    pub warnings: Vec<String>,
 }
 
 /// The error for a kind this build names but cannot run ([`Kind::is_available`] is false).
@@ -78,33 +42,136 @@ fn unavailable(kind: Kind) -> InputError {
     )
 }
 
-/// Checks `input` for `kind` without computing anything (parse only): what the service calls
-/// before it stores a job, so bad input is a 4xx and nothing is written.
-pub fn validate(kind: Kind, input: &serde_json::Value) -> Result<(), InputError> {
-    match kind {
-        Kind::Modal => crate::modal::parse_input(input).map(|_| ()),
-        Kind::Transmissibility => crate::frf::parse_input(input).map(|_| ()),
-        Kind::NsmSizing => crate::nsm::validate(input),
-        Kind::NonlinearTransmissibility => crate::nonlinear::validate(input),
-        Kind::Response | Kind::ApprovalCheck => Err(unavailable(kind)),
+/// The one place a report gets its `kind` and `input_hash`.
+fn assemble(kind: Kind, input: &Value, p: Presentation, result: KindResult) -> Report {
+    Report {
+        kind,
+        input_hash: crate::report::input_hash(kind.as_str(), input),
+        summary: p.summary,
+        result,
+        plots: p.plots,
+        warnings: p.warnings,
     }
 }
 
-/// Runs one analysis. Pure: the same `(kind, input)` gives the same report, bit for bit.
-pub fn run(
-    kind: Kind,
-    input: &serde_json::Value,
+/// Parse, compute, present: every trait kind runs through here.
+fn run_kind<K: AnalysisKind>(
+    input: &Value,
     ctl: &dyn Control,
+    wrap: impl FnOnce(K::Output) -> KindResult,
 ) -> Result<Report, AnalysisError> {
-    let hash = crate::report::input_hash(kind.as_str(), input);
-    let mut report = match kind {
-        Kind::Modal => crate::modal::run_report(input)?,
-        Kind::Transmissibility => crate::frf::run_report(input, ctl)?,
-        Kind::NsmSizing => crate::nsm::run_report(input, ctl)?,
-        Kind::NonlinearTransmissibility => crate::nonlinear::run_report(input, ctl)?,
-        Kind::Response | Kind::ApprovalCheck => return Err(unavailable(kind).into()),
+    let parsed = K::parse(input)?;
+    let output = K::compute(&parsed, ctl)?;
+    let presentation = K::present(&parsed, &output);
+    Ok(assemble(K::KIND, input, presentation, wrap(output)))
+}
+
+/// `Kind => Variant(KindType, ResultType)` per trait kind; the report's `result` is
+/// `ResultType`, built from the kind's `Output` by `From` (identity for most kinds).
+/// After the `;`, `legacy` lines register a kind that does not implement [`AnalysisKind`] yet through its
+/// module's own `validate` and `run_report`.
+macro_rules! registry {
+    (
+        $( $kind:ident => $variant:ident($k:ty, $out:ty), )*
+        ;
+        $( legacy $lkind:ident => $lvariant:ident($lout:ty) {
+            validate: $lvalidate:path, run: $lrun:path $(,)?
+        }, )*
+    ) => {
+        /// The `result` of a [`Report`], one variant per kind. Serialised untagged: the JSON is
+        /// the kind's result itself, and the report's `kind` says which one it is.
+        #[derive(Debug, Clone, PartialEq, Serialize)]
+        #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+        #[serde(untagged)]
+        #[allow(clippy::large_enum_variant)] // one per report, moved once
+        pub enum KindResult {
+            $( $variant($out), )*
+            $( $lvariant($lout), )*
+        }
+
+        /// Checks `input` for `kind` without computing anything (the kind's `parse` only):
+        /// what the service calls before it stores a job, so bad input is a 4xx and nothing
+        /// is written.
+        pub fn validate(kind: Kind, input: &Value) -> Result<(), InputError> {
+            match kind {
+                $( Kind::$kind => <$k as AnalysisKind>::parse(input).map(|_| ()), )*
+                $( Kind::$lkind => $lvalidate(input), )*
+                #[allow(unreachable_patterns)]
+                _ => Err(unavailable(kind)),
+            }
+        }
+
+        /// Runs one analysis. Pure: the same `(kind, input)` gives the same report, bit for
+        /// bit.
+        pub fn run(kind: Kind, input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
+            match kind {
+                $( Kind::$kind => run_kind::<$k>(input, ctl, |o| KindResult::$variant(o.into())), )*
+                $( Kind::$lkind => {
+                    let r = $lrun(input, ctl)?;
+                    let p = Presentation { summary: r.summary, plots: r.plots, warnings: r.warnings };
+                    Ok(assemble(Kind::$lkind, input, p, KindResult::$lvariant(r.result.into())))
+                } )*
+                #[allow(unreachable_patterns)]
+                _ => Err(unavailable(kind).into()),
+            }
+        }
     };
-    report.kind = kind.as_str().to_string();
-    report.input_hash = hash;
-    Ok(report)
+}
+
+registry! {
+    Modal => Modal(kinds::modal::ModalKind, crate::modal::ModalResult),
+    Transmissibility => Transmissibility(
+        kinds::transmissibility::TransmissibilityKind,
+        crate::frf::TransmissibilityResult
+    ),
+    NsmSizing => NsmSizing(kinds::nsm_sizing::NsmSizingKind, kinds::nsm_sizing::NsmSizingResult),
+    ;
+    // Temporary, until `nonlinear_transmissibility` implements `AnalysisKind`: its untyped
+    // report is taken apart here.
+    legacy NonlinearTransmissibility => Nonlinear(NonlinearJson) {
+        validate: crate::nonlinear::validate,
+        run: crate::nonlinear::run_report,
+    },
+}
+
+/// Temporary (with the `legacy` registration): the nonlinear result as the JSON its untyped
+/// report holds, shown in the OpenAPI document as `NonlinearResult`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct NonlinearJson(pub Value);
+
+impl From<Value> for NonlinearJson {
+    fn from(v: Value) -> Self {
+        NonlinearJson(v)
+    }
+}
+
+#[cfg(feature = "openapi")]
+impl utoipa::PartialSchema for NonlinearJson {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        <crate::nonlinear::job::NonlinearResult as utoipa::PartialSchema>::schema()
+    }
+}
+
+#[cfg(feature = "openapi")]
+impl utoipa::ToSchema for NonlinearJson {
+    fn name() -> std::borrow::Cow<'static, str> {
+        <crate::nonlinear::job::NonlinearResult as utoipa::ToSchema>::name()
+    }
+
+    fn schemas(
+        schemas: &mut Vec<(
+            String,
+            utoipa::openapi::RefOr<utoipa::openapi::schema::Schema>,
+        )>,
+    ) {
+        <crate::nonlinear::job::NonlinearResult as utoipa::ToSchema>::schemas(schemas)
+    }
+}
+
+impl KindResult {
+    /// The result as the report's JSON shows it.
+    pub fn to_value(&self) -> Value {
+        serde_json::to_value(self).expect("finite numbers serialise")
+    }
 }

@@ -468,10 +468,10 @@ fn statics_balance_force_and_moment() {
     let w = 5000.0 * G;
     let mut f = Vector3::zeros();
     let mut mo = Vector3::zeros();
-    for (mt, spec) in r.mounts.iter().zip(&c.mounts) {
+    for (mt, spec) in r.mounts.iter().zip(c.mounts()) {
         let load = Vector3::from(mt.static_load_n);
         f += load;
-        mo += (spec.position_m - c.cog_m).cross(&load);
+        mo += (spec.position_m - c.cog_m()).cross(&load);
     }
     assert!((f.z - w).abs() < 1e-9 * w && f.x.abs() < 1e-9 * w && f.y.abs() < 1e-9 * w);
     assert!(mo.norm() < 1e-9 * w, "moment {mo}");
@@ -555,7 +555,7 @@ fn mount_damping_ratio_definition() {
     let c = cabin(&v);
     assert!(
         rel(
-            c.mounts[0].damping_n_s_per_m[2],
+            c.mounts()[0].damping_n_s_per_m[2],
             2.0 * 0.05 * (kz * m / 4.0).sqrt()
         ) < 1e-15
     );
@@ -586,10 +586,10 @@ fn frequency_dependent_mounts() {
     let c = cabin(&v);
     let sys = LinearSystem::new(&c).unwrap();
     let fm = (2.0_f64 * 20.0).sqrt();
-    let (k, eta, extra) = c.mounts[0].stiffness_at(fm);
+    let (k, eta, extra) = c.mounts()[0].stiffness_at(fm);
     assert!(rel(k[2], 0.5 * (k1 + k2)) < 1e-12 && rel(eta[2], 0.5 * (e1 + e2)) < 1e-12 && !extra);
     for f in [2.0, 3.3, fm, 11.0, 20.0] {
-        let (k, eta, _) = c.mounts[0].stiffness_at(f);
+        let (k, eta, _) = c.mounts()[0].stiffness_at(f);
         let kt = 4.0 * k[2];
         let wn = (kt / m).sqrt();
         let r = 2.0 * PI * f / wn;
@@ -646,13 +646,13 @@ fn point_response_is_rigid_at_zero_frequency() {
     let input = json!({"cabin": four_mount_cabin(4000.0, [3.0, 2.5, 2.4], 1.2, 1.0, -0.9, [3e5, 2e5, 1e6], json!({"damping_ratio": 0.05})),
                        "frequencies_hz": [0.0, 1.0, 10.0]});
     let rep = analysis::run(Kind::Transmissibility, &input, &NoControl).unwrap();
-    let chair = &rep.result["points"][0];
+    let chair = &rep.result.to_value()["points"][0];
     assert_eq!(chair["name"], "chair");
-    let r = c.points[0].position_m - c.cog_m;
+    let r = c.points()[0].position_m - c.cog_m();
     for j in 0..6 {
         let mut e = [0.0; 6];
         e[j] = 1.0;
-        let u = c.points[0].transform * nalgebra::SVector::<f64, 6>::from(e);
+        let u = c.points()[0].transform * nalgebra::SVector::<f64, 6>::from(e);
         for axis in 0..3 {
             let mag = chair["magnitude"][0][axis][j].as_f64().unwrap();
             assert!((mag - u[axis].abs()).abs() < 1e-12, "axis {axis} base {j}");
@@ -783,9 +783,10 @@ fn report_contract_and_determinism() {
         serde_json::to_string(&a).unwrap(),
         serde_json::to_string(&b).unwrap()
     );
-    assert_eq!(a.kind, "modal");
+    assert_eq!(a.kind.as_str(), "modal");
     assert_eq!(a.input_hash.len(), 64);
-    let modes = a.result["modes"].as_array().unwrap();
+    let a_result = a.result.to_value();
+    let modes = a_result["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 6);
     for (i, md) in modes.iter().enumerate() {
         assert_eq!(md["index"], i + 1);
@@ -800,7 +801,7 @@ fn report_contract_and_determinism() {
         assert!(md["frequency_cpm"].as_f64().unwrap() > 0.0);
         assert!(analysis::dof::DOF_NAMES.contains(&md["dominant_dof"].as_str().unwrap()));
     }
-    let mounts = a.result["mounts"].as_array().unwrap();
+    let mounts = a_result["mounts"].as_array().unwrap();
     assert_eq!(mounts.len(), 4);
     assert_eq!(mounts[0]["static_load_n"].as_array().unwrap().len(), 3);
     assert!(!a.summary.is_empty() && a.plots.len() >= 2);
@@ -811,7 +812,7 @@ fn report_contract_and_determinism() {
 
     let input = json!({"cabin": input["cabin"], "frequencies_hz": {"start": 0.5, "stop": 50.0, "points": 7}});
     let t = analysis::run(Kind::Transmissibility, &input, &NoControl).unwrap();
-    let r = &t.result;
+    let r = &t.result.to_value();
     assert_eq!(r["frequencies_hz"].as_array().unwrap().len(), 7);
     for key in ["transmissibility", "compliance"] {
         for part in ["magnitude", "phase_deg"] {
@@ -844,14 +845,15 @@ fn undamped_resonance_is_reported_not_nan() {
     let rep = analysis::run(Kind::Transmissibility, &input, &NoControl).unwrap();
     let text = serde_json::to_string(&rep).unwrap();
     assert!(!text.contains("NaN") && !text.contains("inf"));
-    let singular = rep.result["singular_frequencies_hz"].as_array().unwrap();
+    let rep_result = rep.result.to_value();
+    let singular = rep_result["singular_frequencies_hz"].as_array().unwrap();
     // Exactly singular or so ill-conditioned it overflows: either way reported, not printed.
     if !singular.is_empty() {
-        assert!(rep.result["transmissibility"]["magnitude"][1].is_null());
+        assert!(rep.result.to_value()["transmissibility"]["magnitude"][1].is_null());
         assert!(rep.warnings.iter().any(|w| w.contains("singular")));
     } else {
         assert!(
-            rep.result["transmissibility"]["magnitude"][1][2][2]
+            rep.result.to_value()["transmissibility"]["magnitude"][1][2][2]
                 .as_f64()
                 .unwrap()
                 > 1e6
@@ -926,7 +928,7 @@ fn nsm_mount_uses_k0_dynamically_and_k1_statically() {
         [3e4, 3e4, 0.0],
         json!({"nsm": nsm}),
     ));
-    assert!(rel(c.mounts[0].nsm.unwrap().stiffness_at_zero_n_per_m(), k_req) < 1e-12);
+    assert!(rel(c.mounts()[0].nsm.unwrap().stiffness_at_zero_n_per_m(), k_req) < 1e-12);
     let r = modal::analyse(&c).unwrap();
     let heave = r
         .modes

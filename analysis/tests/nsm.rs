@@ -32,7 +32,7 @@ fn all_finite(v: &Value) -> bool {
 #[test]
 fn thesis_prototype_1_51_hz_to_1_0_hz() {
     let r = run(Kind::NsmSizing, &prototype_input(), &NoControl).unwrap();
-    let s = &r.result;
+    let s = &r.result.to_value();
     let f1 = s["main_spring_frequency_hz"].as_f64().unwrap();
     assert!((f1 - 1.51).abs() < 0.005, "{f1}");
     assert!((f1 - (90.0f64).sqrt() / TAU).abs() < 1e-12);
@@ -75,7 +75,7 @@ fn thesis_prototype_1_51_hz_to_1_0_hz() {
     ] {
         assert!(s[f].is_number(), "result field {f}");
     }
-    assert!(all_finite(&r.result));
+    assert!(all_finite(&r.result.to_value()));
     assert_eq!(r.plots.len(), 2);
     assert_eq!(
         r.plots[0].spec["$schema"],
@@ -122,7 +122,7 @@ fn force_laws_and_curves() {
     }
     let r = run(Kind::NsmSizing, &prototype_input(), &NoControl).unwrap();
     let mech: SpringPreloadedNsm = {
-        let p = &r.result["nsm"];
+        let p = &r.result.to_value()["nsm"];
         SpringPreloadedNsm {
             main_stiffness_n_per_m: p["main_stiffness_n_per_m"].as_f64().unwrap(),
             secondary_stiffness_n_per_m: p["secondary_stiffness_n_per_m"].as_f64().unwrap(),
@@ -130,7 +130,8 @@ fn force_laws_and_curves() {
             preload_compression_m: p["preload_compression_m"].as_f64().unwrap(),
         }
     };
-    let curve = r.result["curve"].as_array().unwrap();
+    let r_result = r.result.to_value();
+    let curve = r_result["curve"].as_array().unwrap();
     assert_eq!(curve.len(), sizing::CURVE_SAMPLES);
     for c in curve {
         let z = c["deflection_m"].as_f64().unwrap();
@@ -150,7 +151,7 @@ fn force_laws_and_curves() {
 #[test]
 fn linear_range_doubling_and_free_length() {
     let r = run(Kind::NsmSizing, &prototype_input(), &NoControl).unwrap();
-    let s = &r.result;
+    let s = &r.result.to_value();
     let n = SpringPreloadedNsm {
         main_stiffness_n_per_m: 450.0,
         secondary_stiffness_n_per_m: 2000.0,
@@ -177,7 +178,7 @@ fn linear_range_doubling_and_free_length() {
 #[test]
 fn payload_sensitivity() {
     let r = run(Kind::NsmSizing, &prototype_input(), &NoControl).unwrap();
-    let s = &r.result;
+    let s = &r.result.to_value();
     let n = SpringPreloadedNsm {
         main_stiffness_n_per_m: 450.0,
         secondary_stiffness_n_per_m: 2000.0,
@@ -218,7 +219,8 @@ fn cabin_sizing_round_trips_into_the_modal_analysis() {
     let input = json!({"cabin": cabin, "target_frequency_hz": 1.0, "allowable_static_deflection_m": 0.02,
                        "secondary_stiffness_n_per_m": 2.0e6, "stroke_m": 0.05});
     let r = run(Kind::NsmSizing, &input, &NoControl).unwrap();
-    let mounts = r.result["mounts"].as_array().unwrap();
+    let r_result = r.result.to_value();
+    let mounts = r_result["mounts"].as_array().unwrap();
     assert_eq!(mounts.len(), 4);
     let loads: Vec<f64> = mounts
         .iter()
@@ -267,7 +269,8 @@ fn cabin_sizing_round_trips_into_the_modal_analysis() {
         r1.warnings
     );
     let modal = run(Kind::Modal, &json!({"cabin": with_nsm}), &NoControl).unwrap();
-    let heave = modal.result["modes"]
+    let modal_result = modal.result.to_value();
+    let heave = modal_result["modes"]
         .as_array()
         .unwrap()
         .iter()
@@ -283,7 +286,7 @@ fn cabin_sizing_round_trips_into_the_modal_analysis() {
         (heave["frequency_hz"].as_f64().unwrap() - 1.0).abs() < 1e-9,
         "{heave}"
     );
-    for m in modal.result["mounts"].as_array().unwrap() {
+    for m in modal_result["mounts"].as_array().unwrap() {
         let d = m["static_deflection_m"][2].as_f64().unwrap();
         assert!(
             (d - 0.02).abs() < 1e-9,
@@ -300,7 +303,7 @@ fn evaluation_warnings_snap_through_and_singular_stroke() {
     let input = json!({"mass_kg": 5.0, "main_stiffness_n_per_m": 450.0, "bar_length_m": 0.1,
                        "secondary_stiffness_n_per_m": 2000.0, "preload_compression_m": 0.02, "stroke_m": 0.12});
     let r = run(Kind::NsmSizing, &input, &NoControl).unwrap();
-    let s = &r.result;
+    let s = &r.result.to_value();
     assert!(s["stiffness_at_zero_n_per_m"].as_f64().unwrap() < 0.0);
     assert!(s["isolation_frequency_hz"].is_null() && s["target_frequency_hz"].is_null());
     assert!(s["positive_stiffness_deflection_m"].as_f64().unwrap() > 0.0);
@@ -326,7 +329,7 @@ fn evaluation_warnings_snap_through_and_singular_stroke() {
         .map(|c| c["deflection_m"].as_f64().unwrap().abs())
         .fold(0.0, f64::max);
     assert!(zmax < 0.1);
-    assert!(all_finite(&r.result));
+    assert!(all_finite(&r.result.to_value()));
 }
 
 /// A soft secondary spring that would need Ls ≥ L is "a preload the secondary spring cannot
@@ -350,8 +353,8 @@ fn preload_the_secondary_spring_cannot_give() {
         r.warnings
     );
     assert!(r.warnings.iter().any(|w| w.contains("softens")));
-    assert!(r.result["free_length_deflection_m"].is_null());
-    assert!(r.result["cubic_stiffness_n_per_m3"].as_f64().unwrap() < 0.0);
+    assert!(r.result.to_value()["free_length_deflection_m"].is_null());
+    assert!(r.result.to_value()["cubic_stiffness_n_per_m3"].as_f64().unwrap() < 0.0);
 }
 
 /// The shortest bar for a |z|/L limit is stroke / limit; the constant-preload variant sizes
@@ -380,9 +383,9 @@ fn derived_bar_length_and_constant_preload_variant() {
         &NoControl,
     )
     .unwrap();
-    assert!((r.result["bar_length_m"].as_f64().unwrap() - 0.1).abs() < 1e-15);
-    assert_eq!(r.result["variant"], "constant_preload");
-    assert!(r.result["preload_compression_m"].is_null());
+    assert!((r.result.to_value()["bar_length_m"].as_f64().unwrap() - 0.1).abs() < 1e-15);
+    assert_eq!(r.result.to_value()["variant"], "constant_preload");
+    assert!(r.result.to_value()["preload_compression_m"].is_null());
 }
 
 #[test]

@@ -8,6 +8,10 @@
 //! Module graph: `kinds` may import the numerics modules (`cabin`, `modal`, `frf`, `nsm`,
 //! `nonlinear`, …) and `plot`; the numerics modules never import `kinds`, `plot` or `report`.
 
+pub mod modal;
+pub mod nsm_sizing;
+pub mod transmissibility;
+
 use serde::Serialize;
 
 use crate::plot::Plot;

@@ -1,6 +1,6 @@
-//! Negative stiffness mechanism (thesis §4.1, DESIGN.md analysis 3): the rigid-bar mechanism
-//! beside the load-bearing main spring k1, its force and stiffness laws, its sizing (§4.1.3)
-//! and the `nsm_sizing` job.
+//! Negative stiffness mechanism (thesis §4.1): the rigid-bar mechanism beside the
+//! load-bearing main spring k1, its force and stiffness laws and its sizing (§4.1.3). The
+//! `nsm_sizing` kind is `kinds::nsm_sizing`.
 //!
 //! Geometry (thesis fig. 4-4, 4-8): two rigid bars of length L meet at a central hinge on the
 //! payload; each outer end is pushed inward by a horizontal preload. At a vertical deflection z
@@ -11,10 +11,7 @@
 //! The laws are singular at |z| = L (θ = 90°) and undefined beyond: every evaluation returns
 //! `None` outside |z| < L, never NaN.
 
-pub mod job;
 pub mod sizing;
-
-pub use job::{run_report, validate};
 
 use crate::nonlinear::model::Restoring;
 

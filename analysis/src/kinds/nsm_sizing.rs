@@ -1,4 +1,5 @@
-//! The `nsm_sizing` job: input parsing, per-isolator or per-mount sizing, the report.
+//! The `nsm_sizing` kind: input parsing, per-isolator or per-mount sizing, summary and the
+//! force/stiffness charts. The mechanism laws and the sizing are `crate::nsm`'s.
 //!
 //! Input (one isolator):
 //! `{mass_kg, target_frequency_hz, main_stiffness_n_per_m | allowable_static_deflection_m,
@@ -11,13 +12,19 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::sizing::{self, BarLength, MainSpring, NsmSizing, SizingRequest, Variant};
-use super::{ConstantPreloadNsm, Mechanism, SpringPreloadedNsm};
+use super::{AnalysisKind, Presentation};
 use crate::cabin::Cabin;
 use crate::error::{from_value, Errors, InputError};
-use crate::plot::VEGA_LITE_SCHEMA;
-use crate::report::{Plot, Report};
-use crate::{AnalysisError, Control, STANDARD_GRAVITY_M_PER_S2};
+use crate::modal::{self, ModalTrouble, DEFLECTION_SPREAD_LIMIT_M};
+use crate::nsm::sizing::{self, BarLength, MainSpring, NsmSizing, SizingRequest, Variant};
+use crate::nsm::{ConstantPreloadNsm, Mechanism, SpringPreloadedNsm};
+use crate::plot::{Plot, VEGA_LITE_SCHEMA};
+use crate::stats::min_max;
+use crate::{AnalysisError, Control, Kind, STANDARD_GRAVITY_M_PER_S2};
+
+/// The `nsm_sizing` analysis kind.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NsmSizingKind;
 
 /// Input of the `nsm_sizing` kind (schema; the job parses it field by field so errors carry
 /// the exact JSON pointer). Give `mass_kg` (one isolator) or `cabin` (every mount sized for
@@ -63,7 +70,11 @@ pub struct NsmSizingInput {
     pub variant: Variant,
 }
 
-/// What the job does, once parsed.
+/// A validated `nsm_sizing` input: only [`NsmSizingKind::parse`] builds one.
+#[derive(Debug, Clone)]
+pub struct NsmSizingPlan(Task);
+
+/// What the kind does, once parsed.
 #[derive(Debug, Clone)]
 enum Task {
     /// Size one isolator.
@@ -81,15 +92,6 @@ enum Task {
     },
 }
 
-fn positive(errs: &mut Errors, field: &str, v: Option<f64>) {
-    if let Some(x) = v {
-        let p = format!("/{field}");
-        if errs.finite(&p, x) && x <= 0.0 {
-            errs.push(p, "must be > 0");
-        }
-    }
-}
-
 fn parse(input: &Value) -> Result<Task, InputError> {
     let i: NsmSizingInput = from_value(input, "")?;
     let mut errs = Errors::default();
@@ -105,23 +107,23 @@ fn parse(input: &Value) -> Result<Task, InputError> {
         ("secondary_stiffness_n_per_m", i.secondary_stiffness_n_per_m),
         ("stroke_m", Some(i.stroke_m)),
     ] {
-        positive(&mut errs, name, v);
+        if let Some(x) = v {
+            errs.positive(&format!("/{name}"), x);
+        }
     }
     for (name, v) in [
         ("preload_compression_m", i.preload_compression_m),
         ("preload_n", i.preload_n),
     ] {
         if let Some(x) = v {
-            let p = format!("/{name}");
-            if errs.finite(&p, x) && x < 0.0 {
-                errs.push(p, "must be ≥ 0");
-            }
+            errs.non_negative(&format!("/{name}"), x);
         }
     }
     if let Some(r) = i.max_deflection_ratio {
-        if errs.finite("/max_deflection_ratio", r) && !(r > 0.0 && r < 1.0) {
-            errs.push(
+        if errs.finite("/max_deflection_ratio", r) {
+            errs.rule(
                 "/max_deflection_ratio",
+                r > 0.0 && r < 1.0,
                 "|z|/L limit must be in (0, 1): the mechanism is singular at |z| = L",
             );
         }
@@ -270,15 +272,6 @@ fn parse(input: &Value) -> Result<Task, InputError> {
     })
 }
 
-/// Checks an `nsm_sizing` input without computing the report (parse only; for a cabin the
-/// statics are solved too, since a mount in tension cannot be sized).
-pub fn validate(input: &Value) -> Result<(), InputError> {
-    match parse(input)? {
-        Task::Cabin { cabin, template } => cabin_sizing(&cabin, &template).map(|_| ()),
-        _ => Ok(()),
-    }
-}
-
 /// One mount of a cabin-wide sizing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -313,7 +306,7 @@ fn cabin_sizing(
     cabin: &Cabin,
     template: &SizingRequest,
 ) -> Result<(CabinNsmSizing, Vec<String>), InputError> {
-    let statics = crate::modal::statics(cabin)?;
+    let statics = modal::statics(cabin)?;
     let mut errs = Errors::default();
     let mut mounts = Vec::with_capacity(statics.len());
     let mut warnings = Vec::new();
@@ -352,8 +345,8 @@ fn cabin_sizing(
     errs.into_result()?;
     // One k1 for unequal loads sags the mounts unequally: the cabin sits tilted (the modal
     // report's 2 mm practice); an allowable deflection gives every mount the same sag.
-    let (lo, hi) = crate::report::min_max(mounts.iter().map(|m| m.sizing.static_deflection_m));
-    if mounts.len() > 1 && hi - lo > crate::modal::DEFLECTION_SPREAD_LIMIT_M {
+    let (lo, hi) = min_max(mounts.iter().map(|m| m.sizing.static_deflection_m));
+    if mounts.len() > 1 && hi - lo > DEFLECTION_SPREAD_LIMIT_M {
         warnings.push(format!(
             "with one main spring k1 for all mounts the static deflections range {:.1}–{:.1} mm (more than 2 mm apart): the cabin sits tilted — give allowable_static_deflection_m to size k1 per mount for an equal sag",
             lo * 1e3,
@@ -362,7 +355,7 @@ fn cabin_sizing(
     }
     Ok((
         CabinNsmSizing {
-            cabin_mass_kg: cabin.mass_kg,
+            cabin_mass_kg: cabin.mass_kg(),
             target_frequency_hz: template.target_frequency_hz,
             mounts,
         },
@@ -370,73 +363,117 @@ fn cabin_sizing(
     ))
 }
 
-/// Runs the `nsm_sizing` job.
-pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
-    let task = parse(input)?;
-    if ctl.is_cancelled() {
-        return Err(AnalysisError::Cancelled);
+/// What [`NsmSizingKind::compute`] gives: the report's `result` and the sizing's warnings
+/// (they come out of the same scans as the numbers).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct NsmSizingOutput {
+    pub result: NsmSizingResult,
+    #[serde(skip)]
+    pub warnings: Vec<String>,
+}
+
+impl From<NsmSizingOutput> for NsmSizingResult {
+    fn from(o: NsmSizingOutput) -> Self {
+        o.result
     }
-    let (result, mut warnings, summary, plots) = match task {
-        Task::Size(req) => {
-            let mech = sizing::design(&req)
-                .map_err(|e| InputError::new(format!("/{}", e.field), e.detail))?;
-            let (s, w) = sizing::evaluate(
-                &mech,
-                req.mass_kg,
-                req.stroke_m,
-                Some(req.target_frequency_hz),
-            );
-            let summary = isolator_summary(&s, None);
-            let plots = curve_plots(&[("isolator".to_string(), &s)]);
-            (NsmSizingResult::Isolator(Box::new(s)), w, summary, plots)
-        }
-        Task::Evaluate {
-            mech,
-            mass_kg,
-            stroke_m,
-        } => {
-            let (s, w) = sizing::evaluate(&mech, mass_kg, stroke_m, None);
-            let summary = isolator_summary(&s, None);
-            let plots = curve_plots(&[("isolator".to_string(), &s)]);
-            (NsmSizingResult::Isolator(Box::new(s)), w, summary, plots)
-        }
-        Task::Cabin { cabin, template } => {
-            let (r, w) = cabin_sizing(&cabin, &template)?;
-            let mut summary = format!(
-                "{}NSM sizing of {} mounts for {:.2} Hz from the cabin's static loads ({:.0} kg in total).",
-                cabin.name.as_ref().map(|n| format!("{n}: ")).unwrap_or_default(),
-                r.mounts.len(),
-                template.target_frequency_hz,
-                cabin.mass_kg
-            );
-            for m in &r.mounts {
-                summary.push(' ');
-                summary.push_str(&isolator_summary(&m.sizing, Some(&m.name)));
+}
+
+impl AnalysisKind for NsmSizingKind {
+    const KIND: Kind = Kind::NsmSizing;
+    type Input = NsmSizingPlan;
+    type Output = NsmSizingOutput;
+
+    /// Parses and checks the input. For a cabin the statics are solved and every mount sized
+    /// too, since a mechanism or a mount in tension cannot be sized.
+    fn parse(input: &Value) -> Result<NsmSizingPlan, InputError> {
+        let task = parse(input)?;
+        if let Task::Cabin { cabin, template } = &task {
+            // Only a mechanism is refused: statics and sizing use k1, so an NSM mount whose
+            // k(0) is not positive does not stop a cabin from being sized.
+            if let Err(ModalTrouble::Mechanism(_)) =
+                modal::solve(&cabin.mass_matrix(), &cabin.stiffness_matrix())
+            {
+                modal::solve_cabin(cabin, "/cabin")?;
             }
-            let series: Vec<(String, &NsmSizing)> = r
-                .mounts
-                .iter()
-                .map(|m| (m.name.clone(), &m.sizing))
-                .collect();
-            let plots = curve_plots(&series);
-            let mut warnings = cabin.warnings.clone();
-            warnings.extend(w);
-            (NsmSizingResult::Cabin(r), warnings, summary, plots)
+            cabin_sizing(cabin, template)?;
         }
-    };
-    warnings.push(format!(
-        "model assumption — preload springs {}",
-        sizing::PRELOAD_SPRING_MODEL
-    ));
-    ctl.progress(1.0);
-    Ok(Report {
-        kind: "nsm_sizing".into(),
-        input_hash: String::new(),
-        summary,
-        result: serde_json::to_value(&result).expect("finite numbers serialise"),
-        plots,
-        warnings,
-    })
+        Ok(NsmSizingPlan(task))
+    }
+
+    fn compute(plan: &NsmSizingPlan, ctl: &dyn Control) -> Result<NsmSizingOutput, AnalysisError> {
+        if ctl.is_cancelled() {
+            return Err(AnalysisError::Cancelled);
+        }
+        let (result, warnings) = match &plan.0 {
+            Task::Size(req) => {
+                let mech = sizing::design(req)
+                    .map_err(|e| InputError::new(format!("/{}", e.field), e.detail))?;
+                let (s, w) = sizing::evaluate(
+                    &mech,
+                    req.mass_kg,
+                    req.stroke_m,
+                    Some(req.target_frequency_hz),
+                );
+                (NsmSizingResult::Isolator(Box::new(s)), w)
+            }
+            Task::Evaluate {
+                mech,
+                mass_kg,
+                stroke_m,
+            } => {
+                let (s, w) = sizing::evaluate(mech, *mass_kg, *stroke_m, None);
+                (NsmSizingResult::Isolator(Box::new(s)), w)
+            }
+            Task::Cabin { cabin, template } => {
+                let (r, w) = cabin_sizing(cabin, template)?;
+                (NsmSizingResult::Cabin(r), w)
+            }
+        };
+        ctl.progress(1.0);
+        Ok(NsmSizingOutput { result, warnings })
+    }
+
+    fn present(plan: &NsmSizingPlan, output: &NsmSizingOutput) -> Presentation {
+        let (summary, plots, mut warnings) = match (&plan.0, &output.result) {
+            (Task::Cabin { cabin, template }, NsmSizingResult::Cabin(r)) => {
+                let mut summary = format!(
+                    "{}NSM sizing of {} mounts for {:.2} Hz from the cabin's static loads ({:.0} kg in total).",
+                    cabin.name().map(|n| format!("{n}: ")).unwrap_or_default(),
+                    r.mounts.len(),
+                    template.target_frequency_hz,
+                    cabin.mass_kg()
+                );
+                for m in &r.mounts {
+                    summary.push(' ');
+                    summary.push_str(&isolator_summary(&m.sizing, Some(&m.name)));
+                }
+                let series: Vec<(String, &NsmSizing)> = r
+                    .mounts
+                    .iter()
+                    .map(|m| (m.name.clone(), &m.sizing))
+                    .collect();
+                let mut warnings = cabin.warnings().to_vec();
+                warnings.extend(output.warnings.iter().cloned());
+                (summary, curve_plots(&series), warnings)
+            }
+            (_, NsmSizingResult::Isolator(s)) => (
+                isolator_summary(s, None),
+                curve_plots(&[("isolator".to_string(), s)]),
+                output.warnings.clone(),
+            ),
+            (_, NsmSizingResult::Cabin(_)) => unreachable!("a cabin result comes from a cabin"),
+        };
+        warnings.push(format!(
+            "model assumption — preload springs {}",
+            sizing::PRELOAD_SPRING_MODEL
+        ));
+        Presentation {
+            summary,
+            plots,
+            warnings,
+        }
+    }
 }
 
 fn mm(x: f64) -> String {

@@ -1,0 +1,211 @@
+//! The `modal` kind: `{"cabin": {...}}` → six rigid-body modes, statics, summary, warnings
+//! and the two modal charts. The numbers are `crate::modal`'s.
+
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+use super::{AnalysisKind, Presentation};
+use crate::cabin::Cabin;
+use crate::dof::DOF_NAMES;
+use crate::error::{from_value, InputError};
+use crate::modal::{self, ModalResult, Mode, DEFLECTION_SPREAD_LIMIT_M};
+use crate::plot::{Plot, VEGA_LITE_SCHEMA};
+use crate::stats::min_max;
+use crate::{AnalysisError, Control, Kind};
+
+/// The `modal` analysis kind.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ModalKind;
+
+/// Input schema of the `modal` kind.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ModalInput {
+    cabin: Value,
+}
+
+impl AnalysisKind for ModalKind {
+    const KIND: Kind = Kind::Modal;
+    /// A cabin whose stiffness restrains all six DOFs.
+    type Input = Cabin;
+    type Output = ModalResult;
+
+    /// Parses `{"cabin": {...}}`. A mechanism or a statically unstable cabin has no six
+    /// modes, so it is rejected here (naming the free DOFs) rather than failing as a job.
+    fn parse(input: &Value) -> Result<Cabin, InputError> {
+        let i: ModalInput = from_value(input, "")?;
+        let cabin = Cabin::from_json(&i.cabin, "/cabin")?;
+        modal::solve_cabin(&cabin, "/cabin")?;
+        Ok(cabin)
+    }
+
+    fn compute(cabin: &Cabin, _ctl: &dyn Control) -> Result<ModalResult, AnalysisError> {
+        Ok(modal::analyse(cabin)?)
+    }
+
+    fn present(cabin: &Cabin, result: &ModalResult) -> Presentation {
+        let mut warnings = cabin.warnings().to_vec();
+        warnings.extend(modal_warnings(result));
+        Presentation {
+            summary: summary(cabin, result),
+            plots: vec![modal_energy(&result.modes), modal_frequencies(&result.modes)],
+            warnings,
+        }
+    }
+}
+
+/// Share below which a mode is reported as coupled.
+const COUPLED_BELOW_PERCENT: f64 = 80.0;
+
+fn modal_warnings(r: &ModalResult) -> Vec<String> {
+    let mut w = Vec::new();
+    for md in &r.modes {
+        let mut shares: Vec<(usize, f64)> = md
+            .kinetic_energy_percent
+            .iter()
+            .copied()
+            .enumerate()
+            .collect();
+        shares.sort_by(|a, b| b.1.total_cmp(&a.1));
+        if shares[0].1 < COUPLED_BELOW_PERCENT {
+            w.push(format!(
+                "mode {} ({:.2} Hz) is coupled: {:.0} % {}, {:.0} % {} of its kinetic energy — it is excited by, and responds in, both",
+                md.index, md.frequency_hz, shares[0].1, DOF_NAMES[shares[0].0], shares[1].1, DOF_NAMES[shares[1].0]
+            ));
+        }
+    }
+    for pair in r.modes.windows(2) {
+        if pair[1].frequency_hz - pair[0].frequency_hz < 0.01 * pair[1].frequency_hz {
+            w.push(format!(
+                "modes {} and {} are within 1 % ({:.3} and {:.3} Hz): their shapes are not unique, any combination is also a mode",
+                pair[0].index, pair[1].index, pair[0].frequency_hz, pair[1].frequency_hz
+            ));
+        }
+    }
+    for m in &r.mounts {
+        if m.static_load_n[2] < 0.0 {
+            w.push(format!(
+                "mount `{}` is in tension under the cabin's weight ({:.0} N): it must be able to hold down, or the layout changed",
+                m.name, m.static_load_n[2]
+            ));
+        }
+    }
+    if r.mounts.len() > 1 {
+        let (lo, hi) = min_max(r.mounts.iter().map(|m| m.static_deflection_m[2]));
+        if hi - lo > DEFLECTION_SPREAD_LIMIT_M {
+            w.push(format!(
+                "vertical static deflections differ by {:.1} mm across the mounts (engine builders' practice allows 2 mm): the cabin sits tilted or the mounts are loaded unevenly",
+                (hi - lo) * 1e3
+            ));
+        }
+    }
+    w
+}
+
+fn summary(cabin: &Cabin, r: &ModalResult) -> String {
+    let first = &r.modes[0];
+    let last = &r.modes[5];
+    let coupled: Vec<String> = r
+        .modes
+        .iter()
+        .filter(|m| {
+            m.kinetic_energy_percent.iter().cloned().fold(0.0, f64::max) < COUPLED_BELOW_PERCENT
+        })
+        .map(|m| m.index.to_string())
+        .collect();
+    let decoupling = if coupled.is_empty() {
+        "Every mode keeps at least 80 % of its kinetic energy in one DOF (well decoupled)."
+            .to_string()
+    } else {
+        format!(
+            "Modes {} are coupled (under 80 % of their kinetic energy in one DOF).",
+            coupled.join(", ")
+        )
+    };
+    let list: Vec<String> = r
+        .modes
+        .iter()
+        .map(|m| format!("{} {:.2} Hz", m.dominant_dof, m.frequency_hz))
+        .collect();
+    let (lo, hi) = min_max(r.mounts.iter().map(|m| m.static_deflection_m[2]));
+    format!(
+        "{}{:.0} kg on {} mounts: six rigid-body modes from {:.2} Hz ({}, {:.0} cpm) to {:.2} Hz ({}, {:.0} cpm) — {}. {} Under gravity the mounts deflect {:.1}–{:.1} mm vertically.",
+        cabin.name().map(|n| format!("{n}: ")).unwrap_or_default(),
+        cabin.mass_kg(),
+        cabin.mounts().len(),
+        first.frequency_hz,
+        first.dominant_dof,
+        first.frequency_cpm,
+        last.frequency_hz,
+        last.dominant_dof,
+        last.frequency_cpm,
+        list.join(", "),
+        decoupling,
+        lo * 1e3,
+        hi * 1e3
+    )
+}
+
+fn mode_label(m: &Mode) -> String {
+    format!(
+        "{} · {} · {:.2} Hz",
+        m.index, m.dominant_dof, m.frequency_hz
+    )
+}
+
+/// Stacked bars: kinetic-energy distribution of each mode (the decoupling measure).
+pub fn modal_energy(modes: &[Mode]) -> Plot {
+    let mut values = Vec::with_capacity(36);
+    for m in modes {
+        for (j, name) in DOF_NAMES.iter().enumerate() {
+            values.push(json!({
+                "mode": mode_label(m), "index": m.index, "dof": name,
+                "kinetic_energy_percent": m.kinetic_energy_percent[j]
+            }));
+        }
+    }
+    Plot {
+        name: "modal_kinetic_energy".into(),
+        title: "Kinetic-energy distribution per mode".into(),
+        spec: json!({
+            "$schema": VEGA_LITE_SCHEMA,
+            "title": "Kinetic-energy distribution per mode",
+            "width": 480, "height": 300,
+            "data": {"values": values},
+            "mark": {"type": "bar", "tooltip": true},
+            "encoding": {
+                "x": {"field": "mode", "type": "ordinal", "sort": {"field": "index"}, "title": "mode"},
+                "y": {"field": "kinetic_energy_percent", "type": "quantitative", "stack": "zero",
+                      "title": "kinetic energy [%]", "scale": {"domain": [0, 100]}},
+                "color": {"field": "dof", "type": "nominal", "sort": DOF_NAMES, "title": "DOF"}
+            }
+        }),
+    }
+}
+
+/// Natural frequencies (Hz, with cycles per minute in the tooltip).
+pub fn modal_frequencies(modes: &[Mode]) -> Plot {
+    let values: Vec<Value> = modes
+        .iter()
+        .map(|m| {
+            json!({"mode": mode_label(m), "index": m.index, "dominant_dof": m.dominant_dof,
+                   "frequency_hz": m.frequency_hz, "frequency_cpm": m.frequency_cpm})
+        })
+        .collect();
+    Plot {
+        name: "modal_frequencies".into(),
+        title: "Natural frequencies".into(),
+        spec: json!({
+            "$schema": VEGA_LITE_SCHEMA,
+            "title": "Natural frequencies",
+            "width": 480, "height": 300,
+            "data": {"values": values},
+            "mark": {"type": "bar", "tooltip": true},
+            "encoding": {
+                "x": {"field": "mode", "type": "ordinal", "sort": {"field": "index"}, "title": "mode"},
+                "y": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]"},
+                "color": {"field": "dominant_dof", "type": "nominal", "sort": DOF_NAMES, "title": "dominant DOF"}
+            }
+        }),
+    }
+}

@@ -1,0 +1,247 @@
+//! The `transmissibility` kind: `{"cabin": {...}, "frequencies_hz": [...] | {start, stop,
+//! points, spacing}}` → H, G and the named points on the grid, with summary, warnings and the
+//! line charts. The numbers are `crate::frf`'s.
+
+use serde::Deserialize;
+use serde_json::Value;
+
+use super::{AnalysisKind, Presentation};
+use crate::cabin::{Cabin, MountStiffness};
+use crate::dof::{AXIS_NAMES, DOF_NAMES};
+use crate::error::{from_value, InputError};
+use crate::frf::{self, MatrixSeries, TransmissibilityResult};
+use crate::grid::FrequencyGrid;
+use crate::plot::{LineChart, Plot, Scale};
+use crate::stats::min_max;
+use crate::{AnalysisError, Control, Kind};
+
+/// The `transmissibility` analysis kind.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TransmissibilityKind;
+
+/// Input schema of the `transmissibility` kind.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FrfInput {
+    cabin: Value,
+    frequencies_hz: Value,
+}
+
+/// A validated `transmissibility` input.
+#[derive(Debug, Clone)]
+pub struct TransmissibilityInput {
+    /// A cabin whose stiffness restrains all six DOFs.
+    pub cabin: Cabin,
+    pub grid: FrequencyGrid,
+}
+
+impl AnalysisKind for TransmissibilityKind {
+    const KIND: Kind = Kind::Transmissibility;
+    type Input = TransmissibilityInput;
+    type Output = TransmissibilityResult;
+
+    /// Parses the cabin and the grid (both checked, so every problem is named in one pass).
+    fn parse(input: &Value) -> Result<TransmissibilityInput, InputError> {
+        let i: FrfInput = from_value(input, "")?;
+        let cabin = Cabin::from_json(&i.cabin, "/cabin");
+        let grid = FrequencyGrid::parse(&i.frequencies_hz, "/frequencies_hz");
+        match (cabin, grid) {
+            (Ok(cabin), Ok(grid)) => {
+                // A mechanism has no transfer function at 0 Hz and no static equilibrium:
+                // reject it here, naming the free DOFs, rather than reporting singular points.
+                crate::modal::solve_cabin(&cabin, "/cabin")?;
+                Ok(TransmissibilityInput { cabin, grid })
+            }
+            (Err(mut a), Err(b)) => {
+                a.errors.extend(b.errors);
+                Err(a)
+            }
+            (Err(e), _) | (_, Err(e)) => Err(e),
+        }
+    }
+
+    fn compute(
+        input: &TransmissibilityInput,
+        ctl: &dyn Control,
+    ) -> Result<TransmissibilityResult, AnalysisError> {
+        frf::analyse(&input.cabin, input.grid.as_slice(), ctl).map(|(r, _)| r)
+    }
+
+    fn present(input: &TransmissibilityInput, result: &TransmissibilityResult) -> Presentation {
+        let cabin = &input.cabin;
+        let mut warnings = cabin.warnings().to_vec();
+        // Extrapolation counts where the system was solved (singular rows have no numbers).
+        let extrapolated = result
+            .frequencies_hz
+            .iter()
+            .zip(&result.transmissibility.magnitude)
+            .any(|(f, m)| m.is_some() && frf::extrapolated_at(cabin, *f));
+        if extrapolated {
+            warnings.push(
+                "some frequencies lie outside a mount's dynamic-stiffness table: the end values were held constant there (extrapolated mount data)"
+                    .into(),
+            );
+        }
+        if !result.singular_frequencies_hz.is_empty() {
+            warnings.push(format!(
+                "the dynamic stiffness matrix is singular at {} frequencies (undamped resonance, e.g. {} Hz): those rows are null — add damping or move the grid point",
+                result.singular_frequencies_hz.len(),
+                result.singular_frequencies_hz[0]
+            ));
+        }
+        let damped = cabin.damping_matrix().iter().any(|x| *x != 0.0)
+            || cabin.modal_damping_ratio().is_some_and(|z| z > 0.0)
+            || cabin.mounts().iter().any(|m| {
+                m.loss_factor.iter().any(|e| *e > 0.0)
+                    || matches!(&m.stiffness, MountStiffness::Table(t) if t.loss_factor.iter().flatten().any(|e| *e > 0.0))
+            });
+        if !damped {
+            warnings.push(
+                "no damping given: resonance peaks are limited only by the frequency grid".into(),
+            );
+        }
+        Presentation {
+            summary: summary(cabin, result),
+            plots: plots(result),
+            warnings,
+        }
+    }
+}
+
+fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {
+    let f = &r.frequencies_hz;
+    let (lo, hi) = min_max(f.iter().copied());
+    let peaks: Vec<String> = r
+        .peaks
+        .iter()
+        .take(3)
+        .map(|p| format!("{} {:.2} at {:.2} Hz", p.dof, p.magnitude, p.frequency_hz))
+        .collect();
+    let iso: Vec<String> = r
+        .peaks
+        .iter()
+        .take(3)
+        .map(|p| match p.isolation_from_hz {
+            Some(x) => format!("{} above {:.2} Hz", p.dof, x),
+            None => format!("{} not within the grid", p.dof),
+        })
+        .collect();
+    let mut s = format!(
+        "Transmissibility of {} on {} mounts at {} frequencies, {:.3}–{:.3} Hz. Largest translational amplification (diagonal |H|): {}. Isolation (|H| < 1): {}.",
+        cabin.name().unwrap_or("the cabin"),
+        cabin.mounts().len(),
+        f.len(),
+        lo,
+        hi,
+        peaks.join(", "),
+        iso.join(", ")
+    );
+    for p in &r.points {
+        // Vertical response of the point to vertical deck motion: what the dredge master feels.
+        let best = p
+            .magnitude
+            .iter()
+            .enumerate()
+            .filter_map(|(k, m)| m.map(|m| (k, m[2][2])))
+            .fold(None, |b: Option<(usize, f64)>, (k, v)| {
+                if b.is_none_or(|(_, bv)| v > bv) {
+                    Some((k, v))
+                } else {
+                    b
+                }
+            });
+        if let Some((k, v)) = best {
+            s.push_str(&format!(
+                " At `{}` the vertical response to heave peaks at {:.2} ({:.2} Hz).",
+                p.name, v, f[k]
+            ));
+        }
+    }
+    s
+}
+
+fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
+    let f = &r.frequencies_hz;
+    let x_scale = if f.iter().all(|x| *x > 0.0) {
+        Scale::Log
+    } else {
+        Scale::Linear
+    };
+    let diag = |series: &MatrixSeries, phase: bool| -> Vec<(f64, f64, String)> {
+        let src = if phase {
+            &series.phase_deg
+        } else {
+            &series.magnitude
+        };
+        let mut rows = Vec::with_capacity(6 * f.len());
+        for i in 0..6 {
+            for (k, m) in src.iter().enumerate() {
+                if let Some(m) = m {
+                    rows.push((f[k], m[i][i], DOF_NAMES[i].to_string()));
+                }
+            }
+        }
+        rows
+    };
+    let mut out = vec![
+        LineChart {
+            name: "transmissibility_diagonal",
+            title: "Transmissibility |H_ii| (base DOF → same cabin DOF)",
+            x_title: "frequency [Hz]",
+            y_title: "|H_ii| [-]",
+            x_scale,
+            y_scale: Scale::Log,
+        }
+        .build(diag(&r.transmissibility, false)),
+        LineChart {
+            name: "transmissibility_phase_diagonal",
+            title: "Transmissibility phase arg H_ii (lag negative)",
+            x_title: "frequency [Hz]",
+            y_title: "phase [deg]",
+            x_scale,
+            y_scale: Scale::Linear,
+        }
+        .build(diag(&r.transmissibility, true)),
+    ];
+    let mut comp = diag(&r.compliance, false);
+    comp.retain(|(_, _, s)| ["surge", "sway", "heave"].contains(&s.as_str()));
+    out.push(
+        LineChart {
+            name: "compliance_translational",
+            title: "Compliance |G_ii|, translations",
+            x_title: "frequency [Hz]",
+            y_title: "|G_ii| [m/N]",
+            x_scale,
+            y_scale: Scale::Log,
+        }
+        .build(comp),
+    );
+    if !r.points.is_empty() {
+        let mut rows = Vec::new();
+        for p in &r.points {
+            for axis in 0..3 {
+                for (k, m) in p.magnitude.iter().enumerate() {
+                    if let Some(m) = m {
+                        rows.push((
+                            f[k],
+                            m[axis][axis],
+                            format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis]),
+                        ));
+                    }
+                }
+            }
+        }
+        out.push(
+            LineChart {
+                name: "points_transmissibility",
+                title: "Named points: translation per unit base translation (same axis)",
+                x_title: "frequency [Hz]",
+                y_title: "|u / q_b| [-]",
+                x_scale,
+                y_scale: Scale::Log,
+            }
+            .build(rows),
+        );
+    }
+    out
+}
