@@ -336,8 +336,8 @@ fn check_vec3(errs: &mut Errors, pointer: &str, v: &[f64; 3]) -> bool {
 fn check_nonneg3(errs: &mut Errors, pointer: &str, v: &[f64; 3], what: &str) {
     for (i, x) in v.iter().enumerate() {
         let p = format!("{pointer}/{i}");
-        if errs.finite(&p, *x) && *x < 0.0 {
-            errs.push(p, format!("{what} must be ≥ 0"));
+        if errs.finite(&p, *x) {
+            errs.rule(&p, *x >= 0.0, format!("{what} must be ≥ 0"));
         }
     }
 }
@@ -355,8 +355,8 @@ impl Cabin {
         let mut errs = Errors::default();
         let p = |s: &str| format!("{base}/{s}");
 
-        if errs.finite(&p("mass_kg"), spec.mass_kg) && spec.mass_kg <= 0.0 {
-            errs.push(p("mass_kg"), "mass must be > 0");
+        if errs.finite(&p("mass_kg"), spec.mass_kg) {
+            errs.rule(&p("mass_kg"), spec.mass_kg > 0.0, "mass must be > 0");
         }
         let cog_ok = check_vec3(&mut errs, &p("cog_m"), &spec.cog_m);
 
@@ -376,12 +376,7 @@ impl Cabin {
                 let mut ok = true;
                 for (i, x) in b.iter().enumerate() {
                     let q = format!("{}/{i}", p("box_m"));
-                    if !errs.finite(&q, *x) {
-                        ok = false;
-                    } else if *x <= 0.0 {
-                        errs.push(q, "box dimension must be > 0");
-                        ok = false;
-                    }
+                    ok &= errs.finite(&q, *x) && errs.rule(&q, *x > 0.0, "box dimension must be > 0");
                 }
                 if spec.inertia_convention != InertiaConvention::Tensor {
                     errs.push(
@@ -413,17 +408,19 @@ impl Cabin {
         let mut any_table = false;
         let mut warnings = Vec::new();
         if let Some(f) = spec.reference_frequency_hz {
-            if errs.finite(&p("reference_frequency_hz"), f) && f <= 0.0 {
-                errs.push(
-                    p("reference_frequency_hz"),
+            if errs.finite(&p("reference_frequency_hz"), f) {
+                errs.rule(
+                    &p("reference_frequency_hz"),
+                    f > 0.0,
                     "reference frequency must be > 0",
                 );
             }
         }
         if let Some(z) = spec.modal_damping_ratio {
-            if errs.finite(&p("modal_damping_ratio"), z) && !(0.0..1.0).contains(&z) {
-                errs.push(
-                    p("modal_damping_ratio"),
+            if errs.finite(&p("modal_damping_ratio"), z) {
+                errs.rule(
+                    &p("modal_damping_ratio"),
+                    (0.0..1.0).contains(&z),
                     "modal damping ratio must be in [0, 1)",
                 );
             }
@@ -488,36 +485,24 @@ impl Cabin {
             if let Some(l) = ms.loss_factor {
                 let lp = format!("{mp}/loss_factor");
                 match l {
-                    PerAxis::Same(v) if errs.finite(&lp, v) && v < 0.0 => {
-                        errs.push(lp, "loss factor must be ≥ 0");
+                    PerAxis::Same(v) => {
+                        if errs.finite(&lp, v) {
+                            errs.rule(&lp, v >= 0.0, "loss factor must be ≥ 0");
+                        }
                     }
-                    PerAxis::Same(_) => {}
                     PerAxis::Each(v) => check_nonneg3(&mut errs, &lp, &v, "loss factor"),
                 }
             }
             if let Some(nsm) = &ms.nsm {
                 let np = format!("{mp}/nsm");
-                let mut pos = |name: &str, v: f64, strict: bool| {
-                    let q = format!("{np}/{name}");
-                    if errs.finite(&q, v) && (v < 0.0 || (strict && v == 0.0)) {
-                        errs.push(
-                            q,
-                            if strict {
-                                "must be > 0"
-                            } else {
-                                "must be ≥ 0"
-                            },
-                        );
-                    }
-                };
-                pos("main_stiffness_n_per_m", nsm.main_stiffness_n_per_m, true);
-                pos(
-                    "secondary_stiffness_n_per_m",
+                let q = |name: &str| format!("{np}/{name}");
+                errs.positive(&q("main_stiffness_n_per_m"), nsm.main_stiffness_n_per_m);
+                errs.non_negative(
+                    &q("secondary_stiffness_n_per_m"),
                     nsm.secondary_stiffness_n_per_m,
-                    false,
                 );
-                pos("bar_length_m", nsm.bar_length_m, true);
-                pos("preload_compression_m", nsm.preload_compression_m, false);
+                errs.positive(&q("bar_length_m"), nsm.bar_length_m);
+                errs.non_negative(&q("preload_compression_m"), nsm.preload_compression_m);
             }
             // Damping: viscous coefficients or a ratio, not both; a loss factor may come with either.
             let damping = match (&ms.damping_n_s_per_m, ms.damping_ratio) {
@@ -534,8 +519,8 @@ impl Cabin {
                 }
                 (None, Some(z)) => {
                     let zp = format!("{mp}/damping_ratio");
-                    if errs.finite(&zp, z) && !(0.0..=10.0).contains(&z) {
-                        errs.push(zp, "damping ratio must be in [0, 10]");
+                    if errs.finite(&zp, z) {
+                        errs.rule(&zp, (0.0..=10.0).contains(&z), "damping ratio must be in [0, 10]");
                     }
                     [0.0; 3] // resolved below, once the stiffness is known
                 }
@@ -743,9 +728,12 @@ fn validate_inertia(
         ok &= errs.finite(&format!("{pointer}/{name}"), v);
     }
     for (name, v) in &vals[..3] {
-        if v.is_finite() && *v <= 0.0 {
-            errs.push(format!("{pointer}/{name}"), "moment of inertia must be > 0");
-            ok = false;
+        if v.is_finite() {
+            ok &= errs.rule(
+                &format!("{pointer}/{name}"),
+                *v > 0.0,
+                "moment of inertia must be > 0",
+            );
         }
     }
     if !ok {
@@ -812,15 +800,18 @@ fn validate_table(
     }
     for (i, f) in t.frequencies_hz.iter().enumerate() {
         let q = format!("{pointer}/frequencies_hz/{i}");
-        if errs.finite(&q, *f) {
-            if *f <= 0.0 {
-                errs.push(
-                    q,
-                    "frequency must be > 0 (the table is interpolated in log f)",
-                );
-            } else if i > 0 && *f <= t.frequencies_hz[i - 1] {
-                errs.push(q, "frequencies must be strictly increasing");
-            }
+        if errs.finite(&q, *f)
+            && errs.rule(
+                &q,
+                *f > 0.0,
+                "frequency must be > 0 (the table is interpolated in log f)",
+            )
+        {
+            errs.rule(
+                &q,
+                !(i > 0 && *f <= t.frequencies_hz[i - 1]),
+                "frequencies must be strictly increasing",
+            );
         }
     }
     if t.stiffness_n_per_m.len() != n {

@@ -1,7 +1,8 @@
 //! The vessel specification: what an engineer records about the ship a cabin stands on.
 //!
-//! Parse, don't validate: [`Vessel::from_json`] is the way in; it names every broken rule by
-//! JSON pointer. Units are in the field names (DESIGN.md); masses in kg, lengths in m.
+//! Parse, don't validate: [`VesselSpec`] is the JSON shape as submitted; [`Vessel::from_json`]
+//! is the only way to a [`Vessel`], and it names every broken rule by JSON pointer. Units are
+//! in the field names; masses in kg, lengths in m.
 
 use serde::{Deserialize, Serialize};
 
@@ -20,7 +21,8 @@ pub enum VesselType {
     Other,
 }
 
-/// A vessel as stored by the service (`POST /api/v1/vessels`).
+/// A vessel as submitted and stored by the service (`POST /api/v1/vessels`); validate it with
+/// [`Vessel::from_json`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[cfg_attr(feature = "openapi", schema(example = json!({
@@ -35,7 +37,7 @@ pub enum VesselType {
     "cutter": {"blades": 6, "rpm_min": 20.0, "rpm_max": 40.0}
 })))]
 #[serde(deny_unknown_fields)]
-pub struct Vessel {
+pub struct VesselSpec {
     /// Name of the vessel (non-empty).
     pub name: String,
     pub vessel_type: VesselType,
@@ -85,59 +87,104 @@ impl Cutter {
     }
 }
 
+/// A validated vessel: only [`Vessel::from_json`] builds one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vessel {
+    spec: VesselSpec,
+}
+
 impl Vessel {
     /// Parses and validates a vessel spec; `base` is the pointer of `value` in its document.
     pub fn from_json(value: &serde_json::Value, base: &str) -> Result<Vessel, InputError> {
-        let v: Vessel = from_value(value, base)?;
+        let v: VesselSpec = from_value(value, base)?;
         let mut e = Errors::default();
-        if v.name.trim().is_empty() {
-            e.push(format!("{base}/name"), "must not be empty");
-        }
+        let p = |field: &str| format!("{base}/{field}");
+        e.rule(&p("name"), !v.name.trim().is_empty(), "must not be empty");
         if let Some(imo) = &v.imo_number {
-            if imo.len() != 7 || !imo.bytes().all(|b| b.is_ascii_digit()) {
-                e.push(format!("{base}/imo_number"), "must be 7 digits");
-            }
+            e.rule(
+                &p("imo_number"),
+                imo.len() == 7 && imo.bytes().all(|b| b.is_ascii_digit()),
+                "must be 7 digits",
+            );
         }
-        let positive = |e: &mut Errors, field: &str, x: f64| {
-            let p = format!("{base}/{field}");
-            if e.finite(&p, x) && x <= 0.0 {
-                e.push(p, "must be positive");
-            }
-        };
-        positive(&mut e, "length_overall_m", v.length_overall_m);
-        positive(&mut e, "beam_m", v.beam_m);
-        positive(&mut e, "depth_m", v.depth_m);
-        positive(&mut e, "draught_m", v.draught_m);
+        e.positive(&p("length_overall_m"), v.length_overall_m);
+        e.positive(&p("beam_m"), v.beam_m);
+        e.positive(&p("depth_m"), v.depth_m);
+        e.positive(&p("draught_m"), v.draught_m);
         if let Some(lpp) = v.length_between_perpendiculars_m {
-            positive(&mut e, "length_between_perpendiculars_m", lpp);
+            e.positive(&p("length_between_perpendiculars_m"), lpp);
             if lpp.is_finite() && v.length_overall_m.is_finite() && lpp > v.length_overall_m {
                 e.push(
-                    format!("{base}/length_between_perpendiculars_m"),
+                    p("length_between_perpendiculars_m"),
                     "must not exceed length_overall_m",
                 );
             }
         }
         if v.draught_m.is_finite() && v.depth_m.is_finite() && v.draught_m >= v.depth_m {
-            e.push(format!("{base}/draught_m"), "must be less than depth_m");
+            e.push(p("draught_m"), "must be less than depth_m");
         }
         if let Some(d) = v.displacement_kg {
-            positive(&mut e, "displacement_kg", d);
+            e.positive(&p("displacement_kg"), d);
         }
         if let Some(c) = &v.cutter {
-            if c.blades == 0 {
-                e.push(format!("{base}/cutter/blades"), "must be at least 1");
-            }
-            let p_min = format!("{base}/cutter/rpm_min");
-            if e.finite(&p_min, c.rpm_min) && c.rpm_min <= 0.0 {
-                e.push(p_min, "must be positive");
-            }
-            let p_max = format!("{base}/cutter/rpm_max");
+            e.rule(&p("cutter/blades"), c.blades != 0, "must be at least 1");
+            e.positive(&p("cutter/rpm_min"), c.rpm_min);
+            let p_max = p("cutter/rpm_max");
             if e.finite(&p_max, c.rpm_max) && c.rpm_max < c.rpm_min {
                 e.push(p_max, "must be at least rpm_min");
             }
         }
         e.into_result()?;
-        Ok(v)
+        Ok(Vessel { spec: v })
+    }
+
+    /// The spec it was validated from (what the service stores).
+    pub fn spec(&self) -> &VesselSpec {
+        &self.spec
+    }
+
+    pub fn name(&self) -> &str {
+        &self.spec.name
+    }
+
+    pub fn vessel_type(&self) -> VesselType {
+        self.spec.vessel_type
+    }
+
+    pub fn imo_number(&self) -> Option<&str> {
+        self.spec.imo_number.as_deref()
+    }
+
+    pub fn length_overall_m(&self) -> f64 {
+        self.spec.length_overall_m
+    }
+
+    pub fn length_between_perpendiculars_m(&self) -> Option<f64> {
+        self.spec.length_between_perpendiculars_m
+    }
+
+    pub fn beam_m(&self) -> f64 {
+        self.spec.beam_m
+    }
+
+    pub fn depth_m(&self) -> f64 {
+        self.spec.depth_m
+    }
+
+    pub fn draught_m(&self) -> f64 {
+        self.spec.draught_m
+    }
+
+    pub fn displacement_kg(&self) -> Option<f64> {
+        self.spec.displacement_kg
+    }
+
+    pub fn cutter(&self) -> Option<&Cutter> {
+        self.spec.cutter.as_ref()
+    }
+
+    pub fn notes(&self) -> Option<&str> {
+        self.spec.notes.as_deref()
     }
 }
 
@@ -155,7 +202,7 @@ mod tests {
     #[test]
     fn valid_vessel_parses_and_gives_blade_passing_band() {
         let v = Vessel::from_json(&csd(), "").unwrap();
-        assert_eq!(v.cutter.unwrap().blade_passing_hz(), (2.0, 4.0));
+        assert_eq!(v.cutter().unwrap().blade_passing_hz(), (2.0, 4.0));
     }
 
     #[test]

@@ -88,7 +88,7 @@ spec_resource!(
 spec_resource!(
     VesselResource,
     VesselPage,
-    analysis::vessel::Vessel,
+    analysis::vessel::VesselSpec,
     "vessel",
     serde_json::json!({"name": "Shanti Sagar XVI", "vessel_type": "cutter_suction_dredger",
            "length_overall_m": 86.0, "beam_m": 17.0, "depth_m": 4.8, "draught_m": 3.2,

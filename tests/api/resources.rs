@@ -418,41 +418,27 @@ async fn health_docs_and_unknown_routes() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_input_error_found_by_the_analysis_fails_at_once_without_retry() {
-    let app = TestApp::spawn_with(|c| {
-        c.workers = Some(1);
-        c.queue.retry_backoff_ms = 10;
-    })
-    .await;
-    // Valid as a spec, but nothing restrains surge, sway and yaw: a singular stiffness matrix
-    // that only the analysis finds.
+async fn a_mechanism_is_rejected_on_submission_by_every_cabin_kind() {
+    let app = TestApp::spawn(1).await;
+    // Valid as a spec, but nothing restrains surge, sway and yaw: a singular stiffness matrix.
+    // Each kind's parse finds it, so it is a 422 naming the free DOFs and no job exists.
     let mut mechanism = cabin(4000.0);
     for m in mechanism["mounts"].as_array_mut().unwrap() {
         m["stiffness_n_per_m"] = json!([0.0, 0.0, 1.0e6]);
     }
-    let job = app
-        .post_ok(
-            "/api/v1/jobs",
-            &json!({"kind": "modal", "input": {"cabin": mechanism}}),
-            202,
-        )
-        .await;
-    let id = job["id"].as_str().unwrap();
-    let done = app.wait_job(id, Duration::from_secs(20)).await;
-    assert_eq!(done["status"], "failed", "{done}");
-    assert_eq!(done["attempt"], 1);
-    let error = done["error"].as_str().unwrap();
-    assert!(
-        error.contains("mechanism") && error.contains("/cabin/mounts"),
-        "{error}"
-    );
-    tokio::time::sleep(Duration::from_millis(300)).await;
-    let later = app.get_json(&format!("/api/v1/jobs/{id}")).await;
-    assert_eq!(
-        (later["status"].clone(), later["attempt"].clone()),
-        (json!("failed"), json!(1))
-    );
-    let report = app.get(&format!("/api/v1/jobs/{id}/report")).await;
-    assert_eq!(report.status(), 404);
+    for body in [
+        json!({"kind": "modal", "input": {"cabin": mechanism}}),
+        json!({"kind": "transmissibility", "input": {"cabin": mechanism, "frequencies_hz": [1.0, 2.0]}}),
+    ] {
+        let p = app.post_ok("/api/v1/jobs", &body, 422).await;
+        assert_eq!(p["pointer"], "/input/cabin/mounts", "{p}");
+        let detail = p["detail"].as_str().unwrap();
+        assert!(
+            detail.contains("mechanism") && detail.contains("surge") && detail.contains("yaw"),
+            "{detail}"
+        );
+    }
+    let jobs = app.get_json("/api/v1/jobs").await;
+    assert_eq!(jobs["items"], json!([]), "{jobs}");
     app.stop().await;
 }

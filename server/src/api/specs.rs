@@ -243,7 +243,7 @@ pub async fn delete_cabin(
 
 /// Store a new vessel (revision 1).
 #[utoipa::path(post, path = "/vessels", tag = "vessels",
-    request_body(content = analysis::vessel::Vessel, content_type = "application/json"),
+    request_body(content = analysis::vessel::VesselSpec, content_type = "application/json"),
     responses(
         (status = 201, description = "Stored", body = VesselResource,
             headers(("Location" = String, description = "URL of the new vessel"))),
@@ -311,7 +311,7 @@ pub async fn get_vessel_revision(
 /// Replace a vessel's spec: stores a new immutable revision.
 #[utoipa::path(put, path = "/vessels/{id}", tag = "vessels",
     params(("id" = String, Path, description = "Vessel id")),
-    request_body(content = analysis::vessel::Vessel, content_type = "application/json"),
+    request_body(content = analysis::vessel::VesselSpec, content_type = "application/json"),
     responses(
         (status = 200, description = "The new revision", body = VesselResource),
         (status = 404, description = "No such vessel", body = Problem, content_type = "application/problem+json"),
