@@ -376,7 +376,8 @@ impl Cabin {
                 let mut ok = true;
                 for (i, x) in b.iter().enumerate() {
                     let q = format!("{}/{i}", p("box_m"));
-                    ok &= errs.finite(&q, *x) && errs.rule(&q, *x > 0.0, "box dimension must be > 0");
+                    ok &=
+                        errs.finite(&q, *x) && errs.rule(&q, *x > 0.0, "box dimension must be > 0");
                 }
                 if spec.inertia_convention != InertiaConvention::Tensor {
                     errs.push(
@@ -520,7 +521,11 @@ impl Cabin {
                 (None, Some(z)) => {
                     let zp = format!("{mp}/damping_ratio");
                     if errs.finite(&zp, z) {
-                        errs.rule(&zp, (0.0..=10.0).contains(&z), "damping ratio must be in [0, 10]");
+                        errs.rule(
+                            &zp,
+                            (0.0..=10.0).contains(&z),
+                            "damping ratio must be in [0, 10]",
+                        );
                     }
                     [0.0; 3] // resolved below, once the stiffness is known
                 }

@@ -928,7 +928,12 @@ fn nsm_mount_uses_k0_dynamically_and_k1_statically() {
         [3e4, 3e4, 0.0],
         json!({"nsm": nsm}),
     ));
-    assert!(rel(c.mounts()[0].nsm.unwrap().stiffness_at_zero_n_per_m(), k_req) < 1e-12);
+    assert!(
+        rel(
+            c.mounts()[0].nsm.unwrap().stiffness_at_zero_n_per_m(),
+            k_req
+        ) < 1e-12
+    );
     let r = modal::analyse(&c).unwrap();
     let heave = r
         .modes

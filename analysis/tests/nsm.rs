@@ -354,7 +354,12 @@ fn preload_the_secondary_spring_cannot_give() {
     );
     assert!(r.warnings.iter().any(|w| w.contains("softens")));
     assert!(r.result.to_value()["free_length_deflection_m"].is_null());
-    assert!(r.result.to_value()["cubic_stiffness_n_per_m3"].as_f64().unwrap() < 0.0);
+    assert!(
+        r.result.to_value()["cubic_stiffness_n_per_m3"]
+            .as_f64()
+            .unwrap()
+            < 0.0
+    );
 }
 
 /// The shortest bar for a |z|/L limit is stroke / limit; the constant-preload variant sizes

@@ -48,7 +48,10 @@ impl AnalysisKind for ModalKind {
         warnings.extend(modal_warnings(result));
         Presentation {
             summary: summary(cabin, result),
-            plots: vec![modal_energy(&result.modes), modal_frequencies(&result.modes)],
+            plots: vec![
+                modal_energy(&result.modes),
+                modal_frequencies(&result.modes),
+            ],
             warnings,
         }
     }
