@@ -26,7 +26,7 @@ use crate::{AnalysisError, Control, Kind, STANDARD_GRAVITY_M_PER_S2};
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NsmSizingKind;
 
-/// Input of the `nsm_sizing` kind (schema; the job parses it field by field so errors carry
+/// Input of the `nsm_sizing` kind (schema; the kind parses it field by field so errors carry
 /// the exact JSON pointer). Give `mass_kg` (one isolator) or `cabin` (every mount sized for
 /// its own static load); `target_frequency_hz` to size, or the preload to evaluate.
 #[derive(Debug, Clone, Serialize, Deserialize)]

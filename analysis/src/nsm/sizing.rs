@@ -58,7 +58,7 @@ pub enum BarLength {
     MaxDeflectionRatio(f64),
 }
 
-/// A sizing request for one isolator (already validated by the job's parser).
+/// A sizing request for one isolator (already validated by the `nsm_sizing` kind's parser).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SizingRequest {
     pub mass_kg: f64,
@@ -72,7 +72,7 @@ pub struct SizingRequest {
     pub stroke_m: f64,
 }
 
-/// Sizing rule that cannot be met (the job turns it into an `InputError` at `field`).
+/// Sizing rule that cannot be met (`nsm_sizing` turns it into an `InputError` at `field`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SizingError {
     pub field: &'static str,
