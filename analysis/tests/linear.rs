@@ -955,3 +955,41 @@ fn nsm_mount_uses_k0_dynamically_and_k1_statically() {
     let h = sys.evaluate(2.0).unwrap().transmissibility[(2, 2)];
     assert!(crel(h, sdof_transmissibility(2.0, 0.0)) < 1e-9);
 }
+
+/// A mechanism (no horizontal stiffness) is bad input for every cabin kind: `validate` (the
+/// kind's parse) rejects it, naming the free DOFs, so it never becomes a job.
+#[test]
+fn every_cabin_kind_rejects_a_mechanism_in_validate() {
+    let mut cab = four_mount_cabin(
+        4000.0,
+        [3.0, 2.5, 2.4],
+        1.2,
+        1.0,
+        -0.9,
+        [3e5, 3e5, 1e6],
+        json!({}),
+    );
+    for mt in cab["mounts"].as_array_mut().unwrap() {
+        mt["stiffness_n_per_m"] = json!([0.0, 0.0, 1e6]);
+    }
+    for (kind, input) in [
+        (Kind::Modal, json!({"cabin": cab})),
+        (
+            Kind::Transmissibility,
+            json!({"cabin": cab, "frequencies_hz": [1.0, 2.0]}),
+        ),
+        (
+            Kind::NsmSizing,
+            json!({"cabin": cab, "target_frequency_hz": 1.0, "allowable_static_deflection_m": 0.01,
+                   "secondary_stiffness_n_per_m": 2e4, "stroke_m": 0.02}),
+        ),
+    ] {
+        let e = analysis::validate(kind, &input).unwrap_err();
+        assert_eq!(e.errors[0].pointer, "/cabin/mounts", "{kind:?}: {e}");
+        let d = &e.errors[0].detail;
+        assert!(
+            d.contains("mechanism") && d.contains("surge") && d.contains("yaw"),
+            "{kind:?}: {d}"
+        );
+    }
+}
