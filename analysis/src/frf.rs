@@ -90,7 +90,7 @@ impl LinearSystem {
     pub fn new(cabin: &Cabin) -> Result<LinearSystem, InputError> {
         let mass = cabin.mass_matrix();
         let mut damping = cabin.damping_matrix();
-        if let Some(zeta) = cabin.modal_damping_ratio.filter(|z| *z > 0.0) {
+        if let Some(zeta) = cabin.modal_damping_ratio().filter(|z| *z > 0.0) {
             let sol = crate::modal::solve_cabin(cabin, "/cabin")?;
             let mut d = Mat6::zeros();
             for r in 0..6 {
@@ -101,7 +101,7 @@ impl LinearSystem {
         }
         let mut constant_stiffness = CMat6::zeros();
         let mut dynamic = Vec::new();
-        for m in &cabin.mounts {
+        for m in cabin.mounts() {
             let proj: [Mat6; 3] = std::array::from_fn(|axis| {
                 let t: Vec6 = m.transform.row(axis).transpose();
                 t * t.transpose()
@@ -356,9 +356,9 @@ pub fn analyse(
         phase_deg: Vec::with_capacity(n),
     };
     let mut g = h.clone();
-    let transforms: Vec<Mat3x6> = cabin.points.iter().map(|p| p.transform).collect();
+    let transforms: Vec<Mat3x6> = cabin.points().iter().map(|p| p.transform).collect();
     let mut points: Vec<PointSeries> = cabin
-        .points
+        .points()
         .iter()
         .map(|p| PointSeries {
             name: p.name.clone(),

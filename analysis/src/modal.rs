@@ -210,7 +210,7 @@ pub fn statics(cabin: &Cabin) -> Result<Vec<MountStatic>, InputError> {
 pub fn statics_with_cog(cabin: &Cabin) -> Result<(Vec6, Vec<MountStatic>), InputError> {
     let ks = cabin.static_stiffness_matrix();
     let mut w = Vec6::zeros();
-    w[2] = -cabin.mass_kg * STANDARD_GRAVITY_M_PER_S2;
+    w[2] = -cabin.mass_kg() * STANDARD_GRAVITY_M_PER_S2;
     let q = LU::new(ks)
         .solve(&w)
         .filter(|q| q.iter().all(|x| x.is_finite()))
@@ -219,7 +219,7 @@ pub fn statics_with_cog(cabin: &Cabin) -> Result<(Vec6, Vec<MountStatic>), Input
         })?;
     let f = cabin.modal_frequency_hz();
     let mounts = cabin
-        .mounts
+        .mounts()
         .iter()
         .map(|m| {
             let u = m.transform * q;
@@ -271,7 +271,7 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
     Ok(ModalResult {
         modes,
         mounts,
-        total_mass_kg: cabin.mass_kg,
+        total_mass_kg: cabin.mass_kg(),
         reference_frequency_hz: cabin
             .has_dynamic_mounts()
             .then(|| cabin.modal_frequency_hz()),
