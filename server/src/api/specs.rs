@@ -203,7 +203,7 @@ spec_endpoints! {
 spec_endpoints! {
     collection: Collection::Vessel, what: "vessel", id_doc: "Vessel id",
     location_doc: "URL of the new vessel", tag: "vessels",
-    spec: analysis::vessel::Vessel, resource: VesselResource, page: VesselPage,
+    spec: analysis::vessel::VesselSpec, resource: VesselResource, page: VesselPage,
     paths: ("/vessels", "/vessels/{id}", "/vessels/{id}/revisions/{revision}"),
     /// Store a new vessel (revision 1).
     create: create_vessel,
