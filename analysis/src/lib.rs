@@ -21,6 +21,7 @@ pub mod nsm;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod spectra;
 pub mod vessel;
 
 pub use control::{Control, NoControl};

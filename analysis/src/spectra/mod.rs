@@ -1,0 +1,11 @@
+//! Excitation spectra of the vessel (thesis §3.2): sea states, conversions between quantities
+//! and metrics, and spectral statistics. Pure numerics; the catalogue that stores them is
+//! built on top.
+
+pub mod convert;
+pub mod moments;
+pub mod sea;
+
+pub use convert::{convert, parse_unit, ConvertError, Measure, Metric, Quantity, Unit};
+pub use moments::{band_rms, moments, Moments};
+pub use sea::{dnv_gamma, Normalisation, SeaState, SeaStateError};
