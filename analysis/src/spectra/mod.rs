@@ -3,11 +3,13 @@
 //! built on top.
 
 pub mod convert;
+pub mod measured;
 pub mod moments;
 pub mod rao;
 pub mod sea;
 
 pub use convert::{convert, parse_unit, ConvertError, Measure, Metric, Quantity, Unit};
+pub use measured::{parse_csv, CsvError, Measured, MeasuredError, Samples};
 pub use moments::{band_rms, moments, Moments};
 pub use rao::{response_psd, RaoSpec, RaoTable, RotationUnit};
 pub use sea::{dnv_gamma, Normalisation, SeaState, SeaStateError};
