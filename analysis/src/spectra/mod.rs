@@ -2,12 +2,14 @@
 //! and metrics, and spectral statistics. Pure numerics; the catalogue that stores them is
 //! built on top.
 
+pub mod bands;
 pub mod convert;
 pub mod measured;
 pub mod moments;
 pub mod rao;
 pub mod sea;
 
+pub use bands::{bands, sea_band, windows, Band, Origin, RotatingSource, SourceKind, Window};
 pub use convert::{convert, parse_unit, ConvertError, Measure, Metric, Quantity, Unit};
 pub use measured::{parse_csv, CsvError, Measured, MeasuredError, Samples};
 pub use moments::{band_rms, moments, Moments};
