@@ -10,6 +10,7 @@
 
 pub mod cabin;
 pub mod control;
+pub mod criteria;
 pub mod dof;
 pub mod error;
 pub mod frf;
