@@ -8,6 +8,7 @@ pub mod measured;
 pub mod moments;
 pub mod rao;
 pub mod sea;
+pub mod spectrum;
 
 pub use bands::{bands, sea_band, windows, Band, Origin, RotatingSource, SourceKind, Window};
 pub use convert::{convert, parse_unit, ConvertError, Measure, Metric, Quantity, Unit};
@@ -15,3 +16,4 @@ pub use measured::{parse_csv, CsvError, Measured, MeasuredError, Samples};
 pub use moments::{band_rms, moments, Moments};
 pub use rao::{response_psd, RaoSpec, RaoTable, RotationUnit};
 pub use sea::{dnv_gamma, Normalisation, SeaState, SeaStateError};
+pub use spectrum::{parse_sea_state, SampleError, SampledSpectrum, Spectrum};
