@@ -51,7 +51,7 @@ pub enum Spectrum {
     Sea(SeaState),
     VesselResponse {
         sea: SeaState,
-        rao: RaoTable,
+        rao: Box<RaoTable>,
         heading_deg: f64,
         position_m: [f64; 3],
     },
@@ -195,7 +195,7 @@ impl Spectrum {
                 errs.into_result()?;
                 Ok(Spectrum::VesselResponse {
                     sea: sea.expect("checked"),
-                    rao: rao.expect("checked"),
+                    rao: Box::new(rao.expect("checked")),
                     heading_deg: v.heading_deg,
                     position_m: v.position_m,
                 })
