@@ -10,6 +10,7 @@
 
 pub mod cabin;
 pub mod control;
+pub mod criteria;
 pub mod dof;
 pub mod error;
 pub mod frf;
@@ -22,6 +23,7 @@ pub mod nsm;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod spectra;
 pub mod stats;
 pub mod vessel;
 
