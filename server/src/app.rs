@@ -59,6 +59,7 @@ fn validate_spec(collection: Collection, body: &serde_json::Value) -> AppResult<
     match collection {
         Collection::Cabin => analysis::cabin::Cabin::from_json(body, "").map(|_| ())?,
         Collection::Vessel => analysis::vessel::Vessel::from_json(body, "").map(|_| ())?,
+        Collection::Spectrum => analysis::spectra::Spectrum::from_json(body, "").map(|_| ())?,
     }
     Ok(())
 }

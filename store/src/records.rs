@@ -87,6 +87,7 @@ uuid_id!(
 pub enum Collection {
     Cabin,
     Vessel,
+    Spectrum,
 }
 
 impl Collection {
@@ -94,6 +95,7 @@ impl Collection {
         match self {
             Collection::Cabin => "cabin",
             Collection::Vessel => "vessel",
+            Collection::Spectrum => "spectrum",
         }
     }
 }
