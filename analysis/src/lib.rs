@@ -18,8 +18,10 @@ pub mod kinds;
 pub mod modal;
 pub mod nonlinear;
 pub mod nsm;
+pub mod numerics;
 pub mod plot;
 pub mod report;
+pub mod restoring;
 pub mod run;
 pub mod vessel;
 

@@ -16,7 +16,7 @@ pub mod sizing;
 
 pub use job::{run_report, validate};
 
-use crate::nonlinear::model::Restoring;
+use crate::restoring::Restoring;
 
 /// `√(1 − (z/L)²) = cos θ`, computed as `√((1 − u)(1 + u))` so it stays accurate near |u| → 1.
 /// `None` outside the open domain |z| < L (or if it rounds to 0, where the laws are infinite).

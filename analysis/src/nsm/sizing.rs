@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{ConstantPreloadNsm, Mechanism, SpringPreloadedNsm};
 use crate::cabin::NsmParams;
-use crate::nonlinear::model::Restoring;
+use crate::restoring::Restoring;
 use crate::STANDARD_GRAVITY_M_PER_S2;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;

@@ -20,7 +20,8 @@
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
-use crate::nonlinear::model::{EndStop, Restoring};
+use crate::nonlinear::model::EndStop;
+use crate::restoring::Restoring;
 
 /// One nonlinear element: force `t F(tᵀ y)` with `t` its direction in DOF space.
 #[derive(Debug, Clone)]

@@ -1,0 +1,5 @@
+//! Numerical methods that know nothing of cabins or isolators: a leaf of the module graph, so
+//! every solver above it can share them.
+pub mod dopri5;
+
+pub use dopri5::{Dense, Dopri5, ForcedSystem, StepFailure};
