@@ -34,7 +34,7 @@ pub enum AnyResult {
     Modal(crate::modal::ModalResult),
     Transmissibility(crate::frf::TransmissibilityResult),
     NsmSizing(crate::nsm::job::NsmSizingResult),
-    Nonlinear(crate::nonlinear::job::NonlinearResult),
+    Nonlinear(crate::kinds::nonlinear::NonlinearResult),
 }
 
 /// Smallest and largest of `values` (`(∞, −∞)` when empty): the ranges quoted in summaries

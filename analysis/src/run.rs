@@ -85,7 +85,7 @@ pub fn validate(kind: Kind, input: &serde_json::Value) -> Result<(), InputError>
         Kind::Modal => crate::modal::parse_input(input).map(|_| ()),
         Kind::Transmissibility => crate::frf::parse_input(input).map(|_| ()),
         Kind::NsmSizing => crate::nsm::validate(input),
-        Kind::NonlinearTransmissibility => crate::nonlinear::validate(input),
+        Kind::NonlinearTransmissibility => crate::kinds::nonlinear::validate(input),
         Kind::Response | Kind::ApprovalCheck => Err(unavailable(kind)),
     }
 }
@@ -101,7 +101,7 @@ pub fn run(
         Kind::Modal => crate::modal::run_report(input)?,
         Kind::Transmissibility => crate::frf::run_report(input, ctl)?,
         Kind::NsmSizing => crate::nsm::run_report(input, ctl)?,
-        Kind::NonlinearTransmissibility => crate::nonlinear::run_report(input, ctl)?,
+        Kind::NonlinearTransmissibility => crate::kinds::nonlinear::run_report(input, ctl)?,
         Kind::Response | Kind::ApprovalCheck => return Err(unavailable(kind).into()),
     };
     report.kind = kind.as_str().to_string();

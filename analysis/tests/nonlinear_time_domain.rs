@@ -40,7 +40,7 @@ fn nsm_1hz() -> SpringPreloadedNsm {
 fn worst_vs_linear(pts: &[CurvePoint], f0_hz: f64, zeta: f64) -> f64 {
     pts.iter()
         .map(|p| {
-            assert!(p.converged, "{p:?}");
+            assert!(p.converged(), "{p:?}");
             let t = p.transmissibility.unwrap();
             (t / sdof_t(p.frequency_hz / f0_hz, zeta) - 1.0).abs()
         })
@@ -218,7 +218,7 @@ fn duffing_jumps_and_backbone_match_harmonic_balance() {
             .map(|w| w[0].0 + (w[1].0 - w[0].0) * (f[i] - w[0].1) / (w[1].1 - w[0].1))
             .fold(0.0, f64::max);
         worst = worst.max((stroke(p) / y_hb - 1.0).abs());
-        assert!(p.converged);
+        assert!(p.converged());
     }
     println!("upper branch vs HB: worst relative amplitude deviation {worst:.2e}");
     assert!(worst < 0.015, "{worst}");
@@ -269,13 +269,15 @@ fn thesis_trends_peak_shifts_up_and_amplification_stays_below_linear() {
     let f = log_grid(0.7, 2.0, 50);
     let opts = TimeDomainOptions::default();
     let peak = |pts: &[CurvePoint]| {
-        pts.iter().filter(|p| p.converged).fold((0.0, 0.0), |b, p| {
-            if p.transmissibility.unwrap() > b.0 {
-                (p.transmissibility.unwrap(), p.frequency_hz)
-            } else {
-                b
-            }
-        })
+        pts.iter()
+            .filter(|p| p.converged())
+            .fold((0.0, 0.0), |b, p| {
+                if p.transmissibility.unwrap() > b.0 {
+                    (p.transmissibility.unwrap(), p.frequency_hz)
+                } else {
+                    b
+                }
+            })
     };
     let mut last_up = 0.0;
     let mut last_down = 0.0;
@@ -334,14 +336,14 @@ fn stroke_exceedance_is_an_outcome_not_a_number() {
     assert!(!exceeded.is_empty());
     for p in &exceeded {
         assert_eq!(
-            (p.transmissibility, p.response_amplitude_m, p.converged),
+            (p.transmissibility, p.response_amplitude_m, p.converged()),
             (None, None, false)
         );
         assert!(p.relative_stroke_m.unwrap() >= 0.95 * 0.12 - 1e-12);
     }
     // The high-frequency end is isolated and converged again.
     let last = pts.last().unwrap();
-    assert!(last.converged && last.transmissibility.unwrap() < 0.5);
+    assert!(last.converged() && last.transmissibility.unwrap() < 0.5);
     // End stops instead: the contact spring holds the motion, no point is cut off.
     let stopped = Oscillator1 {
         end_stop: Some(EndStop {
@@ -568,7 +570,7 @@ fn six_dof_heave_small_amplitude_is_the_linear_isolator() {
     .unwrap();
     let mut worst = 0.0f64;
     for p in &pts {
-        assert!(p.converged);
+        assert!(p.converged());
         let t = p.transmissibility.unwrap();
         worst = worst.max((t[2] / sdof_t(p.frequency_hz, 0.03) - 1.0).abs());
         let chair = p.point_amplitude_m.as_ref().unwrap()[0];
@@ -653,7 +655,7 @@ fn six_dof_small_amplitude_matches_linear_frf_of_a_coupled_cabin() {
         )
         .unwrap();
         for p in &pts {
-            assert!(p.converged, "{p:?}");
+            assert!(p.converged(), "{p:?}");
             let h = lin.evaluate(p.frequency_hz).unwrap().transmissibility;
             let t = p.transmissibility.unwrap();
             let hmax = (0..6).map(|i| h[(i, base)].norm()).fold(0.0, f64::max);

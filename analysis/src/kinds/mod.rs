@@ -8,6 +8,8 @@
 //! Module graph: `kinds` may import the numerics modules (`cabin`, `modal`, `frf`, `nsm`,
 //! `nonlinear`, …) and `plot`; the numerics modules never import `kinds`, `plot` or `report`.
 
+pub mod nonlinear;
+
 use serde::Serialize;
 
 use crate::plot::Plot;

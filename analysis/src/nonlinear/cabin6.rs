@@ -12,7 +12,7 @@ impl Cabin6 {
     /// The cabin with every mount's `nsm` as a nonlinear vertical element, stroke limit 0.95 L,
     /// no end stops.
     pub fn from_cabin(cabin: &Cabin) -> Cabin6 {
-        Cabin6::from_cabin_with(cabin, super::job::DEFAULT_STROKE_LIMIT_RATIO, None)
+        Cabin6::from_cabin_with(cabin, super::model::DEFAULT_STROKE_LIMIT_RATIO, None)
     }
 
     /// As [`Cabin6::from_cabin`] with the stroke limit `stroke_limit_ratio · L` per mount and

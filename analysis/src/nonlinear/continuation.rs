@@ -221,65 +221,70 @@ pub struct PointDiagnostics {
     pub arclength: f64,
 }
 
-/// A 1-DOF nonlinear transmissibility curve by continuation.
+/// A nonlinear transmissibility curve by continuation: `P` is [`CurvePoint`] (1 DOF) or
+/// [`CurvePoint6`] (6 DOF; folds then give the excited DOF's absolute peak).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-pub struct ContinuationCurve {
+pub struct ContinuationCurve<P = CurvePoint> {
     /// In arclength order, unstable points included (`stable = Some(false)`).
-    pub points: Vec<CurvePoint>,
+    pub points: Vec<P>,
     /// Turning points in arclength order.
     pub folds: Vec<Fold>,
-    /// Stability changes that are not folds (see [`Bifurcation`]).
+    /// Stability changes that are not folds (see [`Bifurcation`]), e.g. the cabin's heave
+    /// branch becoming unstable to rocking (parametric excitation of roll/pitch through the
+    /// NSM stiffness at 2Ω).
     pub bifurcations: Vec<Bifurcation>,
     pub outcome: CurveOutcome,
     /// Parallel to `points`.
     pub diagnostics: Vec<PointDiagnostics>,
     /// Present when `outcome` is `stroke_exceeded`, `domain_limit`, `no_convergence` or
     /// `closed_loop`.
-    pub return_branch: Option<ReturnBranch>,
+    pub return_branch: Option<ReturnBranch<P>>,
 }
 
-/// The rest of a 1-DOF curve whose branch from `f_start` stopped early (stroke, domain, no
+/// The 6-DOF [`ContinuationCurve`].
+pub type ContinuationCurve6 = ContinuationCurve<CurvePoint6>;
+
+/// The rest of a curve whose branch from `f_start` stopped early (stroke, domain, no
 /// convergence): traced from `f_stop` down in frequency — the isolation branch, its fold and
 /// the unstable branch above it — until it stops too. Without it a stroke-limited curve would
 /// report nothing above the resonance, where the excitation (cutter 2–4 Hz) usually is.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-pub struct ReturnBranch {
+pub struct ReturnBranch<P = CurvePoint> {
     /// In arclength order from `f_stop`.
-    pub points: Vec<CurvePoint>,
+    pub points: Vec<P>,
     pub folds: Vec<Fold>,
     pub bifurcations: Vec<Bifurcation>,
     pub outcome: CurveOutcome,
     pub diagnostics: Vec<PointDiagnostics>,
 }
 
-/// [`ReturnBranch`] of a 6-DOF curve.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-pub struct ReturnBranch6 {
-    pub points: Vec<CurvePoint6>,
-    pub folds: Vec<Fold>,
-    pub bifurcations: Vec<Bifurcation>,
-    pub outcome: CurveOutcome,
-    pub diagnostics: Vec<PointDiagnostics>,
-}
+/// The 6-DOF [`ReturnBranch`].
+pub type ReturnBranch6 = ReturnBranch<CurvePoint6>;
 
-/// A 6-DOF nonlinear transmissibility curve by continuation.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-pub struct ContinuationCurve6 {
-    pub points: Vec<CurvePoint6>,
-    /// Folds; `response_amplitude_m` is the excited DOF's absolute peak.
-    pub folds: Vec<Fold>,
-    /// Stability changes that are not folds, e.g. the heave branch becoming unstable to
-    /// rocking (parametric excitation of roll/pitch through the NSM stiffness at 2Ω).
-    pub bifurcations: Vec<Bifurcation>,
-    pub outcome: CurveOutcome,
-    pub diagnostics: Vec<PointDiagnostics>,
-    /// Present when `outcome` is `stroke_exceeded`, `domain_limit`, `no_convergence` or
-    /// `closed_loop`.
-    pub return_branch: Option<ReturnBranch6>,
+impl<P> ContinuationCurve<P> {
+    /// Nothing computed: the input or the options cannot be analysed.
+    fn invalid(detail: String) -> Self {
+        ContinuationCurve {
+            points: vec![],
+            folds: vec![],
+            bifurcations: vec![],
+            outcome: CurveOutcome::InvalidInput { detail },
+            diagnostics: vec![],
+            return_branch: None,
+        }
+    }
+
+    /// The branch from `f_start` and, when it stopped early, the one back from `f_stop`.
+    fn from_branches(main: ReturnBranch<P>, return_branch: Option<ReturnBranch<P>>) -> Self {
+        ContinuationCurve {
+            points: main.points,
+            folds: main.folds,
+            bifurcations: main.bifurcations,
+            outcome: main.outcome,
+            diagnostics: main.diagnostics,
+            return_branch,
+        }
+    }
 }
 
 /// Frequency [Hz] of the log-frequency parameter; the range ends are solved at exactly
@@ -457,14 +462,7 @@ pub fn curve_1dof(
     f_stop_hz: f64,
     opts: &ContinuationOptions,
 ) -> ContinuationCurve {
-    let invalid = |detail: String| ContinuationCurve {
-        points: vec![],
-        folds: vec![],
-        bifurcations: vec![],
-        outcome: CurveOutcome::InvalidInput { detail },
-        diagnostics: vec![],
-        return_branch: None,
-    };
+    let invalid = ContinuationCurve::invalid;
     if let Err(d) = check_common(base_amplitude_m, f_start_hz, f_stop_hz, opts) {
         return invalid(d);
     }
@@ -515,7 +513,6 @@ pub fn curve_1dof(
                         transmissibility: None,
                         relative_stroke_m: Some(stroke),
                         stable: None,
-                        converged: true,
                         outcome: PointOutcome::StrokeExceeded,
                     };
                 }
@@ -526,7 +523,6 @@ pub fn curve_1dof(
                     transmissibility: Some(z / a),
                     relative_stroke_m: Some(stroke),
                     stable: p.stable,
-                    converged: true,
                     outcome: PointOutcome::Converged,
                 }
             })
@@ -551,14 +547,7 @@ pub fn curve_1dof(
     let main = assemble(&raw);
     let return_branch = needs_return_branch(&raw.outcome)
         .then(|| assemble(&track(&sys, opts, f_stop_hz, f_start_hz)));
-    ContinuationCurve {
-        points: main.points,
-        folds: main.folds,
-        bifurcations: main.bifurcations,
-        outcome: main.outcome,
-        diagnostics: main.diagnostics,
-        return_branch,
-    }
+    ContinuationCurve::from_branches(main, return_branch)
 }
 
 fn track(sys: &HbSystem, opts: &ContinuationOptions, f_start_hz: f64, f_stop_hz: f64) -> RawCurve {
@@ -588,14 +577,7 @@ pub fn curve_6dof(
     f_stop_hz: f64,
     opts: &ContinuationOptions,
 ) -> ContinuationCurve6 {
-    let invalid = |detail: String| ContinuationCurve6 {
-        points: vec![],
-        folds: vec![],
-        bifurcations: vec![],
-        outcome: CurveOutcome::InvalidInput { detail },
-        diagnostics: vec![],
-        return_branch: None,
-    };
+    let invalid = ContinuationCurve::invalid;
     if let Err(d) = check_common(base_amplitude_m, f_start_hz, f_stop_hz, opts) {
         return invalid(d);
     }
@@ -687,7 +669,6 @@ pub fn curve_6dof(
                         max_relative_stroke_m: max_stroke,
                         critical_mount: crit,
                         stable: None,
-                        converged: true,
                         outcome: PointOutcome::StrokeExceeded,
                     };
                 }
@@ -720,7 +701,6 @@ pub fn curve_6dof(
                     max_relative_stroke_m: max_stroke,
                     critical_mount: crit,
                     stable: p.stable,
-                    converged: true,
                     outcome: PointOutcome::Converged,
                 }
             })
@@ -733,7 +713,7 @@ pub fn curve_6dof(
                 response_amplitude_m: peak(&absolute_samples(&sys, u, nf)[base_dof]),
             })
             .collect();
-        ReturnBranch6 {
+        ReturnBranch {
             points,
             folds,
             bifurcations: bifurcations(raw, sys.nx()),
@@ -745,12 +725,5 @@ pub fn curve_6dof(
     let main = assemble(&raw);
     let return_branch = needs_return_branch(&raw.outcome)
         .then(|| assemble(&track(&sys, opts, f_stop_hz, f_start_hz)));
-    ContinuationCurve6 {
-        points: main.points,
-        folds: main.folds,
-        bifurcations: main.bifurcations,
-        outcome: main.outcome,
-        diagnostics: main.diagnostics,
-        return_branch,
-    }
+    ContinuationCurve::from_branches(main, return_branch)
 }

@@ -13,6 +13,10 @@ use crate::dof::{Mat3x6, Mat6, Vec6};
 
 pub use crate::restoring::Restoring;
 
+/// Default stroke limit as a fraction of the bar length: short of the mechanism's singularity
+/// at |y| = L.
+pub const DEFAULT_STROKE_LIMIT_RATIO: f64 = 0.95;
+
 /// Linear spring `F = k y`.
 #[derive(Debug, Clone, Copy)]
 pub struct LinearSpring {
@@ -126,7 +130,7 @@ pub enum PointOutcome {
 
 /// One point of a 1-DOF nonlinear transmissibility curve.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(into = "wire::CurvePoint", from = "wire::CurvePoint")]
 pub struct CurvePoint {
     pub frequency_hz: f64,
     /// Steady-state peak |z| of the absolute payload motion [m]; `None` when stroke exceeded.
@@ -137,7 +141,6 @@ pub struct CurvePoint {
     pub relative_stroke_m: Option<f64>,
     /// Floquet/Hill stability where the method knows it (time-domain points are stable by construction).
     pub stable: Option<bool>,
-    pub converged: bool,
     pub outcome: PointOutcome,
 }
 
@@ -151,7 +154,7 @@ pub struct Fold {
 
 /// One point of a 6-DOF nonlinear transmissibility curve (base excitation in one DOF).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(into = "wire::CurvePoint6", from = "wire::CurvePoint6")]
 pub struct CurvePoint6 {
     pub frequency_hz: f64,
     /// Steady-state peak |q_i| of the absolute cabin motion per DOF over a period
@@ -166,6 +169,132 @@ pub struct CurvePoint6 {
     /// The mount whose element reached the stroke limit (or is closest to it).
     pub critical_mount: Option<String>,
     pub stable: Option<bool>,
-    pub converged: bool,
     pub outcome: PointOutcome,
+}
+
+impl PointOutcome {
+    /// Whether the point is a steady state whose numbers count (the only source of a point's
+    /// `converged` flag).
+    pub fn is_converged(self) -> bool {
+        self == PointOutcome::Converged
+    }
+}
+
+impl CurvePoint {
+    /// `outcome == converged`.
+    pub fn converged(&self) -> bool {
+        self.outcome.is_converged()
+    }
+}
+
+impl CurvePoint6 {
+    /// `outcome == converged`.
+    pub fn converged(&self) -> bool {
+        self.outcome.is_converged()
+    }
+}
+
+/// The serialised points: as the structs plus `converged`, derived from `outcome` so the two
+/// can never disagree (and so the report JSON keeps the field its clients read). These are
+/// also the points' OpenAPI schemas, so their docs stay word for word those of the structs.
+pub mod wire {
+    use super::PointOutcome;
+
+    /// One point of a 1-DOF nonlinear transmissibility curve.
+    #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+    #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+    pub struct CurvePoint {
+        pub frequency_hz: f64,
+        /// Steady-state peak |z| of the absolute payload motion [m]; `None` when stroke exceeded.
+        pub response_amplitude_m: Option<f64>,
+        /// `response_amplitude_m / A` (thesis' normalised transmissibility); `None` when stroke exceeded.
+        pub transmissibility: Option<f64>,
+        /// Peak |z − z_b| over the period [m].
+        pub relative_stroke_m: Option<f64>,
+        /// Floquet/Hill stability where the method knows it (time-domain points are stable by construction).
+        pub stable: Option<bool>,
+        pub converged: bool,
+        pub outcome: PointOutcome,
+    }
+
+    /// One point of a 6-DOF nonlinear transmissibility curve (base excitation in one DOF).
+    #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+    #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+    pub struct CurvePoint6 {
+        pub frequency_hz: f64,
+        /// Steady-state peak |q_i| of the absolute cabin motion per DOF over a period
+        /// (m for surge/sway/heave, rad for roll/pitch/yaw); `None` when stroke exceeded.
+        pub response_amplitude: Option<[f64; 6]>,
+        /// `response_amplitude / A` per DOF (rotations in rad per m of base motion).
+        pub transmissibility: Option<[f64; 6]>,
+        /// Peak |x|, |y|, |z| of each named point's absolute translation [m], in `Cabin6::points` order.
+        pub point_amplitude_m: Option<Vec<[f64; 3]>>,
+        /// Largest peak |relative vertical deflection| over the nonlinear elements [m].
+        pub max_relative_stroke_m: Option<f64>,
+        /// The mount whose element reached the stroke limit (or is closest to it).
+        pub critical_mount: Option<String>,
+        pub stable: Option<bool>,
+        pub converged: bool,
+        pub outcome: PointOutcome,
+    }
+
+    impl From<super::CurvePoint> for CurvePoint {
+        fn from(p: super::CurvePoint) -> Self {
+            CurvePoint {
+                converged: p.converged(),
+                frequency_hz: p.frequency_hz,
+                response_amplitude_m: p.response_amplitude_m,
+                transmissibility: p.transmissibility,
+                relative_stroke_m: p.relative_stroke_m,
+                stable: p.stable,
+                outcome: p.outcome,
+            }
+        }
+    }
+
+    /// `converged` is not read back: `outcome` is the truth.
+    impl From<CurvePoint> for super::CurvePoint {
+        fn from(p: CurvePoint) -> Self {
+            super::CurvePoint {
+                frequency_hz: p.frequency_hz,
+                response_amplitude_m: p.response_amplitude_m,
+                transmissibility: p.transmissibility,
+                relative_stroke_m: p.relative_stroke_m,
+                stable: p.stable,
+                outcome: p.outcome,
+            }
+        }
+    }
+
+    impl From<super::CurvePoint6> for CurvePoint6 {
+        fn from(p: super::CurvePoint6) -> Self {
+            CurvePoint6 {
+                converged: p.converged(),
+                frequency_hz: p.frequency_hz,
+                response_amplitude: p.response_amplitude,
+                transmissibility: p.transmissibility,
+                point_amplitude_m: p.point_amplitude_m,
+                max_relative_stroke_m: p.max_relative_stroke_m,
+                critical_mount: p.critical_mount,
+                stable: p.stable,
+                outcome: p.outcome,
+            }
+        }
+    }
+
+    /// `converged` is not read back: `outcome` is the truth.
+    impl From<CurvePoint6> for super::CurvePoint6 {
+        fn from(p: CurvePoint6) -> Self {
+            super::CurvePoint6 {
+                frequency_hz: p.frequency_hz,
+                response_amplitude: p.response_amplitude,
+                transmissibility: p.transmissibility,
+                point_amplitude_m: p.point_amplitude_m,
+                max_relative_stroke_m: p.max_relative_stroke_m,
+                critical_mount: p.critical_mount,
+                stable: p.stable,
+                outcome: p.outcome,
+            }
+        }
+    }
 }

@@ -477,6 +477,54 @@ impl BaseExcited<2> for One<'_> {
     }
 }
 
+impl Swept<2> for One<'_> {
+    type Point = CurvePoint;
+
+    fn static_point(&self, frequency_hz: f64, a: f64) -> CurvePoint {
+        // 0 Hz: the payload follows the static base exactly (T = 1, no relative motion).
+        CurvePoint {
+            frequency_hz,
+            response_amplitude_m: Some(a),
+            transmissibility: Some(1.0),
+            relative_stroke_m: Some(0.0),
+            stable: Some(true),
+            outcome: PointOutcome::Converged,
+        }
+    }
+
+    fn linear_start(&self, a: f64, w: f64) -> [f64; 2] {
+        linear_start_1dof(self.osc, self.k0, a, w)
+    }
+
+    fn point(
+        &self,
+        frequency_hz: f64,
+        a: f64,
+        s: &Steady<2>,
+        _opts: &TimeDomainOptions,
+    ) -> CurvePoint {
+        if s.outcome == PointOutcome::StrokeExceeded {
+            return CurvePoint {
+                frequency_hz,
+                response_amplitude_m: None,
+                transmissibility: None,
+                relative_stroke_m: Some(s.peak_stroke.0),
+                stable: None,
+                outcome: s.outcome,
+            };
+        }
+        CurvePoint {
+            frequency_hz,
+            response_amplitude_m: Some(s.peak_abs[0]),
+            transmissibility: Some(s.peak_abs[0] / a),
+            relative_stroke_m: Some(s.peak_stroke.0),
+            // A time-domain steady state that persisted is stable by construction.
+            stable: s.outcome.is_converged().then_some(true),
+            outcome: s.outcome,
+        }
+    }
+}
+
 /// Linearised (k(0)) steady state at phase 0 in the relative coordinate: `y = Im(Y e^{iΩt})`,
 /// `Y = m A Ω² / (k0 − mΩ² + i c Ω)`. The starting guess of a sweep's first point.
 fn linear_start_1dof(osc: &Oscillator1, k0: f64, a: f64, w: f64) -> [f64; 2] {
@@ -519,6 +567,71 @@ fn visit_order(frequencies_hz: &[f64], dir: SweepDirection) -> Vec<usize> {
     idx
 }
 
+/// What a sweep adds to [`BaseExcited`]: its first guess and how a steady state becomes the
+/// model's report point.
+pub(crate) trait Swept<const N: usize>: BaseExcited<N> {
+    type Point;
+    /// The point at 0 Hz, where the payload follows the static base.
+    fn static_point(&self, frequency_hz: f64, a: f64) -> Self::Point;
+    /// Relative state at phase 0 that starts a sweep (the linearised steady state, or rest).
+    fn linear_start(&self, a: f64, w: f64) -> [f64; N];
+    /// The report point of a steady state (or of its stroke exceedance).
+    fn point(
+        &self,
+        frequency_hz: f64,
+        a: f64,
+        s: &Steady<N>,
+        opts: &TimeDomainOptions,
+    ) -> Self::Point;
+}
+
+/// One sweep of any base-excited model over the grid in direction `dir`: each point starts
+/// from the previous steady state (phase-matched, [`carry_over`]); after a stroke exceedance
+/// the next point restarts from rest relative to the deck. Points come back in the grid's
+/// order whatever the direction. Checks `ctl` between points; `on_point` after each.
+fn sweep<const N: usize, S: Swept<N>>(
+    sys: &S,
+    a: f64,
+    frequencies_hz: &[f64],
+    dir: SweepDirection,
+    opts: &TimeDomainOptions,
+    ctl: &dyn Control,
+    on_point: &(dyn Fn() + Sync),
+) -> Result<Vec<S::Point>, AnalysisError> {
+    let base = sys.base_unit();
+    let mut pts: Vec<Option<S::Point>> = frequencies_hz.iter().map(|_| None).collect();
+    let mut state: Option<([f64; N], f64)> = None;
+    for i in visit_order(frequencies_hz, dir) {
+        if ctl.is_cancelled() {
+            return Err(AnalysisError::Cancelled);
+        }
+        let f_hz = frequencies_hz[i];
+        let w = TWO_PI * f_hz;
+        if w.is_nan() || w <= 0.0 {
+            pts[i] = Some(sys.static_point(f_hz, a));
+            on_point();
+            continue;
+        }
+        let x0 = match state {
+            Some((x, w_old)) => carry_over(&x, sys.dofs(), &base, a, w_old, w),
+            None => sys.linear_start(a, w),
+        };
+        let s = steady_state(sys, a, w, x0, opts, true);
+        let restart = if s.outcome == PointOutcome::StrokeExceeded {
+            [0.0; N] // restart from rest (relative to the deck)
+        } else {
+            s.x_end
+        };
+        state = Some((restart, w));
+        pts[i] = Some(sys.point(f_hz, a, &s, opts));
+        on_point();
+    }
+    Ok(pts
+        .into_iter()
+        .map(|p| p.expect("every grid point visited"))
+        .collect())
+}
+
 /// Frequency sweep of the 1-DOF isolator at base amplitude `base_amplitude_m` (thesis
 /// §4.2.3.1). Points are returned in ascending frequency order whatever the direction. A
 /// point whose relative motion reaches the stroke limit is `stroke_exceeded` (no
@@ -555,69 +668,15 @@ pub fn sweep_1dof_with(
 ) -> Result<Vec<CurvePoint>, AnalysisError> {
     let k0 = osc.element.stiffness_n_per_m(0.0).unwrap_or(0.0);
     let sys = One { osc, k0 };
-    let a = base_amplitude_m;
-    let mut pts: Vec<Option<CurvePoint>> = vec![None; frequencies_hz.len()];
-    let mut state: Option<([f64; 2], f64)> = None;
-    for i in visit_order(frequencies_hz, dir) {
-        if ctl.is_cancelled() {
-            return Err(AnalysisError::Cancelled);
-        }
-        let f_hz = frequencies_hz[i];
-        let w = TWO_PI * f_hz;
-        if w.is_nan() || w <= 0.0 {
-            // 0 Hz: the payload follows the static base exactly (T = 1, no relative motion).
-            pts[i] = Some(CurvePoint {
-                frequency_hz: f_hz,
-                response_amplitude_m: Some(a),
-                transmissibility: Some(1.0),
-                relative_stroke_m: Some(0.0),
-                stable: Some(true),
-                converged: true,
-                outcome: PointOutcome::Converged,
-            });
-            on_point();
-            continue;
-        }
-        let x0 = match state {
-            Some((x, w_old)) => carry_over(&x, 1, &sys.base_unit(), a, w_old, w),
-            None => linear_start_1dof(osc, k0, a, w),
-        };
-        let s = steady_state(&sys, a, w, x0, opts, true);
-        let p = match s.outcome {
-            PointOutcome::StrokeExceeded => {
-                state = Some(([0.0, 0.0], w)); // restart from rest (relative to the deck)
-                CurvePoint {
-                    frequency_hz: f_hz,
-                    response_amplitude_m: None,
-                    transmissibility: None,
-                    relative_stroke_m: Some(s.peak_stroke.0),
-                    stable: None,
-                    converged: false,
-                    outcome: PointOutcome::StrokeExceeded,
-                }
-            }
-            outcome => {
-                state = Some((s.x_end, w));
-                let converged = outcome == PointOutcome::Converged;
-                CurvePoint {
-                    frequency_hz: f_hz,
-                    response_amplitude_m: Some(s.peak_abs[0]),
-                    transmissibility: Some(s.peak_abs[0] / a),
-                    relative_stroke_m: Some(s.peak_stroke.0),
-                    // A time-domain steady state that persisted is stable by construction.
-                    stable: converged.then_some(true),
-                    converged,
-                    outcome,
-                }
-            }
-        };
-        pts[i] = Some(p);
-        on_point();
-    }
-    Ok(pts
-        .into_iter()
-        .map(|p| p.expect("every grid point visited"))
-        .collect())
+    sweep(
+        &sys,
+        base_amplitude_m,
+        frequencies_hz,
+        dir,
+        opts,
+        ctl,
+        on_point,
+    )
 }
 
 /// One periodic response of the 1-DOF isolator (for time-series plots, energy checks and
@@ -881,7 +940,6 @@ pub fn sweep_6dof_with(
         base_dof < 3,
         "base excitation is a translation: 0 surge, 1 sway, 2 heave"
     );
-    let a = base_amplitude_m;
     let Some(sys) = Six::new(cabin, base_dof) else {
         // A singular mass matrix cannot come from a validated cabin; report every point as
         // not converged rather than panic.
@@ -895,117 +953,112 @@ pub fn sweep_6dof_with(
                 max_relative_stroke_m: None,
                 critical_mount: None,
                 stable: None,
-                converged: false,
                 outcome: PointOutcome::NotConverged,
             })
             .collect());
     };
-    let base = sys.base_unit();
-    let ns = opts.samples_per_period.max(8);
-    let mut pts: Vec<Option<CurvePoint6>> = vec![None; frequencies_hz.len()];
-    let mut state: Option<([f64; 12], f64)> = None;
-    for i in visit_order(frequencies_hz, dir) {
-        if ctl.is_cancelled() {
-            return Err(AnalysisError::Cancelled);
-        }
-        let f_hz = frequencies_hz[i];
-        let w = TWO_PI * f_hz;
-        let mount_name = |e: usize| {
-            cabin
-                .vertical_elements
-                .get(e)
-                .map(|el| el.mount_name.clone())
-        };
-        if w.is_nan() || w <= 0.0 {
-            let mut r = [0.0; 6];
-            r[base_dof] = a;
-            let mut t = [0.0; 6];
-            t[base_dof] = 1.0;
-            pts[i] = Some(CurvePoint6 {
-                frequency_hz: f_hz,
-                response_amplitude: Some(r),
-                transmissibility: Some(t),
-                point_amplitude_m: Some(
-                    cabin
-                        .points
-                        .iter()
-                        .map(|(_, tp)| std::array::from_fn(|ax| (tp[(ax, base_dof)] * a).abs()))
-                        .collect(),
-                ),
-                max_relative_stroke_m: Some(0.0),
-                critical_mount: None,
-                stable: Some(true),
-                converged: true,
-                outcome: PointOutcome::Converged,
-            });
-            on_point();
-            continue;
-        }
-        let x0 = match state {
-            Some((x, w_old)) => carry_over(&x, 6, &base, a, w_old, w),
-            None => linear_start_6dof(cabin, base_dof, a, w).unwrap_or([0.0; 12]),
-        };
-        let s = steady_state(&sys, a, w, x0, opts, true);
-        let p = match s.outcome {
-            PointOutcome::StrokeExceeded => {
-                state = Some(([0.0; 12], w));
-                CurvePoint6 {
-                    frequency_hz: f_hz,
-                    response_amplitude: None,
-                    transmissibility: None,
-                    point_amplitude_m: None,
-                    max_relative_stroke_m: Some(s.peak_stroke.0),
-                    critical_mount: mount_name(s.peak_stroke.1),
-                    stable: None,
-                    converged: false,
-                    outcome: PointOutcome::StrokeExceeded,
-                }
-            }
-            outcome => {
-                state = Some((s.x_end, w));
-                let converged = outcome == PointOutcome::Converged;
-                let r: [f64; 6] = std::array::from_fn(|d| s.peak_abs[d]);
-                // Named points: peaks of T_p q over the sampled period (absolute motion).
-                let point_amp = cabin
+    sweep(
+        &sys,
+        base_amplitude_m,
+        frequencies_hz,
+        dir,
+        opts,
+        ctl,
+        on_point,
+    )
+}
+
+impl Swept<12> for Six<'_> {
+    type Point = CurvePoint6;
+
+    fn static_point(&self, frequency_hz: f64, a: f64) -> CurvePoint6 {
+        let d = self.base_dof;
+        let mut r = [0.0; 6];
+        r[d] = a;
+        let mut t = [0.0; 6];
+        t[d] = 1.0;
+        CurvePoint6 {
+            frequency_hz,
+            response_amplitude: Some(r),
+            transmissibility: Some(t),
+            point_amplitude_m: Some(
+                self.cabin
                     .points
                     .iter()
-                    .map(|(_, tp)| {
-                        std::array::from_fn(|ax| {
-                            let sig: Vec<f64> = s
-                                .samples
-                                .iter()
-                                .enumerate()
-                                .map(|(j, x)| {
-                                    let zb = a * (TWO_PI * (j + 1) as f64 / ns as f64).sin();
-                                    (0..6)
-                                        .map(|d| tp[(ax, d)] * (x[d] + base[d] * zb))
-                                        .sum::<f64>()
-                                })
-                                .collect();
-                            periodic_peak(&sig)
-                        })
-                    })
-                    .collect();
-                CurvePoint6 {
-                    frequency_hz: f_hz,
-                    response_amplitude: Some(r),
-                    transmissibility: Some(r.map(|v| v / a)),
-                    point_amplitude_m: Some(point_amp),
-                    max_relative_stroke_m: Some(s.peak_stroke.0),
-                    critical_mount: mount_name(s.peak_stroke.1),
-                    stable: converged.then_some(true),
-                    converged,
-                    outcome,
-                }
-            }
-        };
-        pts[i] = Some(p);
-        on_point();
+                    .map(|(_, tp)| std::array::from_fn(|ax| (tp[(ax, d)] * a).abs()))
+                    .collect(),
+            ),
+            max_relative_stroke_m: Some(0.0),
+            critical_mount: None,
+            stable: Some(true),
+            outcome: PointOutcome::Converged,
+        }
     }
-    Ok(pts
-        .into_iter()
-        .map(|p| p.expect("every grid point visited"))
-        .collect())
+
+    fn linear_start(&self, a: f64, w: f64) -> [f64; 12] {
+        linear_start_6dof(self.cabin, self.base_dof, a, w).unwrap_or([0.0; 12])
+    }
+
+    fn point(
+        &self,
+        frequency_hz: f64,
+        a: f64,
+        s: &Steady<12>,
+        opts: &TimeDomainOptions,
+    ) -> CurvePoint6 {
+        let critical_mount = self
+            .cabin
+            .vertical_elements
+            .get(s.peak_stroke.1)
+            .map(|el| el.mount_name.clone());
+        if s.outcome == PointOutcome::StrokeExceeded {
+            return CurvePoint6 {
+                frequency_hz,
+                response_amplitude: None,
+                transmissibility: None,
+                point_amplitude_m: None,
+                max_relative_stroke_m: Some(s.peak_stroke.0),
+                critical_mount,
+                stable: None,
+                outcome: s.outcome,
+            };
+        }
+        let ns = opts.samples_per_period.max(8);
+        let base = self.base_unit();
+        let r: [f64; 6] = std::array::from_fn(|d| s.peak_abs[d]);
+        // Named points: peaks of T_p q over the sampled period (absolute motion).
+        let point_amp = self
+            .cabin
+            .points
+            .iter()
+            .map(|(_, tp)| {
+                std::array::from_fn(|ax| {
+                    let sig: Vec<f64> = s
+                        .samples
+                        .iter()
+                        .enumerate()
+                        .map(|(j, x)| {
+                            let zb = a * (TWO_PI * (j + 1) as f64 / ns as f64).sin();
+                            (0..6)
+                                .map(|d| tp[(ax, d)] * (x[d] + base[d] * zb))
+                                .sum::<f64>()
+                        })
+                        .collect();
+                    periodic_peak(&sig)
+                })
+            })
+            .collect();
+        CurvePoint6 {
+            frequency_hz,
+            response_amplitude: Some(r),
+            transmissibility: Some(r.map(|v| v / a)),
+            point_amplitude_m: Some(point_amp),
+            max_relative_stroke_m: Some(s.peak_stroke.0),
+            critical_mount,
+            stable: s.outcome.is_converged().then_some(true),
+            outcome: s.outcome,
+        }
+    }
 }
 
 /// Linearised (k(0)) steady state of the cabin at phase 0: `Y = (K0 − Ω²M + iΩC)⁻¹ A Ω² M e_j`,
