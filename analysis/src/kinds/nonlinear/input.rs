@@ -203,11 +203,10 @@ fn parse_end_stop(
             ok = false;
         }
     }
-    let q = format!("{p}/contact_stiffness_n_per_m");
-    if !errs.finite(&q, es.contact_stiffness_n_per_m) || es.contact_stiffness_n_per_m <= 0.0 {
-        errs.push(q, "must be > 0");
-        ok = false;
-    }
+    ok &= errs.positive(
+        &format!("{p}/contact_stiffness_n_per_m"),
+        es.contact_stiffness_n_per_m,
+    );
     ok.then_some(EndStop {
         gap_m: gap,
         contact_stiffness_n_per_m: es.contact_stiffness_n_per_m,
@@ -229,8 +228,8 @@ pub(super) fn parse(input: &Value) -> Result<Job, InputError> {
     }
     for (k, a) in amplitudes_m.iter().enumerate() {
         let p = format!("/base_amplitudes_m/{k}");
-        if errs.finite(&p, *a) && *a <= 0.0 {
-            errs.push(p, "base amplitude must be > 0 m");
+        if errs.finite(&p, *a) {
+            errs.rule(&p, *a > 0.0, "base amplitude must be > 0 m");
         }
     }
     let frequencies_hz = match crate::grid::parse(&i.frequencies_hz, "/frequencies_hz") {
@@ -270,14 +269,16 @@ pub(super) fn parse(input: &Value) -> Result<Job, InputError> {
     let mut opts = TimeDomainOptions::default();
     if let Some(td) = &i.time_domain {
         if let Some(v) = td.steady_tolerance {
-            if errs.finite("/time_domain/steady_tolerance", v) && !(v > 0.0 && v < 0.1) {
-                errs.push("/time_domain/steady_tolerance", "must be in (0, 0.1)");
+            let p = "/time_domain/steady_tolerance";
+            if errs.finite(p, v) {
+                errs.rule(p, v > 0.0 && v < 0.1, "must be in (0, 0.1)");
             }
             opts.steady_tolerance = v;
         }
         if let Some(v) = td.rtol {
-            if errs.finite("/time_domain/rtol", v) && !(1e-13..=1e-4).contains(&v) {
-                errs.push("/time_domain/rtol", "must be in [1e-13, 1e-4]");
+            let p = "/time_domain/rtol";
+            if errs.finite(p, v) {
+                errs.rule(p, (1e-13..=1e-4).contains(&v), "must be in [1e-13, 1e-4]");
             }
             opts.rtol = v;
         }
@@ -332,9 +333,10 @@ pub(super) fn parse(input: &Value) -> Result<Job, InputError> {
         }
         (None, Some(v)) => {
             let ratio = i.stroke_limit_ratio.unwrap_or(DEFAULT_STROKE_LIMIT_RATIO);
-            if errs.finite("/stroke_limit_ratio", ratio) && !(ratio > 0.0 && ratio < 1.0) {
-                errs.push(
+            if errs.finite("/stroke_limit_ratio", ratio) {
+                errs.rule(
                     "/stroke_limit_ratio",
+                    ratio > 0.0 && ratio < 1.0,
                     "must be in (0, 1): the mechanism is singular at |z| = L",
                 );
             }
@@ -412,15 +414,10 @@ fn parse_isolator(errs: &mut Errors, spec: IsolatorSpec) -> Option<Model> {
         ("bar_length_m", spec.bar_length_m, true),
         ("preload_compression_m", spec.preload_compression_m, false),
     ] {
-        if errs.finite(&p(f), v) && (v < 0.0 || (strict && v == 0.0)) {
-            errs.push(
-                p(f),
-                if strict {
-                    "must be > 0"
-                } else {
-                    "must be ≥ 0"
-                },
-            );
+        if strict {
+            errs.positive(&p(f), v);
+        } else {
+            errs.non_negative(&p(f), v);
         }
     }
     if errs.0.len() != before {
@@ -449,8 +446,7 @@ fn parse_isolator(errs: &mut Errors, spec: IsolatorSpec) -> Option<Model> {
             return None;
         }
         (None, Some(c)) => {
-            if !errs.finite(&p("damping_n_s_per_m"), c) || c < 0.0 {
-                errs.push(p("damping_n_s_per_m"), "must be ≥ 0");
+            if !errs.non_negative(&p("damping_n_s_per_m"), c) {
                 return None;
             }
             (c, c / (2.0 * (spec.mass_kg * k0).sqrt()))

@@ -60,28 +60,43 @@ fn continuation_warnings(curves: impl Iterator<Item = (f64, Option<CurveOutcome>
     w
 }
 
+/// Largest transmissibility of `(frequency, transmissibility)` pairs and its frequency;
+/// `(0, 0)` when there is none.
+fn peak(points: impl Iterator<Item = (f64, Option<f64>)>) -> (f64, f64) {
+    points.fold((0.0, 0.0), |b, (f, t)| match t {
+        Some(t) if t > b.0 => (t, f),
+        _ => b,
+    })
+}
+
+/// `"10 mm up: peak 2.31 at 1.12 Hz (67 cpm)"`: one curve's peak in the summary.
+fn peak_text(base_amplitude_m: f64, sweep: Option<SweepDirection>, (t, f): (f64, f64)) -> String {
+    format!(
+        "{} {}: peak {t:.2} at {f:.2} Hz ({:.0} cpm)",
+        mm(base_amplitude_m),
+        sweep_name(sweep),
+        60.0 * f
+    )
+}
+
 fn mm(x: f64) -> String {
     format!("{:.0} mm", x * 1e3)
 }
 
 fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
-    let lin_peak = r.linear_reference.iter().fold((0.0, 0.0), |b, p| {
-        if p.transmissibility > b.0 {
-            (p.transmissibility, p.frequency_hz)
-        } else {
-            b
-        }
-    });
+    let lin_peak = peak(
+        r.linear_reference
+            .iter()
+            .map(|p| (p.frequency_hz, Some(p.transmissibility))),
+    );
     let mut peaks = Vec::new();
     for c in &r.curves {
-        let pk = c
-            .points
-            .iter()
-            .filter(|p| p.converged())
-            .fold((0.0, 0.0), |b, p| match p.transmissibility {
-                Some(t) if t > b.0 => (t, p.frequency_hz),
-                _ => b,
-            });
+        let pk = peak(
+            c.points
+                .iter()
+                .filter(|p| p.converged())
+                .map(|p| (p.frequency_hz, p.transmissibility)),
+        );
         let se: Vec<f64> = c
             .points
             .iter()
@@ -99,12 +114,8 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             )
         };
         peaks.push(format!(
-            "{} {}: peak {:.2} at {:.2} Hz ({:.0} cpm){stroke}",
-            mm(c.base_amplitude_m),
-            sweep_name(c.sweep),
-            pk.0,
-            pk.1,
-            60.0 * pk.1
+            "{}{stroke}",
+            peak_text(c.base_amplitude_m, c.sweep, pk)
         ));
     }
     let jumps: Vec<String> = r
@@ -268,22 +279,13 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
     let dof_name = crate::dof::DOF_NAMES[dof];
     let mut peaks = Vec::new();
     for c in &r.curves {
-        let pk = c
-            .points
-            .iter()
-            .filter(|p| p.converged())
-            .fold((0.0, 0.0), |b, p| match p.transmissibility {
-                Some(t) if t[dof] > b.0 => (t[dof], p.frequency_hz),
-                _ => b,
-            });
-        peaks.push(format!(
-            "{} {}: peak {:.2} at {:.2} Hz ({:.0} cpm)",
-            mm(c.base_amplitude_m),
-            sweep_name(c.sweep),
-            pk.0,
-            pk.1,
-            60.0 * pk.1
-        ));
+        let pk = peak(
+            c.points
+                .iter()
+                .filter(|p| p.converged())
+                .map(|p| (p.frequency_hz, p.transmissibility.map(|t| t[dof]))),
+        );
+        peaks.push(peak_text(c.base_amplitude_m, c.sweep, pk));
     }
     let summary = format!(
         "{}cabin {:.0} kg with NSMs at {} of {} mounts, base excitation in {dof_name}; 6-DOF model, {}. {dof_name} transmissibility — {}. {} points converged, {} did not reach a steady state, {} exceeded a mount's stroke.",
