@@ -78,32 +78,92 @@ pub fn run_report(input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisEr
     })
 }
 
-/// One swept curve of the 1-DOF isolator.
+/// One swept curve: `P` is [`CurvePoint`] (the 1-DOF isolator) or [`CurvePoint6`] (the
+/// cabin).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-pub struct Curve {
+pub struct Curve<P = CurvePoint> {
     pub base_amplitude_m: f64,
     /// Sweep direction (time domain); `null` for a continuation curve, which holds both
     /// stable branches and the unstable one between the folds.
     pub sweep: Option<SweepDirection>,
     pub method: Method,
     /// Time domain: ascending frequency. Continuation: arclength order.
-    #[cfg_attr(feature = "openapi", schema(value_type = Vec<crate::nonlinear::model::wire::CurvePoint>))]
-    pub points: Vec<CurvePoint>,
+    pub points: Vec<P>,
     /// How a continuation curve ended (`null` for time-domain sweeps).
     pub continuation_outcome: Option<CurveOutcome>,
 }
 
-/// One swept curve of the cabin.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-pub struct Curve6 {
-    pub base_amplitude_m: f64,
-    pub sweep: Option<SweepDirection>,
-    pub method: Method,
-    #[cfg_attr(feature = "openapi", schema(value_type = Vec<crate::nonlinear::model::wire::CurvePoint6>))]
-    pub points: Vec<CurvePoint6>,
-    pub continuation_outcome: Option<CurveOutcome>,
+/// The cabin's [`Curve`].
+pub type Curve6 = Curve<CurvePoint6>;
+
+/// The curves' OpenAPI schemas under the names clients know, `Curve` and `Curve6` (utoipa
+/// would name the generic `Curve_CurvePoint`): schema-only twins of [`Curve`] whose docs stay
+/// word for word those of the struct.
+#[cfg(feature = "openapi")]
+mod schema {
+    #![allow(dead_code)] // never built: they only describe `super::Curve`
+
+    use std::borrow::Cow;
+
+    use utoipa::openapi::{schema::Schema, RefOr};
+    use utoipa::{PartialSchema, ToSchema};
+
+    use super::{CurveOutcome, Method, SweepDirection};
+    use crate::nonlinear::model::{wire, CurvePoint, CurvePoint6};
+
+    /// One swept curve of the 1-DOF isolator.
+    #[derive(ToSchema)]
+    pub struct Curve {
+        pub base_amplitude_m: f64,
+        /// Sweep direction (time domain); `null` for a continuation curve, which holds both
+        /// stable branches and the unstable one between the folds.
+        pub sweep: Option<SweepDirection>,
+        pub method: Method,
+        /// Time domain: ascending frequency. Continuation: arclength order.
+        pub points: Vec<wire::CurvePoint>,
+        /// How a continuation curve ended (`null` for time-domain sweeps).
+        pub continuation_outcome: Option<CurveOutcome>,
+    }
+
+    /// One swept curve of the cabin.
+    #[derive(ToSchema)]
+    pub struct Curve6 {
+        pub base_amplitude_m: f64,
+        pub sweep: Option<SweepDirection>,
+        pub method: Method,
+        pub points: Vec<wire::CurvePoint6>,
+        pub continuation_outcome: Option<CurveOutcome>,
+    }
+
+    impl PartialSchema for super::Curve<CurvePoint> {
+        fn schema() -> RefOr<Schema> {
+            Curve::schema()
+        }
+    }
+
+    impl ToSchema for super::Curve<CurvePoint> {
+        fn name() -> Cow<'static, str> {
+            Curve::name()
+        }
+        fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+            Curve::schemas(schemas)
+        }
+    }
+
+    impl PartialSchema for super::Curve<CurvePoint6> {
+        fn schema() -> RefOr<Schema> {
+            Curve6::schema()
+        }
+    }
+
+    impl ToSchema for super::Curve<CurvePoint6> {
+        fn name() -> Cow<'static, str> {
+            Curve6::name()
+        }
+        fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+            Curve6::schemas(schemas)
+        }
+    }
 }
 
 /// Kind of a jump.
@@ -291,10 +351,9 @@ pub(super) fn frequency_range(f: &[f64]) -> (f64, f64) {
 }
 
 /// What the curve orchestration needs of a model: one time-domain sweep, one continuation
-/// curve, the response a jump is judged on, and the report's curve type.
+/// curve, and the response a jump is judged on.
 trait CurveModel: Sync {
     type Point: Send;
-    type Curve: Send;
     fn sweep(
         &self,
         a: f64,
@@ -312,20 +371,12 @@ trait CurveModel: Sync {
     ) -> ContinuationCurve<Self::Point>;
     /// `(frequency, amplitude of the excited DOF, converged)` of a point, for [`jumps`].
     fn jump_key(&self, p: &Self::Point) -> (f64, Option<f64>, bool);
-    fn curve(
-        a: f64,
-        sweep: Option<SweepDirection>,
-        method: Method,
-        points: Vec<Self::Point>,
-        continuation_outcome: Option<CurveOutcome>,
-    ) -> Self::Curve;
 }
 
 struct IsolatorModel<'a>(&'a Oscillator1);
 
 impl CurveModel for IsolatorModel<'_> {
     type Point = CurvePoint;
-    type Curve = Curve;
     fn sweep(
         &self,
         a: f64,
@@ -342,21 +393,6 @@ impl CurveModel for IsolatorModel<'_> {
     fn jump_key(&self, p: &CurvePoint) -> (f64, Option<f64>, bool) {
         (p.frequency_hz, p.response_amplitude_m, p.converged())
     }
-    fn curve(
-        base_amplitude_m: f64,
-        sweep: Option<SweepDirection>,
-        method: Method,
-        points: Vec<CurvePoint>,
-        continuation_outcome: Option<CurveOutcome>,
-    ) -> Curve {
-        Curve {
-            base_amplitude_m,
-            sweep,
-            method,
-            points,
-            continuation_outcome,
-        }
-    }
 }
 
 struct CabinModel<'a> {
@@ -366,7 +402,6 @@ struct CabinModel<'a> {
 
 impl CurveModel for CabinModel<'_> {
     type Point = CurvePoint6;
-    type Curve = Curve6;
     fn sweep(
         &self,
         a: f64,
@@ -402,21 +437,6 @@ impl CurveModel for CabinModel<'_> {
             p.converged(),
         )
     }
-    fn curve(
-        base_amplitude_m: f64,
-        sweep: Option<SweepDirection>,
-        method: Method,
-        points: Vec<CurvePoint6>,
-        continuation_outcome: Option<CurveOutcome>,
-    ) -> Curve6 {
-        Curve6 {
-            base_amplitude_m,
-            sweep,
-            method,
-            points,
-            continuation_outcome,
-        }
-    }
 }
 
 /// Every curve of the job for one model, with the jumps (time domain) or folds
@@ -427,7 +447,7 @@ fn curves<M: CurveModel>(
     model: &M,
     job: &Job,
     ctl: &dyn Control,
-) -> Result<(Vec<M::Curve>, Vec<FoldReport>), AnalysisError> {
+) -> Result<(Vec<Curve<M::Point>>, Vec<FoldReport>), AnalysisError> {
     let combos: Vec<(f64, Option<SweepDirection>)> = match job.method {
         Method::TimeDomain => job
             .amplitudes_m
@@ -447,13 +467,22 @@ fn curves<M: CurveModel>(
     };
     let tick = || progress.tick();
     let (f_lo, f_hi) = frequency_range(&job.frequencies_hz);
-    let curves: Vec<(M::Curve, Vec<FoldReport>)> = combos
+    let curves: Vec<(Curve<M::Point>, Vec<FoldReport>)> = combos
         .par_iter()
         .map(|&(a, dir)| match dir {
             Some(dir) => model.sweep(a, job, dir, ctl, &tick).map(|points| {
                 let pts: Vec<_> = points.iter().map(|p| model.jump_key(p)).collect();
                 let folds = jumps(a, dir, &pts);
-                (M::curve(a, Some(dir), job.method, points, None), folds)
+                (
+                    Curve {
+                        base_amplitude_m: a,
+                        sweep: Some(dir),
+                        method: job.method,
+                        points,
+                        continuation_outcome: None,
+                    },
+                    folds,
+                )
             }),
             None => {
                 if ctl.is_cancelled() {
@@ -463,7 +492,13 @@ fn curves<M: CurveModel>(
                 tick();
                 let folds = fold_reports(a, &c.folds);
                 Ok((
-                    M::curve(a, None, job.method, c.points, Some(c.outcome)),
+                    Curve {
+                        base_amplitude_m: a,
+                        sweep: None,
+                        method: job.method,
+                        points: c.points,
+                        continuation_outcome: Some(c.outcome),
+                    },
                     folds,
                 ))
             }
