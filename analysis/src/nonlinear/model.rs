@@ -298,3 +298,43 @@ pub mod wire {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `converged` is written from `outcome` and never read back: a continuation point at the
+    /// stroke limit (Newton converged there) is not a converged steady state.
+    #[test]
+    fn converged_is_derived_from_the_outcome() {
+        let p = CurvePoint {
+            frequency_hz: 1.0,
+            response_amplitude_m: None,
+            transmissibility: None,
+            relative_stroke_m: Some(0.28),
+            stable: None,
+            outcome: PointOutcome::StrokeExceeded,
+        };
+        let v = serde_json::to_value(&p).unwrap();
+        assert_eq!(v["converged"], false);
+        assert_eq!(v["outcome"], "stroke_exceeded");
+        let mut contradicting = v.clone();
+        contradicting["converged"] = true.into();
+        let back: CurvePoint = serde_json::from_value(contradicting).unwrap();
+        assert_eq!(back, p);
+        assert!(!back.converged());
+        let p6 = CurvePoint6 {
+            frequency_hz: 1.0,
+            response_amplitude: Some([0.0, 0.0, 0.01, 0.0, 0.0, 0.0]),
+            transmissibility: Some([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
+            point_amplitude_m: Some(vec![[0.0, 0.0, 0.01]]),
+            max_relative_stroke_m: Some(0.0),
+            critical_mount: None,
+            stable: Some(true),
+            outcome: PointOutcome::Converged,
+        };
+        let v6 = serde_json::to_value(&p6).unwrap();
+        assert_eq!(v6["converged"], true);
+        assert_eq!(serde_json::from_value::<CurvePoint6>(v6).unwrap(), p6);
+    }
+}

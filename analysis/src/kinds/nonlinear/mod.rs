@@ -439,6 +439,9 @@ impl CurveModel for CabinModel<'_> {
     }
 }
 
+/// The curves of a job and the jumps or folds found on them.
+type CurvesAndFolds<P> = (Vec<Curve<P>>, Vec<FoldReport>);
+
 /// Every curve of the job for one model, with the jumps (time domain) or folds
 /// (continuation) of each, in the job's (amplitude, direction) order. Curves run in
 /// parallel (rayon); each curve is sequential, so the result does not depend on the thread
@@ -447,7 +450,7 @@ fn curves<M: CurveModel>(
     model: &M,
     job: &Job,
     ctl: &dyn Control,
-) -> Result<(Vec<Curve<M::Point>>, Vec<FoldReport>), AnalysisError> {
+) -> Result<CurvesAndFolds<M::Point>, AnalysisError> {
     let combos: Vec<(f64, Option<SweepDirection>)> = match job.method {
         Method::TimeDomain => job
             .amplitudes_m
