@@ -543,11 +543,7 @@ pub fn curve_1dof(
             diagnostics: diagnostics(&sys, raw),
         }
     };
-    let raw = track(&sys, opts, f_start_hz, f_stop_hz);
-    let main = assemble(&raw);
-    let return_branch = needs_return_branch(&raw.outcome)
-        .then(|| assemble(&track(&sys, opts, f_stop_hz, f_start_hz)));
-    ContinuationCurve::from_branches(main, return_branch)
+    trace(&sys, opts, f_start_hz, f_stop_hz, assemble)
 }
 
 fn track(sys: &HbSystem, opts: &ContinuationOptions, f_start_hz: f64, f_stop_hz: f64) -> RawCurve {
@@ -562,6 +558,22 @@ fn track(sys: &HbSystem, opts: &ContinuationOptions, f_start_hz: f64, f_stop_hz:
         None
     };
     Tracker::new(sys, opts, floquet).run(f_start_hz.ln(), f_stop_hz.ln())
+}
+
+/// The branch from `f_start_hz` and, when it stopped early, the one traced back from
+/// `f_stop_hz`, each turned into report points by `assemble`.
+fn trace<P>(
+    sys: &HbSystem,
+    opts: &ContinuationOptions,
+    f_start_hz: f64,
+    f_stop_hz: f64,
+    assemble: impl Fn(&RawCurve) -> ReturnBranch<P>,
+) -> ContinuationCurve<P> {
+    let raw = track(sys, opts, f_start_hz, f_stop_hz);
+    let main = assemble(&raw);
+    let return_branch = needs_return_branch(&raw.outcome)
+        .then(|| assemble(&track(sys, opts, f_stop_hz, f_start_hz)));
+    ContinuationCurve::from_branches(main, return_branch)
 }
 
 /// The 6-DOF cabin's steady-state curve for base excitation `q_b = A sin(Ωt) e_j` in
@@ -721,9 +733,5 @@ pub fn curve_6dof(
             diagnostics: diagnostics(&sys, raw),
         }
     };
-    let raw = track(&sys, opts, f_start_hz, f_stop_hz);
-    let main = assemble(&raw);
-    let return_branch = needs_return_branch(&raw.outcome)
-        .then(|| assemble(&track(&sys, opts, f_stop_hz, f_start_hz)));
-    ContinuationCurve::from_branches(main, return_branch)
+    trace(&sys, opts, f_start_hz, f_stop_hz, assemble)
 }

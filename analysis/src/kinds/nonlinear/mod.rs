@@ -135,35 +135,28 @@ mod schema {
         pub continuation_outcome: Option<CurveOutcome>,
     }
 
-    impl PartialSchema for super::Curve<CurvePoint> {
-        fn schema() -> RefOr<Schema> {
-            Curve::schema()
-        }
+    /// `Curve<$point>` is documented by its twin `$twin`.
+    macro_rules! schema_of_twin {
+        ($point:ty => $twin:ident) => {
+            impl PartialSchema for super::Curve<$point> {
+                fn schema() -> RefOr<Schema> {
+                    $twin::schema()
+                }
+            }
+
+            impl ToSchema for super::Curve<$point> {
+                fn name() -> Cow<'static, str> {
+                    $twin::name()
+                }
+                fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+                    $twin::schemas(schemas)
+                }
+            }
+        };
     }
 
-    impl ToSchema for super::Curve<CurvePoint> {
-        fn name() -> Cow<'static, str> {
-            Curve::name()
-        }
-        fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
-            Curve::schemas(schemas)
-        }
-    }
-
-    impl PartialSchema for super::Curve<CurvePoint6> {
-        fn schema() -> RefOr<Schema> {
-            Curve6::schema()
-        }
-    }
-
-    impl ToSchema for super::Curve<CurvePoint6> {
-        fn name() -> Cow<'static, str> {
-            Curve6::name()
-        }
-        fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
-            Curve6::schemas(schemas)
-        }
-    }
+    schema_of_twin!(CurvePoint => Curve);
+    schema_of_twin!(CurvePoint6 => Curve6);
 }
 
 /// Kind of a jump.

@@ -79,6 +79,20 @@ fn peak_text(base_amplitude_m: f64, sweep: Option<SweepDirection>, (t, f): (f64,
     )
 }
 
+/// A 640 px wide Vega-Lite plot of `layers`, titled as it is named in the report.
+fn layered_plot(name: &str, title: &str, height: u32, layers: Value) -> Plot {
+    Plot {
+        name: name.into(),
+        title: title.into(),
+        spec: json!({
+            "$schema": VEGA_LITE_SCHEMA,
+            "title": title,
+            "width": 640, "height": height,
+            "layer": layers
+        }),
+    }
+}
+
 fn mm(x: f64) -> String {
     format!("{:.0} mm", x * 1e3)
 }
@@ -221,56 +235,48 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": p.transmissibility, "series": "linear k(0)", "converged": true}));
         }
     }
-    let t_plot = Plot {
-        name: "nonlinear_transmissibility".into(),
-        title: "Nonlinear transmissibility |z|/A (thesis fig. 4-21)".into(),
-        spec: json!({
-            "$schema": VEGA_LITE_SCHEMA,
-            "title": "Nonlinear transmissibility |z|/A (thesis fig. 4-21)",
-            "width": 640, "height": 360,
-            "layer": [
-                {
-                    "data": {"values": tv},
-                    "mark": {"type": "line", "point": true, "tooltip": true},
-                    "encoding": {
-                        "x": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
-                        "y": {"field": "transmissibility", "type": "quantitative", "title": "|z| / A", "scale": {"type": "log"}},
-                        "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"}
-                    }
-                },
-                {
-                    "data": {"values": ex},
-                    "mark": {"type": "rule", "opacity": 0.25, "color": "firebrick"},
-                    "encoding": {"x": {"field": "frequency_hz", "type": "quantitative"}}
+    let t_plot = layered_plot(
+        "nonlinear_transmissibility",
+        "Nonlinear transmissibility |z|/A (thesis fig. 4-21)",
+        360,
+        json!([
+            {
+                "data": {"values": tv},
+                "mark": {"type": "line", "point": true, "tooltip": true},
+                "encoding": {
+                    "x": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
+                    "y": {"field": "transmissibility", "type": "quantitative", "title": "|z| / A", "scale": {"type": "log"}},
+                    "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"}
                 }
-            ]
-        }),
-    };
-    let s_plot = Plot {
-        name: "nonlinear_relative_stroke".into(),
-        title: "Relative stroke |z − z_b| and the stroke limit".into(),
-        spec: json!({
-            "$schema": VEGA_LITE_SCHEMA,
-            "title": "Relative stroke |z − z_b| and the stroke limit",
-            "width": 640, "height": 300,
-            "layer": [
-                {
-                    "data": {"values": sv},
-                    "mark": {"type": "line", "tooltip": true},
-                    "encoding": {
-                        "x": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
-                        "y": {"field": "relative_stroke_mm", "type": "quantitative", "title": "peak |z − z_b| [mm]"},
-                        "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"}
-                    }
-                },
-                {
-                    "data": {"values": [{"limit_mm": r.stroke_limit_m * 1e3}]},
-                    "mark": {"type": "rule", "strokeDash": [6, 4], "color": "firebrick"},
-                    "encoding": {"y": {"field": "limit_mm", "type": "quantitative"}}
+            },
+            {
+                "data": {"values": ex},
+                "mark": {"type": "rule", "opacity": 0.25, "color": "firebrick"},
+                "encoding": {"x": {"field": "frequency_hz", "type": "quantitative"}}
+            }
+        ]),
+    );
+    let s_plot = layered_plot(
+        "nonlinear_relative_stroke",
+        "Relative stroke |z − z_b| and the stroke limit",
+        300,
+        json!([
+            {
+                "data": {"values": sv},
+                "mark": {"type": "line", "tooltip": true},
+                "encoding": {
+                    "x": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
+                    "y": {"field": "relative_stroke_mm", "type": "quantitative", "title": "peak |z − z_b| [mm]"},
+                    "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"}
                 }
-            ]
-        }),
-    };
+            },
+            {
+                "data": {"values": [{"limit_mm": r.stroke_limit_m * 1e3}]},
+                "mark": {"type": "rule", "strokeDash": [6, 4], "color": "firebrick"},
+                "encoding": {"y": {"field": "limit_mm", "type": "quantitative"}}
+            }
+        ]),
+    );
     (summary, warnings, vec![t_plot, s_plot])
 }
 
