@@ -250,21 +250,20 @@ pub struct NamedPoint {
 }
 
 /// A validated cabin: only [`Cabin::from_json`] builds one, and its fields are read through
-/// the accessors of the same names, so a `Cabin` stays what was validated. (Crate-visible,
-/// not private, only while `nonlinear/` still reads the fields directly.)
+/// the accessors of the same names, so a `Cabin` stays what was validated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cabin {
-    pub(crate) name: Option<String>,
-    pub(crate) mass_kg: f64,
-    pub(crate) cog_m: Vector3<f64>,
+    name: Option<String>,
+    mass_kg: f64,
+    cog_m: Vector3<f64>,
     /// Inertia tensor about the CoG in deck axes (off-diagonals = −products) [kg·m²].
-    pub(crate) inertia_kg_m2: Matrix3<f64>,
-    pub(crate) mounts: Vec<Mount>,
-    pub(crate) points: Vec<NamedPoint>,
-    pub(crate) reference_frequency_hz: Option<f64>,
-    pub(crate) modal_damping_ratio: Option<f64>,
+    inertia_kg_m2: Matrix3<f64>,
+    mounts: Vec<Mount>,
+    points: Vec<NamedPoint>,
+    reference_frequency_hz: Option<f64>,
+    modal_damping_ratio: Option<f64>,
     /// Notes for the report (e.g. extrapolated mount data at the reference frequency).
-    pub(crate) warnings: Vec<String>,
+    warnings: Vec<String>,
 }
 
 impl Cabin {

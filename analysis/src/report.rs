@@ -1,25 +1,9 @@
 //! The report's input hash and the canonical JSON it is computed over. The typed report
 //! itself is [`crate::run::Report`], assembled in one place by `run`.
 
-use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 pub use crate::plot::Plot;
-
-/// Temporary: the untyped report the not yet converted `nonlinear_transmissibility` kind still
-/// builds (`nonlinear::run_report`). `run` turns it into a [`crate::run::Report`]; this goes
-/// once that kind implements [`crate::kinds::AnalysisKind`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Report {
-    /// Ignored: `run` sets the kind.
-    pub kind: String,
-    /// Ignored: `run` sets the hash.
-    pub input_hash: String,
-    pub summary: String,
-    pub result: serde_json::Value,
-    pub plots: Vec<Plot>,
-    pub warnings: Vec<String>,
-}
 
 /// Input hash: SHA-256 over `kind`, a newline and the canonical JSON of `input` (object keys
 /// sorted, no whitespace). Independent of key order and formatting of the submitted JSON.

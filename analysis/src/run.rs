@@ -66,18 +66,10 @@ fn run_kind<K: AnalysisKind>(
     Ok(assemble(K::KIND, input, presentation, wrap(output)))
 }
 
-/// `Kind => Variant(KindType, ResultType)` per trait kind; the report's `result` is
-/// `ResultType`, built from the kind's `Output` by `From` (identity for most kinds).
-/// After the `;`, `legacy` lines register a kind that does not implement [`AnalysisKind`] yet through its
-/// module's own `validate` and `run_report`.
+/// `Kind => Variant(KindType, ResultType)` per kind; the report's `result` is `ResultType`,
+/// built from the kind's `Output` by `From` (identity for most kinds).
 macro_rules! registry {
-    (
-        $( $kind:ident => $variant:ident($k:ty, $out:ty), )*
-        ;
-        $( legacy $lkind:ident => $lvariant:ident($lout:ty) {
-            validate: $lvalidate:path, run: $lrun:path $(,)?
-        }, )*
-    ) => {
+    ( $( $kind:ident => $variant:ident($k:ty, $out:ty), )* ) => {
         /// The `result` of a [`Report`], one variant per kind. Serialised untagged: the JSON is
         /// the kind's result itself, and the report's `kind` says which one it is.
         #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -86,7 +78,6 @@ macro_rules! registry {
         #[allow(clippy::large_enum_variant)] // one per report, moved once
         pub enum KindResult {
             $( $variant($out), )*
-            $( $lvariant($lout), )*
         }
 
         /// Checks `input` for `kind` without computing anything (the kind's `parse` only):
@@ -95,7 +86,6 @@ macro_rules! registry {
         pub fn validate(kind: Kind, input: &Value) -> Result<(), InputError> {
             match kind {
                 $( Kind::$kind => <$k as AnalysisKind>::parse(input).map(|_| ()), )*
-                $( Kind::$lkind => $lvalidate(input), )*
                 #[allow(unreachable_patterns)]
                 _ => Err(unavailable(kind)),
             }
@@ -106,11 +96,6 @@ macro_rules! registry {
         pub fn run(kind: Kind, input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
             match kind {
                 $( Kind::$kind => run_kind::<$k>(input, ctl, |o| KindResult::$variant(o.into())), )*
-                $( Kind::$lkind => {
-                    let r = $lrun(input, ctl)?;
-                    let p = Presentation { summary: r.summary, plots: r.plots, warnings: r.warnings };
-                    Ok(assemble(Kind::$lkind, input, p, KindResult::$lvariant(r.result.into())))
-                } )*
                 #[allow(unreachable_patterns)]
                 _ => Err(unavailable(kind).into()),
             }
@@ -124,49 +109,11 @@ registry! {
         kinds::transmissibility::TransmissibilityKind,
         crate::frf::TransmissibilityResult
     ),
+    NonlinearTransmissibility => Nonlinear(
+        kinds::nonlinear::NonlinearTransmissibility,
+        kinds::nonlinear::NonlinearResult
+    ),
     NsmSizing => NsmSizing(kinds::nsm_sizing::NsmSizingKind, kinds::nsm_sizing::NsmSizingResult),
-    ;
-    // Temporary, until `nonlinear_transmissibility` implements `AnalysisKind`: its untyped
-    // report is taken apart here.
-    legacy NonlinearTransmissibility => Nonlinear(NonlinearJson) {
-        validate: crate::nonlinear::validate,
-        run: crate::nonlinear::run_report,
-    },
-}
-
-/// Temporary (with the `legacy` registration): the nonlinear result as the JSON its untyped
-/// report holds, shown in the OpenAPI document as `NonlinearResult`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(transparent)]
-pub struct NonlinearJson(pub Value);
-
-impl From<Value> for NonlinearJson {
-    fn from(v: Value) -> Self {
-        NonlinearJson(v)
-    }
-}
-
-#[cfg(feature = "openapi")]
-impl utoipa::PartialSchema for NonlinearJson {
-    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
-        <crate::nonlinear::job::NonlinearResult as utoipa::PartialSchema>::schema()
-    }
-}
-
-#[cfg(feature = "openapi")]
-impl utoipa::ToSchema for NonlinearJson {
-    fn name() -> std::borrow::Cow<'static, str> {
-        <crate::nonlinear::job::NonlinearResult as utoipa::ToSchema>::name()
-    }
-
-    fn schemas(
-        schemas: &mut Vec<(
-            String,
-            utoipa::openapi::RefOr<utoipa::openapi::schema::Schema>,
-        )>,
-    ) {
-        <crate::nonlinear::job::NonlinearResult as utoipa::ToSchema>::schemas(schemas)
-    }
 }
 
 impl KindResult {

@@ -9,6 +9,7 @@
 //! `nonlinear`, …) and `plot`; the numerics modules never import `kinds`, `plot` or `report`.
 
 pub mod modal;
+pub mod nonlinear;
 pub mod nsm_sizing;
 pub mod transmissibility;
 

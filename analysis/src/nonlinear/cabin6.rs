@@ -12,7 +12,7 @@ impl Cabin6 {
     /// The cabin with every mount's `nsm` as a nonlinear vertical element, stroke limit 0.95 L,
     /// no end stops.
     pub fn from_cabin(cabin: &Cabin) -> Cabin6 {
-        Cabin6::from_cabin_with(cabin, super::job::DEFAULT_STROKE_LIMIT_RATIO, None)
+        Cabin6::from_cabin_with(cabin, super::model::DEFAULT_STROKE_LIMIT_RATIO, None)
     }
 
     /// As [`Cabin6::from_cabin`] with the stroke limit `stroke_limit_ratio · L` per mount and
@@ -30,7 +30,7 @@ impl Cabin6 {
     ) -> Cabin6 {
         let mass = cabin.mass_matrix();
         let mut damping = cabin.damping_matrix();
-        if let Some(zeta) = cabin.modal_damping_ratio.filter(|z| *z > 0.0) {
+        if let Some(zeta) = cabin.modal_damping_ratio().filter(|z| *z > 0.0) {
             if let Ok(sol) = crate::modal::solve(&mass, &cabin.stiffness_matrix()) {
                 let mut d = Mat6::zeros();
                 for i in 0..6 {
@@ -41,7 +41,7 @@ impl Cabin6 {
             }
         }
         let vertical_elements = cabin
-            .mounts
+            .mounts()
             .iter()
             .filter_map(|m| {
                 let p = m.nsm.as_ref()?;
@@ -61,7 +61,7 @@ impl Cabin6 {
             linear_stiffness: cabin.stiffness_matrix_without_nsm(),
             vertical_elements,
             points: cabin
-                .points
+                .points()
                 .iter()
                 .map(|p| (p.name.clone(), p.transform))
                 .collect(),
