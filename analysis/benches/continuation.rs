@@ -1,4 +1,4 @@
-//! Continuation speed (issue 4 part B targets): one full 1-DOF NSM curve over 0.2–10 Hz
+//! Continuation speed targets: one full 1-DOF NSM curve over 0.2–10 Hz
 //! under 5 ms; a 6-DOF heave curve of the four-mount NSM cabin under 100 ms.
 //! Run: `cargo bench -p deckvib-analysis --bench continuation`. Figures in BENCHMARKS.md.
 

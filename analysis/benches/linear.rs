@@ -1,4 +1,4 @@
-//! Hot paths of the linear model (issue 2 targets: modal < 5 µs for a 4-mount cabin;
+//! Hot paths of the linear model (targets: modal < 5 µs for a 4-mount cabin;
 //! transmissibility + compliance at 1,000 frequencies < 1 ms).
 //! Run: `cargo bench -p deckvib-analysis --bench linear`.
 

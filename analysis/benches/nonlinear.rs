@@ -1,4 +1,4 @@
-//! Time-domain nonlinear transmissibility and NSM sizing (issue 4 part A targets):
+//! Time-domain nonlinear transmissibility and NSM sizing (targets):
 //! 1 DOF, 200 log-spaced frequencies 0.2–10 Hz × 3 amplitudes × both sweeps under 1 s;
 //! 6 DOF heave, 100 frequencies × 3 amplitudes (up-sweep) under 10 s.
 //! Run: `cargo bench -p deckvib-analysis --bench nonlinear`. Figures in BENCHMARKS.md.
@@ -19,7 +19,7 @@ use analysis::{run, Kind, NoControl};
 use criterion::{criterion_group, criterion_main, Criterion};
 use serde_json::{json, Value};
 
-/// 1 Hz on 1000 kg, k1 = 2 k_req, L = 0.3 m, Ls = 0.1 m (the tests' and part B's design).
+/// 1 Hz on 1000 kg, k1 = 2 k_req, L = 0.3 m, Ls = 0.1 m (the tests' design).
 fn nsm() -> SpringPreloadedNsm {
     let k_req = TAU * TAU * 1000.0;
     SpringPreloadedNsm {

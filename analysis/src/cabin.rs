@@ -4,7 +4,7 @@
 //! checks every rule once, naming the field (JSON pointer) and the rule. The analyses take a
 //! `&Cabin` and never re-check.
 //!
-//! Model (DESIGN.md "Modal", thesis §2.1.4): 6 DOF about the CoG in deck axes. A mount at
+//! Model (thesis §2.1.4, docs/design.md): 6 DOF about the CoG in deck axes. A mount at
 //! `r = p − cog` deflects `u = T q`, `T = [I₃, −skew(r)]`; it is three independent springs
 //! (and dampers) along the deck axes, so `K = Σ Tᵀ diag(k) T`, `C = Σ Tᵀ diag(c) T`.
 
@@ -137,8 +137,9 @@ pub struct PointSpec {
     pub position_m: [f64; 3],
 }
 
-/// The cabin as submitted (DESIGN.md field names). Build a [`Cabin`] from it with
-/// [`Cabin::from_json`].
+/// A cabin specification: rigid body (mass, CoG, inertia) on its mounts, with named points
+/// where responses are reported. Units are in the field names; axes x forward, y port, z up.
+// The validated model is `Cabin`, built only by `Cabin::from_json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
@@ -542,7 +543,7 @@ impl Cabin {
                     nsm: ms.nsm,
                 };
                 if let Some(z) = ms.damping_ratio {
-                    // DESIGN.md: c = 2ζ√(k·m/N) per direction, k the mount's dynamic stiffness
+                    // Per-mount ζ: c = 2ζ√(k·m/N) per direction, k the mount's dynamic stiffness
                     // at the reference frequency (for an NSM: its k(0) in parallel).
                     if spec.mass_kg > 0.0 && spec.mass_kg.is_finite() {
                         let (k, _, _) = m.stiffness_at(f_ref.unwrap_or(1.0));
@@ -623,7 +624,7 @@ impl Cabin {
     }
 
     /// Linear stiffness at the reference frequency, NSM mounts by their `k(0)`:
-    /// `K = Σ Tᵀ diag(k) T` (DESIGN.md).
+    /// `K = Σ Tᵀ diag(k) T` (docs/design.md, Modal analysis).
     pub fn stiffness_matrix(&self) -> Mat6 {
         let f = self.modal_frequency_hz();
         self.assemble(|m| m.stiffness_at(f).0)

@@ -20,7 +20,7 @@ pub fn skew(r: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// Rigid-body kinematics of a point at `r = p − cog`: `u = T q`, `T = [I₃, −skew(r)]`
-/// (small rotations: `u = x + θ × r = x − r × θ`). DESIGN.md, modal analysis.
+/// (small rotations: `u = x + θ × r = x − r × θ`). docs/design.md, Modal analysis.
 pub fn point_transform(r: &Vector3<f64>) -> Mat3x6 {
     let mut t = Mat3x6::zeros();
     t.fixed_view_mut::<3, 3>(0, 0)

@@ -29,7 +29,7 @@ const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
 /// SDOF base-excitation transmissibility `X/X_b = (1 + 2iζr) / (1 − r² + 2iζr)`, `r = Ω/ωₙ`
 /// (thesis eq. 26 written for `e^{+iΩt}`: the thesis' `−i` belongs to the other convention;
-/// magnitude eq. 27 is the same, the phase of eq. 28 changes sign — DESIGN.md wins).
+/// magnitude eq. 27 is the same, the phase of eq. 28 changes sign — deckvib keeps e^{+iΩt}).
 pub fn sdof_transmissibility(freq_ratio: f64, damping_ratio: f64) -> Complex<f64> {
     let num = Complex::new(1.0, 2.0 * damping_ratio * freq_ratio);
     let den = Complex::new(

@@ -4,7 +4,7 @@
 use crate::error::InputError;
 
 /// Analysis kinds. `response` and `approval_check` are named so that clients see the whole
-/// vocabulary, but [`Kind::is_available`] is false until they are built.
+/// vocabulary; this version answers them with 422 "not available".
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]

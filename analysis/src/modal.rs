@@ -119,7 +119,7 @@ fn chop(v: [f64; 6]) -> [f64; 6] {
     v.map(|x| if x.abs() < 1e-12 * max { 0.0 } else { x + 0.0 })
 }
 
-/// One mode of the report (issue 2's contract).
+/// One mode of the report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Mode {

@@ -70,7 +70,7 @@ fn run_kind<K: AnalysisKind>(
 /// built from the kind's `Output` by `From` (identity for most kinds).
 macro_rules! registry {
     ( $( $kind:ident => $variant:ident($k:ty, $out:ty), )* ) => {
-        /// The `result` of a [`Report`], one variant per kind. Serialised untagged: the JSON is
+        /// The `result` of a report, one variant per kind. Serialised untagged: the JSON is
         /// the kind's result itself, and the report's `kind` says which one it is.
         #[derive(Debug, Clone, PartialEq, Serialize)]
         #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]

@@ -21,8 +21,8 @@ pub enum VesselType {
     Other,
 }
 
-/// A vessel as submitted and stored by the service (`POST /api/v1/vessels`); validate it with
-/// [`Vessel::from_json`].
+/// A vessel as submitted and stored by the service (`POST /api/v1/vessels`).
+// The validated vessel is `Vessel`, built only by `Vessel::from_json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[cfg_attr(feature = "openapi", schema(example = json!({

@@ -64,7 +64,7 @@ fn heave_sdof_cabin(m: f64, kz_each: f64, cz_each: f64) -> Cabin {
     ))
 }
 
-/// Thesis eq. 26–28 (with DESIGN.md's e^{+iΩt} sign) and eq. 34, 37–38: the heave DOF of a
+/// Thesis eq. 26–28 (with the sign of i for e^{+iΩt}) and eq. 34, 37–38: the heave DOF of a
 /// symmetric cabin is an exact SDOF, `k = 4 kz`, `c = 4 cz`. Tolerance 1e-9 relative: a 6×6
 /// complex LU in double precision at condition numbers ≤ 1e4 loses at most ~1e-12.
 #[test]
@@ -538,7 +538,7 @@ fn modal_damping_ratio_gives_sdof_heave() {
     }
 }
 
-/// Per-mount damping ratio: `c = 2ζ√(k·m/N)` per direction (DESIGN.md), so four mounts give the
+/// Per-mount damping ratio: `c = 2ζ√(k·m/N)` per direction, so four mounts give the
 /// heave SDOF exactly ζ. Tolerance 1e-9.
 #[test]
 fn mount_damping_ratio_definition() {
@@ -763,7 +763,7 @@ fn validation_names_field_and_rule() {
     );
 }
 
-/// The report contract of issue 2: keys, array shapes, DOF order, sorted modes; the same
+/// The report contract: keys, array shapes, DOF order, sorted modes; the same
 /// input gives the same report bit for bit.
 #[test]
 fn report_contract_and_determinism() {
@@ -906,7 +906,7 @@ fn hot_path_solver_matches_nalgebra_lu() {
     }
 }
 
-/// An NSM as the vertical element (issue 4 / DESIGN.md): dynamics use k(0) = k1 − 2 k2 Ls / L
+/// An NSM as the vertical element (docs/design.md): dynamics use k(0) = k1 − 2 k2 Ls / L
 /// in parallel with kz, statics use the main spring k1 alone — so a 1 Hz NSM cabin sits at
 /// m g / (4 k1), not at the 248 mm a 1 Hz linear spring would need. Tolerance 1e-12.
 #[test]

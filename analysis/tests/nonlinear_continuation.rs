@@ -1,4 +1,4 @@
-//! Validation of the continuation method (issue 4 part B). Each test states its tolerance and
+//! Validation of the continuation method. Each test states its tolerance and
 //! why; the figures obtained are recorded in VALIDATION.md, section "Nonlinear (continuation)".
 
 use std::f64::consts::{PI, TAU};
@@ -14,7 +14,7 @@ use analysis::nonlinear::model::{
 };
 use nalgebra::{Complex, Matrix3, SMatrix, Vector3};
 
-/// Test double of the spring-preloaded NSM (thesis eq. 69, DESIGN.md):
+/// Test double of the spring-preloaded NSM (thesis eq. 69):
 /// `F(y) = k1 y − 2 k2 (Ls − L(1 − √(1 − y²/L²))) (y/L)/√(1 − y²/L²)`, its derivative
 /// written out independently (eq. 71 simplified), `None` for |y| ≥ L.
 #[derive(Debug, Clone, Copy)]
@@ -85,7 +85,7 @@ fn nsm_oscillator(end_stop: Option<EndStop>) -> Oscillator1 {
     }
 }
 
-/// Closed-form base-excitation transmissibility of the linear SDOF (thesis eq. 30):
+/// Closed-form base-excitation transmissibility of the linear SDOF (thesis eq. 26–27):
 /// `|z/z_b| = √((k² + (cΩ)²) / ((k − mΩ²)² + (cΩ)²))`.
 fn linear_t(m: f64, c: f64, k: f64, f_hz: f64) -> f64 {
     let w = TAU * f_hz;
@@ -102,7 +102,7 @@ fn converged_values(curve: &ContinuationCurve) -> Vec<(f64, f64)> {
 }
 
 /// Linear limit: a linear spring (k2 = 0 limit) and the NSM at vanishing amplitude give the
-/// closed-form transmissibility within 0.5 % (issue requirement). Expected agreement is far
+/// closed-form transmissibility within 0.5 % (linear-limit requirement). Expected agreement is far
 /// better: HB is exact for a linear system, the only error is the sampled peak
 /// (≤ (π/256)²/2 = 7.5e-5 relative).
 #[test]
@@ -222,7 +222,7 @@ fn first_harmonic(curve: &ContinuationCurve, i: usize) -> f64 {
 }
 
 /// Duffing backbone, jump frequencies and amplitudes against first-order HB. Tolerance 1 %
-/// (issue): at this nonlinearity the higher harmonics the 7-harmonic solution keeps shift
+/// (requirement): at this nonlinearity the higher harmonics the 7-harmonic solution keeps shift
 /// the folds by O((a3/a1)²) ≪ 1 %.
 #[test]
 fn duffing_backbone_and_jumps_match_first_order_harmonic_balance() {
@@ -384,7 +384,7 @@ fn points_between_folds_are_unstable_and_the_rest_stable() {
 
 /// Energy balance over a period: the work of the base force equals the energy dissipated by
 /// the damper, `∮ c ẏ² dt = ∮ m A Ω² sin(Ωt) ẏ dt`, evaluated on a 4096-point grid from the
-/// reported harmonics — independent of the AFT grid. Tolerance 1e-8 relative (issue): for
+/// reported harmonics — independent of the AFT grid. Tolerance 1e-8 relative (requirement): for
 /// the Duffing law F(y)ẏ is a trigonometric polynomial of degree 4H < N, so the conservative
 /// work vanishes exactly and only the Newton tolerance (1e-10) remains; the NSM's is
 /// spectrally small at these amplitudes.
@@ -427,7 +427,7 @@ fn energy_balance_over_a_period() {
 
 /// Thesis §4.2.3.3 / §4.2.4 trends for the NSM at 5, 10, 25 mm. Reproduced: the peak moves
 /// up in frequency as the amplitude grows, and at 25 mm the resonant branch runs out of
-/// stroke (DESIGN.md) with the amplification below the linear peak (0.73 of it here; the
+/// stroke (docs/design.md) with the amplification below the linear peak (0.73 of it here; the
 /// thesis says "about half"). NOT reproduced at 5 and 10 mm, and asserted the other way
 /// because the physics of this model says so: with a fixed viscous c the period energy
 /// balance bounds the relative first harmonic by a₁ ≤ m A Ω / c, and a hardening peak that
@@ -800,7 +800,7 @@ fn box_cabin() -> BoxCabin {
     }
 }
 
-/// `H(Ω) = (K − Ω²M + iΩC)⁻¹ (K + iΩC)` (DESIGN.md, linear transfer functions).
+/// `H(Ω) = (K − Ω²M + iΩC)⁻¹ (K + iΩC)` (docs/design.md, Linear transfer functions).
 fn linear_h(m: &Mat6, c: &Mat6, k: &Mat6, f_hz: f64) -> SMatrix<Complex<f64>, 6, 6> {
     let w = TAU * f_hz;
     let cx = |a: &Mat6, s: Complex<f64>| a.map(|v| Complex::new(v, 0.0) * s);
@@ -811,7 +811,7 @@ fn linear_h(m: &Mat6, c: &Mat6, k: &Mat6, f_hz: f64) -> SMatrix<Complex<f64>, 6,
 }
 
 /// Heave curve at small amplitude (10 µm) against the linear 6×6 transmissibility with
-/// k(0): within 0.5 % (issue) on every DOF that responds (|H| > 1e-6), and the other DOFs
+/// k(0): within 0.5 % (requirement) on every DOF that responds (|H| > 1e-6), and the other DOFs
 /// stay at zero (symmetric cabin).
 #[test]
 fn six_dof_heave_small_amplitude_matches_linear_transmissibility() {

@@ -1,5 +1,5 @@
-//! Cross-method check (issue 4): continuation (harmonic balance + arclength) against the
-//! time-domain sweeps of part A, on the same NSM isolator, within 1 % on the stable branches
+//! Cross-method check: continuation (harmonic balance + arclength) against the
+//! time-domain sweeps, on the same NSM isolator, within 1 % on the stable branches
 //! away from the folds. Up and down sweeps sit on different stable branches inside the
 //! hysteresis band; each sweep point is matched to the stable continuation branch closest
 //! to it at its frequency.
@@ -205,7 +205,7 @@ fn stroke_limited_curve_return_branch_matches_the_down_sweep() {
 /// off centre so heave couples into pitch), 5 mm heave and surge base motion. Continuation's
 /// stable branch, interpolated to each time-domain frequency, against the time-domain steady
 /// state, away from the resonance band (0.85–1.5 Hz, where folds and the rocking instability
-/// live). Tolerance 1 % (issue 4) on every DOF whose transmissibility exceeds 1e-3 of the
+/// live). Tolerance 1 % (requirement) on every DOF whose transmissibility exceeds 1e-3 of the
 /// excited one (smaller entries are rounding-level cross terms).
 #[test]
 fn six_dof_continuation_and_time_domain_agree_away_from_resonance() {

@@ -1,4 +1,4 @@
-//! Time-domain nonlinear transfer functions (issue 4, part A): linear limits against the SDOF
+//! Time-domain nonlinear transfer functions: linear limits against the SDOF
 //! closed form, a Duffing oscillator against first-order harmonic balance (backbone and
 //! jumps), the energy balance over a period, the thesis trends, the 6-DOF cabin, the job.
 //! Grids are small: these run in the debug (opt-level 1) build.
@@ -24,7 +24,7 @@ fn sdof_t(r: f64, z: f64) -> f64 {
     ((1.0 + (2.0 * z * r).powi(2)) / ((1.0 - r * r).powi(2) + (2.0 * z * r).powi(2))).sqrt()
 }
 
-/// The design of part B's cross-method test: 1 Hz on 1000 kg, k1 = 2 k_req, L = 0.3 m,
+/// The design of the cross-method test: 1 Hz on 1000 kg, k1 = 2 k_req, L = 0.3 m,
 /// Ls = 0.1 m (thesis §4.1.3 sizing), k(0) = k_req.
 fn nsm_1hz() -> SpringPreloadedNsm {
     let k_req = TAU * TAU * 1000.0;
@@ -47,7 +47,7 @@ fn worst_vs_linear(pts: &[CurvePoint], f0_hz: f64, zeta: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Linear limit 1: k2 = 0 makes the NSM the linear main spring. Issue tolerance 0.5 %; the
+/// Linear limit 1: k2 = 0 makes the NSM the linear main spring. Required tolerance 0.5 %; the
 /// solver's own error (steady tolerance 1e-4, rtol 1e-8, refined peak) is ~1e-4.
 #[test]
 fn linear_limit_k2_zero_matches_sdof_closed_form() {

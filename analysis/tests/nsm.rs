@@ -1,4 +1,4 @@
-//! NSM model and sizing (issue 4, part A): the thesis prototype, the 248 mm linear-spring
+//! NSM model and sizing: the thesis prototype, the 248 mm linear-spring
 //! deflection, the force laws against their closed forms, the sizing round trip into a cabin,
 //! payload sensitivity, warnings and input errors.
 
@@ -173,7 +173,7 @@ fn linear_range_doubling_and_free_length() {
 }
 
 /// Payload ±10 %: the new equilibrium solves F(z) = −ΔW (1e-9 N), a heavier payload sinks,
-/// the shift is tens of mm for a 1 Hz NSM (DESIGN.md) and no more than the linear estimate
+/// the shift is tens of mm for a 1 Hz NSM (docs/design.md) and no more than the linear estimate
 /// ΔW/k(0) (hardening), and the frequency there is √(k(z)/m)/2π.
 #[test]
 fn payload_sensitivity() {

@@ -1,7 +1,7 @@
 //! Continuation: the periodic steady state of the nonlinear isolator as a whole curve over
 //! frequency — both stable branches, the unstable one between the folds, each point's
 //! stability and the fold (jump) frequencies. The independent second method beside the time
-//! domain (issue 4, part B; thesis §4.2.3, §4.3.5; DESIGN.md "Nonlinear transfer functions").
+//! domain (thesis §4.2.3, §4.3.5; docs/design.md, Nonlinear transfer functions).
 //!
 //! # Method, and why
 //! * **Harmonic balance with AFT** (`continuation/hb.rs`):
@@ -452,7 +452,7 @@ fn diagnostics(sys: &HbSystem, raw: &RawCurve) -> Vec<PointDiagnostics> {
 }
 
 /// The whole 1-DOF steady-state curve from `f_start_hz` to `f_stop_hz` for base amplitude
-/// `A` (thesis eq. 78–80, DESIGN.md sign): `m ÿ + c ẏ + F(y) = m A Ω² sin Ωt`, `y = z − z_b`.
+/// `A` (thesis eq. 78–80, F restoring): `m ÿ + c ẏ + F(y) = m A Ω² sin Ωt`, `y = z − z_b`.
 /// See the module documentation for the method; never panics, never returns NaN — every way
 /// of ending is a [`CurveOutcome`].
 pub fn curve_1dof(

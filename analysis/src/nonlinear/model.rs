@@ -3,7 +3,7 @@
 //! (time domain and continuation) consume these types and produce [`CurvePoint`]s, so their
 //! results can be compared point by point.
 //!
-//! Equation of motion (thesis eq. 78–80 with DESIGN.md's sign fix — the force is restoring):
+//! Equation of motion (thesis eq. 78–80, eq. 78's sign corrected — the force is restoring):
 //! `m z̈ = −c (ż − ż_b) − F(z − z_b)`, base `z_b = A sin Ωt`. In the relative coordinate
 //! `y = z − z_b`: `m ÿ + c ẏ + F(y) = m A Ω² sin Ωt`.
 
@@ -162,7 +162,7 @@ pub struct CurvePoint6 {
     pub response_amplitude: Option<[f64; 6]>,
     /// `response_amplitude / A` per DOF (rotations in rad per m of base motion).
     pub transmissibility: Option<[f64; 6]>,
-    /// Peak |x|, |y|, |z| of each named point's absolute translation [m], in `Cabin6::points` order.
+    /// Peak |x|, |y|, |z| of each named point's absolute translation [m], in the order of the result's `points` (the cabin's named points).
     pub point_amplitude_m: Option<Vec<[f64; 3]>>,
     /// Largest peak |relative vertical deflection| over the nonlinear elements [m].
     pub max_relative_stroke_m: Option<f64>,
@@ -227,7 +227,7 @@ pub mod wire {
         pub response_amplitude: Option<[f64; 6]>,
         /// `response_amplitude / A` per DOF (rotations in rad per m of base motion).
         pub transmissibility: Option<[f64; 6]>,
-        /// Peak |x|, |y|, |z| of each named point's absolute translation [m], in `Cabin6::points` order.
+        /// Peak |x|, |y|, |z| of each named point's absolute translation [m], in the order of the result's `points` (the cabin's named points).
         pub point_amplitude_m: Option<Vec<[f64; 3]>>,
         /// Largest peak |relative vertical deflection| over the nonlinear elements [m].
         pub max_relative_stroke_m: Option<f64>,

@@ -1,6 +1,6 @@
 //! Time-domain steady states of the base-excited isolator (thesis §4.2.3, §4.3.4–4.3.5):
-//! integrate `m ÿ + c ẏ + F(y) = m A Ω² sin Ωt` (relative coordinate `y = z − z_b`, DESIGN.md
-//! sign) period after period until successive periods agree, then read the peak |z|.
+//! integrate `m ÿ + c ẏ + F(y) = m A Ω² sin Ωt` (relative coordinate `y = z − z_b`, restoring
+//! force) period after period until successive periods agree, then read the peak |z|.
 //!
 //! Integrator: [`crate::numerics::dopri5`] (Dormand–Prince 5(4) with dense output); this
 //! module adds what is specific to a base-excited isolator on top of it.
@@ -438,7 +438,7 @@ impl BaseExcited<2> for One<'_> {
         if let Some(es) = &o.end_stop {
             f += es.force_and_stiffness(x[0]).0;
         }
-        // m ÿ = m A Ω² sin Ωt − c ẏ − F(y)   (model.rs, DESIGN.md sign)
+        // m ÿ = m A Ω² sin Ωt − c ẏ − F(y)   (model.rs: the force is restoring)
         Some([
             x[1],
             a * w * w * (w * t).sin() - (o.damping_n_s_per_m * x[1] + f) / o.mass_kg,

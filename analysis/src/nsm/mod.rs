@@ -74,7 +74,7 @@ impl SpringPreloadedNsm {
 
     /// Force of the mechanism alone (without k1):
     /// `F_NSM = −2 k2 (Ls − L(1 − √(1 − z²/L²))) (z/L)/√(1 − z²/L²)` [N] (thesis eq. 68 with
-    /// the `tan θ` of eq. 60–61 that eq. 68 drops; eq. 69 and DESIGN.md have it).
+    /// the `tan θ` of eq. 60–61 that eq. 68 drops; eq. 69 has it).
     pub fn nsm_force_n(&self, z_m: f64) -> Option<f64> {
         let l = self.bar_length_m;
         let s = cos_angle(z_m, l)?;
@@ -82,7 +82,7 @@ impl SpringPreloadedNsm {
         Some(-2.0 * p * (z_m / l) / s)
     }
 
-    /// Total restoring force `F = k1 z + F_NSM(z)` [N] (thesis eq. 69, DESIGN.md).
+    /// Total restoring force `F = k1 z + F_NSM(z)` [N] (thesis eq. 69).
     pub fn total_force_n(&self, z_m: f64) -> Option<f64> {
         Some(self.main_stiffness_n_per_m * z_m + self.nsm_force_n(z_m)?)
     }

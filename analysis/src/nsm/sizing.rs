@@ -1,4 +1,4 @@
-//! NSM sizing (thesis §4.1.3, DESIGN.md analysis 3) and the evaluation of a mechanism over its
+//! NSM sizing (thesis §4.1.3; docs/design.md) and the evaluation of a mechanism over its
 //! stroke: F(z), k(z), linear range, stiffening, free-length travel, payload sensitivity.
 
 use serde::{Deserialize, Serialize};
@@ -10,9 +10,11 @@ use crate::STANDARD_GRAVITY_M_PER_S2;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
-/// Band of the linear range: k(z) within ±10 % of k(0) (issue 4).
+/// Band of the linear range: k(z) within ±10 % of k(0) (docs/design.md, NSM sizing).
 pub const LINEAR_RANGE_TOLERANCE: f64 = 0.10;
-/// Payload factors of the sensitivity study (±10 %, issue 4 / DESIGN.md).
+/// Payload factors of the sensitivity study: ±10 % of the mass moves a 1 Hz NSM's
+/// equilibrium tens of mm into the nonlinear range (docs/design.md, Negative stiffness
+/// mechanism).
 pub const PAYLOAD_FACTORS: [f64; 2] = [0.9, 1.1];
 /// Default limit of |z|/L over the stroke when the bar length is derived (30°: sin 30° = 0.5;
 /// the thesis gives no number, it asks for "the minimum required for the stroke" while
@@ -264,10 +266,10 @@ fn first_where(l: f64, mut pred: impl FnMut(f64) -> Option<bool>) -> Option<f64>
     None
 }
 
-/// How the preload spring is modelled beyond its free length (issue 4 asks to say so).
+/// How the preload spring is modelled beyond its free length (stated in every report).
 pub const PRELOAD_SPRING_MODEL: &str = "attached: beyond its free length a preload spring goes into tension and pulls on the bar, so eq. 69 holds unchanged on the whole domain |z| < L (a spring that merely rests against the bar would lift off there and the NSM force would stay zero)";
 
-/// Evaluates a mechanism carrying `mass_kg` over ±`stroke_m` (thesis §4.1.3; issue 4 outputs).
+/// Evaluates a mechanism carrying `mass_kg` over ±`stroke_m` (thesis §4.1.3; docs/design.md).
 /// `target_frequency_hz` is echoed; `None` means an existing mechanism is being checked.
 /// Returns the numbers and the warnings (without any mount prefix).
 pub fn evaluate(
