@@ -35,5 +35,8 @@ validate(doc, cls=OpenAPIV31SpecValidator)
 print(f"{sys.argv[1]}: valid OpenAPI {doc['openapi']} ({len(doc['paths'])} paths)")
 PY
 
+# ---- analysis module graph: no cycle, numerics never import presentation (ARCHITECTURE.md) ----
+python3 scripts/check-module-graph.py analysis/src 2>&1 | tee -a "$log"
+
 # One closing line for the whole run (cargo prints one summary per test binary).
 awk '/^test result:/ { p += $4; f += $6 } END { printf "tests: %d passed, %d failed\n", p, f }' "$log"

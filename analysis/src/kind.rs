@@ -54,15 +54,4 @@ impl Kind {
                 )
             })
     }
-
-    /// Whether this build can run the kind.
-    pub fn is_available(self) -> bool {
-        matches!(
-            self,
-            Kind::Modal
-                | Kind::Transmissibility
-                | Kind::NsmSizing
-                | Kind::NonlinearTransmissibility
-        )
-    }
 }

@@ -3,8 +3,6 @@
 
 use sha2::{Digest, Sha256};
 
-pub use crate::plot::Plot;
-
 /// Input hash: SHA-256 over `kind`, a newline and the canonical JSON of `input` (object keys
 /// sorted, no whitespace). Independent of key order and formatting of the submitted JSON.
 pub fn input_hash(kind: &str, input: &serde_json::Value) -> String {

@@ -31,7 +31,7 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
-/// The error for a kind this build names but cannot run ([`Kind::is_available`] is false).
+/// The error for a kind this build names but cannot run ([`is_available`] is false).
 fn unavailable(kind: Kind) -> InputError {
     InputError::new(
         "/kind",
@@ -78,6 +78,11 @@ macro_rules! registry {
         #[allow(clippy::large_enum_variant)] // one per report, moved once
         pub enum KindResult {
             $( $variant($out), )*
+        }
+
+        /// Whether this build can run `kind`: it has a line in the registry below.
+        pub fn is_available(kind: Kind) -> bool {
+            matches!(kind, $( Kind::$kind )|*)
         }
 
         /// Checks `input` for `kind` without computing anything (the kind's `parse` only):

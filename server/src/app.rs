@@ -267,7 +267,7 @@ pub async fn submit_job(
     idempotency_key: Option<String>,
 ) -> AppResult<Submitted> {
     let kind = Kind::parse(&req.kind)?;
-    if !kind.is_available() {
+    if !analysis::is_available(kind) {
         return Err(invalid(
             "/kind",
             format!(
