@@ -8,54 +8,13 @@ use std::sync::Arc;
 
 use analysis::dof::{point_transform, Mat6, Vec6};
 use analysis::nonlinear::continuation::{curve_1dof, curve_6dof, ContinuationOptions};
-use analysis::nonlinear::model::{Cabin6, DuffingSpring, Oscillator1, Restoring, VerticalElement};
+use analysis::nonlinear::model::{Cabin6, DuffingSpring, Oscillator1, VerticalElement};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{Matrix3, Vector3};
 
-/// Spring-preloaded NSM, thesis eq. 69 (same law as the tests' double).
-#[derive(Debug, Clone, Copy)]
-struct Nsm {
-    k1: f64,
-    k2: f64,
-    ls: f64,
-    l: f64,
-}
-
-impl Restoring for Nsm {
-    fn force_n(&self, y: f64) -> Option<f64> {
-        let s = y / self.l;
-        if s.abs() >= 1.0 {
-            return None;
-        }
-        let c = (1.0 - s * s).sqrt();
-        Some(self.k1 * y - 2.0 * self.k2 * (self.ls - self.l * (1.0 - c)) * s / c)
-    }
-    fn stiffness_n_per_m(&self, y: f64) -> Option<f64> {
-        let s = y / self.l;
-        if s.abs() >= 1.0 {
-            return None;
-        }
-        let c = (1.0 - s * s).sqrt();
-        Some(self.k1 - 2.0 * self.k2 + 2.0 * self.k2 * (self.l - self.ls) / self.l / (c * c * c))
-    }
-    fn domain_limit_m(&self) -> f64 {
-        self.l
-    }
-}
-
-fn nsm() -> Nsm {
-    let k_req = TAU * TAU * 1000.0;
-    Nsm {
-        k1: 2.0 * k_req,
-        k2: k_req * 0.3 / 2.0 / 0.1,
-        ls: 0.1,
-        l: 0.3,
-    }
-}
-
-fn k0(n: &Nsm) -> f64 {
-    n.k1 - 2.0 * n.k2 * n.ls / n.l
-}
+#[path = "../tests/support/mod.rs"]
+mod support;
+use support::TestNsm;
 
 fn cabin() -> Cabin6 {
     let m = 4000.0;
@@ -67,10 +26,10 @@ fn cabin() -> Cabin6 {
     mass[(3, 3)] = m * (ly * ly + lz * lz) / 12.0;
     mass[(4, 4)] = m * (lx * lx + lz * lz) / 12.0;
     mass[(5, 5)] = m * (lx * lx + ly * ly) / 12.0;
-    let n = nsm();
+    let n = TestNsm::thesis_like();
     let k_h = 20_000.0;
     let c_h = 2.0 * 0.03 * (k_h * m / 4.0).sqrt();
-    let c_v = 2.0 * 0.03 * (k0(&n) * m / 4.0).sqrt();
+    let c_v = 2.0 * 0.03 * (n.k0() * m / 4.0).sqrt();
     let mut k_lin = Mat6::zeros();
     let mut damping = Mat6::zeros();
     let mut elements = Vec::new();
@@ -103,10 +62,10 @@ fn cabin() -> Cabin6 {
 
 fn bench(c: &mut Criterion) {
     let opts = ContinuationOptions::default();
-    let n = nsm();
+    let n = TestNsm::thesis_like();
     let osc = Oscillator1 {
         mass_kg: 1000.0,
-        damping_n_s_per_m: 2.0 * 0.03 * (1000.0 * k0(&n)).sqrt(),
+        damping_n_s_per_m: 2.0 * 0.03 * (1000.0 * n.k0()).sqrt(),
         element: Arc::new(n),
         stroke_limit_m: 0.95 * n.l,
         end_stop: None,

@@ -14,24 +14,16 @@ use std::sync::Arc;
 use analysis::nonlinear::time_domain::{
     oscillator_with_damping_ratio, sweep_1dof, SweepDirection, TimeDomainOptions,
 };
-use analysis::nsm::SpringPreloadedNsm;
 use analysis::{run, Kind, NoControl};
 use criterion::{criterion_group, criterion_main, Criterion};
 use serde_json::{json, Value};
 
-/// 1 Hz on 1000 kg, k1 = 2 k_req, L = 0.3 m, Ls = 0.1 m (the tests' design).
-fn nsm() -> SpringPreloadedNsm {
-    let k_req = TAU * TAU * 1000.0;
-    SpringPreloadedNsm {
-        main_stiffness_n_per_m: 2.0 * k_req,
-        secondary_stiffness_n_per_m: k_req * 0.3 / 2.0 / 0.1,
-        bar_length_m: 0.3,
-        preload_compression_m: 0.1,
-    }
-}
+#[path = "../tests/support/mod.rs"]
+mod support;
+use support::nsm_1hz;
 
 fn isolator_job() -> Value {
-    let n = nsm();
+    let n = nsm_1hz();
     json!({
         "isolator": {"mass_kg": 1000.0, "main_stiffness_n_per_m": n.main_stiffness_n_per_m,
                      "secondary_stiffness_n_per_m": n.secondary_stiffness_n_per_m,
@@ -43,7 +35,7 @@ fn isolator_job() -> Value {
 
 fn cabin_job() -> Value {
     let k_req = TAU * TAU * 1000.0;
-    let n = nsm();
+    let n = nsm_1hz();
     let nsm = json!({"main_stiffness_n_per_m": n.main_stiffness_n_per_m, "secondary_stiffness_n_per_m": n.secondary_stiffness_n_per_m, "bar_length_m": 0.3, "preload_compression_m": 0.1});
     let mount = |name: &str, x: f64, y: f64| json!({"name": name, "position_m": [x, y, 0.0], "stiffness_n_per_m": [k_req, k_req, 0.0], "damping_ratio": 0.03, "nsm": nsm});
     json!({
@@ -65,7 +57,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("1dof_job_200f_x3A_x2sweeps", |b| {
         b.iter(|| run(Kind::NonlinearTransmissibility, black_box(&job), &NoControl).unwrap())
     });
-    let osc = oscillator_with_damping_ratio(1000.0, Arc::new(nsm()), 0.03, 0.285);
+    let osc = oscillator_with_damping_ratio(1000.0, Arc::new(nsm_1hz()), 0.03, 0.285);
     let f: Vec<f64> = (0..200)
         .map(|i| 0.2 * 50f64.powf(i as f64 / 199.0))
         .collect();

@@ -9,6 +9,9 @@ use analysis::{Kind, NoControl};
 use nalgebra::{Complex, Matrix2, Matrix3, Rotation3, Vector3};
 use serde_json::{json, Value};
 
+mod support;
+use support::four_mount_cabin;
+
 const PI: f64 = std::f64::consts::PI;
 const G: f64 = analysis::STANDARD_GRAVITY_M_PER_S2;
 
@@ -18,34 +21,6 @@ fn rel(a: f64, b: f64) -> f64 {
 
 fn crel(a: Complex<f64>, b: Complex<f64>) -> f64 {
     (a - b).norm() / b.norm()
-}
-
-/// Four identical mounts at (±a, ±b, h) below a box cabin's CoG at (0, 0, zc).
-fn four_mount_cabin(
-    m: f64,
-    boxm: [f64; 3],
-    a: f64,
-    b: f64,
-    h: f64,
-    k: [f64; 3],
-    mount_extra: Value,
-) -> Value {
-    let zc = 1.0;
-    let mounts: Vec<Value> = [(a, b), (a, -b), (-a, b), (-a, -b)]
-        .iter()
-        .enumerate()
-        .map(|(i, (x, y))| {
-            let mut mt = json!({"name": format!("m{i}"), "position_m": [x, y, zc + h], "stiffness_n_per_m": k});
-            if let Value::Object(extra) = &mount_extra {
-                for (kk, v) in extra {
-                    mt[kk] = v.clone();
-                }
-            }
-            mt
-        })
-        .collect();
-    json!({"mass_kg": m, "cog_m": [0.0, 0.0, zc], "box_m": boxm, "mounts": mounts,
-           "points": [{"name": "chair", "position_m": [0.5, -0.3, zc + 0.4]}]})
 }
 
 fn cabin(v: &Value) -> Cabin {

@@ -9,64 +9,12 @@ use analysis::nonlinear::continuation::{
     curve_1dof, curve_6dof, BifurcationKind, ContinuationCurve, ContinuationOptions, CurveOutcome,
 };
 use analysis::nonlinear::model::{
-    Cabin6, DuffingSpring, EndStop, LinearSpring, Oscillator1, PointOutcome, Restoring,
-    VerticalElement,
+    Cabin6, DuffingSpring, EndStop, LinearSpring, Oscillator1, PointOutcome, VerticalElement,
 };
 use nalgebra::{Complex, Matrix3, SMatrix, Vector3};
 
-/// Test double of the spring-preloaded NSM (thesis eq. 69):
-/// `F(y) = k1 y − 2 k2 (Ls − L(1 − √(1 − y²/L²))) (y/L)/√(1 − y²/L²)`, its derivative
-/// written out independently (eq. 71 simplified), `None` for |y| ≥ L.
-#[derive(Debug, Clone, Copy)]
-struct TestNsm {
-    k1: f64,
-    k2: f64,
-    ls: f64,
-    l: f64,
-}
-
-impl TestNsm {
-    /// Sized as in thesis §4.1.3 for 1 Hz on 1000 kg: k_req = (2π)²·1000, k1 = 2 k_req,
-    /// P = (k1 − k_req) L / 2 = k2 Ls, bar L = 0.3 m, Ls = 0.1 m (hardening because Ls < L).
-    fn thesis_like() -> Self {
-        let k_req = TAU * TAU * 1000.0;
-        let (l, ls) = (0.3, 0.1);
-        let p = (2.0 * k_req - k_req) * l / 2.0;
-        Self {
-            k1: 2.0 * k_req,
-            k2: p / ls,
-            ls,
-            l,
-        }
-    }
-    fn k0(&self) -> f64 {
-        self.k1 - 2.0 * self.k2 * self.ls / self.l
-    }
-}
-
-impl Restoring for TestNsm {
-    fn force_n(&self, y: f64) -> Option<f64> {
-        let s = y / self.l;
-        if s.abs() >= 1.0 {
-            return None;
-        }
-        let c = (1.0 - s * s).sqrt();
-        Some(self.k1 * y - 2.0 * self.k2 * (self.ls - self.l * (1.0 - c)) * s / c)
-    }
-    fn stiffness_n_per_m(&self, y: f64) -> Option<f64> {
-        // F = (k1 − 2k2) y + 2 k2 (L − Ls) s / c, s = y/L, c = √(1 − s²):
-        // dF/dy = k1 − 2k2 + 2 k2 (L − Ls)/L · c⁻³.
-        let s = y / self.l;
-        if s.abs() >= 1.0 {
-            return None;
-        }
-        let c = (1.0 - s * s).sqrt();
-        Some(self.k1 - 2.0 * self.k2 + 2.0 * self.k2 * (self.l - self.ls) / self.l / (c * c * c))
-    }
-    fn domain_limit_m(&self) -> f64 {
-        self.l
-    }
-}
+mod support;
+use support::TestNsm;
 
 const MASS_KG: f64 = 1000.0;
 

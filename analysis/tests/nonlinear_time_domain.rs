@@ -13,6 +13,9 @@ use analysis::nsm::SpringPreloadedNsm;
 use analysis::{run, AnalysisError, Control, Kind, NoControl};
 use serde_json::{json, Value};
 
+mod support;
+use support::nsm_1hz;
+
 fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..n)
         .map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64))
@@ -22,18 +25,6 @@ fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
 /// |H| = √((1 + (2ζr)²) / ((1 − r²)² + (2ζr)²)), thesis eq. 27.
 fn sdof_t(r: f64, z: f64) -> f64 {
     ((1.0 + (2.0 * z * r).powi(2)) / ((1.0 - r * r).powi(2) + (2.0 * z * r).powi(2))).sqrt()
-}
-
-/// The design of the cross-method test: 1 Hz on 1000 kg, k1 = 2 k_req, L = 0.3 m,
-/// Ls = 0.1 m (thesis §4.1.3 sizing), k(0) = k_req.
-fn nsm_1hz() -> SpringPreloadedNsm {
-    let k_req = TAU * TAU * 1000.0;
-    SpringPreloadedNsm {
-        main_stiffness_n_per_m: 2.0 * k_req,
-        secondary_stiffness_n_per_m: k_req * 0.3 / 2.0 / 0.1,
-        bar_length_m: 0.3,
-        preload_compression_m: 0.1,
-    }
 }
 
 /// Largest relative deviation of the sweep's transmissibility from the SDOF closed form.

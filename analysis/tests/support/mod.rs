@@ -1,0 +1,107 @@
+//! Fixtures shared by the validation tests and the benches: each test binary includes this
+//! module (`mod support;`), each bench by path (`#[path = "../tests/support/mod.rs"]`), so a
+//! design is written once and the benches measure exactly what the tests validate.
+//! Each includer uses a subset, hence `dead_code` is allowed here.
+#![allow(dead_code)]
+
+use std::f64::consts::TAU;
+
+use analysis::nsm::SpringPreloadedNsm;
+use analysis::restoring::Restoring;
+use serde_json::{json, Value};
+
+/// The 1 Hz isolator of the nonlinear tests: 1000 kg, k1 = 2 k_req, L = 0.3 m, Ls = 0.1 m
+/// (thesis §4.1.3 sizing), so k(0) = k_req = (2π)²·1000 N/m.
+pub fn nsm_1hz() -> SpringPreloadedNsm {
+    let k_req = TAU * TAU * 1000.0;
+    SpringPreloadedNsm {
+        main_stiffness_n_per_m: 2.0 * k_req,
+        secondary_stiffness_n_per_m: k_req * 0.3 / 2.0 / 0.1,
+        bar_length_m: 0.3,
+        preload_compression_m: 0.1,
+    }
+}
+
+/// Test double of the spring-preloaded NSM (thesis eq. 69), written independently of
+/// `analysis::nsm`: `F(y) = k1 y − 2 k2 (Ls − L(1 − √(1 − y²/L²))) (y/L)/√(1 − y²/L²)`, its
+/// derivative written out (eq. 71 simplified), `None` for |y| ≥ L.
+#[derive(Debug, Clone, Copy)]
+pub struct TestNsm {
+    pub k1: f64,
+    pub k2: f64,
+    pub ls: f64,
+    pub l: f64,
+}
+
+impl TestNsm {
+    /// The design of [`nsm_1hz`]: P = (k1 − k_req) L / 2 = k2 Ls (hardening because Ls < L).
+    pub fn thesis_like() -> Self {
+        let k_req = TAU * TAU * 1000.0;
+        let (l, ls) = (0.3, 0.1);
+        let p = (2.0 * k_req - k_req) * l / 2.0;
+        Self {
+            k1: 2.0 * k_req,
+            k2: p / ls,
+            ls,
+            l,
+        }
+    }
+
+    /// k(0) = k1 − 2 k2 Ls / L (thesis eq. 72).
+    pub fn k0(&self) -> f64 {
+        self.k1 - 2.0 * self.k2 * self.ls / self.l
+    }
+}
+
+impl Restoring for TestNsm {
+    fn force_n(&self, y: f64) -> Option<f64> {
+        let s = y / self.l;
+        if s.abs() >= 1.0 {
+            return None;
+        }
+        let c = (1.0 - s * s).sqrt();
+        Some(self.k1 * y - 2.0 * self.k2 * (self.ls - self.l * (1.0 - c)) * s / c)
+    }
+    fn stiffness_n_per_m(&self, y: f64) -> Option<f64> {
+        // F = (k1 − 2k2) y + 2 k2 (L − Ls) s / c, s = y/L, c = √(1 − s²):
+        // dF/dy = k1 − 2k2 + 2 k2 (L − Ls)/L · c⁻³.
+        let s = y / self.l;
+        if s.abs() >= 1.0 {
+            return None;
+        }
+        let c = (1.0 - s * s).sqrt();
+        Some(self.k1 - 2.0 * self.k2 + 2.0 * self.k2 * (self.l - self.ls) / self.l / (c * c * c))
+    }
+    fn domain_limit_m(&self) -> f64 {
+        self.l
+    }
+}
+
+/// Four identical mounts at (±a, ±b, h) below a box cabin's CoG at (0, 0, 1 m), each with the
+/// extra fields of `mount_extra` (damping, loss factor, …), and a named point "chair".
+pub fn four_mount_cabin(
+    m: f64,
+    boxm: [f64; 3],
+    a: f64,
+    b: f64,
+    h: f64,
+    k: [f64; 3],
+    mount_extra: Value,
+) -> Value {
+    let zc = 1.0;
+    let mounts: Vec<Value> = [(a, b), (a, -b), (-a, b), (-a, -b)]
+        .iter()
+        .enumerate()
+        .map(|(i, (x, y))| {
+            let mut mt = json!({"name": format!("m{i}"), "position_m": [x, y, zc + h], "stiffness_n_per_m": k});
+            if let Value::Object(extra) = &mount_extra {
+                for (kk, v) in extra {
+                    mt[kk] = v.clone();
+                }
+            }
+            mt
+        })
+        .collect();
+    json!({"mass_kg": m, "cog_m": [0.0, 0.0, zc], "box_m": boxm, "mounts": mounts,
+           "points": [{"name": "chair", "position_m": [0.5, -0.3, zc + 0.4]}]})
+}
