@@ -6,59 +6,13 @@ use std::f64::consts::TAU;
 use std::hint::black_box;
 use std::sync::Arc;
 
-use analysis::dof::{point_transform, Mat6, Vec6};
 use analysis::nonlinear::continuation::{curve_1dof, curve_6dof, ContinuationOptions};
-use analysis::nonlinear::model::{Cabin6, DuffingSpring, Oscillator1, VerticalElement};
+use analysis::nonlinear::model::{DuffingSpring, Oscillator1};
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{Matrix3, Vector3};
 
 #[path = "../tests/support/mod.rs"]
 mod support;
-use support::TestNsm;
-
-fn cabin() -> Cabin6 {
-    let m = 4000.0;
-    let (lx, ly, lz) = (3.0, 2.5, 2.5);
-    let mut mass = Mat6::zeros();
-    for i in 0..3 {
-        mass[(i, i)] = m;
-    }
-    mass[(3, 3)] = m * (ly * ly + lz * lz) / 12.0;
-    mass[(4, 4)] = m * (lx * lx + lz * lz) / 12.0;
-    mass[(5, 5)] = m * (lx * lx + ly * ly) / 12.0;
-    let n = TestNsm::thesis_like();
-    let k_h = 20_000.0;
-    let c_h = 2.0 * 0.03 * (k_h * m / 4.0).sqrt();
-    let c_v = 2.0 * 0.03 * (n.k0() * m / 4.0).sqrt();
-    let mut k_lin = Mat6::zeros();
-    let mut damping = Mat6::zeros();
-    let mut elements = Vec::new();
-    for (name, sx, sy) in [
-        ("fp", 1.0, 1.0),
-        ("fs", 1.0, -1.0),
-        ("ap", -1.0, 1.0),
-        ("as", -1.0, -1.0),
-    ] {
-        let r = Vector3::new(sx * lx / 2.0, sy * ly / 2.0, -lz / 2.0);
-        let t = point_transform(&r);
-        k_lin += t.transpose() * Matrix3::from_diagonal(&Vector3::new(k_h, k_h, 0.0)) * t;
-        damping += t.transpose() * Matrix3::from_diagonal(&Vector3::new(c_h, c_h, c_v)) * t;
-        elements.push(VerticalElement {
-            mount_name: name.into(),
-            t_z: Vec6::from_fn(|i, _| t[(2, i)]),
-            element: Arc::new(n),
-            stroke_limit_m: 0.95 * n.l,
-            end_stop: None,
-        });
-    }
-    Cabin6 {
-        mass,
-        damping,
-        linear_stiffness: k_lin,
-        vertical_elements: elements,
-        points: vec![],
-    }
-}
+use support::{box_cabin, TestNsm};
 
 fn bench(c: &mut Criterion) {
     let opts = ContinuationOptions::default();
@@ -105,7 +59,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("continuation_1dof_duffing_0.2-10Hz", |b| {
         b.iter(|| curve_1dof(black_box(&duff), 0.01, 0.2, 10.0, &opts))
     });
-    let cab = cabin();
+    let cab = box_cabin().cabin;
     let curve = curve_6dof(&cab, 2, 0.005, 0.2, 10.0, &opts);
     eprintln!(
         "6-DOF heave A = 5 mm: {:?}, {} points, {} folds",

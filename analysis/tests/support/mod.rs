@@ -5,9 +5,13 @@
 #![allow(dead_code)]
 
 use std::f64::consts::TAU;
+use std::sync::Arc;
 
+use analysis::dof::{point_transform, Mat6, Vec6};
+use analysis::nonlinear::model::{Cabin6, VerticalElement};
 use analysis::nsm::SpringPreloadedNsm;
 use analysis::restoring::Restoring;
+use nalgebra::{Matrix3, Vector3};
 use serde_json::{json, Value};
 
 /// The 1 Hz isolator of the nonlinear tests: 1000 kg, k1 = 2 k_req, L = 0.3 m, Ls = 0.1 m
@@ -104,4 +108,67 @@ pub fn four_mount_cabin(
         .collect();
     json!({"mass_kg": m, "cog_m": [0.0, 0.0, zc], "box_m": boxm, "mounts": mounts,
            "points": [{"name": "chair", "position_m": [0.5, -0.3, zc + 0.4]}]})
+}
+
+/// The symmetric NSM box cabin with its linearised stiffness.
+pub struct BoxCabin {
+    pub cabin: Cabin6,
+    /// K with every NSM replaced by k(0), for the linear reference.
+    pub k_total: Mat6,
+}
+
+/// Symmetric box cabin: 4000 kg, 3 × 2.5 × 2.5 m uniform box inertia, CoG at the centre,
+/// four mounts at the bottom corners, horizontal springs 20 kN/m, one NSM per mount
+/// vertically (sized for 1 Hz on 1000 kg), 3 % damping per direction on each mount.
+pub fn box_cabin() -> BoxCabin {
+    let m = 4000.0;
+    let (lx, ly, lz) = (3.0, 2.5, 2.5);
+    let mut mass = Mat6::zeros();
+    for i in 0..3 {
+        mass[(i, i)] = m;
+    }
+    mass[(3, 3)] = m * (ly * ly + lz * lz) / 12.0;
+    mass[(4, 4)] = m * (lx * lx + lz * lz) / 12.0;
+    mass[(5, 5)] = m * (lx * lx + ly * ly) / 12.0;
+    let nsm = TestNsm::thesis_like();
+    let k_h = 20_000.0;
+    let c_h = 2.0 * 0.03 * (k_h * m / 4.0).sqrt();
+    let c_v = 2.0 * 0.03 * (nsm.k0() * m / 4.0).sqrt();
+    let mut k_lin = Mat6::zeros();
+    let mut k_total = Mat6::zeros();
+    let mut damping = Mat6::zeros();
+    let mut elements = Vec::new();
+    let mut points = Vec::new();
+    for (name, sx, sy) in [
+        ("fore_port", 1.0, 1.0),
+        ("fore_stbd", 1.0, -1.0),
+        ("aft_port", -1.0, 1.0),
+        ("aft_stbd", -1.0, -1.0),
+    ] {
+        let r = Vector3::new(sx * lx / 2.0, sy * ly / 2.0, -lz / 2.0);
+        let t = point_transform(&r);
+        k_lin += t.transpose() * Matrix3::from_diagonal(&Vector3::new(k_h, k_h, 0.0)) * t;
+        k_total += t.transpose() * Matrix3::from_diagonal(&Vector3::new(k_h, k_h, nsm.k0())) * t;
+        damping += t.transpose() * Matrix3::from_diagonal(&Vector3::new(c_h, c_h, c_v)) * t;
+        let t_z = Vec6::from_fn(|i, _| t[(2, i)]);
+        elements.push(VerticalElement {
+            mount_name: name.to_string(),
+            t_z,
+            element: Arc::new(nsm),
+            stroke_limit_m: 0.95 * nsm.l,
+            end_stop: None,
+        });
+        let top = Vector3::new(sx * lx / 2.0, sy * ly / 2.0, lz / 2.0);
+        points.push((format!("{name}_top"), point_transform(&top)));
+    }
+    BoxCabin {
+        cabin: Cabin6 {
+            mass,
+            damping,
+            linear_stiffness: k_lin,
+            vertical_elements: elements,
+            points,
+        },
+        k_total,
+    }
 }
