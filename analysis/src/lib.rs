@@ -13,6 +13,7 @@ pub mod control;
 pub mod criteria;
 pub mod dof;
 pub mod error;
+pub mod excitation;
 pub mod frf;
 pub mod grid;
 pub mod kind;
