@@ -387,4 +387,65 @@ mod tests {
             }
         }
     }
+
+    /// The JSON bodies of the default catalogue migration (the SQL literals that are objects).
+    fn seeded_bodies() -> Vec<serde_json::Value> {
+        let sql = include_str!("../../migrations/20261215000002_default_catalogue.sql");
+        sql.split('\'')
+            .filter(|lit| lit.trim_start().starts_with('{'))
+            .map(|lit| serde_json::from_str(lit).expect("a seeded body is JSON"))
+            .collect()
+    }
+
+    /// Catalogue provenance of the agreed spectrum body, which the numerics parser does not
+    /// read.
+    const PROVENANCE: [&str; 8] = [
+        "name",
+        "vessel_id",
+        "condition",
+        "date",
+        "source",
+        "author",
+        "notes",
+        "typical",
+    ];
+
+    #[test]
+    fn every_seeded_body_validates_and_the_example_has_the_thesis_windows() {
+        let bodies = seeded_bodies();
+        assert_eq!(bodies.len(), 3);
+        let vessel = Vessel::from_json(&bodies[0], "").unwrap();
+        let mut spectra = Vec::new();
+        for (i, b) in bodies[1..].iter().enumerate() {
+            let mut stripped = b.clone();
+            for k in PROVENANCE {
+                stripped.as_object_mut().unwrap().remove(k);
+            }
+            assert_eq!(b["typical"], true);
+            spectra.push(SpectrumRef {
+                id: vessel.spectrum_ids()[i].clone(),
+                name: b["name"].as_str().map(str::to_string),
+                kind: b["kind"].as_str().unwrap().to_string(),
+                spectrum: Spectrum::from_json(&stripped, "").unwrap(),
+            });
+        }
+        assert_eq!(vessel.sources(), typical_csd().sources());
+        let e = excitation(&vessel, &spectra, DEFAULT_MARGIN);
+        let w: Vec<(f64, f64, f64, f64)> = e
+            .windows
+            .iter()
+            .map(|w| (w.gap_min_hz, w.gap_max_hz, w.min_hz, w.max_hz))
+            .collect();
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(
+            close(w[0].0, 0.3) && close(w[0].1, 2.0) && close(w[1].0, 4.0) && close(w[1].1, 10.0)
+        );
+        assert!(
+            close(w[0].2, 0.36) && close(w[0].3, 1.6) && close(w[1].2, 4.8) && close(w[1].3, 8.0)
+        );
+        for s in &e.sea_states {
+            assert!(s.max_hz.unwrap() < 0.3, "{s:?}");
+        }
+    }
 }
