@@ -71,6 +71,7 @@ pub async fn create_spec(
     body: serde_json::Value,
 ) -> AppResult<SpecRecord> {
     validate_spec(collection, &body)?;
+    check_vessel_references(store, collection, &body).await?;
     Ok(store.create_spec(collection, &body).await?)
 }
 
@@ -118,6 +119,7 @@ pub async fn revise_spec(
     body: serde_json::Value,
 ) -> AppResult<SpecRecord> {
     validate_spec(collection, &body)?;
+    check_vessel_references(store, collection, &body).await?;
     match store
         .revise_spec(collection, spec_id(collection, id)?, &body)
         .await
@@ -370,4 +372,119 @@ pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
             j.status.as_str()
         ))),
     }
+}
+
+// ---- vessel excitation ------------------------------------------------------------------------
+
+/// Catalogue keys of the agreed spectrum body that the numerics parser does not read.
+const SPECTRUM_PROVENANCE: [&str; 8] = [
+    "name",
+    "vessel_id",
+    "condition",
+    "date",
+    "source",
+    "author",
+    "notes",
+    "typical",
+];
+
+/// A vessel's `spectrum_ids` must name stored spectra (422 at `/spectrum_ids/i`): a vessel
+/// that points at nothing would show an excitation without its sea.
+async fn check_vessel_references(
+    store: &Store,
+    collection: Collection,
+    body: &serde_json::Value,
+) -> AppResult<()> {
+    if collection != Collection::Vessel {
+        return Ok(());
+    }
+    let ids = body["spectrum_ids"].as_array().cloned().unwrap_or_default();
+    let mut errs = analysis::error::Errors::default();
+    for (i, id) in ids.iter().enumerate() {
+        let id = id.as_str().unwrap_or_default();
+        let found = match SpecId::parse(id) {
+            Some(sid) => store
+                .get_spec(Collection::Spectrum, sid, None)
+                .await?
+                .is_some(),
+            None => false,
+        };
+        errs.rule(
+            &format!("/spectrum_ids/{i}"),
+            found,
+            format!("no spectrum with id `{id}`"),
+        );
+    }
+    Ok(errs.into_result()?)
+}
+
+/// The numerics form of a stored spectrum body. The body is tried as stored first (a parser
+/// that reads the catalogue provenance takes it whole), then without the provenance keys.
+fn parse_stored_spectrum(
+    body: &serde_json::Value,
+) -> Result<analysis::spectra::Spectrum, analysis::InputError> {
+    analysis::spectra::Spectrum::from_json(body, "").or_else(|_| {
+        let mut b = body.clone();
+        if let Some(o) = b.as_object_mut() {
+            for k in SPECTRUM_PROVENANCE {
+                o.remove(k);
+            }
+        }
+        analysis::spectra::Spectrum::from_json(&b, "")
+    })
+}
+
+/// A stored spectrum at `revision` (None = latest), with a vessel response's `sea_state_id`
+/// replaced by the sea state at the revision pinned into its body.
+async fn resolve_spectrum(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+) -> AppResult<analysis::excitation::SpectrumRef> {
+    let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
+    let mut body = rec.body.clone();
+    if let Some(sea_id) = body.get("sea_state_id").and_then(|v| v.as_str()) {
+        let sea_rev = body.get("sea_state_revision").and_then(|v| v.as_i64());
+        let sea = get_spec(store, Collection::Spectrum, sea_id, sea_rev).await?;
+        let mut sea_body = sea.body;
+        if let Some(o) = sea_body.as_object_mut() {
+            for k in SPECTRUM_PROVENANCE {
+                o.remove(k);
+            }
+        }
+        if let Some(o) = body.as_object_mut() {
+            o.remove("sea_state_id");
+            o.remove("sea_state_revision");
+            o.insert("sea_state".into(), sea_body);
+        }
+    }
+    // Stored bodies were validated on the way in; one that no longer parses is a state
+    // problem of the catalogue, not of this request.
+    let spectrum = parse_stored_spectrum(&body).map_err(|e| {
+        AppError::Conflict(format!("stored spectrum `{id}` does not validate: {e}"))
+    })?;
+    Ok(analysis::excitation::SpectrumRef {
+        id: id.to_string(),
+        name: rec.body["name"].as_str().map(str::to_string),
+        kind: rec.body["kind"].as_str().unwrap_or_default().to_string(),
+        spectrum,
+    })
+}
+
+/// The excitation view of a vessel at `revision` (None = latest): its sources' bands, its
+/// spectra (each at its latest revision) and the isolation windows narrowed by `margin`.
+pub async fn vessel_excitation(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+    margin: f64,
+) -> AppResult<analysis::excitation::Excitation> {
+    let rec = get_spec(store, Collection::Vessel, id, revision).await?;
+    let vessel = analysis::vessel::Vessel::from_json(&rec.body, "")
+        .map_err(|e| AppError::Conflict(format!("stored vessel `{id}` does not validate: {e}")))?;
+    let mut spectra = Vec::new();
+    for sid in vessel.spectrum_ids() {
+        spectra.push(resolve_spectrum(store, sid, None).await?);
+    }
+    Ok(analysis::excitation::excitation(&vessel, &spectra, margin))
 }

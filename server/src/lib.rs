@@ -183,7 +183,8 @@ async fn health(State(st): State<AppState>) -> axum::response::Response {
 fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let v1 = OpenApiRouter::new()
         .merge(api::specs::router())
-        .merge(api::jobs::router());
+        .merge(api::jobs::router())
+        .merge(api::excitation::router());
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(health))
         .nest("/api/v1", v1)

@@ -2,6 +2,7 @@
 //! temp database and talks HTTP; queue tests run real `deckvib-worker` processes beside it.
 
 mod bad_inputs;
+mod excitation;
 mod openapi;
 mod queue;
 mod resources;

@@ -178,6 +178,8 @@ async fn cursor_pagination_walks_every_item_once() {
         }
     }
     assert_eq!(pages, 3);
+    // The default catalogue's example vessel lists first (its id sorts before minted ids).
+    ids.insert(0, "00000000-0000-7000-8000-000000000001".to_string());
     assert_eq!(seen, ids, "creation order, each once");
 
     // Jobs: the same cursor scheme, with filters.

@@ -1,4 +1,5 @@
 //! Routers of the resources, one module each.
 
+pub mod excitation;
 pub mod jobs;
 pub mod specs;
