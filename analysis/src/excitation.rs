@@ -251,12 +251,18 @@ fn overview_plot(
     let line_rows: Vec<Value> = lines
         .iter()
         .flat_map(|(series, primary, f, v)| {
-            f.iter().zip(v).filter_map(move |(&f, &y)| {
-                (f >= F_MIN_HZ && f <= F_MAX_HZ && y.is_finite()).then(|| {
-                    json!({"f_hz": f, "level": y, "source": series,
-                           "measured": !primary})
+            f.iter()
+                .zip(v)
+                // Far tails (below 1e-4 of the peak) are invisible on the linear level axis
+                // and would only swell the inline data; measured lines stay whole.
+                .filter(move |&(&f, &y)| {
+                    (!*primary || y >= 1e-4)
+                        && (F_MIN_HZ..=F_MAX_HZ).contains(&f)
+                        && y.is_finite()
                 })
-            })
+                .map(move |(&f, &y)| {
+                    json!({"f_hz": f, "level": y, "source": series, "measured": !primary})
+                })
         })
         .collect();
     let x = |field: &str| {
@@ -376,7 +382,8 @@ mod tests {
             layers[1]["data"]["values"].as_array().unwrap().len(),
             e.bands.len()
         );
-        assert!(layers[2]["data"]["values"].as_array().unwrap().len() > 100);
+        let n_line = layers[2]["data"]["values"].as_array().unwrap().len();
+        assert!(n_line > 100 && n_line < 400, "{n_line}");
         assert_eq!(layers[1]["encoding"]["x"]["scale"]["type"], "log");
         // serde_json writes a NaN as null: every plotted number must be a number.
         for layer in layers {
