@@ -184,6 +184,8 @@ mod tests {
         let s = Store::open(&format!("sqlite://{}", dir.path().join("s.db").display()))
             .await
             .unwrap();
+        // A fresh database holds the default catalogue's revisions already.
+        let seeded = s.counts().await.unwrap().spec_revisions;
         let a = s
             .create_spec(Collection::Vessel, &serde_json::json!({"v": 1}))
             .await
@@ -217,6 +219,6 @@ mod tests {
                 .await,
             Err(StoreError::NotFound)
         ));
-        assert_eq!(s.counts().await.unwrap().spec_revisions, 2);
+        assert_eq!(s.counts().await.unwrap().spec_revisions, seeded + 2);
     }
 }
