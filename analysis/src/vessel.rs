@@ -35,7 +35,16 @@ pub enum VesselType {
     "depth_m": 4.8,
     "draught_m": 3.2,
     "displacement_kg": 3.9e6,
-    "cutter": {"blades": 6, "rpm_min": 20.0, "rpm_max": 40.0}
+    "wave_motion_max_hz": 0.3,
+    "sources": [
+        {"kind": "cutter", "name": "cutter", "rpm_min": 20.0, "rpm_max": 40.0, "blades": 6},
+        {"kind": "pump", "name": "submerged dredge pump", "rpm": 216.0, "blades": 3,
+         "amplitude": {"value": 2.5, "quantity": "velocity", "metric": "rms", "unit": "mm/s",
+                       "direction": "z"}},
+        {"kind": "engine", "name": "diesel engine", "rpm_min": 600.0, "rpm_max": 1500.0,
+         "orders": [1.0]}
+    ],
+    "spectrum_ids": ["00000000-0000-7000-8000-000000000101"]
 })))]
 #[serde(deny_unknown_fields)]
 pub struct VesselSpec {
