@@ -4,6 +4,7 @@
 
 pub mod bands;
 pub mod convert;
+pub mod entry;
 pub mod measured;
 pub mod moments;
 pub mod rao;
@@ -11,9 +12,10 @@ pub mod sea;
 pub mod spectrum;
 
 pub use bands::{bands, sea_band, windows, Band, Origin, RotatingSource, SourceKind, Window};
+pub use entry::{kind_fields, sea_state_ref, Condition, Provenance, SeaStateRef, SpectrumEntry};
 pub use convert::{convert, parse_unit, ConvertError, Measure, Metric, Quantity, Unit};
 pub use measured::{parse_csv, CsvError, Measured, MeasuredError, Samples};
 pub use moments::{band_rms, moments, Moments};
 pub use rao::{response_psd, RaoSpec, RaoTable, RotationUnit};
 pub use sea::{dnv_gamma, Normalisation, SeaState, SeaStateError};
-pub use spectrum::{parse_sea_state, SampleError, SampledSpectrum, Spectrum};
+pub use spectrum::{parse_sea_state, Direction, SampleError, SampledSpectrum, Spectrum};

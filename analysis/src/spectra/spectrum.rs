@@ -153,12 +153,31 @@ struct VesselResponseSpec {
     position_m: [f64; 3],
 }
 
+/// The axis a measured spectrum was taken along (deck axes, docs/design.md, Conventions).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    X,
+    Y,
+    Z,
+    Roll,
+    Pitch,
+    Yaw,
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MeasuredSpec {
     quantity: Quantity,
     metric: Metric,
     unit: String,
+    // Part of what the numbers mean (a vertical and a lateral spectrum are different
+    // excitations), so required; the numerics do not read them.
+    #[allow(dead_code)]
+    direction: Direction,
+    #[allow(dead_code)]
+    measurement_point: Option<String>,
     frequency_hz: Vec<f64>,
     value: Vec<f64>,
 }
@@ -420,7 +439,7 @@ mod tests {
         let e = Spectrum::from_json(&json!({"kind": "wind"}), "").unwrap_err();
         assert_eq!(e.errors[0].pointer, "/kind");
         let e = Spectrum::from_json(
-            &json!({"kind": "measured", "quantity": "velocity", "metric": "rms", "unit": "mm/s", "frequency_hz": [2.0, 1.0], "value": [1.0, -1.0]}),
+            &json!({"kind": "measured", "quantity": "velocity", "metric": "rms", "unit": "mm/s", "direction": "z", "frequency_hz": [2.0, 1.0], "value": [1.0, -1.0]}),
             "",
         )
         .unwrap_err();
@@ -433,7 +452,7 @@ mod tests {
     #[test]
     fn measured_lines_are_not_interpolated() {
         let s = Spectrum::from_json(
-            &json!({"kind": "measured", "quantity": "velocity", "metric": "rms", "unit": "mm/s", "frequency_hz": [2.0, 4.0], "value": [6.0, 3.0]}),
+            &json!({"kind": "measured", "quantity": "velocity", "metric": "rms", "unit": "mm/s", "direction": "z", "frequency_hz": [2.0, 4.0], "value": [6.0, 3.0]}),
             "",
         )
         .unwrap();
