@@ -59,7 +59,9 @@ fn validate_spec(collection: Collection, body: &serde_json::Value) -> AppResult<
     match collection {
         Collection::Cabin => analysis::cabin::Cabin::from_json(body, "").map(|_| ())?,
         Collection::Vessel => analysis::vessel::Vessel::from_json(body, "").map(|_| ())?,
-        Collection::Spectrum => analysis::spectra::Spectrum::from_json(body, "").map(|_| ())?,
+        // Provenance and kind together; a `sea_state_id` must have been resolved first
+        // ([`create_spectrum`]), so one left here is refused at its pointer.
+        Collection::Spectrum => analysis::spectra::SpectrumEntry::from_json(body).map(|_| ())?,
     }
     Ok(())
 }
@@ -370,4 +372,261 @@ pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
             j.status.as_str()
         ))),
     }
+}
+
+// ---- spectra ----------------------------------------------------------------------------------
+
+use analysis::spectra::{
+    kind_fields, sea_state_ref, Moments, Quantity, SampleError, SampledSpectrum, Spectrum,
+    SpectrumEntry,
+};
+
+/// Resolves the stored sea state a vessel response names: `(its kind fields, the revision
+/// used)`. Every failure is the referring field's (422), not a missing resource (404).
+async fn resolve_sea_state(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+) -> AppResult<(serde_json::Value, i64)> {
+    let missing = || {
+        invalid(
+            "/sea_state_id",
+            format!("no sea-state spectrum with id `{id}`"),
+        )
+    };
+    let sid = SpecId::parse(id).ok_or_else(missing)?;
+    let rec = match store.get_spec(Collection::Spectrum, sid, revision).await? {
+        Some(r) => r,
+        None => {
+            return Err(match revision {
+                Some(n)
+                    if store
+                        .get_spec(Collection::Spectrum, sid, None)
+                        .await?
+                        .is_some() =>
+                {
+                    invalid(
+                        "/sea_state_revision",
+                        format!("spectrum `{id}` has no revision {n}"),
+                    )
+                }
+                _ => missing(),
+            })
+        }
+    };
+    let kind = rec.body.get("kind").and_then(|k| k.as_str()).unwrap_or("");
+    if !matches!(kind, "jonswap" | "pierson_moskowitz") {
+        return Err(invalid(
+            "/sea_state_id",
+            format!("spectrum `{id}` is a `{kind}` spectrum, not a sea state (jonswap or pierson_moskowitz)"),
+        ));
+    }
+    Ok((kind_fields(&rec.body), rec.revision))
+}
+
+/// Checks a spectrum body against the store and returns what is stored: `vessel_id` must
+/// name a stored vessel, a `sea_state_id` a stored sea state, whose revision is pinned into
+/// the body so that the spectrum means the same thing when a later revision of the sea state
+/// appears. The whole body is then validated; nothing is written here.
+async fn prepare_spectrum(
+    store: &Store,
+    mut body: serde_json::Value,
+) -> AppResult<serde_json::Value> {
+    let mut errs = analysis::error::Errors::default();
+    if let Some(v) = body.get("vessel_id").and_then(|v| v.as_str()) {
+        let found = match SpecId::parse(v) {
+            Some(sid) => store.get_spec(Collection::Vessel, sid, None).await?.is_some(),
+            None => false,
+        };
+        errs.rule("/vessel_id", found, format!("no vessel with id `{v}`"));
+    }
+    let mut resolved = None;
+    match sea_state_ref(&body) {
+        Err(e) => errs.0.extend(e.errors),
+        Ok(None) => {}
+        Ok(Some(r)) => match resolve_sea_state(store, &r.id, r.revision).await {
+            Ok((sea, rev)) => {
+                body["sea_state_revision"] = rev.into();
+                resolved = Some(sea);
+            }
+            Err(AppError::Invalid(e)) => errs.0.extend(e.errors),
+            Err(other) => return Err(other),
+        },
+    }
+    let parsed = SpectrumEntry::from_json_resolved(&body, resolved.as_ref());
+    if let Err(e) = parsed {
+        // A failed reference is reported once; the entry would repeat it as unresolved.
+        let named: Vec<String> = errs.0.iter().map(|f| f.pointer.clone()).collect();
+        errs.0.extend(
+            e.errors
+                .into_iter()
+                .filter(|f| !(f.pointer == "/sea_state_id" && named.contains(&f.pointer))),
+        );
+    }
+    errs.into_result()?;
+    Ok(body)
+}
+
+/// Stores a new spectrum at revision 1 (see [`prepare_spectrum`] for what is checked).
+pub async fn create_spectrum(store: &Store, body: serde_json::Value) -> AppResult<SpecRecord> {
+    let body = prepare_spectrum(store, body).await?;
+    Ok(store.create_spec(Collection::Spectrum, &body).await?)
+}
+
+/// Adds a validated revision to a spectrum.
+pub async fn revise_spectrum(
+    store: &Store,
+    id: &str,
+    body: serde_json::Value,
+) -> AppResult<SpecRecord> {
+    let body = prepare_spectrum(store, body).await?;
+    match store
+        .revise_spec(
+            Collection::Spectrum,
+            spec_id(Collection::Spectrum, id)?,
+            &body,
+        )
+        .await
+    {
+        Err(StoreError::NotFound) => Err(spec_not_found(Collection::Spectrum, id)),
+        other => Ok(other?),
+    }
+}
+
+/// A stored spectrum at `revision` (None = latest), parsed, with its sea state resolved at
+/// the pinned revision. Stored bodies were validated when written, so a failure here means
+/// the database was edited behind the service's back: a server error, not the client's.
+pub async fn load_spectrum(store: &Store, id: &str, revision: Option<i64>) -> AppResult<Spectrum> {
+    let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
+    let corrupt = |e: String| {
+        AppError::Store(StoreError::Conflict(format!(
+            "stored spectrum `{id}` revision {} no longer parses: {e}",
+            rec.revision
+        )))
+    };
+    let resolved = match sea_state_ref(&rec.body).map_err(|e| corrupt(e.to_string()))? {
+        None => None,
+        Some(r) => Some(
+            resolve_sea_state(store, &r.id, r.revision)
+                .await
+                .map_err(|e| corrupt(e.to_string()))?
+                .0,
+        ),
+    };
+    SpectrumEntry::from_json_resolved(&rec.body, resolved.as_ref())
+        .map(|e| e.spectrum)
+        .map_err(|e| corrupt(e.to_string()))
+}
+
+/// A sample or statistics request's parameter that the spectrum cannot honour, named.
+fn sample_error(e: SampleError) -> AppError {
+    match e {
+        SampleError::DofRequired => invalid("/query/dof", e.to_string()),
+        SampleError::Convert(_) | SampleError::RotationQuantity(_) => {
+            invalid("/query/quantity", e.to_string())
+        }
+    }
+}
+
+fn check_dof(spectrum: &Spectrum, dof: Option<usize>) -> AppResult<()> {
+    if dof.is_some() && !matches!(spectrum, Spectrum::VesselResponse { .. }) {
+        return Err(invalid(
+            "/query/dof",
+            "only a vessel_response spectrum has DOFs; leave `dof` out",
+        ));
+    }
+    Ok(())
+}
+
+/// Samples a stored spectrum on `frequency_hz` (a validated grid).
+pub async fn sample_spectrum(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+    frequency_hz: &[f64],
+    quantity: Option<Quantity>,
+    dof: Option<usize>,
+) -> AppResult<SampledSpectrum> {
+    let s = load_spectrum(store, id, revision).await?;
+    check_dof(&s, dof)?;
+    s.samples(frequency_hz, quantity, dof).map_err(sample_error)
+}
+
+/// Samples a sea state or vessel response is integrated with (linear spacing): 20,000 over
+/// the default 0–2 Hz resolve a JONSWAP peak of σ = 0.07 at Tp = 20 s with 50 samples.
+pub const STATISTICS_POINTS: usize = 20_000;
+
+/// The band statistics are taken over when the request names none: 0–2 Hz for a sea state
+/// (above 2 Hz the f⁻⁵ tail of a 4 s sea holds < 10⁻⁴ of m0), the RAO table's range for a
+/// vessel response (outside it the response is not defined), a measured spectrum's own range.
+pub fn default_band(s: &Spectrum) -> (f64, f64) {
+    match s {
+        Spectrum::Sea(_) => (0.0, 2.0),
+        Spectrum::VesselResponse { rao, .. } => {
+            let f = rao.frequencies_hz();
+            (
+                f.first().copied().unwrap_or(0.0),
+                f.last().copied().unwrap_or(2.0),
+            )
+        }
+        Spectrum::Measured(m) => (
+            m.frequency_hz.first().copied().unwrap_or(0.0),
+            m.frequency_hz.last().copied().unwrap_or(0.0),
+        ),
+    }
+}
+
+/// Spectral statistics of a stored spectrum: the moments over the band, the band used, the
+/// unit of the PSD integrated and the number of samples.
+pub struct SpectrumStats {
+    pub moments: Moments,
+    pub quantity: Quantity,
+    pub unit: String,
+    pub points: usize,
+}
+
+/// Moments of a stored spectrum over `[min_hz, max_hz]` (each defaulting to
+/// [`default_band`]); a band that is empty or reversed is a 422 naming `max_hz`.
+pub async fn spectrum_statistics(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+    band: (Option<f64>, Option<f64>),
+    quantity: Option<Quantity>,
+    dof: Option<usize>,
+) -> AppResult<SpectrumStats> {
+    let s = load_spectrum(store, id, revision).await?;
+    check_dof(&s, dof)?;
+    let (lo, hi) = default_band(&s);
+    let (min_hz, max_hz) = (band.0.unwrap_or(lo), band.1.unwrap_or(hi));
+    if max_hz <= min_hz {
+        return Err(invalid(
+            if band.1.is_some() {
+                "/query/max_hz"
+            } else {
+                "/query/min_hz"
+            },
+            format!("the band must have max_hz > min_hz (is {min_hz}–{max_hz} Hz)"),
+        ));
+    }
+    let moments = s
+        .statistics(min_hz, max_hz, quantity, dof, STATISTICS_POINTS)
+        .map_err(sample_error)?;
+    let probe = s
+        .samples(&[min_hz.max(1e-3)], quantity, dof)
+        .map_err(sample_error)?;
+    let points = match &s {
+        Spectrum::Measured(m) => m
+            .frequency_hz
+            .iter()
+            .filter(|f| (min_hz..=max_hz).contains(*f))
+            .count(),
+        _ => STATISTICS_POINTS,
+    };
+    Ok(SpectrumStats {
+        moments,
+        quantity: probe.quantity,
+        unit: probe.unit,
+        points,
+    })
 }

@@ -184,3 +184,77 @@ impl IntoResponse for ApiError {
 }
 
 pub type ApiResult<T> = Result<T, ApiError>;
+
+// ---- CSV uploads (spectra) --------------------------------------------------------------------
+
+/// One bad cell or row of an uploaded CSV file.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct CsvProblemField {
+    /// Always `/csv`: the request body.
+    #[schema(example = "/csv")]
+    pub pointer: String,
+    /// 1-based line of the file (the header is line 1).
+    #[schema(example = 7)]
+    pub line: u64,
+    /// 1-based column.
+    #[schema(example = 2)]
+    pub column: usize,
+    /// The column's header (`""` where there is none).
+    #[schema(example = "Value")]
+    pub column_name: String,
+    #[schema(example = "`1,2x` is not a finite number")]
+    pub detail: String,
+}
+
+/// RFC 9457 problem details of a rejected CSV upload (422): every bad cell by line and column.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct CsvProblem {
+    #[serde(rename = "type")]
+    pub type_: String,
+    pub title: String,
+    pub status: u16,
+    pub detail: String,
+    /// `/csv`.
+    pub pointer: String,
+    pub errors: Vec<CsvProblemField>,
+}
+
+impl CsvProblem {
+    pub fn new(errors: Vec<analysis::spectra::CsvError>) -> Self {
+        let detail = format!(
+            "invalid CSV: {}",
+            errors
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+        CsvProblem {
+            type_: format!("{TYPE_BASE}invalid-csv"),
+            title: "Invalid CSV".into(),
+            status: 422,
+            detail,
+            pointer: "/csv".into(),
+            errors: errors
+                .into_iter()
+                .map(|e| CsvProblemField {
+                    pointer: "/csv".into(),
+                    line: e.line,
+                    column: e.column,
+                    column_name: e.column_name,
+                    detail: e.detail,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl IntoResponse for CsvProblem {
+    fn into_response(self) -> Response {
+        let body = serde_json::to_vec(&self).unwrap_or_default();
+        let mut res = (StatusCode::UNPROCESSABLE_ENTITY, body).into_response();
+        res.headers_mut()
+            .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        res
+    }
+}

@@ -40,6 +40,23 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
                 format!("Content-Type `{ct}` is not accepted: send application/json")
             }));
         }
+        let bytes = read_limited(req).await?;
+        let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
+            ApiError::bad_request(
+                "",
+                format!(
+                    "malformed JSON at line {} column {}: {e}",
+                    e.line(),
+                    e.column()
+                ),
+            )
+        })?;
+        Ok(JsonBody(value))
+    }
+}
+
+/// Reads a whole body within the configured limit (413 past it).
+async fn read_limited(req: Request) -> Result<Bytes, ApiError> {
         let limit = req
             .extensions()
             .get::<BodyLimit>()
@@ -73,19 +90,7 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
         if seen > limit {
             return Err(ApiError::PayloadTooLarge(limit));
         }
-        let bytes = Bytes::from(buf);
-        let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
-            ApiError::bad_request(
-                "",
-                format!(
-                    "malformed JSON at line {} column {}: {e}",
-                    e.line(),
-                    e.column()
-                ),
-            )
-        })?;
-        Ok(JsonBody(value))
-    }
+        Ok(Bytes::from(buf))
 }
 
 /// The configured body limit, put into request extensions by the router (for the message).
@@ -176,5 +181,63 @@ pub fn bool_param(name: &str, v: Option<&str>) -> Result<bool, ApiError> {
             format!("/query/{name}"),
             format!("`{name}` must be true or false"),
         )),
+    }
+}
+
+// ---- spectrum bodies (JSON or CSV) ------------------------------------------------------------
+
+/// A spectrum upload: JSON (`application/json`) or a CSV file (`text/csv`) with its metadata
+/// in the query string (`raw_query`, decoded pairs in order).
+pub enum SpectrumUpload {
+    Json(serde_json::Value),
+    Csv {
+        text: String,
+        query: Vec<(String, String)>,
+    },
+}
+
+impl<S: Send + Sync> FromRequest<S> for SpectrumUpload {
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
+        let ct = req
+            .headers()
+            .get(header::CONTENT_TYPE)
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("")
+            .to_string();
+        let essence = ct
+            .split(';')
+            .next()
+            .unwrap_or("")
+            .trim()
+            .to_ascii_lowercase();
+        if essence != "text/csv" {
+            return JsonBody::from_request(req, state)
+                .await
+                .map(|b| SpectrumUpload::Json(b.0))
+                .map_err(|e| match e {
+                    ApiError::UnsupportedMediaType(_) => ApiError::UnsupportedMediaType(format!(
+                        "Content-Type `{ct}` is not accepted: send application/json or text/csv"
+                    )),
+                    other => other,
+                });
+        }
+        let query: Vec<(String, String)> = req
+            .uri()
+            .query()
+            .unwrap_or("")
+            .split('&')
+            .filter(|p| !p.is_empty())
+            .map(|pair| {
+                let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
+                (percent_decode(k), percent_decode(v))
+            })
+            .collect();
+        let bytes = read_limited(req).await?;
+        // Meters export Latin-1 now and then (a `°` or `µ` in a header); the numbers are ASCII
+        // either way, so a lossy decode loses nothing that is read.
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        Ok(SpectrumUpload::Csv { text, query })
     }
 }

@@ -133,6 +133,7 @@ impl FinishedJobs {
         (name = "cabins", description = "Cabin specifications (rigid body on mounts), with revisions"),
         (name = "vessels", description = "Vessel specifications, with revisions"),
         (name = "jobs", description = "Analysis jobs and their reports"),
+        (name = "spectra", description = "Excitation spectra (sea states, vessel responses, measured deck vibration) with provenance and revisions; samples and statistics"),
         (name = "meta", description = "Health")
     ),
     components(schemas(
@@ -183,7 +184,8 @@ async fn health(State(st): State<AppState>) -> axum::response::Response {
 fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let v1 = OpenApiRouter::new()
         .merge(api::specs::router())
-        .merge(api::jobs::router());
+        .merge(api::jobs::router())
+        .merge(api::spectra::router());
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(health))
         .nest("/api/v1", v1)

@@ -1,0 +1,571 @@
+//! `spectra`: the spectrum catalogue. Create (JSON or CSV), read (any revision), list, revise
+//! (PUT), archive (DELETE), like cabins and vessels; and the spectrum itself on any frequency
+//! grid (`/samples`) and its moments over a band (`/statistics`).
+
+use axum::extract::{Path, State};
+use axum::http::{header, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::Deserialize;
+use serde_json::{json, Map, Value};
+use store::Collection;
+use utoipa::IntoParams;
+use utoipa_axum::{router::OpenApiRouter, routes};
+
+use analysis::dof::DOF_NAMES;
+use analysis::spectra::{parse_csv, Quantity, SampledSpectrum};
+
+use super::specs::ListParams;
+use crate::app::{self, AppError};
+use crate::error::{ApiError, ApiResult, CsvProblem, Problem};
+use crate::extract::{bool_param, int_param, Query, SpectrumUpload};
+use crate::views::{SpectrumPage, SpectrumResource, SpectrumSpec, SpectrumStatistics};
+use crate::AppState;
+
+/// A CSV upload's example: a handheld meter's export (`;` and decimal commas).
+const CSV_EXAMPLE: &str = "Frequency [Hz];Value\n4,0;0,8\n8,0;1,6\n12,5;0,9\n";
+
+/// A spectrum upload refused: a problem of the request, or the CSV's cells by line and column.
+pub enum UploadError {
+    Api(ApiError),
+    Csv(CsvProblem),
+}
+
+impl From<ApiError> for UploadError {
+    fn from(e: ApiError) -> Self {
+        UploadError::Api(e)
+    }
+}
+
+impl From<AppError> for UploadError {
+    fn from(e: AppError) -> Self {
+        UploadError::Api(e.into())
+    }
+}
+
+impl IntoResponse for UploadError {
+    fn into_response(self) -> Response {
+        match self {
+            UploadError::Api(e) => e.into_response(),
+            UploadError::Csv(p) => p.into_response(),
+        }
+    }
+}
+
+/// Query parameters of a CSV upload that go into the stored body as strings.
+const CSV_TEXT_PARAMS: [&str; 10] = [
+    "name",
+    "quantity",
+    "metric",
+    "unit",
+    "direction",
+    "measurement_point",
+    "vessel_id",
+    "date",
+    "source",
+    "author",
+];
+
+/// The stored JSON body of a CSV upload: a `measured` spectrum with the metadata of the
+/// query string, the values as given in their original unit, and `csv_lines` recording that
+/// it came from a file. A bad CSV is reported first, cell by cell.
+fn csv_body(text: &str, query: &[(String, String)]) -> Result<Value, UploadError> {
+    let samples = parse_csv(text).map_err(|e| UploadError::Csv(CsvProblem::new(e)))?;
+    let mut body = Map::new();
+    let mut condition = Map::new();
+    let number = |name: &str, v: &str| -> Result<f64, ApiError> {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| {
+                ApiError::invalid(
+                    format!("/query/{name}"),
+                    format!("`{v}` is not a finite number"),
+                )
+            })
+    };
+    for (k, v) in query {
+        match k.as_str() {
+            k if CSV_TEXT_PARAMS.contains(&k) || k == "notes" => {
+                body.insert(k.into(), Value::String(v.clone()));
+            }
+            "position_m" => {
+                let xs: Vec<&str> = v.split(',').collect();
+                if xs.len() != 3 {
+                    return Err(ApiError::invalid(
+                        "/query/position_m",
+                        "must be three numbers x,y,z [m] (deck axes)",
+                    )
+                    .into());
+                }
+                let xs = xs
+                    .iter()
+                    .map(|x| number("position_m", x))
+                    .collect::<Result<Vec<f64>, _>>()?;
+                body.insert(k.into(), json!(xs));
+            }
+            "typical" => {
+                body.insert(k.into(), Value::Bool(bool_param("typical", Some(v))?));
+            }
+            "cutter_rpm" | "draught_m" => {
+                condition.insert(k.into(), json!(number(k, v)?));
+            }
+            "soil" | "condition_notes" => {
+                let key = if k == "soil" { "soil" } else { "notes" };
+                condition.insert(key.into(), Value::String(v.clone()));
+            }
+            other => {
+                return Err(ApiError::invalid(
+                    format!("/query/{other}"),
+                    "unknown parameter; a CSV upload takes name, quantity, metric, unit, direction, measurement_point, vessel_id, position_m, cutter_rpm, soil, draught_m, condition_notes, date, source, author, notes, typical",
+                )
+                .into())
+            }
+        }
+    }
+    if !condition.is_empty() {
+        body.insert("condition".into(), Value::Object(condition));
+    }
+    body.insert("kind".into(), "measured".into());
+    body.insert("csv_lines".into(), json!(samples.frequency_hz.len()));
+    body.insert("frequency_hz".into(), json!(samples.frequency_hz));
+    body.insert("value".into(), json!(samples.value));
+    Ok(Value::Object(body))
+}
+
+/// Points the body's pointers of a CSV upload at the query parameter they came from.
+fn csv_pointers(e: AppError) -> AppError {
+    let AppError::Invalid(mut e) = e else {
+        return e;
+    };
+    for f in &mut e.errors {
+        let mut segs = f.pointer.trim_start_matches('/').split('/');
+        let first = segs.next().unwrap_or("");
+        let name = match first {
+            "condition" => match segs.next() {
+                Some("notes") => "condition_notes",
+                Some(s) => s,
+                None => first,
+            },
+            "frequency_hz" | "value" => "csv",
+            _ => first,
+        };
+        f.pointer = if name == "csv" {
+            "/csv".into()
+        } else {
+            format!("/query/{name}")
+        };
+    }
+    AppError::Invalid(e)
+}
+
+/// Store a new spectrum (revision 1), as JSON or as a CSV file.
+///
+/// JSON: the flat body `{"name", "kind", …the kind's fields…, …provenance…}`, validated whole
+/// (every broken rule named by its JSON pointer). `vessel_id` must name a stored vessel; a
+/// vessel response's `sea_state_id` a stored sea state, whose revision is pinned into the
+/// stored body.
+///
+/// CSV (`Content-Type: text/csv`): a measured spectrum. The file has a header row; the
+/// frequency column is the first whose header starts with `f`, the value column the one
+/// headed `value` or the only other one; `;` or tab delimiters allow decimal commas. The
+/// metadata are query parameters: `name`, `quantity`, `metric`, `unit`, `direction`,
+/// `measurement_point`, `vessel_id`, `position_m=x,y,z`, `cutter_rpm`, `soil`, `draught_m`,
+/// `condition_notes`, `date`, `source`, `author`, `notes`, `typical`. It is stored as the
+/// equivalent JSON `measured` body (values in the original unit, `csv_lines` = rows read). A
+/// bad file is a 422 whose `errors[]` name each bad cell by `line`, `column` and
+/// `column_name`; nothing is stored.
+#[utoipa::path(post, path = "/spectra", tag = "spectra",
+    request_body(description = "A spectrum as JSON, or a measured spectrum as CSV with its metadata in the query string",
+        content(
+            (SpectrumSpec = "application/json"),
+            (String = "text/csv", example = json!(CSV_EXAMPLE))
+        )),
+    responses(
+        (status = 201, description = "Stored", body = SpectrumResource,
+            headers(("Location" = String, description = "URL of the new spectrum"))),
+        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Neither JSON nor CSV", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid spectrum (`Problem`), or a bad CSV file (`CsvProblem`, by line and column)",
+            content((Problem = "application/problem+json"), (CsvProblem = "application/problem+json"))),
+    ))]
+pub async fn create_spectrum(
+    State(st): State<AppState>,
+    upload: SpectrumUpload,
+) -> Result<impl IntoResponse, UploadError> {
+    let r = match upload {
+        SpectrumUpload::Json(body) => app::create_spectrum(&st.store, body).await?,
+        SpectrumUpload::Csv { text, query } => {
+            let body = csv_body(&text, &query)?;
+            app::create_spectrum(&st.store, body)
+                .await
+                .map_err(csv_pointers)?
+        }
+    };
+    let id = r.id.to_string();
+    Ok((
+        StatusCode::CREATED,
+        [(header::LOCATION, format!("/api/v1/spectra/{id}"))],
+        Json(SpectrumResource::from(r)),
+    ))
+}
+
+/// List spectra (latest revisions), oldest first, with cursor pagination.
+#[utoipa::path(get, path = "/spectra", tag = "spectra", params(ListParams),
+    responses(
+        (status = 200, description = "A page of spectra", body = SpectrumPage),
+        (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn list_spectra(
+    State(st): State<AppState>,
+    Query(p): Query<ListParams>,
+) -> ApiResult<Json<SpectrumPage>> {
+    let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
+    let archived = bool_param("include_archived", p.include_archived.as_deref())?;
+    let (items, next_cursor) = app::list_specs(
+        &st.store,
+        Collection::Spectrum,
+        p.cursor.as_deref(),
+        limit,
+        archived,
+    )
+    .await?;
+    Ok(Json(SpectrumPage {
+        items: items.into_iter().map(Into::into).collect(),
+        next_cursor,
+    }))
+}
+
+/// Get a spectrum at its latest revision (archived spectra stay readable).
+#[utoipa::path(get, path = "/spectra/{id}", tag = "spectra",
+    params(("id" = String, Path, description = "Spectrum id")),
+    responses(
+        (status = 200, description = "The spectrum", body = SpectrumResource),
+        (status = 404, description = "No such spectrum", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn get_spectrum(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+) -> ApiResult<Json<SpectrumResource>> {
+    let r = app::get_spec(&st.store, Collection::Spectrum, &id, None).await?;
+    Ok(Json(r.into()))
+}
+
+/// Get one revision of a spectrum.
+#[utoipa::path(get, path = "/spectra/{id}/revisions/{revision}", tag = "spectra",
+    params(("id" = String, Path, description = "Spectrum id"), ("revision" = i64, Path, description = "Revision, from 1")),
+    responses(
+        (status = 200, description = "The spectrum at that revision", body = SpectrumResource),
+        (status = 404, description = "No such spectrum or revision", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn get_spectrum_revision(
+    State(st): State<AppState>,
+    Path((id, rev)): Path<(String, String)>,
+) -> ApiResult<Json<SpectrumResource>> {
+    let rev = match rev.parse::<i64>() {
+        Ok(n) if n >= 1 => n,
+        _ => {
+            return Err(ApiError::NotFound(format!(
+                "revision `{rev}` does not exist (revisions are 1, 2, …)"
+            )))
+        }
+    };
+    let r = app::get_spec(&st.store, Collection::Spectrum, &id, Some(rev)).await?;
+    Ok(Json(r.into()))
+}
+
+/// Replace a spectrum: stores a new immutable revision (JSON or CSV, as for `POST`).
+#[utoipa::path(put, path = "/spectra/{id}", tag = "spectra",
+    params(("id" = String, Path, description = "Spectrum id")),
+    request_body(description = "A spectrum as JSON, or a measured spectrum as CSV with its metadata in the query string",
+        content(
+            (SpectrumSpec = "application/json"),
+            (String = "text/csv", example = json!(CSV_EXAMPLE))
+        )),
+    responses(
+        (status = 200, description = "The new revision", body = SpectrumResource),
+        (status = 404, description = "No such spectrum", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The spectrum is archived", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Neither JSON nor CSV", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid spectrum (`Problem`), or a bad CSV file (`CsvProblem`, by line and column)",
+            content((Problem = "application/problem+json"), (CsvProblem = "application/problem+json"))),
+    ))]
+pub async fn put_spectrum(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+    upload: SpectrumUpload,
+) -> Result<Json<SpectrumResource>, UploadError> {
+    let r = match upload {
+        SpectrumUpload::Json(body) => app::revise_spectrum(&st.store, &id, body).await?,
+        SpectrumUpload::Csv { text, query } => {
+            let body = csv_body(&text, &query)?;
+            app::revise_spectrum(&st.store, &id, body)
+                .await
+                .map_err(csv_pointers)?
+        }
+    };
+    Ok(Json(r.into()))
+}
+
+/// Archive a spectrum (kept, with every revision, for traceability).
+#[utoipa::path(delete, path = "/spectra/{id}", tag = "spectra",
+    params(("id" = String, Path, description = "Spectrum id")),
+    responses(
+        (status = 204, description = "Archived"),
+        (status = 404, description = "No such spectrum", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn delete_spectrum(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+) -> ApiResult<StatusCode> {
+    app::archive_spec(&st.store, Collection::Spectrum, &id).await?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
+/// The frequency grid and the measure of a samples request.
+#[derive(Debug, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct SamplesParams {
+    /// Frequencies [Hz], comma-separated, each ≥ 0 (at most 20,000). Or give `start`, `stop`
+    /// and `points`.
+    #[param(example = "0.05,0.1,0.2")]
+    pub frequency_hz: Option<String>,
+    /// First frequency of a range [Hz].
+    #[param(value_type = Option<f64>)]
+    pub start: Option<String>,
+    /// Last frequency of a range [Hz].
+    #[param(value_type = Option<f64>)]
+    pub stop: Option<String>,
+    /// Number of frequencies of a range (≥ 2, or 1 when start = stop; at most 20,000).
+    #[param(value_type = Option<i64>)]
+    pub points: Option<String>,
+    /// `log` (default; needs start > 0) or `lin`.
+    pub spacing: Option<String>,
+    /// `displacement`, `velocity` or `acceleration` (default: the spectrum's own; wave
+    /// elevation for a sea state).
+    pub quantity: Option<String>,
+    /// DOF of a vessel response: surge, sway, heave, roll, pitch or yaw (required there).
+    pub dof: Option<String>,
+    /// Revision (default the latest).
+    #[param(value_type = Option<i64>)]
+    pub revision: Option<String>,
+}
+
+/// The band and the measure of a statistics request.
+#[derive(Debug, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct StatisticsParams {
+    /// Lower edge of the band [Hz] (default: 0 for a sea state, the first RAO frequency for a
+    /// vessel response, the first sample of a measured spectrum).
+    #[param(value_type = Option<f64>)]
+    pub min_hz: Option<String>,
+    /// Upper edge [Hz] (default: 2 for a sea state, the last RAO frequency, the last sample).
+    #[param(value_type = Option<f64>)]
+    pub max_hz: Option<String>,
+    /// `displacement`, `velocity` or `acceleration` (default: the spectrum's own).
+    pub quantity: Option<String>,
+    /// DOF of a vessel response (required there).
+    pub dof: Option<String>,
+    /// Revision (default the latest).
+    #[param(value_type = Option<i64>)]
+    pub revision: Option<String>,
+}
+
+fn revision_param(v: Option<&str>) -> ApiResult<Option<i64>> {
+    v.map(|s| match s.parse::<i64>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(ApiError::invalid(
+            "/query/revision",
+            "must be an integer ≥ 1",
+        )),
+    })
+    .transpose()
+}
+
+fn quantity_param(v: Option<&str>) -> ApiResult<Option<Quantity>> {
+    v.map(|s| match s {
+        "displacement" => Ok(Quantity::Displacement),
+        "velocity" => Ok(Quantity::Velocity),
+        "acceleration" => Ok(Quantity::Acceleration),
+        _ => Err(ApiError::invalid(
+            "/query/quantity",
+            "must be displacement, velocity or acceleration",
+        )),
+    })
+    .transpose()
+}
+
+fn dof_param(v: Option<&str>) -> ApiResult<Option<usize>> {
+    v.map(|s| {
+        DOF_NAMES.iter().position(|d| *d == s).ok_or_else(|| {
+            ApiError::invalid(
+                "/query/dof",
+                "must be one of surge, sway, heave, roll, pitch, yaw",
+            )
+        })
+    })
+    .transpose()
+}
+
+fn hz_param(name: &str, v: Option<&str>) -> ApiResult<Option<f64>> {
+    v.map(|s| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite() && *x >= 0.0)
+            .ok_or_else(|| {
+                ApiError::invalid(
+                    format!("/query/{name}"),
+                    "must be a finite frequency ≥ 0 Hz",
+                )
+            })
+    })
+    .transpose()
+}
+
+/// The grid of a samples request, by the rules of a job's grid (`analysis::grid`), its
+/// errors pointing at the query parameters.
+fn grid_param(p: &SamplesParams) -> ApiResult<Vec<f64>> {
+    let range = p.start.is_some() || p.stop.is_some() || p.points.is_some() || p.spacing.is_some();
+    let spec = match (&p.frequency_hz, range) {
+        (Some(_), true) => {
+            return Err(ApiError::invalid(
+                "/query/frequency_hz",
+                "give either frequency_hz or start, stop and points, not both",
+            ))
+        }
+        (Some(list), false) => {
+            let mut f = Vec::new();
+            for (i, x) in list.split(',').enumerate() {
+                match x.trim().parse::<f64>() {
+                    Ok(v) if v.is_finite() => f.push(json!(v)),
+                    _ => {
+                        return Err(ApiError::invalid(
+                            format!("/query/frequency_hz/{i}"),
+                            format!("`{x}` is not a finite number"),
+                        ))
+                    }
+                }
+            }
+            return Ok(analysis::grid::parse(&Value::Array(f), "/query/frequency_hz")?);
+        }
+        (None, false) => {
+            return Err(ApiError::invalid(
+                "/query/frequency_hz",
+                "give frequency_hz=f1,f2,… or start, stop and points",
+            ))
+        }
+        (None, true) => {
+            let mut o = Map::new();
+            for (name, v) in [("start", &p.start), ("stop", &p.stop)] {
+                let Some(v) = v else {
+                    return Err(ApiError::invalid(
+                        format!("/query/{name}"),
+                        "a range needs start, stop and points",
+                    ));
+                };
+                match v.trim().parse::<f64>() {
+                    Ok(x) if x.is_finite() => o.insert(name.into(), json!(x)),
+                    _ => {
+                        return Err(ApiError::invalid(
+                            format!("/query/{name}"),
+                            format!("`{v}` is not a finite number"),
+                        ))
+                    }
+                };
+            }
+            let Some(n) = &p.points else {
+                return Err(ApiError::invalid(
+                    "/query/points",
+                    "a range needs start, stop and points",
+                ));
+            };
+            let n = n.trim().parse::<u64>().map_err(|_| {
+                ApiError::invalid("/query/points", "must be a whole number of frequencies")
+            })?;
+            o.insert("points".into(), json!(n));
+            if let Some(s) = &p.spacing {
+                o.insert("spacing".into(), json!(s));
+            }
+            Value::Object(o)
+        }
+    };
+    Ok(analysis::grid::parse(&spec, "/query")?)
+}
+
+/// The spectrum on a frequency grid.
+///
+/// Sea states are the PSD of wave elevation in m²/Hz (`S(f) = 2π S(ω)`); a vessel response
+/// the PSD of one DOF's motion at its position (`dof` required; rotations in rad²/Hz);
+/// measured spectra as measured, in SI. `quantity` converts (`S_v = ω² S_x`, `S_a = ω⁴ S_x`;
+/// a line spectrum by ω and ω²). `value` is `null` where the spectrum is not defined (outside
+/// an RAO table, between the lines of a measured line spectrum, outside a measured range).
+#[utoipa::path(get, path = "/spectra/{id}/samples", tag = "spectra",
+    params(("id" = String, Path, description = "Spectrum id"), SamplesParams),
+    responses(
+        (status = 200, description = "The samples", body = analysis::spectra::SampledSpectrum),
+        (status = 400, description = "Unknown query parameter", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such spectrum or revision", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A bad parameter (named by `/query/<name>`)", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn spectrum_samples(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+    Query(p): Query<SamplesParams>,
+) -> ApiResult<Json<SampledSpectrum>> {
+    let f = grid_param(&p)?;
+    let quantity = quantity_param(p.quantity.as_deref())?;
+    let dof = dof_param(p.dof.as_deref())?;
+    let revision = revision_param(p.revision.as_deref())?;
+    let s = app::sample_spectrum(&st.store, &id, revision, &f, quantity, dof).await?;
+    Ok(Json(s))
+}
+
+/// Spectral moments over a band: m0, m1, m2, m4, rms (√m0), Hs (4√m0), Tz, Tm01, Tp.
+///
+/// The PSD is integrated by the trapezoid rule, in `quantity` (default the spectrum's own):
+/// a sea state or vessel response on 20,000 linearly spaced samples over the band, a measured
+/// PSD on its own samples (a measured line spectrum has no moments: 422). The default band is
+/// 0–2 Hz for a sea state, the RAO table's frequency range for a vessel response, and the
+/// measured range for a measured spectrum; the answer states the band and the sample count.
+#[utoipa::path(get, path = "/spectra/{id}/statistics", tag = "spectra",
+    params(("id" = String, Path, description = "Spectrum id"), StatisticsParams),
+    responses(
+        (status = 200, description = "The statistics", body = SpectrumStatistics),
+        (status = 400, description = "Unknown query parameter", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such spectrum or revision", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A bad parameter (named by `/query/<name>`)", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn spectrum_statistics(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+    Query(p): Query<StatisticsParams>,
+) -> ApiResult<Json<SpectrumStatistics>> {
+    let min_hz = hz_param("min_hz", p.min_hz.as_deref())?;
+    let max_hz = hz_param("max_hz", p.max_hz.as_deref())?;
+    let quantity = quantity_param(p.quantity.as_deref())?;
+    let dof = dof_param(p.dof.as_deref())?;
+    let revision = revision_param(p.revision.as_deref())?;
+    let s = app::spectrum_statistics(&st.store, &id, revision, (min_hz, max_hz), quantity, dof)
+        .await?;
+    Ok(Json(SpectrumStatistics {
+        moments: s.moments,
+        quantity: s.quantity,
+        unit: s.unit,
+        points: s.points,
+    }))
+}
+
+pub(crate) fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new()
+        .routes(routes!(create_spectrum, list_spectra))
+        .routes(routes!(get_spectrum, put_spectrum, delete_spectrum))
+        .routes(routes!(get_spectrum_revision))
+        .routes(routes!(spectrum_samples))
+        .routes(routes!(spectrum_statistics))
+}
