@@ -258,3 +258,12 @@ impl IntoResponse for CsvProblem {
         res
     }
 }
+
+/// The 422 of a spectrum upload: an invalid spectrum (by JSON pointer) or a bad CSV file (by
+/// line and column).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum UploadProblem {
+    Invalid(Problem),
+    Csv(CsvProblem),
+}

@@ -17,7 +17,7 @@ use analysis::spectra::{parse_csv, Quantity, SampledSpectrum};
 
 use super::specs::ListParams;
 use crate::app::{self, AppError};
-use crate::error::{ApiError, ApiResult, CsvProblem, Problem};
+use crate::error::{ApiError, ApiResult, CsvProblem, Problem, UploadProblem};
 use crate::extract::{bool_param, int_param, Query, SpectrumUpload};
 use crate::views::{SpectrumPage, SpectrumResource, SpectrumSpec, SpectrumStatistics};
 use crate::AppState;
@@ -189,7 +189,7 @@ fn csv_pointers(e: AppError) -> AppError {
         (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Neither JSON nor CSV", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid spectrum (`Problem`), or a bad CSV file (`CsvProblem`, by line and column)",
-            content((Problem = "application/problem+json"), (CsvProblem = "application/problem+json"))),
+            body = UploadProblem, content_type = "application/problem+json"),
     ))]
 pub async fn create_spectrum(
     State(st): State<AppState>,
@@ -291,7 +291,7 @@ pub async fn get_spectrum_revision(
         (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Neither JSON nor CSV", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid spectrum (`Problem`), or a bad CSV file (`CsvProblem`, by line and column)",
-            content((Problem = "application/problem+json"), (CsvProblem = "application/problem+json"))),
+            body = UploadProblem, content_type = "application/problem+json"),
     ))]
 pub async fn put_spectrum(
     State(st): State<AppState>,
