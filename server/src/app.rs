@@ -435,21 +435,31 @@ async fn prepare_spectrum(
     let mut errs = analysis::error::Errors::default();
     if let Some(v) = body.get("vessel_id").and_then(|v| v.as_str()) {
         let found = match SpecId::parse(v) {
-            Some(sid) => store.get_spec(Collection::Vessel, sid, None).await?.is_some(),
+            Some(sid) => store
+                .get_spec(Collection::Vessel, sid, None)
+                .await?
+                .is_some(),
             None => false,
         };
         errs.rule("/vessel_id", found, format!("no vessel with id `{v}`"));
     }
     let mut resolved = None;
+    let mut reference_failed = false;
     match sea_state_ref(&body) {
-        Err(e) => errs.0.extend(e.errors),
+        Err(e) => {
+            reference_failed = true;
+            errs.0.extend(e.errors)
+        }
         Ok(None) => {}
         Ok(Some(r)) => match resolve_sea_state(store, &r.id, r.revision).await {
             Ok((sea, rev)) => {
                 body["sea_state_revision"] = rev.into();
                 resolved = Some(sea);
             }
-            Err(AppError::Invalid(e)) => errs.0.extend(e.errors),
+            Err(AppError::Invalid(e)) => {
+                reference_failed = true;
+                errs.0.extend(e.errors)
+            }
             Err(other) => return Err(other),
         },
     }
@@ -457,11 +467,11 @@ async fn prepare_spectrum(
     if let Err(e) = parsed {
         // A failed reference is reported once; the entry would repeat it as unresolved.
         let named: Vec<String> = errs.0.iter().map(|f| f.pointer.clone()).collect();
-        errs.0.extend(
-            e.errors
-                .into_iter()
-                .filter(|f| !(f.pointer == "/sea_state_id" && named.contains(&f.pointer))),
-        );
+        errs.0.extend(e.errors.into_iter().filter(|f| {
+            !(reference_failed
+                && matches!(f.pointer.as_str(), "/sea_state_id" | "/sea_state_revision")
+                || named.contains(&f.pointer) && f.pointer.starts_with("/sea_state"))
+        }));
     }
     errs.into_result()?;
     Ok(body)

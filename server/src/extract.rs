@@ -57,40 +57,39 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
 
 /// Reads a whole body within the configured limit (413 past it).
 async fn read_limited(req: Request) -> Result<Bytes, ApiError> {
-        let limit = req
-            .extensions()
-            .get::<BodyLimit>()
-            .map(|l| l.0)
-            .unwrap_or(usize::MAX);
-        let declared = req
-            .headers()
-            .get(header::CONTENT_LENGTH)
-            .and_then(|v| v.to_str().ok())
-            .and_then(|v| v.parse::<usize>().ok());
-        // Past the limit the rest of a body is read and dropped (up to DRAIN_FACTOR × limit), so
-        // the client has sent it all and reads the 413 instead of a reset connection.
-        let drain_cap = limit.saturating_mul(DRAIN_FACTOR);
-        if declared.is_some_and(|n| n > drain_cap) {
-            return Err(ApiError::PayloadTooLarge(limit));
+    let limit = req
+        .extensions()
+        .get::<BodyLimit>()
+        .map(|l| l.0)
+        .unwrap_or(usize::MAX);
+    let declared = req
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<usize>().ok());
+    // Past the limit the rest of a body is read and dropped (up to DRAIN_FACTOR × limit), so
+    // the client has sent it all and reads the 413 instead of a reset connection.
+    let drain_cap = limit.saturating_mul(DRAIN_FACTOR);
+    if declared.is_some_and(|n| n > drain_cap) {
+        return Err(ApiError::PayloadTooLarge(limit));
+    }
+    let mut stream = req.into_body().into_data_stream();
+    let mut buf = Vec::with_capacity(declared.unwrap_or(0).min(limit));
+    let mut seen = 0usize;
+    while let Some(chunk) = stream.next().await {
+        let chunk = chunk
+            .map_err(|e| ApiError::bad_request("", format!("cannot read the request body: {e}")))?;
+        seen += chunk.len();
+        if seen <= limit {
+            buf.extend_from_slice(&chunk);
+        } else if seen > drain_cap {
+            break;
         }
-        let mut stream = req.into_body().into_data_stream();
-        let mut buf = Vec::with_capacity(declared.unwrap_or(0).min(limit));
-        let mut seen = 0usize;
-        while let Some(chunk) = stream.next().await {
-            let chunk = chunk.map_err(|e| {
-                ApiError::bad_request("", format!("cannot read the request body: {e}"))
-            })?;
-            seen += chunk.len();
-            if seen <= limit {
-                buf.extend_from_slice(&chunk);
-            } else if seen > drain_cap {
-                break;
-            }
-        }
-        if seen > limit {
-            return Err(ApiError::PayloadTooLarge(limit));
-        }
-        Ok(Bytes::from(buf))
+    }
+    if seen > limit {
+        return Err(ApiError::PayloadTooLarge(limit));
+    }
+    Ok(Bytes::from(buf))
 }
 
 /// The configured body limit, put into request extensions by the router (for the message).

@@ -5,3 +5,4 @@ mod bad_inputs;
 mod openapi;
 mod queue;
 mod resources;
+mod spectra;

@@ -281,10 +281,9 @@ impl SpectrumEntry {
                         Some(s) => {
                             k.insert("sea_state".into(), s.clone());
                         }
-                        None if reference.is_some() => errs.push(
-                            "/sea_state_id",
-                            "the referenced sea state was not resolved",
-                        ),
+                        None if reference.is_some() => {
+                            errs.push("/sea_state_id", "the referenced sea state was not resolved")
+                        }
                         None => {}
                     }
                 }
@@ -381,7 +380,13 @@ mod tests {
         }))
         .unwrap_err();
         assert_eq!(pointers(&e), vec!["/condition/rpm"]);
-        for bad in ["2024-1-01", "2024-04-31", "24-04-01x", "2024-00-10", "２024-01-01"] {
+        for bad in [
+            "2024-1-01",
+            "2024-04-31",
+            "24-04-01x",
+            "2024-00-10",
+            "２024-01-01",
+        ] {
             assert!(!is_date(bad), "{bad}");
         }
         assert!(is_date("2000-02-29") && !is_date("1900-02-29"));

@@ -28,7 +28,7 @@ const CSV_EXAMPLE: &str = "Frequency [Hz];Value\n4,0;0,8\n8,0;1,6\n12,5;0,9\n";
 /// A spectrum upload refused: a problem of the request, or the CSV's cells by line and column.
 pub enum UploadError {
     Api(ApiError),
-    Csv(CsvProblem),
+    Csv(Box<CsvProblem>),
 }
 
 impl From<ApiError> for UploadError {
@@ -70,7 +70,7 @@ const CSV_TEXT_PARAMS: [&str; 10] = [
 /// query string, the values as given in their original unit, and `csv_lines` recording that
 /// it came from a file. A bad CSV is reported first, cell by cell.
 fn csv_body(text: &str, query: &[(String, String)]) -> Result<Value, UploadError> {
-    let samples = parse_csv(text).map_err(|e| UploadError::Csv(CsvProblem::new(e)))?;
+    let samples = parse_csv(text).map_err(|e| UploadError::Csv(Box::new(CsvProblem::new(e))))?;
     let mut body = Map::new();
     let mut condition = Map::new();
     let number = |name: &str, v: &str| -> Result<f64, ApiError> {
@@ -452,7 +452,10 @@ fn grid_param(p: &SamplesParams) -> ApiResult<Vec<f64>> {
                     }
                 }
             }
-            return Ok(analysis::grid::parse(&Value::Array(f), "/query/frequency_hz")?);
+            return Ok(analysis::grid::parse(
+                &Value::Array(f),
+                "/query/frequency_hz",
+            )?);
         }
         (None, false) => {
             return Err(ApiError::invalid(
@@ -551,8 +554,8 @@ pub async fn spectrum_statistics(
     let quantity = quantity_param(p.quantity.as_deref())?;
     let dof = dof_param(p.dof.as_deref())?;
     let revision = revision_param(p.revision.as_deref())?;
-    let s = app::spectrum_statistics(&st.store, &id, revision, (min_hz, max_hz), quantity, dof)
-        .await?;
+    let s =
+        app::spectrum_statistics(&st.store, &id, revision, (min_hz, max_hz), quantity, dof).await?;
     Ok(Json(SpectrumStatistics {
         moments: s.moments,
         quantity: s.quantity,
