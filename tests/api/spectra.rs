@@ -408,6 +408,14 @@ async fn jonswap_samples_equal_the_library_and_convert() {
         ("frequency_hz=0.1&quantity=jerk", "/query/quantity"),
         ("frequency_hz=0.1&dof=heave", "/query/dof"),
         ("frequency_hz=0.1&revision=0", "/query/revision"),
+        (
+            "frequency_hz=0.1,1e300&quantity=acceleration",
+            "/query/frequency_hz/1",
+        ),
+        (
+            "start=1&stop=1e300&points=5&quantity=velocity",
+            "/query/stop",
+        ),
     ] {
         let res = app.get(&format!("/api/v1/spectra/{id}/samples?{q}")).await;
         assert_eq!(res.status(), 422, "{q}");
@@ -461,6 +469,7 @@ async fn statistics_of_an_integral_jonswap_give_its_hs() {
         ("min_hz=0.5&max_hz=0.1", "/query/max_hz"),
         ("max_hz=-1", "/query/max_hz"),
         ("min_hz=x", "/query/min_hz"),
+        ("max_hz=1e300", "/query/max_hz"),
     ] {
         let res = app
             .get(&format!("/api/v1/spectra/{id}/statistics?{q}"))

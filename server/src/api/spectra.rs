@@ -13,7 +13,7 @@ use utoipa::IntoParams;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use analysis::dof::DOF_NAMES;
-use analysis::spectra::{parse_csv, Quantity, SampledSpectrum};
+use analysis::spectra::{parse_csv, Quantity};
 
 use super::specs::ListParams;
 use crate::app::{self, AppError};
@@ -412,20 +412,41 @@ fn dof_param(v: Option<&str>) -> ApiResult<Option<usize>> {
     .transpose()
 }
 
+/// Highest frequency sampled or integrated [Hz]: above any structural vibration of a ship
+/// (vibration meters stop at 10 kHz), and low enough that ω⁴ S stays finite.
+const MAX_HZ: f64 = 1e5;
+
 fn hz_param(name: &str, v: Option<&str>) -> ApiResult<Option<f64>> {
     v.map(|s| {
         s.trim()
             .parse::<f64>()
             .ok()
-            .filter(|x| x.is_finite() && *x >= 0.0)
+            .filter(|x| (0.0..=MAX_HZ).contains(x))
             .ok_or_else(|| {
                 ApiError::invalid(
                     format!("/query/{name}"),
-                    "must be a finite frequency ≥ 0 Hz",
+                    format!("must be a frequency from 0 to {MAX_HZ} Hz"),
                 )
             })
     })
     .transpose()
+}
+
+/// The grid of a samples request within [`MAX_HZ`].
+fn bounded_grid(p: &SamplesParams) -> ApiResult<Vec<f64>> {
+    let f = grid_param(p)?;
+    if let Some(i) = f.iter().position(|x| *x > MAX_HZ) {
+        let pointer = if p.frequency_hz.is_some() {
+            format!("/query/frequency_hz/{i}")
+        } else {
+            "/query/stop".into()
+        };
+        return Err(ApiError::invalid(
+            pointer,
+            format!("frequencies must be ≤ {MAX_HZ} Hz"),
+        ));
+    }
+    Ok(f)
 }
 
 /// The grid of a samples request, by the rules of a job's grid (`analysis::grid`), its
@@ -440,10 +461,10 @@ fn grid_param(p: &SamplesParams) -> ApiResult<Vec<f64>> {
             ))
         }
         (Some(list), false) => {
-            let mut f = Vec::new();
+            let mut f = Vec::with_capacity(list.len() / 4);
             for (i, x) in list.split(',').enumerate() {
                 match x.trim().parse::<f64>() {
-                    Ok(v) if v.is_finite() => f.push(json!(v)),
+                    Ok(v) if v.is_finite() => f.push(v),
                     _ => {
                         return Err(ApiError::invalid(
                             format!("/query/frequency_hz/{i}"),
@@ -452,10 +473,26 @@ fn grid_param(p: &SamplesParams) -> ApiResult<Vec<f64>> {
                     }
                 }
             }
-            return Ok(analysis::grid::parse(
-                &Value::Array(f),
-                "/query/frequency_hz",
-            )?);
+            // The list rules of `analysis::grid` (1 to MAX_POINTS frequencies, each finite and
+            // ≥ 0), checked here without building a pointer per element: a 1,000-frequency
+            // list is the hot path, and the pointer is only needed for the one that fails.
+            if f.len() > analysis::grid::MAX_POINTS {
+                return Err(ApiError::invalid(
+                    "/query/frequency_hz",
+                    format!(
+                        "at most {} frequencies ({} given)",
+                        analysis::grid::MAX_POINTS,
+                        f.len()
+                    ),
+                ));
+            }
+            if let Some(i) = f.iter().position(|x| *x < 0.0) {
+                return Err(ApiError::invalid(
+                    format!("/query/frequency_hz/{i}"),
+                    "frequency must be ≥ 0 Hz",
+                ));
+            }
+            return Ok(f);
         }
         (None, false) => {
             return Err(ApiError::invalid(
@@ -520,13 +557,23 @@ pub async fn spectrum_samples(
     State(st): State<AppState>,
     Path(id): Path<String>,
     Query(p): Query<SamplesParams>,
-) -> ApiResult<Json<SampledSpectrum>> {
-    let f = grid_param(&p)?;
+) -> ApiResult<Response> {
+    let f = bounded_grid(&p)?;
     let quantity = quantity_param(p.quantity.as_deref())?;
     let dof = dof_param(p.dof.as_deref())?;
     let revision = revision_param(p.revision.as_deref())?;
     let s = app::sample_spectrum(&st.store, &id, revision, &f, quantity, dof).await?;
-    Ok(Json(s))
+    // Sized for the answer (~40 bytes a frequency) instead of growing from axum's default.
+    let mut buf = Vec::with_capacity(64 + 48 * s.frequency_hz.len());
+    serde_json::to_writer(&mut buf, &s).map_err(|e| ApiError::Internal(e.into()))?;
+    Ok((
+        [(
+            header::CONTENT_TYPE,
+            header::HeaderValue::from_static("application/json"),
+        )],
+        buf,
+    )
+        .into_response())
 }
 
 /// Spectral moments over a band: m0, m1, m2, m4, rms (√m0), Hs (4√m0), Tz, Tm01, Tp.
