@@ -506,8 +506,16 @@ pub async fn revise_spectrum(
 /// A stored spectrum at `revision` (None = latest), parsed, with its sea state resolved at
 /// the pinned revision. Stored bodies were validated when written, so a failure here means
 /// the database was edited behind the service's back: a server error, not the client's.
-pub async fn load_spectrum(store: &Store, id: &str, revision: Option<i64>) -> AppResult<Spectrum> {
+pub async fn load_spectrum(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+) -> AppResult<std::sync::Arc<Spectrum>> {
     let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
+    let key = (rec.id.to_string(), rec.revision);
+    if let Some(s) = parsed_spectra().get(&key) {
+        return Ok(s);
+    }
     let corrupt = |e: String| {
         AppError::Store(StoreError::Conflict(format!(
             "stored spectrum `{id}` revision {} no longer parses: {e}",
@@ -523,9 +531,42 @@ pub async fn load_spectrum(store: &Store, id: &str, revision: Option<i64>) -> Ap
                 .0,
         ),
     };
-    SpectrumEntry::from_json_resolved(&rec.body, resolved.as_ref())
-        .map(|e| e.spectrum)
-        .map_err(|e| corrupt(e.to_string()))
+    let s = SpectrumEntry::from_json_resolved(&rec.body, resolved.as_ref())
+        .map(|e| std::sync::Arc::new(e.spectrum))
+        .map_err(|e| corrupt(e.to_string()))?;
+    parsed_spectra().put(key, s.clone());
+    Ok(s)
+}
+
+/// Parsed spectra by `(id, revision)`. A revision's body never changes and a vessel
+/// response's sea state is pinned to a revision too, so an entry is exact for as long as it
+/// lives, across processes; it saves the parse (an RAO table is thousands of numbers) and the
+/// sea state's read on every sample request. Bounded: cleared when full.
+#[derive(Default)]
+struct ParsedSpectra(
+    std::sync::RwLock<std::collections::HashMap<(String, i64), std::sync::Arc<Spectrum>>>,
+);
+
+impl ParsedSpectra {
+    const CAPACITY: usize = 1_000;
+
+    fn get(&self, key: &(String, i64)) -> Option<std::sync::Arc<Spectrum>> {
+        self.0.read().ok()?.get(key).cloned()
+    }
+
+    fn put(&self, key: (String, i64), s: std::sync::Arc<Spectrum>) {
+        if let Ok(mut m) = self.0.write() {
+            if m.len() >= Self::CAPACITY {
+                m.clear();
+            }
+            m.insert(key, s);
+        }
+    }
+}
+
+fn parsed_spectra() -> &'static ParsedSpectra {
+    static CACHE: std::sync::OnceLock<ParsedSpectra> = std::sync::OnceLock::new();
+    CACHE.get_or_init(ParsedSpectra::default)
 }
 
 /// A sample or statistics request's parameter that the spectrum cannot honour, named.
@@ -625,7 +666,7 @@ pub async fn spectrum_statistics(
     let probe = s
         .samples(&[min_hz.max(1e-3)], quantity, dof)
         .map_err(sample_error)?;
-    let points = match &s {
+    let points = match s.as_ref() {
         Spectrum::Measured(m) => m
             .frequency_hz
             .iter()
