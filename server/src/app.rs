@@ -59,7 +59,9 @@ fn validate_spec(collection: Collection, body: &serde_json::Value) -> AppResult<
     match collection {
         Collection::Cabin => analysis::cabin::Cabin::from_json(body, "").map(|_| ())?,
         Collection::Vessel => analysis::vessel::Vessel::from_json(body, "").map(|_| ())?,
-        Collection::Spectrum => analysis::spectra::Spectrum::from_json(body, "").map(|_| ())?,
+        // Provenance and kind together; a `sea_state_id` must have been resolved first
+        // ([`create_spectrum`]), so one left here is refused at its pointer.
+        Collection::Spectrum => analysis::spectra::SpectrumEntry::from_json(body).map(|_| ())?,
     }
     Ok(())
 }
@@ -374,19 +376,315 @@ pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
     }
 }
 
-// ---- vessel excitation ------------------------------------------------------------------------
+// ---- spectra ----------------------------------------------------------------------------------
 
-/// Catalogue keys of the agreed spectrum body that the numerics parser does not read.
-const SPECTRUM_PROVENANCE: [&str; 8] = [
-    "name",
-    "vessel_id",
-    "condition",
-    "date",
-    "source",
-    "author",
-    "notes",
-    "typical",
-];
+use analysis::spectra::{
+    kind_fields, sea_state_ref, Moments, Quantity, SampleError, SampledSpectrum, Spectrum,
+    SpectrumEntry,
+};
+
+/// Resolves the stored sea state a vessel response names: `(its kind fields, the revision
+/// used)`. Every failure is the referring field's (422), not a missing resource (404).
+async fn resolve_sea_state(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+) -> AppResult<(serde_json::Value, i64)> {
+    let missing = || {
+        invalid(
+            "/sea_state_id",
+            format!("no sea-state spectrum with id `{id}`"),
+        )
+    };
+    let sid = SpecId::parse(id).ok_or_else(missing)?;
+    let rec = match store.get_spec(Collection::Spectrum, sid, revision).await? {
+        Some(r) => r,
+        None => {
+            return Err(match revision {
+                Some(n)
+                    if store
+                        .get_spec(Collection::Spectrum, sid, None)
+                        .await?
+                        .is_some() =>
+                {
+                    invalid(
+                        "/sea_state_revision",
+                        format!("spectrum `{id}` has no revision {n}"),
+                    )
+                }
+                _ => missing(),
+            })
+        }
+    };
+    let kind = rec.body.get("kind").and_then(|k| k.as_str()).unwrap_or("");
+    if !matches!(kind, "jonswap" | "pierson_moskowitz") {
+        return Err(invalid(
+            "/sea_state_id",
+            format!("spectrum `{id}` is a `{kind}` spectrum, not a sea state (jonswap or pierson_moskowitz)"),
+        ));
+    }
+    Ok((kind_fields(&rec.body), rec.revision))
+}
+
+/// Checks a spectrum body against the store and returns what is stored: `vessel_id` must
+/// name a stored vessel, a `sea_state_id` a stored sea state, whose revision is pinned into
+/// the body so that the spectrum means the same thing when a later revision of the sea state
+/// appears. The whole body is then validated; nothing is written here.
+async fn prepare_spectrum(
+    store: &Store,
+    mut body: serde_json::Value,
+) -> AppResult<serde_json::Value> {
+    let mut errs = analysis::error::Errors::default();
+    if let Some(v) = body.get("vessel_id").and_then(|v| v.as_str()) {
+        let found = match SpecId::parse(v) {
+            Some(sid) => store
+                .get_spec(Collection::Vessel, sid, None)
+                .await?
+                .is_some(),
+            None => false,
+        };
+        errs.rule("/vessel_id", found, format!("no vessel with id `{v}`"));
+    }
+    let mut resolved = None;
+    let mut reference_failed = false;
+    match sea_state_ref(&body) {
+        Err(e) => {
+            reference_failed = true;
+            errs.0.extend(e.errors)
+        }
+        Ok(None) => {}
+        Ok(Some(r)) => match resolve_sea_state(store, &r.id, r.revision).await {
+            Ok((sea, rev)) => {
+                body["sea_state_revision"] = rev.into();
+                resolved = Some(sea);
+            }
+            Err(AppError::Invalid(e)) => {
+                reference_failed = true;
+                errs.0.extend(e.errors)
+            }
+            Err(other) => return Err(other),
+        },
+    }
+    let parsed = SpectrumEntry::from_json_resolved(&body, resolved.as_ref());
+    if let Err(e) = parsed {
+        // A failed reference is reported once; the entry would repeat it as unresolved.
+        let named: Vec<String> = errs.0.iter().map(|f| f.pointer.clone()).collect();
+        errs.0.extend(e.errors.into_iter().filter(|f| {
+            !(reference_failed
+                && matches!(f.pointer.as_str(), "/sea_state_id" | "/sea_state_revision")
+                || named.contains(&f.pointer) && f.pointer.starts_with("/sea_state"))
+        }));
+    }
+    errs.into_result()?;
+    Ok(body)
+}
+
+/// Stores a new spectrum at revision 1 (see [`prepare_spectrum`] for what is checked).
+pub async fn create_spectrum(store: &Store, body: serde_json::Value) -> AppResult<SpecRecord> {
+    let body = prepare_spectrum(store, body).await?;
+    Ok(store.create_spec(Collection::Spectrum, &body).await?)
+}
+
+/// Adds a validated revision to a spectrum.
+pub async fn revise_spectrum(
+    store: &Store,
+    id: &str,
+    body: serde_json::Value,
+) -> AppResult<SpecRecord> {
+    let body = prepare_spectrum(store, body).await?;
+    match store
+        .revise_spec(
+            Collection::Spectrum,
+            spec_id(Collection::Spectrum, id)?,
+            &body,
+        )
+        .await
+    {
+        Err(StoreError::NotFound) => Err(spec_not_found(Collection::Spectrum, id)),
+        other => Ok(other?),
+    }
+}
+
+/// A stored spectrum at `revision` (None = latest), parsed, with its sea state resolved at
+/// the pinned revision. Stored bodies were validated when written, so a failure here means
+/// the database was edited behind the service's back: a server error, not the client's.
+pub async fn load_spectrum(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+) -> AppResult<std::sync::Arc<Spectrum>> {
+    let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
+    let key = (rec.id.to_string(), rec.revision);
+    if let Some(s) = parsed_spectra().get(&key) {
+        return Ok(s);
+    }
+    let corrupt = |e: String| {
+        AppError::Store(StoreError::Conflict(format!(
+            "stored spectrum `{id}` revision {} no longer parses: {e}",
+            rec.revision
+        )))
+    };
+    let resolved = match sea_state_ref(&rec.body).map_err(|e| corrupt(e.to_string()))? {
+        None => None,
+        Some(r) => Some(
+            resolve_sea_state(store, &r.id, r.revision)
+                .await
+                .map_err(|e| corrupt(e.to_string()))?
+                .0,
+        ),
+    };
+    let s = SpectrumEntry::from_json_resolved(&rec.body, resolved.as_ref())
+        .map(|e| std::sync::Arc::new(e.spectrum))
+        .map_err(|e| corrupt(e.to_string()))?;
+    parsed_spectra().put(key, s.clone());
+    Ok(s)
+}
+
+/// Parsed spectra by `(id, revision)`. A revision's body never changes and a vessel
+/// response's sea state is pinned to a revision too, so an entry is exact for as long as it
+/// lives, across processes; it saves the parse (an RAO table is thousands of numbers) and the
+/// sea state's read on every sample request. Bounded: cleared when full.
+#[derive(Default)]
+struct ParsedSpectra(
+    std::sync::RwLock<std::collections::HashMap<(String, i64), std::sync::Arc<Spectrum>>>,
+);
+
+impl ParsedSpectra {
+    const CAPACITY: usize = 1_000;
+
+    fn get(&self, key: &(String, i64)) -> Option<std::sync::Arc<Spectrum>> {
+        self.0.read().ok()?.get(key).cloned()
+    }
+
+    fn put(&self, key: (String, i64), s: std::sync::Arc<Spectrum>) {
+        if let Ok(mut m) = self.0.write() {
+            if m.len() >= Self::CAPACITY {
+                m.clear();
+            }
+            m.insert(key, s);
+        }
+    }
+}
+
+fn parsed_spectra() -> &'static ParsedSpectra {
+    static CACHE: std::sync::OnceLock<ParsedSpectra> = std::sync::OnceLock::new();
+    CACHE.get_or_init(ParsedSpectra::default)
+}
+
+/// A sample or statistics request's parameter that the spectrum cannot honour, named.
+fn sample_error(e: SampleError) -> AppError {
+    match e {
+        SampleError::DofRequired => invalid("/query/dof", e.to_string()),
+        SampleError::Convert(_) | SampleError::RotationQuantity(_) => {
+            invalid("/query/quantity", e.to_string())
+        }
+    }
+}
+
+fn check_dof(spectrum: &Spectrum, dof: Option<usize>) -> AppResult<()> {
+    if dof.is_some() && !matches!(spectrum, Spectrum::VesselResponse { .. }) {
+        return Err(invalid(
+            "/query/dof",
+            "only a vessel_response spectrum has DOFs; leave `dof` out",
+        ));
+    }
+    Ok(())
+}
+
+/// Samples a stored spectrum on `frequency_hz` (a validated grid).
+pub async fn sample_spectrum(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+    frequency_hz: &[f64],
+    quantity: Option<Quantity>,
+    dof: Option<usize>,
+) -> AppResult<SampledSpectrum> {
+    let s = load_spectrum(store, id, revision).await?;
+    check_dof(&s, dof)?;
+    s.samples(frequency_hz, quantity, dof).map_err(sample_error)
+}
+
+/// Samples a sea state or vessel response is integrated with (linear spacing): 20,000 over
+/// the default 0–2 Hz resolve a JONSWAP peak of σ = 0.07 at Tp = 20 s with 50 samples.
+pub const STATISTICS_POINTS: usize = 20_000;
+
+/// The band statistics are taken over when the request names none: 0–2 Hz for a sea state
+/// (above 2 Hz the f⁻⁵ tail of a 4 s sea holds < 10⁻⁴ of m0), the RAO table's range for a
+/// vessel response (outside it the response is not defined), a measured spectrum's own range.
+pub fn default_band(s: &Spectrum) -> (f64, f64) {
+    match s {
+        Spectrum::Sea(_) => (0.0, 2.0),
+        Spectrum::VesselResponse { rao, .. } => {
+            let f = rao.frequencies_hz();
+            (
+                f.first().copied().unwrap_or(0.0),
+                f.last().copied().unwrap_or(2.0),
+            )
+        }
+        Spectrum::Measured(m) => (
+            m.frequency_hz.first().copied().unwrap_or(0.0),
+            m.frequency_hz.last().copied().unwrap_or(0.0),
+        ),
+    }
+}
+
+/// Spectral statistics of a stored spectrum: the moments over the band, the band used, the
+/// unit of the PSD integrated and the number of samples.
+pub struct SpectrumStats {
+    pub moments: Moments,
+    pub quantity: Quantity,
+    pub unit: String,
+    pub points: usize,
+}
+
+/// Moments of a stored spectrum over `[min_hz, max_hz]` (each defaulting to
+/// [`default_band`]); a band that is empty or reversed is a 422 naming `max_hz`.
+pub async fn spectrum_statistics(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+    band: (Option<f64>, Option<f64>),
+    quantity: Option<Quantity>,
+    dof: Option<usize>,
+) -> AppResult<SpectrumStats> {
+    let s = load_spectrum(store, id, revision).await?;
+    check_dof(&s, dof)?;
+    let (lo, hi) = default_band(&s);
+    let (min_hz, max_hz) = (band.0.unwrap_or(lo), band.1.unwrap_or(hi));
+    if max_hz <= min_hz {
+        return Err(invalid(
+            if band.1.is_some() {
+                "/query/max_hz"
+            } else {
+                "/query/min_hz"
+            },
+            format!("the band must have max_hz > min_hz (is {min_hz}–{max_hz} Hz)"),
+        ));
+    }
+    let moments = s
+        .statistics(min_hz, max_hz, quantity, dof, STATISTICS_POINTS)
+        .map_err(sample_error)?;
+    let probe = s
+        .samples(&[min_hz.max(1e-3)], quantity, dof)
+        .map_err(sample_error)?;
+    let points = match s.as_ref() {
+        Spectrum::Measured(m) => m
+            .frequency_hz
+            .iter()
+            .filter(|f| (min_hz..=max_hz).contains(*f))
+            .count(),
+        _ => STATISTICS_POINTS,
+    };
+    Ok(SpectrumStats {
+        moments,
+        quantity: probe.quantity,
+        unit: probe.unit,
+        points,
+    })
+}
+
+// ---- vessel excitation ------------------------------------------------------------------------
 
 /// A vessel's `spectrum_ids` must name stored spectra (422 at `/spectrum_ids/i`): a vessel
 /// that points at nothing would show an excitation without its sea.
@@ -418,56 +716,20 @@ async fn check_vessel_references(
     Ok(errs.into_result()?)
 }
 
-/// The numerics form of a stored spectrum body. The body is tried as stored first (a parser
-/// that reads the catalogue provenance takes it whole), then without the provenance keys.
-fn parse_stored_spectrum(
-    body: &serde_json::Value,
-) -> Result<analysis::spectra::Spectrum, analysis::InputError> {
-    analysis::spectra::Spectrum::from_json(body, "").or_else(|_| {
-        let mut b = body.clone();
-        if let Some(o) = b.as_object_mut() {
-            for k in SPECTRUM_PROVENANCE {
-                o.remove(k);
-            }
-        }
-        analysis::spectra::Spectrum::from_json(&b, "")
-    })
-}
-
-/// A stored spectrum at `revision` (None = latest), with a vessel response's `sea_state_id`
-/// replaced by the sea state at the revision pinned into its body.
+/// A stored spectrum at `revision` (None = latest) for the excitation view, parsed as the
+/// samples endpoint parses it (sea state resolved at its pinned revision).
 async fn resolve_spectrum(
     store: &Store,
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<analysis::excitation::SpectrumRef> {
     let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
-    let mut body = rec.body.clone();
-    if let Some(sea_id) = body.get("sea_state_id").and_then(|v| v.as_str()) {
-        let sea_rev = body.get("sea_state_revision").and_then(|v| v.as_i64());
-        let sea = get_spec(store, Collection::Spectrum, sea_id, sea_rev).await?;
-        let mut sea_body = sea.body;
-        if let Some(o) = sea_body.as_object_mut() {
-            for k in SPECTRUM_PROVENANCE {
-                o.remove(k);
-            }
-        }
-        if let Some(o) = body.as_object_mut() {
-            o.remove("sea_state_id");
-            o.remove("sea_state_revision");
-            o.insert("sea_state".into(), sea_body);
-        }
-    }
-    // Stored bodies were validated on the way in; one that no longer parses is a state
-    // problem of the catalogue, not of this request.
-    let spectrum = parse_stored_spectrum(&body).map_err(|e| {
-        AppError::Conflict(format!("stored spectrum `{id}` does not validate: {e}"))
-    })?;
+    let spectrum = load_spectrum(store, id, Some(rec.revision)).await?;
     Ok(analysis::excitation::SpectrumRef {
         id: id.to_string(),
         name: rec.body["name"].as_str().map(str::to_string),
         kind: rec.body["kind"].as_str().unwrap_or_default().to_string(),
-        spectrum,
+        spectrum: (*spectrum).clone(),
     })
 }
 

@@ -40,40 +40,7 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
                 format!("Content-Type `{ct}` is not accepted: send application/json")
             }));
         }
-        let limit = req
-            .extensions()
-            .get::<BodyLimit>()
-            .map(|l| l.0)
-            .unwrap_or(usize::MAX);
-        let declared = req
-            .headers()
-            .get(header::CONTENT_LENGTH)
-            .and_then(|v| v.to_str().ok())
-            .and_then(|v| v.parse::<usize>().ok());
-        // Past the limit the rest of a body is read and dropped (up to DRAIN_FACTOR × limit), so
-        // the client has sent it all and reads the 413 instead of a reset connection.
-        let drain_cap = limit.saturating_mul(DRAIN_FACTOR);
-        if declared.is_some_and(|n| n > drain_cap) {
-            return Err(ApiError::PayloadTooLarge(limit));
-        }
-        let mut stream = req.into_body().into_data_stream();
-        let mut buf = Vec::with_capacity(declared.unwrap_or(0).min(limit));
-        let mut seen = 0usize;
-        while let Some(chunk) = stream.next().await {
-            let chunk = chunk.map_err(|e| {
-                ApiError::bad_request("", format!("cannot read the request body: {e}"))
-            })?;
-            seen += chunk.len();
-            if seen <= limit {
-                buf.extend_from_slice(&chunk);
-            } else if seen > drain_cap {
-                break;
-            }
-        }
-        if seen > limit {
-            return Err(ApiError::PayloadTooLarge(limit));
-        }
-        let bytes = Bytes::from(buf);
+        let bytes = read_limited(req).await?;
         let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
             ApiError::bad_request(
                 "",
@@ -86,6 +53,43 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
         })?;
         Ok(JsonBody(value))
     }
+}
+
+/// Reads a whole body within the configured limit (413 past it).
+async fn read_limited(req: Request) -> Result<Bytes, ApiError> {
+    let limit = req
+        .extensions()
+        .get::<BodyLimit>()
+        .map(|l| l.0)
+        .unwrap_or(usize::MAX);
+    let declared = req
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<usize>().ok());
+    // Past the limit the rest of a body is read and dropped (up to DRAIN_FACTOR × limit), so
+    // the client has sent it all and reads the 413 instead of a reset connection.
+    let drain_cap = limit.saturating_mul(DRAIN_FACTOR);
+    if declared.is_some_and(|n| n > drain_cap) {
+        return Err(ApiError::PayloadTooLarge(limit));
+    }
+    let mut stream = req.into_body().into_data_stream();
+    let mut buf = Vec::with_capacity(declared.unwrap_or(0).min(limit));
+    let mut seen = 0usize;
+    while let Some(chunk) = stream.next().await {
+        let chunk = chunk
+            .map_err(|e| ApiError::bad_request("", format!("cannot read the request body: {e}")))?;
+        seen += chunk.len();
+        if seen <= limit {
+            buf.extend_from_slice(&chunk);
+        } else if seen > drain_cap {
+            break;
+        }
+    }
+    if seen > limit {
+        return Err(ApiError::PayloadTooLarge(limit));
+    }
+    Ok(Bytes::from(buf))
 }
 
 /// The configured body limit, put into request extensions by the router (for the message).
@@ -176,5 +180,63 @@ pub fn bool_param(name: &str, v: Option<&str>) -> Result<bool, ApiError> {
             format!("/query/{name}"),
             format!("`{name}` must be true or false"),
         )),
+    }
+}
+
+// ---- spectrum bodies (JSON or CSV) ------------------------------------------------------------
+
+/// A spectrum upload: JSON (`application/json`) or a CSV file (`text/csv`) with its metadata
+/// in the query string (`raw_query`, decoded pairs in order).
+pub enum SpectrumUpload {
+    Json(serde_json::Value),
+    Csv {
+        text: String,
+        query: Vec<(String, String)>,
+    },
+}
+
+impl<S: Send + Sync> FromRequest<S> for SpectrumUpload {
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
+        let ct = req
+            .headers()
+            .get(header::CONTENT_TYPE)
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("")
+            .to_string();
+        let essence = ct
+            .split(';')
+            .next()
+            .unwrap_or("")
+            .trim()
+            .to_ascii_lowercase();
+        if essence != "text/csv" {
+            return JsonBody::from_request(req, state)
+                .await
+                .map(|b| SpectrumUpload::Json(b.0))
+                .map_err(|e| match e {
+                    ApiError::UnsupportedMediaType(_) => ApiError::UnsupportedMediaType(format!(
+                        "Content-Type `{ct}` is not accepted: send application/json or text/csv"
+                    )),
+                    other => other,
+                });
+        }
+        let query: Vec<(String, String)> = req
+            .uri()
+            .query()
+            .unwrap_or("")
+            .split('&')
+            .filter(|p| !p.is_empty())
+            .map(|pair| {
+                let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
+                (percent_decode(k), percent_decode(v))
+            })
+            .collect();
+        let bytes = read_limited(req).await?;
+        // Meters export Latin-1 now and then (a `°` or `µ` in a header); the numbers are ASCII
+        // either way, so a lossy decode loses nothing that is read.
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        Ok(SpectrumUpload::Csv { text, query })
     }
 }

@@ -133,6 +133,7 @@ impl FinishedJobs {
         (name = "cabins", description = "Cabin specifications (rigid body on mounts), with revisions"),
         (name = "vessels", description = "Vessel specifications, with revisions"),
         (name = "jobs", description = "Analysis jobs and their reports"),
+        (name = "spectra", description = "Excitation spectra (sea states, vessel responses, measured deck vibration) with provenance and revisions; samples and statistics"),
         (name = "meta", description = "Health")
     ),
     components(schemas(
@@ -184,7 +185,8 @@ fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let v1 = OpenApiRouter::new()
         .merge(api::specs::router())
         .merge(api::jobs::router())
-        .merge(api::excitation::router());
+        .merge(api::excitation::router())
+        .merge(api::spectra::router());
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(health))
         .nest("/api/v1", v1)

@@ -6,3 +6,4 @@ mod excitation;
 mod openapi;
 mod queue;
 mod resources;
+mod spectra;

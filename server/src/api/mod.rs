@@ -3,3 +3,4 @@
 pub mod excitation;
 pub mod jobs;
 pub mod specs;
+pub mod spectra;
