@@ -404,19 +404,6 @@ mod tests {
             .collect()
     }
 
-    /// Catalogue provenance of the agreed spectrum body, which the numerics parser does not
-    /// read.
-    const PROVENANCE: [&str; 8] = [
-        "name",
-        "vessel_id",
-        "condition",
-        "date",
-        "source",
-        "author",
-        "notes",
-        "typical",
-    ];
-
     #[test]
     fn every_seeded_body_validates_and_the_example_has_the_thesis_windows() {
         let bodies = seeded_bodies();
@@ -424,16 +411,14 @@ mod tests {
         let vessel = Vessel::from_json(&bodies[0], "").unwrap();
         let mut spectra = Vec::new();
         for (i, b) in bodies[1..].iter().enumerate() {
-            let mut stripped = b.clone();
-            for k in PROVENANCE {
-                stripped.as_object_mut().unwrap().remove(k);
-            }
+            // The whole stored body, provenance included, as the catalogue parses it.
+            let entry = crate::spectra::SpectrumEntry::from_json(b).unwrap();
             assert_eq!(b["typical"], true);
             spectra.push(SpectrumRef {
                 id: vessel.spectrum_ids()[i].clone(),
                 name: b["name"].as_str().map(str::to_string),
                 kind: b["kind"].as_str().unwrap().to_string(),
-                spectrum: Spectrum::from_json(&stripped, "").unwrap(),
+                spectrum: entry.spectrum,
             });
         }
         assert_eq!(vessel.sources(), typical_csd().sources());

@@ -35,6 +35,14 @@ fn measured() -> Value {
         "frequency_hz": [4.0, 8.0, 12.5], "value": [0.8, 1.6, 0.9]})
 }
 
+/// The sea states of the default catalogue a fresh database holds (they list first: their
+/// fixed ids sort before any id the store makes).
+const CATALOGUE: [&str; 2] = [
+    "00000000-0000-7000-8000-000000000101",
+    "00000000-0000-7000-8000-000000000102",
+];
+
+/// The ids of the spectra this test stored (the default catalogue left out).
 async fn ids(app: &TestApp) -> Vec<String> {
     let page = app.get_json("/api/v1/spectra?include_archived=true").await;
     page["items"]
@@ -42,6 +50,7 @@ async fn ids(app: &TestApp) -> Vec<String> {
         .unwrap()
         .iter()
         .map(|i| i["id"].as_str().unwrap().to_string())
+        .filter(|id| !CATALOGUE.contains(&id.as_str()))
         .collect()
 }
 
@@ -94,14 +103,25 @@ async fn every_kind_is_created_read_listed_revised_and_archived() {
         created.push(id);
     }
     assert_eq!(ids(&app).await, created);
-    // Pagination: two pages of two.
+    // Pagination: pages of two; the default catalogue's two sea states fill the first.
     let p1 = app.get_json("/api/v1/spectra?limit=2").await;
-    assert_eq!(p1["items"].as_array().unwrap().len(), 2);
+    let first: Vec<&str> = p1["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(first, CATALOGUE);
     let cursor = p1["next_cursor"].as_str().unwrap();
     let p2 = app
         .get_json(&format!("/api/v1/spectra?limit=2&cursor={cursor}"))
         .await;
-    assert_eq!(p2["items"][0]["id"], created[2].as_str());
+    assert_eq!(p2["items"][0]["id"], created[0].as_str());
+    let cursor = p2["next_cursor"].as_str().unwrap();
+    let p3 = app
+        .get_json(&format!("/api/v1/spectra?limit=2&cursor={cursor}"))
+        .await;
+    assert_eq!(p3["items"][0]["id"], created[2].as_str());
 
     for (id, body) in created.iter().zip(&bodies) {
         let mut next = body.clone();
@@ -119,7 +139,11 @@ async fn every_kind_is_created_read_listed_revised_and_archived() {
     let res = app.delete(&format!("/api/v1/spectra/{}", created[1])).await;
     assert_eq!(res.status(), 204);
     let listed = app.get_json("/api/v1/spectra").await;
-    assert_eq!(listed["items"].as_array().unwrap().len(), 3);
+    assert_eq!(
+        listed["items"].as_array().unwrap().len(),
+        CATALOGUE.len() + 3,
+        "the archived one is no longer listed"
+    );
     let archived = app
         .get_json(&format!("/api/v1/spectra/{}", created[1]))
         .await;
