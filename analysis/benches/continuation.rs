@@ -59,7 +59,9 @@ fn bench(c: &mut Criterion) {
     c.bench_function("continuation_1dof_duffing_0.2-10Hz", |b| {
         b.iter(|| curve_1dof(black_box(&duff), 0.01, 0.2, 10.0, &opts))
     });
-    let cab = box_cabin().cabin;
+    // The tests' cabin without its named points: the bench times the curve itself.
+    let mut cab = box_cabin().cabin;
+    cab.points.clear();
     let curve = curve_6dof(&cab, 2, 0.005, 0.2, 10.0, &opts);
     eprintln!(
         "6-DOF heave A = 5 mm: {:?}, {} points, {} folds",
