@@ -156,18 +156,9 @@ pub struct SourceSpec {
     pub notes: Option<String>,
 }
 
-/// Direction of an amplitude: a deck axis or a rotation about one.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-#[serde(rename_all = "snake_case")]
-pub enum Direction {
-    X,
-    Y,
-    Z,
-    Roll,
-    Pitch,
-    Yaw,
-}
+/// Direction of an amplitude: the same axes as a measured spectrum's (a deck axis or a
+/// rotation about one).
+pub use crate::spectra::Direction;
 
 /// A deck level of a source: `value` in `unit`, a `quantity` in a `metric` (amplitude, rms
 /// or PSD), in one `direction`.

@@ -16,21 +16,29 @@ pub struct JsonBody(pub serde_json::Value);
 /// How far past the limit a body is still read (and dropped) to answer 413 cleanly.
 const DRAIN_FACTOR: usize = 8;
 
+/// The request's `Content-Type` as sent, and its media type in lower case without
+/// parameters (`text/csv; charset=utf-8` → `text/csv`).
+fn content_type(req: &Request) -> (String, String) {
+    let ct = req
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("")
+        .to_string();
+    let essence = ct
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_lowercase();
+    (ct, essence)
+}
+
 impl<S: Send + Sync> FromRequest<S> for JsonBody {
     type Rejection = ApiError;
 
     async fn from_request(req: Request, _state: &S) -> Result<Self, Self::Rejection> {
-        let ct = req
-            .headers()
-            .get(header::CONTENT_TYPE)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("");
-        let essence = ct
-            .split(';')
-            .next()
-            .unwrap_or("")
-            .trim()
-            .to_ascii_lowercase();
+        let (ct, essence) = content_type(&req);
         let is_json = essence == "application/json"
             || (essence.starts_with("application/") && essence.ends_with("+json"));
         if !is_json {
@@ -199,18 +207,7 @@ impl<S: Send + Sync> FromRequest<S> for SpectrumUpload {
     type Rejection = ApiError;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
-        let ct = req
-            .headers()
-            .get(header::CONTENT_TYPE)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-            .to_string();
-        let essence = ct
-            .split(';')
-            .next()
-            .unwrap_or("")
-            .trim()
-            .to_ascii_lowercase();
+        let (ct, essence) = content_type(&req);
         if essence != "text/csv" {
             return JsonBody::from_request(req, state)
                 .await
