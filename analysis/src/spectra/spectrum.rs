@@ -153,7 +153,8 @@ struct VesselResponseSpec {
     position_m: [f64; 3],
 }
 
-/// The axis a measured spectrum was taken along (deck axes, docs/design.md, Conventions).
+/// A deck axis (x forward, y port, z up) or a rotation about one: the direction of a measured
+/// spectrum or of a source's deck level.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
