@@ -513,10 +513,19 @@ pub async fn load_spectrum(
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<std::sync::Arc<Spectrum>> {
+    Ok(load_spectrum_record(store, id, revision).await?.1)
+}
+
+/// [`load_spectrum`] with the stored record it was parsed from (one read for both).
+async fn load_spectrum_record(
+    store: &Store,
+    id: &str,
+    revision: Option<i64>,
+) -> AppResult<(SpecRecord, std::sync::Arc<Spectrum>)> {
     let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
     let key = (rec.id.to_string(), rec.revision);
     if let Some(s) = parsed_spectra().get(&key) {
-        return Ok(s);
+        return Ok((rec, s));
     }
     let corrupt = |e: String| {
         AppError::Store(StoreError::Conflict(format!(
@@ -537,7 +546,7 @@ pub async fn load_spectrum(
         .map(|e| std::sync::Arc::new(e.spectrum))
         .map_err(|e| corrupt(e.to_string()))?;
     parsed_spectra().put(key, s.clone());
-    Ok(s)
+    Ok((rec, s))
 }
 
 /// Parsed spectra by `(id, revision)`. A revision's body never changes and a vessel
@@ -723,8 +732,7 @@ async fn resolve_spectrum(
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<analysis::excitation::SpectrumRef> {
-    let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
-    let spectrum = load_spectrum(store, id, Some(rec.revision)).await?;
+    let (rec, spectrum) = load_spectrum_record(store, id, revision).await?;
     Ok(analysis::excitation::SpectrumRef {
         id: id.to_string(),
         name: rec.body["name"].as_str().map(str::to_string),
