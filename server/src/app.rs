@@ -9,6 +9,9 @@ use store::{
     Store, StoreError,
 };
 
+use std::sync::Arc;
+
+use crate::spectrum_cache::SpectrumCache;
 use crate::views::JobRequest;
 
 /// Failures of an application operation; [`crate::error::ApiError`] maps them to statuses.
@@ -488,6 +491,7 @@ pub async fn create_spectrum(store: &Store, body: serde_json::Value) -> AppResul
 /// Adds a validated revision to a spectrum.
 pub async fn revise_spectrum(
     store: &Store,
+    cache: &SpectrumCache,
     id: &str,
     body: serde_json::Value,
 ) -> AppResult<SpecRecord> {
@@ -501,30 +505,50 @@ pub async fn revise_spectrum(
         .await
     {
         Err(StoreError::NotFound) => Err(spec_not_found(Collection::Spectrum, id)),
-        other => Ok(other?),
+        Err(e) => Err(e.into()),
+        Ok(rec) => {
+            // Samples through this process see the new revision at once.
+            cache.put_latest(&rec.id.to_string(), rec.revision);
+            Ok(rec)
+        }
     }
 }
 
 /// A stored spectrum at `revision` (None = latest), parsed, with its sea state resolved at
-/// the pinned revision. Stored bodies were validated when written, so a failure here means
-/// the database was edited behind the service's back: a server error, not the client's.
+/// the pinned revision, and the revision it is. The latest revision comes from `cache`
+/// without a database read while it is fresh (see [`SpectrumCache`]).
 pub async fn load_spectrum(
     store: &Store,
+    cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
-) -> AppResult<std::sync::Arc<Spectrum>> {
-    Ok(load_spectrum_record(store, id, revision).await?.1)
+) -> AppResult<(i64, Arc<Spectrum>)> {
+    // Keyed by the canonical id, so every spelling of one id shares its entries.
+    let key = spec_id(Collection::Spectrum, id)?.to_string();
+    let hit = match revision {
+        None => cache.latest_parsed(&key),
+        Some(n) => cache.parsed(&key, n).map(|s| (n, s)),
+    };
+    if let Some(hit) = hit {
+        return Ok(hit);
+    }
+    let (rec, s) = load_spectrum_record(store, cache, id, revision).await?;
+    Ok((rec.revision, s))
 }
 
-/// [`load_spectrum`] with the stored record it was parsed from (one read for both).
+/// [`load_spectrum`] with the stored record it was parsed from (one read for both). Stored
+/// bodies were validated when written, so a failure to parse means the database was edited
+/// behind the service's back: a server error, not the client's.
 async fn load_spectrum_record(
     store: &Store,
+    cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
-) -> AppResult<(SpecRecord, std::sync::Arc<Spectrum>)> {
+) -> AppResult<(SpecRecord, Arc<Spectrum>)> {
     let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
-    let key = (rec.id.to_string(), rec.revision);
-    if let Some(s) = parsed_spectra().get(&key) {
+    let key = rec.id.to_string();
+    cache.put_latest(&key, rec.latest_revision);
+    if let Some(s) = cache.parsed(&key, rec.revision) {
         return Ok((rec, s));
     }
     let corrupt = |e: String| {
@@ -543,41 +567,10 @@ async fn load_spectrum_record(
         ),
     };
     let s = SpectrumEntry::from_json_resolved(&rec.body, resolved.as_ref())
-        .map(|e| std::sync::Arc::new(e.spectrum))
+        .map(|e| Arc::new(e.spectrum))
         .map_err(|e| corrupt(e.to_string()))?;
-    parsed_spectra().put(key, s.clone());
+    cache.put_parsed(&key, rec.revision, s.clone());
     Ok((rec, s))
-}
-
-/// Parsed spectra by `(id, revision)`. A revision's body never changes and a vessel
-/// response's sea state is pinned to a revision too, so an entry is exact for as long as it
-/// lives, across processes; it saves the parse (an RAO table is thousands of numbers) and the
-/// sea state's read on every sample request. Bounded: cleared when full.
-#[derive(Default)]
-struct ParsedSpectra(
-    std::sync::RwLock<std::collections::HashMap<(String, i64), std::sync::Arc<Spectrum>>>,
-);
-
-impl ParsedSpectra {
-    const CAPACITY: usize = 1_000;
-
-    fn get(&self, key: &(String, i64)) -> Option<std::sync::Arc<Spectrum>> {
-        self.0.read().ok()?.get(key).cloned()
-    }
-
-    fn put(&self, key: (String, i64), s: std::sync::Arc<Spectrum>) {
-        if let Ok(mut m) = self.0.write() {
-            if m.len() >= Self::CAPACITY {
-                m.clear();
-            }
-            m.insert(key, s);
-        }
-    }
-}
-
-fn parsed_spectra() -> &'static ParsedSpectra {
-    static CACHE: std::sync::OnceLock<ParsedSpectra> = std::sync::OnceLock::new();
-    CACHE.get_or_init(ParsedSpectra::default)
 }
 
 /// A sample or statistics request's parameter that the spectrum cannot honour, named.
@@ -603,15 +596,20 @@ fn check_dof(spectrum: &Spectrum, dof: Option<usize>) -> AppResult<()> {
 /// Samples a stored spectrum on `frequency_hz` (a validated grid).
 pub async fn sample_spectrum(
     store: &Store,
+    cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
     frequency_hz: &[f64],
     quantity: Option<Quantity>,
     dof: Option<usize>,
-) -> AppResult<SampledSpectrum> {
-    let s = load_spectrum(store, id, revision).await?;
+) -> AppResult<(i64, SampledSpectrum)> {
+    let (rev, s) = load_spectrum(store, cache, id, revision).await?;
     check_dof(&s, dof)?;
-    s.samples(frequency_hz, quantity, dof).map_err(sample_error)
+    Ok((
+        rev,
+        s.samples(frequency_hz, quantity, dof)
+            .map_err(sample_error)?,
+    ))
 }
 
 /// Samples a sea state or vessel response is integrated with (linear spacing): 20,000 over
@@ -651,13 +649,14 @@ pub struct SpectrumStats {
 /// [`default_band`]); a band that is empty or reversed is a 422 naming `max_hz`.
 pub async fn spectrum_statistics(
     store: &Store,
+    cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
     band: (Option<f64>, Option<f64>),
     quantity: Option<Quantity>,
     dof: Option<usize>,
 ) -> AppResult<SpectrumStats> {
-    let s = load_spectrum(store, id, revision).await?;
+    let (_, s) = load_spectrum(store, cache, id, revision).await?;
     check_dof(&s, dof)?;
     let (lo, hi) = default_band(&s);
     let (min_hz, max_hz) = (band.0.unwrap_or(lo), band.1.unwrap_or(hi));
@@ -729,10 +728,11 @@ async fn check_vessel_references(
 /// samples endpoint parses it (sea state resolved at its pinned revision).
 async fn resolve_spectrum(
     store: &Store,
+    cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<analysis::excitation::SpectrumRef> {
-    let (rec, spectrum) = load_spectrum_record(store, id, revision).await?;
+    let (rec, spectrum) = load_spectrum_record(store, cache, id, revision).await?;
     Ok(analysis::excitation::SpectrumRef {
         id: id.to_string(),
         name: rec.body["name"].as_str().map(str::to_string),
@@ -745,6 +745,7 @@ async fn resolve_spectrum(
 /// spectra (each at its latest revision) and the isolation windows narrowed by `margin`.
 pub async fn vessel_excitation(
     store: &Store,
+    cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
     margin: f64,
@@ -754,7 +755,7 @@ pub async fn vessel_excitation(
         .map_err(|e| AppError::Conflict(format!("stored vessel `{id}` does not validate: {e}")))?;
     let mut spectra = Vec::new();
     for sid in vessel.spectrum_ids() {
-        spectra.push(resolve_spectrum(store, sid, None).await?);
+        spectra.push(resolve_spectrum(store, cache, sid, None).await?);
     }
     Ok(analysis::excitation::excitation(&vessel, &spectra, margin))
 }

@@ -20,6 +20,7 @@ pub mod api;
 pub mod app;
 pub mod error;
 pub mod extract;
+pub mod spectrum_cache;
 pub mod views;
 
 use error::{ApiError, Problem};
@@ -98,6 +99,8 @@ pub struct AppState {
     /// (no statement moves a job out of succeeded/failed/cancelled), so this cache is exact
     /// across processes; polling a finished job then costs no database round trip.
     pub finished_jobs: Arc<FinishedJobs>,
+    /// Parsed spectra and their latest revisions, for samples without a database read.
+    pub spectra: Arc<spectrum_cache::SpectrumCache>,
 }
 
 /// Bounded cache of terminal job views (cleared when full; rows are cheap to re-read).
@@ -268,6 +271,7 @@ impl Application {
                 workers,
             }),
             finished_jobs: Arc::default(),
+            spectra: Arc::default(),
         };
         let listener = tokio::net::TcpListener::bind(config.bind).await?;
         let port = listener.local_addr()?.port();

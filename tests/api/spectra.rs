@@ -461,6 +461,80 @@ async fn jonswap_samples_equal_the_library_and_convert() {
     app.stop().await;
 }
 
+/// The revision a samples answer came from, by its entity tag.
+fn etag(res: &reqwest::Response) -> String {
+    res.headers()["etag"].to_str().unwrap().to_string()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn samples_name_their_revision_and_see_new_revisions() {
+    let a = TestApp::spawn(0).await;
+    let r = a.post_ok("/api/v1/spectra", &jonswap(), 201).await;
+    let id = r["id"].as_str().unwrap().to_string();
+    let path = format!("/api/v1/spectra/{id}/samples?frequency_hz=0.1,0.2");
+    let first = a.get(&path).await;
+    assert_eq!(etag(&first), "\"r1\"");
+    let v1: Value = first.json().await.unwrap();
+    // If-None-Match with the tag: 304, no body.
+    let res = a
+        .client
+        .get(a.url(&path))
+        .header("if-none-match", "\"r1\"")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(res.status(), 304);
+    assert_eq!(etag(&res), "\"r1\"");
+    // A revision written through this server is sampled at once.
+    let mut body = jonswap();
+    body["hs_m"] = json!(5.0);
+    assert_eq!(
+        a.put(&format!("/api/v1/spectra/{id}"), &body)
+            .await
+            .status(),
+        200
+    );
+    let res = a.get(&path).await;
+    assert_eq!(etag(&res), "\"r2\"");
+    let v2: Value = res.json().await.unwrap();
+    // Hs doubled: the PSD is four times as high at every frequency.
+    for (x, y) in v1["value"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(v2["value"].as_array().unwrap())
+    {
+        let ratio = y.as_f64().unwrap() / x.as_f64().unwrap();
+        assert!((ratio - 4.0).abs() < 1e-12, "{ratio}");
+    }
+    // A pinned revision is exact whatever is latest.
+    let res = a.get(&format!("{path}&revision=1")).await;
+    assert_eq!(etag(&res), "\"r1\"");
+    assert_eq!(res.json::<Value>().await.unwrap(), v1);
+
+    // A second server on the same database (another process, as far as caches go) sees a
+    // revision written through the first within the stated second.
+    let db = a.db_url.clone();
+    let b = TestApp::spawn_with(move |c| {
+        c.workers = Some(0);
+        c.database_url = db;
+    })
+    .await;
+    assert_eq!(etag(&b.get(&path).await), "\"r2\"");
+    body["hs_m"] = json!(1.0);
+    assert_eq!(
+        a.put(&format!("/api/v1/spectra/{id}"), &body)
+            .await
+            .status(),
+        200
+    );
+    tokio::time::sleep(server::spectrum_cache::LATEST_TTL + std::time::Duration::from_millis(100))
+        .await;
+    assert_eq!(etag(&b.get(&path).await), "\"r3\"");
+    b.stop().await;
+    a.stop().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn statistics_of_an_integral_jonswap_give_its_hs() {
     let app = TestApp::spawn(0).await;

@@ -73,7 +73,7 @@ pub async fn get_vessel_excitation(
         },
     };
     Ok(Json(
-        app::vessel_excitation(&st.store, &id, revision, margin).await?,
+        app::vessel_excitation(&st.store, &st.spectra, &id, revision, margin).await?,
     ))
 }
 

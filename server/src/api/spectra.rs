@@ -3,7 +3,7 @@
 //! grid (`/samples`) and its moments over a band (`/statistics`).
 
 use axum::extract::{Path, State};
-use axum::http::{header, StatusCode};
+use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Deserialize;
@@ -299,10 +299,12 @@ pub async fn put_spectrum(
     upload: SpectrumUpload,
 ) -> Result<Json<SpectrumResource>, UploadError> {
     let r = match upload {
-        SpectrumUpload::Json(body) => app::revise_spectrum(&st.store, &id, body).await?,
+        SpectrumUpload::Json(body) => {
+            app::revise_spectrum(&st.store, &st.spectra, &id, body).await?
+        }
         SpectrumUpload::Csv { text, query } => {
             let body = csv_body(&text, &query)?;
-            app::revise_spectrum(&st.store, &id, body)
+            app::revise_spectrum(&st.store, &st.spectra, &id, body)
                 .await
                 .map_err(csv_pointers)?
         }
@@ -545,10 +547,17 @@ fn grid_param(p: &SamplesParams) -> ApiResult<Vec<f64>> {
 /// measured spectra as measured, in SI. `quantity` converts (`S_v = ω² S_x`, `S_a = ω⁴ S_x`;
 /// a line spectrum by ω and ω²). `value` is `null` where the spectrum is not defined (outside
 /// an RAO table, between the lines of a measured line spectrum, outside a measured range).
+///
+/// The `ETag` names the revision sampled (`"r2"`); `If-None-Match` with it answers 304. The
+/// latest revision is looked up at most once a second per server process (a revision written
+/// through the same process is seen at once, one written through another process within a
+/// second); give `revision` for an answer that can never change.
 #[utoipa::path(get, path = "/spectra/{id}/samples", tag = "spectra",
     params(("id" = String, Path, description = "Spectrum id"), SamplesParams),
     responses(
-        (status = 200, description = "The samples", body = analysis::spectra::SampledSpectrum),
+        (status = 200, description = "The samples", body = analysis::spectra::SampledSpectrum,
+            headers(("ETag" = String, description = "The revision sampled, e.g. `\"r2\"`"))),
+        (status = 304, description = "Not modified: `If-None-Match` names the revision that would be sampled"),
         (status = 400, description = "Unknown query parameter", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such spectrum or revision", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "A bad parameter (named by `/query/<name>`)", body = Problem, content_type = "application/problem+json"),
@@ -557,20 +566,34 @@ pub async fn spectrum_samples(
     State(st): State<AppState>,
     Path(id): Path<String>,
     Query(p): Query<SamplesParams>,
+    headers: HeaderMap,
 ) -> ApiResult<Response> {
     let f = bounded_grid(&p)?;
     let quantity = quantity_param(p.quantity.as_deref())?;
     let dof = dof_param(p.dof.as_deref())?;
     let revision = revision_param(p.revision.as_deref())?;
-    let s = app::sample_spectrum(&st.store, &id, revision, &f, quantity, dof).await?;
+    let (rev, s) =
+        app::sample_spectrum(&st.store, &st.spectra, &id, revision, &f, quantity, dof).await?;
+    // Same URL and same revision give the same bytes: the revision is the entity tag.
+    let etag = header::HeaderValue::from_str(&format!("\"r{rev}\""))
+        .map_err(|e| ApiError::Internal(e.into()))?;
+    if headers
+        .get(header::IF_NONE_MATCH)
+        .is_some_and(|v| v.as_bytes() == etag.as_bytes() || v.as_bytes() == b"*")
+    {
+        return Ok((StatusCode::NOT_MODIFIED, [(header::ETAG, etag)]).into_response());
+    }
     // Sized for the answer (~40 bytes a frequency) instead of growing from axum's default.
     let mut buf = Vec::with_capacity(64 + 48 * s.frequency_hz.len());
     serde_json::to_writer(&mut buf, &s).map_err(|e| ApiError::Internal(e.into()))?;
     Ok((
-        [(
-            header::CONTENT_TYPE,
-            header::HeaderValue::from_static("application/json"),
-        )],
+        [
+            (
+                header::CONTENT_TYPE,
+                header::HeaderValue::from_static("application/json"),
+            ),
+            (header::ETAG, etag),
+        ],
         buf,
     )
         .into_response())
@@ -601,8 +624,16 @@ pub async fn spectrum_statistics(
     let quantity = quantity_param(p.quantity.as_deref())?;
     let dof = dof_param(p.dof.as_deref())?;
     let revision = revision_param(p.revision.as_deref())?;
-    let s =
-        app::spectrum_statistics(&st.store, &id, revision, (min_hz, max_hz), quantity, dof).await?;
+    let s = app::spectrum_statistics(
+        &st.store,
+        &st.spectra,
+        &id,
+        revision,
+        (min_hz, max_hz),
+        quantity,
+        dof,
+    )
+    .await?;
     Ok(Json(SpectrumStatistics {
         moments: s.moments,
         quantity: s.quantity,
