@@ -216,6 +216,7 @@ fn origin_label(b: &Band) -> String {
         crate::spectra::Origin::BladePassing { blades, harmonic } => {
             format!("blade passing ×{harmonic} ({blades} blades)")
         }
+        crate::spectra::Origin::Measured => "measured line".into(),
     }
 }
 

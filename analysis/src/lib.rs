@@ -24,6 +24,7 @@ pub mod nsm;
 pub mod numerics;
 pub mod plot;
 pub mod report;
+pub mod response;
 pub mod restoring;
 pub mod run;
 pub mod spectra;

@@ -114,6 +114,7 @@ registry! {
         kinds::transmissibility::TransmissibilityKind,
         crate::frf::TransmissibilityResult
     ),
+    Response => Response(kinds::response::ResponseKind, kinds::response::ResponseResult),
     NonlinearTransmissibility => Nonlinear(
         kinds::nonlinear::NonlinearTransmissibility,
         kinds::nonlinear::NonlinearResult

@@ -11,6 +11,7 @@
 pub mod modal;
 pub mod nonlinear;
 pub mod nsm_sizing;
+pub mod response;
 pub mod transmissibility;
 
 use serde::Serialize;

@@ -51,6 +51,8 @@ pub enum Origin {
     ShaftOrder { order: f64 },
     /// `harmonic × blades × rpm/60`.
     BladePassing { blades: u32, harmonic: u32 },
+    /// A line of a measured line spectrum.
+    Measured,
 }
 
 /// One excitation band.

@@ -1,0 +1,566 @@
+//! The `response` kind: `{"cabin", "vessel"?, "spectra"?, "cabin_origin_m"?, "frequencies_hz"?}`
+//! → the cabin's motion at its named points next to the deck's, per band and per spectrum,
+//! with the ISO 6954 and ISO 2631-1 values. The numbers are `crate::response`'s.
+//!
+//! Where the inputs come from:
+//! - every band of the vessel's rotating sources (shaft orders, blade-passing harmonics); a
+//!   source's `amplitude` is the deck level of its lowest primary band (blade passing ×1 of a
+//!   bladed machine, else its first order); its other bands carry no level;
+//! - each spectrum: a vessel response (sea state × RAOs, moved coherently from the RAO
+//!   reference point to the cabin's CoG), a measured PSD (broadband, in its `direction` at
+//!   its `position_m`) or measured lines (amplitude or rms: one tonal input per line). A sea
+//!   state alone is wave elevation, not deck motion: it is listed and not used.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+use super::{AnalysisKind, Presentation};
+use crate::cabin::Cabin;
+use crate::error::{from_value, Errors, InputError};
+use crate::grid::FrequencyGrid;
+use crate::plot::{Plot, VEGA_LITE_SCHEMA};
+use crate::response::{
+    respond, unit_shape, DeckInput, PointResponse, Shape, ToneLevel, BAND_SAMPLES,
+};
+use crate::spectra::{
+    bands, convert, Band, Direction, Measure, Metric, Origin, Quantity, Spectrum, SpectrumEntry,
+};
+use crate::vessel::Vessel;
+use crate::{AnalysisError, Control, Kind};
+
+/// The `response` analysis kind.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ResponseKind;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInput {
+    cabin: Value,
+    #[serde(default)]
+    vessel: Option<Value>,
+    #[serde(default)]
+    spectra: Vec<RawSpectrum>,
+    #[serde(default)]
+    cabin_origin_m: Option<[f64; 3]>,
+    #[serde(default)]
+    frequencies_hz: Option<Value>,
+}
+
+/// One spectrum of the input: a catalogue body (as stored, a vessel response with its sea
+/// state inline), with the id and revision it was read at when the service resolved it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSpectrum {
+    #[serde(default)]
+    pub id: Option<String>,
+    #[serde(default)]
+    pub revision: Option<i64>,
+    pub spectrum: Value,
+}
+
+/// A spectrum of the input, parsed, with what the response needs from its body.
+#[derive(Debug, Clone)]
+pub struct InputSpectrum {
+    pub label: String,
+    pub id: Option<String>,
+    pub revision: Option<i64>,
+    pub spectrum: Spectrum,
+    pub direction: Option<Direction>,
+    pub position_m: Option<[f64; 3]>,
+}
+
+/// The excitation of a cabin: vessel, spectra, where the cabin sits, the broadband grid.
+#[derive(Debug, Clone)]
+pub struct ExcitationInput {
+    pub vessel: Option<Vessel>,
+    pub spectra: Vec<InputSpectrum>,
+    /// Deck position of the cabin's coordinate origin [m].
+    pub cabin_origin_m: [f64; 3],
+    pub grid: FrequencyGrid,
+}
+
+/// A validated `response` input.
+#[derive(Debug, Clone)]
+pub struct ResponseInput {
+    pub cabin: Cabin,
+    pub excitation: ExcitationInput,
+}
+
+/// Default grid of the broadband inputs: 2,000 log-spaced frequencies 0.02–100 Hz (the
+/// slowest swell to above ISO 6954's 80 Hz).
+fn default_grid() -> Value {
+    json!({"start": 0.02, "stop": 100.0, "points": 2000, "spacing": "log"})
+}
+
+/// Parses the spectra at `/spectra/i/spectrum`.
+pub fn parse_spectra(raw: &[RawSpectrum], errs: &mut Errors) -> Vec<InputSpectrum> {
+    let mut out = Vec::new();
+    for (i, r) in raw.iter().enumerate() {
+        let base = format!("/spectra/{i}/spectrum");
+        match SpectrumEntry::from_json(&r.spectrum) {
+            Err(e) => errs.0.extend(e.errors.into_iter().map(|mut f| {
+                f.pointer = format!("{base}{}", f.pointer);
+                f
+            })),
+            Ok(entry) => {
+                let direction = r
+                    .spectrum
+                    .get("direction")
+                    .and_then(|d| serde_json::from_value::<Direction>(d.clone()).ok());
+                if let (Spectrum::Measured(_), Some(d)) = (&entry.spectrum, direction) {
+                    errs.rule(
+                        &format!("{base}/direction"),
+                        matches!(d, Direction::X | Direction::Y | Direction::Z),
+                        "a measured rotation would need rad units, which deckvib does not take: give x, y or z",
+                    );
+                }
+                out.push(InputSpectrum {
+                    label: match &r.id {
+                        Some(id) => format!("{} ({id})", entry.name),
+                        None => entry.name.clone(),
+                    },
+                    id: r.id.clone(),
+                    revision: r.revision,
+                    position_m: entry.provenance.position_m,
+                    spectrum: entry.spectrum,
+                    direction,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Parses the shared excitation fields (`vessel`, `spectra`, `cabin_origin_m`,
+/// `frequencies_hz`) of a response or approval input.
+pub fn parse_excitation(
+    vessel: Option<&Value>,
+    spectra: &[RawSpectrum],
+    origin: Option<[f64; 3]>,
+    grid: Option<&Value>,
+    errs: &mut Errors,
+) -> Option<ExcitationInput> {
+    let vessel = match vessel.map(|v| Vessel::from_json(v, "/vessel")) {
+        None => None,
+        Some(Ok(v)) => Some(v),
+        Some(Err(e)) => {
+            errs.0.extend(e.errors);
+            None
+        }
+    };
+    let spectra = parse_spectra(spectra, errs);
+    let origin = origin.unwrap_or([0.0; 3]);
+    for (i, x) in origin.iter().enumerate() {
+        errs.finite(&format!("/cabin_origin_m/{i}"), *x);
+    }
+    let grid = match FrequencyGrid::parse(grid.unwrap_or(&default_grid()), "/frequencies_hz") {
+        Ok(g) => Some(g),
+        Err(e) => {
+            errs.0.extend(e.errors);
+            None
+        }
+    };
+    if let Some(g) = &grid {
+        errs.rule(
+            "/frequencies_hz",
+            g.as_slice().iter().all(|f| *f > 0.0),
+            "frequencies must be > 0",
+        );
+    }
+    Some(ExcitationInput {
+        vessel,
+        spectra,
+        cabin_origin_m: origin,
+        grid: grid?,
+    })
+}
+
+/// The lowest primary band of a source's bands: the one its deck level belongs to.
+fn level_band(bands: &[Band]) -> Option<usize> {
+    bands
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.primary)
+        .min_by(|a, b| a.1.min_hz.total_cmp(&b.1.min_hz))
+        .map(|(i, _)| i)
+}
+
+/// What went into a response, and what was left out and why.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct InputsUsed {
+    /// Tonal bands with a known deck level.
+    pub bands_with_level: usize,
+    /// Tonal bands reported by their transmissibility only (no deck level known).
+    pub bands_without_level: usize,
+    /// Broadband inputs (vessel responses, measured PSDs).
+    pub broadband: usize,
+    /// Spectra listed but not used, with the reason.
+    pub not_used: Vec<String>,
+}
+
+/// The deck inputs of `exc` for `cabin`, moved to its CoG, and what was used.
+pub fn deck_inputs(cabin: &Cabin, exc: &ExcitationInput) -> (Vec<DeckInput>, InputsUsed) {
+    let cog = cabin.cog_m() + Vector3::from(exc.cabin_origin_m);
+    let cog = [cog.x, cog.y, cog.z];
+    let mut used = InputsUsed::default();
+    let mut out = Vec::new();
+    if let Some(v) = &exc.vessel {
+        let levels = v.amplitudes();
+        for (src, spec) in v.sources().iter().zip(source_specs(v)) {
+            let bs = bands(src);
+            let with = level_band(&bs);
+            let level = levels.iter().find(|(n, _)| *n == src.name).map(|(_, a)| *a);
+            for (i, b) in bs.into_iter().enumerate() {
+                let (dir, lvl) = match (level, Some(i) == with) {
+                    (Some(a), true) => (Some(a.direction), tone_level(a)),
+                    _ => (None, None),
+                };
+                let shape = match dir {
+                    Some(d) => unit_shape(d, spec.unwrap_or(cog), cog),
+                    None => [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+                };
+                if lvl.is_some() {
+                    used.bands_with_level += 1;
+                } else {
+                    used.bands_without_level += 1;
+                }
+                out.push(DeckInput::Tonal {
+                    label: band_label(&b),
+                    band: b,
+                    direction: if lvl.is_some() { dir } else { None },
+                    level: lvl,
+                    shape,
+                });
+            }
+        }
+    }
+    let grid = exc.grid.as_slice();
+    for s in &exc.spectra {
+        match &s.spectrum {
+            Spectrum::Sea(_) => used.not_used.push(format!(
+                "{}: a sea state is wave elevation, not deck motion — store it as a vessel_response with the vessel's RAOs",
+                s.label
+            )),
+            Spectrum::VesselResponse {
+                sea,
+                rao,
+                heading_deg,
+                ..
+            } => {
+                let r = Vector3::from(cog) - Vector3::from(rao.reference_m());
+                let shape: Vec<_> = grid
+                    .iter()
+                    .map(|f| {
+                        rao.at(*f, *heading_deg)
+                            .map(|q| crate::spectra::rao::move_to(&q, &r))
+                    })
+                    .collect();
+                used.broadband += 1;
+                out.push(DeckInput::Broadband {
+                    label: s.label.clone(),
+                    f_hz: grid.to_vec(),
+                    psd_displacement: grid.iter().map(|f| sea.s_hz(*f)).collect(),
+                    shape: Shape::Sampled(shape),
+                });
+            }
+            Spectrum::Measured(m) => {
+                let Some(d) = s.direction else { continue };
+                let shape = unit_shape(d, s.position_m.unwrap_or(cog), cog);
+                let from = Measure {
+                    quantity: m.quantity,
+                    metric: m.metric,
+                };
+                if m.metric == Metric::Psd {
+                    let to = Measure {
+                        quantity: Quantity::Displacement,
+                        metric: Metric::Psd,
+                    };
+                    let psd = m
+                        .frequency_hz
+                        .iter()
+                        .zip(&m.value_si)
+                        .map(|(f, v)| {
+                            if *f > 0.0 {
+                                convert(*v, *f, from, to).unwrap_or(0.0)
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect();
+                    used.broadband += 1;
+                    out.push(DeckInput::Broadband {
+                        label: s.label.clone(),
+                        f_hz: m.frequency_hz.clone(),
+                        psd_displacement: psd,
+                        shape: Shape::Fixed(shape),
+                    });
+                } else {
+                    let to = Measure {
+                        quantity: m.quantity,
+                        metric: Metric::Amplitude,
+                    };
+                    for (f, v) in m.frequency_hz.iter().zip(&m.value_si) {
+                        if *f <= 0.0 {
+                            continue;
+                        }
+                        used.bands_with_level += 1;
+                        out.push(DeckInput::Tonal {
+                            label: format!("{} line {f} Hz", s.label),
+                            band: Band {
+                                source: s.label.clone(),
+                                origin: Origin::Measured,
+                                rpm_min: None,
+                                rpm_max: None,
+                                min_hz: *f,
+                                max_hz: *f,
+                                primary: false,
+                            },
+                            direction: Some(d),
+                            level: Some(ToneLevel {
+                                amplitude_si: convert(*v, *f, from, to).unwrap_or(0.0),
+                                quantity: m.quantity,
+                            }),
+                            shape,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    (out, used)
+}
+
+/// The source positions of a vessel in `sources()` order (the legacy cutter has none).
+fn source_specs(v: &Vessel) -> Vec<Option<[f64; 3]>> {
+    let spec = v.spec();
+    let mut out: Vec<Option<[f64; 3]>> = Vec::new();
+    if spec.cutter.is_some() {
+        out.push(None);
+    }
+    out.extend(spec.sources.iter().map(|s| s.position_m));
+    out
+}
+
+/// A source's deck level as a peak amplitude in SI (a PSD level has no tonal amplitude).
+fn tone_level(a: &crate::vessel::Amplitude) -> Option<ToneLevel> {
+    let u = crate::spectra::parse_unit(&a.unit).ok()?;
+    let si = a.value * u.to_si;
+    let amplitude_si = match a.metric {
+        Metric::Amplitude => si,
+        Metric::Rms => si * std::f64::consts::SQRT_2,
+        Metric::Psd => return None,
+    };
+    Some(ToneLevel {
+        amplitude_si,
+        quantity: a.quantity,
+    })
+}
+
+/// `cutter blade passing ×2`, `pump shaft order 1`…
+pub fn band_label(b: &Band) -> String {
+    match b.origin {
+        Origin::BladePassing { harmonic, .. } => {
+            format!("{} blade passing ×{harmonic}", b.source)
+        }
+        Origin::ShaftOrder { order } => format!("{} shaft order {order}", b.source),
+        Origin::Sea => format!("{} waves", b.source),
+        Origin::Measured => format!("{} measured line", b.source),
+    }
+}
+
+/// The `response` kind's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct ResponseResult {
+    /// Each named point (or the CoG when the cabin names none).
+    pub points: Vec<PointResponse>,
+    pub inputs: InputsUsed,
+    /// The cabin's CoG in deck axes, where every input was moved to [m].
+    pub cog_deck_m: [f64; 3],
+    /// Frequencies sampled across each tonal band.
+    pub band_samples: usize,
+    /// Where the dynamic stiffness was singular (left out; add damping).
+    pub singular_frequencies_hz: Vec<f64>,
+}
+
+/// Parses the cabin of an input at `/cabin`, rejecting a mechanism.
+pub fn parse_cabin(v: &Value, errs: &mut Errors) -> Option<Cabin> {
+    match Cabin::from_json(v, "/cabin") {
+        Ok(c) => match crate::modal::solve_cabin(&c, "/cabin") {
+            Ok(_) => Some(c),
+            Err(e) => {
+                errs.0.extend(e.errors);
+                None
+            }
+        },
+        Err(e) => {
+            errs.0.extend(e.errors);
+            None
+        }
+    }
+}
+
+/// Computes the response of `cabin` to `exc`.
+pub fn compute_response(
+    cabin: &Cabin,
+    exc: &ExcitationInput,
+    ctl: &dyn Control,
+) -> Result<ResponseResult, AnalysisError> {
+    let (inputs, used) = deck_inputs(cabin, exc);
+    let r = respond(cabin, &inputs, ctl)?;
+    let cog = cabin.cog_m() + Vector3::from(exc.cabin_origin_m);
+    Ok(ResponseResult {
+        points: r.points,
+        inputs: used,
+        cog_deck_m: [cog.x, cog.y, cog.z],
+        band_samples: BAND_SAMPLES,
+        singular_frequencies_hz: r.singular_frequencies_hz,
+    })
+}
+
+impl AnalysisKind for ResponseKind {
+    const KIND: Kind = Kind::Response;
+    type Input = ResponseInput;
+    type Output = ResponseResult;
+
+    fn parse(input: &Value) -> Result<ResponseInput, InputError> {
+        let raw: RawInput = from_value(input, "")?;
+        let mut errs = Errors::default();
+        let cabin = parse_cabin(&raw.cabin, &mut errs);
+        let exc = parse_excitation(
+            raw.vessel.as_ref(),
+            &raw.spectra,
+            raw.cabin_origin_m,
+            raw.frequencies_hz.as_ref(),
+            &mut errs,
+        );
+        if raw.vessel.is_none() && raw.spectra.is_empty() {
+            errs.push(
+                "/vessel",
+                "give the excitation: a `vessel` (its sources), `spectra`, or both",
+            );
+        }
+        errs.into_result()?;
+        match (cabin, exc) {
+            (Some(cabin), Some(excitation)) => Ok(ResponseInput { cabin, excitation }),
+            _ => Err(InputError::new("", "invalid input")),
+        }
+    }
+
+    fn compute(input: &ResponseInput, ctl: &dyn Control) -> Result<ResponseResult, AnalysisError> {
+        compute_response(&input.cabin, &input.excitation, ctl)
+    }
+
+    fn present(input: &ResponseInput, r: &ResponseResult) -> Presentation {
+        Presentation {
+            summary: summary(&input.cabin, r),
+            plots: r.points.iter().map(response_plot).collect(),
+            warnings: response_warnings(r),
+        }
+    }
+}
+
+/// Warnings of a response: what is not known and what was left out.
+pub fn response_warnings(r: &ResponseResult) -> Vec<String> {
+    let mut w = Vec::new();
+    if r.inputs.bands_without_level > 0 {
+        w.push(format!(
+            "{} tonal bands have no known deck level: they are reported by their transmissibility only, and the comfort values leave them out (a deck level is never assumed)",
+            r.inputs.bands_without_level
+        ));
+    }
+    w.extend(r.inputs.not_used.iter().cloned());
+    if !r.singular_frequencies_hz.is_empty() {
+        w.push(format!(
+            "the dynamic stiffness is singular at {} frequencies (e.g. {} Hz): they are left out — add damping",
+            r.singular_frequencies_hz.len(),
+            r.singular_frequencies_hz[0]
+        ));
+    }
+    if r.inputs.bands_with_level + r.inputs.broadband > 0 {
+        w.push("inputs are combined as uncorrelated, and each tonal band at its worst frequency within its speed range (every machine at its worst speed at once): conservative".into());
+    }
+    w
+}
+
+fn summary(cabin: &Cabin, r: &ResponseResult) -> String {
+    let worst = r
+        .points
+        .iter()
+        .max_by(|a, b| a.iso6954_max_mm_per_s.total_cmp(&b.iso6954_max_mm_per_s));
+    let assessed = r
+        .points
+        .iter()
+        .any(|p| p.axes.iter().any(|a| a.iso6954_velocity_mm_per_s.assessed));
+    let mut s = format!(
+        "Response of {} at {} points to {} tonal bands ({} with a known deck level) and {} broadband inputs.",
+        cabin.name().unwrap_or("the cabin"),
+        r.points.len(),
+        r.inputs.bands_with_level + r.inputs.bands_without_level,
+        r.inputs.bands_with_level,
+        r.inputs.broadband
+    );
+    match worst {
+        Some(p) if assessed => s.push_str(&format!(
+            " Highest ISO 6954 weighted rms velocity: {:.2} mm/s at {}; ISO 2631-1 vector sum there {:.3} m/s².",
+            p.iso6954_max_mm_per_s, p.name, p.iso2631_vector_sum_m_per_s2
+        )),
+        _ => s.push_str(
+            " No deck level is known, so no comfort value is given: the bands are reported by their transmissibility.",
+        ),
+    }
+    s
+}
+
+/// Response against deck at one point: per band the velocity rms of deck and cabin at the
+/// band's worst frequency (points), on a log frequency axis; bands without a level are
+/// drawn by their transmissibility in a second panel.
+fn response_plot(p: &PointResponse) -> Plot {
+    let mut rows = Vec::new();
+    let mut trans = Vec::new();
+    for a in &p.axes {
+        for b in &a.bands {
+            if let (Some(r), Some(d)) = (&b.response_max, &b.deck) {
+                rows.push(json!({"f": r.frequency_hz, "v": d.velocity_rms_mm_per_s, "series": format!("deck {}", a.axis), "band": b.input}));
+                rows.push(json!({"f": r.frequency_hz, "v": r.velocity_rms_mm_per_s, "series": format!("cabin {}", a.axis), "band": b.input}));
+            }
+            if b.transmissibility_max > 0.0 {
+                trans.push(json!({"f": b.transmissibility_max_at_hz, "t": b.transmissibility_max, "axis": a.axis, "band": b.input}));
+            }
+        }
+    }
+    let title = format!("Response against deck at {}", p.name);
+    Plot {
+        name: format!("response_{}", p.name),
+        title: title.clone(),
+        spec: json!({
+            "$schema": VEGA_LITE_SCHEMA,
+            "title": title,
+            "vconcat": [
+                {
+                    "width": 640, "height": 240,
+                    "data": {"values": rows},
+                    "mark": {"type": "point", "filled": true, "tooltip": true},
+                    "encoding": {
+                        "x": {"field": "f", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
+                        "y": {"field": "v", "type": "quantitative", "title": "velocity rms [mm/s]", "scale": {"type": "log"}},
+                        "color": {"field": "series", "type": "nominal", "title": null},
+                        "shape": {"field": "series", "type": "nominal", "title": null}
+                    }
+                },
+                {
+                    "width": 640, "height": 200,
+                    "data": {"values": trans},
+                    "mark": {"type": "point", "tooltip": true},
+                    "encoding": {
+                        "x": {"field": "f", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
+                        "y": {"field": "t", "type": "quantitative", "title": "transmissibility per band (worst)", "scale": {"type": "log"}},
+                        "color": {"field": "axis", "type": "nominal", "sort": ["x", "y", "z"]}
+                    }
+                }
+            ]
+        }),
+    }
+}
