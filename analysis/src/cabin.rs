@@ -664,6 +664,28 @@ impl Cabin {
         k
     }
 
+    /// A copy with each mount's stiffness scaled per axis by `factors[mount]` (robustness
+    /// studies; damping is kept as it was resolved). For an NSM mount the vertical factor
+    /// scales its tuned `k(0)` (linear spring plus mechanism, thesis eq. 72), not k1: the
+    /// preload is set on installation, and ±20 % on k1 would swing k(0) through zero.
+    pub fn with_stiffness_factors(&self, factors: &[[f64; 3]]) -> Cabin {
+        let mut c = self.clone();
+        for (m, f) in c.mounts.iter_mut().zip(factors) {
+            let k0 = m.nsm.map_or(0.0, |n| n.stiffness_at_zero_n_per_m());
+            // k_lin' + k0 = f (k_lin + k0) for an NSM mount, k_lin' = f k_lin otherwise.
+            let scale = |k: &mut [f64; 3]| {
+                k[0] *= f[0];
+                k[1] *= f[1];
+                k[2] = f[2] * (k[2] + k0) - k0;
+            };
+            match &mut m.stiffness {
+                MountStiffness::Constant(k) => scale(k),
+                MountStiffness::Table(t) => t.stiffness_n_per_m.iter_mut().for_each(scale),
+            }
+        }
+        c
+    }
+
     /// Whether any mount's stiffness depends on frequency.
     pub fn has_dynamic_mounts(&self) -> bool {
         self.mounts

@@ -115,6 +115,10 @@ registry! {
         crate::frf::TransmissibilityResult
     ),
     Response => Response(kinds::response::ResponseKind, kinds::response::ResponseResult),
+    ApprovalCheck => ApprovalCheck(
+        kinds::approval_check::ApprovalCheckKind,
+        kinds::approval_check::ApprovalResult
+    ),
     NonlinearTransmissibility => Nonlinear(
         kinds::nonlinear::NonlinearTransmissibility,
         kinds::nonlinear::NonlinearResult

@@ -8,6 +8,7 @@
 //! Module graph: `kinds` may import the numerics modules (`cabin`, `modal`, `frf`, `nsm`,
 //! `nonlinear`, …) and `plot`; the numerics modules never import `kinds`, `plot` or `report`.
 
+pub mod approval_check;
 pub mod modal;
 pub mod nonlinear;
 pub mod nsm_sizing;
