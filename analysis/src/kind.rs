@@ -3,8 +3,7 @@
 
 use crate::error::InputError;
 
-/// Analysis kinds. `response` and `approval_check` are named so that clients see the whole
-/// vocabulary; this version answers them with 422 "not available".
+/// Analysis kinds (every one is available in this version; `crate::is_available` says so).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]

@@ -264,6 +264,109 @@ async fn resolve_cabin(
     Ok(Some((rec.id, rec.revision)))
 }
 
+/// Replaces `vessel_id` (+ `vessel_revision`) by the stored vessel and, for the kinds that
+/// read the excitation, the vessel's `spectrum_ids` (and any `spectrum_ids` of the input) by
+/// their stored bodies at their latest revisions (a vessel response with its pinned sea state
+/// inline), so the worker sees only inline input.
+async fn resolve_excitation(
+    store: &Store,
+    kind: Kind,
+    input: &mut serde_json::Map<String, serde_json::Value>,
+) -> AppResult<()> {
+    if let Some(id) = input.remove("vessel_id") {
+        let Some(id) = id.as_str().map(str::to_string) else {
+            return Err(invalid(
+                "/input/vessel_id",
+                "must be a string (the id of a stored vessel)",
+            ));
+        };
+        if input.contains_key("vessel") {
+            return Err(invalid(
+                "/input/vessel",
+                "give either `vessel` or `vessel_id`, not both",
+            ));
+        }
+        let rev = match input.remove("vessel_revision") {
+            None | Some(serde_json::Value::Null) => None,
+            Some(v) => match v.as_i64() {
+                Some(n) if n >= 1 => Some(n),
+                _ => return Err(invalid("/input/vessel_revision", "must be an integer ≥ 1")),
+            },
+        };
+        let rec = match get_spec(store, Collection::Vessel, &id, rev).await {
+            Ok(r) => r,
+            Err(AppError::NotFound(m)) => return Err(invalid("/input/vessel_id", m)),
+            Err(e) => return Err(e),
+        };
+        input.insert("vessel".into(), rec.body);
+    } else if input.contains_key("vessel_revision") {
+        return Err(invalid(
+            "/input/vessel_revision",
+            "vessel_revision needs vessel_id",
+        ));
+    }
+    if !matches!(kind, Kind::Response | Kind::ApprovalCheck) {
+        return Ok(());
+    }
+    let mut ids: Vec<(String, String)> = Vec::new();
+    if let Some(v) = input.remove("spectrum_ids") {
+        let Some(list) = v.as_array() else {
+            return Err(invalid(
+                "/input/spectrum_ids",
+                "must be an array of spectrum ids",
+            ));
+        };
+        for (i, x) in list.iter().enumerate() {
+            let Some(x) = x.as_str() else {
+                return Err(invalid(
+                    &format!("/input/spectrum_ids/{i}"),
+                    "must be a string",
+                ));
+            };
+            ids.push((format!("/input/spectrum_ids/{i}"), x.to_string()));
+        }
+    }
+    if let Some(list) = input
+        .get("vessel")
+        .and_then(|v| v.get("spectrum_ids"))
+        .and_then(|v| v.as_array())
+    {
+        for (i, x) in list.iter().enumerate() {
+            ids.push((
+                format!("/input/vessel/spectrum_ids/{i}"),
+                x.as_str().unwrap_or_default().to_string(),
+            ));
+        }
+    }
+    if ids.is_empty() {
+        return Ok(());
+    }
+    let mut spectra = match input.remove("spectra") {
+        None => Vec::new(),
+        Some(serde_json::Value::Array(a)) => a,
+        Some(_) => return Err(invalid("/input/spectra", "must be an array")),
+    };
+    for (pointer, id) in ids {
+        let rec = match get_spec(store, Collection::Spectrum, &id, None).await {
+            Ok(r) => r,
+            Err(AppError::NotFound(m)) => return Err(invalid(&pointer, m)),
+            Err(e) => return Err(e),
+        };
+        let mut body = rec.body;
+        if let Some(r) = sea_state_ref(&body).map_err(|e| AppError::Conflict(e.to_string()))? {
+            let (sea, _) = resolve_sea_state(store, &r.id, r.revision).await?;
+            if let Some(o) = body.as_object_mut() {
+                o.remove("sea_state_id");
+                o.remove("sea_state_revision");
+                o.insert("sea_state".into(), sea);
+            }
+        }
+        spectra.push(serde_json::json!({"id": rec.id.to_string(), "revision": rec.revision, "spectrum": body}));
+    }
+    input.insert("spectra".into(), serde_json::Value::Array(spectra));
+    Ok(())
+}
+
 /// Validates and enqueues a job. A bad request or input is an [`AppError::Invalid`] and
 /// leaves no row. With an idempotency key the same request again returns the first job; the
 /// same key with a different request is a conflict.
@@ -293,6 +396,7 @@ pub async fn submit_job(
         &serde_json::json!({"input": input, "priority": priority}),
     );
     let cabin = resolve_cabin(store, &mut input).await?;
+    resolve_excitation(store, kind, &mut input).await?;
     let input = serde_json::Value::Object(input);
     analysis::validate(kind, &input).map_err(prefix_input)?;
     let input_hash = analysis::report::input_hash(kind.as_str(), &input);

@@ -236,6 +236,19 @@ pub fn deck_inputs(cabin: &Cabin, exc: &ExcitationInput) -> (Vec<DeckInput>, Inp
             }
         }
     }
+    if let Some(v) = &exc.vessel {
+        for id in v.spectrum_ids() {
+            if !exc
+                .spectra
+                .iter()
+                .any(|s| s.id.as_deref() == Some(id.as_str()))
+            {
+                used.not_used.push(format!(
+                    "spectrum `{id}` of the vessel was not resolved: submit through the service (it inlines the vessel's spectra) or give it in `spectra`"
+                ));
+            }
+        }
+    }
     let grid = exc.grid.as_slice();
     for s in &exc.spectra {
         match &s.spectrum {
