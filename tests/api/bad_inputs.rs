@@ -169,11 +169,11 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
             "/kind",
         ),
         case(
-            "kind not available",
+            "approval check without its cabin",
             "/api/v1/jobs",
             json!({"kind": "approval_check", "input": {}}),
             422,
-            "/kind",
+            "/input/cabin",
         ),
         case(
             "kind of wrong type",
