@@ -93,8 +93,8 @@ fn design_files_carry_the_apis_cabin_and_vessel_bodies() {
         ("design-nsm.json", DESIGN_NSM, CABIN_NSM),
     ] {
         let design: Value = serde_json::from_str(text).unwrap();
-        let cabin = Cabin::from_json(&design["cabin"], "/cabin")
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let cabin =
+            Cabin::from_json(&design["cabin"], "/cabin").unwrap_or_else(|e| panic!("{name}: {e}"));
         Vessel::from_json(&design["vessel"], "/vessel").unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(design["use"], "crew_accommodation", "{name}");
         // The design files inline exactly the example's cabin and vessel.
