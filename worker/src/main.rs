@@ -1,7 +1,7 @@
 use clap::{Parser, Subcommand};
 
-/// deckvib worker: claims analysis jobs from the database and runs them (default), or runs one
-/// analysis offline (`analyze`).
+/// deckvib worker: claims analysis jobs from the database and runs them (default), runs one
+/// analysis offline (`analyze`), or checks a design for approval (`check`).
 #[derive(Parser)]
 #[command(
     name = "deckvib-worker",
@@ -24,6 +24,21 @@ enum Command {
         /// Input JSON file, or `-` for stdin.
         input: String,
     },
+    /// Design-approval check of a design file `{cabin, vessel, use, rules?, spectra?}`: exit 0
+    /// on pass, 1 on fail, 2 on invalid input. Offline unless `--server` is given.
+    Check {
+        /// Design file (JSON).
+        design: String,
+        /// Run the check as a job of this deckvib server (e.g. `http://localhost:8080`).
+        #[arg(long, value_name = "URL")]
+        server: Option<String>,
+        /// With `--server`: seconds to wait for the job to finish.
+        #[arg(long, value_name = "SECONDS", default_value_t = 300)]
+        timeout: u64,
+        /// `text`: verdict, one line per finding, the rule set used; `json`: the report JSON.
+        #[arg(long, value_enum, default_value_t = worker::check::Format::Text)]
+        format: worker::check::Format,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -36,6 +51,21 @@ fn main() -> std::process::ExitCode {
                 &mut std::io::stdout(),
                 &mut std::io::stderr(),
             );
+            std::process::ExitCode::from(code)
+        }
+        Some(Command::Check {
+            design,
+            server,
+            timeout,
+            format,
+        }) => {
+            let opts = worker::check::CheckOptions {
+                design,
+                server,
+                timeout: std::time::Duration::from_secs(timeout),
+                format,
+            };
+            let code = worker::check::check(&opts, &mut std::io::stdout(), &mut std::io::stderr());
             std::process::ExitCode::from(code)
         }
         None => {

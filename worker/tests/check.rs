@@ -1,0 +1,161 @@
+//! `deckvib-worker check <design.json>`: the design-approval check a pipeline runs. Exit 0 on
+//! pass, 1 on fail, 2 on invalid input; findings as text lines `SEVERITY rule: message`.
+
+use std::process::{Command, Output};
+
+fn check(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_deckvib-worker"))
+        .arg("check")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn example(name: &str) -> String {
+    format!(
+        "{}/../examples/shanti-sagar-xvi/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Writes `content` to a fresh file and returns its path.
+fn temp_design(name: &str, content: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("deckvib-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, content).unwrap();
+    p
+}
+
+#[test]
+fn a_missing_file_is_invalid_input() {
+    let out = check(&["/nonexistent/design.json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("cannot read /nonexistent/design.json"));
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn bad_json_is_invalid_input() {
+    let p = temp_design("bad.json", "{\"cabin\": ");
+    let out = check(&[p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("malformed JSON"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn a_design_without_use_is_invalid_input() {
+    let design: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(example("design-rubber.json")).unwrap())
+            .unwrap();
+    let mut d = design.as_object().unwrap().clone();
+    d.remove("use");
+    let p = temp_design("no-use.json", &serde_json::Value::Object(d).to_string());
+    let out = check(&[p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(err.contains("/use: required"), "{err}");
+}
+
+#[test]
+fn spectrum_ids_offline_need_the_server() {
+    let design: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(example("design-rubber.json")).unwrap())
+            .unwrap();
+    let mut d = design.clone();
+    d["vessel"]["spectrum_ids"] = serde_json::json!(["00000000-0000-7000-8000-000000000101"]);
+    let p = temp_design("ids.json", &d.to_string());
+    let out = check(&[p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("/vessel/spectrum_ids") && err.contains("--server"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_unreachable_server_is_not_a_pass() {
+    // Port 9 (discard) on localhost: nothing listens, the connection is refused at once.
+    let out = check(&[
+        &example("design-rubber.json"),
+        "--server",
+        "http://127.0.0.1:9",
+        "--timeout",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("POST /api/v1/jobs"));
+}
+
+/// The reference case (examples/shanti-sagar-xvi): the rubber design fails as the thesis
+/// reports — surge (4.44 Hz) next to the cutter's blade passing ×1 (2–4 Hz), heave (8.03 Hz) on
+/// its 2nd harmonic (4–8 Hz) — and the NSM redesign near 1 Hz passes.
+#[test]
+fn check_verdicts_of_the_shanti_sagar_designs() {
+    let out = check(&[&example("design-rubber.json")]);
+    let stdout = text(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "stdout: {stdout}\nstderr: {}",
+        text(&out.stderr)
+    );
+    assert!(stdout.starts_with("verdict: FAIL"), "{stdout}");
+    let resonance: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("ERROR resonance_margin:"))
+        .collect();
+    assert!(
+        resonance
+            .iter()
+            .any(|l| l.contains("4.44") && l.contains("cutter")),
+        "no resonance error for surge 4.44 Hz next to the cutter's blade passing: {stdout}"
+    );
+    assert!(
+        resonance
+            .iter()
+            .any(|l| l.contains("8.03") && l.contains("cutter")),
+        "no resonance error for heave 8.03 Hz on the cutter's 2nd harmonic: {stdout}"
+    );
+
+    // The same in JSON: the findings name the modes and the bands.
+    let out = check(&[&example("design-rubber.json"), "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["kind"], "approval_check");
+    assert_eq!(report["result"]["verdict"], "fail");
+    let findings = report["result"]["findings"].as_array().unwrap();
+    let near = |f_hz: f64| {
+        findings.iter().any(|f| {
+            f["rule"] == "resonance_margin"
+                && f["severity"] == "error"
+                && f["frequency_hz"]
+                    .as_f64()
+                    .is_some_and(|x| (x - f_hz).abs() < 0.01)
+                && f["band"]["source"] == "cutter"
+        })
+    };
+    assert!(near(4.44), "surge at 4.44 Hz: {findings:?}");
+    assert!(near(8.03), "heave at 8.03 Hz: {findings:?}");
+    assert!(report["result"]["rules"].is_object());
+
+    let out = check(&[&example("design-nsm.json")]);
+    let stdout = text(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "stdout: {stdout}\nstderr: {}",
+        text(&out.stderr)
+    );
+    assert!(stdout.starts_with("verdict: PASS"), "{stdout}");
+    assert!(!stdout.lines().any(|l| l.starts_with("ERROR ")), "{stdout}");
+}
