@@ -159,3 +159,106 @@ fn check_verdicts_of_the_shanti_sagar_designs() {
     assert!(stdout.starts_with("verdict: PASS"), "{stdout}");
     assert!(!stdout.lines().any(|l| l.starts_with("ERROR ")), "{stdout}");
 }
+
+/// `(method, path)` → `(status, body)`.
+type Route = ((&'static str, String), (u16, serde_json::Value));
+
+/// A one-thread HTTP stand-in for the deckvib server: answers each request by method and path
+/// from `routes` (`(method, path) -> (status, body)`), one connection per request.
+fn fake_server(routes: Vec<Route>) -> String {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap();
+    std::thread::spawn(move || {
+        for stream in listener.incoming() {
+            let Ok(mut stream) = stream else { return };
+            let mut reader = BufReader::new(stream.try_clone().unwrap());
+            let mut request_line = String::new();
+            if reader.read_line(&mut request_line).is_err() {
+                continue;
+            }
+            let mut length = 0usize;
+            loop {
+                let mut h = String::new();
+                if reader.read_line(&mut h).is_err() || h == "\r\n" || h.is_empty() {
+                    break;
+                }
+                if let Some(v) = h.to_ascii_lowercase().strip_prefix("content-length:") {
+                    length = v.trim().parse().unwrap_or(0);
+                }
+            }
+            let mut body = vec![0; length];
+            let _ = reader.read_exact(&mut body);
+            let mut parts = request_line.split_whitespace();
+            let (method, path) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""));
+            let (status, answer) = routes
+                .iter()
+                .find(|((m, p), _)| *m == method && p == path)
+                .map(|(_, a)| a.clone())
+                .unwrap_or((
+                    404,
+                    serde_json::json!({"title": "Not Found", "detail": path}),
+                ));
+            let text = answer.to_string();
+            let ctype = if status >= 400 {
+                "application/problem+json"
+            } else {
+                "application/json"
+            };
+            let _ = write!(
+                stream,
+                "HTTP/1.1 {status} X\r\nContent-Type: {ctype}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{text}",
+                text.len()
+            );
+        }
+    });
+    format!("http://{addr}")
+}
+
+#[test]
+fn with_a_server_the_job_is_followed_to_its_report() {
+    let id = "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11";
+    let report = serde_json::json!({"kind": "approval_check", "result": {
+        "verdict": "fail",
+        "findings": [{"rule": "resonance_margin", "severity": "error",
+                      "mode": 1, "frequency_hz": 4.44, "message": "surge 4.44 Hz next to cutter"}],
+        "rules": {"resonance_margin": {"margin_percent": 20.0}}}});
+    let url = fake_server(vec![
+        (
+            ("POST", "/api/v1/jobs".into()),
+            (202, serde_json::json!({"id": id, "status": "queued"})),
+        ),
+        (
+            ("GET", format!("/api/v1/jobs/{id}")),
+            (200, serde_json::json!({"id": id, "status": "succeeded"})),
+        ),
+        (("GET", format!("/api/v1/jobs/{id}/report")), (200, report)),
+    ]);
+    let out = check(&[&example("design-rubber.json"), "--server", &url]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.starts_with("verdict: FAIL"), "{stdout}");
+    assert!(
+        stdout.contains("ERROR resonance_margin: surge 4.44 Hz next to cutter"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn with_a_server_a_422_is_invalid_input() {
+    let url = fake_server(vec![(
+        ("POST", "/api/v1/jobs".into()),
+        (
+            422,
+            serde_json::json!({"title": "Invalid input", "status": 422, "detail": "invalid input",
+                "errors": [{"pointer": "/input/use", "detail": "unknown variant `hotel`"}]}),
+        ),
+    )]);
+    let out = check(&[&example("design-rubber.json"), "--server", &url]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("/input/use: unknown variant `hotel`"),
+        "{}",
+        text(&out.stderr)
+    );
+}
