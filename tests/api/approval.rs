@@ -142,3 +142,32 @@ async fn bad_references_are_422_and_store_nothing() {
     assert_eq!(jobs["items"].as_array().unwrap().len(), 0);
     app.stop().await;
 }
+
+/// `deckvib-worker check --server` against the real service: the example's two designs.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_check_cli_through_the_service_gives_the_examples_verdicts() {
+    let app = TestApp::spawn(1).await;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/shanti-sagar-xvi");
+    for (file, code) in [("design-rubber.json", 1), ("design-nsm.json", 0)] {
+        let out = tokio::process::Command::new(deckvib_tests::worker_bin())
+            .args(["check", "--server", &app.base, "--format", "json"])
+            .arg(dir.join(file))
+            .output()
+            .await
+            .expect("the worker binary runs");
+        assert_eq!(
+            out.status.code(),
+            Some(code),
+            "{file}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: Value = serde_json::from_slice(&out.stdout).expect("the report JSON");
+        assert_eq!(report["kind"], "approval_check");
+        let want = if code == 0 { "pass" } else { "fail" };
+        assert_eq!(report["result"]["verdict"], want);
+    }
+    // The check ran as jobs of the service.
+    let jobs = app.get_json("/api/v1/jobs").await;
+    assert_eq!(jobs["items"].as_array().unwrap().len(), 2);
+    app.stop().await;
+}

@@ -812,6 +812,47 @@ impl AnalysisKind for ApprovalCheckKind {
     }
 }
 
+/// The vessel's spectrum overview (thesis Fig. 3-13, `crate::excitation`) with the cabin's
+/// natural frequencies drawn on it: red where a mode has a resonance finding, black where it
+/// is clear.
+fn overview_with_findings(i: &ApprovalInput, r: &ApprovalResult) -> Option<Plot> {
+    let v = i.excitation.vessel.as_ref()?;
+    let mut plot = crate::excitation::excitation(v, &[], r.rules.resonance_margin).plot;
+    let flagged: Vec<usize> = r
+        .findings
+        .iter()
+        .filter(|f| f.rule == "resonance_margin")
+        .filter_map(|f| f.mode)
+        .collect();
+    let rows = |bad: bool| -> Vec<Value> {
+        r.natural_frequencies_hz
+            .iter()
+            .zip(&r.mode_dofs)
+            .enumerate()
+            .filter(|(k, _)| flagged.contains(&(k + 1)) == bad)
+            .map(|(k, (f, d))| json!({"f_hz": f, "mode": format!("mode {} {d} {f:.2} Hz", k + 1)}))
+            .collect()
+    };
+    let layer = |values: Vec<Value>, colour: &str| {
+        json!({"data": {"values": values},
+               "mark": {"type": "rule", "color": colour, "strokeWidth": 2, "strokeDash": [4, 2], "tooltip": true},
+               "encoding": {"x": {"field": "f_hz", "type": "quantitative", "scale": {"type": "log"}},
+                            "y": {"datum": 0}, "y2": {"datum": 1.05},
+                            "tooltip": [{"field": "mode"}]}})
+    };
+    if let Some(l) = plot.spec["layer"].as_array_mut() {
+        l.push(layer(rows(true), "#d62728"));
+        l.push(layer(rows(false), "black"));
+    }
+    plot.name = "excitation_overview_with_modes".into();
+    plot.title = format!(
+        "{} — natural frequencies (red: resonance finding)",
+        plot.title
+    );
+    plot.spec["title"] = json!(plot.title);
+    Some(plot)
+}
+
 /// Natural frequencies against the excitation bands over the cutter's speed range
 /// (Campbell-style): each band as a line `f = order × rpm / 60` over its rpm range, the modes
 /// as horizontal rules with their ±margin, log frequency.
