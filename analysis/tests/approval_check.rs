@@ -357,3 +357,25 @@ fn bad_rules_and_uses_are_named() {
         "{p:?}"
     );
 }
+
+#[test]
+fn the_report_draws_the_modes_on_the_spectrum_overview() {
+    let input = json!({"cabin": cabin(6.0, 8.03, 0.05), "vessel": vessel(3, None), "use": "crew_accommodation",
+                       "rules": {"robustness_samples": 0}});
+    let rep = run(Kind::ApprovalCheck, &input, &NoControl).unwrap();
+    let names: Vec<&str> = rep.plots.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["campbell", "excitation_overview_with_modes"]);
+    let layers = rep.plots[1].spec["layer"].as_array().unwrap();
+    let red = &layers[layers.len() - 2]["data"]["values"];
+    let black = &layers[layers.len() - 1]["data"]["values"];
+    // Heave (8.03 Hz) and everything else inside ×2/×3 are red; the six modes are all drawn.
+    assert_eq!(
+        red.as_array().unwrap().len() + black.as_array().unwrap().len(),
+        6
+    );
+    assert!(red
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|v| v["mode"].as_str().unwrap().contains("heave")));
+}

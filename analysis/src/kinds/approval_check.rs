@@ -804,9 +804,11 @@ impl AnalysisKind for ApprovalCheckKind {
         };
         let mut w = super::response::response_warnings(&r.response);
         w.push("robustness re-checks the resonance, isolation and static rules; comfort is checked at the nominal stiffness".into());
+        let mut plots = vec![campbell(i, r)];
+        plots.extend(overview_with_findings(i, r));
         Presentation {
             summary,
-            plots: vec![campbell(i, r)],
+            plots,
             warnings: w,
         }
     }
