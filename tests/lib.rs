@@ -1,5 +1,9 @@
-//! Helpers of the end-to-end tests: a real server on port 0 with its own temp database, real
+//! Helpers of the end-to-end tests: a real server on port 0 with its own scratch database, real
 //! `deckvib-worker` processes, and HTTP through reqwest.
+//!
+//! The backend: SQLite (a temp file per test) unless `DECKVIB_TEST_POSTGRES_URL` names a
+//! PostgreSQL server, then a fresh database on it per test, dropped afterwards
+//! ([`store::TestDatabase`]). `scripts/test.sh` runs the suite once each way.
 
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -16,9 +20,31 @@ pub struct TestApp {
     pub client: reqwest::Client,
     pub store: store::Store,
     pub db_url: String,
+    cfg: server::Config,
     shutdown: Option<tokio::sync::oneshot::Sender<()>>,
     handle: Option<tokio::task::JoinHandle<anyhow::Result<()>>>,
-    _dir: tempfile::TempDir,
+    // Last: dropped after the store's pools are.
+    db: store::TestDatabase,
+}
+
+type Running = (
+    String,
+    store::Store,
+    tokio::sync::oneshot::Sender<()>,
+    tokio::task::JoinHandle<anyhow::Result<()>>,
+);
+
+async fn start(cfg: server::Config) -> Running {
+    let app = server::Application::build(cfg)
+        .await
+        .expect("server builds");
+    let base = format!("http://127.0.0.1:{}", app.port());
+    let store = app.store().clone();
+    let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+    let handle = tokio::spawn(app.run_until(async move {
+        let _ = rx.await;
+    }));
+    (base, store, tx, handle)
 }
 
 impl TestApp {
@@ -28,21 +54,13 @@ impl TestApp {
     }
 
     pub async fn spawn_with(configure: impl FnOnce(&mut server::Config)) -> TestApp {
-        let dir = tempfile::tempdir().expect("temp dir");
-        let db_url = format!("sqlite://{}", dir.path().join("deckvib.db").display());
+        let db = store::TestDatabase::create().await;
+        let db_url = db.url.clone();
         let mut cfg = server::Config::for_database(&db_url);
         cfg.queue.poll_ms = 20;
         cfg.queue.rescue_ms = 200;
         configure(&mut cfg);
-        let app = server::Application::build(cfg)
-            .await
-            .expect("server builds");
-        let base = format!("http://127.0.0.1:{}", app.port());
-        let store = app.store().clone();
-        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-        let handle = tokio::spawn(app.run_until(async move {
-            let _ = rx.await;
-        }));
+        let (base, store, tx, handle) = start(cfg.clone()).await;
         TestApp {
             base,
             client: reqwest::Client::builder()
@@ -51,9 +69,35 @@ impl TestApp {
                 .unwrap(),
             store,
             db_url,
+            cfg,
             shutdown: Some(tx),
             handle: Some(handle),
-            _dir: dir,
+            db,
+        }
+    }
+
+    /// Whether this test runs on PostgreSQL (see the module docs).
+    pub fn is_postgres(&self) -> bool {
+        self.db.is_postgres()
+    }
+
+    /// Stops the server gracefully and starts it again on the same database and settings (a
+    /// new port: [`url`](Self::url) follows).
+    pub async fn restart(&mut self) {
+        self.halt().await;
+        let (base, store, tx, handle) = start(self.cfg.clone()).await;
+        self.base = base;
+        self.store = store;
+        self.shutdown = Some(tx);
+        self.handle = Some(handle);
+    }
+
+    async fn halt(&mut self) {
+        if let Some(tx) = self.shutdown.take() {
+            let _ = tx.send(());
+        }
+        if let Some(h) = self.handle.take() {
+            h.await.expect("server task").expect("server stops cleanly");
         }
     }
 
@@ -154,12 +198,7 @@ impl TestApp {
 
     /// Stops the server gracefully and waits for it.
     pub async fn stop(mut self) {
-        if let Some(tx) = self.shutdown.take() {
-            let _ = tx.send(());
-        }
-        if let Some(h) = self.handle.take() {
-            h.await.expect("server task").expect("server stops cleanly");
-        }
+        self.halt().await;
     }
 }
 

@@ -27,7 +27,8 @@ use error::{ApiError, Problem};
 /// Settings of the server.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Config {
-    /// Database URL; the file is created and migrated at start-up.
+    /// Database URL: `sqlite://file` (created if missing) or `postgres://…`; migrated at
+    /// start-up.
     #[arg(
         long,
         env = "DECKVIB_DATABASE_URL",
@@ -253,7 +254,8 @@ pub struct Application {
 impl Application {
     /// Opens and migrates the database, builds the router and binds `config.bind`.
     pub async fn build(config: Config) -> anyhow::Result<Self> {
-        let store = store::Store::open(&config.database_url).await?;
+        let store =
+            store::Store::open_with(&config.database_url, config.queue.store_options()).await?;
         let workers = config
             .workers
             .unwrap_or_else(worker::config::default_workers);

@@ -1,4 +1,7 @@
-//! Opening the database: the connection options, the writer and reader pools, migrations.
+//! Opening the database: the backend by URL, the connection options, the pools, migrations.
+//!
+//! `sqlite://…` (the default) or `postgres://…` (`postgresql://…`) picks the backend; the
+//! statements and the logic above them are the same (see [`crate::sql`]).
 //!
 //! SQLite discipline:
 //! - WAL journal, `synchronous = NORMAL`, `busy_timeout`, foreign keys on.
@@ -8,10 +11,21 @@
 //! - Multi-statement writes run in `BEGIN IMMEDIATE` transactions (the write lock is taken at
 //!   the start, so a transaction never fails half-way on a lock upgrade), and every write is
 //!   retried on `SQLITE_BUSY`/`SQLITE_LOCKED`, so "database is locked" never reaches a caller.
+//!
+//! PostgreSQL discipline:
+//! - One pool of [`StoreOptions::connections`] for reads and writes (the server's row locks,
+//!   not a process-local writer, serialise conflicting writes); `READ COMMITTED` transactions.
+//! - Migrations of `migrations/postgres/` under sqlx's advisory lock, so processes starting
+//!   at once apply them once.
+//! - A lost connection (terminated backend, restart, network) is retried with backoff like a
+//!   busy SQLite ([`crate::error::is_busy`]); every queue write is fenced, so a retry after a
+//!   commit whose answer was lost applies nothing twice.
 
+use std::future::Future;
 use std::str::FromStr;
 use std::time::Duration;
 
+use sqlx::postgres::{PgConnectOptions, PgPool, PgPoolOptions, Postgres};
 use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
 };
@@ -19,32 +33,67 @@ use sqlx::{Sqlite, Transaction};
 
 use crate::error::{retry_busy, Result};
 
-/// Migrations of `migrations/`, applied by [`Store::open`].
+/// Migrations of `migrations/` (SQLite), applied by [`Store::open`].
 pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations");
 
-/// Options of [`Store::open`].
+/// Migrations of `migrations/postgres/`, applied by [`Store::open`] on a PostgreSQL URL.
+pub static PG_MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations/postgres");
+
+/// Options of [`Store::open_with`].
 #[derive(Debug, Clone)]
 pub struct StoreOptions {
     /// How long SQLite waits for another process's lock before answering busy.
     pub busy_timeout: Duration,
-    /// Size of the read pool.
-    pub read_connections: u32,
+    /// Connections: SQLite's read pool (the writer is always one), PostgreSQL's pool.
+    pub connections: u32,
+    /// How long a statement waits for a free (or re-established) connection before it counts
+    /// as a transient failure and is retried.
+    pub acquire_timeout: Duration,
 }
 
 impl Default for StoreOptions {
     fn default() -> Self {
         Self {
             busy_timeout: Duration::from_secs(5),
-            read_connections: 8,
+            connections: 8,
+            acquire_timeout: Duration::from_secs(5),
         }
     }
+}
+
+/// Which database a [`Store`] runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    Sqlite,
+    Postgres,
+}
+
+impl Backend {
+    /// The backend a database URL names: `postgres://` / `postgresql://`, else SQLite.
+    pub fn of_url(url: &str) -> Backend {
+        if url.starts_with("postgres://") || url.starts_with("postgresql://") {
+            Backend::Postgres
+        } else {
+            Backend::Sqlite
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub(crate) enum Pools {
+    Sqlite {
+        writer: SqlitePool,
+        reader: SqlitePool,
+    },
+    Postgres {
+        pool: PgPool,
+    },
 }
 
 /// The database handle shared by server and workers (cheap to clone).
 #[derive(Clone, Debug)]
 pub struct Store {
-    pub(crate) writer: SqlitePool,
-    pub(crate) reader: SqlitePool,
+    pub(crate) pools: Pools,
 }
 
 /// Milliseconds since the Unix epoch.
@@ -52,18 +101,72 @@ pub fn now_ms() -> i64 {
     chrono::Utc::now().timestamp_millis()
 }
 
-pub(crate) async fn begin_immediate(pool: &SqlitePool) -> Result<Transaction<'static, Sqlite>> {
-    Ok(pool.begin_with("BEGIN IMMEDIATE").await?)
+/// A pool that opens write transactions: `BEGIN IMMEDIATE` on SQLite (the write lock at the
+/// start), a plain `BEGIN` on PostgreSQL (row locks as the statements go).
+pub(crate) trait WritePool {
+    type Db: sqlx::Database;
+    fn begin_write(&self) -> impl Future<Output = Result<Transaction<'static, Self::Db>>> + Send;
+}
+
+impl WritePool for SqlitePool {
+    type Db = Sqlite;
+    async fn begin_write(&self) -> Result<Transaction<'static, Sqlite>> {
+        Ok(self.begin_with("BEGIN IMMEDIATE").await?)
+    }
+}
+
+impl WritePool for PgPool {
+    type Db = Postgres;
+    async fn begin_write(&self) -> Result<Transaction<'static, Postgres>> {
+        Ok(self.begin().await?)
+    }
 }
 
 impl Store {
-    /// Opens (creating if missing) the database at `url` (`sqlite://path` or `sqlite::memory:`
-    /// is not supported: the queue needs a file shared by processes) and applies migrations.
+    /// Opens (creating a SQLite file if missing) the database at `url` and applies its
+    /// backend's migrations. `sqlite::memory:` is not supported: the queue needs a database
+    /// shared by processes.
     pub async fn open(url: &str) -> Result<Store> {
         Self::open_with(url, StoreOptions::default()).await
     }
 
     pub async fn open_with(url: &str, opts: StoreOptions) -> Result<Store> {
+        match Backend::of_url(url) {
+            Backend::Sqlite => Self::open_sqlite(url, opts).await,
+            Backend::Postgres => Self::open_postgres(url, opts).await,
+        }
+    }
+
+    /// Which backend this store runs on.
+    pub fn backend(&self) -> Backend {
+        match self.pools {
+            Pools::Sqlite { .. } => Backend::Sqlite,
+            Pools::Postgres { .. } => Backend::Postgres,
+        }
+    }
+
+    async fn open_postgres(url: &str, opts: StoreOptions) -> Result<Store> {
+        let options = PgConnectOptions::from_str(url)?;
+        // Connecting is retried like any transient failure (the server may be starting).
+        let pool = retry_busy(|| async {
+            Ok(PgPoolOptions::new()
+                .max_connections(opts.connections.max(2))
+                .min_connections(1)
+                .acquire_timeout(opts.acquire_timeout)
+                // A pooled connection may have been cut (`pg_terminate_backend`, a restart):
+                // checked before use, so a dead one is replaced instead of failing a statement.
+                .test_before_acquire(true)
+                .connect_with(options.clone())
+                .await?)
+        })
+        .await?;
+        retry_busy(|| async { Ok(PG_MIGRATOR.run(&pool).await?) }).await?;
+        Ok(Store {
+            pools: Pools::Postgres { pool },
+        })
+    }
+
+    async fn open_sqlite(url: &str, opts: StoreOptions) -> Result<Store> {
         let base = SqliteConnectOptions::from_str(url)?
             .create_if_missing(true)
             .journal_mode(SqliteJournalMode::Wal)
@@ -104,25 +207,34 @@ impl Store {
         let reader = retry_busy(|| async {
             Ok(SqlitePoolOptions::new()
                 .test_before_acquire(false)
-                .max_connections(opts.read_connections.max(1))
+                .max_connections(opts.connections.max(1))
                 .min_connections(1)
                 .acquire_timeout(Duration::from_secs(60))
                 .connect_with(read_options.clone())
                 .await?)
         })
         .await?;
-        Ok(Store { writer, reader })
+        Ok(Store {
+            pools: Pools::Sqlite { writer, reader },
+        })
     }
 
-    /// Closes both pools (checkpointing the WAL on the last connection).
+    /// Closes the pools (on SQLite checkpointing the WAL on the last connection).
     pub async fn close(&self) {
-        self.reader.close().await;
-        self.writer.close().await;
+        match &self.pools {
+            Pools::Sqlite { writer, reader } => {
+                reader.close().await;
+                writer.close().await;
+            }
+            Pools::Postgres { pool } => pool.close().await,
+        }
     }
 
     /// `SELECT 1` on the read pool.
     pub async fn ping(&self) -> Result<()> {
-        sqlx::query("SELECT 1").execute(&self.reader).await?;
+        crate::sql::on_pool!(self, reader, |pool, _sql| {
+            sqlx::query("SELECT 1").execute(pool).await?;
+        });
         Ok(())
     }
 }
@@ -133,16 +245,22 @@ mod tests {
 
     #[tokio::test]
     async fn processes_opening_a_new_database_at_once_all_succeed() {
-        let dir = tempfile::tempdir().unwrap();
-        let url = format!("sqlite://{}", dir.path().join("new.db").display());
+        let db = crate::diag::TestDatabase::create().await;
         let handles: Vec<_> = (0..4)
             .map(|_| {
-                let url = url.clone();
+                let url = db.url.clone();
                 tokio::spawn(async move { Store::open(&url).await })
             })
             .collect();
         for h in handles {
             h.await.unwrap().unwrap().ping().await.unwrap();
         }
+    }
+
+    #[test]
+    fn the_url_picks_the_backend() {
+        assert_eq!(Backend::of_url("sqlite://x.db"), Backend::Sqlite);
+        assert_eq!(Backend::of_url("postgres://h/db"), Backend::Postgres);
+        assert_eq!(Backend::of_url("postgresql://h/db"), Backend::Postgres);
     }
 }

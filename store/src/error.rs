@@ -23,14 +23,29 @@ pub enum StoreError {
 
 pub type Result<T, E = StoreError> = std::result::Result<T, E>;
 
-/// True for SQLite's "busy"/"locked" family (primary codes 5 and 6 in the extended code).
+/// True for a transient failure worth retrying: SQLite's "busy"/"locked" family (primary
+/// codes 5 and 6 in the extended code); on PostgreSQL a lost or refused connection (class 08,
+/// `57P01`-`57P03` as `pg_terminate_backend` or a restart sends them, too many connections),
+/// a serialization failure or a deadlock; and, on both, no connection within the acquire
+/// timeout or a broken socket.
 pub fn is_busy(e: &sqlx::Error) -> bool {
     match e {
-        sqlx::Error::Database(d) => d
-            .code()
-            .and_then(|c| c.parse::<i64>().ok())
-            .is_some_and(|c| matches!(c & 0xff, 5 | 6)),
-        sqlx::Error::PoolTimedOut => true,
+        sqlx::Error::Database(d) => {
+            if let Some(pg) = d.try_downcast_ref::<sqlx::postgres::PgDatabaseError>() {
+                let code = pg.code();
+                code.starts_with("08")
+                    || matches!(
+                        code,
+                        "57P01" | "57P02" | "57P03" | "53300" | "40001" | "40P01"
+                    )
+            } else {
+                d.try_downcast_ref::<sqlx::sqlite::SqliteError>().is_some()
+                    && d.code()
+                        .and_then(|c| c.parse::<i64>().ok())
+                        .is_some_and(|c| matches!(c & 0xff, 5 | 6))
+            }
+        }
+        sqlx::Error::PoolTimedOut | sqlx::Error::Io(_) => true,
         _ => false,
     }
 }
@@ -49,7 +64,11 @@ where
     for attempt in 0.. {
         match f().await {
             Err(StoreError::Db(e)) if is_busy(&e) && attempt < 40 => {
-                tracing::debug!(attempt, "database busy, retrying: {e}");
+                if attempt >= 3 {
+                    tracing::warn!(attempt, "database unavailable, retrying: {e}");
+                } else {
+                    tracing::debug!(attempt, "database busy, retrying: {e}");
+                }
                 tokio::time::sleep(Duration::from_millis(delay_ms)).await;
                 delay_ms = (delay_ms * 2).min(250);
             }

@@ -1,8 +1,12 @@
-//! Persistence of deckvib (sqlx over SQLite): specs with immutable revisions, the job queue
-//! and the reports. All SQL of the project lives in `store/sql/*.sql` and is bound at run time
-//! (`sqlx::query(include_str!(..))`), so a second engine is one more module, not a rewrite.
+//! Persistence of deckvib (sqlx over SQLite, the default, or PostgreSQL, chosen by the URL):
+//! specs with immutable revisions, the job queue and the reports. All SQL of the project lives
+//! in `store/sql/*.sql` (SQLite) and `store/sql/postgres/*.sql` (the same statements in
+//! PostgreSQL's dialect) and is bound at run time (`sqlx::query(include_str!(..))`); the
+//! logic around the statements is written once for both ([`sql`]'s `on_pool!`), and every
+//! statement runs in the tests of each backend (`scripts/test.sh` runs them twice).
 //!
-//! - [`db`]: opening the database (WAL, one writer connection, a reader pool, migrations).
+//! - [`db`]: opening the database (the backend by URL; on SQLite WAL, one writer connection,
+//!   a reader pool; on PostgreSQL one pool; migrations).
 //! - [`error`]: [`StoreError`] and the busy/locked retry.
 //! - [`records`]: the typed rows ([`JobId`], [`SpecId`], [`JobStatus`], [`JobRecord`], …).
 //! - [`specs`], [`jobs`]: the repositories the API uses; [`queue`]: the worker side.
@@ -16,12 +20,13 @@ pub mod jobs;
 pub mod queue;
 pub mod records;
 pub mod specs;
+mod sql;
 
-pub use db::{now_ms, Store, StoreOptions, MIGRATOR};
+pub use db::{now_ms, Backend, Store, StoreOptions, MIGRATOR, PG_MIGRATOR};
 #[cfg(any(test, feature = "test-diagnostics"))]
-pub use diag::Counts;
+pub use diag::{test_postgres_url, Counts, TestDatabase, TEST_POSTGRES_ENV};
 pub use error::{is_busy, Result, StoreError};
-pub use queue::{Claimed, Heartbeat, Lease, Outcome, RescueSettings};
+pub use queue::{Claimed, Heartbeat, JobWakeups, Lease, Outcome, RescueSettings};
 pub use records::{
     CancelOutcome, Collection, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, SpecId,
     SpecRecord,

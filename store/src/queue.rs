@@ -1,20 +1,24 @@
 //! The job queue (worker side), after River/Oban: the job row is the truth.
 //!
 //! - [`Store::claim`]: one `UPDATE … WHERE id IN (SELECT … ORDER BY priority, run_at, id
-//!   LIMIT n) RETURNING …` sets the worker, `attempt + 1` and the lease.
+//!   LIMIT n) RETURNING …` sets the worker, `attempt + 1` and the lease (on PostgreSQL the
+//!   inner select is `FOR UPDATE SKIP LOCKED`, so concurrent claimers skip each other's rows).
 //! - [`Store::heartbeat`]: progress + lease renewal, fenced on `(locked_by, attempt)`; tells the
 //!   worker whether it still holds the lease and whether cancellation was requested.
 //! - [`Store::finish`]: completions, failures and cancellations, each fenced, in one
-//!   `BEGIN IMMEDIATE` transaction per batch; a success inserts its report in that same
+//!   write transaction per batch (`BEGIN IMMEDIATE` on SQLite); a success inserts its report in that same
 //!   transaction, so a report exists exactly once.
 //! - [`Store::rescue_expired`]: expired leases back to queued with backoff (or failed).
+//! - [`Store::job_wakeups`]: `LISTEN/NOTIFY` wake-ups on PostgreSQL (polling stays the
+//!   fallback).
 
 use analysis::Kind;
-use sqlx::Row;
+use sqlx::postgres::PgListener;
 
-use crate::db::{begin_immediate, now_ms};
+use crate::db::{now_ms, Pools, WritePool};
 use crate::error::{retry_busy, Result};
-use crate::records::{json_column, kind_column, JobId, JobStatus};
+use crate::records::{json_column, kind_column, JobId, JobStatus, StoreRow};
+use crate::sql::on_pool;
 use crate::{Store, StoreError};
 
 /// The fence of one claimed attempt: only this `(job, worker, attempt)` may write the result.
@@ -93,70 +97,65 @@ impl Outcome {
 }
 
 /// Runs one fenced transition (`… WHERE id = ? AND locked_by = ? AND attempt = ? AND
-/// status = 'running'`, binding job, worker, attempt and now) and tells whether it applied.
-async fn fenced_transition(
-    tx: &mut sqlx::SqliteConnection,
-    sql: &'static str,
-    lease: &Lease,
-    now: i64,
-) -> Result<bool> {
-    let n = sqlx::query(sql)
-        .bind(lease.job_id)
-        .bind(&lease.worker_id)
-        .bind(lease.attempt)
-        .bind(now)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected();
-    Ok(n == 1)
+/// status = 'running'`, binding job, worker, attempt and now) on `$tx`; true when it applied.
+macro_rules! fenced_transition {
+    ($tx:expr, $sql:expr, $lease:expr, $now:expr) => {
+        sqlx::query($sql)
+            .bind($lease.job_id)
+            .bind(&$lease.worker_id)
+            .bind($lease.attempt)
+            .bind($now)
+            .execute(&mut *$tx)
+            .await?
+            .rows_affected()
+            == 1
+    };
 }
 
-async fn event(
-    tx: &mut sqlx::SqliteConnection,
-    lease: &Lease,
-    event: &str,
-    detail: Option<&str>,
-    now: i64,
-) -> Result<()> {
-    sqlx::query(include_str!("../sql/event_insert.sql"))
-        .bind(lease.job_id)
-        .bind(lease.attempt)
-        .bind(event)
-        .bind(&lease.worker_id)
-        .bind(detail)
-        .bind(now)
-        .execute(&mut *tx)
-        .await?;
-    Ok(())
+/// Appends one `job_events` row on `$tx`.
+macro_rules! event {
+    ($tx:expr, $sql:expr, $lease:expr, $event:expr, $detail:expr, $now:expr) => {
+        sqlx::query($sql.event_insert)
+            .bind($lease.job_id)
+            .bind($lease.attempt)
+            .bind($event)
+            .bind(&$lease.worker_id)
+            .bind($detail)
+            .bind($now)
+            .execute(&mut *$tx)
+            .await?
+    };
 }
 
 impl Store {
     /// Claims up to `n` due jobs for `worker_id`, leased for `lease_ms`.
     pub async fn claim(&self, worker_id: &str, n: i64, lease_ms: i64) -> Result<Vec<Claimed>> {
-        let pool = &self.writer;
-        let rows = retry_busy(|| async {
-            Ok(sqlx::query(include_str!("../sql/queue_claim.sql"))
-                .bind(worker_id)
-                .bind(now_ms())
-                .bind(lease_ms)
-                .bind(n)
-                .fetch_all(pool)
-                .await?)
-        })
-        .await?;
-        let mut out = Vec::with_capacity(rows.len());
-        for row in rows {
-            out.push(Claimed {
-                lease: Lease {
-                    job_id: row.try_get("id")?,
-                    worker_id: worker_id.to_string(),
-                    attempt: row.try_get("attempt")?,
-                },
-                kind: kind_column(&row)?,
-                input: json_column(&row, "input")?,
-                max_attempts: row.try_get("max_attempts")?,
-            });
-        }
+        let mut out = on_pool!(self, writer, |pool, sql| {
+            let rows = retry_busy(|| async {
+                Ok(sqlx::query(sql.queue_claim)
+                    .bind(worker_id)
+                    .bind(now_ms())
+                    .bind(lease_ms)
+                    .bind(n)
+                    .fetch_all(pool)
+                    .await?)
+            })
+            .await?;
+            let mut out = Vec::with_capacity(rows.len());
+            for row in rows {
+                out.push(Claimed {
+                    lease: Lease {
+                        job_id: row.col("id")?,
+                        worker_id: worker_id.to_string(),
+                        attempt: row.col("attempt")?,
+                    },
+                    kind: kind_column(&row)?,
+                    input: json_column(&row, "input")?,
+                    max_attempts: row.col("max_attempts")?,
+                });
+            }
+            out
+        });
         // Claim order is the queue order (RETURNING has none of its own).
         out.sort_by_key(|c| c.lease.job_id);
         Ok(out)
@@ -169,25 +168,24 @@ impl Store {
         progress: f64,
         lease_ms: i64,
     ) -> Result<Heartbeat> {
-        let pool = &self.writer;
         let progress = if progress.is_finite() {
             progress.clamp(0.0, 1.0)
         } else {
             0.0
         };
-        let row: Option<i64> = retry_busy(|| async {
-            Ok(
-                sqlx::query_scalar(include_str!("../sql/queue_heartbeat.sql"))
+        let row: Option<i64> = on_pool!(self, writer, |pool, sql| {
+            retry_busy(|| async {
+                Ok(sqlx::query_scalar(sql.queue_heartbeat)
                     .bind(lease.job_id)
                     .bind(&lease.worker_id)
                     .bind(lease.attempt)
                     .bind(progress)
                     .bind(now_ms() + lease_ms)
                     .fetch_optional(pool)
-                    .await?,
-            )
-        })
-        .await?;
+                    .await?)
+            })
+            .await?
+        });
         Ok(match row {
             Some(c) => Heartbeat {
                 alive: true,
@@ -202,44 +200,41 @@ impl Store {
 
     /// Applies outcomes in one write transaction; each is fenced on its lease. Returns, per
     /// outcome, whether it was applied (false: the lease had been lost, nothing written).
+    ///
+    /// A retry after a lost connection is safe: if the first commit did land, every outcome is
+    /// fenced out on the retry (answered false), so nothing is completed or reported twice.
     pub async fn finish(&self, outcomes: &[Outcome], retry: RescueSettings) -> Result<Vec<bool>> {
-        let pool = &self.writer;
-        retry_busy(|| async {
-            let now = now_ms();
-            let mut tx = begin_immediate(pool).await?;
-            let mut applied = Vec::with_capacity(outcomes.len());
-            for o in outcomes {
-                let l = o.lease();
-                let ok = match o {
-                    Outcome::Succeeded {
-                        input_hash,
-                        report_json,
-                        ..
-                    } => {
-                        let ok = fenced_transition(
-                            &mut tx,
-                            include_str!("../sql/queue_succeed.sql"),
-                            l,
-                            now,
-                        )
-                        .await?;
-                        if ok {
-                            sqlx::query(include_str!("../sql/queue_report_insert.sql"))
-                                .bind(l.job_id)
-                                .bind(input_hash)
-                                .bind(report_json)
-                                .bind(now)
-                                .execute(&mut *tx)
-                                .await?;
-                            event(&mut tx, l, "succeeded", None, now).await?;
+        on_pool!(self, writer, |pool, sql| {
+            retry_busy(|| async {
+                let now = now_ms();
+                let mut tx = pool.begin_write().await?;
+                let mut applied = Vec::with_capacity(outcomes.len());
+                let mut requeued = false;
+                for o in outcomes {
+                    let l = o.lease();
+                    let ok = match o {
+                        Outcome::Succeeded {
+                            input_hash,
+                            report_json,
+                            ..
+                        } => {
+                            let ok = fenced_transition!(tx, sql.queue_succeed, l, now);
+                            if ok {
+                                sqlx::query(sql.queue_report_insert)
+                                    .bind(l.job_id)
+                                    .bind(input_hash)
+                                    .bind(report_json)
+                                    .bind(now)
+                                    .execute(&mut *tx)
+                                    .await?;
+                                event!(tx, sql, l, "succeeded", None::<&str>, now);
+                            }
+                            ok
                         }
-                        ok
-                    }
-                    Outcome::Failed {
-                        error, retryable, ..
-                    } => {
-                        let status: Option<String> =
-                            sqlx::query_scalar(include_str!("../sql/queue_fail.sql"))
+                        Outcome::Failed {
+                            error, retryable, ..
+                        } => {
+                            let status: Option<String> = sqlx::query_scalar(sql.queue_fail)
                                 .bind(l.job_id)
                                 .bind(&l.worker_id)
                                 .bind(l.attempt)
@@ -250,42 +245,42 @@ impl Store {
                                 .bind(retry.backoff_cap_ms)
                                 .fetch_optional(&mut *tx)
                                 .await?;
-                        if let Some(status) = &status {
-                            let ev = if status == "queued" {
-                                "retry"
-                            } else {
-                                "failed"
+                            if let Some(status) = &status {
+                                let ev = if status == "queued" {
+                                    "retry"
+                                } else {
+                                    "failed"
+                                };
+                                event!(tx, sql, l, ev, Some(error.as_str()), now);
+                            }
+                            status.is_some()
+                        }
+                        Outcome::Cancelled { .. } | Outcome::Released { .. } => {
+                            let (stmt, ev, detail) = match o {
+                                Outcome::Cancelled { .. } => {
+                                    (sql.queue_cancelled, "cancelled", None)
+                                }
+                                _ => (sql.queue_release, "released", Some("worker shut down")),
                             };
-                            event(&mut tx, l, ev, Some(error), now).await?;
+                            let ok = fenced_transition!(tx, stmt, l, now);
+                            if ok {
+                                event!(tx, sql, l, ev, detail, now);
+                                requeued |= ev == "released";
+                            }
+                            ok
                         }
-                        status.is_some()
-                    }
-                    Outcome::Cancelled { .. } | Outcome::Released { .. } => {
-                        let (sql, ev, detail) = match o {
-                            Outcome::Cancelled { .. } => (
-                                include_str!("../sql/queue_cancelled.sql"),
-                                "cancelled",
-                                None,
-                            ),
-                            _ => (
-                                include_str!("../sql/queue_release.sql"),
-                                "released",
-                                Some("worker shut down"),
-                            ),
-                        };
-                        let ok = fenced_transition(&mut tx, sql, l, now).await?;
-                        if ok {
-                            event(&mut tx, l, ev, detail, now).await?;
-                        }
-                        ok
-                    }
-                };
-                applied.push(ok);
-            }
-            tx.commit().await?;
-            Ok(applied)
+                    };
+                    applied.push(ok);
+                }
+                // A released job is due at once: wake the listening workers.
+                if let (true, Some(notify)) = (requeued, sql.queue_notify) {
+                    sqlx::query(notify).execute(&mut *tx).await?;
+                }
+                tx.commit().await?;
+                Ok(applied)
+            })
+            .await
         })
-        .await
     }
 
     /// Rescues jobs whose lease expired. Returns `(job_id, new_status)` of each.
@@ -293,39 +288,102 @@ impl Store {
         &self,
         settings: RescueSettings,
     ) -> Result<Vec<(JobId, JobStatus)>> {
-        let pool = &self.writer;
-        retry_busy(|| async {
-            let now = now_ms();
-            let mut tx = begin_immediate(pool).await?;
-            let rows = sqlx::query(include_str!("../sql/queue_rescue.sql"))
-                .bind(now)
-                .bind(settings.backoff_base_ms)
-                .bind(settings.backoff_cap_ms)
-                .fetch_all(&mut *tx)
-                .await?;
-            let mut out = Vec::with_capacity(rows.len());
-            for row in &rows {
-                let lease = Lease {
-                    job_id: row.try_get("id")?,
-                    worker_id: row
-                        .try_get::<Option<String>, _>("locked_by")?
-                        .unwrap_or_default(),
-                    attempt: row.try_get("attempt")?,
-                };
-                let status: &str = row.try_get("status")?;
-                let status = JobStatus::parse(status)
-                    .ok_or_else(|| StoreError::Corrupt(format!("job status `{status}`")))?;
-                let ev = match status {
-                    JobStatus::Queued => "retry",
-                    other => other.as_str(),
-                };
-                event(&mut tx, &lease, ev, Some("lease expired"), now).await?;
-                out.push((lease.job_id, status));
-            }
-            tx.commit().await?;
-            Ok(out)
+        on_pool!(self, writer, |pool, sql| {
+            retry_busy(|| async {
+                let now = now_ms();
+                let mut tx = pool.begin_write().await?;
+                let rows = sqlx::query(sql.queue_rescue)
+                    .bind(now)
+                    .bind(settings.backoff_base_ms)
+                    .bind(settings.backoff_cap_ms)
+                    .fetch_all(&mut *tx)
+                    .await?;
+                let mut out = Vec::with_capacity(rows.len());
+                for row in &rows {
+                    let lease = Lease {
+                        job_id: row.col("id")?,
+                        worker_id: row.col::<Option<String>>("locked_by")?.unwrap_or_default(),
+                        attempt: row.col("attempt")?,
+                    };
+                    let status: String = row.col("status")?;
+                    let status = JobStatus::parse(&status)
+                        .ok_or_else(|| StoreError::Corrupt(format!("job status `{status}`")))?;
+                    let ev = match status {
+                        JobStatus::Queued => "retry",
+                        other => other.as_str(),
+                    };
+                    event!(tx, sql, lease, ev, Some("lease expired"), now);
+                    out.push((lease.job_id, status));
+                }
+                tx.commit().await?;
+                Ok(out)
+            })
+            .await
         })
-        .await
+    }
+
+    /// Wake-ups for an idle worker: on PostgreSQL a `LISTEN deckvib_jobs` connection of its
+    /// own (every enqueue and release notifies on commit), `None` on SQLite (the worker polls;
+    /// in-process enqueues wake the server's own pool directly).
+    pub async fn job_wakeups(&self) -> Result<Option<JobWakeups>> {
+        match &self.pools {
+            Pools::Sqlite { .. } => Ok(None),
+            Pools::Postgres { pool } => {
+                let mut listener = PgListener::connect_with(pool).await?;
+                listener.listen(NOTIFY_CHANNEL).await?;
+                Ok(Some(JobWakeups {
+                    listener,
+                    failures: 0,
+                }))
+            }
+        }
+    }
+}
+
+/// The channel of [`Store::job_wakeups`] (`queue_notify.sql` notifies it).
+const NOTIFY_CHANNEL: &str = "deckvib_jobs";
+
+/// A `LISTEN` connection that tells an idle worker when to claim (see [`Store::job_wakeups`]).
+pub struct JobWakeups {
+    listener: PgListener,
+    failures: u32,
+}
+
+impl std::fmt::Debug for JobWakeups {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("JobWakeups")
+            .field("failures", &self.failures)
+            .finish()
+    }
+}
+
+impl JobWakeups {
+    /// Resolves when a job may be due: a notification arrived, or the listening connection
+    /// was lost (a notification may have been missed while it was down; sqlx reconnects and
+    /// listens again on the next call). While the database cannot be reached it retries with
+    /// backoff (up to 5 s) and never returns an error: polling covers that time.
+    pub async fn wait(&mut self) {
+        loop {
+            match self.listener.try_recv().await {
+                Ok(Some(_)) => {
+                    self.failures = 0;
+                    return;
+                }
+                Ok(None) => {
+                    tracing::warn!("job notifications: connection lost; listening again");
+                    return;
+                }
+                Err(e) => {
+                    self.failures += 1;
+                    let delay = (50u64 << self.failures.min(7)).min(5_000);
+                    tracing::warn!(
+                        failures = self.failures,
+                        "job notifications unavailable, retrying in {delay} ms: {e}"
+                    );
+                    tokio::time::sleep(std::time::Duration::from_millis(delay)).await;
+                }
+            }
+        }
     }
 }
 
@@ -334,10 +392,8 @@ mod tests {
     use super::*;
     use crate::{Counts, NewJob};
 
-    async fn store() -> (Store, tempfile::TempDir) {
-        let dir = tempfile::tempdir().unwrap();
-        let url = format!("sqlite://{}", dir.path().join("q.db").display());
-        (Store::open(&url).await.unwrap(), dir)
+    async fn store() -> (Store, crate::diag::TestDatabase) {
+        crate::diag::TestDatabase::open().await
     }
 
     fn job(n: i64) -> NewJob {

@@ -4,8 +4,9 @@
 use std::fmt;
 
 use analysis::Kind;
+use sqlx::postgres::{PgRow, Postgres};
 use sqlx::sqlite::{Sqlite, SqliteRow};
-use sqlx::Row;
+use sqlx::{Decode, Type};
 
 use crate::error::{Result, StoreError};
 
@@ -67,6 +68,33 @@ macro_rules! uuid_id {
                 value: <Sqlite as sqlx::Database>::ValueRef<'r>,
             ) -> std::result::Result<Self, sqlx::error::BoxDynError> {
                 let s = <&str as sqlx::Decode<'r, Sqlite>>::decode(value)?;
+                Self::parse(s).ok_or_else(|| format!("not an id: `{s}`").into())
+            }
+        }
+
+        impl sqlx::Type<Postgres> for $name {
+            fn type_info() -> sqlx::postgres::PgTypeInfo {
+                <String as sqlx::Type<Postgres>>::type_info()
+            }
+            fn compatible(ty: &sqlx::postgres::PgTypeInfo) -> bool {
+                <String as sqlx::Type<Postgres>>::compatible(ty)
+            }
+        }
+
+        impl<'q> sqlx::Encode<'q, Postgres> for $name {
+            fn encode_by_ref(
+                &self,
+                buf: &mut <Postgres as sqlx::Database>::ArgumentBuffer<'q>,
+            ) -> std::result::Result<sqlx::encode::IsNull, sqlx::error::BoxDynError> {
+                <String as sqlx::Encode<'q, Postgres>>::encode(self.to_string(), buf)
+            }
+        }
+
+        impl<'r> sqlx::Decode<'r, Postgres> for $name {
+            fn decode(
+                value: <Postgres as sqlx::Database>::ValueRef<'r>,
+            ) -> std::result::Result<Self, sqlx::error::BoxDynError> {
+                let s = <&str as sqlx::Decode<'r, Postgres>>::decode(value)?;
                 Self::parse(s).ok_or_else(|| format!("not an id: `{s}`").into())
             }
         }
@@ -231,53 +259,81 @@ fn corrupt(what: impl fmt::Display) -> StoreError {
     StoreError::Corrupt(what.to_string())
 }
 
+/// A column type both drivers decode (ids, text, integers, floats and their options).
+pub(crate) trait Column:
+    for<'r> Decode<'r, Sqlite> + Type<Sqlite> + for<'r> Decode<'r, Postgres> + Type<Postgres>
+{
+}
+
+impl<T> Column for T where
+    T: for<'r> Decode<'r, Sqlite> + Type<Sqlite> + for<'r> Decode<'r, Postgres> + Type<Postgres>
+{
+}
+
+/// A result row of either backend, read by column name: the row mapping is written once.
+pub(crate) trait StoreRow {
+    fn col<T: Column>(&self, name: &str) -> Result<T>;
+}
+
+impl StoreRow for SqliteRow {
+    fn col<T: Column>(&self, name: &str) -> Result<T> {
+        Ok(sqlx::Row::try_get(self, name)?)
+    }
+}
+
+impl StoreRow for PgRow {
+    fn col<T: Column>(&self, name: &str) -> Result<T> {
+        Ok(sqlx::Row::try_get(self, name)?)
+    }
+}
+
 /// A JSON text column.
-pub(crate) fn json_column(row: &SqliteRow, column: &str) -> Result<serde_json::Value> {
-    let text: &str = row.try_get(column)?;
-    serde_json::from_str(text).map_err(corrupt)
+pub(crate) fn json_column(row: &impl StoreRow, column: &str) -> Result<serde_json::Value> {
+    let text: String = row.col(column)?;
+    serde_json::from_str(&text).map_err(corrupt)
 }
 
 /// The `kind` column; a kind this build does not know (a row written by a newer build) is an
 /// `Err` the caller decides about.
-pub(crate) fn kind_column(row: &SqliteRow) -> Result<Result<Kind, analysis::InputError>> {
-    let kind: &str = row.try_get("kind")?;
-    Ok(Kind::parse(kind))
+pub(crate) fn kind_column(row: &impl StoreRow) -> Result<Result<Kind, analysis::InputError>> {
+    let kind: String = row.col("kind")?;
+    Ok(Kind::parse(&kind))
 }
 
-pub(crate) fn spec_from_row(row: &SqliteRow) -> Result<SpecRecord> {
+pub(crate) fn spec_from_row(row: &impl StoreRow) -> Result<SpecRecord> {
     Ok(SpecRecord {
-        id: row.try_get("id")?,
-        latest_revision: row.try_get("latest_revision")?,
-        revision: row.try_get("revision")?,
+        id: row.col("id")?,
+        latest_revision: row.col("latest_revision")?,
+        revision: row.col("revision")?,
         body: json_column(row, "body")?,
-        created_at: row.try_get("created_at")?,
-        updated_at: row.try_get("updated_at")?,
-        revision_created_at: row.try_get("revision_created_at")?,
-        archived_at: row.try_get("archived_at")?,
+        created_at: row.col("created_at")?,
+        updated_at: row.col("updated_at")?,
+        revision_created_at: row.col("revision_created_at")?,
+        archived_at: row.col("archived_at")?,
     })
 }
 
-pub(crate) fn job_from_row(row: &SqliteRow) -> Result<JobRecord> {
-    let status: &str = row.try_get("status")?;
+pub(crate) fn job_from_row(row: &impl StoreRow) -> Result<JobRecord> {
+    let status: String = row.col("status")?;
     Ok(JobRecord {
-        id: row.try_get("id")?,
+        id: row.col("id")?,
         kind: kind_column(row)?.map_err(corrupt)?,
-        status: JobStatus::parse(status)
+        status: JobStatus::parse(&status)
             .ok_or_else(|| corrupt(format!("job status `{status}`")))?,
-        input_hash: row.try_get("input_hash")?,
-        cabin_id: row.try_get("cabin_id")?,
-        cabin_revision: row.try_get("cabin_revision")?,
-        priority: row.try_get("priority")?,
-        attempt: row.try_get("attempt")?,
-        max_attempts: row.try_get("max_attempts")?,
-        progress: row.try_get("progress")?,
-        error: row.try_get("error")?,
-        cancel_requested: row.try_get::<i64, _>("cancel_requested")? != 0,
-        locked_by: row.try_get("locked_by")?,
-        report_job_id: row.try_get("report_job_id")?,
-        created_at: row.try_get("created_at")?,
-        started_at: row.try_get("started_at")?,
-        finished_at: row.try_get("finished_at")?,
+        input_hash: row.col("input_hash")?,
+        cabin_id: row.col("cabin_id")?,
+        cabin_revision: row.col("cabin_revision")?,
+        priority: row.col("priority")?,
+        attempt: row.col("attempt")?,
+        max_attempts: row.col("max_attempts")?,
+        progress: row.col("progress")?,
+        error: row.col("error")?,
+        cancel_requested: row.col::<i64>("cancel_requested")? != 0,
+        locked_by: row.col("locked_by")?,
+        report_job_id: row.col("report_job_id")?,
+        created_at: row.col("created_at")?,
+        started_at: row.col("started_at")?,
+        finished_at: row.col("finished_at")?,
     })
 }
 

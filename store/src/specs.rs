@@ -1,29 +1,10 @@
 //! The spec repositories (cabins and vessels): immutable revisions, archiving, cursor pages.
 
-use sqlx::sqlite::SqlitePool;
-
-use crate::db::{begin_immediate, now_ms};
+use crate::db::{now_ms, WritePool};
 use crate::error::{retry_busy, Result, StoreError};
 use crate::records::{spec_from_row, Collection, SpecId, SpecRecord};
+use crate::sql::on_pool;
 use crate::Store;
-
-/// Writes one immutable revision body.
-async fn insert_revision(
-    tx: &mut sqlx::SqliteConnection,
-    id: SpecId,
-    revision: i64,
-    body: &str,
-    now: i64,
-) -> Result<()> {
-    sqlx::query(include_str!("../sql/spec_revision_insert.sql"))
-        .bind(id)
-        .bind(revision)
-        .bind(body)
-        .bind(now)
-        .execute(&mut *tx)
-        .await?;
-    Ok(())
-}
 
 impl Store {
     /// Stores a new spec at revision 1.
@@ -34,21 +15,28 @@ impl Store {
     ) -> Result<SpecRecord> {
         let id = SpecId::new();
         let text = body.to_string();
-        let pool = &self.writer;
-        retry_busy(|| async {
-            let now = now_ms();
-            let mut tx = begin_immediate(pool).await?;
-            sqlx::query(include_str!("../sql/spec_insert.sql"))
-                .bind(id)
-                .bind(collection.as_str())
-                .bind(now)
-                .execute(&mut *tx)
-                .await?;
-            insert_revision(&mut tx, id, 1, &text, now).await?;
-            tx.commit().await?;
-            Ok(())
-        })
-        .await?;
+        on_pool!(self, writer, |pool, sql| {
+            retry_busy(|| async {
+                let now = now_ms();
+                let mut tx = pool.begin_write().await?;
+                sqlx::query(sql.spec_insert)
+                    .bind(id)
+                    .bind(collection.as_str())
+                    .bind(now)
+                    .execute(&mut *tx)
+                    .await?;
+                sqlx::query(sql.spec_revision_insert)
+                    .bind(id)
+                    .bind(1i64)
+                    .bind(&text)
+                    .bind(now)
+                    .execute(&mut *tx)
+                    .await?;
+                tx.commit().await?;
+                Ok(())
+            })
+            .await?
+        });
         self.latest_written(collection, id).await
     }
 
@@ -60,37 +48,42 @@ impl Store {
         body: &serde_json::Value,
     ) -> Result<SpecRecord> {
         let text = body.to_string();
-        let pool = &self.writer;
-        retry_busy(|| async {
-            let now = now_ms();
-            let mut tx = begin_immediate(pool).await?;
-            let rev: Option<i64> =
-                sqlx::query_scalar(include_str!("../sql/spec_bump_revision.sql"))
+        on_pool!(self, writer, |pool, sql| {
+            retry_busy(|| async {
+                let now = now_ms();
+                let mut tx = pool.begin_write().await?;
+                let rev: Option<i64> = sqlx::query_scalar(sql.spec_bump_revision)
                     .bind(id)
                     .bind(collection.as_str())
                     .bind(now)
                     .fetch_optional(&mut *tx)
                     .await?;
-            let Some(rev) = rev else {
-                let state: Option<Option<i64>> =
-                    sqlx::query_scalar(include_str!("../sql/spec_state.sql"))
+                let Some(rev) = rev else {
+                    let state: Option<Option<i64>> = sqlx::query_scalar(sql.spec_state)
                         .bind(id)
                         .bind(collection.as_str())
                         .fetch_optional(&mut *tx)
                         .await?;
-                return Err(match state {
-                    None => StoreError::NotFound,
-                    Some(_) => StoreError::Conflict(format!(
-                        "{} {id} is archived; archived specs take no new revisions",
-                        collection.as_str()
-                    )),
-                });
-            };
-            insert_revision(&mut tx, id, rev, &text, now).await?;
-            tx.commit().await?;
-            Ok(())
-        })
-        .await?;
+                    return Err(match state {
+                        None => StoreError::NotFound,
+                        Some(_) => StoreError::Conflict(format!(
+                            "{} {id} is archived; archived specs take no new revisions",
+                            collection.as_str()
+                        )),
+                    });
+                };
+                sqlx::query(sql.spec_revision_insert)
+                    .bind(id)
+                    .bind(rev)
+                    .bind(&text)
+                    .bind(now)
+                    .execute(&mut *tx)
+                    .await?;
+                tx.commit().await?;
+                Ok(())
+            })
+            .await?
+        });
         self.latest_written(collection, id).await
     }
 
@@ -101,34 +94,42 @@ impl Store {
         id: SpecId,
         revision: Option<i64>,
     ) -> Result<Option<SpecRecord>> {
-        self.get_spec_on(&self.reader, collection, id, revision)
-            .await
+        self.get_spec_on(false, collection, id, revision).await
     }
 
     /// The latest revision read through the writer, which has seen this process's writes.
     async fn latest_written(&self, collection: Collection, id: SpecId) -> Result<SpecRecord> {
-        self.get_spec_on(&self.writer, collection, id, None)
+        self.get_spec_on(true, collection, id, None)
             .await?
             .ok_or(StoreError::NotFound)
     }
 
     async fn get_spec_on(
         &self,
-        pool: &SqlitePool,
+        written: bool,
         collection: Collection,
         id: SpecId,
         revision: Option<i64>,
     ) -> Result<Option<SpecRecord>> {
-        let row = retry_busy(|| async {
-            Ok(sqlx::query(include_str!("../sql/spec_get.sql"))
-                .bind(id)
-                .bind(collection.as_str())
-                .bind(revision)
-                .fetch_optional(pool)
-                .await?)
-        })
-        .await?;
-        row.as_ref().map(spec_from_row).transpose()
+        macro_rules! read {
+            ($pool:expr, $sql:expr) => {{
+                let row = retry_busy(|| async {
+                    Ok(sqlx::query($sql.spec_get)
+                        .bind(id)
+                        .bind(collection.as_str())
+                        .bind(revision)
+                        .fetch_optional($pool)
+                        .await?)
+                })
+                .await?;
+                row.as_ref().map(spec_from_row).transpose()
+            }};
+        }
+        if written {
+            on_pool!(self, writer, |pool, sql| read!(pool, sql))
+        } else {
+            on_pool!(self, reader, |pool, sql| read!(pool, sql))
+        }
     }
 
     /// A page of specs after the cursor `after` (an id), at most `limit`.
@@ -139,33 +140,35 @@ impl Store {
         limit: i64,
         include_archived: bool,
     ) -> Result<Vec<SpecRecord>> {
-        let pool = &self.reader;
-        let rows = retry_busy(|| async {
-            Ok(sqlx::query(include_str!("../sql/spec_list.sql"))
-                .bind(collection.as_str())
-                .bind(after)
-                .bind(include_archived)
-                .bind(limit)
-                .fetch_all(pool)
-                .await?)
+        on_pool!(self, reader, |pool, sql| {
+            let rows = retry_busy(|| async {
+                Ok(sqlx::query(sql.spec_list)
+                    .bind(collection.as_str())
+                    .bind(after)
+                    .bind(include_archived)
+                    .bind(limit)
+                    .fetch_all(pool)
+                    .await?)
+            })
+            .await?;
+            rows.iter().map(spec_from_row).collect()
         })
-        .await?;
-        rows.iter().map(spec_from_row).collect()
     }
 
     /// Archives a spec (idempotent). [`StoreError::NotFound`] when there is none.
     pub async fn archive_spec(&self, collection: Collection, id: SpecId) -> Result<()> {
-        let pool = &self.writer;
-        let done = retry_busy(|| async {
-            Ok(sqlx::query(include_str!("../sql/spec_archive.sql"))
-                .bind(id)
-                .bind(collection.as_str())
-                .bind(now_ms())
-                .execute(pool)
-                .await?
-                .rows_affected())
-        })
-        .await?;
+        let done = on_pool!(self, writer, |pool, sql| {
+            retry_busy(|| async {
+                Ok(sqlx::query(sql.spec_archive)
+                    .bind(id)
+                    .bind(collection.as_str())
+                    .bind(now_ms())
+                    .execute(pool)
+                    .await?
+                    .rows_affected())
+            })
+            .await?
+        });
         if done == 0 {
             Err(StoreError::NotFound)
         } else {
@@ -180,10 +183,7 @@ mod tests {
 
     #[tokio::test]
     async fn revisions_keep_old_bodies_and_archived_specs_refuse_new_ones() {
-        let dir = tempfile::tempdir().unwrap();
-        let s = Store::open(&format!("sqlite://{}", dir.path().join("s.db").display()))
-            .await
-            .unwrap();
+        let (s, _db) = crate::diag::TestDatabase::open().await;
         // A fresh database holds the default catalogue's revisions already.
         let seeded = s.counts().await.unwrap().spec_revisions;
         let a = s

@@ -42,9 +42,21 @@ pub struct QueueArgs {
     /// Worker id in `locked_by` (default: random).
     #[arg(long, env = "DECKVIB_WORKER_ID")]
     pub worker_id: Option<String>,
+    /// Database connections of this process: PostgreSQL's pool, SQLite's read pool (its
+    /// writer is always one connection).
+    #[arg(long, env = "DECKVIB_DB_CONNECTIONS", default_value_t = 8)]
+    pub db_connections: u32,
 }
 
 impl QueueArgs {
+    /// How the store opens its pools.
+    pub fn store_options(&self) -> store::StoreOptions {
+        store::StoreOptions {
+            connections: self.db_connections.max(1),
+            ..Default::default()
+        }
+    }
+
     pub fn pool_config(&self, slots: usize) -> PoolConfig {
         let mut c = PoolConfig::new(slots);
         if let Some(id) = &self.worker_id {
@@ -67,7 +79,8 @@ impl QueueArgs {
 /// `deckvib-worker` (without a subcommand): a queue worker process.
 #[derive(Debug, Clone, clap::Args)]
 pub struct WorkerArgs {
-    /// Database URL, e.g. `sqlite://deckvib.db` (the server's database).
+    /// Database URL: `sqlite://deckvib.db` (the server's file, same machine) or
+    /// `postgres://user@host/db` (workers on any machine).
     #[arg(
         long,
         env = "DECKVIB_DATABASE_URL",

@@ -46,7 +46,28 @@ pub async fn shutdown_signal() {
 
 /// The `deckvib-worker` process: opens the database and runs the pool until SIGTERM/SIGINT.
 pub async fn run(args: WorkerArgs) -> anyhow::Result<()> {
-    let store = store::Store::open(&args.database_url).await?;
+    // The database may not be up yet (or be away for a while): retry with backoff until it
+    // answers or the process is told to stop.
+    let shutdown = shutdown_signal();
+    tokio::pin!(shutdown);
+    let mut delay = std::time::Duration::from_millis(200);
+    let store = loop {
+        let opened = tokio::select! {
+            s = store::Store::open_with(&args.database_url, args.queue.store_options()) => s,
+            _ = &mut shutdown => return Ok(()),
+        };
+        match opened {
+            Ok(s) => break s,
+            Err(e) => {
+                tracing::error!("cannot open the database, retrying in {delay:?}: {e}");
+                tokio::select! {
+                    _ = tokio::time::sleep(delay) => {}
+                    _ = &mut shutdown => return Ok(()),
+                }
+                delay = (delay * 2).min(std::time::Duration::from_secs(10));
+            }
+        }
+    };
     let cfg = args
         .queue
         .pool_config(args.workers.unwrap_or_else(config::default_workers));
@@ -58,7 +79,7 @@ pub async fn run(args: WorkerArgs) -> anyhow::Result<()> {
         Arc::new(tokio::sync::Notify::new()),
         rx,
     ));
-    shutdown_signal().await;
+    shutdown.await;
     let _ = tx.send(true);
     pool.await??;
     store.close().await;

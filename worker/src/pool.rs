@@ -4,7 +4,8 @@
 //! Shape of one process:
 //! - a *claimer* loop takes up to `free` jobs in one statement (`free` = in-flight capacity),
 //!   rescues expired leases every `rescue_interval`, and sleeps on a [`Notify`] (in-process
-//!   enqueues wake it at once) or `poll_interval`;
+//!   enqueues, and on PostgreSQL every enqueue anywhere through `LISTEN/NOTIFY`, wake it at
+//!   once) or `poll_interval`; a claim that fails (database unreachable) backs off up to 5 s;
 //! - each job runs on a dedicated rayon pool of `slots` threads (fed through a oneshot
 //!   channel; never `block_on` inside rayon), at most `slots` at a time, with a
 //!   [`JobControl`] of atomics as its [`analysis::Control`];
@@ -194,7 +195,28 @@ pub async fn run_pool(
         hb_stop_rx,
     ));
 
+    // PostgreSQL: a LISTEN connection wakes the claimer when a job is enqueued or released
+    // anywhere (another server, another machine); polling stays the fallback.
+    let wakeups = match store.job_wakeups().await {
+        Ok(Some(mut w)) => {
+            let notify = notify.clone();
+            Some(tokio::spawn(async move {
+                loop {
+                    w.wait().await;
+                    notify.notify_one();
+                }
+            }))
+        }
+        Ok(None) => None,
+        Err(e) => {
+            tracing::warn!("job notifications unavailable, polling only: {e}");
+            None
+        }
+    };
+
     let mut last_rescue = Instant::now() - cfg.rescue_interval;
+    // Claims failing in a row (the database is unreachable): back off, never spin or exit.
+    let mut claim_failures: u32 = 0;
     loop {
         if *shutdown.borrow() {
             break;
@@ -224,11 +246,31 @@ pub async fn run_pool(
             .claim(&cfg.worker_id, want, cfg.lease.as_millis() as i64)
             .await
         {
-            Ok(c) => c,
+            Ok(c) => {
+                if claim_failures > 0 {
+                    tracing::info!(
+                        after = claim_failures,
+                        "claiming again: the database answers"
+                    );
+                }
+                claim_failures = 0;
+                c
+            }
             Err(e) => {
-                tracing::error!("claim failed: {e}");
+                claim_failures += 1;
+                // The claim statement was retried already (store::is_busy); while the
+                // database stays away, wait longer each time, up to 5 s (shutdown still wins).
+                let delay = (cfg.poll_interval * 2u32.saturating_pow(claim_failures.min(8)))
+                    .min(Duration::from_secs(5));
+                tracing::error!(
+                    failures = claim_failures,
+                    "claim failed, not claiming for {delay:?}: {e}"
+                );
                 drop(permits);
-                tokio::time::sleep(cfg.poll_interval).await;
+                tokio::select! {
+                    _ = tokio::time::sleep(delay) => {}
+                    _ = shutdown.changed() => {}
+                }
                 continue;
             }
         };
@@ -287,6 +329,9 @@ pub async fn run_pool(
     }
 
     // ---- shutdown -----------------------------------------------------------------------
+    if let Some(w) = wakeups {
+        w.abort();
+    }
     tracing::info!(worker = %cfg.worker_id, "stopping: no more claims; finishing in-flight jobs");
     let deadline = Instant::now() + cfg.shutdown_grace;
     while !inflight.lock().unwrap().is_empty() && Instant::now() < deadline {

@@ -1,0 +1,1 @@
+SELECT id, kind, status, input_hash, cabin_id, cabin_revision, priority, attempt, max_attempts, progress, error, cancel_requested, locked_by, report_job_id, created_at, started_at, finished_at, request_hash FROM jobs WHERE idempotency_key = $1

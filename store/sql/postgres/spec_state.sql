@@ -1,0 +1,1 @@
+SELECT archived_at FROM specs WHERE id = $1 AND collection = $2
