@@ -1,14 +1,43 @@
 #!/usr/bin/env bash
 # Runs every test of deckvib: unit, validation, end-to-end, and the OpenAPI 3.1 validation of
 # the checked-in document. Installs what the tests need (quietly; tolerates it being there).
+#
+# Two passes: everything on SQLite (the default backend), then the store's tests and the
+# end-to-end suite again on PostgreSQL, plus the PostgreSQL-only scale tests (chaos, NOTIFY
+# pick-up). The PostgreSQL pass uses the server of DECKVIB_TEST_POSTGRES_URL (default: the
+# local one every project machine and CI run, postgres://postgres@127.0.0.1:5432/postgres);
+# each test makes and drops its own database. DECKVIB_SKIP_POSTGRES=1 skips that pass, loudly.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SQLX_OFFLINE=true
 log="$(mktemp)"
-trap 'rm -f "$log"' EXIT
+pglog="$(mktemp)"
+trap 'rm -f "$log" "$pglog"' EXIT
+# ---- pass 1: SQLite ---------------------------------------------------------------------------
 # --all-targets also runs each criterion bench once in test mode, so benches cannot rot.
-cargo test --workspace --all-targets 2>&1 | tee "$log"
-cargo test --workspace --doc 2>&1 | tee -a "$log"
+# The PostgreSQL-only tests show as "ignored" here.
+(unset DECKVIB_TEST_POSTGRES_URL; cargo test --workspace --all-targets) 2>&1 | tee "$log"
+(unset DECKVIB_TEST_POSTGRES_URL; cargo test --workspace --doc) 2>&1 | tee -a "$log"
+
+# ---- pass 2: PostgreSQL ---------------------------------------------------------------------
+if [ "${DECKVIB_SKIP_POSTGRES:-}" = 1 ]; then
+    pg_skipped=1
+    {
+        echo
+        echo "################################################################################"
+        echo "##  POSTGRESQL PASS SKIPPED (DECKVIB_SKIP_POSTGRES=1): the PostgreSQL backend,  ##"
+        echo "##  the chaos test and the NOTIFY test did NOT run. Do not merge on this run.   ##"
+        echo "################################################################################"
+        echo
+    } >&2
+else
+    pg_skipped=0
+    export DECKVIB_TEST_POSTGRES_URL="${DECKVIB_TEST_POSTGRES_URL:-postgres://postgres@127.0.0.1:5432/postgres}"
+    echo "---- PostgreSQL pass on $DECKVIB_TEST_POSTGRES_URL ----"
+    # A PostgreSQL that cannot be reached fails the tests (the first one to connect says so).
+    cargo test -p deckvib-store -p deckvib-tests --lib --tests -- --include-ignored 2>&1 | tee "$pglog"
+    cat "$pglog" >> "$log"
+fi
 
 # ---- OpenAPI 3.1: openapi/openapi.json must be a valid document ------------------------------
 # (tests/api/openapi.rs checks that it equals what the server generates; regenerate with
@@ -38,5 +67,11 @@ PY
 # ---- analysis module graph: no cycle, numerics never import presentation (ARCHITECTURE.md) ----
 python3 scripts/check-module-graph.py analysis/src 2>&1 | tee -a "$log"
 
-# One closing line for the whole run (cargo prints one summary per test binary).
+# One closing line for the whole run (cargo prints one summary per test binary), and the
+# PostgreSQL pass's share of it.
 awk '/^test result:/ { p += $4; f += $6 } END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
+if [ "$pg_skipped" = 1 ]; then
+    echo "PostgreSQL pass: SKIPPED (DECKVIB_SKIP_POSTGRES=1)" >&2
+else
+    awk '/^test result:/ { p += $4; f += $6 } END { printf "of which the PostgreSQL pass: %d passed, %d failed\n", p, f }' "$pglog"
+fi

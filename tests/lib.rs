@@ -233,14 +233,17 @@ impl WorkerProcess {
                 "--worker-id",
                 id,
             ])
-            .args([
-                "--poll-ms",
-                "20",
-                "--rescue-ms",
-                "200",
-                "--retry-backoff-ms",
-                "50",
-            ])
+            // Test defaults, unless `extra` sets the flag itself (clap refuses a flag twice).
+            .args(
+                [
+                    ("--poll-ms", "20"),
+                    ("--rescue-ms", "200"),
+                    ("--retry-backoff-ms", "50"),
+                ]
+                .into_iter()
+                .filter(|(flag, _)| !extra.contains(flag))
+                .flat_map(|(flag, value)| [flag, value]),
+            )
             .args(extra)
             .env("DECKVIB_LOG", "warn")
             .stdin(Stdio::null())

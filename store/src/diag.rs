@@ -47,6 +47,26 @@ impl Store {
     }
 }
 
+impl Store {
+    /// PostgreSQL: terminates one connection of the client whose `application_name` is
+    /// `application` (`pg_terminate_backend`); false when it has none. Not on SQLite.
+    pub async fn terminate_a_connection(&self, application: &str) -> Result<bool> {
+        match &self.pools {
+            crate::db::Pools::Postgres { pool } => {
+                let done: Option<bool> =
+                    sqlx::query_scalar(include_str!("../sql/postgres/diag_terminate.sql"))
+                        .bind(application)
+                        .fetch_optional(pool)
+                        .await?;
+                Ok(done.unwrap_or(false))
+            }
+            crate::db::Pools::Sqlite { .. } => Err(crate::StoreError::Conflict(
+                "SQLite has no connections to cut".into(),
+            )),
+        }
+    }
+}
+
 /// The environment variable that selects PostgreSQL for the tests: a URL of a server where
 /// the role may create databases (e.g. `postgres://postgres@127.0.0.1:5432/postgres`).
 /// `scripts/test.sh` sets it for its second pass; unset, the tests run on SQLite.

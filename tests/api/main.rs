@@ -6,4 +6,5 @@ mod excitation;
 mod openapi;
 mod queue;
 mod resources;
+mod scale;
 mod spectra;
