@@ -13,6 +13,11 @@
 //! Run: `cargo build --release -p deckvib-server -p deckvib-bench && target/release/deckvib-bench`
 //! (the server is a separate process so that its RSS is its own; it is found next to this
 //! binary, hence built by the same command).
+//!
+//! Scale-out (issue 12): `--worker-processes N` runs the analyses in N `deckvib-worker`
+//! processes instead of the server (build `-p deckvib-worker` too), and `--postgres URL` puts
+//! the database on that PostgreSQL server (a fresh database, dropped afterwards) instead of a
+//! SQLite file. The workers log their claim latency at shutdown; it is reported per worker.
 
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -38,9 +43,49 @@ struct Args {
     /// GET requests in all.
     #[arg(long, default_value_t = 40_000)]
     requests: usize,
-    /// In-process worker slots of the server (default: its default, the cores).
+    /// In-process worker slots of the server (default: its default, the cores; 0 when
+    /// `--worker-processes` is given).
     #[arg(long)]
     workers: Option<usize>,
+    /// `deckvib-worker` processes running the analyses beside the server.
+    #[arg(long, default_value_t = 0)]
+    worker_processes: usize,
+    /// Analysis slots of each worker process.
+    #[arg(long, default_value_t = 1)]
+    worker_slots: usize,
+    /// A PostgreSQL server (e.g. `postgres://postgres@127.0.0.1:5432/postgres`): the run gets
+    /// a fresh database on it instead of a SQLite file.
+    #[arg(long)]
+    postgres: Option<String>,
+}
+
+/// A worker process and the file its log goes to.
+struct WorkerProc {
+    child: Child,
+    log: std::path::PathBuf,
+}
+
+/// `key=value` of a tracing line (ANSI colours stripped), as a number.
+fn field(line: &str, key: &str) -> Option<u64> {
+    let mut plain = String::with_capacity(line.len());
+    let mut chars = line.chars();
+    while let Some(c) = chars.next() {
+        if c == '\x1b' {
+            for c in chars.by_ref() {
+                if c == 'm' {
+                    break;
+                }
+            }
+        } else {
+            plain.push(c);
+        }
+    }
+    let at = plain.find(&format!("{key}="))? + key.len() + 1;
+    plain[at..]
+        .split(|c: char| !c.is_ascii_digit())
+        .next()?
+        .parse()
+        .ok()
 }
 
 struct Server(Child);
@@ -93,18 +138,28 @@ async fn main() -> anyhow::Result<()> {
     );
     let dir = std::env::temp_dir().join(format!("deckvib-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
+    let pg = match &args.postgres {
+        Some(server) => Some(store::TestDatabase::create_postgres(server).await),
+        None => None,
+    };
+    let db_url = match &pg {
+        Some(db) => db.url.clone(),
+        None => format!("sqlite://{}", dir.join("bench.db").display()),
+    };
+    let backend = if pg.is_some() { "PostgreSQL" } else { "SQLite" };
     let port = std::net::TcpListener::bind("127.0.0.1:0")?
         .local_addr()?
         .port();
     let mut cmd = Command::new(&server_bin);
     cmd.arg("--database-url")
-        .arg(format!("sqlite://{}", dir.join("bench.db").display()))
+        .arg(&db_url)
         .arg("--bind")
         .arg(format!("127.0.0.1:{port}"))
         .env("DECKVIB_LOG", "warn")
         .stdin(Stdio::null())
         .stdout(Stdio::null());
-    if let Some(w) = args.workers {
+    let in_process = args.workers.or((args.worker_processes > 0).then_some(0));
+    if let Some(w) = in_process {
         cmd.arg("--workers").arg(w.to_string());
     }
     let server = Server(cmd.spawn()?);
@@ -126,6 +181,34 @@ async fn main() -> anyhow::Result<()> {
             "server did not start"
         );
         tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let mut workers = Vec::new();
+    if args.worker_processes > 0 {
+        let worker_bin =
+            exe.with_file_name(format!("deckvib-worker{}", std::env::consts::EXE_SUFFIX));
+        anyhow::ensure!(
+            worker_bin.exists(),
+            "{} not built: `cargo build --release -p deckvib-worker`",
+            worker_bin.display()
+        );
+        for n in 0..args.worker_processes {
+            let log = dir.join(format!("worker-{n}.log"));
+            let child = Command::new(&worker_bin)
+                .args([
+                    "--database-url",
+                    &db_url,
+                    "--worker-id",
+                    &format!("bench-w{n}"),
+                ])
+                .args(["--workers", &args.worker_slots.to_string()])
+                .env("DECKVIB_LOG", "warn,worker::pool=info")
+                .env("NO_COLOR", "1")
+                .stdin(Stdio::null())
+                .stdout(Stdio::null())
+                .stderr(std::fs::File::create(&log)?)
+                .spawn()?;
+            workers.push(WorkerProc { child, log });
+        }
     }
     tokio::time::sleep(Duration::from_millis(500)).await;
     let rss_idle = rss_kib(pid);
@@ -212,7 +295,7 @@ async fn main() -> anyhow::Result<()> {
             .map(|id| reqwest::Url::parse(&format!("{base}/api/v1/jobs/{id}")))
             .collect::<Result<_, _>>()?,
     );
-    let per_conn = args.requests.div_ceil(args.connections);
+    let per_conn = args.requests.div_ceil(args.connections.max(1));
     let lat_start = Instant::now();
     let mut tasks = Vec::new();
     for c in 0..args.connections {
@@ -234,26 +317,53 @@ async fn main() -> anyhow::Result<()> {
     for t in tasks {
         lat.extend(t.await??);
     }
+    // Stop the worker processes (SIGTERM: they log their claim latency on the way out).
+    let mut claims = Vec::new();
+    for mut w in workers {
+        let _ = Command::new("kill")
+            .args(["-TERM", &w.child.id().to_string()])
+            .status();
+        let _ = w.child.wait();
+        let text = std::fs::read_to_string(&w.log).unwrap_or_default();
+        if let Some(line) = text.lines().find(|l| l.contains("claim latency")) {
+            claims.push((
+                field(line, "claims").unwrap_or(0),
+                field(line, "p50_us").unwrap_or(0),
+                field(line, "p99_us").unwrap_or(0),
+                field(line, "max_us").unwrap_or(0),
+            ));
+        }
+    }
     let lat_elapsed = lat_start.elapsed();
     lat.sort();
     let rss_after_gets = rss_kib(pid);
     tokio::time::sleep(Duration::from_secs(2)).await;
     let rss_idle_after = rss_kib(pid);
     drop(server);
+    drop(pg);
     let _ = std::fs::remove_dir_all(&dir);
 
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     println!("| measurement | figure |");
     println!("| --- | --- |");
+    let runners = if args.worker_processes > 0 {
+        format!(
+            "{} worker processes × {} slot(s)",
+            args.worker_processes, args.worker_slots
+        )
+    } else {
+        "in-process pool".to_string()
+    };
     println!(
-        "| modal jobs end to end ({} jobs, {} clients) | **{:.0} jobs/s** (all posted in {:.2} s, all succeeded after {:.2} s) |",
+        "| modal jobs end to end ({} jobs, {} clients, {backend}, {runners}) | **{:.0} jobs/s** (all posted in {:.2} s, all succeeded after {:.2} s) |",
         args.jobs,
         args.clients,
         args.jobs as f64 / elapsed.as_secs_f64(),
         posted.as_secs_f64(),
         elapsed.as_secs_f64()
     );
-    println!(
+    if !lat.is_empty() {
+        println!(
         "| `GET /api/v1/jobs/{{id}}`, {} connections, {} requests | p50 **{:.2} ms**, p99 **{:.2} ms**, max {:.2} ms ({:.0} req/s) |",
         args.connections,
         lat.len(),
@@ -262,6 +372,15 @@ async fn main() -> anyhow::Result<()> {
         ms(*lat.last().unwrap_or(&Duration::ZERO)),
         lat.len() as f64 / lat_elapsed.as_secs_f64()
     );
+    }
+    for (i, (n, p50, p99, max)) in claims.iter().enumerate() {
+        println!(
+            "| claim latency, worker process {i} ({n} claims) | p50 **{:.2} ms**, p99 **{:.2} ms**, max {:.2} ms |",
+            *p50 as f64 / 1e3,
+            *p99 as f64 / 1e3,
+            *max as f64 / 1e3
+        );
+    }
     println!(
         "| server RSS idle after start-up | **{:.1} MB** |",
         rss_idle as f64 / 1024.0

@@ -258,6 +258,27 @@ mod tests {
     }
 
     #[test]
+    fn both_default_catalogues_carry_the_same_rows() {
+        // The PostgreSQL migration is the SQLite one with ON CONFLICT for INSERT OR IGNORE.
+        let rows = |sql: &str| {
+            sql.lines()
+                .filter(|l| !l.trim_start().starts_with("--"))
+                .collect::<Vec<_>>()
+                .join("\n")
+                .replace("INSERT OR IGNORE INTO", "INSERT INTO")
+                .replace("\nON CONFLICT DO NOTHING;", ";")
+        };
+        let sqlite = rows(include_str!(
+            "../../migrations/20261215000002_default_catalogue.sql"
+        ));
+        let postgres = rows(include_str!(
+            "../../migrations/postgres/20261216000002_default_catalogue.sql"
+        ));
+        assert!(sqlite.contains("INSERT INTO spec_revisions"));
+        assert_eq!(sqlite, postgres);
+    }
+
+    #[test]
     fn the_url_picks_the_backend() {
         assert_eq!(Backend::of_url("sqlite://x.db"), Backend::Sqlite);
         assert_eq!(Backend::of_url("postgres://h/db"), Backend::Postgres);

@@ -214,6 +214,7 @@ pub async fn run_pool(
         }
     };
 
+    let mut claim_latency = ClaimLatency::default();
     let mut last_rescue = Instant::now() - cfg.rescue_interval;
     // Claims failing in a row (the database is unreachable): back off, never spin or exit.
     let mut claim_failures: u32 = 0;
@@ -242,10 +243,12 @@ pub async fn run_pool(
             permits.push(p);
         }
         let want = permits.len() as i64;
-        let claimed = match store
+        let claim_started = Instant::now();
+        let claimed = store
             .claim(&cfg.worker_id, want, cfg.lease.as_millis() as i64)
-            .await
-        {
+            .await;
+        claim_latency.record(claim_started.elapsed());
+        let claimed = match claimed {
             Ok(c) => {
                 if claim_failures > 0 {
                     tracing::info!(
@@ -329,6 +332,7 @@ pub async fn run_pool(
     }
 
     // ---- shutdown -----------------------------------------------------------------------
+    claim_latency.log(&cfg.worker_id);
     if let Some(w) = wakeups {
         w.abort();
     }
@@ -372,6 +376,39 @@ pub async fn run_pool(
     let _ = tokio::time::timeout(Duration::from_secs(2), committer).await;
     tracing::info!(worker = %cfg.worker_id, "worker pool stopped");
     Ok(())
+}
+
+/// Durations of this process's claim statements (the first million), logged at shutdown:
+/// the figure `deckvib-bench` reports as claim latency.
+#[derive(Default)]
+struct ClaimLatency {
+    micros: Vec<u32>,
+}
+
+impl ClaimLatency {
+    const KEEP: usize = 1_000_000;
+
+    fn record(&mut self, d: Duration) {
+        if self.micros.len() < Self::KEEP {
+            self.micros.push(d.as_micros().min(u32::MAX as u128) as u32);
+        }
+    }
+
+    fn log(&mut self, worker: &str) {
+        if self.micros.is_empty() {
+            return;
+        }
+        self.micros.sort_unstable();
+        let at = |p: f64| self.micros[((self.micros.len() - 1) as f64 * p).round() as usize];
+        tracing::info!(
+            worker,
+            claims = self.micros.len(),
+            p50_us = at(0.5),
+            p99_us = at(0.99),
+            max_us = at(1.0),
+            "claim latency"
+        );
+    }
 }
 
 async fn committer(
