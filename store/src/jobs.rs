@@ -9,14 +9,10 @@ use crate::records::{
 use crate::sql::on_pool;
 use crate::Store;
 
-/// What one enqueue transaction found.
-enum Attempt {
-    Done(JobRecord, Enqueued),
-    /// Another transaction inserted the same idempotency key first (PostgreSQL, whose
-    /// transactions do not serialise as SQLite's `BEGIN IMMEDIATE` does): run again, and the
-    /// lookup finds that job.
-    KeyRace,
-}
+/// What one enqueue transaction did: `Some` job, or `None` when another transaction inserted
+/// the same idempotency key first (PostgreSQL, whose transactions do not serialise as
+/// SQLite's `BEGIN IMMEDIATE` does): run again, and the lookup finds that job.
+type Attempt = Option<(JobRecord, Enqueued)>;
 
 impl Store {
     /// Enqueues a job, or returns the job an idempotency key already names. With
@@ -24,7 +20,7 @@ impl Store {
     pub async fn enqueue(&self, job: &NewJob) -> Result<(JobRecord, Enqueued)> {
         let input = job.input.to_string();
         for _ in 0..3 {
-            let attempt = on_pool!(self, writer, |pool, sql| {
+            let attempt: Attempt = on_pool!(self, writer, |pool, sql| {
                 retry_busy(|| async {
                     let now = now_ms();
                     let mut tx = pool.begin_write().await?;
@@ -43,7 +39,7 @@ impl Store {
                                         .into(),
                                 ));
                             }
-                            return Ok(Attempt::Done(rec, Enqueued::Replayed));
+                            return Ok(Some((rec, Enqueued::Replayed)));
                         }
                     }
                     let reuse: Option<JobId> = if job.reuse_report {
@@ -79,7 +75,7 @@ impl Store {
                     let row = match row {
                         Err(e) if is_unique_violation(&e) => {
                             if job.idempotency.is_some() {
-                                return Ok(Attempt::KeyRace);
+                                return Ok(None);
                             }
                             return Err(StoreError::Conflict(
                                 "idempotency key already in use".into(),
@@ -102,12 +98,12 @@ impl Store {
                         sqlx::query(notify).execute(&mut *tx).await?;
                     }
                     tx.commit().await?;
-                    Ok(Attempt::Done(rec, Enqueued::Created))
+                    Ok(Some((rec, Enqueued::Created)))
                 })
                 .await?
             });
-            if let Attempt::Done(rec, how) = attempt {
-                return Ok((rec, how));
+            if let Some(done) = attempt {
+                return Ok(done);
             }
         }
         Err(StoreError::Conflict(
