@@ -17,6 +17,9 @@
 //!   not a process-local writer, serialise conflicting writes); `READ COMMITTED` transactions.
 //! - Migrations of `migrations/postgres/` under sqlx's advisory lock, so processes starting
 //!   at once apply them once.
+//! - Job notifications (`NOTIFY deckvib_jobs`) come from one task per process after the
+//!   enqueue committed, coalesced: a `NOTIFY` inside each enqueue would serialise all their
+//!   commits on the server's notification lock.
 //! - A lost connection (terminated backend, restart, network) is retried with backoff like a
 //!   busy SQLite ([`crate::error::is_busy`]); every queue write is fenced, so a retry after a
 //!   commit whose answer was lost applies nothing twice.
@@ -30,6 +33,8 @@ use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
 };
 use sqlx::{Sqlite, Transaction};
+use std::sync::Arc;
+use tokio::sync::Notify;
 
 use crate::error::{retry_busy, Result};
 
@@ -87,6 +92,8 @@ pub(crate) enum Pools {
     },
     Postgres {
         pool: PgPool,
+        /// Wakes the notifier task ([`Store::wake_workers`]).
+        wake: Arc<Notify>,
     },
 }
 
@@ -122,6 +129,39 @@ impl WritePool for PgPool {
     }
 }
 
+/// Sends the job notifications of one process. A `NOTIFY` serialises the commits of every
+/// notifying transaction on the server (with their WAL flush), so it is not part of the
+/// enqueue transactions: those commit in parallel, and this task sends one notification per
+/// round trip for all the enqueues since the last one. Ends when the store is closed or
+/// dropped.
+async fn notifier(pool: PgPool, wake: Arc<Notify>) {
+    let Some(statement) = crate::sql::POSTGRES.queue_notify else {
+        return;
+    };
+    loop {
+        tokio::select! {
+            _ = wake.notified() => {}
+            _ = tokio::time::sleep(Duration::from_secs(1)) => {
+                // Only this task holds the handle: every clone of the store is gone.
+                if Arc::strong_count(&wake) == 1 {
+                    return;
+                }
+                continue;
+            }
+        }
+        if pool.is_closed() {
+            return;
+        }
+        let sent = retry_busy(|| async { Ok(sqlx::query(statement).execute(&pool).await?) }).await;
+        if let Err(e) = sent {
+            if pool.is_closed() {
+                return;
+            }
+            tracing::warn!("job notification not sent (idle workers poll instead): {e}");
+        }
+    }
+}
+
 impl Store {
     /// Opens (creating a SQLite file if missing) the database at `url` and applies its
     /// backend's migrations. `sqlite::memory:` is not supported: the queue needs a database
@@ -153,17 +193,31 @@ impl Store {
                 .max_connections(opts.connections.max(2))
                 .min_connections(1)
                 .acquire_timeout(opts.acquire_timeout)
-                // A pooled connection may have been cut (`pg_terminate_backend`, a restart):
-                // checked before use, so a dead one is replaced instead of failing a statement.
-                .test_before_acquire(true)
+                // No ping before each use (a round trip per statement): sqlx pings a
+                // connection when it goes back to the pool and drops a broken one, and a
+                // statement that meets a connection cut while idle (`pg_terminate_backend`, a
+                // restart) fails as transient and is retried on a fresh one.
+                .test_before_acquire(false)
                 .connect_with(options.clone())
                 .await?)
         })
         .await?;
         retry_busy(|| async { Ok(PG_MIGRATOR.run(&pool).await?) }).await?;
+        let wake = Arc::new(Notify::new());
+        tokio::spawn(notifier(pool.clone(), wake.clone()));
         Ok(Store {
-            pools: Pools::Postgres { pool },
+            pools: Pools::Postgres { pool, wake },
         })
+    }
+
+    /// Tells idle workers that a job is due (after the transaction that made it due has
+    /// committed): on PostgreSQL a `NOTIFY deckvib_jobs` from the notifier task, coalesced
+    /// (one notification in flight, however many enqueues asked for it meanwhile); nothing on
+    /// SQLite.
+    pub(crate) fn wake_workers(&self) {
+        if let Pools::Postgres { wake, .. } = &self.pools {
+            wake.notify_one();
+        }
     }
 
     async fn open_sqlite(url: &str, opts: StoreOptions) -> Result<Store> {
@@ -226,7 +280,10 @@ impl Store {
                 reader.close().await;
                 writer.close().await;
             }
-            Pools::Postgres { pool } => pool.close().await,
+            Pools::Postgres { pool, wake } => {
+                pool.close().await;
+                wake.notify_one(); // the notifier sees the closed pool and ends
+            }
         }
     }
 

@@ -52,7 +52,7 @@ impl Store {
     /// `application` (`pg_terminate_backend`); false when it has none. Not on SQLite.
     pub async fn terminate_a_connection(&self, application: &str) -> Result<bool> {
         match &self.pools {
-            crate::db::Pools::Postgres { pool } => {
+            crate::db::Pools::Postgres { pool, .. } => {
                 let done: Option<bool> =
                     sqlx::query_scalar(include_str!("../sql/postgres/diag_terminate.sql"))
                         .bind(application)

@@ -4,7 +4,7 @@
 use crate::db::{now_ms, WritePool};
 use crate::error::{is_unique_violation, retry_busy, Result, StoreError};
 use crate::records::{
-    job_from_row, CancelOutcome, Enqueued, JobFilter, JobId, JobRecord, NewJob, StoreRow,
+    job_from_row, CancelOutcome, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, StoreRow,
 };
 use crate::sql::on_pool;
 use crate::Store;
@@ -94,8 +94,6 @@ impl Store {
                             .bind(now)
                             .execute(&mut *tx)
                             .await?;
-                    } else if let Some(notify) = sql.queue_notify {
-                        sqlx::query(notify).execute(&mut *tx).await?;
                     }
                     tx.commit().await?;
                     Ok(Some((rec, Enqueued::Created)))
@@ -103,6 +101,9 @@ impl Store {
                 .await?
             });
             if let Some(done) = attempt {
+                if done.1 == Enqueued::Created && done.0.status == JobStatus::Queued {
+                    self.wake_workers();
+                }
                 return Ok(done);
             }
         }

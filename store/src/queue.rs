@@ -204,12 +204,24 @@ impl Store {
     /// A retry after a lost connection is safe: if the first commit did land, every outcome is
     /// fenced out on the retry (answered false), so nothing is completed or reported twice.
     pub async fn finish(&self, outcomes: &[Outcome], retry: RescueSettings) -> Result<Vec<bool>> {
+        let applied = self.finish_once(outcomes, retry).await?;
+        // A released job is due at once: wake the listening workers.
+        if outcomes
+            .iter()
+            .zip(&applied)
+            .any(|(o, ok)| *ok && matches!(o, Outcome::Released { .. }))
+        {
+            self.wake_workers();
+        }
+        Ok(applied)
+    }
+
+    async fn finish_once(&self, outcomes: &[Outcome], retry: RescueSettings) -> Result<Vec<bool>> {
         on_pool!(self, writer, |pool, sql| {
             retry_busy(|| async {
                 let now = now_ms();
                 let mut tx = pool.begin_write().await?;
                 let mut applied = Vec::with_capacity(outcomes.len());
-                let mut requeued = false;
                 for o in outcomes {
                     let l = o.lease();
                     let ok = match o {
@@ -265,16 +277,11 @@ impl Store {
                             let ok = fenced_transition!(tx, stmt, l, now);
                             if ok {
                                 event!(tx, sql, l, ev, detail, now);
-                                requeued |= ev == "released";
                             }
                             ok
                         }
                     };
                     applied.push(ok);
-                }
-                // A released job is due at once: wake the listening workers.
-                if let (true, Some(notify)) = (requeued, sql.queue_notify) {
-                    sqlx::query(notify).execute(&mut *tx).await?;
                 }
                 tx.commit().await?;
                 Ok(applied)
@@ -328,7 +335,7 @@ impl Store {
     pub async fn job_wakeups(&self) -> Result<Option<JobWakeups>> {
         match &self.pools {
             Pools::Sqlite { .. } => Ok(None),
-            Pools::Postgres { pool } => {
+            Pools::Postgres { pool, .. } => {
                 let mut listener = PgListener::connect_with(pool).await?;
                 listener.listen(NOTIFY_CHANNEL).await?;
                 Ok(Some(JobWakeups {

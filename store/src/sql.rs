@@ -32,8 +32,8 @@ pub(crate) struct Sql {
     pub spec_list: &'static str,
     pub spec_revision_insert: &'static str,
     pub spec_state: &'static str,
-    /// Wakes listening workers when the transaction commits (PostgreSQL's `NOTIFY`); SQLite
-    /// has none (in-process `Notify` and polling).
+    /// Wakes listening workers (PostgreSQL's `NOTIFY`, sent by the store's notifier task after
+    /// the enqueue committed); SQLite has none (in-process `Notify` and polling).
     pub queue_notify: Option<&'static str>,
 }
 
@@ -100,7 +100,7 @@ macro_rules! on_pool {
                 let $sql: &$crate::sql::Sql = &$crate::sql::SQLITE;
                 $body
             }
-            $crate::db::Pools::Postgres { pool } => {
+            $crate::db::Pools::Postgres { pool, .. } => {
                 let $pool = pool;
                 let $sql: &$crate::sql::Sql = &$crate::sql::POSTGRES;
                 $body
