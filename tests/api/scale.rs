@@ -242,11 +242,23 @@ async fn four_workers_two_thousand_jobs_one_killed_one_connection_cut() {
         "both faults happened mid-run"
     );
     let jobs = assert_exactly_once(&app, &ids).await;
+    // Each job worker 1 held either finished there in the moment before the kill, or was
+    // rescued and run again elsewhere; with its prefetched jobs there is always some of these.
+    let mut rescued = 0;
     for id in &held {
         let j = jobs.iter().find(|j| j.id == *id).unwrap();
-        assert!(j.attempt >= 2, "the killed worker's job was rescued: {j:?}");
-        assert_ne!(j.locked_by.as_deref(), Some("chaos-w1"), "{j:?}");
+        if j.locked_by.as_deref() == Some("chaos-w1") {
+            assert_eq!(j.attempt, 1, "finished by worker 1 before the kill: {j:?}");
+        } else {
+            assert!(j.attempt >= 2, "the killed worker's job was rescued: {j:?}");
+            rescued += 1;
+        }
     }
+    assert!(
+        rescued > 0,
+        "some of worker 1's {} leases were rescued",
+        held.len()
+    );
     for w in &mut workers[1..] {
         assert!(
             matches!(w.child.try_wait(), Ok(None)),
