@@ -139,6 +139,12 @@ pub struct Mode {
     /// Effective modal mass per direction, % of the total mass (translations) or of the
     /// inertia about the CoG axis (rotations); each column sums to 100 over the modes.
     pub effective_mass_percent: [f64; 6],
+    /// Damping ratio ζ of the mode from the damped eigenproblem of the state-space form
+    /// (viscous mount damping and cabin modal damping; exact for non-proportional damping):
+    /// the eigenvalue `λ = −ζωₙ ± iωₙ√(1 − ζ²)` whose shape best matches this mode,
+    /// `ζ = −Re λ / |λ|`. `null` when that mode is overdamped (real eigenvalues). Hysteretic
+    /// loss factors are not viscous and are not included (they add ≈ η/2 at resonance).
+    pub damping_ratio: Option<f64>,
 }
 
 /// Static state of one mount under the cabin's weight.
@@ -257,6 +263,7 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
         }
         let f_hz = sol.eigenvalues[c].sqrt() / (2.0 * std::f64::consts::PI);
         modes.push(Mode {
+            damping_ratio: None,
             index: c + 1,
             frequency_hz: f_hz,
             frequency_cpm: 60.0 * f_hz,
@@ -266,6 +273,10 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
             kinetic_energy_percent: chop(ke),
             effective_mass_percent: chop(eff),
         });
+    }
+    let zetas = damping_ratios(&m, &k, &viscous_damping(cabin, &sol), &sol.shapes);
+    for (md, z) in modes.iter_mut().zip(zetas) {
+        md.damping_ratio = z;
     }
     let (q, mounts) = statics_with_cog(cabin)?;
     Ok(ModalResult {
@@ -284,3 +295,90 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
 /// Engine builders' practice: static compressions under one machine may differ by ≤ 2 mm
 /// (the modal report warns above it; NSM sizing of a cabin too).
 pub const DEFLECTION_SPREAD_LIMIT_M: f64 = 0.002;
+
+/// The cabin's viscous damping: the mounts' dashpots plus, when asked, classical modal
+/// damping `M Φ diag(2ζωᵣ) Φᵀ M` (as the transfer functions use it, `frf::LinearSystem`).
+fn viscous_damping(cabin: &Cabin, sol: &ModalSolution) -> Mat6 {
+    let mut c = cabin.damping_matrix();
+    if let Some(zeta) = cabin.modal_damping_ratio().filter(|z| *z > 0.0) {
+        let m = cabin.mass_matrix();
+        let mut d = Mat6::zeros();
+        for r in 0..6 {
+            d[(r, r)] = 2.0 * zeta * sol.eigenvalues[r].max(0.0).sqrt();
+        }
+        let mp = m * sol.shapes;
+        c += mp * d * mp.transpose();
+    }
+    c
+}
+
+/// Damping ratio of each undamped mode (columns of `shapes`, mass-normalised) from the
+/// damped eigenproblem `(λ² M + λ C + K) φ = 0`, i.e. the eigenvalues of the state-space
+/// matrix `[[0, I], [−M⁻¹K, −M⁻¹C]]` (thesis eq. 51–53 with damping). Each underdamped
+/// eigenvalue (Im λ > 0) is matched to the undamped mode its shape resembles most (modal
+/// assurance criterion `|φᵣᵀ M ψ|² / (φᵣᵀMφᵣ · ψᴴMψ)`, ψ the null vector of
+/// `λ²M + λC + K`, greedy by the largest MAC), and gives `ζ = −Re λ / |λ|`. A mode with no
+/// underdamped partner is overdamped: `None`.
+pub fn damping_ratios(m: &Mat6, k: &Mat6, c: &Mat6, shapes: &Mat6) -> [Option<f64>; 6] {
+    use nalgebra::{Complex, SMatrix};
+    type C6 = SMatrix<Complex<f64>, 6, 6>;
+    let mut out = [None; 6];
+    let Some(minv) = m.try_inverse() else {
+        return out;
+    };
+    let mut a = SMatrix::<f64, 12, 12>::zeros();
+    a.fixed_view_mut::<6, 6>(0, 6).copy_from(&Mat6::identity());
+    a.fixed_view_mut::<6, 6>(6, 0).copy_from(&(-(minv * k)));
+    a.fixed_view_mut::<6, 6>(6, 6).copy_from(&(-(minv * c)));
+    let lambdas: Vec<Complex<f64>> = a
+        .complex_eigenvalues()
+        .iter()
+        .copied()
+        .filter(|l| l.im > 1e-9 * l.norm() && l.re.is_finite() && l.im.is_finite())
+        .collect();
+    // MAC of every damped shape against every undamped mode.
+    let mut pairs = Vec::new();
+    for (di, &l) in lambdas.iter().enumerate() {
+        let q = C6::from_fn(|i, j| {
+            Complex::new(m[(i, j)], 0.0) * l * l
+                + Complex::new(c[(i, j)], 0.0) * l
+                + Complex::new(k[(i, j)], 0.0)
+        });
+        let svd = q.svd(false, true);
+        let Some(vt) = svd.v_t else { continue };
+        let (imin, _) =
+            svd.singular_values
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |b, (i, v)| if *v < b.1 { (i, *v) } else { b },
+                );
+        // Null vector ψ = conj(row imin of Vᴴ).
+        let psi: Vec<Complex<f64>> = (0..6).map(|j| vt[(imin, j)].conj()).collect();
+        let mpsi: Vec<Complex<f64>> = (0..6)
+            .map(|i| (0..6).map(|j| psi[j] * m[(i, j)]).sum())
+            .collect();
+        let psi_m_psi: f64 = (0..6).map(|i| (psi[i].conj() * mpsi[i]).re).sum();
+        for r in 0..6 {
+            let phi = shapes.column(r);
+            let num: Complex<f64> = (0..6).map(|i| mpsi[i] * phi[i]).sum();
+            let phi_m_phi = (phi.transpose() * m * phi)[(0, 0)];
+            let mac = num.norm_sqr() / (phi_m_phi * psi_m_psi);
+            if mac.is_finite() {
+                pairs.push((mac, di, r));
+            }
+        }
+    }
+    pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let mut used = vec![false; lambdas.len()];
+    for (_, di, r) in pairs {
+        if used[di] || out[r].is_some() {
+            continue;
+        }
+        used[di] = true;
+        let l = lambdas[di];
+        out[r] = Some(-l.re / l.norm());
+    }
+    out
+}

@@ -57,6 +57,9 @@ impl AnalysisKind for ModalKind {
     }
 }
 
+/// Largest/smallest modal damping ratio above which the report warns of the spread.
+const DAMPING_SPREAD_FACTOR: f64 = 2.0;
+
 /// Share below which a mode is reported as coupled.
 const COUPLED_BELOW_PERCENT: f64 = 80.0;
 
@@ -80,10 +83,35 @@ fn modal_warnings(r: &ModalResult) -> Vec<String> {
     for pair in r.modes.windows(2) {
         if pair[1].frequency_hz - pair[0].frequency_hz < 0.01 * pair[1].frequency_hz {
             w.push(format!(
-                "modes {} and {} are within 1 % ({:.3} and {:.3} Hz): their shapes are not unique, any combination is also a mode",
+                "modes {} and {} are within 1 % ({:.3} and {:.3} Hz): their shapes are ill-conditioned — a small change of mass or stiffness mixes them, so read their shapes and energy shares as uncertain",
                 pair[0].index, pair[1].index, pair[0].frequency_hz, pair[1].frequency_hz
             ));
         }
+    }
+    let ratios: Vec<(usize, f64)> = r
+        .modes
+        .iter()
+        .filter_map(|m| m.damping_ratio.map(|z| (m.index, z)))
+        .collect();
+    if let (Some(lo), Some(hi)) = (
+        ratios.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)),
+        ratios.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)),
+    ) {
+        if hi.1 > DAMPING_SPREAD_FACTOR * lo.1 {
+            w.push(format!(
+                "modal damping ratios spread widely, from {:.1} % (mode {}) to {:.1} % (mode {}): a per-mount `damping_ratio` ζ sets c = 2ζ√(k·m/N) per mount and direction (N counts every mount, also one with no stiffness in that direction), which is the modal ratio only for the heave of equal mounts; give `damping_n_s_per_m` or the cabin's `modal_damping_ratio` where a mode's damping matters",
+                lo.1 * 100.0,
+                lo.0,
+                hi.1 * 100.0,
+                hi.0
+            ));
+        }
+    }
+    for md in r.modes.iter().filter(|m| m.damping_ratio.is_none()) {
+        w.push(format!(
+            "mode {} ({:.2} Hz) is overdamped (no oscillating eigenvalue of the damped system matches it): `damping_ratio` is null",
+            md.index, md.frequency_hz
+        ));
     }
     for m in &r.mounts {
         if m.static_load_n[2] < 0.0 {
@@ -128,7 +156,15 @@ fn summary(cabin: &Cabin, r: &ModalResult) -> String {
     let list: Vec<String> = r
         .modes
         .iter()
-        .map(|m| format!("{} {:.2} Hz", m.dominant_dof, m.frequency_hz))
+        .map(|m| match m.damping_ratio {
+            Some(z) => format!(
+                "{} {:.2} Hz (ζ {:.1} %)",
+                m.dominant_dof,
+                m.frequency_hz,
+                100.0 * z
+            ),
+            None => format!("{} {:.2} Hz (overdamped)", m.dominant_dof, m.frequency_hz),
+        })
         .collect();
     let (lo, hi) = min_max(r.mounts.iter().map(|m| m.static_deflection_m[2]));
     format!(

@@ -464,10 +464,23 @@ impl AnalysisKind for NsmSizingKind {
             ),
             (_, NsmSizingResult::Cabin(_)) => unreachable!("a cabin result comes from a cabin"),
         };
-        warnings.push(format!(
-            "model assumption — preload springs {}",
-            sizing::PRELOAD_SPRING_MODEL
-        ));
+        // The model statement of the variant sized (a constant-preload report never speaks
+        // of preload springs).
+        let model = match &output.result {
+            NsmSizingResult::Isolator(s) => Some(s.preload_spring_model.clone()),
+            NsmSizingResult::Cabin(r) => r
+                .mounts
+                .first()
+                .map(|m| m.sizing.preload_spring_model.clone()),
+        };
+        if let Some(model) = model {
+            let prefix = if model == sizing::PRELOAD_SPRING_MODEL {
+                "preload springs "
+            } else {
+                ""
+            };
+            warnings.push(format!("model assumption — {prefix}{model}"));
+        }
         Presentation {
             summary,
             plots,

@@ -100,12 +100,109 @@ impl AnalysisKind for TransmissibilityKind {
                 "no damping given: resonance peaks are limited only by the frequency grid".into(),
             );
         }
+        let mut summary = summary(cabin, result);
+        if let Some(note) = linearised_nsm_note(cabin, result) {
+            summary.push(' ');
+            summary.push_str(&note.0);
+            warnings.push(note.1);
+        }
         Presentation {
-            summary: summary(cabin, result),
+            summary,
             plots: plots(result),
             warnings,
         }
     }
+}
+
+/// For a cabin with NSM mounts: the linear transfer functions take each NSM at its k(0)
+/// (docs/design.md, Negative stiffness mechanism), which holds only while the mounts stay in
+/// the mechanism's linear range — |k(z) − k(0)| ≤ 10 % k(0), the sizing's linear range. The
+/// deck heave amplitude up to which that holds is estimated from the largest relative
+/// vertical deflection of any NSM mount per unit heave, `max_f |t_z (H(f) − I) e_heave|`.
+/// Returns the summary sentence and the warning.
+fn linearised_nsm_note(cabin: &Cabin, r: &TransmissibilityResult) -> Option<(String, String)> {
+    use crate::nsm::SpringPreloadedNsm;
+    let mut z_lin = f64::INFINITY;
+    let mut any = false;
+    for m in cabin.mounts() {
+        let Some(p) = &m.nsm else { continue };
+        any = true;
+        let nsm = SpringPreloadedNsm {
+            main_stiffness_n_per_m: p.main_stiffness_n_per_m,
+            secondary_stiffness_n_per_m: p.secondary_stiffness_n_per_m,
+            bar_length_m: p.bar_length_m,
+            preload_compression_m: p.preload_compression_m,
+        };
+        let k0 = nsm.stiffness_at_zero_n_per_m();
+        let out = |z: f64| {
+            nsm.total_stiffness_n_per_m(z)
+                .is_none_or(|k| (k - k0).abs() > 0.1 * k0.abs())
+        };
+        // First |z| leaving the band: scan, then bisect.
+        let l = p.bar_length_m;
+        let n = 1000;
+        let mut edge = l;
+        for i in 1..=n {
+            let z = l * i as f64 / n as f64 * (1.0 - 1e-12);
+            if out(z) {
+                let (mut lo, mut hi) = (l * (i - 1) as f64 / n as f64, z);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if out(mid) {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                edge = lo;
+                break;
+            }
+        }
+        z_lin = z_lin.min(edge);
+    }
+    if !any {
+        return None;
+    }
+    // Largest relative vertical deflection of an NSM mount per unit deck heave.
+    let mut rel_max = 0.0f64;
+    for (mag, ph) in r
+        .transmissibility
+        .magnitude
+        .iter()
+        .zip(&r.transmissibility.phase_deg)
+    {
+        let (Some(mag), Some(ph)) = (mag, ph) else {
+            continue;
+        };
+        for m in cabin.mounts().iter().filter(|m| m.nsm.is_some()) {
+            let mut u = nalgebra::Complex::new(0.0, 0.0);
+            for i in 0..6 {
+                let h = nalgebra::Complex::from_polar(mag[i][2], ph[i][2].to_radians());
+                let rel = if i == 2 { h - 1.0 } else { h };
+                u += rel * m.transform[(2, i)];
+            }
+            rel_max = rel_max.max(u.norm());
+        }
+    }
+    let a_max = (rel_max > 0.0).then(|| z_lin / rel_max);
+    let holds = match a_max {
+        Some(a) => format!(
+            "up to a deck heave of about ±{:.1} mm on this grid (largest relative NSM deflection {:.2} × the heave)",
+            a * 1e3,
+            rel_max
+        ),
+        None => "for small motion".into(),
+    };
+    Some((
+        format!(
+            "NSM mounts are linearised at k(0): these curves hold while the mounts stay within their linear range ±{:.1} mm, i.e. {holds}; isolation above that is not confirmed here — run `nonlinear_transmissibility` for the deck motion expected.",
+            z_lin * 1e3
+        ),
+        format!(
+            "the NSM mounts enter at their small-deflection stiffness k(0) (thesis eq. 72): the transfer functions are valid only while every NSM deflects less than its linear range ±{:.1} mm (|k(z) − k(0)| ≤ 10 %), {holds}; larger motion stiffens the mechanism, moves the resonance up and can jump between branches — only the nonlinear analysis (`nonlinear_transmissibility`) confirms isolation there",
+            z_lin * 1e3
+        ),
+    ))
 }
 
 fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {

@@ -172,6 +172,18 @@ pub struct Bifurcation {
     pub becomes_stable: bool,
 }
 
+/// How the critical multiplier `re + i·im` (|im| taken) crosses the unit circle: a complex
+/// pair (Neimark–Sacker), through −1 (period doubling) or through +1 (branch point).
+pub fn classify_multiplier(re: f64, im: f64) -> BifurcationKind {
+    if im.abs() > 1e-3 * re.hypot(im) {
+        BifurcationKind::NeimarkSacker
+    } else if re < 0.0 {
+        BifurcationKind::PeriodDoubling
+    } else {
+        BifurcationKind::BranchPoint
+    }
+}
+
 /// Stability changes between consecutive points with no fold between them.
 fn bifurcations(raw: &RawCurve, nx: usize) -> Vec<Bifurcation> {
     let mut out = Vec::new();
@@ -189,13 +201,7 @@ fn bifurcations(raw: &RawCurve, nx: usize) -> Vec<Bifurcation> {
         let (fa, fb) = (a.u[nx].exp(), b.u[nx].exp());
         let s = ((1.0 - na) / (nb - na)).clamp(0.0, 1.0);
         let crit = if sa { mb } else { ma };
-        let kind = if crit.1 > 1e-3 * crit.0.hypot(crit.1) {
-            BifurcationKind::NeimarkSacker
-        } else if crit.0 < 0.0 {
-            BifurcationKind::PeriodDoubling
-        } else {
-            BifurcationKind::BranchPoint
-        };
+        let kind = classify_multiplier(crit.0, crit.1);
         out.push(Bifurcation {
             frequency_hz: fa + s * (fb - fa),
             kind,
@@ -513,6 +519,10 @@ pub fn curve_1dof(
                         transmissibility: None,
                         relative_stroke_m: Some(stroke),
                         stable: None,
+                        floquet_multiplier_max: None,
+                        floquet_multiplier_critical: None,
+                        period_multiple: None,
+                        window_periods: None,
                         outcome: PointOutcome::StrokeExceeded,
                     };
                 }
@@ -523,6 +533,10 @@ pub fn curve_1dof(
                     transmissibility: Some(z / a),
                     relative_stroke_m: Some(stroke),
                     stable: p.stable,
+                    floquet_multiplier_max: p.max_multiplier.map(|(re, im)| re.hypot(im)),
+                    floquet_multiplier_critical: p.max_multiplier.map(|(re, im)| [re, im]),
+                    period_multiple: Some(1),
+                    window_periods: Some(1),
                     outcome: PointOutcome::Converged,
                 }
             })
@@ -681,6 +695,10 @@ pub fn curve_6dof(
                         max_relative_stroke_m: max_stroke,
                         critical_mount: crit,
                         stable: None,
+                        floquet_multiplier_max: None,
+                        floquet_multiplier_critical: None,
+                        period_multiple: None,
+                        window_periods: None,
                         outcome: PointOutcome::StrokeExceeded,
                     };
                 }
@@ -713,6 +731,10 @@ pub fn curve_6dof(
                     max_relative_stroke_m: max_stroke,
                     critical_mount: crit,
                     stable: p.stable,
+                    floquet_multiplier_max: p.max_multiplier.map(|(re, im)| re.hypot(im)),
+                    floquet_multiplier_critical: p.max_multiplier.map(|(re, im)| [re, im]),
+                    period_multiple: Some(1),
+                    window_periods: Some(1),
                     outcome: PointOutcome::Converged,
                 }
             })

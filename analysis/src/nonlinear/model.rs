@@ -116,6 +116,8 @@ pub struct Cabin6 {
 }
 
 /// How one frequency point ended (argmin-style explicit outcome, never a silent number).
+/// `converged` is the period-1 steady state; `not_converged` a motion still decaying
+/// towards one when the budget ran out (numbers: maxima over `window_periods`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
@@ -126,6 +128,13 @@ pub enum PointOutcome {
     NotConverged,
     /// The relative motion reached the stroke limit; no transmissibility is reported.
     StrokeExceeded,
+    /// A periodic steady state whose period is `period_multiple` = n forcing periods
+    /// (2 ≤ n ≤ 8, a 1/n subharmonic); the numbers are the maxima over those n periods.
+    Subharmonic,
+    /// Neither period-1 nor period-n (n ≤ 8) nor still decaying towards either:
+    /// quasi-periodic or chaotic motion. The numbers are maxima over the last
+    /// `window_periods` forcing periods, not the amplitude of a periodic response.
+    NonPeriodic,
 }
 
 /// One point of a 1-DOF nonlinear transmissibility curve.
@@ -139,8 +148,20 @@ pub struct CurvePoint {
     pub transmissibility: Option<f64>,
     /// Peak |z − z_b| over the period [m].
     pub relative_stroke_m: Option<f64>,
-    /// Floquet/Hill stability where the method knows it (time-domain points are stable by construction).
+    /// Floquet stability of the period-1 (or period-n) orbit: all multipliers |μ| < 1. Both
+    /// methods compute it from the monodromy matrix of the variational equation along the
+    /// orbit; `None` where there is no periodic orbit (stroke, non-periodic, not converged).
     pub stable: Option<bool>,
+    /// Largest Floquet multiplier modulus |μ| behind `stable`.
+    pub floquet_multiplier_max: Option<f64>,
+    /// That multiplier as `[re, |im|]` (how it leaves the unit circle: +1, −1 or a complex pair).
+    pub floquet_multiplier_critical: Option<[f64; 2]>,
+    /// Period of the reported motion in forcing periods: 1 (period-1 steady state) or n
+    /// (`subharmonic`); `None` otherwise.
+    pub period_multiple: Option<u32>,
+    /// Forcing periods over which the reported maxima are taken (1 for a period-1 steady
+    /// state, n for a subharmonic, the stated window for `non_periodic`/`not_converged`).
+    pub window_periods: Option<u32>,
     pub outcome: PointOutcome,
 }
 
@@ -168,7 +189,18 @@ pub struct CurvePoint6 {
     pub max_relative_stroke_m: Option<f64>,
     /// The mount whose element reached the stroke limit (or is closest to it).
     pub critical_mount: Option<String>,
+    /// Floquet stability of the period-1 (or period-n) orbit: all multipliers |μ| < 1.
+    /// Both methods compute it from the monodromy matrix of the variational equation
+    /// along the orbit; `None` where there is no periodic orbit.
     pub stable: Option<bool>,
+    /// Largest Floquet multiplier modulus |μ| behind `stable`.
+    pub floquet_multiplier_max: Option<f64>,
+    /// That multiplier as `[re, |im|]` (how it leaves the unit circle: +1, −1 or a complex pair).
+    pub floquet_multiplier_critical: Option<[f64; 2]>,
+    /// Period of the reported motion in forcing periods: 1 or n (`subharmonic`).
+    pub period_multiple: Option<u32>,
+    /// Forcing periods over which the reported maxima are taken.
+    pub window_periods: Option<u32>,
     pub outcome: PointOutcome,
 }
 
@@ -211,8 +243,20 @@ pub mod wire {
         pub transmissibility: Option<f64>,
         /// Peak |z − z_b| over the period [m].
         pub relative_stroke_m: Option<f64>,
-        /// Floquet/Hill stability where the method knows it (time-domain points are stable by construction).
+        /// Floquet stability of the period-1 (or period-n) orbit: all multipliers |μ| < 1. Both
+        /// methods compute it from the monodromy matrix of the variational equation along the
+        /// orbit; `None` where there is no periodic orbit (stroke, non-periodic, not converged).
         pub stable: Option<bool>,
+        /// Largest Floquet multiplier modulus |μ| behind `stable`.
+        pub floquet_multiplier_max: Option<f64>,
+        /// That multiplier as `[re, |im|]` (how it leaves the unit circle: +1, −1 or a complex pair).
+        pub floquet_multiplier_critical: Option<[f64; 2]>,
+        /// Period of the reported motion in forcing periods: 1 (period-1 steady state) or n
+        /// (`subharmonic`); `None` otherwise.
+        pub period_multiple: Option<u32>,
+        /// Forcing periods over which the reported maxima are taken (1 for a period-1 steady
+        /// state, n for a subharmonic, the stated window for `non_periodic`/`not_converged`).
+        pub window_periods: Option<u32>,
         pub converged: bool,
         pub outcome: PointOutcome,
     }
@@ -233,7 +277,18 @@ pub mod wire {
         pub max_relative_stroke_m: Option<f64>,
         /// The mount whose element reached the stroke limit (or is closest to it).
         pub critical_mount: Option<String>,
+        /// Floquet stability of the period-1 (or period-n) orbit: all multipliers |μ| < 1.
+        /// Both methods compute it from the monodromy matrix of the variational equation
+        /// along the orbit; `None` where there is no periodic orbit.
         pub stable: Option<bool>,
+        /// Largest Floquet multiplier modulus |μ| behind `stable`.
+        pub floquet_multiplier_max: Option<f64>,
+        /// That multiplier as `[re, |im|]` (how it leaves the unit circle: +1, −1 or a complex pair).
+        pub floquet_multiplier_critical: Option<[f64; 2]>,
+        /// Period of the reported motion in forcing periods: 1 or n (`subharmonic`).
+        pub period_multiple: Option<u32>,
+        /// Forcing periods over which the reported maxima are taken.
+        pub window_periods: Option<u32>,
         pub converged: bool,
         pub outcome: PointOutcome,
     }
@@ -247,6 +302,10 @@ pub mod wire {
                 transmissibility: p.transmissibility,
                 relative_stroke_m: p.relative_stroke_m,
                 stable: p.stable,
+                floquet_multiplier_max: p.floquet_multiplier_max,
+                floquet_multiplier_critical: p.floquet_multiplier_critical,
+                period_multiple: p.period_multiple,
+                window_periods: p.window_periods,
                 outcome: p.outcome,
             }
         }
@@ -261,6 +320,10 @@ pub mod wire {
                 transmissibility: p.transmissibility,
                 relative_stroke_m: p.relative_stroke_m,
                 stable: p.stable,
+                floquet_multiplier_max: p.floquet_multiplier_max,
+                floquet_multiplier_critical: p.floquet_multiplier_critical,
+                period_multiple: p.period_multiple,
+                window_periods: p.window_periods,
                 outcome: p.outcome,
             }
         }
@@ -277,6 +340,10 @@ pub mod wire {
                 max_relative_stroke_m: p.max_relative_stroke_m,
                 critical_mount: p.critical_mount,
                 stable: p.stable,
+                floquet_multiplier_max: p.floquet_multiplier_max,
+                floquet_multiplier_critical: p.floquet_multiplier_critical,
+                period_multiple: p.period_multiple,
+                window_periods: p.window_periods,
                 outcome: p.outcome,
             }
         }
@@ -293,6 +360,10 @@ pub mod wire {
                 max_relative_stroke_m: p.max_relative_stroke_m,
                 critical_mount: p.critical_mount,
                 stable: p.stable,
+                floquet_multiplier_max: p.floquet_multiplier_max,
+                floquet_multiplier_critical: p.floquet_multiplier_critical,
+                period_multiple: p.period_multiple,
+                window_periods: p.window_periods,
                 outcome: p.outcome,
             }
         }
@@ -313,6 +384,10 @@ mod tests {
             transmissibility: None,
             relative_stroke_m: Some(0.28),
             stable: None,
+            floquet_multiplier_max: None,
+            floquet_multiplier_critical: None,
+            period_multiple: None,
+            window_periods: None,
             outcome: PointOutcome::StrokeExceeded,
         };
         let v = serde_json::to_value(&p).unwrap();
@@ -331,6 +406,10 @@ mod tests {
             max_relative_stroke_m: Some(0.0),
             critical_mount: None,
             stable: Some(true),
+            floquet_multiplier_max: Some(0.5),
+            floquet_multiplier_critical: None,
+            period_multiple: Some(1),
+            window_periods: Some(1),
             outcome: PointOutcome::Converged,
         };
         let v6 = serde_json::to_value(&p6).unwrap();

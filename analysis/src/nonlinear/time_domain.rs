@@ -84,8 +84,6 @@ pub(crate) trait BaseExcited<const N: usize> {
     fn rhs(&self, a: f64, w: f64, t: f64, x: &[f64; N]) -> Option<[f64; N]>;
     /// Index of the element whose relative stroke is at or past its limit, if any.
     fn stroke_exceeded(&self, x: &[f64; N]) -> Option<usize>;
-    /// Largest |relative stroke| over the elements and its index.
-    fn max_stroke(&self, x: &[f64; N]) -> (f64, usize);
     /// Base displacement (per displacement DOF) for `a sin(phase)` = `a sin(w t)`; the relative
     /// state plus this gives the absolute motion.
     fn base_unit(&self) -> [f64; N];
@@ -98,18 +96,66 @@ pub(crate) trait BaseExcited<const N: usize> {
     fn dofs(&self) -> usize;
     /// Order k of the Poincaré-map extrapolation (number of multipliers fitted).
     fn extrapolation_order(&self) -> usize;
+    /// The signals whose extrema over a period are located on the dense output: first the
+    /// `dofs()` absolute displacements, then the `elements()` relative strokes, then any
+    /// further outputs of the model (the cabin's named points).
+    fn signals(&self) -> &[Signal<N>];
+    /// Number of nonlinear elements.
+    fn elements(&self) -> usize;
+    /// |stroke| of element `e` at which the point ends `stroke_exceeded` (the stroke limit;
+    /// with end stops the mechanism's own domain limit).
+    fn stroke_cutoff_m(&self, e: usize) -> f64;
+    /// The stroke limit element `e`'s closeness is judged against (the critical element is
+    /// the one with the largest stroke / limit).
+    fn stroke_limit_m(&self, e: usize) -> f64;
+    /// `M⁻¹ K_t(x)` row-major `dofs × dofs`: the tangent stiffness of all restoring forces at
+    /// the relative state `x` (linear parts included), for the variational equation.
+    fn tangent_minv_k(&self, x: &[f64; N], out: &mut [f64]) -> Option<()>;
+    /// `M⁻¹ C` row-major `dofs × dofs`.
+    fn minv_c(&self) -> &[f64];
 }
 
-/// One converged (or not) periodic response.
+/// A linear output of the state, `s = w·y + b·A sin Ωt` (its rate `w·ẏ + b·AΩ cos Ωt`), with
+/// `w` on the displacement states: an absolute displacement (b = the base's share), an
+/// element's relative stroke (b = 0) or a named point's absolute translation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Signal<const N: usize> {
+    pub w: [f64; N],
+    pub base: f64,
+}
+
+impl<const N: usize> Signal<N> {
+    #[inline]
+    fn value(&self, x: &[f64; N], dofs: usize, a: f64, w: f64, t: f64) -> f64 {
+        let mut s = self.base * a * (w * t).sin();
+        for i in 0..dofs {
+            s += self.w[i] * x[i];
+        }
+        s
+    }
+    #[inline]
+    fn rate(&self, x: &[f64; N], dofs: usize, a: f64, w: f64, t: f64) -> f64 {
+        let mut s = self.base * a * w * (w * t).cos();
+        for i in 0..dofs {
+            s += self.w[i] * x[dofs + i];
+        }
+        s
+    }
+}
+
+/// One converged (or not) response at one frequency.
 #[derive(Debug, Clone)]
 pub(crate) struct Steady<const N: usize> {
     /// Relative state at phase 0 at the end (start of the next point).
     pub x_end: [f64; N],
-    /// Peak |absolute displacement| per displacement DOF over the last period.
+    /// Peak |absolute displacement| per displacement DOF over the reporting window.
     pub peak_abs: [f64; N],
-    /// Peak |relative stroke| over the last period and the element index.
+    /// Peak |relative stroke| over the window and the element index (the element with the
+    /// largest stroke / limit); for `stroke_exceeded` the located crossing of the cut-off.
     pub peak_stroke: (f64, usize),
-    /// Samples of the relative displacement over the last period, `samples × dofs`.
+    /// Peak |s| of every [`BaseExcited::signals`] over the window.
+    pub signal_peaks: Vec<f64>,
+    /// Samples of the relative state over the last period.
     pub samples: Vec<[f64; N]>,
     pub outcome: PointOutcome,
     pub steps: u64,
@@ -117,33 +163,13 @@ pub(crate) struct Steady<const N: usize> {
     /// `d_n` per period since the last extrapolation: largest change of the displacement
     /// waveform from the period before.
     pub period_changes: Vec<f64>,
-}
-
-/// Peak of |s| over a periodic sampled signal, refined by a parabola through the extreme
-/// sample and its neighbours (exact for a sampled quadratic; for a sinusoid sampled 64 times
-/// per period the error is ~1e-7 relative instead of 1.2e-3 unrefined).
-pub(crate) fn periodic_peak(s: &[f64]) -> f64 {
-    let n = s.len();
-    if n < 3 {
-        return s.iter().fold(0.0, |m, v| m.max(v.abs()));
-    }
-    let (mut best, mut bi) = (0.0, 0);
-    for (i, v) in s.iter().enumerate() {
-        if v.abs() > best {
-            best = v.abs();
-            bi = i;
-        }
-    }
-    let sign = if s[bi] < 0.0 { -1.0 } else { 1.0 };
-    let a = sign * s[(bi + n - 1) % n];
-    let b = sign * s[bi];
-    let c = sign * s[(bi + 1) % n];
-    let den = a - 2.0 * b + c;
-    if den < 0.0 {
-        (b - (a - c) * (a - c) / (8.0 * den)).max(b)
-    } else {
-        b
-    }
+    /// 1 (period-1), n (subharmonic) or `None`.
+    pub period_multiple: Option<u32>,
+    /// Forcing periods the peaks are taken over.
+    pub window_periods: u32,
+    /// Largest Floquet multiplier `(|μ|, re, |im|)` of the periodic orbit (`None` when there
+    /// is no periodic orbit or the monodromy could not be integrated).
+    pub floquet: Option<(f64, f64, f64)>,
 }
 
 /// Time constants 1/σ of the linear transient after which an unsteady point is given up.
@@ -161,6 +187,18 @@ const EXTRAPOLATION_CONSISTENCY: f64 = 0.01;
 const NEAR_ORBIT: f64 = 0.05;
 /// Extrapolations per frequency point.
 const MAX_EXTRAPOLATIONS: usize = 8;
+/// Longest period (in forcing periods) of a subharmonic that is detected as such.
+pub const MAX_PERIOD_MULTIPLE: usize = 8;
+/// Forcing periods over which a non-periodic (or still unsteady) motion's maxima are taken.
+pub const NON_PERIODIC_WINDOW_PERIODS: usize = 32;
+/// A period-n orbit is told from a period-1 one by consecutive periods differing by more
+/// than this many steady tolerances (× amplitude) throughout the last n periods.
+const NOT_PERIOD_ONE: f64 = 100.0;
+/// RK4 steps of the variational equation per fastest linearised natural period along the
+/// orbit and per forcing period at least (as the continuation's Floquet step, VALIDATION C7).
+const FLOQUET_STEPS_PER_NATURAL_PERIOD: f64 = 20.0;
+const FLOQUET_MIN_STEPS_PER_PERIOD: usize = 32;
+const FLOQUET_MAX_STEPS: usize = 20_000;
 
 /// Minimal-polynomial extrapolation (Cabay & Jackson 1976; Sidi, *Vector Extrapolation
 /// Methods*, ch. 1) of the period map from the k + 2 states `xs` at successive period ends:
@@ -206,7 +244,194 @@ fn mpe<const N: usize>(xs: &[[f64; N]], scale: &[f64; N]) -> Option<[f64; N]> {
     s.iter().all(|v| v.is_finite()).then_some(s)
 }
 
+/// Root of `r` in `[ta, tb]` (`r(ta)`, `r(tb)` of opposite signs) by the Illinois variant of
+/// regula falsi. An extremum's value is flat in time, so 8 iterations are far more than the
+/// value needs.
+fn illinois(r: impl Fn(f64) -> f64, mut ta: f64, mut ra: f64, mut tb: f64, mut rb: f64) -> f64 {
+    let mut side = 0i8;
+    for _ in 0..8 {
+        let t = (ta * rb - tb * ra) / (rb - ra);
+        if !t.is_finite() {
+            break;
+        }
+        let rt = r(t);
+        if rt == 0.0 {
+            return t;
+        }
+        if (rt > 0.0) == (ra > 0.0) {
+            ta = t;
+            ra = rt;
+            if side == -1 {
+                rb *= 0.5;
+            }
+            side = -1;
+        } else {
+            tb = t;
+            rb = rt;
+            if side == 1 {
+                ra *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    let t = (ta * rb - tb * ra) / (rb - ra);
+    if t.is_finite() {
+        t
+    } else {
+        0.5 * (ta + tb)
+    }
+}
+
+/// The largest |s| of every signal over one accepted step, located on the dense output: the
+/// step end, and every zero of the signal's rate inside the step (an extremum of s). Also
+/// the earliest time inside the step at which an element's |stroke| reaches its cut-off.
+#[allow(clippy::too_many_arguments)]
+fn scan_step<const N: usize, S: BaseExcited<N>>(
+    sys: &S,
+    dense: &Dense<N>,
+    x_start: &[f64; N],
+    t_end: f64,
+    x_end: &[f64; N],
+    a: f64,
+    w: f64,
+    with_stroke_limit: bool,
+    maxima: &mut [f64],
+) -> Option<(usize, f64, f64)> {
+    let dofs = sys.dofs();
+    let t_start = dense.t_old;
+    let first_el = dofs;
+    let n_el = sys.elements();
+    let mut event: Option<(usize, f64, f64)> = None;
+    for (j, sig) in sys.signals().iter().enumerate() {
+        let v_end = sig.value(x_end, dofs, a, w, t_end).abs();
+        let (r0, r1) = (
+            sig.rate(x_start, dofs, a, w, t_start),
+            sig.rate(x_end, dofs, a, w, t_end),
+        );
+        let mut step_max = (v_end, t_end);
+        if (r0 > 0.0) != (r1 > 0.0) && r0 != 0.0 && r1 != 0.0 {
+            let rate = |t: f64| sig.rate(&dense.at(t), dofs, a, w, t);
+            let tr = illinois(rate, t_start, r0, t_end, r1);
+            let v = sig.value(&dense.at(tr), dofs, a, w, tr).abs();
+            if v > step_max.0 {
+                step_max = (v, tr);
+            }
+        }
+        if step_max.0 > maxima[j] {
+            maxima[j] = step_max.0;
+        }
+        if with_stroke_limit && j >= first_el && j < first_el + n_el {
+            let e = j - first_el;
+            let cut = sys.stroke_cutoff_m(e);
+            if step_max.0 >= cut {
+                // Locate the crossing |s| = cut between the step start (inside: the previous
+                // step passed) and the extremum (bisection, 40 halvings of the step).
+                let g = |t: f64| sig.value(&dense.at(t), dofs, a, w, t).abs() - cut;
+                let (mut lo, mut hi) = (t_start, step_max.1);
+                if g(lo) >= 0.0 {
+                    hi = lo;
+                }
+                for _ in 0..40 {
+                    if hi - lo <= 1e-14 * hi.abs().max(1.0) {
+                        break;
+                    }
+                    let mid = 0.5 * (lo + hi);
+                    if g(mid) >= 0.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                let v = sig.value(&dense.at(hi), dofs, a, w, hi).abs();
+                if event.is_none_or(|(_, t, _)| hi < t) {
+                    event = Some((e, hi, v));
+                }
+            }
+        }
+    }
+    event
+}
+
+/// Largest Floquet multiplier `(|μ|, re, |im|)` of the periodic orbit given by the dense
+/// output `segs` over `[t0, t0 + span]` (span = one period of the orbit): the monodromy of
+/// the variational equation `δÿ = −M⁻¹K_t(y*(t)) δy − M⁻¹C δẏ` by RK4 from `Φ(0) = I`
+/// (the same integrator as the continuation's, [`crate::numerics::monodromy`]), with the
+/// tangent stiffness read on the integrated orbit. Steps: ≥ 32 per forcing period and ≥ 20
+/// per fastest linearised natural period along the orbit (Gershgorin bound).
+fn floquet<const N: usize, S: BaseExcited<N>>(
+    sys: &S,
+    segs: &[Dense<N>],
+    t0: f64,
+    span: f64,
+    periods: usize,
+) -> Option<(f64, f64, f64)> {
+    use crate::numerics::monodromy::{critical_multiplier, rk4_dynamic, rk4_fixed};
+    let nd = sys.dofs();
+    if segs.is_empty() || span <= 0.0 {
+        return None;
+    }
+    let mut blk = vec![0.0; nd * nd];
+    let minv_c = sys.minv_c();
+    let rate = (0..nd)
+        .map(|i| (0..nd).map(|l| minv_c[i * nd + l].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let mut w2 = 0.0f64;
+    for d in segs {
+        sys.tangent_minv_k(&d.at(d.t_old + d.h), &mut blk)?;
+        for i in 0..nd {
+            w2 = w2.max((0..nd).map(|l| blk[i * nd + l].abs()).sum::<f64>());
+        }
+    }
+    let omega_max = w2.sqrt() + rate;
+    let wanted = (FLOQUET_STEPS_PER_NATURAL_PERIOD * omega_max * span / TWO_PI).ceil();
+    let lo = FLOQUET_MIN_STEPS_PER_PERIOD * periods.max(1);
+    let steps = if wanted.is_finite() {
+        (wanted as usize).clamp(lo, FLOQUET_MAX_STEPS.max(lo))
+    } else {
+        FLOQUET_MAX_STEPS.max(lo)
+    };
+    let h = span / steps as f64;
+    let nstage = 2 * steps;
+    let mut keff = vec![0.0; nstage * nd * nd];
+    let mut seg = 0usize;
+    for (m, out) in keff.chunks_exact_mut(nd * nd).enumerate() {
+        let t = t0 + m as f64 * 0.5 * h;
+        while seg + 1 < segs.len() && t > segs[seg].t_old + segs[seg].h {
+            seg += 1;
+        }
+        sys.tangent_minv_k(&segs[seg].at(t), out)?;
+    }
+    let phi = match nd {
+        1 => rk4_fixed::<1, 2>(&keff, minv_c, h, steps),
+        6 => rk4_fixed::<6, 12>(&keff, minv_c, h, steps),
+        _ => rk4_dynamic(nd, &keff, minv_c, h, steps),
+    };
+    critical_multiplier(&phi, 2 * nd)
+}
+
+/// Largest change of the displacement waveform between two sampled periods.
+fn wave_diff<const N: usize>(p: &[[f64; N]], q: &[[f64; N]], dofs: usize) -> f64 {
+    let mut d = 0.0f64;
+    for (a, b) in p.iter().zip(q) {
+        for i in 0..dofs {
+            d = d.max((a[i] - b[i]).abs());
+        }
+    }
+    d
+}
+
 /// Runs one frequency point from the relative state `x0` at phase 0 to its steady state.
+///
+/// Period-1 convergence: successive periods agree (the remaining-error estimate of the module
+/// doc). Period-n (2 ≤ n ≤ [`MAX_PERIOD_MULTIPLE`]): the waveform repeats after n periods to
+/// the same estimate (contraction measured over n periods) while consecutive periods still
+/// differ ([`NOT_PERIOD_ONE`]); reported `subharmonic` with the maxima over the n periods. A
+/// point that reaches its budget is `not_converged` when its period-to-period changes are
+/// still falling, `non_periodic` when they are not; both report the maxima over the last
+/// [`NON_PERIODIC_WINDOW_PERIODS`] periods. Extrema are located on the dense output (zeros
+/// of the rate), and the stroke cut-off is checked there, not only at the samples; a
+/// crossing is located in time and reported at the cut-off. A periodic orbit gets its
+/// Floquet multipliers ([`floquet`]).
 ///
 /// Acceleration (when `opts.extrapolate`): the states at the period ends are iterates of the
 /// period map P; every k + 1 periods the fixed point of P is extrapolated from them ([`mpe`])
@@ -222,7 +447,10 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     opts: &TimeDomainOptions,
     with_stroke_limit: bool,
 ) -> Steady<N> {
+    use std::collections::VecDeque;
     let dofs = sys.dofs();
+    let n_sig = sys.signals().len();
+    let n_el = sys.elements();
     let period = TWO_PI / w;
     let ns = opts.samples_per_period.max(8);
     let (sigma, w_ref) = sys.decay_rate_and_omega();
@@ -231,8 +459,8 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     let win = ((w / w_ref.max(1e-300)).ceil() as usize + 1).clamp(2, 64);
     let min_periods = opts.min_periods.max(2 * win + 1);
     // Budget: a period-1 transient of the linearised system has decayed by e^-40 after 40
-    // time constants 1/σ; a point not steady by then is not approaching a period-1 orbit
-    // (subharmonic or quasi-periodic motion, or a multiplier ≈ 1 at a fold).
+    // time constants 1/σ; a point not steady by then is not approaching a periodic orbit
+    // (quasi-periodic or chaotic motion, or a multiplier ≈ 1 at a fold).
     let budget = if sigma > 0.0 {
         ((BUDGET_TIME_CONSTANTS / sigma / period).ceil() as usize).max(min_periods + 1)
     } else {
@@ -241,16 +469,35 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     let max_periods = opts.max_periods.min(budget);
     let f = |t: f64, x: &[f64; N]| sys.rhs(a, w, t, x);
     let atol = sys.atol(a, w, opts.rtol);
-    let base = sys.base_unit();
     let mut out = Steady {
         x_end: x0,
         peak_abs: [0.0; N],
         peak_stroke: (0.0, 0),
+        signal_peaks: vec![0.0; n_sig],
         samples: Vec::new(),
         outcome: PointOutcome::NotConverged,
         steps: 0,
         periods: 0,
         period_changes: Vec::new(),
+        period_multiple: None,
+        window_periods: 1,
+        floquet: None,
+    };
+    // Peaks of the signals → the report's peaks (critical element: largest stroke / limit).
+    let fill_peaks = |out: &mut Steady<N>, peaks: Vec<f64>| {
+        for i in 0..dofs {
+            out.peak_abs[i] = peaks[i];
+        }
+        let mut best = (0.0, 0, -1.0);
+        for e in 0..n_el {
+            let d = peaks[dofs + e];
+            let r = d / sys.stroke_limit_m(e);
+            if r > best.2 {
+                best = (d, e, r);
+            }
+        }
+        out.peak_stroke = (best.0, best.1);
+        out.signal_peaks = peaks;
     };
     let Some(mut rk) = Dopri5::new(&f, 0.0, x0, period / 40.0, opts.rtol, atol) else {
         out.outcome = PointOutcome::StrokeExceeded;
@@ -259,17 +506,27 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     let mut prev: Vec<[f64; N]> = Vec::new();
     let mut cur: Vec<[f64; N]> = Vec::with_capacity(ns);
     let mut diffs: Vec<f64> = Vec::new();
+    // Histories since the last extrapolation: sampled waveforms (2·n_max periods), dense
+    // segments (n_max periods), per-period signal maxima (the non-periodic window), and the
+    // period-n differences D_n.
+    let mut waves: VecDeque<Vec<[f64; N]>> = VecDeque::new();
+    let mut seg_hist: VecDeque<Vec<Dense<N>>> = VecDeque::new();
+    let mut cur_segs: Vec<Dense<N>> = Vec::new();
+    let mut pmax_hist: VecDeque<Vec<f64>> = VecDeque::new();
+    let mut dn_hist: Vec<Vec<f64>> = vec![Vec::new(); MAX_PERIOD_MULTIPLE + 1];
     let k_ext = sys.extrapolation_order();
     let mut poincare: Vec<[f64; N]> = vec![x0];
     let mut since_reset = 0usize;
     let mut jumps = 0usize;
     let mut steps_before = 0u64;
+    let mut finished = false;
     for n in 0..max_periods {
         let t0 = n as f64 * period;
         let t1 = (n + 1) as f64 * period;
         cur.clear();
+        cur_segs.clear();
+        let mut pmax = vec![0.0f64; n_sig];
         let mut k = 1;
-        let mut stroke = (0.0f64, 0usize);
         let sample_t = |k: usize| {
             if k == ns {
                 t1
@@ -278,79 +535,75 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
             }
         };
         while k <= ns {
+            let x_start = rk.x;
             let dense = match rk.step(&f, t1) {
                 Ok(d) => d,
                 Err(StepFailure::OutOfDomain) => {
                     out.outcome = PointOutcome::StrokeExceeded;
-                    out.steps = rk.accepted;
+                    out.steps = steps_before + rk.accepted;
                     out.periods = n;
                     return out;
                 }
             };
-            if with_stroke_limit && sys.stroke_exceeded(&rk.x).is_some() {
+            if let Some((e, _t, v)) = scan_step(
+                sys,
+                &dense,
+                &x_start,
+                rk.t,
+                &rk.x,
+                a,
+                w,
+                with_stroke_limit,
+                &mut pmax,
+            ) {
                 out.outcome = PointOutcome::StrokeExceeded;
-                out.peak_stroke = sys.max_stroke(&rk.x);
-                out.steps = rk.accepted;
+                out.peak_stroke = (v, e);
+                out.steps = steps_before + rk.accepted;
                 out.periods = n;
                 return out;
             }
+            cur_segs.push(dense);
             // Samples inside this step (the step ends exactly on t1, the last sample).
             while k <= ns && sample_t(k) <= rk.t {
                 let xs = if k == ns { rk.x } else { dense.at(sample_t(k)) };
-                if with_stroke_limit && sys.stroke_exceeded(&xs).is_some() {
-                    out.outcome = PointOutcome::StrokeExceeded;
-                    out.peak_stroke = sys.max_stroke(&xs);
-                    out.steps = rk.accepted;
-                    out.periods = n;
-                    return out;
-                }
-                let st = sys.max_stroke(&xs);
-                if st.0 > stroke.0 {
-                    stroke = st;
-                }
                 cur.push(xs);
                 k += 1;
             }
         }
         out.periods = n + 1;
-        out.peak_stroke = stroke;
         if !prev.is_empty() {
-            // Largest change of the displacement waveform between successive periods.
-            let mut d = 0.0f64;
-            for (p, c) in prev.iter().zip(cur.iter()) {
-                for i in 0..dofs {
-                    d = d.max((p[i] - c[i]).abs());
-                }
-            }
-            diffs.push(d);
+            diffs.push(wave_diff(&prev, &cur, dofs));
         }
         std::mem::swap(&mut prev, &mut cur);
-        // Peaks of the absolute motion over this period: relative + base a sin(w t).
-        let mut scale = 0.0f64;
-        for i in 0..dofs {
-            let sig: Vec<f64> = prev
-                .iter()
-                .enumerate()
-                .map(|(j, x)| x[i] + base[i] * a * (TWO_PI * (j + 1) as f64 / ns as f64).sin())
-                .collect();
-            out.peak_abs[i] = periodic_peak(&sig);
-            let rel = prev.iter().fold(0.0f64, |m, x| m.max(x[i].abs()));
-            scale = scale.max(out.peak_abs[i]).max(1e-3 * rel);
+        // Histories of this period.
+        if waves.len() == 2 * MAX_PERIOD_MULTIPLE {
+            waves.pop_front();
         }
+        waves.push_back(prev.clone());
+        let reuse = if seg_hist.len() == MAX_PERIOD_MULTIPLE {
+            seg_hist.pop_front()
+        } else {
+            None
+        };
+        seg_hist.push_back(std::mem::replace(&mut cur_segs, reuse.unwrap_or_default()));
+        if pmax_hist.len() == NON_PERIODIC_WINDOW_PERIODS {
+            pmax_hist.pop_front();
+        }
+        let rel = prev
+            .iter()
+            .flat_map(|x| x[..dofs].iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = pmax[..dofs].iter().fold(1e-3 * rel, |m, v| m.max(*v));
+        pmax_hist.push_back(pmax);
         let m = diffs.len();
         since_reset += 1;
+        let noise = 50.0 * opts.rtol * rel;
         if since_reset >= min_periods && m >= 2 * win {
             let env_now = diffs[m - win..].iter().cloned().fold(0.0, f64::max);
             let env_before = diffs[m - 2 * win..m - win]
                 .iter()
                 .cloned()
                 .fold(0.0, f64::max);
-            let noise = 50.0
-                * opts.rtol
-                * prev
-                    .iter()
-                    .flat_map(|x| x[..dofs].iter())
-                    .fold(0.0f64, |m, v| m.max(v.abs()));
             let rho = if env_before > 0.0 {
                 (env_now / env_before).powf(1.0 / win as f64).max(rho_floor)
             } else {
@@ -363,8 +616,80 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
             };
             if env_now <= noise || remaining <= opts.steady_tolerance * scale {
                 out.outcome = PointOutcome::Converged;
+                out.period_multiple = Some(1);
+                out.window_periods = 1;
+                let peaks = pmax_hist.back().cloned().unwrap_or_default();
+                fill_peaks(&mut out, peaks);
+                out.floquet = seg_hist
+                    .back()
+                    .and_then(|segs| floquet(sys, segs, t1 - period, period, 1));
+                finished = true;
                 break;
             }
+        }
+        // Period n: D_n = largest change of the waveform over n periods, at every phase of
+        // the n-cycle (the last n periods against the n before them).
+        let mut found: Option<usize> = None;
+        for nn in 2..=MAX_PERIOD_MULTIPLE {
+            if waves.len() < 2 * nn || since_reset < 2 * nn {
+                break;
+            }
+            let l = waves.len();
+            let d = (0..nn)
+                .map(|j| wave_diff(&waves[l - 1 - j], &waves[l - 1 - j - nn], dofs))
+                .fold(0.0, f64::max);
+            let hist = &mut dn_hist[nn];
+            hist.push(d);
+            if found.is_some() || since_reset < min_periods || m < nn {
+                continue;
+            }
+            let scale_n = pmax_hist
+                .iter()
+                .rev()
+                .take(nn)
+                .flat_map(|p| p[..dofs].iter())
+                .fold(scale, |s, v| s.max(*v));
+            let not_period_one = diffs[m - nn..]
+                .iter()
+                .all(|d1| *d1 > NOT_PERIOD_ONE * opts.steady_tolerance * scale_n);
+            if !not_period_one {
+                continue;
+            }
+            let hl = hist.len();
+            let rho = if hl > nn && hist[hl - 1 - nn] > 0.0 {
+                (d / hist[hl - 1 - nn]).max(rho_floor.powi(nn as i32))
+            } else {
+                continue;
+            };
+            let remaining = if rho < 1.0 {
+                d * rho / (1.0 - rho)
+            } else {
+                f64::INFINITY
+            };
+            if d <= noise || remaining <= opts.steady_tolerance * scale_n {
+                found = Some(nn);
+            }
+        }
+        if let Some(nn) = found {
+            out.outcome = PointOutcome::Subharmonic;
+            out.period_multiple = Some(nn as u32);
+            out.window_periods = nn as u32;
+            let mut peaks = vec![0.0f64; n_sig];
+            for p in pmax_hist.iter().rev().take(nn) {
+                for (q, v) in peaks.iter_mut().zip(p) {
+                    *q = q.max(*v);
+                }
+            }
+            fill_peaks(&mut out, peaks);
+            let segs: Vec<Dense<N>> = seg_hist
+                .iter()
+                .skip(seg_hist.len() - nn)
+                .flat_map(|s| s.iter().copied())
+                .collect();
+            let span = nn as f64 * period;
+            out.floquet = floquet(sys, &segs, t1 - span, span, nn);
+            finished = true;
+            break;
         }
         poincare.push(rk.x);
         // No jump that would leave too few periods to confirm the result, and none before
@@ -405,6 +730,10 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
                 poincare = vec![rk.x];
                 prev.clear();
                 diffs.clear();
+                waves.clear();
+                seg_hist.clear();
+                pmax_hist.clear();
+                dn_hist.iter_mut().for_each(Vec::clear);
                 since_reset = 0;
                 jumps += 1;
             } else {
@@ -412,6 +741,30 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
                 poincare.drain(..poincare.len() - (k_ext + 2));
             }
         }
+    }
+    if !finished {
+        // Budget reached: still decaying (the changes fell by half over the last 8 periods
+        // against the 8 before) or not periodic at all. Either way the maxima over the
+        // window, never one period's numbers.
+        let m = diffs.len();
+        let decaying = m >= 16 && {
+            let recent = diffs[m - 8..].iter().cloned().fold(0.0, f64::max);
+            let before = diffs[m - 16..m - 8].iter().cloned().fold(0.0, f64::max);
+            recent < 0.5 * before
+        };
+        out.outcome = if decaying || m < 16 {
+            PointOutcome::NotConverged
+        } else {
+            PointOutcome::NonPeriodic
+        };
+        let mut peaks = vec![0.0f64; n_sig];
+        for p in &pmax_hist {
+            for (q, v) in peaks.iter_mut().zip(p) {
+                *q = q.max(*v);
+            }
+        }
+        out.window_periods = pmax_hist.len().max(1) as u32;
+        fill_peaks(&mut out, peaks);
     }
     out.x_end = rk.x;
     out.samples = prev;
@@ -428,6 +781,29 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
 struct One<'a> {
     osc: &'a Oscillator1,
     k0: f64,
+    /// Absolute displacement z = y + z_b, relative stroke y.
+    signals: [Signal<2>; 2],
+    minv_c: [f64; 1],
+}
+
+impl<'a> One<'a> {
+    fn new(osc: &'a Oscillator1) -> One<'a> {
+        One {
+            osc,
+            k0: osc.element.stiffness_n_per_m(0.0).unwrap_or(0.0),
+            signals: [
+                Signal {
+                    w: [1.0, 0.0],
+                    base: 1.0,
+                },
+                Signal {
+                    w: [1.0, 0.0],
+                    base: 0.0,
+                },
+            ],
+            minv_c: [osc.damping_n_s_per_m / osc.mass_kg],
+        }
+    }
 }
 
 impl BaseExcited<2> for One<'_> {
@@ -453,9 +829,6 @@ impl BaseExcited<2> for One<'_> {
         };
         (x[0].abs() >= lim).then_some(0)
     }
-    fn max_stroke(&self, x: &[f64; 2]) -> (f64, usize) {
-        (x[0].abs(), 0)
-    }
     fn base_unit(&self) -> [f64; 2] {
         [1.0, 0.0]
     }
@@ -475,6 +848,34 @@ impl BaseExcited<2> for One<'_> {
     fn extrapolation_order(&self) -> usize {
         2 // the 2×2 period map: exact for its two multipliers
     }
+    fn signals(&self) -> &[Signal<2>] {
+        &self.signals
+    }
+    fn elements(&self) -> usize {
+        1
+    }
+    fn stroke_cutoff_m(&self, _e: usize) -> f64 {
+        if self.osc.end_stop.is_some() {
+            self.osc.element.domain_limit_m()
+        } else {
+            self.osc.stroke_limit_m
+        }
+    }
+    fn stroke_limit_m(&self, _e: usize) -> f64 {
+        self.osc.stroke_limit_m
+    }
+    fn tangent_minv_k(&self, x: &[f64; 2], out: &mut [f64]) -> Option<()> {
+        let o = self.osc;
+        let mut k = o.element.stiffness_n_per_m(x[0])?;
+        if let Some(es) = &o.end_stop {
+            k += es.force_and_stiffness(x[0]).1;
+        }
+        out[0] = k / o.mass_kg;
+        Some(())
+    }
+    fn minv_c(&self) -> &[f64] {
+        &self.minv_c
+    }
 }
 
 impl Swept<2> for One<'_> {
@@ -488,6 +889,10 @@ impl Swept<2> for One<'_> {
             transmissibility: Some(1.0),
             relative_stroke_m: Some(0.0),
             stable: Some(true),
+            floquet_multiplier_max: None,
+            floquet_multiplier_critical: None,
+            period_multiple: Some(1),
+            window_periods: Some(1),
             outcome: PointOutcome::Converged,
         }
     }
@@ -510,6 +915,10 @@ impl Swept<2> for One<'_> {
                 transmissibility: None,
                 relative_stroke_m: Some(s.peak_stroke.0),
                 stable: None,
+                floquet_multiplier_max: None,
+                floquet_multiplier_critical: None,
+                period_multiple: None,
+                window_periods: None,
                 outcome: s.outcome,
             };
         }
@@ -518,8 +927,11 @@ impl Swept<2> for One<'_> {
             response_amplitude_m: Some(s.peak_abs[0]),
             transmissibility: Some(s.peak_abs[0] / a),
             relative_stroke_m: Some(s.peak_stroke.0),
-            // A time-domain steady state that persisted is stable by construction.
-            stable: s.outcome.is_converged().then_some(true),
+            stable: s.floquet.map(|m| m.0 < 1.0),
+            floquet_multiplier_max: s.floquet.map(|m| m.0),
+            floquet_multiplier_critical: s.floquet.map(|m| [m.1, m.2]),
+            period_multiple: s.period_multiple,
+            window_periods: Some(s.window_periods),
             outcome: s.outcome,
         }
     }
@@ -585,10 +997,100 @@ pub(crate) trait Swept<const N: usize>: BaseExcited<N> {
     ) -> Self::Point;
 }
 
+/// Largest step in ln f between the states a sweep carries over (sub-steps between the
+/// user's grid points): 5 %, so the phase-matched carry-over starts each solve close to its
+/// own orbit whatever the grid.
+pub const MAX_SUBSTEP_LN_F: f64 = 0.05;
+/// Smallest sub-step in ln f (0.1 %): where the response still changes by more than
+/// [`MAX_SUBSTEP_CHANGE`] over it, the branch ends there (a fold) and the sweep jumps.
+pub const MIN_SUBSTEP_LN_F: f64 = 1e-3;
+/// Largest relative change of the response (the vector of peak displacements, rotations
+/// through the mounts' lever arm, in units of the base amplitude) accepted per sub-step.
+pub const MAX_SUBSTEP_CHANGE: f64 = 0.15;
+/// Solves per grid interval at most (accepted and rejected sub-steps); past it the sweep goes
+/// straight to the grid point.
+const MAX_SUBSTEP_SOLVES: usize = 32;
+
+/// Size of a response for the sub-step control: `‖peak_i / scale_i‖₂` over the displacement
+/// DOFs, `scale` the base amplitude (rotations: per lever arm, as in the tolerances).
+fn response_size<const N: usize, S: BaseExcited<N>>(sys: &S, a: f64, s: &Steady<N>) -> f64 {
+    let sc = sys.atol(a, 1.0, 1.0);
+    (0..sys.dofs())
+        .map(|i| (s.peak_abs[i] / sc[i].max(1e-300)).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Steps from the period-1 steady state `x` at `w_from` to the grid frequency `w_to`
+/// through sub-steps of at most [`MAX_SUBSTEP_LN_F`] in ln f, halving a sub-step whose
+/// response differs from the previous one by more than [`MAX_SUBSTEP_CHANGE`] (or which is
+/// not a period-1 steady state) down to [`MIN_SUBSTEP_LN_F`]. So the branch the sweep
+/// follows is decided by the dynamics, not by the user's grid: a steep linear flank takes a
+/// few more sub-steps, a fold is approached to 0.1 % before the sweep leaves its branch.
+/// Returns the steady state at `w_to`, or the sub-step's `stroke_exceeded` when the branch
+/// ran out of stroke on the way.
+#[allow(clippy::too_many_arguments)]
+fn substepped<const N: usize, S: Swept<N>>(
+    sys: &S,
+    a: f64,
+    x: [f64; N],
+    w_from: f64,
+    size_from: f64,
+    w_to: f64,
+    opts: &TimeDomainOptions,
+) -> Steady<N> {
+    let base = sys.base_unit();
+    let dofs = sys.dofs();
+    let (mut x, mut lw, mut size) = (x, w_from.ln(), size_from);
+    let lt = w_to.ln();
+    let dir = if lt >= lw { 1.0 } else { -1.0 };
+    let mut h = (lt - lw).abs().min(MAX_SUBSTEP_LN_F);
+    let mut solves = 0usize;
+    loop {
+        let remaining = (lt - lw).abs();
+        let last = h >= remaining * (1.0 - 1e-12) || solves >= MAX_SUBSTEP_SOLVES;
+        let w_try = if last { w_to } else { (lw + dir * h).exp() };
+        let s = steady_state(
+            sys,
+            a,
+            w_try,
+            carry_over(&x, dofs, &base, a, lw.exp(), w_try),
+            opts,
+            true,
+        );
+        solves += 1;
+        let size_new = response_size(sys, a, &s);
+        let smooth = s.outcome == PointOutcome::Converged
+            && (size_new - size).abs() <= MAX_SUBSTEP_CHANGE * size_new.max(size);
+        if smooth || h <= MIN_SUBSTEP_LN_F * (1.0 + 1e-9) || solves >= MAX_SUBSTEP_SOLVES {
+            if last {
+                return s;
+            }
+            if s.outcome == PointOutcome::StrokeExceeded {
+                // The branch ran out of stroke on the way to the grid point: the point is
+                // reported `stroke_exceeded` (the sweep's motion reached the limit), and the
+                // next one restarts from rest, as after any stroke exceedance.
+                return s;
+            }
+            x = s.x_end;
+            lw = w_try.ln();
+            size = size_new;
+            if smooth {
+                h = (2.0 * h).min(MAX_SUBSTEP_LN_F);
+            }
+            h = h.min((lt - lw).abs());
+        } else {
+            h = (0.5 * h).max(MIN_SUBSTEP_LN_F);
+        }
+    }
+}
+
 /// One sweep of any base-excited model over the grid in direction `dir`: each point starts
-/// from the previous steady state (phase-matched, [`carry_over`]); after a stroke exceedance
-/// the next point restarts from rest relative to the deck. Points come back in the grid's
-/// order whatever the direction. Checks `ctl` between points; `on_point` after each.
+/// from the previous steady state (phase-matched, [`carry_over`]), reached through adaptive
+/// sub-steps ([`substepped`]) when that was a period-1 steady state; after a stroke
+/// exceedance the next point restarts from rest relative to the deck. Points come back in
+/// the grid's order whatever the direction. Checks `ctl` between points; `on_point` after
+/// each.
 fn sweep<const N: usize, S: Swept<N>>(
     sys: &S,
     a: f64,
@@ -600,7 +1102,8 @@ fn sweep<const N: usize, S: Swept<N>>(
 ) -> Result<Vec<S::Point>, AnalysisError> {
     let base = sys.base_unit();
     let mut pts: Vec<Option<S::Point>> = frequencies_hz.iter().map(|_| None).collect();
-    let mut state: Option<([f64; N], f64)> = None;
+    // State at phase 0, its frequency, and its size when it is a period-1 steady state.
+    let mut state: Option<([f64; N], f64, Option<f64>)> = None;
     for i in visit_order(frequencies_hz, dir) {
         if ctl.is_cancelled() {
             return Err(AnalysisError::Cancelled);
@@ -612,17 +1115,26 @@ fn sweep<const N: usize, S: Swept<N>>(
             on_point();
             continue;
         }
-        let x0 = match state {
-            Some((x, w_old)) => carry_over(&x, sys.dofs(), &base, a, w_old, w),
-            None => sys.linear_start(a, w),
+        let s = match state {
+            Some((x, w_old, Some(size))) if w_old != w => {
+                substepped(sys, a, x, w_old, size, w, opts)
+            }
+            Some((x, w_old, _)) => steady_state(
+                sys,
+                a,
+                w,
+                carry_over(&x, sys.dofs(), &base, a, w_old, w),
+                opts,
+                true,
+            ),
+            None => steady_state(sys, a, w, sys.linear_start(a, w), opts, true),
         };
-        let s = steady_state(sys, a, w, x0, opts, true);
-        let restart = if s.outcome == PointOutcome::StrokeExceeded {
-            [0.0; N] // restart from rest (relative to the deck)
+        state = Some(if s.outcome == PointOutcome::StrokeExceeded {
+            ([0.0; N], w, None) // restart from rest (relative to the deck)
         } else {
-            s.x_end
-        };
-        state = Some((restart, w));
+            let size = (s.outcome == PointOutcome::Converged).then(|| response_size(sys, a, &s));
+            (s.x_end, w, size)
+        });
         pts[i] = Some(sys.point(f_hz, a, &s, opts));
         on_point();
     }
@@ -666,8 +1178,7 @@ pub fn sweep_1dof_with(
     ctl: &dyn Control,
     on_point: &(dyn Fn() + Sync),
 ) -> Result<Vec<CurvePoint>, AnalysisError> {
-    let k0 = osc.element.stiffness_n_per_m(0.0).unwrap_or(0.0);
-    let sys = One { osc, k0 };
+    let sys = One::new(osc);
     sweep(
         &sys,
         base_amplitude_m,
@@ -690,9 +1201,10 @@ pub struct PeriodicResponse1 {
     /// k = 1..=n (the last sample is the period's end).
     pub relative_displacement_m: Vec<f64>,
     pub relative_velocity_m_per_s: Vec<f64>,
-    /// Peak |z| of the absolute motion over the last period [m].
+    /// Peak |z| of the absolute motion over the reporting window (`window_periods`) [m],
+    /// extrema located on the dense output.
     pub response_amplitude_m: f64,
-    /// Peak |y| [m].
+    /// Peak |y| over the same window [m] (at a stroke exceedance: the located crossing).
     pub relative_stroke_m: f64,
     /// State (y, ẏ) at the end of the last period (phase 0).
     pub final_state: [f64; 2],
@@ -701,6 +1213,14 @@ pub struct PeriodicResponse1 {
     pub steps: u64,
     /// Largest change of the waveform from one period to the next, per period [m].
     pub period_changes_m: Vec<f64>,
+    /// 1 (period-1), n (a 1/n subharmonic) or `None` (no periodic orbit found).
+    pub period_multiple: Option<u32>,
+    /// Forcing periods over which `response_amplitude_m` and `relative_stroke_m` are maxima.
+    pub window_periods: u32,
+    /// Largest Floquet multiplier modulus of the periodic orbit (`None` without one).
+    pub floquet_multiplier_max: Option<f64>,
+    /// That multiplier as `[re, |im|]` (how it leaves the unit circle: +1, −1 or a complex pair).
+    pub floquet_multiplier_critical: Option<[f64; 2]>,
 }
 
 /// Runs one frequency point of the 1-DOF isolator from the relative state `start` at phase 0
@@ -712,10 +1232,9 @@ pub fn periodic_response_1dof(
     start: Option<[f64; 2]>,
     opts: &TimeDomainOptions,
 ) -> PeriodicResponse1 {
-    let k0 = osc.element.stiffness_n_per_m(0.0).unwrap_or(0.0);
-    let sys = One { osc, k0 };
+    let sys = One::new(osc);
     let w = TWO_PI * frequency_hz;
-    let x0 = start.unwrap_or_else(|| linear_start_1dof(osc, k0, base_amplitude_m, w));
+    let x0 = start.unwrap_or_else(|| linear_start_1dof(osc, sys.k0, base_amplitude_m, w));
     let s = steady_state(&sys, base_amplitude_m, w, x0, opts, true);
     PeriodicResponse1 {
         outcome: s.outcome,
@@ -728,6 +1247,10 @@ pub fn periodic_response_1dof(
         periods: s.periods,
         steps: s.steps,
         period_changes_m: s.period_changes,
+        period_multiple: s.period_multiple,
+        window_periods: s.window_periods,
+        floquet_multiplier_max: s.floquet.map(|m| m.0),
+        floquet_multiplier_critical: s.floquet.map(|m| [m.1, m.2]),
     }
 }
 
@@ -765,6 +1288,9 @@ struct Six<'a> {
     sigma: f64,
     omega_ref: f64,
     rot_scale_m: f64,
+    /// Absolute DOFs, element strokes, named points' absolute translations (x, y, z each).
+    signals: Vec<Signal<12>>,
+    minv_c_rows: [f64; 36],
 }
 
 impl<'a> Six<'a> {
@@ -797,11 +1323,41 @@ impl<'a> Six<'a> {
             .iter()
             .map(|e| (e.t_z[3] * e.t_z[3] + e.t_z[4] * e.t_z[4]).sqrt())
             .fold(0.1f64, f64::max);
+        let mut signals = Vec::new();
+        for d in 0..6 {
+            let mut w = [0.0; 12];
+            w[d] = 1.0;
+            signals.push(Signal {
+                w,
+                base: if d == base_dof { 1.0 } else { 0.0 },
+            });
+        }
+        for e in &cabin.vertical_elements {
+            let mut w = [0.0; 12];
+            w[..6].copy_from_slice(e.t_z.as_slice());
+            signals.push(Signal { w, base: 0.0 });
+        }
+        for (_, tp) in &cabin.points {
+            for ax in 0..3 {
+                let mut w = [0.0; 12];
+                for (i, wi) in w.iter_mut().enumerate().take(6) {
+                    *wi = tp[(ax, i)];
+                }
+                signals.push(Signal {
+                    w,
+                    base: tp[(ax, base_dof)],
+                });
+            }
+        }
+        let minv_c = minv * cabin.damping;
+        let minv_c_rows = std::array::from_fn(|k| minv_c[(k / 6, k % 6)]);
         Some(Six {
             cabin,
             base_dof,
             minv_k: minv * cabin.linear_stiffness,
-            minv_c: minv * cabin.damping,
+            minv_c,
+            signals,
+            minv_c_rows,
             minv_t,
             sigma: if sigma.is_finite() { sigma } else { 0.0 },
             omega_ref,
@@ -849,18 +1405,6 @@ impl BaseExcited<12> for Six<'_> {
                 (self.deflection(e, x).abs() >= lim).then_some(e)
             })
     }
-    fn max_stroke(&self, x: &[f64; 12]) -> (f64, usize) {
-        // Largest deflection relative to its own limit (the critical mount), reported in m.
-        let mut best = (0.0, 0, -1.0);
-        for (e, el) in self.cabin.vertical_elements.iter().enumerate() {
-            let d = self.deflection(e, x).abs();
-            let r = d / el.stroke_limit_m;
-            if r > best.2 {
-                best = (d, e, r);
-            }
-        }
-        (best.0, best.1)
-    }
     fn base_unit(&self) -> [f64; 12] {
         let mut b = [0.0; 12];
         b[self.base_dof] = 1.0;
@@ -884,6 +1428,49 @@ impl BaseExcited<12> for Six<'_> {
     fn extrapolation_order(&self) -> usize {
         // The slowest three mode pairs; faster modes have decayed by the time it matters.
         6
+    }
+    fn signals(&self) -> &[Signal<12>] {
+        &self.signals
+    }
+    fn elements(&self) -> usize {
+        self.cabin.vertical_elements.len()
+    }
+    fn stroke_cutoff_m(&self, e: usize) -> f64 {
+        let el = &self.cabin.vertical_elements[e];
+        if el.end_stop.is_some() {
+            el.element.domain_limit_m()
+        } else {
+            el.stroke_limit_m
+        }
+    }
+    fn stroke_limit_m(&self, e: usize) -> f64 {
+        self.cabin.vertical_elements[e].stroke_limit_m
+    }
+    fn tangent_minv_k(&self, x: &[f64; 12], out: &mut [f64]) -> Option<()> {
+        // M⁻¹(K_lin + Σ t_e t_eᵀ k_e(t_e·y)).
+        for (k, o) in out.iter_mut().enumerate().take(36) {
+            *o = self.minv_k[(k / 6, k % 6)];
+        }
+        for (e, el) in self.cabin.vertical_elements.iter().enumerate() {
+            let d = self.deflection(e, x);
+            let mut k = el.element.stiffness_n_per_m(d)?;
+            if let Some(es) = &el.end_stop {
+                k += es.force_and_stiffness(d).1;
+            }
+            let mt = &self.minv_t[e];
+            for i in 0..6 {
+                let wi = mt[i] * k;
+                if wi != 0.0 {
+                    for l in 0..6 {
+                        out[i * 6 + l] += wi * el.t_z[l];
+                    }
+                }
+            }
+        }
+        Some(())
+    }
+    fn minv_c(&self) -> &[f64] {
+        &self.minv_c_rows
     }
 }
 
@@ -953,6 +1540,10 @@ pub fn sweep_6dof_with(
                 max_relative_stroke_m: None,
                 critical_mount: None,
                 stable: None,
+                floquet_multiplier_max: None,
+                floquet_multiplier_critical: None,
+                period_multiple: None,
+                window_periods: None,
                 outcome: PointOutcome::NotConverged,
             })
             .collect());
@@ -991,6 +1582,10 @@ impl Swept<12> for Six<'_> {
             max_relative_stroke_m: Some(0.0),
             critical_mount: None,
             stable: Some(true),
+            floquet_multiplier_max: None,
+            floquet_multiplier_critical: None,
+            period_multiple: Some(1),
+            window_periods: Some(1),
             outcome: PointOutcome::Converged,
         }
     }
@@ -1004,7 +1599,7 @@ impl Swept<12> for Six<'_> {
         frequency_hz: f64,
         a: f64,
         s: &Steady<12>,
-        opts: &TimeDomainOptions,
+        _opts: &TimeDomainOptions,
     ) -> CurvePoint6 {
         let critical_mount = self
             .cabin
@@ -1020,33 +1615,18 @@ impl Swept<12> for Six<'_> {
                 max_relative_stroke_m: Some(s.peak_stroke.0),
                 critical_mount,
                 stable: None,
+                floquet_multiplier_max: None,
+                floquet_multiplier_critical: None,
+                period_multiple: None,
+                window_periods: None,
                 outcome: s.outcome,
             };
         }
-        let ns = opts.samples_per_period.max(8);
-        let base = self.base_unit();
         let r: [f64; 6] = std::array::from_fn(|d| s.peak_abs[d]);
-        // Named points: peaks of T_p q over the sampled period (absolute motion).
-        let point_amp = self
-            .cabin
-            .points
-            .iter()
-            .map(|(_, tp)| {
-                std::array::from_fn(|ax| {
-                    let sig: Vec<f64> = s
-                        .samples
-                        .iter()
-                        .enumerate()
-                        .map(|(j, x)| {
-                            let zb = a * (TWO_PI * (j + 1) as f64 / ns as f64).sin();
-                            (0..6)
-                                .map(|d| tp[(ax, d)] * (x[d] + base[d] * zb))
-                                .sum::<f64>()
-                        })
-                        .collect();
-                    periodic_peak(&sig)
-                })
-            })
+        // Named points: extrema of T_p q located on the dense output (absolute motion).
+        let first = 6 + self.cabin.vertical_elements.len();
+        let point_amp = (0..self.cabin.points.len())
+            .map(|k| std::array::from_fn(|ax| s.signal_peaks[first + 3 * k + ax]))
             .collect();
         CurvePoint6 {
             frequency_hz,
@@ -1055,7 +1635,11 @@ impl Swept<12> for Six<'_> {
             point_amplitude_m: Some(point_amp),
             max_relative_stroke_m: Some(s.peak_stroke.0),
             critical_mount,
-            stable: s.outcome.is_converged().then_some(true),
+            stable: s.floquet.map(|m| m.0 < 1.0),
+            floquet_multiplier_max: s.floquet.map(|m| m.0),
+            floquet_multiplier_critical: s.floquet.map(|m| [m.1, m.2]),
+            period_multiple: s.period_multiple,
+            window_periods: Some(s.window_periods),
             outcome: s.outcome,
         }
     }
@@ -1087,23 +1671,4 @@ fn linear_start_6dof(cabin: &Cabin6, base_dof: usize, a: f64, w: f64) -> Option<
         d.abs() < 0.9 * e.stroke_limit_m && x.iter().all(|v| v.is_finite())
     });
     ok.then_some(x)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn periodic_peak_refines_a_sampled_sine() {
-        let n = 64;
-        let s: Vec<f64> = (0..n)
-            .map(|k| 2.0 * (TWO_PI * k as f64 / n as f64 + 0.3).sin())
-            .collect();
-        // 2e-6: parabolic refinement error of a sinusoid at 64 samples/period is ~(π/64)^4/… .
-        assert!(
-            (periodic_peak(&s) - 2.0).abs() < 2e-6 * 2.0,
-            "{}",
-            periodic_peak(&s)
-        );
-    }
 }

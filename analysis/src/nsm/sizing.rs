@@ -227,7 +227,8 @@ pub struct NsmSizing {
     /// |z| at which a preload spring reaches its free length and the NSM force reverses [m]
     /// (spring-preloaded variant; `null` when Ls ≥ L).
     pub free_length_deflection_m: Option<f64>,
-    /// How the model treats a preload spring beyond its free length.
+    /// How the model treats the preload: the spring-preloaded variant's spring beyond its
+    /// free length, or the constant-preload variant's force (no spring).
     pub preload_spring_model: String,
     /// Smallest k2 for which the NSM force reverses within the stroke (thesis §4.1.4) [N/m].
     pub min_secondary_stiffness_for_reversal_n_per_m: Option<f64>,
@@ -268,6 +269,10 @@ fn first_where(l: f64, mut pred: impl FnMut(f64) -> Option<bool>) -> Option<f64>
 
 /// How the preload spring is modelled beyond its free length (stated in every report).
 pub const PRELOAD_SPRING_MODEL: &str = "attached: beyond its free length a preload spring goes into tension and pulls on the bar, so eq. 69 holds unchanged on the whole domain |z| < L (a spring that merely rests against the bar would lift off there and the NSM force would stay zero)";
+
+/// The constant-preload variant's model, stated instead of [`PRELOAD_SPRING_MODEL`]: it has
+/// no preload spring.
+pub const CONSTANT_PRELOAD_MODEL: &str = "constant preload: the bars are pressed by a force P that does not change with z (eq. 65–67), so the NSM force is P·tan θ on the whole domain |z| < L";
 
 /// Evaluates a mechanism carrying `mass_kg` over ±`stroke_m` (thesis §4.1.3; docs/design.md).
 /// `target_frequency_hz` is echoed; `None` means an existing mechanism is being checked.
@@ -465,7 +470,11 @@ pub fn evaluate(
         doubled_stiffness_deflection_m: doubled,
         positive_stiffness_deflection_m: positive_again,
         free_length_deflection_m: free_length,
-        preload_spring_model: PRELOAD_SPRING_MODEL.into(),
+        preload_spring_model: match mech {
+            Mechanism::SpringPreloaded(_) => PRELOAD_SPRING_MODEL,
+            Mechanism::ConstantPreload(_) => CONSTANT_PRELOAD_MODEL,
+        }
+        .into(),
         min_secondary_stiffness_for_reversal_n_per_m: min_k2,
         payload_sensitivity: payload,
         nsm: nsm_params,

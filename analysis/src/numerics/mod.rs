@@ -1,5 +1,6 @@
 //! Numerical methods that know nothing of cabins or isolators: a leaf of the module graph, so
 //! every solver above it can share them.
 pub mod dopri5;
+pub mod monodromy;
 
 pub use dopri5::{Dense, Dopri5, ForcedSystem, StepFailure};

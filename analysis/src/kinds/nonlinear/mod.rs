@@ -20,16 +20,17 @@ pub use input::{
 };
 
 use super::{AnalysisKind, Presentation};
-use crate::nonlinear::continuation::{self, ContinuationCurve, CurveOutcome};
+use crate::nonlinear::continuation::{self, BifurcationKind, ContinuationCurve, CurveOutcome};
 use crate::nonlinear::model::{Cabin6, CurvePoint, CurvePoint6, Fold, Oscillator1, PointOutcome};
 use crate::nonlinear::time_domain::{self, SweepDirection};
 use crate::{AnalysisError, Control, InputError, Kind};
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
-/// Neighbouring converged points whose amplitudes differ by more than this factor mark a jump.
-/// The flank of a linear 3 %-damped peak changes by ≤ 1.4× per 2 % frequency step; a jump
-/// between the branches of a hardening isolator is several times that.
-pub const JUMP_FACTOR: f64 = 2.0;
+/// Up- and down-sweep amplitudes at one frequency that differ by more than this fraction of
+/// the larger are on different branches (hysteresis). Both are period-1 steady states to the
+/// steady tolerance (1e-4 by default), so 1 % is far above their numerical difference and far
+/// below the distance between two branches of a hardening isolator (a factor of 2 and more).
+pub const HYSTERESIS_TOLERANCE: f64 = 0.01;
 
 /// The `nonlinear_transmissibility` kind.
 pub struct NonlinearTransmissibility;
@@ -161,6 +162,23 @@ pub struct FoldReport {
     pub next_response_amplitude_m: Option<f64>,
 }
 
+/// A stability change of a curve that is not a fold (see
+/// [`continuation::Bifurcation`]): where a Floquet multiplier leaves the unit circle.
+/// Continuation: interpolated between the two bracketing points of its curve. Time domain:
+/// between two neighbouring period-1 points of a sweep whose `stable` differ, at the
+/// frequency where |μ| = 1 by linear interpolation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct BifurcationReport {
+    pub base_amplitude_m: f64,
+    pub sweep: Option<SweepDirection>,
+    pub method: Method,
+    pub frequency_hz: f64,
+    pub kind: BifurcationKind,
+    /// True when the branch regains stability here (in sweep or arclength order).
+    pub becomes_stable: bool,
+}
+
 /// Linearised (k(0)) SDOF transmissibility for reference.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -176,6 +194,18 @@ pub struct OutcomeCounts {
     pub converged: usize,
     pub not_converged: usize,
     pub stroke_exceeded: usize,
+    pub subharmonic: usize,
+    pub non_periodic: usize,
+}
+
+impl OutcomeCounts {
+    pub fn total(&self) -> usize {
+        self.converged
+            + self.not_converged
+            + self.stroke_exceeded
+            + self.subharmonic
+            + self.non_periodic
+    }
 }
 
 /// Result of the 1-DOF analysis.
@@ -190,7 +220,11 @@ pub struct IsolatorResult {
     pub damping_ratio: f64,
     pub stroke_limit_m: f64,
     pub curves: Vec<Curve>,
+    /// Time domain: jumps where the up- and down-sweeps disagree (hysteresis), to the grid
+    /// interval. Continuation: the located folds.
     pub folds: Vec<FoldReport>,
+    /// Stability changes that are not folds (both methods).
+    pub bifurcations: Vec<BifurcationReport>,
     pub outcomes: OutcomeCounts,
     /// The linear isolator with k(0) and the same damping (thesis §4.2.2).
     pub linear_reference: Vec<LinearPoint>,
@@ -219,7 +253,11 @@ pub struct CabinResult {
     pub nsm_mounts: Vec<String>,
     pub stroke_limits_m: Vec<f64>,
     pub curves: Vec<Curve6>,
+    /// Time domain: jumps where the up- and down-sweeps disagree (hysteresis), to the grid
+    /// interval. Continuation: the located folds.
     pub folds: Vec<FoldReport>,
+    /// Stability changes that are not folds (both methods).
+    pub bifurcations: Vec<BifurcationReport>,
     pub outcomes: OutcomeCounts,
     pub stroke_exceedances: Vec<StrokeExceedance>,
     pub steady_tolerance: f64,
@@ -249,36 +287,116 @@ impl Progress<'_> {
     }
 }
 
-/// Jumps of one time-domain sweep: neighbouring converged points differing by > [`JUMP_FACTOR`].
-fn jumps(a: f64, dir: SweepDirection, pts: &[(f64, Option<f64>, bool)]) -> Vec<FoldReport> {
-    let mut out = Vec::new();
-    let order: Vec<usize> = match dir {
-        SweepDirection::Up => (0..pts.len()).collect(),
-        SweepDirection::Down => (0..pts.len()).rev().collect(),
-    };
-    for w in order.windows(2) {
-        let (p, q) = (&pts[w[0]], &pts[w[1]]);
-        let (Some(x), Some(y)) = (p.1, q.1) else {
-            continue;
-        };
-        if !(p.2 && q.2) || x <= 0.0 || y <= 0.0 {
-            continue;
+/// What the jump and bifurcation detection reads of a point.
+#[derive(Debug, Clone, Copy)]
+struct JumpKey {
+    frequency_hz: f64,
+    /// Amplitude of the excited DOF.
+    amplitude: Option<f64>,
+    /// A period-1 steady state.
+    converged: bool,
+    /// `(|μ|, [re, |im|])` of the critical Floquet multiplier.
+    multiplier: Option<(f64, [f64; 2])>,
+}
+
+/// Jumps of a pair of time-domain sweeps at one amplitude, from the hysteresis between
+/// them: a jump is reported only where the up- and down-sweeps disagree (amplitudes differ
+/// by more than [`HYSTERESIS_TOLERANCE`] at period-1 points of both). For each run of
+/// consecutive grid points where they disagree, the up-sweep jumps between the run's last
+/// point and the next one above it, and the down-sweep between the run's first point and the
+/// next one below it — where the two agree again. A steep linear flank, however coarse the
+/// grid, is the same in both sweeps and gives no jump. `up` and `down` are index-aligned
+/// on the same grid.
+fn hysteresis_jumps(a: f64, up: &[JumpKey], down: &[JumpKey]) -> Vec<FoldReport> {
+    let mut order: Vec<usize> = (0..up.len().min(down.len())).collect();
+    order.sort_by(|&i, &j| up[i].frequency_hz.total_cmp(&up[j].frequency_hz));
+    let state = |i: usize| -> Option<bool> {
+        let (u, d) = (&up[i], &down[i]);
+        match (u.amplitude, d.amplitude) {
+            (Some(x), Some(y)) if u.converged && d.converged => {
+                Some((x - y).abs() > HYSTERESIS_TOLERANCE * x.abs().max(y.abs()))
+            }
+            _ => None,
         }
-        let kind = if x > JUMP_FACTOR * y {
-            JumpKind::JumpDown
-        } else if y > JUMP_FACTOR * x {
-            JumpKind::JumpUp
-        } else {
-            continue;
-        };
-        out.push(FoldReport {
+    };
+    let report = |dir: SweepDirection, from: &JumpKey, to: &JumpKey| {
+        let (x, y) = (from.amplitude.unwrap_or(0.0), to.amplitude.unwrap_or(0.0));
+        FoldReport {
             base_amplitude_m: a,
             sweep: Some(dir),
-            kind,
-            frequency_hz: p.0,
+            kind: if x > y {
+                JumpKind::JumpDown
+            } else {
+                JumpKind::JumpUp
+            },
+            frequency_hz: from.frequency_hz,
             response_amplitude_m: x,
-            next_frequency_hz: Some(q.0),
+            next_frequency_hz: Some(to.frequency_hz),
             next_response_amplitude_m: Some(y),
+        }
+    };
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < order.len() {
+        if state(order[k]) != Some(true) {
+            k += 1;
+            continue;
+        }
+        let start = k;
+        while k + 1 < order.len() && state(order[k + 1]) == Some(true) {
+            k += 1;
+        }
+        let (first, last) = (order[start], order[k]);
+        if start > 0 && state(order[start - 1]) == Some(false) {
+            out.push(report(
+                SweepDirection::Down,
+                &down[first],
+                &down[order[start - 1]],
+            ));
+        }
+        if k + 1 < order.len() && state(order[k + 1]) == Some(false) {
+            out.push(report(SweepDirection::Up, &up[last], &up[order[k + 1]]));
+        }
+        k += 1;
+    }
+    out
+}
+
+/// Stability changes along one time-domain sweep (in sweep order): neighbouring period-1
+/// points whose Floquet stability differs, at the frequency where |μ| = 1 (linear
+/// interpolation), classified by the critical multiplier as the continuation does.
+fn sweep_bifurcations(
+    a: f64,
+    dir: SweepDirection,
+    method: Method,
+    pts: &[JumpKey],
+) -> Vec<BifurcationReport> {
+    let mut order: Vec<usize> = (0..pts.len()).collect();
+    order.sort_by(|&i, &j| pts[i].frequency_hz.total_cmp(&pts[j].frequency_hz));
+    if dir == SweepDirection::Down {
+        order.reverse();
+    }
+    let mut out = Vec::new();
+    for w in order.windows(2) {
+        let (p, q) = (&pts[w[0]], &pts[w[1]]);
+        let (true, true, Some((mp, cp)), Some((mq, cq))) =
+            (p.converged, q.converged, p.multiplier, q.multiplier)
+        else {
+            continue;
+        };
+        let (sp, sq) = (mp < 1.0, mq < 1.0);
+        if sp == sq {
+            continue;
+        }
+        let s = ((1.0 - mp) / (mq - mp)).clamp(0.0, 1.0);
+        let crit = if sp { cq } else { cp };
+        out.push(BifurcationReport {
+            base_amplitude_m: a,
+            sweep: Some(dir),
+            method,
+            frequency_hz: p.frequency_hz + s * (q.frequency_hz - p.frequency_hz),
+            kind: continuation::classify_multiplier(crit[0], crit[1]),
+            becomes_stable: sq,
         });
     }
     out
@@ -291,6 +409,8 @@ fn count(outcomes: impl Iterator<Item = PointOutcome>) -> OutcomeCounts {
             PointOutcome::Converged => c.converged += 1,
             PointOutcome::NotConverged => c.not_converged += 1,
             PointOutcome::StrokeExceeded => c.stroke_exceeded += 1,
+            PointOutcome::Subharmonic => c.subharmonic += 1,
+            PointOutcome::NonPeriodic => c.non_periodic += 1,
         }
     }
     c
@@ -336,8 +456,8 @@ trait CurveModel: Sync {
         f_hi: f64,
         job: &Job,
     ) -> ContinuationCurve<Self::Point>;
-    /// `(frequency, amplitude of the excited DOF, converged)` of a point, for [`jumps`].
-    fn jump_key(&self, p: &Self::Point) -> (f64, Option<f64>, bool);
+    /// Key of a point for [`hysteresis_jumps`] and [`sweep_bifurcations`].
+    fn jump_key(&self, p: &Self::Point) -> JumpKey;
 }
 
 struct IsolatorModel<'a>(&'a Oscillator1);
@@ -357,8 +477,13 @@ impl CurveModel for IsolatorModel<'_> {
     fn continuation(&self, a: f64, f_lo: f64, f_hi: f64, job: &Job) -> ContinuationCurve {
         continuation::curve_1dof(self.0, a, f_lo, f_hi, &job.copts)
     }
-    fn jump_key(&self, p: &CurvePoint) -> (f64, Option<f64>, bool) {
-        (p.frequency_hz, p.response_amplitude_m, p.converged())
+    fn jump_key(&self, p: &CurvePoint) -> JumpKey {
+        JumpKey {
+            frequency_hz: p.frequency_hz,
+            amplitude: p.response_amplitude_m,
+            converged: p.converged(),
+            multiplier: p.floquet_multiplier_max.zip(p.floquet_multiplier_critical),
+        }
     }
 }
 
@@ -397,22 +522,23 @@ impl CurveModel for CabinModel<'_> {
     ) -> ContinuationCurve<CurvePoint6> {
         continuation::curve_6dof(self.cabin6, self.dof, a, f_lo, f_hi, &job.copts)
     }
-    fn jump_key(&self, p: &CurvePoint6) -> (f64, Option<f64>, bool) {
-        (
-            p.frequency_hz,
-            p.response_amplitude.map(|r| r[self.dof]),
-            p.converged(),
-        )
+    fn jump_key(&self, p: &CurvePoint6) -> JumpKey {
+        JumpKey {
+            frequency_hz: p.frequency_hz,
+            amplitude: p.response_amplitude.map(|r| r[self.dof]),
+            converged: p.converged(),
+            multiplier: p.floquet_multiplier_max.zip(p.floquet_multiplier_critical),
+        }
     }
 }
 
-/// The curves of a job and the jumps or folds found on them.
-type CurvesAndFolds<P> = (Vec<Curve<P>>, Vec<FoldReport>);
+/// The curves of a job, the jumps or folds found on them, and their bifurcations.
+type CurvesAndFolds<P> = (Vec<Curve<P>>, Vec<FoldReport>, Vec<BifurcationReport>);
 
-/// Every curve of the job for one model, with the jumps (time domain) or folds
-/// (continuation) of each, in the job's (amplitude, direction) order. Curves run in
-/// parallel (rayon); each curve is sequential, so the result does not depend on the thread
-/// count.
+/// Every curve of the job for one model, with the jumps (time domain: hysteresis between the
+/// up- and down-sweeps of an amplitude) or folds (continuation), and the stability changes,
+/// in the job's (amplitude, direction) order. Curves run in parallel (rayon); each curve is
+/// sequential, so the result does not depend on the thread count.
 fn curves<M: CurveModel>(
     model: &M,
     job: &Job,
@@ -437,12 +563,13 @@ fn curves<M: CurveModel>(
     };
     let tick = || progress.tick();
     let (f_lo, f_hi) = frequency_range(&job.frequencies_hz);
-    let curves: Vec<(Curve<M::Point>, Vec<FoldReport>)> = combos
+    type One<P> = (Curve<P>, Vec<FoldReport>, Vec<BifurcationReport>);
+    let curves: Vec<One<M::Point>> = combos
         .par_iter()
         .map(|&(a, dir)| match dir {
             Some(dir) => model.sweep(a, job, dir, ctl, &tick).map(|points| {
-                let pts: Vec<_> = points.iter().map(|p| model.jump_key(p)).collect();
-                let folds = jumps(a, dir, &pts);
+                let keys: Vec<_> = points.iter().map(|p| model.jump_key(p)).collect();
+                let bifs = sweep_bifurcations(a, dir, job.method, &keys);
                 (
                     Curve {
                         base_amplitude_m: a,
@@ -451,7 +578,8 @@ fn curves<M: CurveModel>(
                         points,
                         continuation_outcome: None,
                     },
-                    folds,
+                    vec![],
+                    bifs,
                 )
             }),
             None => {
@@ -461,6 +589,18 @@ fn curves<M: CurveModel>(
                 let c = model.continuation(a, f_lo, f_hi, job);
                 tick();
                 let folds = fold_reports(a, &c.folds);
+                let bifs = c
+                    .bifurcations
+                    .iter()
+                    .map(|b| BifurcationReport {
+                        base_amplitude_m: a,
+                        sweep: None,
+                        method: job.method,
+                        frequency_hz: b.frequency_hz,
+                        kind: b.kind,
+                        becomes_stable: b.becomes_stable,
+                    })
+                    .collect();
                 Ok((
                     Curve {
                         base_amplitude_m: a,
@@ -470,12 +610,27 @@ fn curves<M: CurveModel>(
                         continuation_outcome: Some(c.outcome),
                     },
                     folds,
+                    bifs,
                 ))
             }
         })
         .collect::<Result<_, _>>()?;
-    let folds = curves.iter().flat_map(|c| c.1.iter().cloned()).collect();
-    Ok((curves.into_iter().map(|c| c.0).collect(), folds))
+    let mut folds: Vec<FoldReport> = curves.iter().flat_map(|c| c.1.iter().cloned()).collect();
+    // Time domain: jumps from the hysteresis of each amplitude's up/down pair.
+    for c in &curves {
+        if c.0.sweep != Some(SweepDirection::Up) {
+            continue;
+        }
+        if let Some(d) = curves.iter().find(|d| {
+            d.0.sweep == Some(SweepDirection::Down) && d.0.base_amplitude_m == c.0.base_amplitude_m
+        }) {
+            let up: Vec<_> = c.0.points.iter().map(|p| model.jump_key(p)).collect();
+            let down: Vec<_> = d.0.points.iter().map(|p| model.jump_key(p)).collect();
+            folds.extend(hysteresis_jumps(c.0.base_amplitude_m, &up, &down));
+        }
+    }
+    let bifs = curves.iter().flat_map(|c| c.2.iter().cloned()).collect();
+    Ok((curves.into_iter().map(|c| c.0).collect(), folds, bifs))
 }
 
 /// Computes the job's result (no text).
@@ -486,7 +641,7 @@ fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisErro
             spec,
             damping_ratio,
         } => {
-            let (curves, folds) = curves(&IsolatorModel(osc), job, ctl)?;
+            let (curves, folds, bifurcations) = curves(&IsolatorModel(osc), job, ctl)?;
             let k0 = osc.element.stiffness_n_per_m(0.0).unwrap_or(0.0);
             let wn = (k0 / osc.mass_kg).sqrt();
             let mut fl = job.frequencies_hz.clone();
@@ -516,6 +671,7 @@ fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisErro
                 ),
                 curves,
                 folds,
+                bifurcations,
                 linear_reference,
                 steady_tolerance: job.opts.steady_tolerance,
             }))
@@ -527,7 +683,7 @@ fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisErro
                 cabin6,
                 dof: direction.dof(),
             };
-            let (curves, folds) = curves(&model, job, ctl)?;
+            let (curves, folds, bifurcations) = curves(&model, job, ctl)?;
             let mut exceed = Vec::new();
             for c in &curves {
                 for p in &c.points {
@@ -561,6 +717,7 @@ fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisErro
                 ),
                 curves,
                 folds,
+                bifurcations,
                 stroke_exceedances: exceed,
                 steady_tolerance: job.opts.steady_tolerance,
             }))

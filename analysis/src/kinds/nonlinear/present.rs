@@ -4,10 +4,13 @@
 use serde_json::{json, Value};
 
 use super::input::Model;
-use super::{CabinResult, IsolatorResult, Job, JumpKind, Method, NonlinearResult};
+use super::{
+    BifurcationReport, CabinResult, IsolatorResult, Job, JumpKind, Method, NonlinearResult,
+    OutcomeCounts,
+};
 use crate::cabin::Cabin;
 use crate::kinds::Presentation;
-use crate::nonlinear::continuation::CurveOutcome;
+use crate::nonlinear::continuation::{BifurcationKind, CurveOutcome};
 use crate::nonlinear::model::PointOutcome;
 use crate::nonlinear::time_domain::SweepDirection;
 use crate::plot::{Plot, VEGA_LITE_SCHEMA};
@@ -97,6 +100,100 @@ fn mm(x: f64) -> String {
     format!("{:.0} mm", x * 1e3)
 }
 
+/// Whether a point's numbers are quoted as a steady-state peak: a period-1 steady state that
+/// Floquet does not mark unstable.
+fn quotable(outcome: PointOutcome, stable: Option<bool>) -> bool {
+    outcome == PointOutcome::Converged && stable != Some(false)
+}
+
+/// The warnings every nonlinear report shares: stability changes, points on branches marked
+/// unstable, subharmonic and non-periodic motion, jumps that need both sweeps.
+fn stability_and_motion_warnings(
+    bifurcations: &[BifurcationReport],
+    unstable: &[(f64, f64, Option<SweepDirection>)],
+    subharmonic: &[(f64, f64, Option<SweepDirection>, Option<u32>, Option<f64>)],
+    non_periodic: &[(f64, f64, Option<SweepDirection>, Option<u32>)],
+    counts: &OutcomeCounts,
+    single_direction: bool,
+) -> Vec<String> {
+    let mut w = Vec::new();
+    for b in bifurcations {
+        let what = match b.kind {
+            BifurcationKind::NeimarkSacker => "a complex pair of Floquet multipliers leaves the unit circle (Neimark–Sacker): quasi-periodic motion branches off — on a symmetric cabin, rocking",
+            BifurcationKind::PeriodDoubling => "a Floquet multiplier passes −1 (period doubling): a period-2 response branches off",
+            BifurcationKind::BranchPoint => "a Floquet multiplier passes +1 away from a fold (branch point): on a symmetric cabin, the onset of rocking",
+        };
+        w.push(format!(
+            "{} {}: the period-1 branch {} at {:.3} Hz — {what}",
+            mm(b.base_amplitude_m),
+            sweep_name(b.sweep),
+            if b.becomes_stable {
+                "regains stability"
+            } else {
+                "loses stability"
+            },
+            b.frequency_hz
+        ));
+    }
+    if !unstable.is_empty() {
+        let list: Vec<String> = unstable
+            .iter()
+            .take(12)
+            .map(|(a, f, d)| format!("{f:.3} Hz ({} {})", mm(*a), sweep_name(*d)))
+            .collect();
+        w.push(format!(
+            "{} period-1 point(s) lie on a branch the Floquet multipliers mark unstable (stable = false): a physical cabin leaves that orbit (an exactly symmetric model stays on it only because nothing breaks the symmetry), so their numbers are not quoted as peaks — e.g. {}",
+            unstable.len(),
+            list.join(", ")
+        ));
+    }
+    if counts.subharmonic > 0 {
+        let list: Vec<String> = subharmonic
+            .iter()
+            .take(12)
+            .map(|(a, f, d, n, t)| {
+                format!(
+                    "{f:.3} Hz ({} {}): period {}T, max |z|/A {:.3} over {} periods",
+                    mm(*a),
+                    sweep_name(*d),
+                    n.unwrap_or(0),
+                    t.unwrap_or(0.0),
+                    n.unwrap_or(0)
+                )
+            })
+            .collect();
+        w.push(format!(
+            "{} point(s) settled on a subharmonic (outcome `subharmonic`, period n forcing periods, `period_multiple`): the response is periodic only over n periods and its numbers are the maxima over those n periods, not a period-1 transmissibility — {}",
+            counts.subharmonic,
+            list.join("; ")
+        ));
+    }
+    if counts.non_periodic > 0 {
+        let list: Vec<String> = non_periodic
+            .iter()
+            .take(12)
+            .map(|(a, f, d, win)| {
+                format!(
+                    "{f:.3} Hz ({} {}, window {} periods)",
+                    mm(*a),
+                    sweep_name(*d),
+                    win.unwrap_or(0)
+                )
+            })
+            .collect();
+        w.push(format!(
+            "{} point(s) reached no periodic motion of period ≤ {} forcing periods (outcome `non_periodic`: quasi-periodic or chaotic): their numbers are the maxima over the stated window (`window_periods`), not a steady-state amplitude — {}",
+            counts.non_periodic,
+            crate::nonlinear::time_domain::MAX_PERIOD_MULTIPLE,
+            list.join(", ")
+        ));
+    }
+    if single_direction {
+        w.push("jumps are located only where the up- and down-sweeps disagree (hysteresis); with one sweep direction none are reported — use `sweep: both`, or the continuation method for the folds".into());
+    }
+    w
+}
+
 fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
     let lin_peak = peak(
         r.linear_reference
@@ -108,7 +205,7 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
         let pk = peak(
             c.points
                 .iter()
-                .filter(|p| p.converged())
+                .filter(|p| quotable(p.outcome, p.stable))
                 .map(|p| (p.frequency_hz, p.transmissibility)),
         );
         let se: Vec<f64> = c
@@ -155,7 +252,7 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
         })
         .collect();
     let summary = format!(
-        "NSM isolator {:.3} kg, k(0) = {:.4e} N/m ({:.3} Hz linearised), damping ζ = {:.1} % at k(0); {}. Transmissibility |z|/A — {}. The linear isolator with the same k(0) and damping peaks at {:.2} at {:.2} Hz.{} {} of {} points converged, {} did not reach a steady state, {} ran past the stroke limit ±{:.1} mm.",
+        "NSM isolator {:.3} kg, k(0) = {:.4e} N/m ({:.3} Hz linearised), damping ζ = {:.1} % at k(0); {}. Transmissibility |z|/A (peaks of stable period-1 points only) — {}. The linear isolator with the same k(0) and damping peaks at {:.2} at {:.2} Hz.{} {} of {} points converged to a period-1 steady state, {} did not reach a steady state, {} settled on a subharmonic, {} moved non-periodically, {} ran past the stroke limit ±{:.1} mm.",
         r.isolator.mass_kg,
         r.stiffness_at_zero_n_per_m,
         r.natural_frequency_hz,
@@ -166,8 +263,10 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
         lin_peak.1,
         if jumps.is_empty() { String::new() } else { format!(" Jumps: {}.", jumps.join("; ")) },
         r.outcomes.converged,
-        r.outcomes.converged + r.outcomes.not_converged + r.outcomes.stroke_exceeded,
+        r.outcomes.total(),
         r.outcomes.not_converged,
+        r.outcomes.subharmonic,
+        r.outcomes.non_periodic,
         r.outcomes.stroke_exceeded,
         r.stroke_limit_m * 1e3
     );
@@ -196,7 +295,7 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             .take(12)
             .collect();
         warnings.push(format!(
-            "{} point(s) did not reach a period-1 steady state within the budget (near a fold the decay is slow; after a restart the isolator can settle on a subharmonic or quasi-periodic motion): their numbers are the last period's and are flagged converged = false — e.g. {}",
+            "{} point(s) were still approaching a steady state when the budget ran out (near a fold the decay is slow): their numbers are the maxima over the last `window_periods` periods and are flagged converged = false — e.g. {}",
             r.outcomes.not_converged,
             f.join(", ")
         ));
@@ -212,15 +311,63 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
     if r.isolator.end_stop.is_some() {
         warnings.push("end stops are modelled as a linear contact spring beyond the gap, without impact losses".into());
     }
+    let mut unstable = Vec::new();
+    let mut sub = Vec::new();
+    let mut nonp = Vec::new();
+    for c in &r.curves {
+        for p in &c.points {
+            if p.outcome == PointOutcome::Converged
+                && p.stable == Some(false)
+                && c.method == Method::TimeDomain
+            {
+                unstable.push((c.base_amplitude_m, p.frequency_hz, c.sweep));
+            }
+            if p.outcome == PointOutcome::Subharmonic {
+                sub.push((
+                    c.base_amplitude_m,
+                    p.frequency_hz,
+                    c.sweep,
+                    p.period_multiple,
+                    p.transmissibility,
+                ));
+            }
+            if p.outcome == PointOutcome::NonPeriodic {
+                nonp.push((
+                    c.base_amplitude_m,
+                    p.frequency_hz,
+                    c.sweep,
+                    p.window_periods,
+                ));
+            }
+        }
+    }
+    let single = r.curves.iter().any(|c| c.method == Method::TimeDomain)
+        && !(r.curves.iter().any(|c| c.sweep == Some(SweepDirection::Up))
+            && r.curves
+                .iter()
+                .any(|c| c.sweep == Some(SweepDirection::Down)));
+    warnings.extend(stability_and_motion_warnings(
+        &r.bifurcations,
+        &unstable,
+        &sub,
+        &nonp,
+        &r.outcomes,
+        single,
+    ));
     // Plots: transmissibility (log-log) with the linear reference, and the relative stroke.
     let mut tv = Vec::new();
     let mut sv = Vec::new();
     let mut ex = Vec::new();
+    let mut other = Vec::new();
     for c in &r.curves {
         let series = format!("{} {}", mm(c.base_amplitude_m), sweep_name(c.sweep));
         for p in &c.points {
             if let Some(t) = p.transmissibility.filter(|t| *t > 0.0) {
-                tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t, "series": series, "converged": p.converged()}));
+                if p.converged() {
+                    tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t, "series": series, "converged": true, "branch": branch_name(p.stable)}));
+                } else {
+                    other.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t, "series": series, "outcome": p.outcome, "period_multiple": p.period_multiple, "window_periods": p.window_periods}));
+                }
             }
             if let Some(s) = p.relative_stroke_m {
                 sv.push(json!({"frequency_hz": p.frequency_hz, "relative_stroke_mm": s * 1e3, "series": series}));
@@ -232,7 +379,7 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
     }
     for p in &r.linear_reference {
         if p.transmissibility > 0.0 {
-            tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": p.transmissibility, "series": "linear k(0)", "converged": true}));
+            tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": p.transmissibility, "series": "linear k(0)", "converged": true, "branch": "linear"}));
         }
     }
     let t_plot = layered_plot(
@@ -246,7 +393,18 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
                 "encoding": {
                     "x": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
                     "y": {"field": "transmissibility", "type": "quantitative", "title": "|z| / A", "scale": {"type": "log"}},
-                    "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"}
+                    "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"},
+                    "strokeDash": {"field": "branch", "type": "nominal", "title": "period-1 branch (Floquet)"}
+                }
+            },
+            {
+                "data": {"values": other},
+                "mark": {"type": "point", "filled": false, "size": 60, "tooltip": true},
+                "encoding": {
+                    "x": {"field": "frequency_hz", "type": "quantitative", "scale": {"type": "log"}},
+                    "y": {"field": "transmissibility", "type": "quantitative", "scale": {"type": "log"}},
+                    "color": {"field": "series", "type": "nominal"},
+                    "shape": {"field": "outcome", "type": "nominal", "title": "not period-1 (max over window)"}
                 }
             },
             {
@@ -280,6 +438,15 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
     (summary, warnings, vec![t_plot, s_plot])
 }
 
+/// `"stable"`, `"unstable"` or `"unknown"`: the line style of a period-1 point.
+fn branch_name(stable: Option<bool>) -> &'static str {
+    match stable {
+        Some(true) => "stable",
+        Some(false) => "unstable",
+        None => "unknown",
+    }
+}
+
 fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>) {
     let dof = r.base_direction.dof();
     let dof_name = crate::dof::DOF_NAMES[dof];
@@ -288,13 +455,13 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
         let pk = peak(
             c.points
                 .iter()
-                .filter(|p| p.converged())
+                .filter(|p| quotable(p.outcome, p.stable))
                 .map(|p| (p.frequency_hz, p.transmissibility.map(|t| t[dof]))),
         );
         peaks.push(peak_text(c.base_amplitude_m, c.sweep, pk));
     }
     let summary = format!(
-        "{}cabin {:.0} kg with NSMs at {} of {} mounts, base excitation in {dof_name}; 6-DOF model, {}. {dof_name} transmissibility — {}. {} points converged, {} did not reach a steady state, {} exceeded a mount's stroke.",
+        "{}cabin {:.0} kg with NSMs at {} of {} mounts, base excitation in {dof_name}; 6-DOF model, {}. {dof_name} transmissibility (peaks of stable period-1 points only) — {}. {} points converged to a period-1 steady state, {} did not reach a steady state, {} settled on a subharmonic, {} moved non-periodically, {} exceeded a mount's stroke.",
         cabin.name().map(|n| format!("{n}: ")).unwrap_or_default(),
         cabin.mass_kg(),
         r.nsm_mounts.len(),
@@ -303,6 +470,8 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
         peaks.join("; "),
         r.outcomes.converged,
         r.outcomes.not_converged,
+        r.outcomes.subharmonic,
+        r.outcomes.non_periodic,
         r.outcomes.stroke_exceeded
     );
     let mut warnings = cabin.warnings().to_vec();
@@ -313,7 +482,7 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
     ));
     if r.outcomes.not_converged > 0 {
         warnings.push(format!(
-            "{} point(s) did not reach a period-1 steady state within the budget (slow decay near a fold, or a subharmonic/quasi-periodic motion): flagged converged = false",
+            "{} point(s) were still approaching a steady state when the budget ran out (slow decay near a fold): their numbers are the maxima over the last `window_periods` periods, flagged converged = false",
             r.outcomes.not_converged
         ));
     }
@@ -338,15 +507,65 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
             list.join(", ")
         ));
     }
+    let mut unstable = Vec::new();
+    let mut sub = Vec::new();
+    let mut nonp = Vec::new();
+    for c in &r.curves {
+        for p in &c.points {
+            if p.outcome == PointOutcome::Converged
+                && p.stable == Some(false)
+                && c.method == Method::TimeDomain
+            {
+                unstable.push((c.base_amplitude_m, p.frequency_hz, c.sweep));
+            }
+            if p.outcome == PointOutcome::Subharmonic {
+                sub.push((
+                    c.base_amplitude_m,
+                    p.frequency_hz,
+                    c.sweep,
+                    p.period_multiple,
+                    p.transmissibility.map(|t| t[dof]),
+                ));
+            }
+            if p.outcome == PointOutcome::NonPeriodic {
+                nonp.push((
+                    c.base_amplitude_m,
+                    p.frequency_hz,
+                    c.sweep,
+                    p.window_periods,
+                ));
+            }
+        }
+    }
+    let single = r.curves.iter().any(|c| c.method == Method::TimeDomain)
+        && !(r.curves.iter().any(|c| c.sweep == Some(SweepDirection::Up))
+            && r.curves
+                .iter()
+                .any(|c| c.sweep == Some(SweepDirection::Down)));
+    warnings.extend(stability_and_motion_warnings(
+        &r.bifurcations,
+        &unstable,
+        &sub,
+        &nonp,
+        &r.outcomes,
+        single,
+    ));
     let mut tv = Vec::new();
     let mut pv = Vec::new();
     for c in &r.curves {
         let series = format!("{} {}", mm(c.base_amplitude_m), sweep_name(c.sweep));
         for p in &c.points {
+            // Period-1 points by branch (dashed where Floquet marks them unstable); other
+            // motion in a series of its own, so no line joins it to a steady-state curve.
+            let series = if p.converged() {
+                format!("{series} {}", branch_name(p.stable))
+            } else {
+                format!("{series} {:?} (max over window)", p.outcome).to_lowercase()
+            };
             if let Some(t) = &p.transmissibility {
                 for (d, name) in crate::dof::DOF_NAMES.iter().enumerate().take(3) {
                     if t[d] > 0.0 {
-                        tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t[d], "series": series, "dof": name}));
+                        tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t[d], "series": series, "dof": name, "outcome": p.outcome, "stable": p.stable}));
                     }
                 }
             }
