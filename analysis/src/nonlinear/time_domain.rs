@@ -670,6 +670,17 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
                 found = Some(nn);
             }
         }
+        // The estimate over n periods contracts like ρⁿ, so a multiple of the true period
+        // passes first: take the smallest divisor p of n whose own D_p is as small (within
+        // 10×, or at the noise level) — for a true period-n orbit every D_p, p | n, p < n,
+        // is of the order of the amplitude.
+        let found = found.map(|nn| {
+            let d_n = dn_hist[nn].last().copied().unwrap_or(0.0);
+            (2..nn)
+                .filter(|p| nn % p == 0)
+                .find(|p| dn_hist[*p].last().is_some_and(|d| *d <= 10.0 * d_n + noise))
+                .unwrap_or(nn)
+        });
         if let Some(nn) = found {
             out.outcome = PointOutcome::Subharmonic;
             out.period_multiple = Some(nn as u32);
