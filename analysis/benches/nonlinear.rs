@@ -12,7 +12,7 @@ use std::hint::black_box;
 use std::sync::Arc;
 
 use analysis::nonlinear::time_domain::{
-    oscillator_with_damping_ratio, sweep_1dof, SweepDirection, TimeDomainOptions,
+    oscillator_with_damping_ratio, sweep_1dof, sweep_6dof, SweepDirection, TimeDomainOptions,
 };
 use analysis::{run, Kind, NoControl};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -20,7 +20,7 @@ use serde_json::{json, Value};
 
 #[path = "../tests/support/mod.rs"]
 mod support;
-use support::nsm_1hz;
+use support::{box_cabin, nsm_1hz};
 
 fn isolator_job() -> Value {
     let n = nsm_1hz();
@@ -74,6 +74,77 @@ fn bench(c: &mut Criterion) {
             .unwrap()
         })
     });
+    // Floquet overhead (issue 11: at most 30 %): the same serial sweeps with and without the
+    // multipliers; and the sub-steps' effect on the same 1-DOF curve.
+    let no_floquet = TimeDomainOptions {
+        floquet: false,
+        ..TimeDomainOptions::default()
+    };
+    let no_substeps = TimeDomainOptions {
+        substeps: false,
+        ..TimeDomainOptions::default()
+    };
+    g.bench_function("1dof_one_curve_200f_10mm_up_serial_no_floquet", |b| {
+        b.iter(|| {
+            sweep_1dof(
+                &osc,
+                0.01,
+                black_box(&f),
+                SweepDirection::Up,
+                &no_floquet,
+                &NoControl,
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function("1dof_one_curve_200f_10mm_up_serial_no_substeps", |b| {
+        b.iter(|| {
+            sweep_1dof(
+                &osc,
+                0.01,
+                black_box(&f),
+                SweepDirection::Up,
+                &no_substeps,
+                &NoControl,
+            )
+            .unwrap()
+        })
+    });
+    let bc = box_cabin();
+    let f6: Vec<f64> = (0..100)
+        .map(|i| 0.2 * 50f64.powf(i as f64 / 99.0))
+        .collect();
+    g.bench_function("6dof_box_heave_one_curve_100f_10mm_up_serial", |b| {
+        b.iter(|| {
+            sweep_6dof(
+                &bc.cabin,
+                2,
+                0.01,
+                black_box(&f6),
+                SweepDirection::Up,
+                &TimeDomainOptions::default(),
+                &NoControl,
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function(
+        "6dof_box_heave_one_curve_100f_10mm_up_serial_no_floquet",
+        |b| {
+            b.iter(|| {
+                sweep_6dof(
+                    &bc.cabin,
+                    2,
+                    0.01,
+                    black_box(&f6),
+                    SweepDirection::Up,
+                    &no_floquet,
+                    &NoControl,
+                )
+                .unwrap()
+            })
+        },
+    );
     let job6 = cabin_job();
     g.bench_function("6dof_heave_job_100f_x3A_up", |b| {
         b.iter(|| {

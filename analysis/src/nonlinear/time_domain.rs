@@ -11,13 +11,29 @@
 //! `≈ d_n ρ/(1 − ρ)` — far more than `d_n` itself when the decay per period is slow (high
 //! forcing frequency, light damping, and above all near a fold where ρ → 1). ρ is measured
 //! from the envelope (sliding maximum over a window covering a transient oscillation) and
-//! never taken below the linear system's mean contraction. A point converges when that
-//! estimated remaining error is below `steady_tolerance` × the response amplitude; otherwise
-//! it is reported `not_converged` with the last period's numbers.
+//! never taken below the linear system's mean contraction. A point converges (period-1) when
+//! that estimated remaining error is below `steady_tolerance` × the response amplitude. A
+//! waveform that repeats after n ≤ 8 periods instead is `subharmonic` (period n, maxima over
+//! the n periods); a point still decaying when its budget runs out is `not_converged`, one
+//! that is not decaying at all `non_periodic` (quasi-periodic or chaotic) — both with the
+//! maxima over the last 32 periods, never one period's numbers.
+//!
+//! Extrema (the peaks of |z| per DOF, the element strokes, the named points) are located on
+//! the dense output at the zeros of their rates in every step, not read from samples; the
+//! stroke limit is checked there too, and a crossing is located in time.
+//!
+//! Stability: every periodic orbit gets its Floquet multipliers, from the monodromy matrix
+//! of the variational equation integrated along the orbit (the tangent stiffness read on the
+//! dense output; the same RK4 as the continuation's Floquet step, Nayfeh & Balachandran 1995
+//! §3.4), so `stable` (all |μ| < 1) means in the time domain what it means in continuation. A
+//! symmetric model never leaves its symmetric subspace, so an orbit the integration converges
+//! to can still be unstable to motion outside it (the symmetric cabin's rocking, VALIDATION F1).
 //!
 //! Sweeps continue from the previous point's steady state (phase-matched: the absolute motion
-//! at phase 0 is kept, velocities scale with the frequency), so a hardening isolator follows
-//! its upper branch on an up-sweep until it jumps, and its lower branch on a down-sweep.
+//! at phase 0 is kept, velocities scale with the frequency), through adaptive sub-steps
+//! between the grid points (at most 5 % in frequency, halved where the response changes by
+//! more than 15 %, down to 0.1 %), so a hardening isolator follows its upper branch on an
+//! up-sweep until it jumps, and its lower branch on a down-sweep, whatever the grid.
 
 use std::sync::Arc;
 
@@ -53,11 +69,17 @@ pub struct TimeDomainOptions {
     /// Budget per frequency point; past it the point is `not_converged`.
     pub max_periods: usize,
     /// Samples per period at which the waveform is compared and the peak is read (the peak is
-    /// refined by a parabola through the largest sample and its neighbours).
+    /// (the peaks themselves are located on the dense output, see [`steady_state`]).
     pub samples_per_period: usize,
     /// Accelerate the decay of the transient by minimal-polynomial extrapolation of the
     /// period-to-period (Poincaré) map — see [`steady_state`]. Off: plain integration.
     pub extrapolate: bool,
+    /// Floquet multipliers of every periodic orbit (the monodromy of the variational
+    /// equation along the orbit); off: `stable` is `null` (for measuring their cost).
+    pub floquet: bool,
+    /// Adaptive sub-steps between the grid points of a sweep (see `MAX_SUBSTEP_LN_F`); off:
+    /// each grid point starts from the previous one directly (for measuring their effect).
+    pub substeps: bool,
 }
 
 impl Default for TimeDomainOptions {
@@ -69,6 +91,8 @@ impl Default for TimeDomainOptions {
             max_periods: 2000,
             samples_per_period: 64,
             extrapolate: true,
+            floquet: true,
+            substeps: true,
         }
     }
 }
@@ -127,19 +151,21 @@ pub(crate) struct Signal<const N: usize> {
 impl<const N: usize> Signal<N> {
     #[inline]
     fn value(&self, x: &[f64; N], dofs: usize, a: f64, w: f64, t: f64) -> f64 {
-        let mut s = self.base * a * (w * t).sin();
-        for i in 0..dofs {
-            s += self.w[i] * x[i];
-        }
-        s
+        let lin: f64 = self.w[..dofs]
+            .iter()
+            .zip(&x[..dofs])
+            .map(|(c, v)| c * v)
+            .sum();
+        self.base * a * (w * t).sin() + lin
     }
     #[inline]
     fn rate(&self, x: &[f64; N], dofs: usize, a: f64, w: f64, t: f64) -> f64 {
-        let mut s = self.base * a * w * (w * t).cos();
-        for i in 0..dofs {
-            s += self.w[i] * x[dofs + i];
-        }
-        s
+        let lin: f64 = self.w[..dofs]
+            .iter()
+            .zip(&x[dofs..2 * dofs])
+            .map(|(c, v)| c * v)
+            .sum();
+        self.base * a * w * (w * t).cos() + lin
     }
 }
 
@@ -485,9 +511,7 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     };
     // Peaks of the signals → the report's peaks (critical element: largest stroke / limit).
     let fill_peaks = |out: &mut Steady<N>, peaks: Vec<f64>| {
-        for i in 0..dofs {
-            out.peak_abs[i] = peaks[i];
-        }
+        out.peak_abs[..dofs].copy_from_slice(&peaks[..dofs]);
         let mut best = (0.0, 0, -1.0);
         for e in 0..n_el {
             let d = peaks[dofs + e];
@@ -622,6 +646,7 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
                 fill_peaks(&mut out, peaks);
                 out.floquet = seg_hist
                     .back()
+                    .filter(|_| opts.floquet)
                     .and_then(|segs| floquet(sys, segs, t1 - period, period, 1));
                 finished = true;
                 break;
@@ -698,7 +723,10 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
                 .flat_map(|s| s.iter().copied())
                 .collect();
             let span = nn as f64 * period;
-            out.floquet = floquet(sys, &segs, t1 - span, span, nn);
+            out.floquet = opts
+                .floquet
+                .then(|| floquet(sys, &segs, t1 - span, span, nn))
+                .flatten();
             finished = true;
             break;
         }
@@ -1127,7 +1155,7 @@ fn sweep<const N: usize, S: Swept<N>>(
             continue;
         }
         let s = match state {
-            Some((x, w_old, Some(size))) if w_old != w => {
+            Some((x, w_old, Some(size))) if w_old != w && opts.substeps => {
                 substepped(sys, a, x, w_old, size, w, opts)
             }
             Some((x, w_old, _)) => steady_state(

@@ -106,12 +106,15 @@ fn quotable(outcome: PointOutcome, stable: Option<bool>) -> bool {
     outcome == PointOutcome::Converged && stable != Some(false)
 }
 
+/// `(base amplitude, frequency, sweep, period multiple, transmissibility)` of a subharmonic point.
+type SubharmonicPoint = (f64, f64, Option<SweepDirection>, Option<u32>, Option<f64>);
+
 /// The warnings every nonlinear report shares: stability changes, points on branches marked
 /// unstable, subharmonic and non-periodic motion, jumps that need both sweeps.
 fn stability_and_motion_warnings(
     bifurcations: &[BifurcationReport],
     unstable: &[(f64, f64, Option<SweepDirection>)],
-    subharmonic: &[(f64, f64, Option<SweepDirection>, Option<u32>, Option<f64>)],
+    subharmonic: &[SubharmonicPoint],
     non_periodic: &[(f64, f64, Option<SweepDirection>, Option<u32>)],
     counts: &OutcomeCounts,
     single_direction: bool,
