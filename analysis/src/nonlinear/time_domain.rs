@@ -149,23 +149,25 @@ pub(crate) struct Signal<const N: usize> {
 }
 
 impl<const N: usize> Signal<N> {
+    /// `s` at the state `x`, with the base displacement `zb = A sin Ωt` of that time.
     #[inline]
-    fn value(&self, x: &[f64; N], dofs: usize, a: f64, w: f64, t: f64) -> f64 {
+    fn value(&self, x: &[f64; N], dofs: usize, zb: f64) -> f64 {
         let lin: f64 = self.w[..dofs]
             .iter()
             .zip(&x[..dofs])
             .map(|(c, v)| c * v)
             .sum();
-        self.base * a * (w * t).sin() + lin
+        self.base * zb + lin
     }
+    /// `ṡ` at the state `x`, with the base velocity `vb = AΩ cos Ωt` of that time.
     #[inline]
-    fn rate(&self, x: &[f64; N], dofs: usize, a: f64, w: f64, t: f64) -> f64 {
+    fn rate(&self, x: &[f64; N], dofs: usize, vb: f64) -> f64 {
         let lin: f64 = self.w[..dofs]
             .iter()
             .zip(&x[dofs..2 * dofs])
             .map(|(c, v)| c * v)
             .sum();
-        self.base * a * w * (w * t).cos() + lin
+        self.base * vb + lin
     }
 }
 
@@ -328,17 +330,21 @@ fn scan_step<const N: usize, S: BaseExcited<N>>(
     let first_el = dofs;
     let n_el = sys.elements();
     let mut event: Option<(usize, f64, f64)> = None;
+    // The base's displacement and velocity at a time (one sin/cos per time, not per signal).
+    let base = |t: f64| {
+        let (s, c) = (w * t).sin_cos();
+        (a * s, a * w * c)
+    };
+    let vb0 = base(t_start).1;
+    let (zb1, vb1) = base(t_end);
     for (j, sig) in sys.signals().iter().enumerate() {
-        let v_end = sig.value(x_end, dofs, a, w, t_end).abs();
-        let (r0, r1) = (
-            sig.rate(x_start, dofs, a, w, t_start),
-            sig.rate(x_end, dofs, a, w, t_end),
-        );
+        let v_end = sig.value(x_end, dofs, zb1).abs();
+        let (r0, r1) = (sig.rate(x_start, dofs, vb0), sig.rate(x_end, dofs, vb1));
         let mut step_max = (v_end, t_end);
         if (r0 > 0.0) != (r1 > 0.0) && r0 != 0.0 && r1 != 0.0 {
-            let rate = |t: f64| sig.rate(&dense.at(t), dofs, a, w, t);
+            let rate = |t: f64| sig.rate(&dense.at(t), dofs, base(t).1);
             let tr = illinois(rate, t_start, r0, t_end, r1);
-            let v = sig.value(&dense.at(tr), dofs, a, w, tr).abs();
+            let v = sig.value(&dense.at(tr), dofs, base(tr).0).abs();
             if v > step_max.0 {
                 step_max = (v, tr);
             }
@@ -352,7 +358,7 @@ fn scan_step<const N: usize, S: BaseExcited<N>>(
             if step_max.0 >= cut {
                 // Locate the crossing |s| = cut between the step start (inside: the previous
                 // step passed) and the extremum (bisection, 40 halvings of the step).
-                let g = |t: f64| sig.value(&dense.at(t), dofs, a, w, t).abs() - cut;
+                let g = |t: f64| sig.value(&dense.at(t), dofs, base(t).0).abs() - cut;
                 let (mut lo, mut hi) = (t_start, step_max.1);
                 if g(lo) >= 0.0 {
                     hi = lo;
@@ -368,7 +374,7 @@ fn scan_step<const N: usize, S: BaseExcited<N>>(
                         lo = mid;
                     }
                 }
-                let v = sig.value(&dense.at(hi), dofs, a, w, hi).abs();
+                let v = sig.value(&dense.at(hi), dofs, base(hi).0).abs();
                 if event.is_none_or(|(_, t, _)| hi < t) {
                     event = Some((e, hi, v));
                 }
@@ -538,6 +544,7 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     let mut cur_segs: Vec<Dense<N>> = Vec::new();
     let mut pmax_hist: VecDeque<Vec<f64>> = VecDeque::new();
     let mut dn_hist: Vec<Vec<f64>> = vec![Vec::new(); MAX_PERIOD_MULTIPLE + 1];
+    let mut en_hist: Vec<Vec<f64>> = vec![Vec::new(); MAX_PERIOD_MULTIPLE + 1];
     let k_ext = sys.extrapolation_order();
     let mut poincare: Vec<[f64; N]> = vec![x0];
     let mut since_reset = 0usize;
@@ -600,10 +607,14 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
         }
         std::mem::swap(&mut prev, &mut cur);
         // Histories of this period.
-        if waves.len() == 2 * MAX_PERIOD_MULTIPLE {
-            waves.pop_front();
-        }
-        waves.push_back(prev.clone());
+        let mut buf = if waves.len() == 2 * MAX_PERIOD_MULTIPLE {
+            waves.pop_front().unwrap_or_default()
+        } else {
+            Vec::with_capacity(ns)
+        };
+        buf.clear();
+        buf.extend_from_slice(&prev);
+        waves.push_back(buf);
         let reuse = if seg_hist.len() == MAX_PERIOD_MULTIPLE {
             seg_hist.pop_front()
         } else {
@@ -656,14 +667,25 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
         // the n-cycle (the last n periods against the n before them).
         let mut found: Option<usize> = None;
         for nn in 2..=MAX_PERIOD_MULTIPLE {
-            if waves.len() < 2 * nn || since_reset < 2 * nn {
+            if waves.len() < nn + 1 {
                 break;
             }
+            // e_n(k) = change over n periods ending at period k; D_n = max of the last n.
             let l = waves.len();
-            let d = (0..nn)
-                .map(|j| wave_diff(&waves[l - 1 - j], &waves[l - 1 - j - nn], dofs))
-                .fold(0.0, f64::max);
+            let e = wave_diff(&waves[l - 1], &waves[l - 1 - nn], dofs);
+            let ring = &mut en_hist[nn];
+            if ring.len() > 4 * MAX_PERIOD_MULTIPLE {
+                ring.drain(..2 * MAX_PERIOD_MULTIPLE);
+            }
+            ring.push(e);
+            if ring.len() < nn {
+                continue;
+            }
+            let d = ring[ring.len() - nn..].iter().cloned().fold(0.0, f64::max);
             let hist = &mut dn_hist[nn];
+            if hist.len() > 4 * MAX_PERIOD_MULTIPLE {
+                hist.drain(..2 * MAX_PERIOD_MULTIPLE);
+            }
             hist.push(d);
             if found.is_some() || since_reset < min_periods || m < nn {
                 continue;
@@ -773,6 +795,7 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
                 seg_hist.clear();
                 pmax_hist.clear();
                 dn_hist.iter_mut().for_each(Vec::clear);
+                en_hist.iter_mut().for_each(Vec::clear);
                 since_reset = 0;
                 jumps += 1;
             } else {
@@ -1064,8 +1087,9 @@ fn response_size<const N: usize, S: BaseExcited<N>>(sys: &S, a: f64, s: &Steady<
 /// through sub-steps of at most [`MAX_SUBSTEP_LN_F`] in ln f, halving a sub-step whose
 /// response differs from the previous one by more than [`MAX_SUBSTEP_CHANGE`] (or which is
 /// not a period-1 steady state) down to [`MIN_SUBSTEP_LN_F`]. So the branch the sweep
-/// follows is decided by the dynamics, not by the user's grid: a steep linear flank takes a
-/// few more sub-steps, a fold is approached to 0.1 % before the sweep leaves its branch.
+/// follows is decided by the dynamics, not by the user's grid: a steep flank is accepted when
+/// the secant of the last accepted step predicts it (to the same 15 %), a fold is approached
+/// to 0.1 % before the sweep leaves its branch.
 /// Returns the steady state at `w_to`, or the sub-step's `stroke_exceeded` when the branch
 /// ran out of stroke on the way.
 #[allow(clippy::too_many_arguments)]
@@ -1075,12 +1099,28 @@ fn substepped<const N: usize, S: Swept<N>>(
     x: [f64; N],
     w_from: f64,
     size_from: f64,
+    slope_from: Option<f64>,
     w_to: f64,
     opts: &TimeDomainOptions,
-) -> Steady<N> {
+) -> (Steady<N>, Option<f64>) {
     let base = sys.base_unit();
     let dofs = sys.dofs();
-    let (mut x, mut lw, mut size) = (x, w_from.ln(), size_from);
+    // Intermediate sub-steps only carry the state: a 10× looser steady tolerance, no Floquet
+    // step, and a budget of a quarter of the grid point's (they are never reported).
+    let (sigma, _) = sys.decay_rate_and_omega();
+    let trial = TimeDomainOptions {
+        steady_tolerance: 10.0 * opts.steady_tolerance,
+        floquet: false,
+        max_periods: if sigma > 0.0 {
+            let period = TWO_PI / w_from.min(w_to);
+            (((BUDGET_TIME_CONSTANTS / 4.0) / sigma / period).ceil() as usize)
+                .clamp(opts.min_periods + 1, opts.max_periods)
+        } else {
+            opts.max_periods
+        },
+        ..opts.clone()
+    };
+    let (mut x, mut lw, mut size, mut slope) = (x, w_from.ln(), size_from, slope_from);
     let lt = w_to.ln();
     let dir = if lt >= lw { 1.0 } else { -1.0 };
     let mut h = (lt - lw).abs().min(MAX_SUBSTEP_LN_F);
@@ -1094,26 +1134,38 @@ fn substepped<const N: usize, S: Swept<N>>(
             a,
             w_try,
             carry_over(&x, dofs, &base, a, lw.exp(), w_try),
-            opts,
+            if last { opts } else { &trial },
             true,
         );
         solves += 1;
         let size_new = response_size(sys, a, &s);
-        let smooth = s.outcome == PointOutcome::Converged
-            && (size_new - size).abs() <= MAX_SUBSTEP_CHANGE * size_new.max(size);
+        // Smooth: the response changed little, or as the secant of the last accepted step
+        // predicts (a steep flank of the same branch); a branch switch fails both.
+        let dl = w_try.ln() - lw;
+        let plain = (size_new - size).abs() / size_new.max(size).max(1e-300);
+        let predicted = slope.map_or(f64::INFINITY, |k| {
+            let p = size + k * dl;
+            (size_new - p).abs() / size_new.max(p.abs()).max(1e-300)
+        });
+        // A motion that is not period-1 (subharmonic, non-periodic, still decaying) is judged
+        // by its maxima the same way: it is no reason to refine when it continues smoothly.
+        let smooth =
+            s.outcome != PointOutcome::StrokeExceeded && plain.min(predicted) <= MAX_SUBSTEP_CHANGE;
         if smooth || h <= MIN_SUBSTEP_LN_F * (1.0 + 1e-9) || solves >= MAX_SUBSTEP_SOLVES {
+            let slope_new = (smooth && dl != 0.0).then(|| (size_new - size) / dl);
             if last {
-                return s;
+                return (s, slope_new);
             }
             if s.outcome == PointOutcome::StrokeExceeded {
                 // The branch ran out of stroke on the way to the grid point: the point is
                 // reported `stroke_exceeded` (the sweep's motion reached the limit), and the
                 // next one restarts from rest, as after any stroke exceedance.
-                return s;
+                return (s, None);
             }
             x = s.x_end;
             lw = w_try.ln();
             size = size_new;
+            slope = slope_new;
             if smooth {
                 h = (2.0 * h).min(MAX_SUBSTEP_LN_F);
             }
@@ -1141,8 +1193,10 @@ fn sweep<const N: usize, S: Swept<N>>(
 ) -> Result<Vec<S::Point>, AnalysisError> {
     let base = sys.base_unit();
     let mut pts: Vec<Option<S::Point>> = frequencies_hz.iter().map(|_| None).collect();
-    // State at phase 0, its frequency, and its size when it is a period-1 steady state.
+    // State at phase 0, its frequency, its size when it is a period-1 steady state, and the
+    // size's slope in ln f over the last accepted sub-step (the predictor).
     let mut state: Option<([f64; N], f64, Option<f64>)> = None;
+    let mut slope: Option<f64> = None;
     for i in visit_order(frequencies_hz, dir) {
         if ctl.is_cancelled() {
             return Err(AnalysisError::Cancelled);
@@ -1156,7 +1210,9 @@ fn sweep<const N: usize, S: Swept<N>>(
         }
         let s = match state {
             Some((x, w_old, Some(size))) if w_old != w && opts.substeps => {
-                substepped(sys, a, x, w_old, size, w, opts)
+                let (s, k) = substepped(sys, a, x, w_old, size, slope, w, opts);
+                slope = k;
+                s
             }
             Some((x, w_old, _)) => steady_state(
                 sys,
@@ -1168,6 +1224,9 @@ fn sweep<const N: usize, S: Swept<N>>(
             ),
             None => steady_state(sys, a, w, sys.linear_start(a, w), opts, true),
         };
+        if s.outcome != PointOutcome::Converged {
+            slope = None;
+        }
         state = Some(if s.outcome == PointOutcome::StrokeExceeded {
             ([0.0; N], w, None) // restart from rest (relative to the deck)
         } else {
