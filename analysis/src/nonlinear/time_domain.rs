@@ -273,11 +273,12 @@ fn mpe<const N: usize>(xs: &[[f64; N]], scale: &[f64; N]) -> Option<[f64; N]> {
 }
 
 /// Root of `r` in `[ta, tb]` (`r(ta)`, `r(tb)` of opposite signs) by the Illinois variant of
-/// regula falsi. An extremum's value is flat in time, so 8 iterations are far more than the
-/// value needs.
+/// regula falsi. An extremum's value is flat in time (its error is ½ s'' δt²), and the rate
+/// is nearly linear over one step, so 4 iterations (root to ~1e-6 of the step, value to
+/// ~1e-12 relative) are all the value needs.
 fn illinois(r: impl Fn(f64) -> f64, mut ta: f64, mut ra: f64, mut tb: f64, mut rb: f64) -> f64 {
     let mut side = 0i8;
-    for _ in 0..8 {
+    for _ in 0..4 {
         let t = (ta * rb - tb * ra) / (rb - ra);
         if !t.is_finite() {
             break;
