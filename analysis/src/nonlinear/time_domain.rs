@@ -1210,7 +1210,13 @@ fn sweep<const N: usize, S: Swept<N>>(
             continue;
         }
         let s = match state {
-            Some((x, w_old, Some(size))) if w_old != w && opts.substeps => {
+            // A grid already finer than twice the smallest sub-step decides nothing a
+            // sub-step could refine: straight to the point.
+            Some((x, w_old, Some(size)))
+                if w_old != w
+                    && opts.substeps
+                    && (w / w_old).ln().abs() > 2.0 * MIN_SUBSTEP_LN_F =>
+            {
                 let (s, k) = substepped(sys, a, x, w_old, size, slope, w, opts);
                 slope = k;
                 s
