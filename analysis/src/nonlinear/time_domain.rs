@@ -202,6 +202,9 @@ pub(crate) struct Steady<const N: usize> {
 
 /// Time constants 1/σ of the linear transient after which an unsteady point is given up.
 const BUDGET_TIME_CONSTANTS: f64 = 40.0;
+/// Schur iterations allowed for the extrapolation's multipliers (a k ≤ 6 companion matrix
+/// converges in tens when it converges at all).
+const SCHUR_MAX_ITERATIONS: usize = 1_000;
 /// Largest modulus of a fitted Poincaré multiplier for which an extrapolation is taken: the
 /// fitted fixed point must be attracting, so a jump can never land on an unstable orbit.
 const MAX_EXTRAPOLATION_MULTIPLIER: f64 = 0.995;
@@ -254,7 +257,13 @@ fn mpe<const N: usize>(xs: &[[f64; N]], scale: &[f64; N]) -> Option<[f64; N]> {
         }
         comp[(i, k - 1)] = -c[i];
     }
-    let radius = comp
+    if !c.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    // A bounded Schur iteration: nalgebra's `complex_eigenvalues()` iterates without limit
+    // (max_niter = 0), and on some companion matrices it never converges (a 6-DOF sweep hung
+    // there). No convergence means no extrapolation: the period map is integrated instead.
+    let radius = nalgebra::linalg::Schur::try_new(comp, f64::EPSILON, SCHUR_MAX_ITERATIONS)?
         .complex_eigenvalues()
         .iter()
         .fold(0.0f64, |m, l| m.max(l.norm()));
