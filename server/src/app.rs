@@ -198,39 +198,58 @@ fn prefix_input(e: analysis::InputError) -> analysis::InputError {
     }
 }
 
-/// Replaces `cabin_id` (+ `cabin_revision`) by the stored spec; returns the reference used,
-/// so the job records which revision it ran on while the worker sees only the inline input.
-async fn resolve_cabin(
-    store: &Store,
+/// Takes a stored-spec reference `{name}_id` (+ `{name}_revision`) out of a job input:
+/// `None` without an id (then a revision alone is refused). The id must be a string, the
+/// inline `{name}` absent, the revision an integer ≥ 1; each error names its field.
+fn take_reference(
     input: &mut serde_json::Map<String, serde_json::Value>,
-) -> AppResult<Option<(SpecId, i64)>> {
-    let Some(id) = input.remove("cabin_id") else {
-        if input.contains_key("cabin_revision") {
+    name: &str,
+) -> AppResult<Option<(String, Option<i64>)>> {
+    let (id_key, rev_key) = (format!("{name}_id"), format!("{name}_revision"));
+    let Some(id) = input.remove(&id_key) else {
+        if input.contains_key(&rev_key) {
             return Err(invalid(
-                "/input/cabin_revision",
-                "cabin_revision needs cabin_id",
+                &format!("/input/{rev_key}"),
+                format!("{rev_key} needs {id_key}"),
             ));
         }
         return Ok(None);
     };
     let Some(id) = id.as_str().map(str::to_string) else {
         return Err(invalid(
-            "/input/cabin_id",
-            "must be a string (the id of a stored cabin)",
+            &format!("/input/{id_key}"),
+            format!("must be a string (the id of a stored {name})"),
         ));
     };
-    if input.contains_key("cabin") {
+    if input.contains_key(name) {
         return Err(invalid(
-            "/input/cabin",
-            "give either `cabin` or `cabin_id`, not both",
+            &format!("/input/{name}"),
+            format!("give either `{name}` or `{id_key}`, not both"),
         ));
     }
-    let rev = match input.remove("cabin_revision") {
+    let rev = match input.remove(&rev_key) {
         None | Some(serde_json::Value::Null) => None,
         Some(v) => match v.as_i64() {
             Some(n) if n >= 1 => Some(n),
-            _ => return Err(invalid("/input/cabin_revision", "must be an integer ≥ 1")),
+            _ => {
+                return Err(invalid(
+                    &format!("/input/{rev_key}"),
+                    "must be an integer ≥ 1",
+                ))
+            }
         },
+    };
+    Ok(Some((id, rev)))
+}
+
+/// Replaces `cabin_id` (+ `cabin_revision`) by the stored spec; returns the reference used,
+/// so the job records which revision it ran on while the worker sees only the inline input.
+async fn resolve_cabin(
+    store: &Store,
+    input: &mut serde_json::Map<String, serde_json::Value>,
+) -> AppResult<Option<(SpecId, i64)>> {
+    let Some((id, rev)) = take_reference(input, "cabin")? else {
+        return Ok(None);
     };
     // A missing reference is a broken input field (422), not a missing resource (404).
     let no_cabin = || invalid("/input/cabin_id", format!("no cabin with id `{id}`"));
@@ -273,37 +292,13 @@ async fn resolve_excitation(
     kind: Kind,
     input: &mut serde_json::Map<String, serde_json::Value>,
 ) -> AppResult<()> {
-    if let Some(id) = input.remove("vessel_id") {
-        let Some(id) = id.as_str().map(str::to_string) else {
-            return Err(invalid(
-                "/input/vessel_id",
-                "must be a string (the id of a stored vessel)",
-            ));
-        };
-        if input.contains_key("vessel") {
-            return Err(invalid(
-                "/input/vessel",
-                "give either `vessel` or `vessel_id`, not both",
-            ));
-        }
-        let rev = match input.remove("vessel_revision") {
-            None | Some(serde_json::Value::Null) => None,
-            Some(v) => match v.as_i64() {
-                Some(n) if n >= 1 => Some(n),
-                _ => return Err(invalid("/input/vessel_revision", "must be an integer ≥ 1")),
-            },
-        };
+    if let Some((id, rev)) = take_reference(input, "vessel")? {
         let rec = match get_spec(store, Collection::Vessel, &id, rev).await {
             Ok(r) => r,
             Err(AppError::NotFound(m)) => return Err(invalid("/input/vessel_id", m)),
             Err(e) => return Err(e),
         };
         input.insert("vessel".into(), rec.body);
-    } else if input.contains_key("vessel_revision") {
-        return Err(invalid(
-            "/input/vessel_revision",
-            "vessel_revision needs vessel_id",
-        ));
     }
     if !matches!(kind, Kind::Response | Kind::ApprovalCheck) {
         return Ok(());
