@@ -344,11 +344,7 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             }
         }
     }
-    let single = r.curves.iter().any(|c| c.method == Method::TimeDomain)
-        && !(r.curves.iter().any(|c| c.sweep == Some(SweepDirection::Up))
-            && r.curves
-                .iter()
-                .any(|c| c.sweep == Some(SweepDirection::Down)));
+    let single = single_sweep_direction(&r.curves);
     warnings.extend(stability_and_motion_warnings(
         &r.bifurcations,
         &unstable,
@@ -540,11 +536,7 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
             }
         }
     }
-    let single = r.curves.iter().any(|c| c.method == Method::TimeDomain)
-        && !(r.curves.iter().any(|c| c.sweep == Some(SweepDirection::Up))
-            && r.curves
-                .iter()
-                .any(|c| c.sweep == Some(SweepDirection::Down)));
+    let single = single_sweep_direction(&r.curves);
     warnings.extend(stability_and_motion_warnings(
         &r.bifurcations,
         &unstable,
@@ -619,4 +611,12 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
         ));
     }
     (summary, warnings, plots)
+}
+
+/// Whether a time-domain job swept one way only (then no hysteresis, so no jumps, can be
+/// told; the warnings say so).
+fn single_sweep_direction<P>(curves: &[super::Curve<P>]) -> bool {
+    curves.iter().any(|c| c.method == Method::TimeDomain)
+        && !(curves.iter().any(|c| c.sweep == Some(SweepDirection::Up))
+            && curves.iter().any(|c| c.sweep == Some(SweepDirection::Down)))
 }
