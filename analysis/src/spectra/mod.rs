@@ -16,6 +16,6 @@ pub use convert::{convert, parse_unit, ConvertError, Measure, Metric, Quantity, 
 pub use entry::{kind_fields, sea_state_ref, Condition, Provenance, SeaStateRef, SpectrumEntry};
 pub use measured::{parse_csv, CsvError, Measured, MeasuredError, Samples};
 pub use moments::{band_rms, moments, Moments};
-pub use rao::{response_psd, RaoSpec, RaoTable, RotationUnit};
+pub use rao::{response_psd, DofSampler, RaoSpec, RaoTable, RotationUnit};
 pub use sea::{dnv_gamma, Normalisation, SeaState, SeaStateError};
 pub use spectrum::{parse_sea_state, Direction, SampleError, SampledSpectrum, Spectrum};

@@ -163,10 +163,24 @@ impl RaoTable {
                 .iter()
                 .map(|r| r.iter().map(|a| a * to_rad(d)).collect())
                 .collect();
+            // Unwrapped along frequency (each step the shorter arc, in [−π, π)), so the
+            // interpolation in frequency is a plain lerp on the hot path of sampling.
             phase_rad[d] = t
                 .phase_deg
                 .iter()
-                .map(|r| r.iter().map(|p| p.to_radians()).collect())
+                .map(|r| {
+                    let mut prev: Option<f64> = None;
+                    r.iter()
+                        .map(|p| {
+                            let x = match prev {
+                                Some(q) => q + wrap_pi(p.to_radians() - q),
+                                None => p.to_radians(),
+                            };
+                            prev = Some(x);
+                            x
+                        })
+                        .collect()
+                })
                 .collect();
         }
         errs.into_result()?;
@@ -193,22 +207,49 @@ impl RaoTable {
     /// `None` outside the table (frequency outside its range, or a heading it does not
     /// bracket — a table that spans the circle wraps around 360°).
     pub fn at(&self, f_hz: f64, heading_deg: f64) -> Option<[Complex<f64>; 6]> {
-        let (i0, i1, tf) = bracket(&self.frequencies_hz, f_hz)?;
-        let (h0, h1, th) = self.heading_bracket(heading_deg)?;
+        let fb = bracket(&self.frequencies_hz, f_hz)?;
+        let hb = self.heading_bracket(heading_deg)?;
         let mut out = [Complex::new(0.0, 0.0); 6];
         for (d, o) in out.iter_mut().enumerate() {
-            let (a, p) = (&self.amplitude[d], &self.phase_rad[d]);
-            let at_h = |h: usize| {
-                (
-                    lerp(a[h][i0], a[h][i1], tf),
-                    lerp_angle(p[h][i0], p[h][i1], tf),
-                )
-            };
-            let (a0, p0) = at_h(h0);
-            let (a1, p1) = at_h(h1);
-            *o = Complex::from_polar(lerp(a0, a1, th), lerp_angle(p0, p1, th));
+            *o = self.interpolate(d, fb, hb);
         }
         Some(out)
+    }
+
+    /// One DOF's RAO between the bracketing table points: amplitude and phase linear in
+    /// frequency, then in heading (phase along the shorter arc).
+    fn interpolate(
+        &self,
+        d: usize,
+        (i0, i1, tf): (usize, usize, f64),
+        (h0, h1, th): (usize, usize, f64),
+    ) -> Complex<f64> {
+        let (a, p) = (&self.amplitude[d], &self.phase_rad[d]);
+        // Phases are unwrapped along frequency at parse: a plain lerp is the shorter arc.
+        let at_h = |h: usize| (lerp(a[h][i0], a[h][i1], tf), lerp(p[h][i0], p[h][i1], tf));
+        let (a0, p0) = at_h(h0);
+        let (a1, p1) = at_h(h1);
+        Complex::from_polar(lerp(a0, a1, th), lerp_angle(p0, p1, th))
+    }
+
+    /// One DOF of the RAOs at `point_m`, prepared for sampling many frequencies: the heading
+    /// bracket and the lever arm are found once, and only what that DOF needs is
+    /// interpolated (a translation: itself and the two rotations of its `θ × r` term; a
+    /// rotation: itself). `None` if the table does not bracket the heading. Same numbers as
+    /// [`RaoTable::at_point`] (VALIDATION S15).
+    pub fn dof_sampler(
+        &self,
+        heading_deg: f64,
+        point_m: [f64; 3],
+        dof: usize,
+    ) -> Option<DofSampler<'_>> {
+        assert!(dof < 6, "DOF index {dof} out of range");
+        Some(DofSampler {
+            table: self,
+            heading: self.heading_bracket(heading_deg)?,
+            lever_m: Vector3::from(point_m) - self.reference_m,
+            dof,
+        })
     }
 
     /// The RAOs at `point_m` (deck axes): translations through the rigid-body transform,
@@ -247,6 +288,32 @@ impl RaoTable {
     }
 }
 
+/// One DOF of a table's RAOs at a fixed heading and point (see [`RaoTable::dof_sampler`]).
+pub struct DofSampler<'a> {
+    table: &'a RaoTable,
+    heading: (usize, usize, f64),
+    lever_m: Vector3<f64>,
+    dof: usize,
+}
+
+impl DofSampler<'_> {
+    /// The complex RAO of the DOF at `f_hz`; `None` outside the table's frequencies.
+    /// A translation `i` at the point is `u_i + (θ × r)_i` with `r` the lever arm from the
+    /// reference point (the row `i` of `T = [I, −skew(r)]`).
+    pub fn at(&self, f_hz: f64) -> Option<Complex<f64>> {
+        let t = self.table;
+        let fb = bracket(&t.frequencies_hz, f_hz)?;
+        let q = |d: usize| t.interpolate(d, fb, self.heading);
+        let r = &self.lever_m;
+        Some(match self.dof {
+            0 => q(0) + q(4) * r.z - q(5) * r.y,
+            1 => q(1) + q(5) * r.x - q(3) * r.z,
+            2 => q(2) + q(3) * r.y - q(4) * r.x,
+            d => q(d),
+        })
+    }
+}
+
 /// Moves complex 6-DOF motion by the lever arm `r` (`u_p = u + θ × r`).
 pub fn move_to(q: &[Complex<f64>; 6], r: &Vector3<f64>) -> [Complex<f64>; 6] {
     let t = point_transform(r);
@@ -269,9 +336,18 @@ fn lerp(a: f64, b: f64, t: f64) -> f64 {
 
 /// Interpolates an angle along the shorter arc.
 fn lerp_angle(a: f64, b: f64, t: f64) -> f64 {
+    a + wrap_pi(b - a) * t
+}
+
+/// The angle `d` in `[−π, π)` (the remainder is taken only when it is outside: sampling
+/// calls this per frequency).
+fn wrap_pi(d: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    let d = (b - a + PI).rem_euclid(TAU) - PI;
-    a + d * t
+    if (-PI..PI).contains(&d) {
+        d
+    } else {
+        (d + PI).rem_euclid(TAU) - PI
+    }
 }
 
 /// `(i0, i1, t)` with `xs[i0] ≤ x ≤ xs[i1]` and weight `t` of `xs[i1]`; `None` outside.
@@ -333,6 +409,45 @@ mod tests {
         assert!((s[3] - roll * roll * 0.5).abs() < 1e-18);
     }
 
+    /// The one-DOF sampler gives the numbers of the full transform, for every DOF, at table
+    /// points and between them, at a point off all three axes (rounding only: 1e-12).
+    #[test]
+    fn dof_sampler_equals_at_point() {
+        let mut spec = json!({
+            "reference_point_m": [1.0, -2.0, 3.0],
+            "frequencies_hz": [0.1, 0.2, 0.4],
+            "headings_deg": [90.0, 180.0],
+        });
+        for (k, name) in DOF_NAMES.iter().enumerate() {
+            let a: Vec<Vec<f64>> = (0..2)
+                .map(|h| (0..3).map(|i| 0.1 + 0.3 * (k + h + i) as f64).collect())
+                .collect();
+            let p: Vec<Vec<f64>> = (0..2)
+                .map(|h| {
+                    (0..3)
+                        .map(|i| -170.0 + 55.0 * (2 * k + h + 3 * i) as f64)
+                        .collect()
+                })
+                .collect();
+            spec[*name] = json!({"amplitude": a, "phase_deg": p});
+        }
+        let t = RaoTable::from_json(&spec, "/rao").unwrap();
+        let point = [7.5, 4.0, -1.25];
+        for dof in 0..6 {
+            let s = t.dof_sampler(135.0, point, dof).unwrap();
+            for f in [0.1, 0.13, 0.2, 0.31, 0.4] {
+                let full = t.at_point(f, 135.0, point).unwrap()[dof];
+                let one = s.at(f).unwrap();
+                assert!(
+                    (full - one).norm() <= 1e-12 * full.norm().max(1.0),
+                    "{dof} {f}"
+                );
+            }
+            assert!(s.at(0.05).is_none() && s.at(0.41).is_none());
+        }
+        assert!(t.dof_sampler(45.0, point, 2).is_none());
+    }
+
     #[test]
     fn nothing_outside_the_table() {
         let t = roll_table();
@@ -362,6 +477,30 @@ mod tests {
     fn phase_interpolates_along_the_shorter_arc() {
         let a = lerp_angle(170f64.to_radians(), (-170f64).to_radians(), 0.5);
         assert!((a.cos() + 1.0).abs() < 1e-12, "{}", a.to_degrees());
+        // Through a table, in frequency (phases unwrapped at parse) and in heading: heave
+        // 170° → −170° (and on to 160°: a second step across ±180°) between table points.
+        let mut spec = json!({"reference_point_m": [0.0, 0.0, 0.0],
+            "frequencies_hz": [0.1, 0.2, 0.3], "headings_deg": [0.0, 90.0]});
+        for name in DOF_NAMES {
+            spec[name] = zeros(2, 3);
+        }
+        spec["heave"] = json!({"amplitude": [[1.0, 1.0, 1.0], [1.0, 1.0, 1.0]],
+            "phase_deg": [[170.0, -170.0, 160.0], [-150.0, 150.0, -10.0]]});
+        let t = RaoTable::from_json(&spec, "/rao").unwrap();
+        let deg = |f: f64, h: f64| t.at(f, h).unwrap()[2].arg().to_degrees();
+        assert!(
+            (deg(0.15, 0.0).abs() - 180.0).abs() < 1e-9,
+            "{}",
+            deg(0.15, 0.0)
+        );
+        assert!((deg(0.25, 0.0) - 175.0).abs() < 1e-9, "{}", deg(0.25, 0.0));
+        assert!(
+            (deg(0.15, 90.0).abs() - 180.0).abs() < 1e-9,
+            "{}",
+            deg(0.15, 90.0)
+        );
+        // Between the headings at 0.1 Hz: 170° and −150° are 40° apart across ±180°.
+        assert!((deg(0.1, 45.0) + 170.0).abs() < 1e-9, "{}", deg(0.1, 45.0));
     }
 
     #[test]

@@ -11,7 +11,7 @@ use serde::Deserialize;
 use super::convert::{convert, ConvertError, Measure, Metric, Quantity};
 use super::measured::{Measured, Samples};
 use super::moments::{moments, Moments};
-use super::rao::{response_psd, RaoTable};
+use super::rao::RaoTable;
 use super::sea::{Normalisation, SeaState};
 use crate::dof::DOF_NAMES;
 use crate::error::{from_value, Errors, InputError};
@@ -292,8 +292,8 @@ impl Spectrum {
                 heading_deg,
                 position_m,
             } => {
-                let r = rao.at_point(f, *heading_deg, *position_m)?;
-                Some(response_psd(&r, sea.s_hz(f))[dof?])
+                let r = rao.dof_sampler(*heading_deg, *position_m, dof?)?.at(f)?;
+                Some(r.norm_sqr() * sea.s_hz(f))
             }
             Spectrum::Measured(m) => {
                 // PSDs are interpolated linearly between samples; lines exist only where
@@ -331,8 +331,29 @@ impl Spectrum {
             }
         }
         let mut value = Vec::with_capacity(frequency_hz.len());
+        // A vessel response interpolates only the requested DOF, with its heading bracket and
+        // lever arm found once (not all six DOFs per frequency).
+        let vessel = match (self, dof) {
+            (
+                Spectrum::VesselResponse {
+                    sea,
+                    rao,
+                    heading_deg,
+                    position_m,
+                },
+                Some(d),
+            ) => Some((sea, rao.dof_sampler(*heading_deg, *position_m, d))),
+            _ => None,
+        };
         for &f in frequency_hz {
-            let v = match self.native_at(f, dof) {
+            let native_value = match &vessel {
+                Some((sea, sampler)) => sampler
+                    .as_ref()
+                    .and_then(|s| s.at(f))
+                    .map(|r| r.norm_sqr() * sea.s_hz(f)),
+                None => self.native_at(f, dof),
+            };
+            let v = match native_value {
                 Some(x) => Some(convert(x, f, native, to)?),
                 None => None,
             };
