@@ -12,7 +12,8 @@ cd "$(dirname "$0")/.."
 export SQLX_OFFLINE=true
 log="$(mktemp)"
 pglog="$(mktemp)"
-trap 'rm -f "$log" "$pglog"' EXIT
+browserlog="$(mktemp)"
+trap 'rm -f "$log" "$pglog" "$browserlog"' EXIT
 # ---- pass 1: SQLite ---------------------------------------------------------------------------
 # --all-targets also runs each criterion bench once in test mode, so benches cannot rot.
 # The PostgreSQL-only tests show as "ignored" here.
@@ -63,6 +64,25 @@ assert doc["openapi"].startswith("3.1"), doc["openapi"]
 validate(doc, cls=OpenAPIV31SpecValidator)
 print(f"{sys.argv[1]}: valid OpenAPI {doc['openapi']} ({len(doc['paths'])} paths)")
 PY
+
+# ---- the web forms in a real browser (headless Chromium, Debian's package; playwright-core) --
+# web/tests/forms.mjs starts the debug server on a free port with a fresh database; it leaves a
+# screenshot of each page in target/browser-screenshots/. DECKVIB_SKIP_BROWSER=1 skips, loudly.
+if [ "${DECKVIB_SKIP_BROWSER:-}" = 1 ]; then
+    echo "## BROWSER TESTS SKIPPED (DECKVIB_SKIP_BROWSER=1): the web forms were NOT tested. ##" >&2
+else
+    command -v chromium >/dev/null || apt_install chromium || true
+    command -v node >/dev/null || apt_install nodejs npm || true
+    command -v chromium >/dev/null || { echo "chromium is not installed and could not be" >&2; exit 1; }
+    command -v node >/dev/null || { echo "node is not installed and could not be" >&2; exit 1; }
+    [ -d web/node_modules/playwright-core ] || (cd web && npm ci --no-audit --no-fund --loglevel=error)
+    cargo build -q -p deckvib-server
+    SCREENSHOT_DIR="${CARGO_TARGET_DIR:-target}/browser-screenshots" \
+        node web/tests/forms.mjs "${CARGO_TARGET_DIR:-target}/debug/deckvib-server" 2>&1 | tee "$browserlog" || true
+    # One "test result:" line for the closing count (ok/FAILED lines of the script).
+    awk '/^ok  / { p++ } /^FAILED  / { f++ } END { printf "test result: browser. %d passed; %d failed\n", p, f }' "$browserlog" | tee -a "$log"
+    grep -q "^browser tests: ok" "$browserlog"
+fi
 
 # ---- analysis module graph: no cycle, numerics never import presentation (ARCHITECTURE.md) ----
 python3 scripts/check-module-graph.py analysis/src 2>&1 | tee -a "$log"

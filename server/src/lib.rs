@@ -22,6 +22,7 @@ pub mod error;
 pub mod extract;
 pub mod spectrum_cache;
 pub mod views;
+pub mod web;
 
 use error::{ApiError, Problem};
 
@@ -234,15 +235,7 @@ pub fn router(state: AppState) -> Router {
     } else {
         app
     };
-    app.with_state(state)
-        .merge(swagger)
-        .route("/", axum::routing::get(index))
-}
-
-/// `GET /`: a landing page for people with a browser (links to the docs and the API); not
-/// part of the API, so not in the OpenAPI document.
-async fn index() -> axum::response::Html<&'static str> {
-    axum::response::Html(include_str!("index.html"))
+    app.with_state(state).merge(swagger).merge(web::router())
 }
 
 /// A bound, ready server (and its worker pool), not yet serving.

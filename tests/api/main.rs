@@ -9,3 +9,4 @@ mod queue;
 mod resources;
 mod scale;
 mod spectra;
+mod web;

@@ -1,0 +1,180 @@
+// Browser test of the web forms: headless Chromium (Debian's package) driven by
+// playwright-core. Starts the debug `deckvib-server` on a free port with a fresh SQLite
+// database and its in-process workers, then:
+//   1. creates a cabin through the form, runs a modal analysis, sees the frequency table and a
+//      rendered plot (an SVG with marks);
+//   2. types a negative mass and sees the API's error beside the mass field;
+//   3. opens the job's report.html with every network request but the page itself blocked.
+// A screenshot of each page goes to $SCREENSHOT_DIR (default target/browser-screenshots).
+// Usage: node web/tests/forms.mjs [path/to/deckvib-server]
+import { spawn } from "node:child_process";
+import { mkdtempSync, mkdirSync, rmSync } from "node:fs";
+import { createServer } from "node:net";
+import { tmpdir } from "node:os";
+import { join, resolve } from "node:path";
+import { chromium } from "playwright-core";
+
+const root = resolve(new URL("../..", import.meta.url).pathname);
+const target = process.env.CARGO_TARGET_DIR || join(root, "target");
+const bin = process.argv[2] || join(target, "debug", "deckvib-server");
+const shots = process.env.SCREENSHOT_DIR || join(target, "browser-screenshots");
+mkdirSync(shots, { recursive: true });
+
+const port = await new Promise((ok) => { const s = createServer().listen(0, "127.0.0.1", () => { const p = s.address().port; s.close(() => ok(p)); }); });
+const dir = mkdtempSync(join(tmpdir(), "deckvib-browser-"));
+const server = spawn(bin, [], { env: { ...process.env, DECKVIB_BIND: `127.0.0.1:${port}`, DECKVIB_DATABASE_URL: `sqlite://${dir}/db.sqlite?mode=rwc`, DECKVIB_WORKERS: "2", DECKVIB_LOG: "warn" }, stdio: ["ignore", "inherit", "inherit"] });
+const base = `http://127.0.0.1:${port}`;
+for (let i = 0; ; i++) {
+  try { if ((await fetch(`${base}/health`)).ok) break; } catch (_) { /* not yet */ }
+  if (i > 200) throw new Error("the server did not start");
+  await new Promise((r) => setTimeout(r, 100));
+}
+
+const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || "/usr/bin/chromium", args: ["--no-sandbox"] });
+let failures = 0;
+async function test(name, fn, viewport = { width: 1280, height: 900 }) {
+  const context = await browser.newContext({ viewport });
+  const page = await context.newPage();
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(String(e)));
+  // A 4xx the test provokes is logged by the browser as a failed resource load: not an error of the page.
+  page.on("console", (m) => { if (m.type() === "error" && !m.text().startsWith("Failed to load resource")) errors.push(m.text()); });
+  try {
+    await fn(page);
+    if (errors.length) throw new Error(`errors in the page: ${errors.join(" | ")}`);
+    console.log(`ok      ${name}`);
+  } catch (e) {
+    failures++;
+    console.log(`FAILED  ${name}: ${e.stack || e}`);
+  } finally {
+    await page.screenshot({ path: join(shots, `${name}.png`), fullPage: true }).catch(() => {});
+    await context.close();
+  }
+}
+const byPointer = (page, p) => page.locator(`[data-pointer="${p}"]`);
+let jobId = null;
+/** Waits until every plot of the page has rendered (an SVG) or failed (its error, thrown). */
+async function plotsRendered(page) {
+  await page.waitForFunction(() => {
+    const figs = [...document.querySelectorAll("figure.plot")];
+    return figs.length > 0 && figs.every((f) => f.querySelector("svg.marks, .alert"));
+  }, null, { timeout: 20_000 });
+  const bad = await page.locator("figure.plot .alert").allTextContents();
+  if (bad.length) throw new Error(`plots failed to render: ${bad.join(" | ")}`);
+}
+
+await test("cabin-form-modal-analysis", async (page) => {
+  await page.goto(`${base}/#/cabins/new`);
+  await byPointer(page, "/name").fill("Browser cabin");
+  await byPointer(page, "/mass_kg").fill("4000");
+  // The form starts with the example's four mounts; remove one and add it back by hand.
+  await page.getByRole("button", { name: "remove mount 4" }).click();
+  await page.getByRole("button", { name: "Add mount" }).click();
+  await byPointer(page, "/mounts/3/name").fill("ar");
+  for (const [j, v] of ["-1.2", "-1", "0"].entries()) await byPointer(page, `/mounts/3/position_m/${j}`).fill(v);
+  for (const [j, v] of ["400000", "400000", "1000000"].entries()) await byPointer(page, `/mounts/3/stiffness_n_per_m/${j}`).fill(v);
+  // The picture follows the input: four mounts drawn in each view.
+  const drawn = await page.locator(".picture svg circle.mount").count();
+  if (drawn !== 8) throw new Error(`picture shows ${drawn} mount marks, expected 8 (4 per view)`);
+  await page.getByRole("button", { name: "Create cabin" }).click();
+  await page.waitForURL(/#\/cabins\/[0-9a-f-]{36}$/);
+  await page.getByRole("link", { name: "Run an analysis" }).click();
+  await page.waitForURL(/#\/jobs\/new/);
+  await byPointer(page, "/kind").selectOption("modal");
+  await page.getByRole("button", { name: "Run" }).click();
+  await page.waitForURL(/#\/jobs\/[0-9a-f-]{36}$/);
+  jobId = page.url().split("/").pop();
+  await page.locator(".status.succeeded").waitFor({ timeout: 60_000 });
+  const freqs = await page.locator("table.modes td.frequency").allTextContents();
+  if (freqs.length !== 6) throw new Error(`mode table has ${freqs.length} rows`);
+  // Compare with the API's numbers: the page shows the report, not numbers of its own.
+  const rep = await (await fetch(`${base}/api/v1/jobs/${jobId}/report`)).json();
+  rep.result.modes.forEach((m, i) => {
+    const shown = Number(freqs[i]);
+    if (!(Math.abs(shown - m.frequency_hz) <= 5e-4 * m.frequency_hz)) throw new Error(`mode ${i + 1}: page ${shown}, report ${m.frequency_hz}`);
+  });
+  // A rendered plot: vega-embed's SVG with marks in it.
+  await plotsRendered(page);
+  const marks = await page.locator(".plot svg.marks g.mark-rect path, .plot svg.marks g.mark-line path, .plot svg.marks g.mark-symbol path").count();
+  if (marks === 0) throw new Error("the plots have no marks");
+  const plotsShown = await page.locator(".plot svg.marks").count();
+  if (plotsShown !== rep.plots.length) throw new Error(`${plotsShown} plots rendered, the report has ${rep.plots.length}`);
+});
+
+await test("negative-mass-field-error", async (page) => {
+  await page.goto(`${base}/#/cabins/new`);
+  await byPointer(page, "/name").fill("Bad cabin");
+  await byPointer(page, "/mass_kg").fill("-5");
+  await page.getByRole("button", { name: "Create cabin" }).click();
+  const mass = byPointer(page, "/mass_kg");
+  await page.locator(".field-error").first().waitFor();
+  if ((await mass.getAttribute("aria-invalid")) !== "true") throw new Error("mass is not marked invalid");
+  const msg = await page.locator(`#${await mass.getAttribute("aria-describedby")}`).textContent();
+  if (!/> 0|positive/.test(msg)) throw new Error(`message beside the mass: ${msg}`);
+  // Beside the field: the message sits in the mass field's own box.
+  const inBox = await mass.evaluate((el) => !!el.closest(".field").querySelector(".field-error"));
+  if (!inBox) throw new Error("the error is not beside the mass field");
+  if (!page.url().endsWith("#/cabins/new")) throw new Error("navigated away on a rejected cabin");
+  const list = await (await fetch(`${base}/api/v1/cabins`)).json();
+  if (list.items.some((c) => c.spec.name === "Bad cabin")) throw new Error("the rejected cabin was stored");
+}, { width: 820, height: 1180 });
+
+await test("vessel-spectrum-transmissibility-pages", async (page) => {
+  // The other forms on a tablet: a vessel with a source, a sea state, a transmissibility job.
+  await page.goto(`${base}/#/vessels/new`);
+  await byPointer(page, "/name").fill("Browser dredger");
+  for (const [k, v] of [["length_overall_m", "86"], ["beam_m", "17"], ["depth_m", "4.8"], ["draught_m", "3.2"]]) await byPointer(page, `/${k}`).fill(v);
+  await page.getByRole("button", { name: "Add source" }).click();
+  await byPointer(page, "/sources/1/name").fill("dredge pump");
+  await page.getByRole("button", { name: "Create vessel" }).click();
+  await page.waitForURL(/#\/vessels\/[0-9a-f-]{36}$/);
+  await plotsRendered(page);
+  await page.screenshot({ path: join(shots, "vessel.png"), fullPage: true });
+  await page.goto(`${base}/#/spectra`);
+  await byPointer(page, "/name").fill("Hs 2 m, Tp 8 s");
+  await page.getByRole("button", { name: "Create sea state" }).click();
+  await page.waitForURL(/#\/spectra\/[0-9a-f-]{36}$/);
+  await plotsRendered(page);
+  if (!/m0/.test(await page.locator("main").textContent())) throw new Error("no statistics on the spectrum page");
+  await page.screenshot({ path: join(shots, "spectrum.png"), fullPage: true });
+  await page.goto(`${base}/#/jobs/new`);
+  await byPointer(page, "/kind").selectOption("transmissibility");
+  await page.getByRole("button", { name: "Run" }).click();
+  await page.waitForURL(/#\/jobs\/[0-9a-f-]{36}$/);
+  await page.locator(".status.succeeded").waitFor({ timeout: 60_000 });
+  await plotsRendered(page);
+  await page.goto(`${base}/#/jobs`);
+  await page.locator("td .status").first().waitFor();
+  // A bad parameter comes back beside the parameters with its pointer.
+  await page.goto(`${base}/#/jobs/new`);
+  await byPointer(page, "/kind").selectOption("transmissibility");
+  await page.locator("#job-params").fill('{"frequencies_hz": {"start": -1, "stop": 10, "points": 5}}');
+  await page.getByRole("button", { name: "Run" }).click();
+  await page.locator(".field-error").first().waitFor();
+  const msg = await page.locator(".field-error").first().textContent();
+  if (!msg.includes("/frequencies_hz")) throw new Error(`parameter error: ${msg}`);
+}, { width: 1024, height: 1366 });
+
+if (process.env.DECKVIB_BROWSER_REPORT_HTML !== "0") {
+  await test("report-html-offline", async (page) => {
+    if (!jobId) throw new Error("no job from the first case");
+    const url = `${base}/api/v1/jobs/${jobId}/report.html`;
+    const other = [];
+    await page.route("**/*", (r) => (r.request().url() === url ? r.continue() : (other.push(r.request().url()), r.abort())));
+    const res = await page.goto(url);
+    if (res.status() !== 200) throw new Error(`report.html: ${res.status()}`);
+    if (other.length) throw new Error(`report.html asked for ${other.join(", ")}`);
+    if ((await page.locator("svg").count()) === 0) throw new Error("no inline SVG plot");
+    const text = await page.locator("body").textContent();
+    const rep = await (await fetch(`${base}/api/v1/jobs/${jobId}/report`)).json();
+    if (!text.includes(rep.input_hash)) throw new Error("input hash not shown");
+    await page.emulateMedia({ media: "print" });
+  });
+}
+
+await browser.close();
+server.kill("SIGTERM");
+await new Promise((r) => server.on("exit", r));
+rmSync(dir, { recursive: true, force: true });
+console.log(`browser tests: ${failures ? "FAILED" : "ok"} (screenshots in ${shots})`);
+process.exit(failures ? 1 : 0);
