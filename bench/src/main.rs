@@ -53,6 +53,10 @@ struct Args {
     /// Analysis slots of each worker process.
     #[arg(long, default_value_t = 1)]
     worker_slots: usize,
+    /// `--prefetch` of each worker process (claimed-but-waiting jobs per slot; default: the
+    /// worker's).
+    #[arg(long)]
+    worker_prefetch: Option<usize>,
     /// A PostgreSQL server (e.g. `postgres://postgres@127.0.0.1:5432/postgres`): the run gets
     /// a fresh database on it instead of a SQLite file.
     #[arg(long)]
@@ -201,6 +205,11 @@ async fn main() -> anyhow::Result<()> {
                     &format!("bench-w{n}"),
                 ])
                 .args(["--workers", &args.worker_slots.to_string()])
+                .args(
+                    args.worker_prefetch
+                        .map(|p| vec!["--prefetch".to_string(), p.to_string()])
+                        .unwrap_or_default(),
+                )
                 .env("DECKVIB_LOG", "warn,worker::pool=info")
                 .env("NO_COLOR", "1")
                 .stdin(Stdio::null())

@@ -14,6 +14,18 @@ use crate::Store;
 /// SQLite's `BEGIN IMMEDIATE` does): run again, and the lookup finds that job.
 type Attempt = Option<(JobRecord, Enqueued)>;
 
+/// The answer to a request whose idempotency key names the stored job `row`: a replay of it,
+/// or a conflict when the key came with a different request.
+fn replay<R: StoreRow>(row: &R, request_hash: &str) -> Result<(JobRecord, Enqueued)> {
+    let stored: Option<String> = row.col("request_hash")?;
+    if stored.as_deref() != Some(request_hash) {
+        return Err(StoreError::Conflict(
+            "this Idempotency-Key was already used with a different request".into(),
+        ));
+    }
+    Ok((job_from_row(row)?, Enqueued::Replayed))
+}
+
 impl Store {
     /// Enqueues a job, or returns the job an idempotency key already names. With
     /// `reuse_report`, a stored report of an identical input completes the job at once.
@@ -23,6 +35,47 @@ impl Store {
             let attempt: Attempt = on_pool!(self, writer, |pool, sql| {
                 retry_busy(|| async {
                     let now = now_ms();
+                    if let Some(statement) = sql.job_enqueue {
+                        // PostgreSQL: no transaction. The key lookup and the insert need not be
+                        // atomic: the unique key turns a race into a unique violation, and the
+                        // caller's next round finds the other request's job.
+                        if let Some((key, request_hash)) = &job.idempotency {
+                            let existing = sqlx::query(sql.job_by_idempotency_key)
+                                .bind(key)
+                                .fetch_optional(pool)
+                                .await?;
+                            if let Some(row) = existing {
+                                return replay(&row, request_hash).map(Some);
+                            }
+                        }
+                        let row = sqlx::query(statement)
+                            .bind(JobId::new())
+                            .bind(job.kind.as_str())
+                            .bind(&input)
+                            .bind(&job.input_hash)
+                            .bind(job.cabin_id)
+                            .bind(job.cabin_revision)
+                            .bind(job.priority)
+                            .bind(job.max_attempts)
+                            .bind(job.idempotency.as_ref().map(|(k, _)| k.as_str()))
+                            .bind(job.idempotency.as_ref().map(|(_, h)| h.as_str()))
+                            .bind(now)
+                            .bind(job.reuse_report)
+                            .fetch_one(pool)
+                            .await;
+                        return match row {
+                            Err(e) if is_unique_violation(&e) => {
+                                if job.idempotency.is_some() {
+                                    Ok(None)
+                                } else {
+                                    Err(StoreError::Conflict(
+                                        "idempotency key already in use".into(),
+                                    ))
+                                }
+                            }
+                            other => Ok(Some((job_from_row(&other?)?, Enqueued::Created))),
+                        };
+                    }
                     let mut tx = pool.begin_write().await?;
                     if let Some((key, request_hash)) = &job.idempotency {
                         let existing = sqlx::query(sql.job_by_idempotency_key)
@@ -30,16 +83,8 @@ impl Store {
                             .fetch_optional(&mut *tx)
                             .await?;
                         if let Some(row) = existing {
-                            let stored: Option<String> = row.col("request_hash")?;
-                            let rec = job_from_row(&row)?;
                             tx.rollback().await?;
-                            if stored.as_deref() != Some(request_hash.as_str()) {
-                                return Err(StoreError::Conflict(
-                                    "this Idempotency-Key was already used with a different request"
-                                        .into(),
-                                ));
-                            }
-                            return Ok(Some((rec, Enqueued::Replayed)));
+                            return replay(&row, request_hash).map(Some);
                         }
                     }
                     let reuse: Option<JobId> = if job.reuse_report {

@@ -38,6 +38,9 @@ pub struct Claimed {
     pub kind: Result<Kind, analysis::InputError>,
     pub input: serde_json::Value,
     pub max_attempts: i64,
+    /// True when the claim started it (`running`); false when it is prefetched (still
+    /// `queued`, leased to this worker): the worker calls [`Store::start`] when a slot frees.
+    pub started: bool,
 }
 
 /// Answer of a heartbeat.
@@ -128,8 +131,15 @@ macro_rules! event {
 }
 
 impl Store {
-    /// Claims up to `n` due jobs for `worker_id`, leased for `lease_ms`.
-    pub async fn claim(&self, worker_id: &str, n: i64, lease_ms: i64) -> Result<Vec<Claimed>> {
+    /// Claims up to `n` due jobs for `worker_id`, leased for `lease_ms`: the first `start_now`
+    /// of them (queue order) start at once, the others are prefetched (see [`Claimed::started`]).
+    pub async fn claim(
+        &self,
+        worker_id: &str,
+        n: i64,
+        start_now: i64,
+        lease_ms: i64,
+    ) -> Result<Vec<Claimed>> {
         let mut out = on_pool!(self, writer, |pool, sql| {
             let rows = retry_busy(|| async {
                 Ok(sqlx::query(sql.queue_claim)
@@ -137,12 +147,14 @@ impl Store {
                     .bind(now_ms())
                     .bind(lease_ms)
                     .bind(n)
+                    .bind(start_now)
                     .fetch_all(pool)
                     .await?)
             })
             .await?;
             let mut out = Vec::with_capacity(rows.len());
             for row in rows {
+                let status: String = row.col("status")?;
                 out.push(Claimed {
                     lease: Lease {
                         job_id: row.col("id")?,
@@ -152,13 +164,37 @@ impl Store {
                     kind: kind_column(&row)?,
                     input: json_column(&row, "input")?,
                     max_attempts: row.col("max_attempts")?,
+                    started: status == "running",
                 });
             }
             out
         });
-        // Claim order is the queue order (RETURNING has none of its own).
-        out.sort_by_key(|c| c.lease.job_id);
+        // Claim order is the queue order (RETURNING has none of its own); those started
+        // first, as the statement chose them in queue order.
+        out.sort_by_key(|c| (!c.started, c.lease.job_id));
         Ok(out)
+    }
+
+    /// Starts a prefetched job: `running`, `started_at` now, lease renewed until now +
+    /// `lease_ms`, fenced on the lease. False when the lease was lost or the job was cancelled
+    /// while it waited (the worker drops it; nothing was written).
+    pub async fn start(&self, lease: &Lease, lease_ms: i64) -> Result<bool> {
+        let affected = on_pool!(self, writer, |pool, sql| {
+            retry_busy(|| async {
+                let now = now_ms();
+                Ok(sqlx::query(sql.queue_start)
+                    .bind(lease.job_id)
+                    .bind(&lease.worker_id)
+                    .bind(lease.attempt)
+                    .bind(now)
+                    .bind(now + lease_ms)
+                    .execute(pool)
+                    .await?
+                    .rows_affected())
+            })
+            .await?
+        });
+        Ok(affected == 1)
     }
 
     /// Writes progress (monotone) and renews the lease until now + `lease_ms`, fenced.
@@ -217,6 +253,80 @@ impl Store {
     }
 
     async fn finish_once(&self, outcomes: &[Outcome], retry: RescueSettings) -> Result<Vec<bool>> {
+        // Arrays are PostgreSQL's: only its statements have the batch form.
+        let (Pools::Postgres { pool, .. }, Some(statement)) =
+            (&self.pools, crate::sql::POSTGRES.queue_succeed_many)
+        else {
+            return self.finish_in_transaction(outcomes, retry).await;
+        };
+        // PostgreSQL: the successes (nearly every outcome) in one statement, the rest in a
+        // transaction as on SQLite. Each outcome is fenced on its own, so the two commits
+        // need not be one.
+        let mut applied = vec![false; outcomes.len()];
+        let mut seen = std::collections::HashSet::new();
+        let (mut ids, mut workers, mut attempts, mut hashes, mut bodies) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut others = Vec::new();
+        let mut other_at = Vec::new();
+        for (i, o) in outcomes.iter().enumerate() {
+            match o {
+                // The same lease twice in a batch applies once (the second is fenced out),
+                // as it would in sequence; the arrays must name each job once.
+                Outcome::Succeeded { lease, .. } if !seen.insert(lease.job_id) => {}
+                Outcome::Succeeded {
+                    lease,
+                    input_hash,
+                    report_json,
+                } => {
+                    ids.push(lease.job_id.to_string());
+                    workers.push(lease.worker_id.as_str());
+                    attempts.push(lease.attempt);
+                    hashes.push(input_hash.as_str());
+                    bodies.push(report_json.as_str());
+                }
+                other => {
+                    others.push(other.clone());
+                    other_at.push(i);
+                }
+            }
+        }
+        if !ids.is_empty() {
+            let done: Vec<JobId> = retry_busy(|| async {
+                Ok(sqlx::query_scalar(statement)
+                    .bind(&ids)
+                    .bind(&workers)
+                    .bind(&attempts)
+                    .bind(&hashes)
+                    .bind(&bodies)
+                    .bind(now_ms())
+                    .fetch_all(pool)
+                    .await?)
+            })
+            .await?;
+            let done: std::collections::HashSet<JobId> = done.into_iter().collect();
+            let mut first = std::collections::HashSet::new();
+            for (i, o) in outcomes.iter().enumerate() {
+                if let Outcome::Succeeded { lease, .. } = o {
+                    applied[i] = done.contains(&lease.job_id) && first.insert(lease.job_id);
+                }
+            }
+        }
+        if !others.is_empty() {
+            let rest = self.finish_in_transaction(&others, retry).await?;
+            for (i, ok) in other_at.into_iter().zip(rest) {
+                applied[i] = ok;
+            }
+        }
+        Ok(applied)
+    }
+
+    /// Applies outcomes in one write transaction, one fenced statement (and its report and
+    /// event) per outcome.
+    async fn finish_in_transaction(
+        &self,
+        outcomes: &[Outcome],
+        retry: RescueSettings,
+    ) -> Result<Vec<bool>> {
         on_pool!(self, writer, |pool, sql| {
             retry_busy(|| async {
                 let now = now_ms();
@@ -321,6 +431,20 @@ impl Store {
                     };
                     event!(tx, sql, lease, ev, Some("lease expired"), now);
                     out.push((lease.job_id, status));
+                }
+                let rows = sqlx::query(sql.queue_rescue_prefetched)
+                    .bind(now)
+                    .fetch_all(&mut *tx)
+                    .await?;
+                for row in &rows {
+                    let lease = Lease {
+                        job_id: row.col("id")?,
+                        worker_id: row.col::<Option<String>>("locked_by")?.unwrap_or_default(),
+                        attempt: row.col("attempt")?,
+                    };
+                    let detail = Some("lease expired before it started");
+                    event!(tx, sql, lease, "released", detail, now);
+                    out.push((lease.job_id, JobStatus::Queued));
                 }
                 tx.commit().await?;
                 Ok(out)
@@ -434,14 +558,14 @@ mod tests {
     async fn a_stale_lease_cannot_complete_and_the_report_exists_once() {
         let (s, _d) = store().await;
         s.enqueue(&job(1)).await.unwrap();
-        let a = s.claim("a", 10, 0).await.unwrap();
+        let a = s.claim("a", 10, 10, 0).await.unwrap();
         assert_eq!(a.len(), 1);
         assert_eq!(a[0].lease.attempt, 1);
         tokio::time::sleep(std::time::Duration::from_millis(5)).await;
         // The lease (0 ms) has expired: rescue puts it back, b claims attempt 2.
         let rescued = s.rescue_expired(FAST).await.unwrap();
         assert_eq!(rescued[0].1, JobStatus::Queued);
-        let b = s.claim("b", 10, 60_000).await.unwrap();
+        let b = s.claim("b", 10, 10, 60_000).await.unwrap();
         assert_eq!(b[0].lease.attempt, 2);
         assert!(!s.heartbeat(&a[0].lease, 0.5, 60_000).await.unwrap().alive);
         assert!(s.heartbeat(&b[0].lease, 0.5, 60_000).await.unwrap().alive);
@@ -469,7 +593,7 @@ mod tests {
         let (s, _d) = store().await;
         s.enqueue(&job(1)).await.unwrap();
         s.enqueue(&job(2)).await.unwrap();
-        let c = s.claim("a", 1, 0).await.unwrap();
+        let c = s.claim("a", 1, 1, 0).await.unwrap();
         assert_eq!(c.len(), 1, "claims at most n");
         let bad = Outcome::Failed {
             lease: c[0].lease.clone(),
@@ -483,12 +607,12 @@ mod tests {
 
         // Job 2: two expired leases with max_attempts = 2 → failed with the reason.
         for attempt in 1..=2 {
-            let c = s.claim("w", 1, 0).await.unwrap();
+            let c = s.claim("w", 1, 1, 0).await.unwrap();
             assert_eq!(c[0].lease.attempt, attempt);
             tokio::time::sleep(std::time::Duration::from_millis(5)).await;
             s.rescue_expired(FAST).await.unwrap();
         }
-        assert!(s.claim("w", 1, 0).await.unwrap().is_empty());
+        assert!(s.claim("w", 1, 1, 0).await.unwrap().is_empty());
         let jobs = s
             .list_jobs(&crate::JobFilter {
                 limit: 10,
@@ -508,7 +632,7 @@ mod tests {
     async fn release_gives_the_attempt_back_and_cancel_flags_running_jobs() {
         let (s, _d) = store().await;
         let (queued, _) = s.enqueue(&job(1)).await.unwrap();
-        let c = s.claim("a", 1, 60_000).await.unwrap();
+        let c = s.claim("a", 1, 1, 60_000).await.unwrap();
         let cancel = s.cancel_job(queued.id).await.unwrap();
         match cancel {
             crate::CancelOutcome::Accepted(j) => {
@@ -532,7 +656,7 @@ mod tests {
         assert_eq!(j.status, JobStatus::Cancelled);
 
         let (other, _) = s.enqueue(&job(2)).await.unwrap();
-        let c = s.claim("a", 1, 60_000).await.unwrap();
+        let c = s.claim("a", 1, 1, 60_000).await.unwrap();
         s.finish(
             &[Outcome::Released {
                 lease: c[0].lease.clone(),
@@ -546,5 +670,97 @@ mod tests {
             (j.status, j.attempt, j.locked_by),
             (JobStatus::Queued, 0, None)
         );
+    }
+
+    #[tokio::test]
+    async fn a_prefetched_job_stays_queued_until_it_starts() {
+        let (s, _d) = store().await;
+        let (first, _) = s.enqueue(&job(1)).await.unwrap();
+        let (second, _) = s.enqueue(&job(2)).await.unwrap();
+        // One slot free, room for two: the first starts, the second is prefetched.
+        let c = s.claim("a", 2, 1, 60_000).await.unwrap();
+        assert_eq!(c.len(), 2);
+        assert_eq!((c[0].lease.job_id, c[0].started), (first.id, true));
+        assert_eq!((c[1].lease.job_id, c[1].started), (second.id, false));
+        let j1 = s.get_job(first.id).await.unwrap().unwrap();
+        assert_eq!(j1.status, JobStatus::Running);
+        assert!(j1.started_at.is_some());
+        let j2 = s.get_job(second.id).await.unwrap().unwrap();
+        assert_eq!((j2.status, j2.started_at), (JobStatus::Queued, None));
+        assert_eq!(j2.attempt, 1, "the attempt is the lease's fence");
+        // Taken: another worker does not claim it.
+        assert!(s.claim("b", 10, 10, 60_000).await.unwrap().is_empty());
+        // Its lease is renewed while it waits; a success before it starts is fenced out.
+        assert!(s.heartbeat(&c[1].lease, 0.0, 60_000).await.unwrap().alive);
+        assert_eq!(
+            s.finish(&[success(&c[1].lease)], FAST).await.unwrap(),
+            vec![false]
+        );
+        // Started: running with its started_at, and then it completes.
+        assert!(s.start(&c[1].lease, 60_000).await.unwrap());
+        assert!(!s.start(&c[1].lease, 60_000).await.unwrap(), "starts once");
+        let j2 = s.get_job(second.id).await.unwrap().unwrap();
+        assert_eq!(j2.status, JobStatus::Running);
+        assert!(j2.started_at.unwrap() >= j2.created_at);
+        assert_eq!(
+            s.finish(&[success(&c[1].lease), success(&c[0].lease)], FAST)
+                .await
+                .unwrap(),
+            vec![true, true]
+        );
+        assert_eq!(s.counts().await.unwrap().reports, 2);
+    }
+
+    #[tokio::test]
+    async fn a_cancelled_or_expired_prefetched_job_is_never_started_by_its_worker() {
+        let (s, _d) = store().await;
+        let (a, _) = s.enqueue(&job(1)).await.unwrap();
+        let (b, _) = s.enqueue(&job(2)).await.unwrap();
+        let (c, _) = s.enqueue(&job(3)).await.unwrap();
+        let claimed = s.claim("w", 3, 0, 60_000).await.unwrap();
+        assert!(claimed.iter().all(|c| !c.started));
+        let lease = |id: JobId| {
+            claimed
+                .iter()
+                .find(|c| c.lease.job_id == id)
+                .unwrap()
+                .lease
+                .clone()
+        };
+        // Cancel while prefetched: cancelled at once, as any queued job; the start is fenced
+        // out and so is the heartbeat.
+        match s.cancel_job(a.id).await.unwrap() {
+            crate::CancelOutcome::Accepted(j) => assert_eq!(j.status, JobStatus::Cancelled),
+            other => panic!("{other:?}"),
+        }
+        assert!(!s.start(&lease(a.id), 60_000).await.unwrap());
+        assert!(!s.heartbeat(&lease(a.id), 0.0, 60_000).await.unwrap().alive);
+        // Released at shutdown before it started: claimable again, the attempt given back.
+        assert_eq!(
+            s.finish(&[Outcome::Released { lease: lease(b.id) }], FAST)
+                .await
+                .unwrap(),
+            vec![true]
+        );
+        let jb = s.get_job(b.id).await.unwrap().unwrap();
+        assert_eq!((jb.status, jb.attempt), (JobStatus::Queued, 0));
+        // The worker died with c prefetched: once the lease expires, rescue gives it back
+        // (attempt not spent) and the dead worker's start is fenced out.
+        let again = s.claim("x", 1, 1, 60_000).await.unwrap();
+        assert_eq!(again[0].lease.job_id, b.id);
+        assert!(s.rescue_expired(FAST).await.unwrap().is_empty(), "not yet expired");
+        let short = s.claim("x", 1, 0, 0).await.unwrap();
+        assert!(short.is_empty(), "c is still leased to w");
+        // Expire w's lease on c through a heartbeat with a lease of 0 ms.
+        assert!(s.heartbeat(&lease(c.id), 0.0, -1).await.unwrap().alive);
+        let rescued = s.rescue_expired(FAST).await.unwrap();
+        assert_eq!(rescued, vec![(c.id, JobStatus::Queued)]);
+        let jc = s.get_job(c.id).await.unwrap().unwrap();
+        assert_eq!((jc.status, jc.attempt, jc.started_at), (JobStatus::Queued, 0, None));
+        assert!(!s.start(&lease(c.id), 60_000).await.unwrap());
+        let y = s.claim("y", 1, 1, 60_000).await.unwrap();
+        assert_eq!((y[0].lease.job_id, y[0].lease.attempt), (c.id, 1));
+        assert!(!s.finish(&[success(&lease(c.id))], FAST).await.unwrap()[0]);
+        assert!(s.finish(&[success(&y[0].lease)], FAST).await.unwrap()[0]);
     }
 }

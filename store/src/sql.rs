@@ -23,6 +23,8 @@ pub(crate) struct Sql {
     pub queue_release: &'static str,
     pub queue_report_insert: &'static str,
     pub queue_rescue: &'static str,
+    pub queue_rescue_prefetched: &'static str,
+    pub queue_start: &'static str,
     pub queue_succeed: &'static str,
     pub report_get: &'static str,
     pub spec_archive: &'static str,
@@ -35,10 +37,18 @@ pub(crate) struct Sql {
     /// Wakes listening workers (PostgreSQL's `NOTIFY`, sent by the store's notifier task after
     /// the enqueue committed); SQLite has none (in-process `Notify` and polling).
     pub queue_notify: Option<&'static str>,
+    /// An enqueue without an idempotency key as one statement (lookup, insert, event in
+    /// CTEs: one round trip and no BEGIN/COMMIT), where the backend has data-modifying CTEs
+    /// (PostgreSQL). SQLite runs the transaction of job_insert.sql on its in-process writer,
+    /// where round trips cost nothing.
+    pub job_enqueue: Option<&'static str>,
+    /// A batch of completions as one statement over arrays (PostgreSQL); SQLite runs
+    /// queue_succeed.sql per job in the batch's transaction.
+    pub queue_succeed_many: Option<&'static str>,
 }
 
 macro_rules! statements {
-    ($dir:literal, $notify:expr) => {
+    ($dir:literal, $notify:expr, $enqueue:expr, $succeed_many:expr) => {
         Sql {
             diag_completions: include_str!(concat!("../sql/", $dir, "diag_completions.sql")),
             diag_counts: include_str!(concat!("../sql/", $dir, "diag_counts.sql")),
@@ -64,6 +74,12 @@ macro_rules! statements {
             queue_release: include_str!(concat!("../sql/", $dir, "queue_release.sql")),
             queue_report_insert: include_str!(concat!("../sql/", $dir, "queue_report_insert.sql")),
             queue_rescue: include_str!(concat!("../sql/", $dir, "queue_rescue.sql")),
+            queue_rescue_prefetched: include_str!(concat!(
+                "../sql/",
+                $dir,
+                "queue_rescue_prefetched.sql"
+            )),
+            queue_start: include_str!(concat!("../sql/", $dir, "queue_start.sql")),
             queue_succeed: include_str!(concat!("../sql/", $dir, "queue_succeed.sql")),
             report_get: include_str!(concat!("../sql/", $dir, "report_get.sql")),
             spec_archive: include_str!(concat!("../sql/", $dir, "spec_archive.sql")),
@@ -78,14 +94,18 @@ macro_rules! statements {
             )),
             spec_state: include_str!(concat!("../sql/", $dir, "spec_state.sql")),
             queue_notify: $notify,
+            job_enqueue: $enqueue,
+            queue_succeed_many: $succeed_many,
         }
     };
 }
 
-pub(crate) static SQLITE: Sql = statements!("", None);
+pub(crate) static SQLITE: Sql = statements!("", None, None, None);
 pub(crate) static POSTGRES: Sql = statements!(
     "postgres/",
-    Some(include_str!("../sql/postgres/queue_notify.sql"))
+    Some(include_str!("../sql/postgres/queue_notify.sql")),
+    Some(include_str!("../sql/postgres/job_enqueue.sql")),
+    Some(include_str!("../sql/postgres/queue_succeed_many.sql"))
 );
 
 /// Runs `$body` once per backend arm with `$pool` bound to the backend's pool for `$role`

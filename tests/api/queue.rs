@@ -165,3 +165,75 @@ async fn sigterm_releases_an_unfinished_job_without_spending_its_attempt() {
     }
     app.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_prefetched_job_stays_queued_until_its_slot_frees() {
+    let app = TestApp::spawn(0).await;
+    // One slot, one job prefetched behind it; polling every 20 ms (SQLite has no NOTIFY).
+    let _w = WorkerProcess::spawn(
+        &app.db_url,
+        "worker-p",
+        1,
+        &["--prefetch", "1", "--poll-ms", "20"],
+    );
+    let first = app
+        .post_ok("/api/v1/jobs", &long_analysis(4000.0), 202)
+        .await;
+    let first = first["id"].as_str().unwrap().to_string();
+    app.wait_job_until(&first, Duration::from_secs(60), |j| {
+        j["status"] == "running" && j["worker"] == "worker-p"
+    })
+    .await;
+    // The second one is shorter (400 frequencies instead of 2,000) but long enough to be seen
+    // running.
+    let mut shorter = long_analysis(4001.0);
+    shorter["input"]["frequencies_hz"]["points"] = json!(400);
+    let second = app.post_ok("/api/v1/jobs", &shorter, 202).await;
+    let second = second["id"].as_str().unwrap().to_string();
+    // Prefetched by the worker (its lease names it) while the first runs: still queued, not
+    // started.
+    let waiting = app
+        .wait_job_until(&second, Duration::from_secs(30), |j| {
+            j["worker"] == "worker-p"
+        })
+        .await;
+    assert_eq!(waiting["status"], "queued", "{waiting}");
+    assert!(waiting["started_at"].is_null(), "{waiting}");
+    assert_eq!(waiting["progress"], 0.0, "{waiting}");
+    let running = app.get_json(&format!("/api/v1/jobs/{first}")).await;
+    assert_eq!(running["status"], "running", "{running}");
+    // Still queued a while later (it waits for the slot, its lease renewed meanwhile).
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let still = app.get_json(&format!("/api/v1/jobs/{second}")).await;
+    assert_eq!(
+        (still["status"].as_str(), still["started_at"].is_null()),
+        (Some("queued"), true),
+        "{still}"
+    );
+
+    // The slot frees (the first is cancelled): the second starts then, and succeeds.
+    let cancel_at = store::now_ms();
+    let res = app.post_empty(&format!("/api/v1/jobs/{first}/cancel")).await;
+    assert_eq!(res.status(), 202, "{}", res.text().await.unwrap());
+    let started = app
+        .wait_job_until(&second, Duration::from_secs(60), |j| j["status"] != "queued")
+        .await;
+    assert_eq!(started["status"], "running", "{started}");
+    assert!(!started["started_at"].is_null(), "{started}");
+    let done = app.wait_job(&second, Duration::from_secs(120)).await;
+    assert_eq!(done["status"], "succeeded", "{done}");
+    assert_eq!(done["attempt"], 1, "{done}");
+    let rec = app
+        .store
+        .get_job(store::JobId::parse(&second).unwrap())
+        .await
+        .unwrap()
+        .unwrap();
+    assert!(
+        rec.started_at.unwrap() >= cancel_at,
+        "started when the slot freed, not when prefetched: {rec:?}"
+    );
+    let first_done = app.get_json(&format!("/api/v1/jobs/{first}")).await;
+    assert_eq!(first_done["status"], "cancelled", "{first_done}");
+    app.stop().await;
+}

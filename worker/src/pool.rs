@@ -214,24 +214,16 @@ pub async fn run_pool(
         }
     };
 
+    // Rescue of expired leases runs beside the claimer, so that a claim woken by a
+    // notification never waits behind a rescue transaction.
+    let rescuer = tokio::spawn(rescuer(store.clone(), cfg.clone(), shutdown.clone()));
+
     let mut claim_latency = ClaimLatency::default();
-    let mut last_rescue = Instant::now() - cfg.rescue_interval;
     // Claims failing in a row (the database is unreachable): back off, never spin or exit.
     let mut claim_failures: u32 = 0;
     loop {
         if *shutdown.borrow() {
             break;
-        }
-        if last_rescue.elapsed() >= cfg.rescue_interval {
-            last_rescue = Instant::now();
-            match store.rescue_expired(cfg.retry).await {
-                Ok(rescued) => {
-                    for (id, status) in rescued {
-                        tracing::warn!(job = %id, %status, "rescued job with an expired lease");
-                    }
-                }
-                Err(e) => tracing::error!("rescue failed: {e}"),
-            }
         }
         // Wait for room, then take every free place at once.
         let first = tokio::select! {
@@ -243,9 +235,23 @@ pub async fn run_pool(
             permits.push(p);
         }
         let want = permits.len() as i64;
+        // The slots free right now: that many of the claimed jobs start at once (`running`);
+        // the others are prefetched and stay `queued` until a slot takes them.
+        let mut slots_now = Vec::new();
+        while slots_now.len() < permits.len() {
+            match exec_permits.clone().try_acquire_owned() {
+                Ok(p) => slots_now.push(p),
+                Err(_) => break,
+            }
+        }
         let claim_started = Instant::now();
         let claimed = store
-            .claim(&cfg.worker_id, want, cfg.lease.as_millis() as i64)
+            .claim(
+                &cfg.worker_id,
+                want,
+                slots_now.len() as i64,
+                cfg.lease.as_millis() as i64,
+            )
             .await;
         claim_latency.record(claim_started.elapsed());
         let claimed = match claimed {
@@ -270,6 +276,7 @@ pub async fn run_pool(
                     "claim failed, not claiming for {delay:?}: {e}"
                 );
                 drop(permits);
+                drop(slots_now);
                 tokio::select! {
                     _ = tokio::time::sleep(delay) => {}
                     _ = shutdown.changed() => {}
@@ -289,20 +296,65 @@ pub async fn run_pool(
                 },
             );
             tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = ?job.kind.as_ref().map(|k| k.as_str()), "claimed");
+            // A job the claim started has its slot already; a prefetched one waits for one.
+            let slot = if job.started {
+                Some(slots_now.pop().expect("one free slot per started job"))
+            } else {
+                None
+            };
             let exec = exec_permits.clone();
             let done = done_tx.clone();
             let analysis_pool = analysis_pool.clone();
+            let store = store.clone();
+            let inflight = inflight.clone();
+            let lease_ms = cfg.lease.as_millis() as i64;
             tokio::spawn(async move {
-                let Ok(_slot) = exec.acquire_owned().await else {
-                    return;
+                let started = job.started;
+                let _slot = match slot {
+                    Some(s) => s,
+                    None => match exec.acquire_owned().await {
+                        Ok(s) => s,
+                        Err(_) => return,
+                    },
                 };
                 let lease = job.lease.clone();
+                // A prefetched job stopped while it waited (cancelled or lost: its lease is
+                // gone, nothing to write; shutdown: give it back) never starts.
+                if !started {
+                    match ctl.stop_reason() {
+                        STOP_NONE => {}
+                        STOP_SHUTDOWN => {
+                            let _ = done.send((Outcome::Released { lease }, permit));
+                            return;
+                        }
+                        _ => {
+                            inflight.lock().unwrap().remove(&lease);
+                            return;
+                        }
+                    }
+                }
+                // Starting a prefetched job (`running`, `started_at`) is one fenced statement,
+                // sent while the analysis already runs so that its round trip is not added to
+                // every short job: its outcome is committed only once the start is known to
+                // have applied (a completion is fenced on `running` anyway), and a start that
+                // is refused (cancelled or rescued meanwhile) stops the analysis.
+                let start = (!started).then(|| {
+                    let (store, lease, ctl) = (store.clone(), lease.clone(), ctl.clone());
+                    tokio::spawn(async move {
+                        let applied = store.start(&lease, lease_ms).await;
+                        if !matches!(applied, Ok(true)) {
+                            ctl.stop_with(STOP_LOST);
+                        }
+                        applied
+                    })
+                });
                 // The analysis runs on the dedicated rayon pool (its own parallel curves and
                 // points stay on that pool too); the async side only awaits the oneshot.
                 let (tx, rx) = tokio::sync::oneshot::channel();
+                let run_ctl = ctl.clone();
                 analysis_pool.spawn(move || {
                     let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        execute(&job, &ctl)
+                        execute(&job, &run_ctl)
                     }));
                     let _ = tx.send(r);
                 });
@@ -311,16 +363,35 @@ pub async fn run_pool(
                     Ok(Err(_)) | Err(_) => {
                         tracing::error!(job = %lease.job_id, "analysis panicked");
                         Outcome::Failed {
-                            lease,
+                            lease: lease.clone(),
                             error: "internal error while running the analysis".into(),
                             retryable: true,
                         }
                     }
                 };
+                drop(_slot);
+                if let Some(start) = start {
+                    match start.await {
+                        Ok(Ok(true)) => {}
+                        refused => {
+                            // Not started: the job is cancelled, rescued, or (the database
+                            // unreachable) still leased to us and rescued when that lapses.
+                            match refused {
+                                Ok(Err(e)) => {
+                                    tracing::error!(job = %lease.job_id, "start failed: {e}")
+                                }
+                                _ => tracing::info!(job = %lease.job_id, "not started: lease lost or cancelled while prefetched"),
+                            }
+                            inflight.lock().unwrap().remove(&lease);
+                            return;
+                        }
+                    }
+                }
                 let _ = done.send((outcome, permit));
             });
         }
         drop(permits);
+        drop(slots_now);
         if (got as i64) < want {
             // The queue is empty (for now): sleep until woken, polled, or told to stop.
             tokio::select! {
@@ -372,6 +443,7 @@ pub async fn run_pool(
     drop(done_tx);
     let _ = hb_stop_tx.send(true);
     let _ = heartbeat.await;
+    let _ = rescuer.await;
     // Jobs still queued on the blocking pool hold senders; don't wait for them past the grace.
     let _ = tokio::time::timeout(Duration::from_secs(2), committer).await;
     tracing::info!(worker = %cfg.worker_id, "worker pool stopped");
@@ -460,6 +532,27 @@ async fn committer(
             }
         }
         batch.clear(); // frees the in-flight permits
+    }
+}
+
+/// Puts expired leases back (or fails them) every `rescue_interval` until shutdown.
+async fn rescuer(store: Store, cfg: Arc<PoolConfig>, mut shutdown: watch::Receiver<bool>) {
+    loop {
+        if *shutdown.borrow() {
+            return;
+        }
+        match store.rescue_expired(cfg.retry).await {
+            Ok(rescued) => {
+                for (id, status) in rescued {
+                    tracing::warn!(job = %id, %status, "rescued job with an expired lease");
+                }
+            }
+            Err(e) => tracing::error!("rescue failed: {e}"),
+        }
+        tokio::select! {
+            _ = tokio::time::sleep(cfg.rescue_interval) => {}
+            _ = shutdown.changed() => {}
+        }
     }
 }
 

@@ -4,6 +4,8 @@ UPDATE jobs
 SET cancel_requested = 1,
     status      = CASE WHEN status = 'queued' THEN 'cancelled' ELSE status END,
     finished_at = CASE WHEN status = 'queued' THEN $2 ELSE finished_at END,
-    error       = CASE WHEN status = 'queued' THEN 'cancelled by request' ELSE error END
+    error       = CASE WHEN status = 'queued' THEN 'cancelled by request' ELSE error END,
+    -- a prefetched job's lease ends with it (its worker's start is fenced out)
+    lease_expires_at = CASE WHEN status = 'queued' THEN NULL ELSE lease_expires_at END
 WHERE id = $1 AND status IN ('queued', 'running')
 RETURNING id, kind, status, input_hash, cabin_id, cabin_revision, priority, attempt, max_attempts, progress, error, cancel_requested, locked_by, report_job_id, created_at, started_at, finished_at

@@ -1,20 +1,27 @@
--- Claim up to $4 due jobs in one statement: lease them to worker $1 until $2 + $3 (ms).
+-- Claim up to $4 due jobs in one statement: lease them to worker $1 until $2 + $3 (ms). The
+-- first $5 of them (in queue order) start now (`running`, `started_at`); the rest are
+-- prefetched: leased and fenced the same way but still `queued` with no `started_at` until
+-- queue_start.sql starts them when a slot frees.
 -- FOR UPDATE SKIP LOCKED: concurrent claimers (other worker processes) skip the rows one of
 -- them is taking instead of waiting for it, so claims never block each other or overlap.
-WITH next AS (
-    SELECT id FROM jobs
-    WHERE status = 'queued' AND run_at <= $2
+-- (The rank is taken in a second step: PostgreSQL allows no window function beside FOR UPDATE.)
+WITH picked AS (
+    SELECT id, priority, run_at FROM jobs
+    WHERE status = 'queued' AND lease_expires_at IS NULL AND run_at <= $2
     ORDER BY priority, run_at, id
     LIMIT $4
     FOR UPDATE SKIP LOCKED
+),
+ranked AS (
+    SELECT id, row_number() OVER (ORDER BY priority, run_at, id) AS rn FROM picked
 )
 UPDATE jobs j
-SET status = 'running',
+SET status = CASE WHEN r.rn <= $5 THEN 'running' ELSE 'queued' END,
     locked_by = $1,
     attempt = j.attempt + 1,
     lease_expires_at = $2 + $3,
-    started_at = $2,
+    started_at = CASE WHEN r.rn <= $5 THEN $2 ELSE NULL END,
     progress = 0
-FROM next
-WHERE j.id = next.id
-RETURNING j.id, j.kind, j.input, j.attempt, j.max_attempts
+FROM ranked r
+WHERE j.id = r.id
+RETURNING j.id, j.kind, j.input, j.attempt, j.max_attempts, j.status
