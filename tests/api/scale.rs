@@ -193,23 +193,28 @@ async fn four_workers_two_thousand_jobs_one_killed_one_connection_cut() {
         3000.0,
     ));
 
-    // SIGKILL worker 1 while it holds leases (so there is something to rescue).
+    // SIGKILL worker 1 while it holds leases (so there is something to rescue): the job it
+    // runs and those it has prefetched (still `queued`, leased to it; before the kill no
+    // rescue has run on worker 1's jobs, so a queued job naming it is one it prefetched).
     let held = loop {
-        let running = app
-            .store
-            .list_jobs(&JobFilter {
-                status: Some(JobStatus::Running),
-                limit: 100_000,
-                ..Default::default()
-            })
-            .await
-            .unwrap();
-        let held: Vec<JobId> = running
-            .iter()
-            .filter(|j| j.locked_by.as_deref() == Some("chaos-w1"))
-            .map(|j| j.id)
-            .collect();
-        if !held.is_empty() {
+        let mut held: Vec<(JobId, JobStatus)> = Vec::new();
+        for status in [JobStatus::Running, JobStatus::Queued] {
+            let jobs = app
+                .store
+                .list_jobs(&JobFilter {
+                    status: Some(status),
+                    limit: 100_000,
+                    ..Default::default()
+                })
+                .await
+                .unwrap();
+            held.extend(
+                jobs.iter()
+                    .filter(|j| j.locked_by.as_deref() == Some("chaos-w1"))
+                    .map(|j| (j.id, j.status)),
+            );
+        }
+        if held.iter().any(|(_, s)| *s == JobStatus::Queued) {
             break held;
         }
         assert!(
@@ -249,13 +254,18 @@ async fn four_workers_two_thousand_jobs_one_killed_one_connection_cut() {
     let jobs = assert_exactly_once(&app, &ids).await;
     // Each job worker 1 held either finished there in the moment before the kill, or was
     // rescued and run again elsewhere; with its prefetched jobs there is always some of these.
+    // A running one spent its attempt; a prefetched one never started and got it back.
     let mut rescued = 0;
-    for id in &held {
+    for (id, held_as) in &held {
         let j = jobs.iter().find(|j| j.id == *id).unwrap();
         if j.locked_by.as_deref() == Some("chaos-w1") {
             assert_eq!(j.attempt, 1, "finished by worker 1 before the kill: {j:?}");
         } else {
-            assert!(j.attempt >= 2, "the killed worker's job was rescued: {j:?}");
+            let spent = i64::from(*held_as == JobStatus::Running);
+            assert!(
+                j.attempt > spent,
+                "the killed worker's job (held {held_as}) was rescued: {j:?}"
+            );
             rescued += 1;
         }
     }
@@ -300,6 +310,7 @@ async fn an_idle_worker_is_woken_by_notify_within_50_ms() {
     // Polling every 10 s: a pick-up faster than that is the notification's.
     let _w = WorkerProcess::spawn(&app.db_url, "worker-n", 1, &["--poll-ms", "10000"]);
     let mut pickups = Vec::new();
+    let mut after_answer = Vec::new();
     for n in 0..11 {
         let job = app
             .post_ok(
@@ -308,6 +319,7 @@ async fn an_idle_worker_is_woken_by_notify_within_50_ms() {
                 202,
             )
             .await;
+        let answered = store::now_ms();
         let id = job["id"].as_str().unwrap().to_string();
         app.wait_job(&id, Duration::from_secs(30)).await;
         let j = app
@@ -319,12 +331,14 @@ async fn an_idle_worker_is_woken_by_notify_within_50_ms() {
         // The first job may meet the worker still starting (it claims once at start).
         if n > 0 {
             pickups.push(j.started_at.unwrap() - j.created_at);
+            after_answer.push(j.started_at.unwrap() - answered);
         }
         // Idle again: the claimer is asleep on its notification (or its 10 s poll).
         tokio::time::sleep(Duration::from_millis(150)).await;
     }
     pickups.sort();
-    eprintln!("notify pick-up, ms (sorted): {pickups:?}");
+    after_answer.sort();
+    eprintln!("notify pick-up, ms (sorted): {pickups:?}; from the POST's answer: {after_answer:?}");
     // Each one well below the 10 s poll: every pick-up was the notification's. Within 50 ms:
     // 9 of 10, so that one slow scheduling of the shared two cores (other test binaries run
     // beside this one) does not fail the run; typical figures are 2-20 ms.
