@@ -698,10 +698,14 @@ mod tests {
         );
         // Started: running with its started_at, and then it completes.
         assert!(s.start(&c[1].lease, 60_000).await.unwrap());
-        assert!(!s.start(&c[1].lease, 60_000).await.unwrap(), "starts once");
         let j2 = s.get_job(second.id).await.unwrap().unwrap();
         assert_eq!(j2.status, JobStatus::Running);
         assert!(j2.started_at.unwrap() >= j2.created_at);
+        // A retried start (its answer lost) applies again and changes nothing.
+        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+        assert!(s.start(&c[1].lease, 60_000).await.unwrap(), "idempotent");
+        let again = s.get_job(second.id).await.unwrap().unwrap();
+        assert_eq!(again.started_at, j2.started_at);
         assert_eq!(
             s.finish(&[success(&c[1].lease), success(&c[0].lease)], FAST)
                 .await
@@ -748,7 +752,10 @@ mod tests {
         // (attempt not spent) and the dead worker's start is fenced out.
         let again = s.claim("x", 1, 1, 60_000).await.unwrap();
         assert_eq!(again[0].lease.job_id, b.id);
-        assert!(s.rescue_expired(FAST).await.unwrap().is_empty(), "not yet expired");
+        assert!(
+            s.rescue_expired(FAST).await.unwrap().is_empty(),
+            "not yet expired"
+        );
         let short = s.claim("x", 1, 0, 0).await.unwrap();
         assert!(short.is_empty(), "c is still leased to w");
         // Expire w's lease on c through a heartbeat with a lease of 0 ms.
@@ -756,7 +763,10 @@ mod tests {
         let rescued = s.rescue_expired(FAST).await.unwrap();
         assert_eq!(rescued, vec![(c.id, JobStatus::Queued)]);
         let jc = s.get_job(c.id).await.unwrap().unwrap();
-        assert_eq!((jc.status, jc.attempt, jc.started_at), (JobStatus::Queued, 0, None));
+        assert_eq!(
+            (jc.status, jc.attempt, jc.started_at),
+            (JobStatus::Queued, 0, None)
+        );
         assert!(!s.start(&lease(c.id), 60_000).await.unwrap());
         let y = s.claim("y", 1, 1, 60_000).await.unwrap();
         assert_eq!((y[0].lease.job_id, y[0].lease.attempt), (c.id, 1));

@@ -213,10 +213,14 @@ async fn a_prefetched_job_stays_queued_until_its_slot_frees() {
 
     // The slot frees (the first is cancelled): the second starts then, and succeeds.
     let cancel_at = store::now_ms();
-    let res = app.post_empty(&format!("/api/v1/jobs/{first}/cancel")).await;
+    let res = app
+        .post_empty(&format!("/api/v1/jobs/{first}/cancel"))
+        .await;
     assert_eq!(res.status(), 202, "{}", res.text().await.unwrap());
     let started = app
-        .wait_job_until(&second, Duration::from_secs(60), |j| j["status"] != "queued")
+        .wait_job_until(&second, Duration::from_secs(60), |j| {
+            j["status"] != "queued"
+        })
         .await;
     assert_eq!(started["status"], "running", "{started}");
     assert!(!started["started_at"].is_null(), "{started}");

@@ -339,15 +339,13 @@ async fn an_idle_worker_is_woken_by_notify_within_50_ms() {
     pickups.sort();
     after_answer.sort();
     eprintln!("notify pick-up, ms (sorted): {pickups:?}; from the POST's answer: {after_answer:?}");
-    // Each one well below the 10 s poll: every pick-up was the notification's. Within 50 ms:
-    // 9 of 10, so that one slow scheduling of the shared two cores (other test binaries run
-    // beside this one) does not fail the run; typical figures are 2-20 ms.
+    // Each one well below the 10 s poll: every pick-up was the notification's, and each within
+    // 50 ms. The path holds one WAL flush (the enqueue's own commit, which is durable); the
+    // notification's commit and the claim do not wait for one, and no rescue transaction runs
+    // before a woken claim, so a flush of a busy disk or a rescue no longer lands in it
+    // (measured 2-17 ms at load average 11).
     assert!(
-        *pickups.last().unwrap() < 1_000,
-        "every pick-up by notification: {pickups:?}"
-    );
-    assert!(
-        pickups[8] < 50,
-        "9 of 10 idle pick-ups within 50 ms: {pickups:?}"
+        *pickups.last().unwrap() < 50,
+        "10 of 10 idle pick-ups within 50 ms: {pickups:?}"
     );
 }

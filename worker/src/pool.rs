@@ -380,7 +380,9 @@ pub async fn run_pool(
                                 Ok(Err(e)) => {
                                     tracing::error!(job = %lease.job_id, "start failed: {e}")
                                 }
-                                _ => tracing::info!(job = %lease.job_id, "not started: lease lost or cancelled while prefetched"),
+                                _ => {
+                                    tracing::info!(job = %lease.job_id, "not started: lease lost or cancelled while prefetched")
+                                }
                             }
                             inflight.lock().unwrap().remove(&lease);
                             return;

@@ -5,6 +5,13 @@
 -- FOR UPDATE SKIP LOCKED: concurrent claimers (other worker processes) skip the rows one of
 -- them is taking instead of waiting for it, so claims never block each other or overlap.
 -- (The rank is taken in a second step: PostgreSQL allows no window function beside FOR UPDATE.)
+--
+-- The claim's commit does not wait for its WAL flush (synchronous_commit off for this
+-- statement's transaction only): a claim lost in a database crash is safe to lose. The jobs
+-- then read queued and unleased again and are claimed anew; the worker that ran them meanwhile
+-- is fenced out of every write (start, heartbeat, completion need `locked_by`, `attempt` and
+-- `running` as the lost claim wrote them), and a completion that did commit durably flushed
+-- the claim's WAL before its own. Nothing is completed or reported twice.
 WITH picked AS (
     SELECT id, priority, run_at FROM jobs
     WHERE status = 'queued' AND lease_expires_at IS NULL AND run_at <= $2
@@ -23,5 +30,5 @@ SET status = CASE WHEN r.rn <= $5 THEN 'running' ELSE 'queued' END,
     started_at = CASE WHEN r.rn <= $5 THEN $2 ELSE NULL END,
     progress = 0
 FROM ranked r
-WHERE j.id = r.id
+WHERE j.id = r.id AND set_config('synchronous_commit', 'off', true) IS NOT NULL
 RETURNING j.id, j.kind, j.input, j.attempt, j.max_attempts, j.status

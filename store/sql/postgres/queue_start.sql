@@ -1,6 +1,7 @@
 -- A prefetched job starts (a slot of its worker is free), fenced on its lease: `running`,
 -- `started_at` = $4, lease renewed to $5. No row: the lease was lost (rescued) or the job was
--- cancelled while it waited; the worker then drops it.
+-- cancelled while it waited; the worker then drops it. Starting again the same lease (a retry
+-- after a lost answer) answers a row again and changes nothing: idempotent.
 --
 -- This one commit does not wait for its WAL flush (synchronous_commit off for this statement's
 -- transaction only): losing it in a database crash is safe. The job then reads queued-and-
@@ -8,7 +9,9 @@
 -- lease expires and is rescued, so the job runs again; and any later durable commit (the
 -- completion) flushes this WAL first, so a completion that stuck never lacks its start.
 UPDATE jobs
-SET status = 'running', started_at = $4, lease_expires_at = $5, progress = 0
-WHERE id = $1 AND locked_by = $2 AND attempt = $3 AND status = 'queued'
-  AND lease_expires_at IS NOT NULL
+SET started_at = CASE WHEN status = 'queued' THEN $4 ELSE started_at END,
+    progress = CASE WHEN status = 'queued' THEN 0 ELSE progress END,
+    status = 'running', lease_expires_at = $5
+WHERE id = $1 AND locked_by = $2 AND attempt = $3 AND lease_expires_at IS NOT NULL
+  AND status IN ('queued', 'running')
   AND set_config('synchronous_commit', 'off', true) IS NOT NULL
