@@ -105,7 +105,8 @@ await test("negative-mass-field-error", async (page) => {
   await page.goto(`${base}/#/cabins/new`);
   await byPointer(page, "/name").fill("Bad cabin");
   await byPointer(page, "/mass_kg").fill("-5");
-  await page.getByRole("button", { name: "Create cabin" }).click();
+  // By keyboard: Enter in a field submits the form, as in any native form.
+  await byPointer(page, "/mass_kg").press("Enter");
   const mass = byPointer(page, "/mass_kg");
   await page.locator(".field-error").first().waitFor();
   if ((await mass.getAttribute("aria-invalid")) !== "true") throw new Error("mass is not marked invalid");
