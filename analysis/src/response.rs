@@ -23,7 +23,7 @@
 //! transmissibility only, and every value says which bands it lacks.
 
 use nalgebra::{Complex, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::cabin::Cabin;
 use crate::criteria::{wm_velocity_gain, Weighting};
@@ -99,7 +99,7 @@ pub fn direction_index(d: Direction) -> usize {
 }
 
 /// Peak amplitude of displacement, velocity and acceleration of one harmonic component.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Motion {
     pub frequency_hz: f64,
@@ -130,7 +130,7 @@ impl Motion {
 }
 
 /// A tonal band at one point and axis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct BandResponse {
     pub input: String,
@@ -149,7 +149,7 @@ pub struct BandResponse {
 }
 
 /// A broadband input at one point and axis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct BroadbandResponse {
     pub input: String,
@@ -162,7 +162,7 @@ pub struct BroadbandResponse {
 }
 
 /// A weighted comfort value and what it covers.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Weighted {
     pub value: f64,
@@ -174,7 +174,7 @@ pub struct Weighted {
 }
 
 /// One axis of one point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct AxisResponse {
     /// `x`, `y` or `z`.
@@ -188,7 +188,7 @@ pub struct AxisResponse {
 }
 
 /// One named point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PointResponse {
     pub name: String,

@@ -187,7 +187,7 @@ fn level_band(bands: &[Band]) -> Option<usize> {
 }
 
 /// What went into a response, and what was left out and why.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct InputsUsed {
     /// Tonal bands with a known deck level.
@@ -384,7 +384,7 @@ pub fn band_label(b: &Band) -> String {
 }
 
 /// The `response` kind's result.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct ResponseResult {
     /// Each named point (or the CoG when the cabin names none).

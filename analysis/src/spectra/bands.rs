@@ -11,7 +11,7 @@
 //! §3.2.3) and higher harmonics are secondary: they narrow no window, but the resonance-margin
 //! check must still keep natural frequencies off them.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What kind of machine a source is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -41,7 +41,7 @@ pub struct RotatingSource {
 }
 
 /// Where a band comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum Origin {
@@ -56,7 +56,7 @@ pub enum Origin {
 }
 
 /// One excitation band.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Band {
     /// The source's name.
