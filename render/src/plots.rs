@@ -325,7 +325,6 @@ pub fn stacked_bars(
             }
         };
         let yf = |v: &f64| sig(*v, 3);
-        let centres: Vec<f64> = (0..n).map(|i| i as f64 + 0.5).collect();
         chart
             .configure_mesh()
             .disable_x_mesh()
@@ -336,7 +335,6 @@ pub fn stacked_bars(
             .y_label_formatter(&yf)
             .draw()
             .map_err(|e| e.to_string())?;
-        let _ = centres;
         for (s, name) in stacks.iter().enumerate() {
             let col = colour(s);
             let rects = values.iter().enumerate().map(|(i, v)| {

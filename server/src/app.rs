@@ -469,13 +469,37 @@ pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
     if let Some(body) = store.get_report(jid).await? {
         return Ok(body);
     }
-    match store.get_job(jid).await? {
-        None => Err(job_not_found(id)),
-        Some(j) => Err(AppError::NotFound(format!(
+    Err(no_report(store, jid, id).await)
+}
+
+/// Why a job has no report: it does not exist, or it has not succeeded (yet).
+async fn no_report(store: &Store, jid: JobId, id: &str) -> AppError {
+    match store.get_job(jid).await {
+        Err(e) => e.into(),
+        Ok(None) => job_not_found(id),
+        Ok(Some(j)) => AppError::NotFound(format!(
             "job `{id}` has no report: it is {}",
             j.status.as_str()
-        ))),
+        )),
     }
+}
+
+/// What the printable report needs: the job, its resolved input and its report (both JSON
+/// text as stored). The same not-found answers as [`get_report`].
+pub async fn get_report_with_input(
+    store: &Store,
+    id: &str,
+) -> AppResult<(JobRecord, String, String)> {
+    let jid = job_id(id)?;
+    let Some((input, body)) = store.get_report_with_input(jid).await? else {
+        return Err(no_report(store, jid, id).await);
+    };
+    // A succeeded job is terminal: the row read now is the one the report belongs to.
+    let job = store
+        .get_job(jid)
+        .await?
+        .ok_or_else(|| job_not_found(id))?;
+    Ok((job, input, body))
 }
 
 // ---- spectra ----------------------------------------------------------------------------------

@@ -189,6 +189,7 @@ fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let v1 = OpenApiRouter::new()
         .merge(api::specs::router())
         .merge(api::jobs::router())
+        .merge(api::report_html::router())
         .merge(api::excitation::router())
         .merge(api::spectra::router());
     OpenApiRouter::with_openapi(ApiDoc::openapi())
@@ -234,9 +235,13 @@ pub fn router(state: AppState) -> Router {
     } else {
         app
     };
+    // gzip or brotli when the client's Accept-Encoding asks (reports are large: a
+    // 300-frequency transmissibility report is about 1 MB of JSON); tower-http leaves
+    // tiny bodies, images and event streams alone and sets Vary: accept-encoding.
     app.with_state(state)
         .merge(swagger)
         .route("/", axum::routing::get(index))
+        .layer(tower_http::compression::CompressionLayer::new())
 }
 
 /// `GET /`: a landing page for people with a browser (links to the docs and the API); not

@@ -189,4 +189,17 @@ impl Store {
             .await
         })
     }
+
+    /// `(input JSON text, report JSON text)` of a succeeded job, `None` until then.
+    pub async fn get_report_with_input(&self, job_id: JobId) -> Result<Option<(String, String)>> {
+        on_pool!(self, reader, |pool, sql| {
+            retry_busy(|| async {
+                Ok(sqlx::query_as(sql.report_with_input_get)
+                    .bind(job_id)
+                    .fetch_optional(pool)
+                    .await?)
+            })
+            .await
+        })
+    }
 }

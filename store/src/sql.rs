@@ -25,6 +25,7 @@ pub(crate) struct Sql {
     pub queue_rescue: &'static str,
     pub queue_succeed: &'static str,
     pub report_get: &'static str,
+    pub report_with_input_get: &'static str,
     pub spec_archive: &'static str,
     pub spec_bump_revision: &'static str,
     pub spec_get: &'static str,
@@ -66,6 +67,11 @@ macro_rules! statements {
             queue_rescue: include_str!(concat!("../sql/", $dir, "queue_rescue.sql")),
             queue_succeed: include_str!(concat!("../sql/", $dir, "queue_succeed.sql")),
             report_get: include_str!(concat!("../sql/", $dir, "report_get.sql")),
+            report_with_input_get: include_str!(concat!(
+                "../sql/",
+                $dir,
+                "report_with_input_get.sql"
+            )),
             spec_archive: include_str!(concat!("../sql/", $dir, "spec_archive.sql")),
             spec_bump_revision: include_str!(concat!("../sql/", $dir, "spec_bump_revision.sql")),
             spec_get: include_str!(concat!("../sql/", $dir, "spec_get.sql")),

@@ -6,6 +6,7 @@ mod bad_inputs;
 mod excitation;
 mod openapi;
 mod queue;
+mod report_html;
 mod resources;
 mod scale;
 mod spectra;

@@ -2,5 +2,6 @@
 
 pub mod excitation;
 pub mod jobs;
+pub mod report_html;
 pub mod specs;
 pub mod spectra;
