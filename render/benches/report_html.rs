@@ -1,6 +1,6 @@
 //! `report.html` of a transmissibility report with 1,000 frequencies and 2 named points
-//! (issue 13 target: < 50 ms). `render` is the page from the typed report; `from_json` is
-//! what the server does per request: parse the stored JSON text, read it back typed, render.
+//! (issue 13 target: < 50 ms). `render` is the page from the typed report; `from_stored_text`
+//! is what the server does per request: read the stored JSON text back typed, then render.
 
 use analysis::{Kind, NoControl};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -35,12 +35,14 @@ fn bench(c: &mut Criterion) {
     g.bench_function("transmissibility_1000f_2pt/render", |b| {
         b.iter(|| render::report_html(&meta, &input, &report))
     });
-    g.bench_function("transmissibility_1000f_2pt/from_json", |b| {
+    g.bench_function("transmissibility_1000f_2pt/from_stored_text", |b| {
         b.iter(|| {
-            let v: serde_json::Value = serde_json::from_str(&stored).unwrap();
-            let r = render::report_from_json(&v).unwrap();
+            let r = render::report_from_str(&stored).unwrap();
             render::report_html(&meta, &input, &r)
         })
+    });
+    g.bench_function("transmissibility_1000f_2pt/read_back_only", |b| {
+        b.iter(|| render::report_from_str(&stored).unwrap())
     });
     g.finish();
 }

@@ -47,7 +47,9 @@ pub fn sig(x: f64, digits: usize) -> String {
         let decimals = (digits as i32 - 1 - mag).max(0) as usize;
         let s = format!("{x:.decimals$}");
         // Rounding can carry into a new digit (9.9996 → "10.000"): one decimal fewer then.
-        let carried = s.parse::<f64>().is_ok_and(|r| r.abs() >= 10f64.powi(mag + 1));
+        let carried = s
+            .parse::<f64>()
+            .is_ok_and(|r| r.abs() >= 10f64.powi(mag + 1));
         if carried && decimals > 0 {
             let d = decimals - 1;
             return format!("{x:.d$}");

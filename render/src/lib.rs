@@ -77,6 +77,70 @@ pub fn report_from_json(v: &Value) -> Result<Report, String> {
     })
 }
 
+#[derive(Deserialize)]
+struct Head {
+    kind: Kind,
+}
+
+/// The stored report with its result typed; `kind` and `plots` are skipped (serde ignores
+/// unknown fields without building them).
+#[derive(Deserialize)]
+struct Stored<T> {
+    input_hash: String,
+    summary: String,
+    #[serde(default)]
+    warnings: Vec<String>,
+    result: T,
+}
+
+/// [`report_from_json`] straight from the stored text, as the server has it: one pass to read
+/// the kind, one into the typed result, never through a `serde_json::Value` tree (for a
+/// 1,000-frequency transmissibility report, 3.6 MB of JSON, the tree costs most of the time).
+pub fn report_from_str(s: &str) -> Result<Report, String> {
+    let kind = serde_json::from_str::<Head>(s)
+        .map_err(|e| format!("the stored report does not read back: {e}"))?
+        .kind;
+    macro_rules! read {
+        ($variant:ident, $t:ty) => {{
+            let st: Stored<$t> = serde_json::from_str(s).map_err(|e| {
+                format!(
+                    "the stored {} result does not read back: {e}",
+                    kind.as_str()
+                )
+            })?;
+            (
+                KindResult::$variant(st.result),
+                st.input_hash,
+                st.summary,
+                st.warnings,
+            )
+        }};
+    }
+    let (result, input_hash, summary, warnings) = match kind {
+        Kind::Modal => read!(Modal, analysis::modal::ModalResult),
+        Kind::Transmissibility => read!(Transmissibility, analysis::frf::TransmissibilityResult),
+        Kind::Response => read!(Response, analysis::kinds::response::ResponseResult),
+        Kind::ApprovalCheck => read!(
+            ApprovalCheck,
+            analysis::kinds::approval_check::ApprovalResult
+        ),
+        Kind::NonlinearTransmissibility => {
+            read!(Nonlinear, analysis::kinds::nonlinear::NonlinearResult)
+        }
+        Kind::NsmSizing => read!(NsmSizing, analysis::kinds::nsm_sizing::NsmSizingResult),
+        #[allow(unreachable_patterns)]
+        _ => return Err(format!("no page for kind `{}`", kind.as_str())),
+    };
+    Ok(Report {
+        kind,
+        input_hash,
+        summary,
+        result,
+        plots: Vec::new(),
+        warnings,
+    })
+}
+
 /// The print and screen stylesheet: A4 with 15 mm margins, one section per page, figures
 /// and table rows never split, plots scaled to the text width.
 const STYLE: &str = r#"
@@ -86,7 +150,7 @@ h1 { font-size: 18pt; margin: 0 0 .3em; } h2 { font-size: 14pt; border-bottom: 1
 h3 { font-size: 11.5pt; margin: 1em 0 .3em; }
 table { border-collapse: collapse; margin: .4em 0 .8em; font-size: 9pt; }
 th, td { border: 1px solid #bbb; padding: 2px 5px; text-align: right; vertical-align: top; }
-th { background: #eee; } td.text, th.text { text-align: left; }
+th { background: #eee; } td.text, th.text { text-align: left; } td.text:last-child { min-width: 55mm; }
 table.meta td, table.meta th { text-align: left; } code, .hash { font-family: "DejaVu Sans Mono", monospace; font-size: 8.5pt; word-break: break-all; }
 caption { caption-side: top; text-align: left; font-weight: bold; padding: 2px 0; }
 figure { margin: .5em 0; } figcaption { font-size: 8.5pt; color: #333; }
@@ -169,17 +233,12 @@ pub fn report_html(meta: &JobMeta, input: &Value, report: &Report) -> String {
     }
     if let Some(v) = input.get("vessel") {
         let name = v.get("name").and_then(Value::as_str).unwrap_or("unnamed");
-        row(
-            "Vessel",
-            format!("{} (resolved into the input)", esc(name)),
-        );
+        row("Vessel", format!("{} (resolved into the input)", esc(name)));
     }
     if let Some(s) = input.get("spectra").and_then(Value::as_array) {
         let names: Vec<String> = s
             .iter()
-            .map(|x| {
-                esc(x.get("name").and_then(Value::as_str).unwrap_or("unnamed")).to_string()
-            })
+            .map(|x| esc(x.get("name").and_then(Value::as_str).unwrap_or("unnamed")).to_string())
             .collect();
         row("Spectra", names.join(", "));
     }

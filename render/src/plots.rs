@@ -150,11 +150,13 @@ fn range(vals: impl Iterator<Item = f64>, pad: bool) -> Option<(f64, f64)> {
 macro_rules! legend {
     ($anno:expr, $line:expr $(,)?) => {{
         let (col, stroke) = ($line.colour, $line.stroke);
-        $anno.label($line.name.as_str()).legend(move |(x, y)| match stroke {
-            Stroke::Crosses => Cross::new((x + 10, y), 4, col.stroke_width(1)).into_dyn(),
-            Stroke::Dots => Circle::new((x + 10, y), 3, col.filled()).into_dyn(),
-            _ => PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)).into_dyn(),
-        });
+        $anno
+            .label($line.name.as_str())
+            .legend(move |(x, y)| match stroke {
+                Stroke::Crosses => Cross::new((x + 10, y), 4, col.stroke_width(1)).into_dyn(),
+                Stroke::Dots => Circle::new((x + 10, y), 3, col.filled()).into_dyn(),
+                _ => PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)).into_dyn(),
+            });
     }};
 }
 
@@ -241,12 +243,7 @@ fn draw_lines(c: &Chart, buf: &mut String) -> Result<bool, String> {
                         let a = if l.stroke == Stroke::Solid {
                             chart.draw_series(LineSeries::new(run, col.stroke_width(2)))
                         } else {
-                            chart.draw_series(DashedLineSeries::new(
-                                run,
-                                6,
-                                4,
-                                col.stroke_width(2),
-                            ))
+                            chart.draw_series(DashedLineSeries::new(run, 6, 4, col.stroke_width(2)))
                         }
                         .map_err(|e| e.to_string())?;
                         if i == 0 {
@@ -256,11 +253,11 @@ fn draw_lines(c: &Chart, buf: &mut String) -> Result<bool, String> {
                 }
                 Stroke::Crosses => legend!(
                     chart
-                        .draw_series(
-                            pts.iter()
-                                .flatten()
-                                .map(|&p| Cross::new(p, 4, col.stroke_width(1))),
-                        )
+                        .draw_series(pts.iter().flatten().map(|&p| Cross::new(
+                            p,
+                            4,
+                            col.stroke_width(1)
+                        )),)
                         .map_err(|e| e.to_string())?,
                     l,
                 ),

@@ -20,17 +20,31 @@ use crate::plots::{self, colour, Axis, Chart, Line, Stroke};
 
 /// A table; `head` and the cells are HTML already (numbers from `sig`, names through
 /// `esc`). Columns whose header is in `text_cols` are left-aligned.
-fn table(out: &mut String, caption: &str, head: &[&str], rows: &[Vec<String>], text_cols: &[usize]) {
+fn table(
+    out: &mut String,
+    caption: &str,
+    head: &[&str],
+    rows: &[Vec<String>],
+    text_cols: &[usize],
+) {
     let _ = write!(out, "<table><caption>{}</caption><thead><tr>", esc(caption));
     for (i, h) in head.iter().enumerate() {
-        let cls = if text_cols.contains(&i) { r#" class="text""# } else { "" };
+        let cls = if text_cols.contains(&i) {
+            r#" class="text""#
+        } else {
+            ""
+        };
         let _ = write!(out, "<th{cls}>{h}</th>");
     }
     out.push_str("</tr></thead><tbody>");
     for r in rows {
         out.push_str("<tr>");
         for (i, c) in r.iter().enumerate() {
-            let cls = if text_cols.contains(&i) { r#" class="text""# } else { "" };
+            let cls = if text_cols.contains(&i) {
+                r#" class="text""#
+            } else {
+                ""
+            };
             let _ = write!(out, "<td{cls}>{c}</td>");
         }
         out.push_str("</tr>");
@@ -53,7 +67,10 @@ fn v3(v: &[f64; 3], d: usize) -> String {
 /// The cabin as entered: body, mounts, points.
 pub fn cabin_tables(out: &mut String, c: &CabinSpec) {
     let mut rows = vec![
-        vec!["Name".into(), esc(c.name.as_deref().unwrap_or("—")).to_string()],
+        vec![
+            "Name".into(),
+            esc(c.name.as_deref().unwrap_or("—")).to_string(),
+        ],
         vec!["Mass [kg]".into(), sig(c.mass_kg, 4)],
         vec!["CoG [m]".into(), v3(&c.cog_m, 4)],
     ];
@@ -105,13 +122,25 @@ pub fn cabin_tables(out: &mut String, c: &CabinSpec) {
                     sig(n.stiffness_at_zero_n_per_m(), 4)
                 )
             });
-            vec![esc(&m.name).to_string(), v3(&m.position_m, 4), k, damping, nsm]
+            vec![
+                esc(&m.name).to_string(),
+                v3(&m.position_m, 4),
+                k,
+                damping,
+                nsm,
+            ]
         })
         .collect();
     table(
         out,
         "Mounts",
-        &["Name", "Position x, y, z [m]", "Stiffness kx, ky, kz [N/m]", "Damping", "NSM"],
+        &[
+            "Name",
+            "Position x, y, z [m]",
+            "Stiffness kx, ky, kz [N/m]",
+            "Damping",
+            "NSM",
+        ],
         &rows,
         &[0, 3, 4],
     );
@@ -121,7 +150,13 @@ pub fn cabin_tables(out: &mut String, c: &CabinSpec) {
             .iter()
             .map(|p| vec![esc(&p.name).to_string(), v3(&p.position_m, 4)])
             .collect();
-        table(out, "Named points", &["Name", "Position x, y, z [m]"], &rows, &[0]);
+        table(
+            out,
+            "Named points",
+            &["Name", "Position x, y, z [m]"],
+            &rows,
+            &[0],
+        );
     }
 }
 
@@ -225,7 +260,13 @@ fn modal(out: &mut String, r: &ModalResult) {
         .collect();
     figure(
         out,
-        plots::stacked_bars("Kinetic energy per mode", &cats, &DOF_NAMES, &vals, "kinetic energy [%]"),
+        plots::stacked_bars(
+            "Kinetic energy per mode",
+            &cats,
+            &DOF_NAMES,
+            &vals,
+            "kinetic energy [%]",
+        ),
         "Kinetic energy distribution of each mode over the DOFs (a decoupled mode is one colour).",
     );
     let rows: Vec<Vec<String>> = r
@@ -253,11 +294,10 @@ fn modal(out: &mut String, r: &ModalResult) {
         sig(r.total_mass_kg, 4),
         v3(&[q[0] * 1e3, q[1] * 1e3, q[2] * 1e3], 3),
         v3(&[q[3] * 1e3, q[4] * 1e3, q[5] * 1e3], 3),
-        r.reference_frequency_hz
-            .map_or(String::new(), |f| format!(
-                " Frequency-dependent mounts evaluated at {} Hz.",
-                sig(f, 4)
-            ))
+        r.reference_frequency_hz.map_or(String::new(), |f| format!(
+            " Frequency-dependent mounts evaluated at {} Hz.",
+            sig(f, 4)
+        ))
     );
 }
 
@@ -277,12 +317,21 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
     table(
         out,
         "Resonance peaks of the diagonal transmissibility",
-        &["DOF", "Peak at [Hz]", "|H_ii| at peak", "Isolation from [Hz]"],
+        &[
+            "DOF",
+            "Peak at [Hz]",
+            "|H_ii| at peak",
+            "Isolation from [Hz]",
+        ],
         &rows,
         &[0],
     );
     if !r.singular_frequencies_hz.is_empty() {
-        let list: Vec<String> = r.singular_frequencies_hz.iter().map(|f| sig(*f, 4)).collect();
+        let list: Vec<String> = r
+            .singular_frequencies_hz
+            .iter()
+            .map(|f| sig(*f, 4))
+            .collect();
         let _ = write!(
             out,
             "<p>Singular (undamped resonance, left out of the plots): {} Hz.</p>",
@@ -318,7 +367,11 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
         });
     }
     figure(out, plots::line_chart(&mag), "Bode magnitude of the diagonal terms: response in DOF i per unit base motion in DOF i; isolation where |H| < 1.");
-    figure(out, plots::line_chart(&ph), "Bode phase of the diagonal terms (e^{+iΩt}: a lag is negative).");
+    figure(
+        out,
+        plots::line_chart(&ph),
+        "Bode phase of the diagonal terms (e^{+iΩt}: a lag is negative).",
+    );
     // The classic couplings of a cabin on mounts below its CoG: sway–roll and surge–pitch.
     let mut cross = Chart::new(
         "Cross terms |H_ij|",
@@ -333,7 +386,20 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
             points: series(&|k| r.transmissibility.magnitude[k].map(|m| m[i][j])),
         });
     }
-    figure(out, plots::line_chart(&cross), "Rotation per unit base translation: the sway–roll and surge–pitch couplings.");
+    if cross
+        .lines
+        .iter()
+        .flat_map(|l| &l.points)
+        .any(|p| p.is_some_and(|(_, y)| y != 0.0))
+    {
+        figure(
+            out,
+            plots::line_chart(&cross),
+            "Rotation per unit base translation: the sway–roll and surge–pitch couplings.",
+        );
+    } else {
+        out.push_str("<p>Cross terms roll per sway and pitch per surge are zero at every frequency: those motions are decoupled in this cabin.</p>");
+    }
     for p in &r.points {
         let mut c = Chart::new(
             &format!("Point {}: translation per unit base translation", p.name),
@@ -401,7 +467,12 @@ fn response(out: &mut String, r: &ResponseResult) {
     table(
         out,
         "Comfort values per point and axis",
-        &["Point", "Axis", "ISO 6954 v_w [mm/s]", "ISO 2631-1 a_w [m/s²]"],
+        &[
+            "Point",
+            "Axis",
+            "ISO 6954 v_w [mm/s]",
+            "ISO 2631-1 a_w [m/s²]",
+        ],
         &rows,
         &[0, 1],
     );
@@ -420,7 +491,12 @@ fn response(out: &mut String, r: &ResponseResult) {
     table(
         out,
         "Per point",
-        &["Point", "Position [m]", "ISO 6954 max [mm/s]", "ISO 2631-1 vector sum [m/s²]"],
+        &[
+            "Point",
+            "Position [m]",
+            "ISO 6954 max [mm/s]",
+            "ISO 2631-1 vector sum [m/s²]",
+        ],
         &rows,
         &[0],
     );
@@ -488,7 +564,10 @@ fn response(out: &mut String, r: &ResponseResult) {
             let deck: Vec<_> = a
                 .bands
                 .iter()
-                .filter_map(|b| b.deck.map(|m| Some((m.frequency_hz, m.velocity_rms_mm_per_s))))
+                .filter_map(|b| {
+                    b.deck
+                        .map(|m| Some((m.frequency_hz, m.velocity_rms_mm_per_s)))
+                })
                 .collect();
             let resp: Vec<_> = a
                 .bands
@@ -524,7 +603,11 @@ fn response(out: &mut String, r: &ResponseResult) {
         }
     }
     if !r.singular_frequencies_hz.is_empty() {
-        let list: Vec<String> = r.singular_frequencies_hz.iter().map(|f| sig(*f, 4)).collect();
+        let list: Vec<String> = r
+            .singular_frequencies_hz
+            .iter()
+            .map(|f| sig(*f, 4))
+            .collect();
         let _ = write!(out, "<p>Singular, left out: {} Hz.</p>", list.join(", "));
     }
 }
@@ -561,7 +644,12 @@ fn approval(out: &mut String, r: &ApprovalResult) {
                 f.mode.map_or("—".into(), |m| m.to_string()),
                 opt(f.frequency_hz, 4),
                 f.band.as_ref().map_or("—".into(), |b| {
-                    format!("{} {}–{}", esc(&b.source), sig(b.min_hz, 4), sig(b.max_hz, 4))
+                    format!(
+                        "{} {}–{}",
+                        esc(&b.source),
+                        sig(b.min_hz, 4),
+                        sig(b.max_hz, 4)
+                    )
                 }),
                 opt(f.margin_percent, 3),
                 opt(f.value, 4),
@@ -573,7 +661,17 @@ fn approval(out: &mut String, r: &ApprovalResult) {
     table(
         out,
         "Findings",
-        &["Severity", "Rule", "Mode", "f [Hz]", "Band [Hz]", "Margin [%]", "Value", "Limit", "Message"],
+        &[
+            "Severity",
+            "Rule",
+            "Mode",
+            "f [Hz]",
+            "Band [Hz]",
+            "Margin [%]",
+            "Value",
+            "Limit",
+            "Message",
+        ],
         &rows,
         &[0, 1, 4, 8],
     );
@@ -586,7 +684,9 @@ fn approval(out: &mut String, r: &ApprovalResult) {
                 .robustness
                 .as_ref()
                 .and_then(|rb| rb.frequency_range_hz.get(i))
-                .map_or("—".into(), |x| format!("{}–{}", sig(x[0], 4), sig(x[1], 4)));
+                .map_or("—".into(), |x| {
+                    format!("{}–{}", sig(x[0], 4), sig(x[1], 4))
+                });
             vec![
                 (i + 1).to_string(),
                 sig(*f, 4),
@@ -598,7 +698,12 @@ fn approval(out: &mut String, r: &ApprovalResult) {
     table(
         out,
         "Natural frequencies",
-        &["Mode", "f [Hz]", "Dominant", "Range over the robustness samples [Hz]"],
+        &[
+            "Mode",
+            "f [Hz]",
+            "Dominant",
+            "Range over the robustness samples [Hz]",
+        ],
         &rows,
         &[2],
     );
@@ -632,10 +737,12 @@ fn approval(out: &mut String, r: &ApprovalResult) {
             "<p>Robustness: {} of {} samples fail{}.</p>",
             rb.failed_samples,
             rb.samples,
-            rb.first_failure.as_ref().map_or(String::new(), |(rule, n)| format!(
-                " (first: sample {n}, rule {})",
-                esc(rule)
-            ))
+            rb.first_failure
+                .as_ref()
+                .map_or(String::new(), |(rule, n)| format!(
+                    " (first: sample {n}, rule {})",
+                    esc(rule)
+                ))
         );
     }
     // Frequency map: the bands shaded, each mode at its frequency (dot) with its range over
@@ -699,24 +806,54 @@ fn approval(out: &mut String, r: &ApprovalResult) {
 fn nsm_parameters(out: &mut String, caption: &str, s: &NsmSizing) {
     let rows = vec![
         vec!["Mass carried [kg]".into(), sig(s.mass_kg, 4)],
-        vec!["Target frequency [Hz]".into(), opt(s.target_frequency_hz, 4)],
-        vec!["Required stiffness k_req [N/m]".into(), sig(s.required_stiffness_n_per_m, 4)],
-        vec!["Main spring k1 [N/m]".into(), sig(s.main_stiffness_n_per_m, 4)],
-        vec!["Main-spring frequency [Hz]".into(), sig(s.main_spring_frequency_hz, 4)],
-        vec!["NSM stiffness −2P/L [N/m]".into(), sig(s.nsm_stiffness_n_per_m, 4)],
+        vec![
+            "Target frequency [Hz]".into(),
+            opt(s.target_frequency_hz, 4),
+        ],
+        vec![
+            "Required stiffness k_req [N/m]".into(),
+            sig(s.required_stiffness_n_per_m, 4),
+        ],
+        vec![
+            "Main spring k1 [N/m]".into(),
+            sig(s.main_stiffness_n_per_m, 4),
+        ],
+        vec![
+            "Main-spring frequency [Hz]".into(),
+            sig(s.main_spring_frequency_hz, 4),
+        ],
+        vec![
+            "NSM stiffness −2P/L [N/m]".into(),
+            sig(s.nsm_stiffness_n_per_m, 4),
+        ],
         vec!["Bar length L [m]".into(), sig(s.bar_length_m, 4)],
-        vec!["Secondary spring k2 [N/m]".into(), opt(s.secondary_stiffness_n_per_m, 4)],
+        vec![
+            "Secondary spring k2 [N/m]".into(),
+            opt(s.secondary_stiffness_n_per_m, 4),
+        ],
         vec!["Preload P [N]".into(), sig(s.preload_n, 4)],
-        vec!["Preload compression Ls [m]".into(), opt(s.preload_compression_m, 4)],
+        vec![
+            "Preload compression Ls [m]".into(),
+            opt(s.preload_compression_m, 4),
+        ],
         vec!["k(0) [N/m]".into(), sig(s.stiffness_at_zero_n_per_m, 4)],
-        vec!["Isolation frequency [Hz]".into(), opt(s.isolation_frequency_hz, 4)],
-        vec!["Static deflection [mm]".into(), sig(s.static_deflection_m * 1e3, 4)],
+        vec![
+            "Isolation frequency [Hz]".into(),
+            opt(s.isolation_frequency_hz, 4),
+        ],
+        vec![
+            "Static deflection [mm]".into(),
+            sig(s.static_deflection_m * 1e3, 4),
+        ],
         vec![
             "Linear spring's static deflection [mm]".into(),
             opt(s.linear_spring_static_deflection_m.map(|x| x * 1e3), 4),
         ],
         vec!["Stroke ± [m]".into(), sig(s.stroke_m, 4)],
-        vec!["Cubic stiffness k3 [N/m³]".into(), sig(s.cubic_stiffness_n_per_m3, 4)],
+        vec![
+            "Cubic stiffness k3 [N/m³]".into(),
+            sig(s.cubic_stiffness_n_per_m3, 4),
+        ],
         vec!["Linear range ± [m]".into(), sig(s.linear_range_m, 4)],
         vec![
             "k(z) = 2 k(0) at |z| [m]".into(),
@@ -742,7 +879,15 @@ fn nsm_parameters(out: &mut String, caption: &str, s: &NsmSizing) {
     table(
         out,
         "Payload sensitivity",
-        &["Payload ×", "Mass [kg]", "Equilibrium shift [mm]", "k [N/m]", "f [Hz]", "In linear range", "In stroke"],
+        &[
+            "Payload ×",
+            "Mass [kg]",
+            "Equilibrium shift [mm]",
+            "k [N/m]",
+            "f [Hz]",
+            "In linear range",
+            "In stroke",
+        ],
         &rows,
         &[],
     );
@@ -799,7 +944,11 @@ fn nsm_curves(out: &mut String, named: &[(String, &NsmSizing)]) {
         });
     }
     figure(out, plots::line_chart(&force), "Total restoring force k1 z + F_NSM and the mechanism's part over the stroke (thesis eq. 69).");
-    figure(out, plots::line_chart(&stiff), "Total tangent stiffness dF/dz over the stroke (thesis eq. 71).");
+    figure(
+        out,
+        plots::line_chart(&stiff),
+        "Total tangent stiffness dF/dz over the stroke (thesis eq. 71).",
+    );
 }
 
 fn nsm_sizing(out: &mut String, r: &NsmSizingResult) {
@@ -838,12 +987,27 @@ fn nsm_sizing(out: &mut String, r: &NsmSizingResult) {
             table(
                 out,
                 "NSM sizing per mount",
-                &["Mount", "Load [N]", "Mass [kg]", "k1 [N/m]", "k2 [N/m]", "L [m]", "Ls [m]", "P [N]", "k(0) [N/m]", "f_is [Hz]", "δ static [mm]"],
+                &[
+                    "Mount",
+                    "Load [N]",
+                    "Mass [kg]",
+                    "k1 [N/m]",
+                    "k2 [N/m]",
+                    "L [m]",
+                    "Ls [m]",
+                    "P [N]",
+                    "k(0) [N/m]",
+                    "f_is [Hz]",
+                    "δ static [mm]",
+                ],
                 &rows,
                 &[0],
             );
-            let named: Vec<(String, &NsmSizing)> =
-                c.mounts.iter().map(|m| (m.name.clone(), &m.sizing)).collect();
+            let named: Vec<(String, &NsmSizing)> = c
+                .mounts
+                .iter()
+                .map(|m| (m.name.clone(), &m.sizing))
+                .collect();
             nsm_curves(out, &named);
         }
     }
@@ -920,7 +1084,14 @@ fn outcomes_table(out: &mut String, o: &analysis::kinds::nonlinear::OutcomeCount
     table(
         out,
         "Point outcomes",
-        &["Converged", "Not converged", "Stroke exceeded", "Subharmonic", "Non-periodic", "Total"],
+        &[
+            "Converged",
+            "Not converged",
+            "Stroke exceeded",
+            "Subharmonic",
+            "Non-periodic",
+            "Total",
+        ],
         &[vec![
             o.converged.to_string(),
             o.not_converged.to_string(),
@@ -959,7 +1130,15 @@ fn folds_table(out: &mut String, folds: &[analysis::kinds::nonlinear::FoldReport
     table(
         out,
         "Jumps and folds",
-        &["A [mm]", "Sweep", "Kind", "f [Hz]", "Response [mm]", "Next f [Hz]", "Next response [mm]"],
+        &[
+            "A [mm]",
+            "Sweep",
+            "Kind",
+            "f [Hz]",
+            "Response [mm]",
+            "Next f [Hz]",
+            "Next response [mm]",
+        ],
         &rows,
         &[1, 2],
     );
@@ -972,7 +1151,10 @@ fn nonlinear_isolator(out: &mut String, r: &IsolatorResult) {
         &["Quantity", "Value"],
         &[
             vec!["k(0) [N/m]".into(), sig(r.stiffness_at_zero_n_per_m, 4)],
-            vec!["Linearised natural frequency [Hz]".into(), sig(r.natural_frequency_hz, 4)],
+            vec![
+                "Linearised natural frequency [Hz]".into(),
+                sig(r.natural_frequency_hz, 4),
+            ],
             vec!["Damping [N·s/m]".into(), sig(r.damping_n_s_per_m, 4)],
             vec!["Damping ratio".into(), sig(r.damping_ratio, 3)],
             vec!["Stroke limit [m]".into(), sig(r.stroke_limit_m, 4)],
@@ -988,7 +1170,11 @@ fn nonlinear_isolator(out: &mut String, r: &IsolatorResult) {
         Axis::log("transmissibility |z|/A [-]"),
     );
     for (i, cv) in r.curves.iter().enumerate() {
-        let name = format!("A {} mm {}", sig(cv.base_amplitude_m * 1e3, 3), sweep_label(cv.sweep));
+        let name = format!(
+            "A {} mm {}",
+            sig(cv.base_amplitude_m * 1e3, 3),
+            sweep_label(cv.sweep)
+        );
         c.lines.extend(branches(
             &name,
             colour(i),
@@ -1059,15 +1245,28 @@ fn nonlinear_cabin(out: &mut String, r: &CabinResult) {
                 ]
             })
             .collect();
-        table(out, "Stroke exceeded", &["A [mm]", "Sweep", "f [Hz]", "Mount"], &rows, &[1, 3]);
+        table(
+            out,
+            "Stroke exceeded",
+            &["A [mm]", "Sweep", "f [Hz]", "Mount"],
+            &rows,
+            &[1, 3],
+        );
     }
     let mut c = Chart::new(
-        &format!("Nonlinear transmissibility in {} per base amplitude", DOF_NAMES[dir]),
+        &format!(
+            "Nonlinear transmissibility in {} per base amplitude",
+            DOF_NAMES[dir]
+        ),
         Axis::log("frequency [Hz]"),
         Axis::log(&format!("|{}| / A [-]", DOF_NAMES[dir])),
     );
     for (i, cv) in r.curves.iter().enumerate() {
-        let name = format!("A {} mm {}", sig(cv.base_amplitude_m * 1e3, 3), sweep_label(cv.sweep));
+        let name = format!(
+            "A {} mm {}",
+            sig(cv.base_amplitude_m * 1e3, 3),
+            sweep_label(cv.sweep)
+        );
         c.lines.extend(branches(
             &name,
             colour(i),
@@ -1085,7 +1284,11 @@ fn nonlinear_cabin(out: &mut String, r: &CabinResult) {
             Axis::log("|z| [mm]"),
         );
         for (i, cv) in r.curves.iter().enumerate() {
-            let label = format!("A {} mm {}", sig(cv.base_amplitude_m * 1e3, 3), sweep_label(cv.sweep));
+            let label = format!(
+                "A {} mm {}",
+                sig(cv.base_amplitude_m * 1e3, 3),
+                sweep_label(cv.sweep)
+            );
             c.lines.extend(branches(
                 &label,
                 colour(i),
@@ -1100,6 +1303,10 @@ fn nonlinear_cabin(out: &mut String, r: &CabinResult) {
                 |p| (p.outcome, p.stable),
             ));
         }
-        figure(out, plots::line_chart(&c), &format!("Peak vertical motion of named point {name}."));
+        figure(
+            out,
+            plots::line_chart(&c),
+            &format!("Peak vertical motion of named point {name}."),
+        );
     }
 }

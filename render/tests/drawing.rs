@@ -22,7 +22,10 @@ fn spec() -> CabinSpec {
 /// `(cx, cy)` of the element whose `data-name` is `name`.
 fn circle_at(svg: &str, name: &str) -> (f64, f64) {
     let tag = format!(r#"data-name="{name}" cx=""#);
-    let i = svg.find(&tag).unwrap_or_else(|| panic!("{name} not drawn: {svg}")) + tag.len();
+    let i = svg
+        .find(&tag)
+        .unwrap_or_else(|| panic!("{name} not drawn: {svg}"))
+        + tag.len();
     let rest = &svg[i..];
     let cx: f64 = rest[..rest.find('"').unwrap()].parse().unwrap();
     let j = rest.find(r#"cy=""#).unwrap() + 4;
@@ -35,7 +38,7 @@ fn path_numbers(svg: &str, class: &str) -> Vec<f64> {
     let tag = format!(r#"class="{class}" d=""#);
     let i = svg.find(&tag).unwrap() + tag.len();
     let d = &svg[i..i + svg[i..].find('"').unwrap()];
-    d.split(|c: char| c == 'M' || c == 'L' || c == ' ')
+    d.split(['M', 'L', ' '])
         .filter(|s| !s.is_empty())
         .map(|s| s.parse().unwrap())
         .collect()
@@ -100,7 +103,10 @@ fn pure_heave_moves_the_side_view_outline_only_vertically() {
             assert_eq!(a, b, "x moved at {i}");
         } else {
             // Up by 0.4 m: the page's y decreases by 0.4 · scale.
-            assert!((b - a - 0.4 * side.scale_px_per_m).abs() < 0.011, "{i}: {b} → {a}");
+            assert!(
+                (b - a - 0.4 * side.scale_px_per_m).abs() < 0.011,
+                "{i}: {b} → {a}"
+            );
         }
     }
     // Seen from above, heave moves nothing.

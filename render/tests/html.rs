@@ -13,8 +13,10 @@ fn cabin(name: &str) -> Value {
 }
 
 fn design() -> Value {
-    serde_json::from_str(include_str!("../../examples/shanti-sagar-xvi/design-rubber.json"))
-        .unwrap()
+    serde_json::from_str(include_str!(
+        "../../examples/shanti-sagar-xvi/design-rubber.json"
+    ))
+    .unwrap()
 }
 
 /// One input per kind (and both shapes of the kinds that have two), small enough for a
@@ -31,8 +33,10 @@ fn inputs() -> Vec<(Kind, Value)> {
         ),
         (
             Kind::NsmSizing,
-            serde_json::from_str(include_str!("../../examples/shanti-sagar-xvi/nsm-sizing.json"))
-                .unwrap(),
+            serde_json::from_str(include_str!(
+                "../../examples/shanti-sagar-xvi/nsm-sizing.json"
+            ))
+            .unwrap(),
         ),
         (
             Kind::NonlinearTransmissibility,
@@ -72,10 +76,14 @@ fn tags(html: &str) -> Vec<&str> {
 #[test]
 fn every_kind_reads_back_typed_and_renders_a_self_contained_page() {
     for (kind, input) in inputs() {
-        let report = analysis::run(kind, &input, &NoControl)
-            .unwrap_or_else(|e| panic!("{kind:?}: {e:?}"));
+        let report =
+            analysis::run(kind, &input, &NoControl).unwrap_or_else(|e| panic!("{kind:?}: {e:?}"));
         let stored = serde_json::to_value(&report).unwrap();
         let back = render::report_from_json(&stored).unwrap_or_else(|e| panic!("{kind:?}: {e}"));
+        // The server's path, from the text, reads the same report.
+        let text = serde_json::to_string(&report).unwrap();
+        let from_text = render::report_from_str(&text).unwrap_or_else(|e| panic!("{kind:?}: {e}"));
+        assert_eq!(from_text, back, "{kind:?}");
         // The typed result serialises to exactly the stored JSON again: nothing was lost
         // or misread on the way back.
         assert_eq!(back.result.to_value(), stored["result"], "{kind:?}");
@@ -94,7 +102,10 @@ fn every_kind_reads_back_typed_and_renders_a_self_contained_page() {
                 !lower.contains("http:") && !lower.contains("https:") && !lower.contains("url("),
                 "{kind:?}: external reference in {t}"
             );
-            assert!(!lower.starts_with("<img") && !lower.starts_with("<link"), "{kind:?}: {t}");
+            assert!(
+                !lower.starts_with("<img") && !lower.starts_with("<link"),
+                "{kind:?}: {t}"
+            );
         }
         assert!(!html.contains("NaN"), "{kind:?}");
     }

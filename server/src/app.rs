@@ -495,10 +495,7 @@ pub async fn get_report_with_input(
         return Err(no_report(store, jid, id).await);
     };
     // A succeeded job is terminal: the row read now is the one the report belongs to.
-    let job = store
-        .get_job(jid)
-        .await?
-        .ok_or_else(|| job_not_found(id))?;
+    let job = store.get_job(jid).await?.ok_or_else(|| job_not_found(id))?;
     Ok((job, input, body))
 }
 

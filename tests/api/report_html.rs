@@ -117,8 +117,14 @@ async fn every_kind_has_a_printable_report_with_its_numbers() {
     let html = html_of(&app, &id).await;
     assert_self_contained("nonlinear_transmissibility", &html);
     let o = &r["result"]["outcomes"];
-    assert!(html.contains(&format!("<td>{}</td>", o["converged"])), "{o}");
-    assert!(html.contains(&format!("<td>{}</td>", sig4(r["result"]["natural_frequency_hz"].as_f64().unwrap()))));
+    assert!(
+        html.contains(&format!("<td>{}</td>", o["converged"])),
+        "{o}"
+    );
+    assert!(html.contains(&format!(
+        "<td>{}</td>",
+        sig4(r["result"]["natural_frequency_hz"].as_f64().unwrap())
+    )));
 
     // response to the example vessel: the ISO 6954 maximum per point.
     let (id, r) = finished(
@@ -159,7 +165,11 @@ async fn report_html_answers_like_the_json_report_before_there_is_one() {
     // No workers: the job stays queued.
     let app = TestApp::spawn(0).await;
     let job = app
-        .post_ok("/api/v1/jobs", &json!({"kind": "modal", "input": {"cabin": cabin(3000.0)}}), 202)
+        .post_ok(
+            "/api/v1/jobs",
+            &json!({"kind": "modal", "input": {"cabin": cabin(3000.0)}}),
+            202,
+        )
         .await;
     let id = job["id"].as_str().unwrap();
     for path in [
@@ -172,7 +182,8 @@ async fn report_html_answers_like_the_json_report_before_there_is_one() {
         assert_eq!(a.status(), 404, "{path}");
         assert_eq!(b.status(), 404, "{json_path}");
         assert_eq!(
-            a.headers()["content-type"], "application/problem+json",
+            a.headers()["content-type"],
+            "application/problem+json",
             "{path}"
         );
         let (a, b): (Value, Value) = (a.json().await.unwrap(), b.json().await.unwrap());
@@ -209,7 +220,11 @@ async fn a_large_report_comes_back_compressed_when_the_client_accepts_it() {
     let plain = app.get(&path).await;
     assert!(plain.headers().get("content-encoding").is_none());
     let plain = plain.bytes().await.unwrap();
-    for (accept, expect) in [("gzip", "gzip"), ("br", "br"), ("br;q=1.0, gzip;q=0.5", "br")] {
+    for (accept, expect) in [
+        ("gzip", "gzip"),
+        ("br", "br"),
+        ("br;q=1.0, gzip;q=0.5", "br"),
+    ] {
         let res = app
             .client
             .get(app.url(&path))
@@ -234,7 +249,12 @@ async fn a_large_report_comes_back_compressed_when_the_client_accepts_it() {
             100.0 * packed.len() as f64 / plain.len() as f64
         );
         // Full-precision floats are most of the text: gzip keeps about a quarter of it.
-        assert!(packed.len() * 2 < plain.len(), "{expect}: {} of {}", packed.len(), plain.len());
+        assert!(
+            packed.len() * 2 < plain.len(),
+            "{expect}: {} of {}",
+            packed.len(),
+            plain.len()
+        );
     }
     // The page compresses too.
     let res = app

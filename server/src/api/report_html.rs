@@ -47,17 +47,11 @@ pub async fn get_report_html(
     let html = tokio::task::spawn_blocking(move || -> Result<String, String> {
         let input: serde_json::Value =
             serde_json::from_str(&input).map_err(|e| format!("stored input: {e}"))?;
-        let report: serde_json::Value =
-            serde_json::from_str(&body).map_err(|e| format!("stored report: {e}"))?;
-        let report = render::report_from_json(&report)?;
+        let report = render::report_from_str(&body)?;
         Ok(render::report_html(&meta, &input, &report))
     })
     .await
     .map_err(|e| ApiError::Internal(e.into()))?
     .map_err(|e| ApiError::Internal(anyhow::anyhow!(e)))?;
-    Ok((
-        [(header::CONTENT_TYPE, "text/html; charset=utf-8")],
-        html,
-    )
-        .into_response())
+    Ok(([(header::CONTENT_TYPE, "text/html; charset=utf-8")], html).into_response())
 }
