@@ -190,6 +190,7 @@ fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let v1 = OpenApiRouter::new()
         .merge(api::specs::router())
         .merge(api::jobs::router())
+        .merge(api::report_html::router())
         .merge(api::excitation::router())
         .merge(api::spectra::router());
     OpenApiRouter::with_openapi(ApiDoc::openapi())
@@ -235,7 +236,14 @@ pub fn router(state: AppState) -> Router {
     } else {
         app
     };
-    app.with_state(state).merge(swagger).merge(web::router())
+    // gzip or brotli when the client's Accept-Encoding asks (reports are large: a
+    // 300-frequency transmissibility report is about 1 MB of JSON, the vendored Vega builds
+    // 0.8 MB); tower-http leaves tiny bodies, images and event streams alone and sets
+    // Vary: accept-encoding.
+    app.with_state(state)
+        .merge(swagger)
+        .merge(web::router())
+        .layer(tower_http::compression::CompressionLayer::new())
 }
 
 /// A bound, ready server (and its worker pool), not yet serving.
