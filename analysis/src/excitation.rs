@@ -7,7 +7,7 @@
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use crate::plot::{Plot, VEGA_LITE_SCHEMA};
+use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 use crate::spectra::{bands, sea_band, windows, Band, Spectrum, Window};
 use crate::vessel::Vessel;
 
@@ -266,9 +266,27 @@ fn overview_plot(
                 })
         })
         .collect();
+    // Axis on what is drawn (already within the plotted range); legend in the order the
+    // sources and spectra come (the vessel's, then its spectra's), not alphabetical.
+    let domain = data_domain(
+        window_rows
+            .iter()
+            .chain(&band_rows)
+            .flat_map(|r| [r["min_hz"].as_f64(), r["max_hz"].as_f64()])
+            .chain(line_rows.iter().map(|r| r["f_hz"].as_f64()))
+            .flatten(),
+        Scale::Log,
+    );
+    let mut sources: Vec<String> = Vec::new();
+    for r in band_rows.iter().chain(&line_rows) {
+        let s = r["source"].as_str().unwrap_or_default().to_string();
+        if !sources.contains(&s) {
+            sources.push(s);
+        }
+    }
     let x = |field: &str| {
         json!({"field": field, "type": "quantitative", "title": "frequency [Hz]",
-               "scale": {"type": "log", "domain": [F_MIN_HZ, F_MAX_HZ]}})
+               "scale": axis_scale(Scale::Log, domain)})
     };
     let title = format!("Excitation and isolation windows: {vessel}");
     Plot {
@@ -289,7 +307,7 @@ fn overview_plot(
                  "mark": {"type": "rect", "tooltip": true, "clip": true},
                  "encoding": {"x": x("min_hz"), "x2": {"field": "max_hz"},
                               "y": {"datum": 0}, "y2": {"field": "level"},
-                              "color": {"field": "source", "type": "nominal", "title": "source"},
+                              "color": ordered_color("source", &sources, Some("source")),
                               "opacity": {"field": "opacity", "type": "quantitative", "scale": null},
                               "tooltip": [{"field": "source"}, {"field": "origin"},
                                           {"field": "min_hz", "format": ".3g"},
@@ -300,7 +318,7 @@ fn overview_plot(
                               "y": {"field": "level", "type": "quantitative",
                                     "title": "level (bands; spectra normalised to their peak)",
                                     "scale": {"domain": [0, 1.05]}},
-                              "color": {"field": "source", "type": "nominal"},
+                              "color": ordered_color("source", &sources, Some("source")),
                               "strokeDash": {"field": "measured", "type": "nominal", "title": "measured"}}}
             ]
         }),

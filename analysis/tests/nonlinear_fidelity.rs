@@ -561,11 +561,12 @@ fn job_reports_subharmonic_points_apart() {
             .count(),
         sub.len()
     );
+    // The line layer holds period-1 points only, each on a branch segment.
     assert!(plot["layer"][0]["data"]["values"]
         .as_array()
         .unwrap()
         .iter()
-        .all(|v| v["converged"] == true));
+        .all(|v| v["branch"].is_string() && v["segment"].is_u64() && v.get("outcome").is_none()));
     println!(
         "VALIDATION F6: {} of {} points subharmonic (largest max |z|/A {sub_max:.3}, not quoted)",
         sub.len(),

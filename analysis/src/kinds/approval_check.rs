@@ -29,7 +29,7 @@ use crate::dof::DOF_NAMES;
 use crate::error::{from_value, Errors, InputError};
 use crate::frf::LinearSystem;
 use crate::nsm::{Mechanism, SpringPreloadedNsm};
-use crate::plot::{Plot, VEGA_LITE_SCHEMA};
+use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 use crate::spectra::{bands, sea_band, Band, Origin};
 use crate::{AnalysisError, Control, Kind, STANDARD_GRAVITY_M_PER_S2};
 
@@ -870,6 +870,24 @@ fn campbell(_i: &ApprovalInput, r: &ApprovalResult) -> Plot {
     }
     let modes: Vec<Value> = r.natural_frequencies_hz.iter().zip(&r.mode_dofs).enumerate().map(|(k, (f, d))| json!({
         "f": f, "lo": f / (1.0 + r.rules.resonance_margin), "hi": f / (1.0 - r.rules.resonance_margin).max(1e-9), "mode": format!("mode {} {d}", k + 1)})).collect();
+    // Legend in the bands' order; axes on the data's domain (the modes' margins included).
+    let mut labels: Vec<String> = Vec::new();
+    for l in &lines {
+        let b = l["band"].as_str().unwrap_or_default().to_string();
+        if !labels.contains(&b) {
+            labels.push(b);
+        }
+    }
+    let y = data_domain(
+        modes
+            .iter()
+            .flat_map(|m| [m["lo"].as_f64(), m["hi"].as_f64(), m["f"].as_f64()])
+            .chain(lines.iter().map(|l| l["f"].as_f64()))
+            .flatten(),
+        Scale::Log,
+    );
+    let x = data_domain(lines.iter().filter_map(|l| l["rpm"].as_f64()), Scale::Linear);
+    let y_scale = axis_scale(Scale::Log, y);
     Plot {
         name: "campbell".into(),
         title: "Natural frequencies against the excitation bands".into(),
@@ -878,14 +896,14 @@ fn campbell(_i: &ApprovalInput, r: &ApprovalResult) -> Plot {
             "title": "Natural frequencies against the excitation bands",
             "width": 640, "height": 400,
             "layer": [
-                {"data": {"values": modes}, "mark": {"type": "rect", "opacity": 0.15, "color": "red"},
-                 "encoding": {"y": {"field": "lo", "type": "quantitative", "scale": {"type": "log"}}, "y2": {"field": "hi"}}},
-                {"data": {"values": modes}, "mark": {"type": "rule", "color": "red"},
-                 "encoding": {"y": {"field": "f", "type": "quantitative", "scale": {"type": "log"}}, "tooltip": [{"field": "mode"}, {"field": "f", "format": ".2f"}]}},
+                {"data": {"values": modes}, "mark": {"type": "rect", "opacity": 0.15, "color": "red", "clip": true},
+                 "encoding": {"y": {"field": "lo", "type": "quantitative", "scale": y_scale}, "y2": {"field": "hi"}}},
+                {"data": {"values": modes}, "mark": {"type": "rule", "color": "red", "clip": true},
+                 "encoding": {"y": {"field": "f", "type": "quantitative", "scale": y_scale}, "tooltip": [{"field": "mode"}, {"field": "f", "format": ".2f"}]}},
                 {"data": {"values": lines}, "mark": {"type": "line", "point": true, "tooltip": true},
-                 "encoding": {"x": {"field": "rpm", "type": "quantitative", "title": "shaft speed [rpm]"},
-                              "y": {"field": "f", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
-                              "color": {"field": "band", "type": "nominal", "title": null}}}
+                 "encoding": {"x": {"field": "rpm", "type": "quantitative", "title": "shaft speed [rpm]", "scale": axis_scale(Scale::Linear, x)},
+                              "y": {"field": "f", "type": "quantitative", "title": "frequency [Hz]", "scale": y_scale},
+                              "color": ordered_color("band", &labels, None)}}
             ]
         }),
     }

@@ -49,6 +49,7 @@ impl AnalysisKind for ModalKind {
         Presentation {
             summary: summary(cabin, result),
             plots: vec![
+                modal_table(&result.modes),
                 modal_energy(&result.modes),
                 modal_frequencies(&result.modes),
             ],
@@ -192,31 +193,89 @@ fn mode_label(m: &Mode) -> String {
     )
 }
 
-/// Stacked bars: kinetic-energy distribution of each mode (the decoupling measure).
+/// Kinetic-energy distribution of each mode (the decoupling measure): one bar chart per mode,
+/// bars in DOF order; the share axis is the whole 0–100 % (a share's own range).
 pub fn modal_energy(modes: &[Mode]) -> Plot {
     let mut values = Vec::with_capacity(36);
     for m in modes {
         for (j, name) in DOF_NAMES.iter().enumerate() {
             values.push(json!({
-                "mode": mode_label(m), "index": m.index, "dof": name,
+                "mode": mode_label(m), "dof": name,
                 "kinetic_energy_percent": m.kinetic_energy_percent[j]
             }));
         }
     }
+    let order: Vec<String> = modes.iter().map(mode_label).collect();
     Plot {
         name: "modal_kinetic_energy".into(),
         title: "Kinetic-energy distribution per mode".into(),
         spec: json!({
             "$schema": VEGA_LITE_SCHEMA,
             "title": "Kinetic-energy distribution per mode",
-            "width": 480, "height": 300,
             "data": {"values": values},
-            "mark": {"type": "bar", "tooltip": true},
+            "facet": {"field": "mode", "type": "ordinal", "sort": order, "title": null},
+            "columns": 3,
+            "spec": {
+                "width": 200, "height": 140,
+                "mark": {"type": "bar", "tooltip": true},
+                "encoding": {
+                    "x": {"field": "dof", "type": "nominal", "sort": DOF_NAMES, "title": null},
+                    "y": {"field": "kinetic_energy_percent", "type": "quantitative",
+                          "title": "kinetic energy [%]", "scale": {"domain": [0, 100]}},
+                    "color": {"field": "dof", "type": "nominal", "scale": {"domain": DOF_NAMES}, "legend": null}
+                }
+            }
+        }),
+    }
+}
+
+/// Columns of the mode table, in the order they are drawn.
+const TABLE_COLUMNS: [&str; 6] = [
+    "mode",
+    "frequency [Hz]",
+    "frequency [cpm]",
+    "damping ratio ζ [%]",
+    "dominant DOF",
+    "kinetic energy in it [%]",
+];
+
+/// The mode table as a chart (text marks in a grid), so it travels with the plots into any
+/// Vega renderer and design file: per mode its frequency (Hz, cpm), damping ratio, dominant
+/// DOF and that DOF's share of the kinetic energy.
+pub fn modal_table(modes: &[Mode]) -> Plot {
+    let mut values = Vec::with_capacity(modes.len() * TABLE_COLUMNS.len());
+    for m in modes {
+        let dominant = DOF_NAMES
+            .iter()
+            .position(|d| *d == m.dominant_dof)
+            .map_or(f64::NAN, |j| m.kinetic_energy_percent[j]);
+        let cells = [
+            m.index.to_string(),
+            format!("{:.3}", m.frequency_hz),
+            format!("{:.1}", m.frequency_cpm),
+            m.damping_ratio
+                .map_or("overdamped".into(), |z| format!("{:.2}", 100.0 * z)),
+            m.dominant_dof.clone(),
+            format!("{dominant:.1}"),
+        ];
+        for (col, text) in TABLE_COLUMNS.iter().zip(cells) {
+            values.push(json!({"row": m.index, "column": col, "text": text}));
+        }
+    }
+    Plot {
+        name: "modal_table".into(),
+        title: "Rigid-body modes".into(),
+        spec: json!({
+            "$schema": VEGA_LITE_SCHEMA,
+            "title": "Rigid-body modes",
+            "width": 720, "height": {"step": 24},
+            "data": {"values": values},
+            "mark": {"type": "text", "align": "center"},
             "encoding": {
-                "x": {"field": "mode", "type": "ordinal", "sort": {"field": "index"}, "title": "mode"},
-                "y": {"field": "kinetic_energy_percent", "type": "quantitative", "stack": "zero",
-                      "title": "kinetic energy [%]", "scale": {"domain": [0, 100]}},
-                "color": {"field": "dof", "type": "nominal", "sort": DOF_NAMES, "title": "DOF"}
+                "x": {"field": "column", "type": "ordinal", "sort": TABLE_COLUMNS, "title": null,
+                      "axis": {"orient": "top", "labelAngle": 0, "ticks": false, "domain": false}},
+                "y": {"field": "row", "type": "ordinal", "sort": "ascending", "axis": null},
+                "text": {"field": "text", "type": "nominal"}
             }
         }),
     }
@@ -243,7 +302,7 @@ pub fn modal_frequencies(modes: &[Mode]) -> Plot {
             "encoding": {
                 "x": {"field": "mode", "type": "ordinal", "sort": {"field": "index"}, "title": "mode"},
                 "y": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]"},
-                "color": {"field": "dominant_dof", "type": "nominal", "sort": DOF_NAMES, "title": "dominant DOF"}
+                "color": {"field": "dominant_dof", "type": "nominal", "scale": {"domain": DOF_NAMES}, "title": "dominant DOF"}
             }
         }),
     }

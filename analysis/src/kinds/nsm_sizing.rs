@@ -18,7 +18,7 @@ use crate::error::{from_value, Errors, InputError};
 use crate::modal::{self, ModalTrouble, DEFLECTION_SPREAD_LIMIT_M};
 use crate::nsm::sizing::{self, BarLength, MainSpring, NsmSizing, SizingRequest, Variant};
 use crate::nsm::{ConstantPreloadNsm, Mechanism, SpringPreloadedNsm};
-use crate::plot::{Plot, VEGA_LITE_SCHEMA};
+use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 use crate::stats::min_max;
 use crate::{AnalysisError, Control, Kind, STANDARD_GRAVITY_M_PER_S2};
 
@@ -558,61 +558,86 @@ fn isolator_summary(s: &NsmSizing, mount: Option<&str>) -> String {
     )
 }
 
-/// F(z) and k(z) over the stroke, one series per isolator/mount, with the ±linear range marked.
+/// F(z) and k(z) over the stroke (thesis Fig. 4-9: force and stiffness of the spring-preloaded
+/// NSM against deflection): per isolator/mount the total (solid) and the mechanism's own part
+/// (dashed: F_NSM, and k(z) − k1), with the ±linear range shaded; legend in the mounts' order,
+/// axes on the data's domain (a total force of ±kN next to a zero would flatten the curve).
 fn curve_plots(series: &[(String, &NsmSizing)]) -> Vec<Plot> {
-    let mut values = Vec::new();
+    let labels: Vec<String> = series.iter().map(|(n, _)| n.clone()).collect();
+    let mut force = Vec::new();
+    let mut stiffness = Vec::new();
     let mut ranges = Vec::new();
     for (name, s) in series {
         for c in &s.curve {
-            values.push(json!({
-                "series": name, "deflection_mm": c.deflection_m * 1e3, "force_n": c.force_n,
-                "nsm_force_n": c.nsm_force_n, "stiffness_n_per_m": c.stiffness_n_per_m
-            }));
+            let z = c.deflection_m * 1e3;
+            force.push(json!({"series": name, "deflection_mm": z, "part": "total", "value": c.force_n}));
+            force.push(json!({"series": name, "deflection_mm": z, "part": "NSM", "value": c.nsm_force_n}));
+            stiffness.push(json!({"series": name, "deflection_mm": z, "part": "total", "value": c.stiffness_n_per_m}));
+            stiffness.push(json!({"series": name, "deflection_mm": z, "part": "NSM",
+                                  "value": c.stiffness_n_per_m - s.main_stiffness_n_per_m}));
         }
         let r = s.linear_range_m.min(s.stroke_m);
         ranges.push(json!({"series": name, "from_mm": -r * 1e3, "to_mm": r * 1e3}));
     }
-    let chart = |name: &str, title: &str, field: &str, y_title: &str| Plot {
-        name: name.into(),
-        title: title.into(),
-        spec: json!({
-            "$schema": VEGA_LITE_SCHEMA,
-            "title": title,
-            "width": 560, "height": 320,
-            "layer": [
-                {
-                    "data": {"values": ranges},
-                    "mark": {"type": "rect", "opacity": 0.12},
-                    "encoding": {
-                        "x": {"field": "from_mm", "type": "quantitative"},
-                        "x2": {"field": "to_mm"},
-                        "color": {"field": "series", "type": "nominal", "title": null}
+    let chart = |name: &str, title: &str, values: Vec<Value>, y_title: &str| {
+        let x_domain = data_domain(
+            values
+                .iter()
+                .chain(&ranges)
+                .flat_map(|v| [v["deflection_mm"].as_f64(), v["from_mm"].as_f64(), v["to_mm"].as_f64()])
+                .flatten(),
+            Scale::Linear,
+        );
+        let y_domain = data_domain(values.iter().filter_map(|v| v["value"].as_f64()), Scale::Linear);
+        let x = json!({"field": "deflection_mm", "type": "quantitative",
+                       "title": "deflection z from the loaded position [mm] (shaded: linear range ±10 %)",
+                       "scale": axis_scale(Scale::Linear, x_domain)});
+        let color = ordered_color("series", &labels, None);
+        Plot {
+            name: name.into(),
+            title: title.into(),
+            spec: json!({
+                "$schema": VEGA_LITE_SCHEMA,
+                "title": title,
+                "width": 560, "height": 320,
+                "layer": [
+                    {
+                        "data": {"values": ranges},
+                        "mark": {"type": "rect", "opacity": 0.12},
+                        "encoding": {
+                            "x": {"field": "from_mm", "type": "quantitative", "scale": axis_scale(Scale::Linear, x_domain)},
+                            "x2": {"field": "to_mm"},
+                            "color": color
+                        }
+                    },
+                    {
+                        "data": {"values": values},
+                        "mark": {"type": "line", "tooltip": true, "clip": true},
+                        "encoding": {
+                            "x": x,
+                            "y": {"field": "value", "type": "quantitative", "title": y_title,
+                                  "scale": axis_scale(Scale::Linear, y_domain)},
+                            "color": color,
+                            "strokeDash": {"field": "part", "type": "nominal", "title": null,
+                                           "scale": {"domain": ["total", "NSM"]}}
+                        }
                     }
-                },
-                {
-                    "data": {"values": values},
-                    "mark": {"type": "line", "tooltip": true},
-                    "encoding": {
-                        "x": {"field": "deflection_mm", "type": "quantitative", "title": "deflection z from the loaded position [mm] (shaded: linear range ±10 %)"},
-                        "y": {"field": field, "type": "quantitative", "title": y_title},
-                        "color": {"field": "series", "type": "nominal", "title": null}
-                    }
-                }
-            ]
-        }),
+                ]
+            }),
+        }
     };
     vec![
         chart(
             "nsm_force",
-            "NSM: total force F(z) (thesis eq. 69)",
-            "force_n",
-            "force F [N]",
+            "NSM: force F(z) = k1 z + F_NSM(z) (thesis eq. 69, Fig. 4-9)",
+            force,
+            "force [N] (solid: total F, dashed: F_NSM)",
         ),
         chart(
             "nsm_stiffness",
-            "NSM: total stiffness k(z) (thesis eq. 71)",
-            "stiffness_n_per_m",
-            "stiffness dF/dz [N/m]",
+            "NSM: stiffness k(z) = dF/dz (thesis eq. 71, Fig. 4-9)",
+            stiffness,
+            "stiffness [N/m] (solid: total k, dashed: k − k1)",
         ),
     ]
 }

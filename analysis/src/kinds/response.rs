@@ -19,7 +19,7 @@ use super::{AnalysisKind, Presentation};
 use crate::cabin::Cabin;
 use crate::error::{from_value, Errors, InputError};
 use crate::grid::FrequencyGrid;
-use crate::plot::{Plot, VEGA_LITE_SCHEMA};
+use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 use crate::response::{
     respond, unit_shape, DeckInput, PointResponse, Shape, ToneLevel, BAND_SAMPLES,
 };
@@ -529,21 +529,41 @@ fn summary(cabin: &Cabin, r: &ResponseResult) -> String {
 
 /// Response against deck at one point: per band the velocity rms of deck and cabin at the
 /// band's worst frequency (points), on a log frequency axis; bands without a level are
-/// drawn by their transmissibility in a second panel.
+/// drawn by their transmissibility in a second panel. Legend: deck then cabin of each axis,
+/// in axis order; axes on the data's domain.
 fn response_plot(p: &PointResponse) -> Plot {
     let mut rows = Vec::new();
     let mut trans = Vec::new();
+    let mut labels: Vec<String> = Vec::new();
     for a in &p.axes {
+        let (deck, cabin) = (format!("deck {}", a.axis), format!("cabin {}", a.axis));
         for b in &a.bands {
             if let (Some(r), Some(d)) = (&b.response_max, &b.deck) {
-                rows.push(json!({"f": r.frequency_hz, "v": d.velocity_rms_mm_per_s, "series": format!("deck {}", a.axis), "band": b.input}));
-                rows.push(json!({"f": r.frequency_hz, "v": r.velocity_rms_mm_per_s, "series": format!("cabin {}", a.axis), "band": b.input}));
+                rows.push(json!({"f": r.frequency_hz, "v": d.velocity_rms_mm_per_s, "series": deck, "band": b.input}));
+                rows.push(json!({"f": r.frequency_hz, "v": r.velocity_rms_mm_per_s, "series": cabin, "band": b.input}));
+                if !labels.contains(&deck) {
+                    labels.push(deck.clone());
+                    labels.push(cabin.clone());
+                }
             }
             if b.transmissibility_max > 0.0 {
                 trans.push(json!({"f": b.transmissibility_max_at_hz, "t": b.transmissibility_max, "axis": a.axis, "band": b.input}));
             }
         }
     }
+    // Values a log axis cannot place are left out (the numbers stay in `result`).
+    rows.retain(|r| {
+        Scale::Log.admits(r["f"].as_f64().unwrap_or(0.0))
+            && Scale::Log.admits(r["v"].as_f64().unwrap_or(0.0))
+    });
+    trans.retain(|r| Scale::Log.admits(r["f"].as_f64().unwrap_or(0.0)));
+    let dom = |rows: &[Value], field: &str| {
+        axis_scale(
+            Scale::Log,
+            data_domain(rows.iter().filter_map(|r| r[field].as_f64()), Scale::Log),
+        )
+    };
+    let axes: Vec<String> = p.axes.iter().map(|a| a.axis.to_string()).collect();
     let title = format!("Response against deck at {}", p.name);
     Plot {
         name: format!("response_{}", p.name),
@@ -551,16 +571,18 @@ fn response_plot(p: &PointResponse) -> Plot {
         spec: json!({
             "$schema": VEGA_LITE_SCHEMA,
             "title": title,
+            // Deck/cabin series above, axes below: two legends, not one merged scale.
+            "resolve": {"scale": {"color": "independent", "shape": "independent"}},
             "vconcat": [
                 {
                     "width": 640, "height": 240,
                     "data": {"values": rows},
                     "mark": {"type": "point", "filled": true, "tooltip": true},
                     "encoding": {
-                        "x": {"field": "f", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
-                        "y": {"field": "v", "type": "quantitative", "title": "velocity rms [mm/s]", "scale": {"type": "log"}},
-                        "color": {"field": "series", "type": "nominal", "title": null},
-                        "shape": {"field": "series", "type": "nominal", "title": null}
+                        "x": {"field": "f", "type": "quantitative", "title": "frequency [Hz]", "scale": dom(&rows, "f")},
+                        "y": {"field": "v", "type": "quantitative", "title": "velocity rms [mm/s]", "scale": dom(&rows, "v")},
+                        "color": ordered_color("series", &labels, None),
+                        "shape": {"field": "series", "type": "nominal", "title": null, "scale": {"domain": labels}}
                     }
                 },
                 {
@@ -568,9 +590,9 @@ fn response_plot(p: &PointResponse) -> Plot {
                     "data": {"values": trans},
                     "mark": {"type": "point", "tooltip": true},
                     "encoding": {
-                        "x": {"field": "f", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
-                        "y": {"field": "t", "type": "quantitative", "title": "transmissibility per band (worst)", "scale": {"type": "log"}},
-                        "color": {"field": "axis", "type": "nominal", "sort": ["x", "y", "z"]}
+                        "x": {"field": "f", "type": "quantitative", "title": "frequency [Hz]", "scale": dom(&trans, "f")},
+                        "y": {"field": "t", "type": "quantitative", "title": "transmissibility per band (worst)", "scale": dom(&trans, "t")},
+                        "color": {"field": "axis", "type": "nominal", "scale": {"domain": axes}}
                     }
                 }
             ]

@@ -9,9 +9,9 @@ use super::{AnalysisKind, Presentation};
 use crate::cabin::{Cabin, MountStiffness};
 use crate::dof::{AXIS_NAMES, DOF_NAMES};
 use crate::error::{from_value, InputError};
-use crate::frf::{self, MatrixSeries, TransmissibilityResult};
+use crate::frf::{self, TransmissibilityResult};
 use crate::grid::FrequencyGrid;
-use crate::plot::{LineChart, Plot, Scale};
+use crate::plot::{BodeChart, Curve, LineChart, Plot, Scale};
 use crate::stats::min_max;
 use crate::{AnalysisError, Control, Kind};
 
@@ -257,6 +257,47 @@ fn summary(cabin: &Cabin, r: &TransmissibilityResult) -> String {
     s
 }
 
+/// The cross terms drawn: the rocking couplings surge ↔ pitch and sway ↔ roll, `(response,
+/// base)` DOF indices. Mounts below (or above) the CoG couple a horizontal translation with
+/// the rotation about the other horizontal axis (docs/design.md, Conventions), and these are
+/// the couplings that shift and split the horizontal resonances (thesis §2.1).
+const CROSS_TERMS: [(usize, usize); 4] = [(0, 4), (4, 0), (1, 3), (3, 1)];
+
+/// A cross term whose largest magnitude is below this (SI: 1 nm per rad, 1 nrad per m) is an
+/// exact zero of a decoupled cabin up to round-off: not drawn.
+const CROSS_TERM_FLOOR: f64 = 1e-9;
+
+/// Magnitudes below this fraction of their curve's largest are round-off of an exact zero
+/// (e.g. a coupling that vanishes at one frequency); on a log axis they would stretch the
+/// domain over decades of noise, so they are not drawn (the numbers stay in `result`).
+const ROUND_OFF_FRACTION: f64 = 1e-12;
+
+/// Magnitude and phase curves of one entry `(i, j)` of a 6×6 series.
+fn entry_curves<const R: usize>(
+    label: String,
+    magnitude: &[Option<[[f64; 6]; R]>],
+    phase_deg: &[Option<[[f64; 6]; R]>],
+    (i, j): (usize, usize),
+) -> (Curve, Curve) {
+    let peak = magnitude
+        .iter()
+        .flatten()
+        .map(|m| m[i][j])
+        .fold(0.0, f64::max);
+    let m: Vec<Option<f64>> = magnitude
+        .iter()
+        .map(|m| m.map(|m| m[i][j]).filter(|v| *v >= ROUND_OFF_FRACTION * peak))
+        .collect();
+    let p: Vec<Option<f64>> = phase_deg.iter().map(|p| p.map(|p| p[i][j])).collect();
+    (
+        Curve {
+            label: label.clone(),
+            values: m,
+        },
+        Curve { label, values: p },
+    )
+}
+
 fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
     let f = &r.frequencies_hz;
     let x_scale = if f.iter().all(|x| *x > 0.0) {
@@ -264,44 +305,58 @@ fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
     } else {
         Scale::Linear
     };
-    let diag = |series: &MatrixSeries, phase: bool| -> Vec<(f64, f64, String)> {
-        let src = if phase {
-            &series.phase_deg
-        } else {
-            &series.magnitude
-        };
-        let mut rows = Vec::with_capacity(6 * f.len());
-        for i in 0..6 {
-            for (k, m) in src.iter().enumerate() {
-                if let Some(m) = m {
-                    rows.push((f[k], m[i][i], DOF_NAMES[i].to_string()));
-                }
-            }
+    let bode = |name, title, magnitude_title, entries: Vec<(Curve, Curve)>| {
+        let (m, p): (Vec<Curve>, Vec<Curve>) = entries.into_iter().unzip();
+        BodeChart {
+            name,
+            title,
+            x_title: "frequency [Hz]",
+            magnitude_title,
+            x_scale,
         }
-        rows
+        .build(f, &m, &p)
     };
-    let mut out = vec![
-        LineChart {
-            name: "transmissibility_diagonal",
-            title: "Transmissibility |H_ii| (base DOF → same cabin DOF)",
-            x_title: "frequency [Hz]",
-            y_title: "|H_ii| [-]",
-            x_scale,
-            y_scale: Scale::Log,
-        }
-        .build(diag(&r.transmissibility, false)),
-        LineChart {
-            name: "transmissibility_phase_diagonal",
-            title: "Transmissibility phase arg H_ii (lag negative)",
-            x_title: "frequency [Hz]",
-            y_title: "phase [deg]",
-            x_scale,
-            y_scale: Scale::Linear,
-        }
-        .build(diag(&r.transmissibility, true)),
-    ];
-    let mut comp = diag(&r.compliance, false);
-    comp.retain(|(_, _, s)| ["surge", "sway", "heave"].contains(&s.as_str()));
+    let h = &r.transmissibility;
+    let diagonal = (0..6)
+        .map(|i| entry_curves(DOF_NAMES[i].into(), &h.magnitude, &h.phase_deg, (i, i)))
+        .collect();
+    let mut out = vec![bode(
+        "transmissibility_diagonal",
+        "Transmissibility H_ii (base DOF → same cabin DOF): magnitude and phase",
+        "|H_ii| [-]",
+        diagonal,
+    )];
+    let cross: Vec<(Curve, Curve)> = CROSS_TERMS
+        .iter()
+        .map(|&(i, j)| {
+            entry_curves(
+                format!("{} ← base {}", DOF_NAMES[i], DOF_NAMES[j]),
+                &h.magnitude,
+                &h.phase_deg,
+                (i, j),
+            )
+        })
+        .filter(|(m, _)| m.values.iter().flatten().any(|v| *v > CROSS_TERM_FLOOR))
+        .collect();
+    if !cross.is_empty() {
+        out.push(bode(
+            "transmissibility_cross",
+            "Transmissibility cross terms H_ij, rocking couplings (surge ↔ pitch, sway ↔ roll)",
+            "|H_ij| [m/rad, rad/m]",
+            cross,
+        ));
+    }
+    let compliance: Vec<Curve> = (0..3)
+        .map(|i| {
+            entry_curves(
+                DOF_NAMES[i].into(),
+                &r.compliance.magnitude,
+                &r.compliance.phase_deg,
+                (i, i),
+            )
+            .0
+        })
+        .collect();
     out.push(
         LineChart {
             name: "compliance_translational",
@@ -311,34 +366,29 @@ fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
             x_scale,
             y_scale: Scale::Log,
         }
-        .build(comp),
+        .build(f, &compliance),
     );
     if !r.points.is_empty() {
-        let mut rows = Vec::new();
-        for p in &r.points {
-            for axis in 0..3 {
-                for (k, m) in p.magnitude.iter().enumerate() {
-                    if let Some(m) = m {
-                        rows.push((
-                            f[k],
-                            m[axis][axis],
-                            format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis]),
-                        ));
-                    }
-                }
-            }
-        }
-        out.push(
-            LineChart {
-                name: "points_transmissibility",
-                title: "Named points: translation per unit base translation (same axis)",
-                x_title: "frequency [Hz]",
-                y_title: "|u / q_b| [-]",
-                x_scale,
-                y_scale: Scale::Log,
-            }
-            .build(rows),
-        );
+        let entries = r
+            .points
+            .iter()
+            .flat_map(|p| {
+                (0..3).map(move |axis| {
+                    entry_curves(
+                        format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis]),
+                        &p.magnitude,
+                        &p.phase_deg,
+                        (axis, axis),
+                    )
+                })
+            })
+            .collect();
+        out.push(bode(
+            "points_transmissibility",
+            "Named points: translation per unit base translation (same axis), magnitude and phase",
+            "|u / q_b| [-]",
+            entries,
+        ));
     }
     out
 }

@@ -13,7 +13,7 @@ use crate::kinds::Presentation;
 use crate::nonlinear::continuation::{BifurcationKind, CurveOutcome};
 use crate::nonlinear::model::PointOutcome;
 use crate::nonlinear::time_domain::SweepDirection;
-use crate::plot::{Plot, VEGA_LITE_SCHEMA};
+use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 
 pub(super) fn present(job: &Job, result: &NonlinearResult) -> Presentation {
     let (summary, warnings, plots) = match result {
@@ -354,65 +354,160 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
         single,
     ));
     // Plots: transmissibility (log-log) with the linear reference, and the relative stroke.
+    // Period-1 points are lines (one colour per curve, dashed where Floquet marks the branch
+    // unstable, split where stability changes); every other point is a marker of its own
+    // layer, never on a line; folds and jumps are marked on top (thesis fig. 4-21).
+    let mut labels = Vec::new();
     let mut tv = Vec::new();
     let mut sv = Vec::new();
     let mut ex = Vec::new();
     let mut other = Vec::new();
+    let mut seg_t = 0;
+    let mut seg_s = 0;
     for c in &r.curves {
-        let series = format!("{} {}", mm(c.base_amplitude_m), sweep_name(c.sweep));
+        let series = series_label(c.base_amplitude_m, c.sweep);
+        let t = |i: usize| c.points[i].transmissibility.filter(|t| *t > 0.0);
+        let period1 = |i: usize| c.points[i].converged();
+        for (segment, order, i, branch) in segments(
+            c.points.len(),
+            |i| period1(i) && t(i).is_some(),
+            |i| c.points[i].stable,
+            &mut seg_t,
+        ) {
+            tv.push(json!({"frequency_hz": c.points[i].frequency_hz, "transmissibility": t(i),
+                           "series": series, "branch": branch, "segment": segment, "order": order}));
+        }
+        for (segment, order, i, branch) in segments(
+            c.points.len(),
+            |i| period1(i) && c.points[i].relative_stroke_m.is_some(),
+            |i| c.points[i].stable,
+            &mut seg_s,
+        ) {
+            sv.push(json!({"frequency_hz": c.points[i].frequency_hz,
+                           "relative_stroke_mm": c.points[i].relative_stroke_m.map(|s| s * 1e3),
+                           "series": series, "branch": branch, "segment": segment, "order": order}));
+        }
         for p in &c.points {
-            if let Some(t) = p.transmissibility.filter(|t| *t > 0.0) {
-                if p.converged() {
-                    tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t, "series": series, "converged": true, "branch": branch_name(p.stable)}));
-                } else {
-                    other.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t, "series": series, "outcome": p.outcome, "period_multiple": p.period_multiple, "window_periods": p.window_periods}));
-                }
-            }
-            if let Some(s) = p.relative_stroke_m {
-                sv.push(json!({"frequency_hz": p.frequency_hz, "relative_stroke_mm": s * 1e3, "series": series}));
+            if let Some(t) = p.transmissibility.filter(|t| *t > 0.0 && !p.converged()) {
+                other.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t, "series": series, "outcome": p.outcome, "period_multiple": p.period_multiple, "window_periods": p.window_periods}));
             }
             if p.outcome == PointOutcome::StrokeExceeded {
-                ex.push(json!({"frequency_hz": p.frequency_hz, "series": series}));
+                ex.push(json!({"frequency_hz": p.frequency_hz}));
+            }
+        }
+        labels.push(series);
+    }
+    // The stroke plot has no linear reference: its legend lists the curves only.
+    let curve_labels = labels.clone();
+    let linear = "linear k(0)".to_string();
+    seg_t += 1;
+    for p in r.linear_reference.iter().filter(|p| p.transmissibility > 0.0) {
+        tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": p.transmissibility,
+                       "series": linear, "branch": "linear", "segment": seg_t, "order": tv.len()}));
+    }
+    if !r.linear_reference.is_empty() {
+        labels.push(linear);
+    }
+    // Folds (continuation) and jumps (time domain: last point before, first after).
+    let mut folds = Vec::new();
+    let mut jumps = Vec::new();
+    for f in &r.folds {
+        let t = f.response_amplitude_m / f.base_amplitude_m;
+        let kind = match f.kind {
+            JumpKind::Fold => "fold",
+            JumpKind::JumpDown => "jump down",
+            JumpKind::JumpUp => "jump up",
+        };
+        if t > 0.0 {
+            folds.push(json!({"frequency_hz": f.frequency_hz, "transmissibility": t,
+                              "series": series_label(f.base_amplitude_m, f.sweep), "kind": kind}));
+        }
+        if let (Some(nf), Some(nz)) = (f.next_frequency_hz, f.next_response_amplitude_m) {
+            let nt = nz / f.base_amplitude_m;
+            if t > 0.0 && nt > 0.0 {
+                jumps.push(json!({"frequency_hz": f.frequency_hz, "transmissibility": t,
+                                  "next_frequency_hz": nf, "next_transmissibility": nt, "kind": kind}));
             }
         }
     }
-    for p in &r.linear_reference {
-        if p.transmissibility > 0.0 {
-            tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": p.transmissibility, "series": "linear k(0)", "converged": true, "branch": "linear"}));
-        }
+    let xd = data_domain(
+        tv.iter()
+            .chain(&other)
+            .chain(&folds)
+            .chain(&ex)
+            .chain(&jumps)
+            .flat_map(|r| [r["frequency_hz"].as_f64(), r["next_frequency_hz"].as_f64()])
+            .flatten(),
+        Scale::Log,
+    );
+    let yd = data_domain(
+        tv.iter()
+            .chain(&other)
+            .chain(&folds)
+            .chain(&jumps)
+            .flat_map(|r| [r["transmissibility"].as_f64(), r["next_transmissibility"].as_f64()])
+            .flatten(),
+        Scale::Log,
+    );
+    let (x, y) = log_xy(xd, yd, "|z| / A");
+    let color = ordered_color("series", &labels, Some("base amplitude, sweep"));
+    let mut layers = vec![
+        json!({
+            "data": {"values": tv},
+            "mark": {"type": "line", "point": true, "tooltip": true, "clip": true},
+            "encoding": {
+                "x": x, "y": y, "color": color,
+                "strokeDash": {"field": "branch", "type": "nominal", "title": "period-1 branch (Floquet)",
+                               "scale": {"domain": ["stable", "unstable", "unknown", "linear"]}},
+                "detail": {"field": "segment", "type": "nominal"},
+                "order": {"field": "order", "type": "quantitative"}
+            }
+        }),
+        json!({
+            "data": {"values": other},
+            "mark": {"type": "point", "filled": false, "size": 60, "tooltip": true, "clip": true},
+            "encoding": {
+                "x": x, "y": y, "color": color,
+                "shape": {"field": "outcome", "type": "nominal", "title": "not period-1 (max over window)"}
+            }
+        }),
+        json!({
+            "data": {"values": ex},
+            "mark": {"type": "rule", "opacity": 0.25, "color": "firebrick"},
+            "encoding": {"x": x}
+        }),
+    ];
+    if !jumps.is_empty() {
+        layers.push(json!({
+            "data": {"values": jumps},
+            "mark": {"type": "rule", "strokeDash": [2, 2], "color": "black", "clip": true},
+            "encoding": {"x": x, "y": y, "x2": {"field": "next_frequency_hz"}, "y2": {"field": "next_transmissibility"}}
+        }));
+    }
+    if !folds.is_empty() {
+        layers.push(json!({
+            "data": {"values": folds},
+            "mark": {"type": "point", "shape": "diamond", "filled": true, "size": 90, "color": "black", "tooltip": true, "clip": true},
+            "encoding": {"x": x, "y": y,
+                         "tooltip": [{"field": "kind", "type": "nominal"}, {"field": "series", "type": "nominal"},
+                                     {"field": "frequency_hz", "type": "quantitative", "format": ".4g"},
+                                     {"field": "transmissibility", "type": "quantitative", "format": ".4g"}]}
+        }));
     }
     let t_plot = layered_plot(
         "nonlinear_transmissibility",
-        "Nonlinear transmissibility |z|/A (thesis fig. 4-21)",
+        "Nonlinear transmissibility |z|/A (thesis fig. 4-21; ◆ folds and jumps)",
         360,
-        json!([
-            {
-                "data": {"values": tv},
-                "mark": {"type": "line", "point": true, "tooltip": true},
-                "encoding": {
-                    "x": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
-                    "y": {"field": "transmissibility", "type": "quantitative", "title": "|z| / A", "scale": {"type": "log"}},
-                    "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"},
-                    "strokeDash": {"field": "branch", "type": "nominal", "title": "period-1 branch (Floquet)"}
-                }
-            },
-            {
-                "data": {"values": other},
-                "mark": {"type": "point", "filled": false, "size": 60, "tooltip": true},
-                "encoding": {
-                    "x": {"field": "frequency_hz", "type": "quantitative", "scale": {"type": "log"}},
-                    "y": {"field": "transmissibility", "type": "quantitative", "scale": {"type": "log"}},
-                    "color": {"field": "series", "type": "nominal"},
-                    "shape": {"field": "outcome", "type": "nominal", "title": "not period-1 (max over window)"}
-                }
-            },
-            {
-                "data": {"values": ex},
-                "mark": {"type": "rule", "opacity": 0.25, "color": "firebrick"},
-                "encoding": {"x": {"field": "frequency_hz", "type": "quantitative"}}
-            }
-        ]),
+        Value::Array(layers),
     );
+    let sxd = data_domain(sv.iter().filter_map(|r| r["frequency_hz"].as_f64()), Scale::Log);
+    let syd = data_domain(
+        sv.iter()
+            .filter_map(|r| r["relative_stroke_mm"].as_f64())
+            .chain([r.stroke_limit_m * 1e3]),
+        Scale::Linear,
+    );
+    let sx = json!({"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": axis_scale(Scale::Log, sxd)});
     let s_plot = layered_plot(
         "nonlinear_relative_stroke",
         "Relative stroke |z − z_b| and the stroke limit",
@@ -420,11 +515,16 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
         json!([
             {
                 "data": {"values": sv},
-                "mark": {"type": "line", "tooltip": true},
+                "mark": {"type": "line", "tooltip": true, "clip": true},
                 "encoding": {
-                    "x": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
-                    "y": {"field": "relative_stroke_mm", "type": "quantitative", "title": "peak |z − z_b| [mm]"},
-                    "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"}
+                    "x": sx,
+                    "y": {"field": "relative_stroke_mm", "type": "quantitative", "title": "peak |z − z_b| [mm]",
+                          "scale": axis_scale(Scale::Linear, syd)},
+                    "color": ordered_color("series", &curve_labels, Some("base amplitude, sweep")),
+                    "strokeDash": {"field": "branch", "type": "nominal", "title": "period-1 branch (Floquet)",
+                                   "scale": {"domain": ["stable", "unstable", "unknown"]}},
+                    "detail": {"field": "segment", "type": "nominal"},
+                    "order": {"field": "order", "type": "quantitative"}
                 }
             },
             {
@@ -545,72 +645,177 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
         &r.outcomes,
         single,
     ));
+    // Per panel (DOF or named point) the period-1 points as lines by curve (split where
+    // stability changes, dashed where unstable, in the curve's order) and every other point as
+    // a marker of its own layer.
+    let mut labels = Vec::new();
     let mut tv = Vec::new();
     let mut pv = Vec::new();
+    let mut seg = 0;
+    let dofs = &crate::dof::DOF_NAMES[..3];
     for c in &r.curves {
-        let series = format!("{} {}", mm(c.base_amplitude_m), sweep_name(c.sweep));
-        for p in &c.points {
-            // Period-1 points by branch (dashed where Floquet marks them unstable); other
-            // motion in a series of its own, so no line joins it to a steady-state curve.
-            let series = if p.converged() {
-                format!("{series} {}", branch_name(p.stable))
-            } else {
-                format!("{series} {:?} (max over window)", p.outcome).to_lowercase()
-            };
-            if let Some(t) = &p.transmissibility {
-                for (d, name) in crate::dof::DOF_NAMES.iter().enumerate().take(3) {
-                    if t[d] > 0.0 {
-                        tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t[d], "series": series, "dof": name, "outcome": p.outcome, "stable": p.stable}));
-                    }
+        let series = series_label(c.base_amplitude_m, c.sweep);
+        let mut push = |rows: &mut Vec<Value>, panel: &str, value: &dyn Fn(usize) -> Option<f64>| {
+            for (segment, order, i, branch) in segments(
+                c.points.len(),
+                |i| c.points[i].converged() && value(i).is_some(),
+                |i| c.points[i].stable,
+                &mut seg,
+            ) {
+                rows.push(json!({"frequency_hz": c.points[i].frequency_hz, "transmissibility": value(i),
+                                 "panel": panel, "series": series, "period1": true,
+                                 "branch": branch, "segment": segment, "order": order}));
+            }
+            for (i, p) in c.points.iter().enumerate() {
+                if let Some(t) = value(i).filter(|_| !p.converged()) {
+                    rows.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t,
+                                     "panel": panel, "series": series, "period1": false,
+                                     "outcome": p.outcome}));
                 }
             }
-            if let Some(pa) = &p.point_amplitude_m {
-                for (k, name) in r.points.iter().enumerate() {
-                    let v = pa[k][dof] / c.base_amplitude_m;
-                    if v > 0.0 {
-                        pv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": v, "series": series, "point": name}));
-                    }
-                }
-            }
+        };
+        for (d, name) in dofs.iter().enumerate() {
+            push(&mut tv, name, &|i| {
+                c.points[i].transmissibility.map(|t| t[d]).filter(|t| *t > 0.0)
+            });
         }
+        for (k, name) in r.points.iter().enumerate() {
+            push(&mut pv, name, &|i| {
+                c.points[i]
+                    .point_amplitude_m
+                    .as_ref()
+                    .map(|pa| pa[k][dof] / c.base_amplitude_m)
+                    .filter(|v| *v > 0.0)
+            });
+        }
+        labels.push(series);
     }
-    let plot = |name: &str, title: &str, values: Vec<Value>, facet: &str| Plot {
-        name: name.into(),
-        title: title.into(),
-        spec: json!({
-            "$schema": VEGA_LITE_SCHEMA,
-            "title": title,
-            "data": {"values": values},
-            "facet": {"field": facet, "type": "nominal"},
-            "columns": 3,
-            "spec": {
-                "width": 300, "height": 220,
-                "mark": {"type": "line", "tooltip": true},
-                "encoding": {
-                    "x": {"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]", "scale": {"type": "log"}},
-                    "y": {"field": "transmissibility", "type": "quantitative", "title": "|q| / A", "scale": {"type": "log"}},
-                    "color": {"field": "series", "type": "nominal", "title": "base amplitude, sweep"}
+    let plot = |name: &str, title: &str, values: Vec<Value>, panels: &[String], panel_title: &str| {
+        let (x, y) = log_xy(
+            rows_domain(&values, "frequency_hz"),
+            rows_domain(&values, "transmissibility"),
+            "|q| / A",
+        );
+        let color = ordered_color("series", &labels, Some("base amplitude, sweep"));
+        Plot {
+            name: name.into(),
+            title: title.into(),
+            spec: json!({
+                "$schema": VEGA_LITE_SCHEMA,
+                "title": title,
+                "data": {"values": values},
+                "facet": {"field": "panel", "type": "nominal", "title": panel_title, "sort": panels},
+                "columns": 3,
+                "spec": {
+                    "width": 300, "height": 220,
+                    "layer": [
+                        {
+                            "transform": [{"filter": "datum.period1"}],
+                            "mark": {"type": "line", "tooltip": true, "clip": true},
+                            "encoding": {
+                                "x": x, "y": y, "color": color,
+                                "strokeDash": {"field": "branch", "type": "nominal", "title": "period-1 branch (Floquet)",
+                                               "scale": {"domain": ["stable", "unstable", "unknown"]}},
+                                "detail": {"field": "segment", "type": "nominal"},
+                                "order": {"field": "order", "type": "quantitative"}
+                            }
+                        },
+                        {
+                            "transform": [{"filter": "!datum.period1"}],
+                            "mark": {"type": "point", "filled": false, "size": 60, "tooltip": true, "clip": true},
+                            "encoding": {
+                                "x": x, "y": y, "color": color,
+                                "shape": {"field": "outcome", "type": "nominal", "title": "not period-1 (max over window)"}
+                            }
+                        }
+                    ]
                 }
-            }
-        }),
+            }),
+        }
     };
+    let dof_panels: Vec<String> = dofs.iter().map(|d| d.to_string()).collect();
     let mut plots = vec![plot(
         "nonlinear_transmissibility_cog",
         &format!(
             "Nonlinear transmissibility at the CoG, base in {dof_name} (thesis fig. 4-37–4-39)"
         ),
         tv,
-        "dof",
+        &dof_panels,
+        "cabin DOF",
     )];
     if !r.points.is_empty() {
         plots.push(plot(
             "nonlinear_transmissibility_points",
             &format!("Nonlinear transmissibility at the named points, {dof_name} direction"),
             pv,
-            "point",
+            &r.points,
+            "named point",
         ));
     }
     (summary, warnings, plots)
+}
+
+/// `"10 mm up"`, `"0.5 mm continuation"`: a curve's legend label. Finer than the summary's
+/// whole millimetres, so two amplitudes never share a label (and so a colour).
+fn series_label(base_amplitude_m: f64, sweep: Option<SweepDirection>) -> String {
+    format!(
+        "{} mm {}",
+        (base_amplitude_m * 1e6).round() / 1e3,
+        sweep_name(sweep)
+    )
+}
+
+/// One drawn point of a period-1 line: `(segment, order, point index, branch)`.
+type SegmentPoint = (usize, usize, usize, &'static str);
+
+/// Splits a curve's period-1 points into line segments. A segment ends where a point is not
+/// drawn (no value, or not a period-1 steady state: those points are drawn apart) and where the
+/// Floquet stability changes; at a stability change the new segment starts at the last point
+/// of the old one, so the branch stays one continuous curve whose dash changes. `order` keeps
+/// the curve's own order (arclength for continuation), so a folded branch is drawn as it
+/// turns, not sorted by frequency. Segment ids continue from `next`.
+fn segments(
+    n: usize,
+    drawn: impl Fn(usize) -> bool,
+    stable: impl Fn(usize) -> Option<bool>,
+    next: &mut usize,
+) -> Vec<SegmentPoint> {
+    let mut out: Vec<SegmentPoint> = Vec::with_capacity(n + 4);
+    let mut prev: Option<(usize, &'static str)> = None; // (index, branch) of the last drawn
+    for i in 0..n {
+        if !drawn(i) {
+            prev = None;
+            continue;
+        }
+        let branch = branch_name(stable(i));
+        match prev {
+            Some((_, b)) if b == branch => {}
+            Some((j, _)) => {
+                *next += 1;
+                out.push((*next, j, j, branch));
+            }
+            None => *next += 1,
+        }
+        out.push((*next, i, i, branch));
+        prev = Some((i, branch));
+    }
+    out
+}
+
+/// The `x`/`y` encodings every layer of a nonlinear plot shares: frequency and
+/// transmissibility on log axes over the data's domain.
+fn log_xy(x_domain: Option<[f64; 2]>, y_domain: Option<[f64; 2]>, y_title: &str) -> (Value, Value) {
+    (
+        json!({"field": "frequency_hz", "type": "quantitative", "title": "frequency [Hz]",
+               "scale": axis_scale(Scale::Log, x_domain)}),
+        json!({"field": "transmissibility", "type": "quantitative", "title": y_title,
+               "scale": axis_scale(Scale::Log, y_domain)}),
+    )
+}
+
+/// Domain of the `field` values of `rows` on a log axis.
+fn rows_domain<'a>(rows: impl IntoIterator<Item = &'a Value>, field: &str) -> Option<[f64; 2]> {
+    data_domain(rows.into_iter().filter_map(|r| r[field].as_f64()), Scale::Log)
 }
 
 /// Whether a time-domain job swept one way only (then no hysteresis, so no jumps, can be

@@ -1,0 +1,67 @@
+//! Presenting and serialising a report (issue 13, "Speed and size": a transmissibility report
+//! for 1,000 frequencies and 2 named points is serialised in under 5 ms).
+//! Run: `cargo bench -p deckvib-analysis --bench report`.
+//!
+//! The numbers (`result`) are computed once outside the loop; what is timed is what the
+//! service does with them: `present` (summary, warnings, plots) and `serde_json::to_vec` of
+//! the whole report.
+
+use analysis::kinds::transmissibility::TransmissibilityKind;
+use analysis::kinds::AnalysisKind;
+use analysis::{Kind, KindResult, NoControl, Report};
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use serde_json::json;
+
+/// The linear bench's 4-mount cabin (damped, coupled: CoG above the mounts) with two points.
+fn input() -> serde_json::Value {
+    let mounts: Vec<serde_json::Value> = [(1.2, 1.0), (1.2, -1.0), (-1.2, 1.0), (-1.2, -1.0)]
+        .iter()
+        .enumerate()
+        .map(|(i, (x, y))| {
+            json!({"name": format!("m{i}"), "position_m": [x, y, 0.0],
+                   "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05, "loss_factor": 0.05})
+        })
+        .collect();
+    json!({"cabin": {"mass_kg": 4000.0, "cog_m": [0.1, 0.0, 1.2],
+                     "inertia_kg_m2": {"ixx": 4000.0, "iyy": 4900.0, "izz": 5100.0, "ixy": 50.0, "ixz": -120.0},
+                     "mounts": mounts,
+                     "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]},
+                                {"name": "corner", "position_m": [1.5, 1.25, 2.4]}]},
+           "frequencies_hz": {"start": 0.1, "stop": 100.0, "points": 1000}})
+}
+
+fn benches(c: &mut Criterion) {
+    let raw = input();
+    let parsed = TransmissibilityKind::parse(&raw).unwrap();
+    let result = TransmissibilityKind::compute(&parsed, &NoControl).unwrap();
+    let p = TransmissibilityKind::present(&parsed, &result);
+    let mut report = Report {
+        kind: Kind::Transmissibility,
+        input_hash: analysis::report::input_hash("transmissibility", &raw),
+        summary: p.summary,
+        result: KindResult::Transmissibility(result.clone()),
+        plots: p.plots,
+        warnings: p.warnings,
+    };
+    let bytes = serde_json::to_vec(&report).unwrap().len();
+    let plot_bytes = serde_json::to_vec(&report.plots).unwrap().len();
+    eprintln!("transmissibility report, 1,000 frequencies, 2 points: {bytes} bytes ({plot_bytes} of them plots)");
+    c.bench_function("report/transmissibility_1000_freqs_2_points_present_and_to_vec", |b| {
+        b.iter(|| {
+            let p = TransmissibilityKind::present(black_box(&parsed), black_box(&result));
+            report.summary = p.summary;
+            report.plots = p.plots;
+            report.warnings = p.warnings;
+            black_box(serde_json::to_vec(&report).unwrap())
+        })
+    });
+    c.bench_function("report/transmissibility_1000_freqs_2_points_present_only", |b| {
+        b.iter(|| TransmissibilityKind::present(black_box(&parsed), black_box(&result)))
+    });
+    c.bench_function("report/transmissibility_1000_freqs_2_points_result_to_vec_only", |b| {
+        b.iter(|| serde_json::to_vec(black_box(&report.result)).unwrap())
+    });
+}
+
+criterion_group!(report, benches);
+criterion_main!(report);
