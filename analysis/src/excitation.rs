@@ -306,7 +306,7 @@ fn overview_plot(
                 {"data": {"values": band_rows},
                  "mark": {"type": "rect", "tooltip": true, "clip": true},
                  "encoding": {"x": x("min_hz"), "x2": {"field": "max_hz"},
-                              "y": {"datum": 0}, "y2": {"field": "level"},
+                              "y": {"field": "level", "type": "quantitative"}, "y2": {"datum": 0},
                               "color": ordered_color("source", &sources, Some("source")),
                               "opacity": {"field": "opacity", "type": "quantitative", "scale": null},
                               "tooltip": [{"field": "source"}, {"field": "origin"},

@@ -54,7 +54,11 @@ pub fn data_domain(values: impl IntoIterator<Item = f64>, scale: Scale) -> Optio
 /// The `scale` of a quantitative axis: its type and, when known, the data's domain (not
 /// rounded outwards, no zero forced in).
 pub fn axis_scale(scale: Scale, domain: Option<[f64; 2]>) -> Value {
-    let mut s = json!({"type": scale.name(), "zero": false, "nice": false});
+    let mut s = json!({"type": scale.name(), "nice": false});
+    if scale == Scale::Linear {
+        // A linear quantitative scale includes zero by default; a log scale never does.
+        s["zero"] = json!(false);
+    }
     // A single value has no extent; let the renderer pad it rather than draw a zero-width axis.
     if let Some(d) = domain.filter(|d| d[0] < d[1]) {
         s["domain"] = json!(d);

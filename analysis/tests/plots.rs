@@ -380,6 +380,12 @@ fn every_plot_of_every_kind_is_valid_vega_lite_v5() {
         assert_plot_ok(p);
         names.entry(what.clone()).or_default().insert(p.name.clone());
     }
+    // For a renderer check outside the tests (e.g. compiling each spec with the vega-lite npm
+    // package): `DECKVIB_PLOTS_DUMP=/tmp/plots.json cargo test -p deckvib-analysis --test plots`.
+    if let Ok(path) = std::env::var("DECKVIB_PLOTS_DUMP") {
+        let all: Vec<&Plot> = plots.iter().map(|(_, p)| p).collect();
+        std::fs::write(path, serde_json::to_vec(&all).unwrap()).unwrap();
+    }
     let has = |what: &str, name: &str| names.get(what).is_some_and(|n| n.contains(name));
     for (what, name) in [
         ("modal", "modal_table"),
