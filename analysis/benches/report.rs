@@ -46,21 +46,26 @@ fn benches(c: &mut Criterion) {
     let bytes = serde_json::to_vec(&report).unwrap().len();
     let plot_bytes = serde_json::to_vec(&report.plots).unwrap().len();
     eprintln!("transmissibility report, 1,000 frequencies, 2 points: {bytes} bytes ({plot_bytes} of them plots)");
-    c.bench_function("report/transmissibility_1000_freqs_2_points_present_and_to_vec", |b| {
-        b.iter(|| {
-            let p = TransmissibilityKind::present(black_box(&parsed), black_box(&result));
-            report.summary = p.summary;
-            report.plots = p.plots;
-            report.warnings = p.warnings;
-            black_box(serde_json::to_vec(&report).unwrap())
-        })
-    });
-    c.bench_function("report/transmissibility_1000_freqs_2_points_present_only", |b| {
-        b.iter(|| TransmissibilityKind::present(black_box(&parsed), black_box(&result)))
-    });
-    c.bench_function("report/transmissibility_1000_freqs_2_points_result_to_vec_only", |b| {
-        b.iter(|| serde_json::to_vec(black_box(&report.result)).unwrap())
-    });
+    c.bench_function(
+        "report/transmissibility_1000_freqs_2_points_present_and_to_vec",
+        |b| {
+            b.iter(|| {
+                let p = TransmissibilityKind::present(black_box(&parsed), black_box(&result));
+                report.summary = p.summary;
+                report.plots = p.plots;
+                report.warnings = p.warnings;
+                black_box(serde_json::to_vec(&report).unwrap())
+            })
+        },
+    );
+    c.bench_function(
+        "report/transmissibility_1000_freqs_2_points_present_only",
+        |b| b.iter(|| TransmissibilityKind::present(black_box(&parsed), black_box(&result))),
+    );
+    c.bench_function(
+        "report/transmissibility_1000_freqs_2_points_result_to_vec_only",
+        |b| b.iter(|| serde_json::to_vec(black_box(&report.result)).unwrap()),
+    );
 }
 
 criterion_group!(report, benches);

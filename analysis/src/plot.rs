@@ -85,12 +85,7 @@ pub struct Curve {
 /// a grid of 1,000 frequencies × 12 curves is 12,000 numbers: as objects each would repeat
 /// its key and cost a map entry to build, here each is written once, in the shortest form that
 /// reads back to the same `f64` (Ryū, as serde_json writes numbers).
-fn wide_csv(
-    x_key: &str,
-    x: &[f64],
-    x_scale: Scale,
-    groups: &[(&str, &[Curve], Scale)],
-) -> Value {
+fn wide_csv(x_key: &str, x: &[f64], x_scale: Scale, groups: &[(&str, &[Curve], Scale)]) -> Value {
     let mut columns = vec![x_key.to_string()];
     for (prefix, curves, _) in groups {
         columns.extend((0..curves.len()).map(|k| format!("{prefix}{k}")));
@@ -136,7 +131,12 @@ fn wide_csv(
 
 /// The domain of the values of `curves` that the axis places.
 fn curves_domain(curves: &[Curve], scale: Scale) -> Option<[f64; 2]> {
-    data_domain(curves.iter().flat_map(|c| c.values.iter().copied().flatten()), scale)
+    data_domain(
+        curves
+            .iter()
+            .flat_map(|c| c.values.iter().copied().flatten()),
+        scale,
+    )
 }
 
 /// The x domain: the grid points where at least one curve of `curves` is drawn.
@@ -146,8 +146,13 @@ fn x_domain(x: &[f64], x_scale: Scale, groups: &[(&[Curve], Scale)]) -> Option<[
             groups
                 .iter()
                 .any(|(cs, s)| {
-                    cs.iter()
-                        .any(|c| c.values.get(i).copied().flatten().is_some_and(|v| s.admits(v)))
+                    cs.iter().any(|c| {
+                        c.values
+                            .get(i)
+                            .copied()
+                            .flatten()
+                            .is_some_and(|v| s.admits(v))
+                    })
                 })
                 .then_some(xi)
         }),
@@ -307,21 +312,44 @@ mod tests {
 
     #[test]
     fn the_domain_is_the_data_s_and_a_log_axis_skips_what_it_cannot_place() {
-        assert_eq!(data_domain([3.0, -1.0, 2.0], Scale::Linear), Some([-1.0, 3.0]));
-        assert_eq!(data_domain([3.0, -1.0, 0.0, 2.0, f64::NAN], Scale::Log), Some([2.0, 3.0]));
+        assert_eq!(
+            data_domain([3.0, -1.0, 2.0], Scale::Linear),
+            Some([-1.0, 3.0])
+        );
+        assert_eq!(
+            data_domain([3.0, -1.0, 0.0, 2.0, f64::NAN], Scale::Log),
+            Some([2.0, 3.0])
+        );
         assert_eq!(data_domain([0.0], Scale::Log), None);
     }
 
     #[test]
     fn wide_csv_writes_the_grid_once_and_leaves_undrawable_cells_empty() {
         let c = [
-            Curve { label: "a".into(), values: vec![Some(1.0), None, Some(0.0), None] },
-            Curve { label: "b".into(), values: vec![Some(2.5e-7), Some(3.0), None, None] },
+            Curve {
+                label: "a".into(),
+                values: vec![Some(1.0), None, Some(0.0), None],
+            },
+            Curve {
+                label: "b".into(),
+                values: vec![Some(2.5e-7), Some(3.0), None, None],
+            },
         ];
-        let d = wide_csv("f", &[1.0, 2.0, 3.0, 4.0], Scale::Log, &[("c", &c, Scale::Log)]);
+        let d = wide_csv(
+            "f",
+            &[1.0, 2.0, 3.0, 4.0],
+            Scale::Log,
+            &[("c", &c, Scale::Log)],
+        );
         assert_eq!(d["values"], "f,c0,c1\n1.0,1.0,2.5e-7\n2.0,,3.0");
-        assert_eq!(d["format"], json!({"type": "csv", "parse": {"f": "number", "c0": "number", "c1": "number"}}));
+        assert_eq!(
+            d["format"],
+            json!({"type": "csv", "parse": {"f": "number", "c0": "number", "c1": "number"}})
+        );
         let x = 0.1 + 0.2;
-        assert_eq!(ryu::Buffer::new().format_finite(x).parse::<f64>().unwrap(), x);
+        assert_eq!(
+            ryu::Buffer::new().format_finite(x).parse::<f64>().unwrap(),
+            x
+        );
     }
 }

@@ -124,7 +124,8 @@ fn schema_errors(spec: &Value) -> Vec<String> {
 fn data_is_inline(v: &Value) -> bool {
     match v {
         Value::Object(o) => {
-            o.get("data").is_none_or(|d| d.get("values").is_some() && d.get("url").is_none())
+            o.get("data")
+                .is_none_or(|d| d.get("values").is_some() && d.get("url").is_none())
                 && o.values().all(data_is_inline)
         }
         Value::Array(a) => a.iter().all(data_is_inline),
@@ -154,9 +155,17 @@ fn assert_plot_ok(p: &Plot) {
     assert_eq!(p.spec["$schema"], VEGA_LITE_SCHEMA, "{}", p.name);
     assert!(VEGA_LITE_SCHEMA.ends_with("/vega-lite/v5.json"));
     let errors = schema_errors(&p.spec);
-    assert!(errors.is_empty(), "plot `{}` is not valid Vega-Lite v5: {errors:#?}", p.name);
+    assert!(
+        errors.is_empty(),
+        "plot `{}` is not valid Vega-Lite v5: {errors:#?}",
+        p.name
+    );
     assert!(data_is_inline(&p.spec), "plot `{}` fetches data", p.name);
-    assert!(colours_are_ordered(&p.spec), "plot `{}` has an alphabetical legend", p.name);
+    assert!(
+        colours_are_ordered(&p.spec),
+        "plot `{}` has an alphabetical legend",
+        p.name
+    );
     assert_eq!(p.spec["title"], json!(p.title), "{}", p.name);
 }
 
@@ -197,13 +206,13 @@ fn decoupled_cabin() -> Value {
 
 fn vessel() -> Value {
     json!({"name": "test dredger", "vessel_type": "cutter_suction_dredger", "length_overall_m": 100.0,
-           "beam_m": 18.0, "depth_m": 5.0, "draught_m": 3.0, "wave_motion_max_hz": 0.3,
-           "sources": [
-               {"kind": "cutter", "name": "cutter", "rpm_min": 20.0, "rpm_max": 40.0, "blades": 6, "harmonics": 2,
-                "amplitude": {"value": 2.0, "quantity": "velocity", "metric": "rms", "unit": "mm/s", "direction": "z"}},
-               {"kind": "pump", "name": "dredge pump", "rpm": 216.0, "blades": 3},
-               {"kind": "engine", "name": "diesel engine", "rpm_min": 600.0, "rpm_max": 1500.0, "orders": [1.0]}
-           ]})
+    "beam_m": 18.0, "depth_m": 5.0, "draught_m": 3.0, "wave_motion_max_hz": 0.3,
+    "sources": [
+        {"kind": "cutter", "name": "cutter", "rpm_min": 20.0, "rpm_max": 40.0, "blades": 6, "harmonics": 2,
+         "amplitude": {"value": 2.0, "quantity": "velocity", "metric": "rms", "unit": "mm/s", "direction": "z"}},
+        {"kind": "pump", "name": "dredge pump", "rpm": 216.0, "blades": 3},
+        {"kind": "engine", "name": "diesel engine", "rpm_min": 600.0, "rpm_max": 1500.0, "orders": [1.0]}
+    ]})
 }
 
 fn isolator() -> Value {
@@ -282,17 +291,32 @@ fn nsm_cabin_sizing() -> Report {
 /// overview.
 fn every_plot() -> Vec<(String, Plot)> {
     let mut reports = vec![
-        ("modal".to_string(), report(Kind::Modal, json!({"cabin": coupled_cabin()}))),
-        ("transmissibility coupled".into(), transmissibility(coupled_cabin(), 60)),
-        ("transmissibility decoupled".into(), transmissibility(decoupled_cabin(), 40)),
+        (
+            "modal".to_string(),
+            report(Kind::Modal, json!({"cabin": coupled_cabin()})),
+        ),
+        (
+            "transmissibility coupled".into(),
+            transmissibility(coupled_cabin(), 60),
+        ),
+        (
+            "transmissibility decoupled".into(),
+            transmissibility(decoupled_cabin(), 40),
+        ),
         (
             "transmissibility explicit grid from 0 Hz".into(),
-            report(Kind::Transmissibility, json!({"cabin": coupled_cabin(), "frequencies_hz": [0.0, 0.5, 1.0, 2.0, 5.0]})),
+            report(
+                Kind::Transmissibility,
+                json!({"cabin": coupled_cabin(), "frequencies_hz": [0.0, 0.5, 1.0, 2.0, 5.0]}),
+            ),
         ),
         (
             "nsm_sizing isolator".into(),
-            report(Kind::NsmSizing, json!({"mass_kg": 5.0, "target_frequency_hz": 1.0, "main_stiffness_n_per_m": 450.0,
-                                           "bar_length_m": 0.1, "secondary_stiffness_n_per_m": 2000.0, "stroke_m": 0.03})),
+            report(
+                Kind::NsmSizing,
+                json!({"mass_kg": 5.0, "target_frequency_hz": 1.0, "main_stiffness_n_per_m": 450.0,
+                                           "bar_length_m": 0.1, "secondary_stiffness_n_per_m": 2000.0, "stroke_m": 0.03}),
+            ),
         ),
         ("nsm_sizing cabin".into(), nsm_cabin_sizing()),
         ("nonlinear 1-DOF continuation".into(), continuation_1dof()),
@@ -300,12 +324,18 @@ fn every_plot() -> Vec<(String, Plot)> {
         ("nonlinear 6-DOF".into(), six_dof()),
         (
             "response".into(),
-            report(Kind::Response, json!({"cabin": decoupled_cabin(), "vessel": vessel()})),
+            report(
+                Kind::Response,
+                json!({"cabin": decoupled_cabin(), "vessel": vessel()}),
+            ),
         ),
         (
             "approval_check".into(),
-            report(Kind::ApprovalCheck, json!({"cabin": decoupled_cabin(), "vessel": vessel(), "use": "crew_accommodation",
-                                               "rules": {"robustness_samples": 0}})),
+            report(
+                Kind::ApprovalCheck,
+                json!({"cabin": decoupled_cabin(), "vessel": vessel(), "use": "crew_accommodation",
+                                               "rules": {"robustness_samples": 0}}),
+            ),
         ),
     ];
     let mut out: Vec<(String, Plot)> = reports
@@ -323,7 +353,10 @@ fn every_plot() -> Vec<(String, Plot)> {
         )
         .unwrap(),
     };
-    out.push(("excitation".into(), analysis::excitation::excitation(&v, &[sea], 0.3).plot));
+    out.push((
+        "excitation".into(),
+        analysis::excitation::excitation(&v, &[sea], 0.3).plot,
+    ));
     out
 }
 
@@ -350,7 +383,11 @@ fn the_schema_rejects_a_broken_spec() {
                       "mark": "line",
                       "encoding": {"x": {"field": "x", "type": "quantitative"},
                                    "y": {"field": "y", "type": "quantitative", "scale": {"type": "log"}}}});
-    assert!(schema_errors(&good).is_empty(), "{:?}", schema_errors(&good));
+    assert!(
+        schema_errors(&good).is_empty(),
+        "{:?}",
+        schema_errors(&good)
+    );
     let mut broken = Vec::new();
     let mut b = good.clone();
     b["mark"] = json!("lien");
@@ -378,7 +415,10 @@ fn every_plot_of_every_kind_is_valid_vega_lite_v5() {
     let mut names: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for (what, p) in &plots {
         assert_plot_ok(p);
-        names.entry(what.clone()).or_default().insert(p.name.clone());
+        names
+            .entry(what.clone())
+            .or_default()
+            .insert(p.name.clone());
     }
     // For a renderer check outside the tests (e.g. compiling each spec with the vega-lite npm
     // package): `DECKVIB_PLOTS_DUMP=/tmp/plots.json cargo test -p deckvib-analysis --test plots`.
@@ -408,7 +448,11 @@ fn every_plot_of_every_kind_is_valid_vega_lite_v5() {
     ] {
         assert!(has(what, name), "{what}: no plot `{name}` in {names:?}");
     }
-    println!("VALIDATION P1: {} plots of {} report shapes valid against Vega-Lite 5.23.0", plots.len(), names.len());
+    println!(
+        "VALIDATION P1: {} plots of {} report shapes valid against Vega-Lite 5.23.0",
+        plots.len(),
+        names.len()
+    );
 }
 
 // ------------------------------------------------------------------------------------------
@@ -419,7 +463,12 @@ fn spec<'a>(r: &'a Report, name: &str) -> &'a Value {
     &r.plots
         .iter()
         .find(|p| p.name == name)
-        .unwrap_or_else(|| panic!("no plot `{name}` in {:?}", r.plots.iter().map(|p| &p.name).collect::<Vec<_>>()))
+        .unwrap_or_else(|| {
+            panic!(
+                "no plot `{name}` in {:?}",
+                r.plots.iter().map(|p| &p.name).collect::<Vec<_>>()
+            )
+        })
         .spec
 }
 
@@ -432,12 +481,18 @@ fn strings(v: &Value) -> Vec<String> {
 }
 
 fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 fn min_max(v: impl IntoIterator<Item = f64>) -> [f64; 2] {
     v.into_iter()
-        .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], x| [lo.min(x), hi.max(x)])
+        .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], x| {
+            [lo.min(x), hi.max(x)]
+        })
 }
 
 fn dof_names() -> Vec<String> {
@@ -460,13 +515,26 @@ fn the_transmissibility_bode_plot_is_the_result_on_its_own_domain_in_dof_order()
     let (mut mags, mut phases) = (Vec::new(), Vec::new());
     for (k, row) in rows.iter().enumerate() {
         let o = row.as_object().unwrap();
-        assert!(o.keys().all(|key| allowed.contains(key)), "undrawn column in {row}");
+        assert!(
+            o.keys().all(|key| allowed.contains(key)),
+            "undrawn column in {row}"
+        );
         assert_eq!(row["f"].as_f64().unwrap(), f[k]);
         for i in 0..6 {
             let m = row[format!("m{i}")].as_f64().unwrap();
             let p = row[format!("p{i}")].as_f64().unwrap();
-            assert_eq!(m, res["transmissibility"]["magnitude"][k][i][i].as_f64().unwrap());
-            assert_eq!(p, res["transmissibility"]["phase_deg"][k][i][i].as_f64().unwrap());
+            assert_eq!(
+                m,
+                res["transmissibility"]["magnitude"][k][i][i]
+                    .as_f64()
+                    .unwrap()
+            );
+            assert_eq!(
+                p,
+                res["transmissibility"]["phase_deg"][k][i][i]
+                    .as_f64()
+                    .unwrap()
+            );
             mags.push(m);
             phases.push(p);
         }
@@ -474,15 +542,30 @@ fn the_transmissibility_bode_plot_is_the_result_on_its_own_domain_in_dof_order()
     let panels = s["vconcat"].as_array().unwrap();
     assert_eq!(panels.len(), 2, "magnitude above phase");
     for panel in panels {
-        assert_eq!(strings(&panel["encoding"]["color"]["scale"]["domain"]), dof_names());
-        assert_eq!(numbers(&panel["encoding"]["x"]["scale"]["domain"]), [f[0], f[f.len() - 1]]);
+        assert_eq!(
+            strings(&panel["encoding"]["color"]["scale"]["domain"]),
+            dof_names()
+        );
+        assert_eq!(
+            numbers(&panel["encoding"]["x"]["scale"]["domain"]),
+            [f[0], f[f.len() - 1]]
+        );
         assert_eq!(panel["encoding"]["x"]["scale"]["type"], "log");
     }
     assert_eq!(panels[0]["encoding"]["y"]["scale"]["type"], "log");
-    assert_eq!(numbers(&panels[0]["encoding"]["y"]["scale"]["domain"]), min_max(mags));
-    assert_eq!(numbers(&panels[1]["encoding"]["y"]["scale"]["domain"]), min_max(phases));
+    assert_eq!(
+        numbers(&panels[0]["encoding"]["y"]["scale"]["domain"]),
+        min_max(mags)
+    );
+    assert_eq!(
+        numbers(&panels[1]["encoding"]["y"]["scale"]["domain"]),
+        min_max(phases)
+    );
     assert_eq!(panels[1]["encoding"]["y"]["scale"]["type"], "linear");
-    println!("VALIDATION P2: diagonal Bode plot = result H_ii at {} frequencies, legend in DOF order", f.len());
+    println!(
+        "VALIDATION P2: diagonal Bode plot = result H_ii at {} frequencies, legend in DOF order",
+        f.len()
+    );
 }
 
 /// The cross terms of the rocking couplings are drawn where the cabin couples them and left
@@ -494,7 +577,12 @@ fn cross_terms_where_the_cabin_couples_and_points_in_the_input_order() {
     let cross = spec(&coupled, "transmissibility_cross");
     assert_eq!(
         strings(&cross["vconcat"][0]["encoding"]["color"]["scale"]["domain"]),
-        ["surge ← base pitch", "pitch ← base surge", "sway ← base roll", "roll ← base sway"]
+        [
+            "surge ← base pitch",
+            "pitch ← base surge",
+            "sway ← base roll",
+            "roll ← base sway"
+        ]
     );
     let res = coupled.result.to_value();
     let row = &rows(&cross["data"])[10];
@@ -506,10 +594,16 @@ fn cross_terms_where_the_cabin_couples_and_points_in_the_input_order() {
     assert_eq!(labels[5], "a.b [corner] z / base heave");
     let folded = strings(&points["vconcat"][0]["transform"][0]["fold"]);
     assert_eq!(folded, ["m0", "m1", "m2", "m3", "m4", "m5"]);
-    assert_eq!(rows(&points["data"])[3]["m5"], res["points"][1]["magnitude"][3][2][2]);
+    assert_eq!(
+        rows(&points["data"])[3]["m5"],
+        res["points"][1]["magnitude"][3][2][2]
+    );
 
     let decoupled = transmissibility(decoupled_cabin(), 40);
-    assert!(decoupled.plots.iter().all(|p| p.name != "transmissibility_cross"));
+    assert!(decoupled
+        .plots
+        .iter()
+        .all(|p| p.name != "transmissibility_cross"));
 }
 
 /// Thesis fig. 4-21 by continuation: period-1 points on lines split by stability (one branch
@@ -528,17 +622,27 @@ fn nonlinear_branches_are_drawn_apart_and_the_folds_marked() {
     let rows = layers[0]["data"]["values"].as_array().unwrap();
     let mut by_segment: BTreeMap<u64, Vec<&Value>> = BTreeMap::new();
     for row in rows {
-        by_segment.entry(row["segment"].as_u64().unwrap()).or_default().push(row);
+        by_segment
+            .entry(row["segment"].as_u64().unwrap())
+            .or_default()
+            .push(row);
     }
     let mut branches = BTreeSet::new();
     for seg in by_segment.values() {
         let b = &seg[0]["branch"];
-        assert!(seg.iter().all(|r| &r["branch"] == b && r["series"] == seg[0]["series"]), "{seg:?}");
+        assert!(
+            seg.iter()
+                .all(|r| &r["branch"] == b && r["series"] == seg[0]["series"]),
+            "{seg:?}"
+        );
         branches.insert(b.as_str().unwrap().to_string());
         let order: Vec<u64> = seg.iter().map(|r| r["order"].as_u64().unwrap()).collect();
         assert!(order.windows(2).all(|w| w[0] < w[1]), "{order:?}");
     }
-    assert!(branches.contains("stable") && branches.contains("unstable"), "{branches:?}");
+    assert!(
+        branches.contains("stable") && branches.contains("unstable"),
+        "{branches:?}"
+    );
     // Every line point is a converged point of the result, at its index, on its own branch —
     // except the first point of a segment after a stability change, which is the last point
     // of the segment before (shared, so the curve stays continuous).
@@ -548,20 +652,36 @@ fn nonlinear_branches_are_drawn_apart_and_the_folds_marked() {
         let p = &pts[row["order"].as_u64().unwrap() as usize];
         assert_eq!(p["outcome"], "converged");
         assert_eq!(row["transmissibility"], p["transmissibility"]);
-        if row["branch"] != if p["stable"] == false { "unstable" } else { "stable" } {
+        if row["branch"]
+            != if p["stable"] == false {
+                "unstable"
+            } else {
+                "stable"
+            }
+        {
             let seg = &by_segment[&row["segment"].as_u64().unwrap()];
             assert_eq!(seg[0], row, "only a segment's first point is shared");
             shared += 1;
         }
     }
     // The boundary of each stability change is in both segments.
-    let curve_rows: Vec<&Value> = rows.iter().filter(|r| r["series"] != "linear k(0)").collect();
+    let curve_rows: Vec<&Value> = rows
+        .iter()
+        .filter(|r| r["series"] != "linear k(0)")
+        .collect();
     let changes = pts
         .windows(2)
-        .filter(|w| w[0]["outcome"] == "converged" && w[1]["outcome"] == "converged" && w[0]["stable"] != w[1]["stable"])
+        .filter(|w| {
+            w[0]["outcome"] == "converged"
+                && w[1]["outcome"] == "converged"
+                && w[0]["stable"] != w[1]["stable"]
+        })
         .count();
     assert!(changes >= 2, "a fold pair changes stability twice");
-    assert_eq!(curve_rows.len(), pts.iter().filter(|p| p["outcome"] == "converged").count() + changes);
+    assert_eq!(
+        curve_rows.len(),
+        pts.iter().filter(|p| p["outcome"] == "converged").count() + changes
+    );
     assert_eq!(shared, changes);
     // Folds.
     let folds = layers
@@ -573,11 +693,15 @@ fn nonlinear_branches_are_drawn_apart_and_the_folds_marked() {
     assert_eq!(marked.len(), reported.len());
     for (m, f) in marked.iter().zip(reported) {
         assert_eq!(m["frequency_hz"], f["frequency_hz"]);
-        let t = f["response_amplitude_m"].as_f64().unwrap() / f["base_amplitude_m"].as_f64().unwrap();
+        let t =
+            f["response_amplitude_m"].as_f64().unwrap() / f["base_amplitude_m"].as_f64().unwrap();
         assert_eq!(m["transmissibility"].as_f64().unwrap(), t);
     }
     // Domains: the data drawn, in every layer alike.
-    let all: Vec<&Value> = layers.iter().flat_map(|l| l["data"]["values"].as_array().unwrap()).collect();
+    let all: Vec<&Value> = layers
+        .iter()
+        .flat_map(|l| l["data"]["values"].as_array().unwrap())
+        .collect();
     let fx = min_max(all.iter().filter_map(|r| r["frequency_hz"].as_f64()));
     let ty = min_max(all.iter().filter_map(|r| r["transmissibility"].as_f64()));
     for l in layers.iter().filter(|l| l["encoding"]["y"].is_object()) {
@@ -585,7 +709,7 @@ fn nonlinear_branches_are_drawn_apart_and_the_folds_marked() {
         assert_eq!(numbers(&l["encoding"]["y"]["scale"]["domain"]), ty);
     }
     println!(
-        "VALIDATION P3: {} line segments ({branches:?}), {} folds marked, {} stability changes shared",
+        "VALIDATION P4: {} line segments ({branches:?}), {} folds marked, {} stability changes shared",
         by_segment.len(),
         marked.len(),
         changes
@@ -603,16 +727,28 @@ fn up_and_down_sweeps_are_separate_series_in_the_result_order() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|c| format!("{} mm {}", (c["base_amplitude_m"].as_f64().unwrap() * 1e6).round() / 1e3, c["sweep"].as_str().unwrap()))
+        .map(|c| {
+            format!(
+                "{} mm {}",
+                (c["base_amplitude_m"].as_f64().unwrap() * 1e6).round() / 1e3,
+                c["sweep"].as_str().unwrap()
+            )
+        })
         .collect();
     assert_eq!(expected.len(), 4);
     expected.push("linear k(0)".into());
-    assert_eq!(strings(&s["layer"][0]["encoding"]["color"]["scale"]["domain"]), expected);
+    assert_eq!(
+        strings(&s["layer"][0]["encoding"]["color"]["scale"]["domain"]),
+        expected
+    );
     let rows = s["layer"][0]["data"]["values"].as_array().unwrap();
     let mut series_of_segment: BTreeMap<u64, &Value> = BTreeMap::new();
     for row in rows {
         let seg = row["segment"].as_u64().unwrap();
-        assert_eq!(*series_of_segment.entry(seg).or_insert(&row["series"]), &row["series"]);
+        assert_eq!(
+            *series_of_segment.entry(seg).or_insert(&row["series"]),
+            &row["series"]
+        );
     }
 }
 
@@ -631,9 +767,15 @@ fn six_dof_panels_in_dof_order_with_other_motion_apart() {
     assert!(!rows.is_empty());
     for row in rows {
         if row["period1"] == true {
-            assert!(row["segment"].is_u64() && row.get("outcome").is_none(), "{row}");
+            assert!(
+                row["segment"].is_u64() && row.get("outcome").is_none(),
+                "{row}"
+            );
         } else {
-            assert!(row["outcome"].is_string() && row.get("segment").is_none(), "{row}");
+            assert!(
+                row["outcome"].is_string() && row.get("segment").is_none(),
+                "{row}"
+            );
         }
     }
     let p = spec(&r, "nonlinear_transmissibility_points");
@@ -653,7 +795,10 @@ fn nsm_curves_per_mount_in_the_input_order_on_the_data_domain() {
             strings(&line["encoding"]["color"]["scale"]["domain"]),
             ["fwd-port", "fwd-stbd", "aft-port", "aft-stbd"]
         );
-        assert_eq!(strings(&line["encoding"]["strokeDash"]["scale"]["domain"]), ["total", "NSM"]);
+        assert_eq!(
+            strings(&line["encoding"]["strokeDash"]["scale"]["domain"]),
+            ["total", "NSM"]
+        );
         let rows = line["data"]["values"].as_array().unwrap();
         let y = min_max(rows.iter().map(|r| r["value"].as_f64().unwrap()));
         assert_eq!(numbers(&line["encoding"]["y"]["scale"]["domain"]), y);
@@ -663,7 +808,9 @@ fn nsm_curves_per_mount_in_the_input_order_on_the_data_domain() {
     }
     // The drawn total force is the result's F(z) of the first mount.
     let first = &res["mounts"][0]["sizing"]["curve"][0];
-    let rows = spec(&r, "nsm_force")["layer"][1]["data"]["values"].as_array().unwrap();
+    let rows = spec(&r, "nsm_force")["layer"][1]["data"]["values"]
+        .as_array()
+        .unwrap();
     assert_eq!(rows[0]["value"], first["force_n"]);
     assert_eq!(rows[1]["value"], first["nsm_force_n"]);
 }
@@ -673,7 +820,9 @@ fn nsm_curves_per_mount_in_the_input_order_on_the_data_domain() {
 #[test]
 fn the_mode_table_and_a_kinetic_energy_chart_per_mode() {
     let r = report(Kind::Modal, json!({"cabin": coupled_cabin()}));
-    let KindResult::Modal(m) = &r.result else { panic!() };
+    let KindResult::Modal(m) = &r.result else {
+        panic!()
+    };
     let t = spec(&r, "modal_table");
     let cells = t["data"]["values"].as_array().unwrap();
     assert_eq!(cells.len(), 36);
@@ -693,27 +842,39 @@ fn the_mode_table_and_a_kinetic_energy_chart_per_mode() {
     let ke = spec(&r, "modal_kinetic_energy");
     let order = strings(&ke["facet"]["sort"]);
     assert_eq!(order.len(), 6);
-    assert!(order[0].starts_with("1 ·") && order[5].starts_with("6 ·"), "{order:?}");
+    assert!(
+        order[0].starts_with("1 ·") && order[5].starts_with("6 ·"),
+        "{order:?}"
+    );
     assert_eq!(strings(&ke["spec"]["encoding"]["x"]["sort"]), dof_names());
     let rows = ke["data"]["values"].as_array().unwrap();
-    assert_eq!(rows[2]["kinetic_energy_percent"].as_f64().unwrap(), m.modes[0].kinetic_energy_percent[2]);
+    assert_eq!(
+        rows[2]["kinetic_energy_percent"].as_f64().unwrap(),
+        m.modes[0].kinetic_energy_percent[2]
+    );
 }
 
 /// Response against deck: deck and cabin of each axis side by side in the legend, axes on the
 /// data's domain.
 #[test]
 fn response_against_deck_legend_in_axis_order_and_domain_from_data() {
-    let r = report(Kind::Response, json!({"cabin": decoupled_cabin(), "vessel": vessel()}));
+    let r = report(
+        Kind::Response,
+        json!({"cabin": decoupled_cabin(), "vessel": vessel()}),
+    );
     let s = spec(&r, "response_seat");
     let top = &s["vconcat"][0];
     let labels = strings(&top["encoding"]["color"]["scale"]["domain"]);
     // Pairs (deck a, cabin a) for the axes with a deck level, in axis order x, y, z.
     assert!(!labels.is_empty() && labels.len() % 2 == 0, "{labels:?}");
-    let axes: Vec<&str> = labels.chunks(2).map(|c| {
-        let a = c[0].strip_prefix("deck ").unwrap();
-        assert_eq!(c[1], format!("cabin {a}"));
-        a
-    }).collect();
+    let axes: Vec<&str> = labels
+        .chunks(2)
+        .map(|c| {
+            let a = c[0].strip_prefix("deck ").unwrap();
+            assert_eq!(c[1], format!("cabin {a}"));
+            a
+        })
+        .collect();
     assert!(axes.windows(2).all(|w| w[0] < w[1]), "{axes:?}");
     let rows = top["data"]["values"].as_array().unwrap();
     assert!(!rows.is_empty());

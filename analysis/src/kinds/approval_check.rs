@@ -886,7 +886,10 @@ fn campbell(_i: &ApprovalInput, r: &ApprovalResult) -> Plot {
             .flatten(),
         Scale::Log,
     );
-    let x = data_domain(lines.iter().filter_map(|l| l["rpm"].as_f64()), Scale::Linear);
+    let x = data_domain(
+        lines.iter().filter_map(|l| l["rpm"].as_f64()),
+        Scale::Linear,
+    );
     let y_scale = axis_scale(Scale::Log, y);
     Plot {
         name: "campbell".into(),

@@ -570,8 +570,12 @@ fn curve_plots(series: &[(String, &NsmSizing)]) -> Vec<Plot> {
     for (name, s) in series {
         for c in &s.curve {
             let z = c.deflection_m * 1e3;
-            force.push(json!({"series": name, "deflection_mm": z, "part": "total", "value": c.force_n}));
-            force.push(json!({"series": name, "deflection_mm": z, "part": "NSM", "value": c.nsm_force_n}));
+            force.push(
+                json!({"series": name, "deflection_mm": z, "part": "total", "value": c.force_n}),
+            );
+            force.push(
+                json!({"series": name, "deflection_mm": z, "part": "NSM", "value": c.nsm_force_n}),
+            );
             stiffness.push(json!({"series": name, "deflection_mm": z, "part": "total", "value": c.stiffness_n_per_m}));
             stiffness.push(json!({"series": name, "deflection_mm": z, "part": "NSM",
                                   "value": c.stiffness_n_per_m - s.main_stiffness_n_per_m}));
@@ -584,11 +588,20 @@ fn curve_plots(series: &[(String, &NsmSizing)]) -> Vec<Plot> {
             values
                 .iter()
                 .chain(&ranges)
-                .flat_map(|v| [v["deflection_mm"].as_f64(), v["from_mm"].as_f64(), v["to_mm"].as_f64()])
+                .flat_map(|v| {
+                    [
+                        v["deflection_mm"].as_f64(),
+                        v["from_mm"].as_f64(),
+                        v["to_mm"].as_f64(),
+                    ]
+                })
                 .flatten(),
             Scale::Linear,
         );
-        let y_domain = data_domain(values.iter().filter_map(|v| v["value"].as_f64()), Scale::Linear);
+        let y_domain = data_domain(
+            values.iter().filter_map(|v| v["value"].as_f64()),
+            Scale::Linear,
+        );
         let x = json!({"field": "deflection_mm", "type": "quantitative",
                        "title": "deflection z from the loaded position [mm] (shaded: linear range ±10 %)",
                        "scale": axis_scale(Scale::Linear, x_domain)});

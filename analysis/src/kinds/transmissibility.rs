@@ -286,7 +286,10 @@ fn entry_curves<const R: usize>(
         .fold(0.0, f64::max);
     let m: Vec<Option<f64>> = magnitude
         .iter()
-        .map(|m| m.map(|m| m[i][j]).filter(|v| *v >= ROUND_OFF_FRACTION * peak))
+        .map(|m| {
+            m.map(|m| m[i][j])
+                .filter(|v| *v >= ROUND_OFF_FRACTION * peak)
+        })
         .collect();
     let p: Vec<Option<f64>> = phase_deg.iter().map(|p| p.map(|p| p[i][j])).collect();
     (

@@ -374,8 +374,10 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             |i| c.points[i].stable,
             &mut seg_t,
         ) {
-            tv.push(json!({"frequency_hz": c.points[i].frequency_hz, "transmissibility": t(i),
-                           "series": series, "branch": branch, "segment": segment, "order": order}));
+            tv.push(
+                json!({"frequency_hz": c.points[i].frequency_hz, "transmissibility": t(i),
+                           "series": series, "branch": branch, "segment": segment, "order": order}),
+            );
         }
         for (segment, order, i, branch) in segments(
             c.points.len(),
@@ -401,9 +403,15 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
     let curve_labels = labels.clone();
     let linear = "linear k(0)".to_string();
     seg_t += 1;
-    for p in r.linear_reference.iter().filter(|p| p.transmissibility > 0.0) {
-        tv.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": p.transmissibility,
-                       "series": linear, "branch": "linear", "segment": seg_t, "order": tv.len()}));
+    for p in r
+        .linear_reference
+        .iter()
+        .filter(|p| p.transmissibility > 0.0)
+    {
+        tv.push(
+            json!({"frequency_hz": p.frequency_hz, "transmissibility": p.transmissibility,
+                       "series": linear, "branch": "linear", "segment": seg_t, "order": tv.len()}),
+        );
     }
     if !r.linear_reference.is_empty() {
         labels.push(linear);
@@ -419,8 +427,10 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             JumpKind::JumpUp => "jump up",
         };
         if t > 0.0 {
-            folds.push(json!({"frequency_hz": f.frequency_hz, "transmissibility": t,
-                              "series": series_label(f.base_amplitude_m, f.sweep), "kind": kind}));
+            folds.push(
+                json!({"frequency_hz": f.frequency_hz, "transmissibility": t,
+                              "series": series_label(f.base_amplitude_m, f.sweep), "kind": kind}),
+            );
         }
         if let (Some(nf), Some(nz)) = (f.next_frequency_hz, f.next_response_amplitude_m) {
             let nt = nz / f.base_amplitude_m;
@@ -445,7 +455,12 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
             .chain(&other)
             .chain(&folds)
             .chain(&jumps)
-            .flat_map(|r| [r["transmissibility"].as_f64(), r["next_transmissibility"].as_f64()])
+            .flat_map(|r| {
+                [
+                    r["transmissibility"].as_f64(),
+                    r["next_transmissibility"].as_f64(),
+                ]
+            })
             .flatten(),
         Scale::Log,
     );
@@ -500,7 +515,10 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
         360,
         Value::Array(layers),
     );
-    let sxd = data_domain(sv.iter().filter_map(|r| r["frequency_hz"].as_f64()), Scale::Log);
+    let sxd = data_domain(
+        sv.iter().filter_map(|r| r["frequency_hz"].as_f64()),
+        Scale::Log,
+    );
     let syd = data_domain(
         sv.iter()
             .filter_map(|r| r["relative_stroke_mm"].as_f64())
@@ -655,28 +673,37 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
     let dofs = &crate::dof::DOF_NAMES[..3];
     for c in &r.curves {
         let series = series_label(c.base_amplitude_m, c.sweep);
-        let mut push = |rows: &mut Vec<Value>, panel: &str, value: &dyn Fn(usize) -> Option<f64>| {
+        let mut push = |rows: &mut Vec<Value>,
+                        panel: &str,
+                        value: &dyn Fn(usize) -> Option<f64>| {
             for (segment, order, i, branch) in segments(
                 c.points.len(),
                 |i| c.points[i].converged() && value(i).is_some(),
                 |i| c.points[i].stable,
                 &mut seg,
             ) {
-                rows.push(json!({"frequency_hz": c.points[i].frequency_hz, "transmissibility": value(i),
+                rows.push(
+                    json!({"frequency_hz": c.points[i].frequency_hz, "transmissibility": value(i),
                                  "panel": panel, "series": series, "period1": true,
-                                 "branch": branch, "segment": segment, "order": order}));
+                                 "branch": branch, "segment": segment, "order": order}),
+                );
             }
             for (i, p) in c.points.iter().enumerate() {
                 if let Some(t) = value(i).filter(|_| !p.converged()) {
-                    rows.push(json!({"frequency_hz": p.frequency_hz, "transmissibility": t,
+                    rows.push(
+                        json!({"frequency_hz": p.frequency_hz, "transmissibility": t,
                                      "panel": panel, "series": series, "period1": false,
-                                     "outcome": p.outcome}));
+                                     "outcome": p.outcome}),
+                    );
                 }
             }
         };
         for (d, name) in dofs.iter().enumerate() {
             push(&mut tv, name, &|i| {
-                c.points[i].transmissibility.map(|t| t[d]).filter(|t| *t > 0.0)
+                c.points[i]
+                    .transmissibility
+                    .map(|t| t[d])
+                    .filter(|t| *t > 0.0)
             });
         }
         for (k, name) in r.points.iter().enumerate() {
@@ -690,7 +717,11 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
         }
         labels.push(series);
     }
-    let plot = |name: &str, title: &str, values: Vec<Value>, panels: &[String], panel_title: &str| {
+    let plot = |name: &str,
+                title: &str,
+                values: Vec<Value>,
+                panels: &[String],
+                panel_title: &str| {
         let (x, y) = log_xy(
             rows_domain(&values, "frequency_hz"),
             rows_domain(&values, "transmissibility"),
@@ -815,7 +846,10 @@ fn log_xy(x_domain: Option<[f64; 2]>, y_domain: Option<[f64; 2]>, y_title: &str)
 
 /// Domain of the `field` values of `rows` on a log axis.
 fn rows_domain<'a>(rows: impl IntoIterator<Item = &'a Value>, field: &str) -> Option<[f64; 2]> {
-    data_domain(rows.into_iter().filter_map(|r| r[field].as_f64()), Scale::Log)
+    data_domain(
+        rows.into_iter().filter_map(|r| r[field].as_f64()),
+        Scale::Log,
+    )
 }
 
 /// Whether a time-domain job swept one way only (then no hysteresis, so no jumps, can be
