@@ -866,7 +866,10 @@ fn response_against_deck_legend_in_axis_order_and_domain_from_data() {
     let top = &s["vconcat"][0];
     let labels = strings(&top["encoding"]["color"]["scale"]["domain"]);
     // Pairs (deck a, cabin a) for the axes with a deck level, in axis order x, y, z.
-    assert!(!labels.is_empty() && labels.len().is_multiple_of(2), "{labels:?}");
+    assert!(
+        !labels.is_empty() && labels.len().is_multiple_of(2),
+        "{labels:?}"
+    );
     let axes: Vec<&str> = labels
         .chunks(2)
         .map(|c| {

@@ -236,7 +236,7 @@ const TABLE_COLUMNS: [&str; 6] = [
     "frequency [cpm]",
     "damping ratio ζ [%]",
     "dominant DOF",
-    "kinetic energy in it [%]",
+    "its KE share [%]",
 ];
 
 /// The mode table as a chart (text marks in a grid), so it travels with the plots into any

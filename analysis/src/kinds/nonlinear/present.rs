@@ -673,31 +673,30 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
     let dofs = &crate::dof::DOF_NAMES[..3];
     for c in &r.curves {
         let series = series_label(c.base_amplitude_m, c.sweep);
-        let mut push = |rows: &mut Vec<Value>,
-                        panel: &str,
-                        value: &dyn Fn(usize) -> Option<f64>| {
-            for (segment, order, i, branch) in segments(
-                c.points.len(),
-                |i| c.points[i].converged() && value(i).is_some(),
-                |i| c.points[i].stable,
-                &mut seg,
-            ) {
-                rows.push(
+        let mut push =
+            |rows: &mut Vec<Value>, panel: &str, value: &dyn Fn(usize) -> Option<f64>| {
+                for (segment, order, i, branch) in segments(
+                    c.points.len(),
+                    |i| c.points[i].converged() && value(i).is_some(),
+                    |i| c.points[i].stable,
+                    &mut seg,
+                ) {
+                    rows.push(
                     json!({"frequency_hz": c.points[i].frequency_hz, "transmissibility": value(i),
                                  "panel": panel, "series": series, "period1": true,
                                  "branch": branch, "segment": segment, "order": order}),
                 );
-            }
-            for (i, p) in c.points.iter().enumerate() {
-                if let Some(t) = value(i).filter(|_| !p.converged()) {
-                    rows.push(
-                        json!({"frequency_hz": p.frequency_hz, "transmissibility": t,
+                }
+                for (i, p) in c.points.iter().enumerate() {
+                    if let Some(t) = value(i).filter(|_| !p.converged()) {
+                        rows.push(
+                            json!({"frequency_hz": p.frequency_hz, "transmissibility": t,
                                      "panel": panel, "series": series, "period1": false,
                                      "outcome": p.outcome}),
-                    );
+                        );
+                    }
                 }
-            }
-        };
+            };
         for (d, name) in dofs.iter().enumerate() {
             push(&mut tv, name, &|i| {
                 c.points[i]
