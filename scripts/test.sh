@@ -64,6 +64,31 @@ validate(doc, cls=OpenAPIV31SpecValidator)
 print(f"{sys.argv[1]}: valid OpenAPI {doc['openapi']} ({len(doc['paths'])} paths)")
 PY
 
+# ---- the contract from the outside: a generated client and schemathesis ---------------------
+# (docs/design.md, "The API contract and limits"; VALIDATION.md, "The OpenAPI contract".)
+# A Python client generated from the checked-in document drives a fresh server through the
+# supplier's path with nothing hand-written (tests/client/smoke.py), then schemathesis runs
+# every check and every phase (examples, coverage, fuzzing, stateful) with a fixed seed and a
+# bounded number of cases against another fresh server, and fails on any finding. Each server
+# is the debug `deckvib-server` on a free port with a temporary SQLite database
+# (tests/client/serve.py).
+"$venv/bin/python" -m pip install -q --disable-pip-version-check \
+    'openapi-python-client==0.29.1' 'schemathesis==4.32.5' >/dev/null
+cargo build -q -p deckvib-server
+server_bin="$(realpath "${CARGO_TARGET_DIR:-target}/debug/deckvib-server")"
+client_dir="$(mktemp -d)"
+trap 'rm -f "$log" "$pglog"; rm -rf "$client_dir"' EXIT
+"$venv/bin/openapi-python-client" generate --path openapi/openapi.json --meta none \
+    --config tests/client/generator.yaml --output-path "$client_dir/deckvib_client" >/dev/null
+PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$server_bin" -- \
+    "$venv/bin/python" tests/client/smoke.py 2>&1 | tee -a "$log"
+# No workers here: the jobs schemathesis submits stay queued (their reports answer 409), so
+# its random inputs cost no analysis time; the smoke test above ran real jobs.
+"$venv/bin/python" tests/client/serve.py --workers 0 "$server_bin" -- sh -c \
+    'exec "$0" --config-file tests/client/schemathesis.toml run --checks all --seed 1 \
+        --max-examples 10 --workers 1 "$DECKVIB_URL/openapi.json"' \
+    "$venv/bin/schemathesis" 2>&1 | tee -a "$log"
+
 # ---- analysis module graph: no cycle, numerics never import presentation (ARCHITECTURE.md) ----
 python3 scripts/check-module-graph.py analysis/src 2>&1 | tee -a "$log"
 

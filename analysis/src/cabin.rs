@@ -107,15 +107,18 @@ impl NsmParams {
 pub struct MountSpec {
     pub name: String,
     /// Position of the mount's elastic centre in deck axes [m].
+    #[cfg_attr(feature = "openapi", schema(min_items = 3, max_items = 3))]
     pub position_m: [f64; 3],
     /// Translational stiffness `[kx, ky, kz]` [N/m]; required unless `dynamic_stiffness` is given.
     #[serde(default)]
+    #[cfg_attr(feature = "openapi", schema(min_items = 3, max_items = 3))]
     pub stiffness_n_per_m: Option<[f64; 3]>,
     /// Frequency-dependent stiffness and loss factor (ISO 10846); replaces `stiffness_n_per_m`.
     #[serde(default)]
     pub dynamic_stiffness: Option<DynamicStiffnessSpec>,
     /// Viscous damping `[cx, cy, cz]` [N·s/m].
     #[serde(default)]
+    #[cfg_attr(feature = "openapi", schema(min_items = 3, max_items = 3))]
     pub damping_n_s_per_m: Option<[f64; 3]>,
     /// Viscous damping as a ratio: `c = 2ζ√(k·m/N)` per axis, N = number of mounts.
     #[serde(default)]
@@ -134,6 +137,7 @@ pub struct MountSpec {
 #[serde(deny_unknown_fields)]
 pub struct PointSpec {
     pub name: String,
+    #[cfg_attr(feature = "openapi", schema(min_items = 3, max_items = 3))]
     pub position_m: [f64; 3],
 }
 
@@ -148,8 +152,10 @@ pub struct CabinSpec {
     pub name: Option<String>,
     #[serde(default)]
     pub description: Option<String>,
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0.0))]
     pub mass_kg: f64,
     /// Centre of gravity in deck axes [m].
+    #[cfg_attr(feature = "openapi", schema(min_items = 3, max_items = 3))]
     pub cog_m: [f64; 3],
     /// Inertia about the CoG; or give `box_m` for a uniform box.
     #[serde(default)]
@@ -158,7 +164,9 @@ pub struct CabinSpec {
     pub inertia_convention: InertiaConvention,
     /// Outer dimensions `[lx, ly, lz]` of a uniform box centred on the CoG [m].
     #[serde(default)]
+    #[cfg_attr(feature = "openapi", schema(min_items = 3, max_items = 3))]
     pub box_m: Option<[f64; 3]>,
+    #[cfg_attr(feature = "openapi", schema(min_items = 1))]
     pub mounts: Vec<MountSpec>,
     #[serde(default)]
     pub points: Vec<PointSpec>,

@@ -8,6 +8,13 @@ use crate::error::{from_value, Errors, InputError};
 /// 20,000 points is already a ~60 MB report.
 pub const MAX_POINTS: usize = 20_000;
 
+/// Highest frequency accepted [Hz]. Deck vibration of a working vessel that matters for
+/// comfort and for the mounts ends well below 1 kHz (ISO 6954 and ISO 2631 weight 0.5–80 Hz;
+/// the thesis' sources end at blade-passing harmonics of tens of Hz): 10 kHz leaves two
+/// decades of headroom for structure-borne noise studies and refuses absurd values (a
+/// `1e308` would otherwise be accepted and printed in the summary with 309 digits).
+pub const MAX_FREQUENCY_HZ: f64 = 10_000.0;
+
 /// Grid spacing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -23,7 +30,7 @@ pub enum Spacing {
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(untagged)]
 pub enum GridSpec {
-    /// Explicit frequencies [Hz], each ≥ 0 and finite, in the order given.
+    /// Explicit frequencies [Hz], each finite, ≥ 0 and ≤ 10 kHz, in the order given.
     List(Vec<f64>),
     /// `points` frequencies from `start` to `stop` (both included).
     Range(RangeSpec),
@@ -34,10 +41,13 @@ pub enum GridSpec {
 #[serde(deny_unknown_fields)]
 pub struct RangeSpec {
     /// First frequency [Hz].
+    #[cfg_attr(feature = "openapi", schema(minimum = 0.0, maximum = 10000.0))]
     pub start: f64,
     /// Last frequency [Hz].
+    #[cfg_attr(feature = "openapi", schema(minimum = 0.0, maximum = 10000.0))]
     pub stop: f64,
     /// Number of points (≥ 2, or 1 when start = stop).
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 20000))]
     pub points: usize,
     /// `log` (default; needs start > 0) or `lin`.
     #[serde(default)]
@@ -89,6 +99,8 @@ pub fn parse(value: &serde_json::Value, pointer: &str) -> Result<Vec<f64>, Input
     FrequencyGrid::parse(value, pointer).map(FrequencyGrid::into_vec)
 }
 
+const MAX_FREQUENCY_RULE: &str = "frequency must be ≤ 10000 Hz (MAX_FREQUENCY_HZ)";
+
 /// Validates and expands a grid spec into frequencies [Hz].
 pub fn expand(spec: &GridSpec, pointer: &str) -> Result<Vec<f64>, InputError> {
     let mut errs = Errors::default();
@@ -107,6 +119,7 @@ pub fn expand(spec: &GridSpec, pointer: &str) -> Result<Vec<f64>, InputError> {
                 let q = format!("{pointer}/{i}");
                 if errs.finite(&q, *x) {
                     errs.rule(&q, *x >= 0.0, "frequency must be ≥ 0 Hz");
+                    errs.rule(&q, *x <= MAX_FREQUENCY_HZ, MAX_FREQUENCY_RULE);
                 }
             }
             errs.into_result()?;
@@ -122,6 +135,9 @@ pub fn expand(spec: &GridSpec, pointer: &str) -> Result<Vec<f64>, InputError> {
             let ok_e = errs.finite(&pe, r.stop);
             if ok_s {
                 errs.rule(&ps, r.start >= 0.0, "frequency must be ≥ 0 Hz");
+            }
+            if ok_e {
+                errs.rule(&pe, r.stop <= MAX_FREQUENCY_HZ, MAX_FREQUENCY_RULE);
             }
             if ok_s && ok_e && r.stop < r.start {
                 errs.push(&pe, "stop must be ≥ start");

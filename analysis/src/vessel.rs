@@ -55,15 +55,19 @@ pub struct VesselSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub imo_number: Option<String>,
     /// Length over all [m].
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0.0))]
     pub length_overall_m: f64,
     /// Length between perpendiculars [m] (≤ length over all).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub length_between_perpendiculars_m: Option<f64>,
     /// Moulded beam [m].
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0.0))]
     pub beam_m: f64,
     /// Moulded depth [m].
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0.0))]
     pub depth_m: f64,
     /// Design draught [m] (< depth).
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0.0))]
     pub draught_m: f64,
     /// Displacement at design draught [kg].
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -97,10 +101,13 @@ pub struct VesselSpec {
 #[serde(deny_unknown_fields)]
 pub struct Cutter {
     /// Number of blades (≥ 1).
+    #[cfg_attr(feature = "openapi", schema(minimum = 1))]
     pub blades: u32,
     /// Lowest working speed [rpm].
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0.0))]
     pub rpm_min: f64,
     /// Highest working speed [rpm] (≥ rpm_min).
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0.0))]
     pub rpm_max: f64,
 }
 

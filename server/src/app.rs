@@ -25,6 +25,12 @@ pub enum AppError {
     /// A state rule refuses the operation (archived spec, finished job, reused key).
     #[error("{0}")]
     Conflict(String),
+    /// The job exists but has no report (it has not succeeded, or not yet).
+    #[error("{detail}")]
+    ReportNotReady {
+        detail: String,
+        status: store::JobStatus,
+    },
     /// The database failed: not the client's business.
     #[error(transparent)]
     Store(StoreError),
@@ -463,7 +469,8 @@ pub async fn cancel_job(store: &Store, id: &str) -> AppResult<JobRecord> {
     }
 }
 
-/// The report JSON text of a succeeded job; not found (saying the status) until then.
+/// The report JSON text of a succeeded job; until then "not ready" with the job's status (an
+/// unknown id is not found).
 pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
     let jid = job_id(id)?;
     if let Some(body) = store.get_report(jid).await? {
@@ -471,10 +478,10 @@ pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
     }
     match store.get_job(jid).await? {
         None => Err(job_not_found(id)),
-        Some(j) => Err(AppError::NotFound(format!(
-            "job `{id}` has no report: it is {}",
-            j.status.as_str()
-        ))),
+        Some(j) => Err(AppError::ReportNotReady {
+            detail: format!("job `{id}` has no report: it is {}", j.status.as_str()),
+            status: j.status,
+        }),
     }
 }
 

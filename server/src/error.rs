@@ -42,6 +42,9 @@ pub struct Problem {
     /// Every offending field.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub errors: Vec<ProblemField>,
+    /// `report-not-ready`: the status of the job that has no report (yet).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub job_status: Option<store::JobStatus>,
 }
 
 /// Failures of a request.
@@ -57,6 +60,12 @@ pub enum ApiError {
     NotFound(String),
     #[error("{0}")]
     Conflict(String),
+    /// The job exists but has no report: it has not succeeded (yet) (409, with its status).
+    #[error("{detail}")]
+    ReportNotReady {
+        detail: String,
+        status: store::JobStatus,
+    },
     #[error("request body larger than {0} bytes")]
     PayloadTooLarge(usize),
     #[error("{0}")]
@@ -86,6 +95,9 @@ impl From<crate::app::AppError> for ApiError {
             AppError::Invalid(e) => ApiError::Invalid(e),
             AppError::NotFound(m) => ApiError::NotFound(m),
             AppError::Conflict(m) => ApiError::Conflict(m),
+            AppError::ReportNotReady { detail, status } => {
+                ApiError::ReportNotReady { detail, status }
+            }
             AppError::Store(e) => ApiError::Internal(e.into()),
         }
     }
@@ -108,7 +120,7 @@ impl ApiError {
             ApiError::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
             ApiError::BadRequest { .. } => StatusCode::BAD_REQUEST,
             ApiError::NotFound(_) => StatusCode::NOT_FOUND,
-            ApiError::Conflict(_) => StatusCode::CONFLICT,
+            ApiError::Conflict(_) | ApiError::ReportNotReady { .. } => StatusCode::CONFLICT,
             ApiError::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             ApiError::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
@@ -123,6 +135,7 @@ impl ApiError {
             ApiError::BadRequest { .. } => ("bad-request", "Bad request"),
             ApiError::NotFound(_) => ("not-found", "Not found"),
             ApiError::Conflict(_) => ("conflict", "Conflict"),
+            ApiError::ReportNotReady { .. } => ("report-not-ready", "Report not ready"),
             ApiError::PayloadTooLarge(_) => ("payload-too-large", "Payload too large"),
             ApiError::UnsupportedMediaType(_) => {
                 ("unsupported-media-type", "Unsupported media type")
@@ -165,6 +178,10 @@ impl ApiError {
             detail,
             pointer,
             errors,
+            job_status: match self {
+                ApiError::ReportNotReady { status, .. } => Some(*status),
+                _ => None,
+            },
         }
     }
 }
@@ -184,6 +201,55 @@ impl IntoResponse for ApiError {
 }
 
 pub type ApiResult<T> = Result<T, ApiError>;
+
+/// Outermost layer: an error answered outside the API's handlers (the Swagger UI's unknown
+/// file, a method a static route does not take) leaves as problem+json like every other.
+/// Only bodies that are not already problem+json are replaced.
+pub async fn problem_for_bare_errors(res: Response) -> Response {
+    let status = res.status();
+    if !(status.is_client_error() || status.is_server_error()) {
+        return res;
+    }
+    let is_problem = res
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(PROBLEM_JSON.as_bytes()));
+    if is_problem {
+        return res;
+    }
+    let err = match status {
+        StatusCode::NOT_FOUND => ApiError::NotFound("no such route".into()),
+        StatusCode::METHOD_NOT_ALLOWED => {
+            ApiError::MethodNotAllowed("method not allowed on this route".into())
+        }
+        _ => {
+            let mut p = ApiError::bad_request("", "the request was refused").to_problem();
+            p.status = status.as_u16();
+            p.title = status.canonical_reason().unwrap_or("Error").into();
+            p.detail = p.title.clone();
+            p.pointer = None;
+            p.errors.clear();
+            let (mut parts, _) = res.into_parts();
+            parts
+                .headers
+                .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+            parts.headers.remove(header::CONTENT_LENGTH);
+            return Response::from_parts(
+                parts,
+                axum::body::Body::from(serde_json::to_vec(&p).unwrap_or_default()),
+            );
+        }
+    };
+    let (parts, _) = res.into_parts();
+    let mut out = err.into_response();
+    // Keep what the original answer said beyond its body (e.g. `Allow` on a 405).
+    for (k, v) in parts.headers.iter() {
+        if k != header::CONTENT_TYPE && k != header::CONTENT_LENGTH {
+            out.headers_mut().insert(k.clone(), v.clone());
+        }
+    }
+    out
+}
 
 // ---- CSV uploads (spectra) --------------------------------------------------------------------
 

@@ -179,11 +179,27 @@ pub fn int_param(
     }
 }
 
-/// Parses an optional boolean query parameter.
+/// Checks an optional `cursor` query parameter: a `next_cursor` the server gave (an id);
+/// anything else is a 400, not an empty page.
+pub fn cursor_param(
+    v: Option<String>,
+    valid: impl Fn(&str) -> bool,
+) -> Result<Option<String>, ApiError> {
+    match v {
+        Some(c) if !valid(&c) => Err(ApiError::bad_request(
+            "/query/cursor",
+            "`cursor` must be a `next_cursor` of a previous page",
+        )),
+        other => Ok(other),
+    }
+}
+
+/// Parses an optional boolean query parameter (`true`/`false`, `1`/`0`; an empty value is a
+/// 400 like any other non-boolean).
 pub fn bool_param(name: &str, v: Option<&str>) -> Result<bool, ApiError> {
     match v {
         None | Some("false") | Some("0") => Ok(false),
-        Some("true") | Some("1") | Some("") => Ok(true),
+        Some("true") | Some("1") => Ok(true),
         Some(_) => Err(ApiError::bad_request(
             format!("/query/{name}"),
             format!("`{name}` must be true or false"),

@@ -18,8 +18,10 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 
 pub mod api;
 pub mod app;
+pub mod contract;
 pub mod error;
 pub mod extract;
+pub mod job_inputs;
 pub mod spectrum_cache;
 pub mod views;
 
@@ -144,6 +146,16 @@ impl FinishedJobs {
         Problem,
         analysis::modal::ModalResult,
         analysis::frf::TransmissibilityResult,
+        analysis::kinds::nsm_sizing::NsmSizingResult,
+        analysis::kinds::nonlinear::NonlinearResult,
+        analysis::kinds::response::ResponseResult,
+        analysis::kinds::approval_check::ApprovalResult,
+        job_inputs::ModalInput,
+        job_inputs::TransmissibilityInput,
+        analysis::kinds::nsm_sizing::NsmSizingInput,
+        analysis::kinds::nonlinear::NonlinearInput,
+        job_inputs::ResponseInput,
+        job_inputs::ApprovalCheckInput,
         analysis::FieldError
     ))
 )]
@@ -197,16 +209,17 @@ fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .split_for_parts()
 }
 
-/// The OpenAPI 3.1 document the server serves at `/openapi.json`.
-pub fn openapi() -> utoipa::openapi::OpenApi {
-    api_router().1
+/// The OpenAPI 3.1 document the server serves at `/openapi.json`: what utoipa derives, with
+/// the contract's last pass ([`contract::finish`]: discriminated unions, the typed job
+/// request and report, links).
+pub fn openapi() -> serde_json::Value {
+    let doc = serde_json::to_value(api_router().1).expect("the OpenAPI document serialises");
+    contract::finish(doc)
 }
 
 /// The document as checked in at `openapi/openapi.json` (pretty, trailing newline).
 pub fn openapi_json() -> String {
-    let mut s = openapi()
-        .to_pretty_json()
-        .expect("the OpenAPI document serialises");
+    let mut s = serde_json::to_string_pretty(&openapi()).expect("the OpenAPI document serialises");
     s.push('\n');
     s
 }
@@ -214,9 +227,12 @@ pub fn openapi_json() -> String {
 /// The whole HTTP application over `state`.
 pub fn router(state: AppState) -> Router {
     let limit = state.cfg.body_limit_bytes;
-    let (api, doc) = api_router();
+    let (api, _) = api_router();
+    // The UI validates nothing itself: with `validatorUrl` unset it would send the document
+    // to swagger.io's online validator from every browser that opens it on a real host.
     let swagger: Router = utoipa_swagger_ui::SwaggerUi::new("/docs")
-        .url("/openapi.json", doc)
+        .external_url_unchecked("/openapi.json", openapi())
+        .config(utoipa_swagger_ui::Config::from("/openapi.json").validator_url("none"))
         .into();
     let app = api
         .fallback(|| async { ApiError::NotFound("no such route".into()) })
@@ -237,6 +253,9 @@ pub fn router(state: AppState) -> Router {
     app.with_state(state)
         .merge(swagger)
         .route("/", axum::routing::get(index))
+        .layer(axum::middleware::map_response(
+            error::problem_for_bare_errors,
+        ))
 }
 
 /// `GET /`: a landing page for people with a browser (links to the docs and the API); not

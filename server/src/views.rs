@@ -37,16 +37,23 @@ macro_rules! spec_resource {
             "spec": $example
         }))]
         pub struct $name {
+            #[schema(format = "uuid")]
             pub id: String,
             /// Revision shown (1, 2, …).
+            #[schema(minimum = 1)]
             pub revision: i64,
+            #[schema(minimum = 1)]
             pub latest_revision: i64,
+            #[schema(format = DateTime)]
             pub created_at: String,
+            #[schema(format = DateTime)]
             pub updated_at: String,
             /// When this revision was stored.
+            #[schema(format = DateTime)]
             pub revision_created_at: String,
             /// Archived (DELETE): still readable, not listed by default, takes no new revisions.
             pub archived: bool,
+            #[schema(format = DateTime)]
             pub archived_at: Option<String>,
             #[schema(value_type = $spec)]
             pub spec: serde_json::Value,
@@ -129,6 +136,7 @@ pub struct JobRequest {
     "finished_at": "2026-12-14T10:06:00.009Z"
 }))]
 pub struct Job {
+    #[schema(format = "uuid")]
     pub id: String,
     pub kind: analysis::Kind,
     pub status: JobStatus,
@@ -136,6 +144,7 @@ pub struct Job {
     pub attempt: i64,
     pub max_attempts: i64,
     /// 0–1.
+    #[schema(minimum = 0.0, maximum = 1.0)]
     pub progress: f64,
     /// Why the job failed or was cancelled (or why the previous attempt ended, while it is
     /// queued for a retry).
@@ -145,14 +154,20 @@ pub struct Job {
     /// SHA-256 of kind + canonical input (identical inputs, identical hash).
     pub input_hash: String,
     /// The stored cabin the input referred to, and the revision used.
+    #[schema(format = "uuid")]
     pub cabin_id: Option<String>,
+    #[schema(minimum = 1)]
     pub cabin_revision: Option<i64>,
     /// Set when the report was reused from an earlier job with the same input hash.
+    #[schema(format = "uuid")]
     pub reused_report_of: Option<String>,
     /// Worker that holds or held the job.
     pub worker: Option<String>,
+    #[schema(format = DateTime)]
     pub created_at: String,
+    #[schema(format = DateTime)]
     pub started_at: Option<String>,
+    #[schema(format = DateTime)]
     pub finished_at: Option<String>,
 }
 
@@ -241,6 +256,7 @@ pub struct SpectrumSpec {
     #[schema(value_type = Option<Object>)]
     pub sea_state: Option<serde_json::Value>,
     /// Id of a stored jonswap or pierson_moskowitz spectrum (vessel_response).
+    #[schema(format = "uuid")]
     pub sea_state_id: Option<String>,
     /// Its revision (default the latest; the stored body records the one used).
     pub sea_state_revision: Option<i64>,

@@ -27,6 +27,13 @@ fn case(name: &'static str, path: &str, body: Value, status: u16, pointer: &'sta
     }
 }
 
+/// The 1-DOF isolator of examples/nsm-isolator-sweep.json.
+fn isolator() -> Value {
+    json!({"mass_kg": 1000.0, "main_stiffness_n_per_m": 78956.8,
+        "secondary_stiffness_n_per_m": 59217.6, "bar_length_m": 0.3,
+        "preload_compression_m": 0.1, "damping_ratio": 0.03})
+}
+
 fn with(mut v: Value, pointer: &str, x: Value) -> Value {
     *v.pointer_mut(pointer)
         .unwrap_or_else(|| panic!("{pointer}")) = x;
@@ -245,6 +252,43 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
             422,
             "/input/frequencies_hz/stop",
         ),
+        case(
+            "absurd frequency in a list",
+            "/api/v1/jobs",
+            json!({"kind": "transmissibility", "input": {"cabin": cabin(4000.0), "frequencies_hz": [0.0, 1.0e308]}}),
+            422,
+            "/input/frequencies_hz/1",
+        ),
+        case(
+            "range above the highest frequency",
+            "/api/v1/jobs",
+            json!({"kind": "transmissibility", "input": {"cabin": cabin(4000.0), "frequencies_hz": {"start": 1.0, "stop": 2.0e4, "points": 10}}}),
+            422,
+            "/input/frequencies_hz/stop",
+        ),
+        case(
+            "nonlinear job over its steady-state cap",
+            "/api/v1/jobs",
+            json!({"kind": "nonlinear_transmissibility", "input": {"isolator": isolator(),
+                "frequencies_hz": {"start": 0.2, "stop": 10.0, "points": 20000},
+                "base_amplitudes_m": vec![0.005; 1000]}}),
+            422,
+            "/input/frequencies_hz",
+        ),
+        case(
+            "cutter without blades",
+            "/api/v1/vessels",
+            with(vessel("V"), "/cutter/blades", json!(0)),
+            422,
+            "/cutter/blades",
+        ),
+        case(
+            "cutter with negative blades",
+            "/api/v1/vessels",
+            with(vessel("V"), "/cutter/blades", json!(-2)),
+            422,
+            "/cutter/blades",
+        ),
         Case {
             name: "oversized job",
             method: "POST",
@@ -312,5 +356,96 @@ async fn bad_inputs_get_the_right_problem_and_store_nothing() {
     }
     let after = app.store.counts().await.unwrap();
     assert_eq!(before, after, "bad requests stored nothing");
+    app.stop().await;
+}
+
+/// The limits that protect the service answer 422 naming the limit (a client can act on it),
+/// and a job just under a cap is accepted.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn limits_name_their_cap() {
+    let app = TestApp::spawn(0).await;
+    // Every rule broken, joined (the cap's is one of them).
+    let detail = |p: &Value| {
+        p["errors"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|e| e["detail"].as_str().unwrap_or_default())
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    let over = |input: Value| json!({"kind": "nonlinear_transmissibility", "input": input});
+    // 20,000 frequencies × 1,000 amplitudes (the two-hour job): refused.
+    let res = app
+        .post(
+            "/api/v1/jobs",
+            &over(json!({"isolator": isolator(),
+                "frequencies_hz": {"start": 0.2, "stop": 10.0, "points": 20000},
+                "base_amplitudes_m": vec![0.005; 1000]})),
+        )
+        .await;
+    assert_eq!(res.status(), 422);
+    let p: Value = res.json().await.unwrap();
+    assert!(detail(&p).contains("40000000 steady states"), "{p}");
+    assert!(detail(&p).contains("MAX_STEADY_STATES_ISOLATOR"), "{p}");
+    // At the cap exactly (the largest grid, both sweeps): accepted.
+    let grid = analysis::grid::MAX_POINTS;
+    let amplitudes = analysis::kinds::nonlinear::MAX_STEADY_STATES_ISOLATOR / (2 * grid);
+    assert_eq!(
+        amplitudes * 2 * grid,
+        analysis::kinds::nonlinear::MAX_STEADY_STATES_ISOLATOR
+    );
+    let job = app
+        .post_ok(
+            "/api/v1/jobs",
+            &over(json!({"isolator": isolator(),
+                "frequencies_hz": {"start": 0.2, "stop": 10.0, "points": grid},
+                "base_amplitudes_m": vec![0.005; amplitudes]})),
+            202,
+        )
+        .await;
+    assert_eq!(job["status"], "queued");
+    // A 6-DOF cabin has its own, smaller cap.
+    let nsm_cabin = deckvib_tests::long_analysis(4000.0)["input"]["cabin"].clone();
+    let amplitudes = analysis::kinds::nonlinear::MAX_STEADY_STATES_CABIN / grid + 1;
+    let res = app
+        .post(
+            "/api/v1/jobs",
+            &over(json!({"cabin": nsm_cabin, "sweep": "up",
+                "frequencies_hz": {"start": 0.2, "stop": 10.0, "points": grid},
+                "base_amplitudes_m": vec![0.005; amplitudes]})),
+        )
+        .await;
+    assert_eq!(res.status(), 422);
+    let p: Value = res.json().await.unwrap();
+    assert!(detail(&p).contains("MAX_STEADY_STATES_CABIN"), "{p}");
+    // The continuation's points per curve count, not its grid.
+    let res = app
+        .post(
+            "/api/v1/jobs",
+            &over(json!({"isolator": isolator(), "method": "continuation",
+                "frequencies_hz": [0.2, 10.0], "base_amplitudes_m": vec![0.005; 1000],
+                "continuation": {"max_points": 5000}})),
+        )
+        .await;
+    assert_eq!(res.status(), 422);
+    let p: Value = res.json().await.unwrap();
+    assert_eq!(p["pointer"], "/input/continuation/max_points", "{p}");
+    assert!(
+        detail(&p).contains("MAX_CONTINUATION_POINTS_ISOLATOR"),
+        "{p}"
+    );
+    // The highest frequency is accepted; above it is not (and the rule says the limit).
+    let res = app
+        .post(
+            "/api/v1/jobs",
+            &json!({"kind": "transmissibility", "input": {"cabin": cabin(4000.0),
+                "frequencies_hz": [analysis::grid::MAX_FREQUENCY_HZ, 1.0e308]}}),
+        )
+        .await;
+    assert_eq!(res.status(), 422);
+    let p: Value = res.json().await.unwrap();
+    assert_eq!(p["errors"].as_array().unwrap().len(), 1, "{p}");
+    assert!(detail(&p).contains("10000 Hz"), "{p}");
     app.stop().await;
 }

@@ -3,6 +3,7 @@
 
 mod approval;
 mod bad_inputs;
+mod contract;
 mod excitation;
 mod openapi;
 mod queue;

@@ -303,9 +303,13 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
     let c: Value = res.json().await.unwrap();
     assert_eq!(c["status"], "cancelled");
     assert!(c["finished_at"].is_string());
+    // The job exists without a report: 409 report-not-ready with its status (not a 404).
     let report = app.get(&format!("/api/v1/jobs/{id}/report")).await;
-    assert_eq!(report.status(), 404);
+    assert_eq!(report.status(), 409);
     assert_eq!(report.headers()["content-type"], "application/problem+json");
+    let p: Value = report.json().await.unwrap();
+    assert_eq!(p["type"], "https://deckvib.dev/problems/report-not-ready");
+    assert_eq!(p["job_status"], "cancelled");
     let missing = app.post_empty("/api/v1/jobs/nope/cancel").await;
     assert_eq!(missing.status(), 404);
     app.stop().await;
@@ -334,7 +338,7 @@ async fn cancel_queued_at_once_and_running_at_next_progress_check() {
     assert_eq!(done["status"], "cancelled", "{done}");
     assert_eq!(
         app.get(&format!("/api/v1/jobs/{id}/report")).await.status(),
-        404
+        409
     );
     assert_eq!(app.store.counts().await.unwrap().reports, 0);
 

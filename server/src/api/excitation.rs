@@ -36,7 +36,7 @@ pub struct ExcitationParams {
 /// the primary bands narrowed by the margin, with a recommended target natural frequency,
 /// and the spectrum overview as a Vega-Lite plot.
 #[utoipa::path(get, path = "/vessels/{id}/excitation", tag = "vessels",
-    params(("id" = String, Path, description = "Vessel id"), ExcitationParams),
+    params(("id" = String, Path, description = "Vessel id", format = "uuid"), ExcitationParams),
     responses(
         (status = 200, description = "The excitation view", body = analysis::excitation::Excitation),
         (status = 400, description = "Unknown query parameter", body = Problem, content_type = "application/problem+json"),

@@ -10,7 +10,7 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 
 use crate::app;
 use crate::error::{ApiError, ApiResult, Problem};
-use crate::extract::{int_param, JsonBody, Query};
+use crate::extract::{cursor_param, int_param, JsonBody, Query};
 use crate::views::{Job, JobPage, JobRequest};
 use crate::AppState;
 
@@ -34,9 +34,10 @@ pub struct JobListParams {
     #[param(value_type = Option<analysis::Kind>)]
     pub kind: Option<String>,
     /// Page size, 1–500 (default 50).
-    #[param(value_type = Option<i64>, example = 50)]
+    #[param(value_type = Option<i64>, example = 50, minimum = 1, maximum = 500)]
     pub limit: Option<String>,
-    /// `next_cursor` of the previous page.
+    /// `next_cursor` of the previous page (a job id).
+    #[param(pattern = r"^[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}$")]
     pub cursor: Option<String>,
 }
 
@@ -46,8 +47,15 @@ fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
     let Some(v) = headers.get(IDEMPOTENCY_KEY) else {
         return Ok(None);
     };
+    // Visible ASCII (0x21–0x7E), as the parameter's pattern says.
+    let bytes = v.as_bytes();
     match v.to_str() {
-        Ok(s) if !s.is_empty() && s.len() <= 255 => Ok(Some(s.to_string())),
+        Ok(s)
+            if (1..=255).contains(&bytes.len())
+                && bytes.iter().all(|b| (0x21..=0x7e).contains(b)) =>
+        {
+            Ok(Some(s.to_string()))
+        }
         _ => Err(ApiError::bad_request(
             "/header/idempotency-key",
             "Idempotency-Key must be 1–255 visible ASCII characters",
@@ -64,7 +72,13 @@ fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
 /// then `succeeded` at once and names the job whose report it shares.
 #[utoipa::path(post, path = "/jobs", tag = "jobs",
     request_body(content = JobRequest, content_type = "application/json", examples(
-        ("modal, stored cabin" = (value = json!({"kind": "modal", "input": {"cabin_id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11"}}))),
+        ("modal, inline" = (value = json!({"kind": "modal", "input": {
+            "cabin": {"mass_kg": 4000.0, "cog_m": [0.0, 0.0, 1.2], "box_m": [3.0, 2.5, 2.4],
+              "mounts": [
+                {"name": "fl", "position_m": [1.2, 1.0, 0.0], "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05},
+                {"name": "fr", "position_m": [1.2, -1.0, 0.0], "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05},
+                {"name": "al", "position_m": [-1.2, 1.0, 0.0], "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05},
+                {"name": "ar", "position_m": [-1.2, -1.0, 0.0], "stiffness_n_per_m": [4.0e5, 4.0e5, 1.0e6], "damping_ratio": 0.05}]}}}))),
         ("transmissibility, inline" = (value = json!({"kind": "transmissibility", "input": {
             "cabin": {"mass_kg": 4000.0, "cog_m": [0.0, 0.0, 1.2], "box_m": [3.0, 2.5, 2.4],
               "mounts": [
@@ -75,7 +89,8 @@ fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
               "points": [{"name": "chair", "position_m": [0.5, 0.0, 1.0]}]},
             "frequencies_hz": {"start": 0.5, "stop": 50.0, "points": 200, "spacing": "log"}}})))
     )),
-    params(("Idempotency-Key" = Option<String>, Header, description = "Makes a retried POST return the job of the first one")),
+    params(("Idempotency-Key" = Option<String>, Header, description = "Makes a retried POST return the job of the first one: 1–255 visible ASCII characters",
+        min_length = 1, max_length = 255, pattern = r"^[\x21-\x7E]{1,255}$")),
     responses(
         (status = 202, description = "Accepted (or replayed) job", body = Job,
             headers(("Location" = String, description = "URL of the job"))),
@@ -136,7 +151,8 @@ pub async fn list_jobs(
                 .map_err(|e| ApiError::bad_request("/query/kind", e.errors[0].detail.clone()))?,
         ),
     };
-    let (items, next_cursor) = app::list_jobs(&st.store, status, kind, p.cursor, limit).await?;
+    let cursor = cursor_param(p.cursor, |c| store::JobId::parse(c).is_some())?;
+    let (items, next_cursor) = app::list_jobs(&st.store, status, kind, cursor, limit).await?;
     Ok(Json(JobPage {
         items: items.into_iter().map(Job::from).collect(),
         next_cursor,
@@ -145,7 +161,7 @@ pub async fn list_jobs(
 
 /// Get a job: status, attempt, progress, error and times.
 #[utoipa::path(get, path = "/jobs/{id}", tag = "jobs",
-    params(("id" = String, Path, description = "Job id")),
+    params(("id" = String, Path, description = "Job id", format = "uuid")),
     responses(
         (status = 200, description = "The job", body = Job),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
@@ -172,7 +188,7 @@ pub async fn get_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiR
 ///
 /// Cancelling a cancelled job answers it again; a job that already succeeded or failed is a 409.
 #[utoipa::path(post, path = "/jobs/{id}/cancel", tag = "jobs",
-    params(("id" = String, Path, description = "Job id")),
+    params(("id" = String, Path, description = "Job id", format = "uuid")),
     responses(
         (status = 202, description = "Cancelled, or cancellation requested (status still `running`)", body = Job),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
@@ -188,13 +204,15 @@ pub async fn cancel_job(
 
 /// The report of a succeeded job: `{kind, input_hash, summary, result, plots, warnings}`.
 ///
-/// `result` is typed per kind: `ModalResult` for `modal`, `TransmissibilityResult` for
-/// `transmissibility` (see the components). 404 until the job has succeeded.
+/// The report is discriminated on `kind`, and `result` is that kind's result (`ModalReport`
+/// has a `ModalResult`, …). A job that exists but has not succeeded (yet) is a 409
+/// `report-not-ready` whose `job_status` says where it is; an unknown id is a 404.
 #[utoipa::path(get, path = "/jobs/{id}/report", tag = "jobs",
-    params(("id" = String, Path, description = "Job id")),
+    params(("id" = String, Path, description = "Job id", format = "uuid")),
     responses(
         (status = 200, description = "The report", body = analysis::Report),
-        (status = 404, description = "No such job, or it has not succeeded (yet)", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has no report: it has not succeeded (yet); `job_status` says its status", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn get_report(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Response> {
     let body = app::get_report(&st.store, &id).await?;

@@ -11,7 +11,7 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 
 use crate::app;
 use crate::error::{ApiError, ApiResult, Problem};
-use crate::extract::{bool_param, int_param, JsonBody, Query};
+use crate::extract::{bool_param, cursor_param, int_param, JsonBody, Query};
 use crate::views::{CabinPage, CabinResource, VesselPage, VesselResource};
 use crate::AppState;
 
@@ -21,13 +21,24 @@ use crate::AppState;
 #[into_params(parameter_in = Query)]
 pub struct ListParams {
     /// Page size, 1–500 (default 50).
-    #[param(value_type = Option<i64>, example = 50)]
+    #[param(value_type = Option<i64>, example = 50, minimum = 1, maximum = 500)]
     pub limit: Option<String>,
-    /// `next_cursor` of the previous page.
+    /// `next_cursor` of the previous page (an id).
+    #[param(pattern = r"^[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}$")]
     pub cursor: Option<String>,
     /// Include archived specs (default false).
     #[param(value_type = Option<bool>)]
     pub include_archived: Option<String>,
+}
+
+impl ListParams {
+    /// `(limit, include_archived, cursor)`, each checked (a bad one is a 400 naming it).
+    pub(crate) fn checked(self) -> ApiResult<(i64, bool, Option<String>)> {
+        let limit = int_param("limit", self.limit.as_deref(), 50, 1, 500)?;
+        let archived = bool_param("include_archived", self.include_archived.as_deref())?;
+        let cursor = cursor_param(self.cursor, |c| store::SpecId::parse(c).is_some())?;
+        Ok((limit, archived, cursor))
+    }
 }
 
 /// Both collections have the same six endpoints, written once here; what differs (names,
@@ -83,7 +94,7 @@ macro_rules! spec_endpoints {
 
         $(#[$get_doc])*
         #[utoipa::path(get, path = $item, tag = $tag,
-            params(("id" = String, Path, description = $id_doc)),
+            params(("id" = String, Path, description = $id_doc, format = "uuid")),
             responses(
                 (status = 200, description = concat!("The ", $what), body = $resource),
                 (status = 404, description = concat!("No such ", $what), body = Problem, content_type = "application/problem+json"),
@@ -98,7 +109,7 @@ macro_rules! spec_endpoints {
 
         $(#[$revision_doc])*
         #[utoipa::path(get, path = $revision, tag = $tag,
-            params(("id" = String, Path, description = $id_doc), ("revision" = i64, Path, description = "Revision, from 1")),
+            params(("id" = String, Path, description = $id_doc, format = "uuid"), ("revision" = i64, Path, description = "Revision, from 1", minimum = 1)),
             responses(
                 (status = 200, description = concat!("The ", $what, " at that revision"), body = $resource),
                 (status = 404, description = concat!("No such ", $what, " or revision"), body = Problem, content_type = "application/problem+json"),
@@ -114,10 +125,11 @@ macro_rules! spec_endpoints {
 
         $(#[$put_doc])*
         #[utoipa::path(put, path = $item, tag = $tag,
-            params(("id" = String, Path, description = $id_doc)),
+            params(("id" = String, Path, description = $id_doc, format = "uuid")),
             request_body(content = $spec, content_type = "application/json"),
             responses(
                 (status = 200, description = "The new revision", body = $resource),
+                (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
                 (status = 404, description = concat!("No such ", $what), body = Problem, content_type = "application/problem+json"),
                 (status = 409, description = concat!("The ", $what, " is archived"), body = Problem, content_type = "application/problem+json"),
                 (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
@@ -135,7 +147,7 @@ macro_rules! spec_endpoints {
 
         $(#[$delete_doc])*
         #[utoipa::path(delete, path = $item, tag = $tag,
-            params(("id" = String, Path, description = $id_doc)),
+            params(("id" = String, Path, description = $id_doc, format = "uuid")),
             responses(
                 (status = 204, description = "Archived"),
                 (status = 404, description = concat!("No such ", $what), body = Problem, content_type = "application/problem+json"),
@@ -165,9 +177,8 @@ async fn list(
     collection: Collection,
     p: ListParams,
 ) -> ApiResult<(Vec<store::SpecRecord>, Option<String>)> {
-    let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
-    let archived = bool_param("include_archived", p.include_archived.as_deref())?;
-    Ok(app::list_specs(&st.store, collection, p.cursor.as_deref(), limit, archived).await?)
+    let (limit, archived, cursor) = p.checked()?;
+    Ok(app::list_specs(&st.store, collection, cursor.as_deref(), limit, archived).await?)
 }
 
 fn created<T: serde::Serialize>(prefix: &str, id: &str, body: T) -> impl IntoResponse {

@@ -18,7 +18,7 @@ use analysis::spectra::{parse_csv, Quantity};
 use super::specs::ListParams;
 use crate::app::{self, AppError};
 use crate::error::{ApiError, ApiResult, CsvProblem, Problem, UploadProblem};
-use crate::extract::{bool_param, int_param, Query, SpectrumUpload};
+use crate::extract::{bool_param, Query, SpectrumUpload};
 use crate::views::{SpectrumPage, SpectrumResource, SpectrumSpec, SpectrumStatistics};
 use crate::AppState;
 
@@ -222,12 +222,11 @@ pub async fn list_spectra(
     State(st): State<AppState>,
     Query(p): Query<ListParams>,
 ) -> ApiResult<Json<SpectrumPage>> {
-    let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
-    let archived = bool_param("include_archived", p.include_archived.as_deref())?;
+    let (limit, archived, cursor) = p.checked()?;
     let (items, next_cursor) = app::list_specs(
         &st.store,
         Collection::Spectrum,
-        p.cursor.as_deref(),
+        cursor.as_deref(),
         limit,
         archived,
     )
@@ -240,7 +239,7 @@ pub async fn list_spectra(
 
 /// Get a spectrum at its latest revision (archived spectra stay readable).
 #[utoipa::path(get, path = "/spectra/{id}", tag = "spectra",
-    params(("id" = String, Path, description = "Spectrum id")),
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid")),
     responses(
         (status = 200, description = "The spectrum", body = SpectrumResource),
         (status = 404, description = "No such spectrum", body = Problem, content_type = "application/problem+json"),
@@ -255,7 +254,7 @@ pub async fn get_spectrum(
 
 /// Get one revision of a spectrum.
 #[utoipa::path(get, path = "/spectra/{id}/revisions/{revision}", tag = "spectra",
-    params(("id" = String, Path, description = "Spectrum id"), ("revision" = i64, Path, description = "Revision, from 1")),
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid"), ("revision" = i64, Path, description = "Revision, from 1", minimum = 1)),
     responses(
         (status = 200, description = "The spectrum at that revision", body = SpectrumResource),
         (status = 404, description = "No such spectrum or revision", body = Problem, content_type = "application/problem+json"),
@@ -278,7 +277,7 @@ pub async fn get_spectrum_revision(
 
 /// Replace a spectrum: stores a new immutable revision (JSON or CSV, as for `POST`).
 #[utoipa::path(put, path = "/spectra/{id}", tag = "spectra",
-    params(("id" = String, Path, description = "Spectrum id")),
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid")),
     request_body(description = "A spectrum as JSON, or a measured spectrum as CSV with its metadata in the query string",
         content(
             (SpectrumSpec = "application/json"),
@@ -286,6 +285,7 @@ pub async fn get_spectrum_revision(
         )),
     responses(
         (status = 200, description = "The new revision", body = SpectrumResource),
+        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such spectrum", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The spectrum is archived", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
@@ -314,7 +314,7 @@ pub async fn put_spectrum(
 
 /// Archive a spectrum (kept, with every revision, for traceability).
 #[utoipa::path(delete, path = "/spectra/{id}", tag = "spectra",
-    params(("id" = String, Path, description = "Spectrum id")),
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid")),
     responses(
         (status = 204, description = "Archived"),
         (status = 404, description = "No such spectrum", body = Problem, content_type = "application/problem+json"),
@@ -553,7 +553,7 @@ fn grid_param(p: &SamplesParams) -> ApiResult<Vec<f64>> {
 /// through the same process is seen at once, one written through another process within a
 /// second); give `revision` for an answer that can never change.
 #[utoipa::path(get, path = "/spectra/{id}/samples", tag = "spectra",
-    params(("id" = String, Path, description = "Spectrum id"), SamplesParams),
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid"), SamplesParams),
     responses(
         (status = 200, description = "The samples", body = analysis::spectra::SampledSpectrum,
             headers(("ETag" = String, description = "The revision sampled, e.g. `\"r2\"`"))),
@@ -607,7 +607,7 @@ pub async fn spectrum_samples(
 /// 0–2 Hz for a sea state, the RAO table's frequency range for a vessel response, and the
 /// measured range for a measured spectrum; the answer states the band and the sample count.
 #[utoipa::path(get, path = "/spectra/{id}/statistics", tag = "spectra",
-    params(("id" = String, Path, description = "Spectrum id"), StatisticsParams),
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid"), StatisticsParams),
     responses(
         (status = 200, description = "The statistics", body = SpectrumStatistics),
         (status = 400, description = "Unknown query parameter", body = Problem, content_type = "application/problem+json"),

@@ -355,6 +355,13 @@ pub(super) fn parse(input: &Value) -> Result<Job, InputError> {
             }
         }
     };
+    check_work(
+        &mut errs,
+        &i,
+        amplitudes_m.len(),
+        frequencies_hz.len(),
+        &copts,
+    );
     errs.into_result()?;
     let model = model.expect("no errors means a model");
     if i.method == Method::TimeDomain {
@@ -398,6 +405,77 @@ pub(super) fn parse(input: &Value) -> Result<Job, InputError> {
         opts,
         copts,
     })
+}
+
+/// Most steady states a `time_domain` job may ask for (frequencies × amplitudes × sweep
+/// directions) with the 1-DOF isolator, and with a 6-DOF cabin. A worker slot computes one
+/// job at a time, so the caps bound how long a job holds a slot: at the measured cost per
+/// steady state (docs/design.md, "Limits": about 1.3 ms for the isolator, 3 ms for the
+/// cabin, dev profile) each is about five minutes of one core. Every point's own budget is
+/// `time_domain.max_periods`.
+pub const MAX_STEADY_STATES_ISOLATOR: usize = 200_000;
+pub const MAX_STEADY_STATES_CABIN: usize = 100_000;
+/// Most `amplitudes × continuation.max_points` of a `continuation` job (the points of a
+/// curve are bounded by `max_points`, not by the frequency grid): about 45 µs and 0.4 ms
+/// per point measured, so about one and three minutes of one core.
+pub const MAX_CONTINUATION_POINTS_ISOLATOR: usize = 1_000_000;
+pub const MAX_CONTINUATION_POINTS_CABIN: usize = 500_000;
+
+/// The job's total work against its cap, by method and model (an error names the cap).
+fn check_work(
+    errs: &mut Errors,
+    i: &NonlinearInput,
+    amplitudes: usize,
+    frequencies: usize,
+    copts: &ContinuationOptions,
+) {
+    let cabin = i.cabin.is_some();
+    match i.method {
+        Method::TimeDomain => {
+            let sweeps = if i.sweep == SweepSpec::Both { 2 } else { 1 };
+            let n = frequencies * amplitudes * sweeps;
+            let (cap, name) = if cabin {
+                (MAX_STEADY_STATES_CABIN, "MAX_STEADY_STATES_CABIN")
+            } else {
+                (MAX_STEADY_STATES_ISOLATOR, "MAX_STEADY_STATES_ISOLATOR")
+            };
+            if n > cap {
+                errs.push(
+                    "/frequencies_hz",
+                    format!("the job asks for {n} steady states ({frequencies} frequencies × {amplitudes} amplitudes × {sweeps} sweep directions); at most {cap} are accepted ({name}): fewer frequencies, amplitudes or one sweep direction, or split the job"),
+                );
+            }
+        }
+        Method::Continuation => {
+            let n = amplitudes.saturating_mul(copts.max_points);
+            let (cap, name) = if cabin {
+                (
+                    MAX_CONTINUATION_POINTS_CABIN,
+                    "MAX_CONTINUATION_POINTS_CABIN",
+                )
+            } else {
+                (
+                    MAX_CONTINUATION_POINTS_ISOLATOR,
+                    "MAX_CONTINUATION_POINTS_ISOLATOR",
+                )
+            };
+            if n > cap {
+                let at = if i
+                    .continuation
+                    .as_ref()
+                    .is_some_and(|c| c.get("max_points").is_some())
+                {
+                    "/continuation/max_points"
+                } else {
+                    "/base_amplitudes_m"
+                };
+                errs.push(
+                    at,
+                    format!("the job allows {n} continuation points ({amplitudes} amplitudes × max_points {}); at most {cap} are accepted ({name}): fewer amplitudes or a smaller max_points", copts.max_points),
+                );
+            }
+        }
+    }
 }
 
 fn parse_isolator(errs: &mut Errors, spec: IsolatorSpec) -> Option<Model> {

@@ -17,6 +17,8 @@ use input::Model;
 pub use input::{
     BaseDirection, EndStopSpec, IsolatorSpec, Job, Method, NonlinearInput, SweepSpec,
     TimeDomainSpec, DEFAULT_BASE_AMPLITUDES_M, DEFAULT_DAMPING_RATIO, DEFAULT_STROKE_LIMIT_RATIO,
+    MAX_CONTINUATION_POINTS_CABIN, MAX_CONTINUATION_POINTS_ISOLATOR, MAX_STEADY_STATES_CABIN,
+    MAX_STEADY_STATES_ISOLATOR,
 };
 
 use super::{AnalysisKind, Presentation};

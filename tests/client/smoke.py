@@ -1,0 +1,172 @@
+"""The supplier's path through the API with nothing but the generated Python client.
+
+Run by scripts/test.sh against a server that tests/client/serve.py started (DECKVIB_URL):
+store a cabin, then run modal (by cabin_id), transmissibility, nsm_sizing and a 1-DOF
+nonlinear_transmissibility job, and read each typed result. No hand-written model: every
+request and response is a class openapi-python-client generated from openapi/openapi.json,
+so a schema the server does not honour fails here (a response the client cannot parse into
+its class raises).
+"""
+
+import os
+import sys
+import time
+
+from deckvib_client import Client
+from deckvib_client.api.cabins import create_cabin, get_cabin
+from deckvib_client.api.jobs import create_job, get_job, get_report
+from deckvib_client.models import (
+    CabinResource,
+    CabinSpec,
+    Job,
+    JobStatus,
+    ModalInput,
+    ModalJobRequest,
+    ModalReport,
+    MountSpec,
+    NonlinearInput,
+    NonlinearJobRequest,
+    NonlinearTransmissibilityReport,
+    NsmSizingInput,
+    NsmSizingJobRequest,
+    NsmSizingReport,
+    PointSpec,
+    Problem,
+    RangeSpec,
+    Spacing,
+    SweepSpec,
+    IsolatorSpec,
+    TransmissibilityInput,
+    TransmissibilityJobRequest,
+    TransmissibilityReport,
+)
+
+
+def check(cond: bool, what: str) -> None:
+    if not cond:
+        print(f"smoke: FAILED: {what}", file=sys.stderr)
+        sys.exit(1)
+    print(f"smoke: ok: {what}")
+
+
+def wait(client: Client, job: Job, timeout_s: float = 120.0) -> Job:
+    deadline = time.monotonic() + timeout_s
+    while True:
+        j = get_job.sync(client=client, id=job.id)
+        check(isinstance(j, Job), f"job {job.id} reads as a Job")
+        if j.status in (JobStatus.SUCCEEDED, JobStatus.FAILED, JobStatus.CANCELLED):
+            return j
+        if time.monotonic() > deadline:
+            check(False, f"job {job.id} finished within {timeout_s} s (status {j.status})")
+        time.sleep(0.1)
+
+
+def run(client: Client, request, report_class, what: str):
+    job = create_job.sync(client=client, body=request)
+    check(isinstance(job, Job), f"{what}: submitted ({job})")
+    done = wait(client, job)
+    check(done.status == JobStatus.SUCCEEDED, f"{what}: succeeded ({done.error})")
+    report = get_report.sync(client=client, id=job.id)
+    check(isinstance(report, report_class), f"{what}: report is a {report_class.__name__}")
+    return report
+
+
+def main() -> None:
+    client = Client(base_url=os.environ["DECKVIB_URL"], raise_on_unexpected_status=True)
+
+    mounts = [
+        MountSpec(name=n, position_m=[x, y, 0.0], stiffness_n_per_m=[4.0e5, 4.0e5, 1.0e6], damping_ratio=0.05)
+        for n, x, y in [("fl", 1.2, 1.0), ("fr", 1.2, -1.0), ("al", -1.2, 1.0), ("ar", -1.2, -1.0)]
+    ]
+    spec = CabinSpec(
+        name="smoke cabin",
+        mass_kg=4000.0,
+        cog_m=[0.0, 0.0, 1.2],
+        box_m=[3.0, 2.5, 2.4],
+        mounts=mounts,
+        points=[PointSpec(name="chair", position_m=[0.5, 0.0, 1.0])],
+    )
+    stored = create_cabin.sync(client=client, body=spec)
+    check(isinstance(stored, CabinResource) and stored.revision == 1, "cabin stored at revision 1")
+    again = get_cabin.sync(client=client, id=stored.id)
+    check(isinstance(again, CabinResource) and again.spec.mass_kg == 4000.0, "cabin reads back")
+
+    # modal, by reference to the stored cabin
+    modal = run(client, ModalJobRequest(kind="modal", input_=ModalInput(cabin_id=stored.id)), ModalReport, "modal")
+    freqs = [m.frequency_hz for m in modal.result.modes]
+    check(len(freqs) == 6 and all(f > 0 for f in freqs), f"modal: six positive natural frequencies {freqs}")
+
+    # transmissibility, inline cabin, a log range
+    tr = run(
+        client,
+        TransmissibilityJobRequest(
+            kind="transmissibility",
+            input_=TransmissibilityInput(
+                cabin=spec,
+                frequencies_hz=RangeSpec(start=0.5, stop=50.0, points=40, spacing=Spacing.LOG),
+            ),
+        ),
+        TransmissibilityReport,
+        "transmissibility",
+    )
+    check(len(tr.result.frequencies_hz) == 40, "transmissibility: 40 frequencies")
+
+    # nsm_sizing: one isolator
+    nsm = run(
+        client,
+        NsmSizingJobRequest(
+            kind="nsm_sizing",
+            # examples/nsm-prototype.json (the thesis' prototype)
+            input_=NsmSizingInput(
+                mass_kg=5.0,
+                target_frequency_hz=1.0,
+                main_stiffness_n_per_m=450.0,
+                bar_length_m=0.1,
+                secondary_stiffness_n_per_m=2000.0,
+                stroke_m=0.03,
+            ),
+        ),
+        NsmSizingReport,
+        "nsm_sizing",
+    )
+    check(nsm.summary != "", "nsm_sizing: a summary")
+
+    # nonlinear_transmissibility: the 1-DOF isolator, a short up-sweep
+    nl = run(
+        client,
+        NonlinearJobRequest(
+            kind="nonlinear_transmissibility",
+            input_=NonlinearInput(
+                # examples/nsm-isolator-sweep.json (the thesis' §4.2 isolator)
+                isolator=IsolatorSpec(
+                    mass_kg=1000.0,
+                    main_stiffness_n_per_m=78956.8,
+                    secondary_stiffness_n_per_m=59217.6,
+                    bar_length_m=0.3,
+                    preload_compression_m=0.1,
+                    damping_ratio=0.03,
+                ),
+                base_amplitudes_m=[0.005],
+                frequencies_hz=[0.5, 1.0, 2.0],
+                sweep=SweepSpec.UP,
+            ),
+        ),
+        NonlinearTransmissibilityReport,
+        "nonlinear_transmissibility",
+    )
+    check(nl.summary != "", "nonlinear: a summary")
+
+    # A bad input is a typed Problem naming the field.
+    bad = create_job.sync(
+        client=client,
+        body=TransmissibilityJobRequest(
+            kind="transmissibility",
+            input_=TransmissibilityInput(cabin_id=stored.id, frequencies_hz=[1.0, 1.0e308]),
+        ),
+    )
+    check(isinstance(bad, Problem) and bad.pointer == "/input/frequencies_hz/1", f"an absurd frequency is a Problem at its pointer ({bad})")
+    print("smoke: all passed")
+
+
+if __name__ == "__main__":
+    main()
