@@ -393,3 +393,18 @@ fn links_lead_from_a_created_cabin_to_a_job_and_its_report() {
         }
     }
 }
+
+/// A finding of schemathesis: the statistics of a sea state over a band far below its peak
+/// were NaN (∞·0 in the spectrum), served as `null` where the schema promises numbers.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn statistics_far_below_the_peak_are_numbers() {
+    let app = TestApp::spawn(0).await;
+    // The default catalogue's typical North Sea sea state.
+    let s = app
+        .get_json("/api/v1/spectra/00000000-0000-7000-8000-000000000101/statistics?max_hz=1.0877246708381043e-280")
+        .await;
+    for m in ["m0", "m1", "m2", "m4", "rms", "hs_m"] {
+        assert_eq!(s[m], 0.0, "{m}: {s}");
+    }
+    app.stop().await;
+}

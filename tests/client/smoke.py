@@ -53,7 +53,8 @@ def wait(client: Client, job: Job, timeout_s: float = 120.0) -> Job:
     deadline = time.monotonic() + timeout_s
     while True:
         j = get_job.sync(client=client, id=job.id)
-        check(isinstance(j, Job), f"job {job.id} reads as a Job")
+        if not isinstance(j, Job):
+            check(False, f"job {job.id} reads as a Job ({j})")
         if j.status in (JobStatus.SUCCEEDED, JobStatus.FAILED, JobStatus.CANCELLED):
             return j
         if time.monotonic() > deadline:
@@ -63,7 +64,7 @@ def wait(client: Client, job: Job, timeout_s: float = 120.0) -> Job:
 
 def run(client: Client, request, report_class, what: str):
     job = create_job.sync(client=client, body=request)
-    check(isinstance(job, Job), f"{what}: submitted ({job})")
+    check(isinstance(job, Job), f"{what}: submitted")
     done = wait(client, job)
     check(done.status == JobStatus.SUCCEEDED, f"{what}: succeeded ({done.error})")
     report = get_report.sync(client=client, id=job.id)
@@ -154,7 +155,12 @@ def main() -> None:
         NonlinearTransmissibilityReport,
         "nonlinear_transmissibility",
     )
-    check(nl.summary != "", "nonlinear: a summary")
+    curves = nl.result.curves
+    check(len(curves) == 1 and len(curves[0].points) == 3, "nonlinear: one curve of three points")
+    check(
+        all(isinstance(p.transmissibility, float) and p.transmissibility > 0 for p in curves[0].points if p.converged),
+        "nonlinear: every converged point has a positive transmissibility",
+    )
 
     # A bad input is a typed Problem naming the field.
     bad = create_job.sync(
@@ -164,7 +170,10 @@ def main() -> None:
             input_=TransmissibilityInput(cabin_id=stored.id, frequencies_hz=[1.0, 1.0e308]),
         ),
     )
-    check(isinstance(bad, Problem) and bad.pointer == "/input/frequencies_hz/1", f"an absurd frequency is a Problem at its pointer ({bad})")
+    check(
+        isinstance(bad, Problem) and bad.pointer == "/input/frequencies_hz/1",
+        f"an absurd frequency is a Problem at its pointer ({getattr(bad, 'detail', bad)})",
+    )
     print("smoke: all passed")
 
 

@@ -76,6 +76,7 @@ pub struct Provenance {
     pub typical: Option<bool>,
     /// Set by the server on a CSV upload: the number of data rows read from the file.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "openapi", schema(read_only))]
     pub csv_lines: Option<u64>,
 }
 

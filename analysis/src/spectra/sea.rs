@@ -157,7 +157,12 @@ impl SeaState {
         let wp = self.omega_p();
         let x = wp / omega;
         let x4 = x * x * x * x;
-        // 5/16 Hs² ωp⁴ ω⁻⁵ = 5/16 Hs² x⁴ / ω; exp underflows to 0 well before x⁴ overflows.
+        // 5/16 Hs² ωp⁴ ω⁻⁵ = 5/16 Hs² x⁴ / ω. exp(−1.25 x⁴) is exactly 0 in f64 beyond
+        // 1.25 x⁴ ≈ 745, and far below the peak (ω ≲ 1e-77 ωp) x⁴ itself overflows, where the
+        // product would be ∞·0 = NaN: the spectrum is 0 there.
+        if !(1.25 * x4 <= 745.2) {
+            return 0.0;
+        }
         5.0 / 16.0 * self.hs_m * self.hs_m * x4 / omega * (-1.25 * x4).exp()
     }
 
@@ -311,5 +316,17 @@ mod tests {
         assert_eq!(j(0.0, 10.0, None), Err(SeaStateError::WaveHeight));
         assert_eq!(j(2.0, f64::NAN, None), Err(SeaStateError::PeakPeriod));
         assert_eq!(j(2.0, 10.0, Some(0.5)), Err(SeaStateError::Gamma));
+    }
+
+    /// Far below the peak the spectrum is 0, not ∞·0 = NaN (schemathesis asked for the
+    /// statistics of the band 0–1e-280 Hz).
+    #[test]
+    fn far_below_the_peak_the_spectrum_is_zero_not_nan() {
+        let sea = SeaState::jonswap(2.5, 8.0, Some(3.3), 0.07, 0.09, Normalisation::Dnv).unwrap();
+        for f in [1e-280, 1e-100, 1e-20, 1e-3] {
+            let s = sea.s_hz(f);
+            assert!(s == 0.0, "S({f} Hz) = {s}");
+        }
+        assert!(sea.s_hz(0.125) > 0.0);
     }
 }
