@@ -3,9 +3,9 @@
 //! own `parse` is the one reader (`analysis::validate`), so these structs describe exactly
 //! its fields. `nsm_sizing` and `nonlinear_transmissibility` publish their input schemas
 //! themselves (`NsmSizingInput`, `NonlinearInput`). The stored-spec references (`cabin_id`
-//! + `cabin_revision`, `vessel_id` + `vessel_revision`) are added to every input with an
-//! inline `cabin` / `vessel` by [`crate::contract::typed_jobs`], as the server resolves them
-//! for every kind.
+//! with `cabin_revision`, `vessel_id` with `vessel_revision`) are added to every input with
+//! an inline `cabin` / `vessel` by [`crate::contract::typed_jobs`], as the server resolves
+//! them for every kind.
 //!
 //! An optional field the parser reads as a list or an object (not `Option`) is
 //! `nullable = false`: absent is fine, `null` is a 422.

@@ -160,7 +160,7 @@ impl SeaState {
         // 5/16 Hs² ωp⁴ ω⁻⁵ = 5/16 Hs² x⁴ / ω. exp(−1.25 x⁴) is exactly 0 in f64 beyond
         // 1.25 x⁴ ≈ 745, and far below the peak (ω ≲ 1e-77 ωp) x⁴ itself overflows, where the
         // product would be ∞·0 = NaN: the spectrum is 0 there.
-        if !(1.25 * x4 <= 745.2) {
+        if 1.25 * x4 > 745.2 {
             return 0.0;
         }
         5.0 / 16.0 * self.hs_m * self.hs_m * x4 / omega * (-1.25 * x4).exp()
