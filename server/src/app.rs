@@ -25,6 +25,12 @@ pub enum AppError {
     /// A state rule refuses the operation (archived spec, finished job, reused key).
     #[error("{0}")]
     Conflict(String),
+    /// The job exists but has no report (it has not succeeded, or not yet).
+    #[error("{detail}")]
+    ReportNotReady {
+        detail: String,
+        status: store::JobStatus,
+    },
     /// The database failed: not the client's business.
     #[error(transparent)]
     Store(StoreError),
@@ -463,7 +469,8 @@ pub async fn cancel_job(store: &Store, id: &str) -> AppResult<JobRecord> {
     }
 }
 
-/// The report JSON text of a succeeded job; not found (saying the status) until then.
+/// The report JSON text of a succeeded job; until then "not ready" with the job's status (an
+/// unknown id is not found).
 pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
     let jid = job_id(id)?;
     if let Some(body) = store.get_report(jid).await? {
@@ -472,15 +479,16 @@ pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
     Err(no_report(store, jid, id).await)
 }
 
-/// Why a job has no report: it does not exist, or it has not succeeded (yet).
+/// Why a job has no report: it does not exist (404), or it has not succeeded yet (409
+/// `report-not-ready`, with its status).
 async fn no_report(store: &Store, jid: JobId, id: &str) -> AppError {
     match store.get_job(jid).await {
         Err(e) => e.into(),
         Ok(None) => job_not_found(id),
-        Ok(Some(j)) => AppError::NotFound(format!(
-            "job `{id}` has no report: it is {}",
-            j.status.as_str()
-        )),
+        Ok(Some(j)) => AppError::ReportNotReady {
+            detail: format!("job `{id}` has no report: it is {}", j.status.as_str()),
+            status: j.status,
+        },
     }
 }
 

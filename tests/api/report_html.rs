@@ -172,15 +172,19 @@ async fn report_html_answers_like_the_json_report_before_there_is_one() {
         )
         .await;
     let id = job["id"].as_str().unwrap();
-    for path in [
-        format!("/api/v1/jobs/{id}/report.html"),
-        "/api/v1/jobs/00000000-0000-7000-8000-00000000dead/report.html".to_string(),
-        "/api/v1/jobs/not-a-job/report.html".to_string(),
+    // A queued job: 409 report-not-ready; an unknown or malformed id: 404 — for both.
+    for (path, status) in [
+        (format!("/api/v1/jobs/{id}/report.html"), 409),
+        (
+            "/api/v1/jobs/00000000-0000-7000-8000-00000000dead/report.html".to_string(),
+            404,
+        ),
+        ("/api/v1/jobs/not-a-job/report.html".to_string(), 404),
     ] {
         let json_path = path.trim_end_matches(".html").to_string();
         let (a, b) = (app.get(&path).await, app.get(&json_path).await);
-        assert_eq!(a.status(), 404, "{path}");
-        assert_eq!(b.status(), 404, "{json_path}");
+        assert_eq!(a.status(), status, "{path}");
+        assert_eq!(b.status(), status, "{json_path}");
         assert_eq!(
             a.headers()["content-type"],
             "application/problem+json",
@@ -188,6 +192,7 @@ async fn report_html_answers_like_the_json_report_before_there_is_one() {
         );
         let (a, b): (Value, Value) = (a.json().await.unwrap(), b.json().await.unwrap());
         assert_eq!(a["detail"], b["detail"], "{path}");
+        assert_eq!(a["type"], b["type"], "{path}");
     }
     app.stop().await;
 }

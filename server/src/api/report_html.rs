@@ -20,13 +20,14 @@ pub(crate) fn router() -> OpenApiRouter<AppState> {
 ///
 /// Inputs with their ids, revisions and input hash; plan and side views of the cabin with
 /// its mounts and points and each mode shape; the kind's tables, verdict and warnings; plots
-/// as inline SVG. Opens with no network and prints on A4 (one section per page). 404 (as
-/// problem+json) exactly when `GET /jobs/{id}/report` is.
+/// as inline SVG. Opens with no network and prints on A4 (one section per page). Answers
+/// 404 or 409 `report-not-ready` (as problem+json) exactly when `GET /jobs/{id}/report` does.
 #[utoipa::path(get, path = "/jobs/{id}/report.html", tag = "jobs",
-    params(("id" = String, Path, description = "Job id")),
+    params(("id" = String, Path, description = "Job id", format = "uuid")),
     responses(
         (status = 200, description = "The printable report", body = String, content_type = "text/html"),
-        (status = 404, description = "No such job, or it has not succeeded (yet)", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has no report: it has not succeeded (yet); `job_status` says its status", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn get_report_html(
     State(st): State<AppState>,
