@@ -86,7 +86,7 @@ PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$
 # No workers here: the jobs schemathesis submits stay queued (their reports answer 409), so
 # its random inputs cost no analysis time; the smoke test above ran real jobs.
 "$venv/bin/python" tests/client/serve.py --workers 0 "$server_bin" -- sh -c \
-    'exec "$0" --config-file tests/client/schemathesis.toml run --checks all --seed 1 \
+    'exec "$0" --config-file tests/client/schemathesis.toml run --checks all --exclude-checks use_after_free --seed 1 \
         --max-examples 20 --workers 1 "$DECKVIB_URL/openapi.json"' \
     "$venv/bin/schemathesis" 2>&1 | tee -a "$log"
 

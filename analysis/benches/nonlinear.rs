@@ -74,7 +74,7 @@ fn bench(c: &mut Criterion) {
             .unwrap()
         })
     });
-    // Floquet overhead (issue 11: at most 30 %): the same serial sweeps with and without the
+    // Floquet overhead (target: at most 30 %): the same serial sweeps with and without the
     // multipliers; and the sub-steps' effect on the same 1-DOF curve.
     let no_floquet = TimeDomainOptions {
         floquet: false,

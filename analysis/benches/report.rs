@@ -1,4 +1,4 @@
-//! Presenting and serialising a report (issue 13, "Speed and size": a transmissibility report
+//! Presenting and serialising a report (target, docs/design.md: a transmissibility report
 //! for 1,000 frequencies and 2 named points is serialised in under 5 ms).
 //! Run: `cargo bench -p deckvib-analysis --bench report`.
 //!

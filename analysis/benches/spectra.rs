@@ -76,7 +76,7 @@ fn bench(c: &mut Criterion) {
     let fv: Vec<f64> = (0..10_000)
         .map(|i| 0.03 + 0.47 * i as f64 / 9_999.0)
         .collect();
-    let jonswap = Spectrum::Sea(sea.clone());
+    let jonswap = Spectrum::Sea(sea);
     g.bench_function("samples_jonswap_10000_freqs", |b| {
         b.iter(|| jonswap.samples(black_box(&fv), Some(Quantity::Acceleration), None))
     });

@@ -1,8 +1,8 @@
-//! Issue 11, "Nonlinear results an engineer can sign": stability of every time-domain point,
+//! "Nonlinear results an engineer can sign": stability of every time-domain point,
 //! jumps only from hysteresis, branches kept on coarse grids, subharmonic and non-periodic
 //! motion as outcomes, located extrema and stroke events, wording, modal damping ratios and
 //! the linearised NSM note. Each test states its tolerance and why; the figures are in
-//! VALIDATION.md, section "Nonlinear fidelity (issue 11)". Print them with
+//! VALIDATION.md, section "Nonlinear fidelity". Print them with
 //! `cargo test -p deckvib-analysis --test nonlinear_fidelity -- --nocapture | grep VALIDATION`.
 
 use std::f64::consts::TAU;

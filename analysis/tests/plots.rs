@@ -1,4 +1,4 @@
-//! Plots in every report (issue 13): every plot of every kind's report — and the vessel's
+//! Plots in every report: every plot of every kind's report — and the vessel's
 //! excitation overview — validates against the official Vega-Lite v5 JSON schema, vendored
 //! pinned in `tests/data/`; and the plots keep the conventions engineers read them by: legends
 //! in DOF order (or the input's order), axis domains the data's own, period-1 branches drawn

@@ -14,7 +14,7 @@
 //! (the server is a separate process so that its RSS is its own; it is found next to this
 //! binary, hence built by the same command).
 //!
-//! Scale-out (issue 12): `--worker-processes N` runs the analyses in N `deckvib-worker`
+//! Scale-out: `--worker-processes N` runs the analyses in N `deckvib-worker`
 //! processes instead of the server (build `-p deckvib-worker` too), and `--postgres URL` puts
 //! the database on that PostgreSQL server (a fresh database, dropped afterwards) instead of a
 //! SQLite file. The workers log their claim latency at shutdown; it is reported per worker.

@@ -1,5 +1,5 @@
 //! `report.html` of a transmissibility report with 1,000 frequencies and 2 named points
-//! (issue 13 target: < 50 ms). `render` is the page from the typed report; `from_stored_text`
+//! (target: < 50 ms). `render` is the page from the typed report; `from_stored_text`
 //! is what the server does per request: read the stored JSON text back typed, then render.
 
 use analysis::{Kind, NoControl};

@@ -136,9 +136,11 @@ function showProblem(form, problem, prefix = "") {
   for (const e of entries) {
     let ptr = e.pointer || "";
     if (prefix && ptr.startsWith(prefix)) ptr = ptr.slice(prefix.length);
+    // The pointer's own field, else the nearest enclosing one, up to a whole-body field ("/").
     let input = null;
-    for (let q = ptr; q && !input; q = q.slice(0, q.lastIndexOf("/"))) {
-      input = form.querySelector(`[data-pointer="${CSS.escape(q)}"]`);
+    for (let q = ptr; !input; q = q.slice(0, q.lastIndexOf("/"))) {
+      input = form.querySelector(`[data-pointer="${CSS.escape(q || "/")}"]`);
+      if (!q) break;
     }
     const text = e.line ? `line ${e.line}, column ${e.column_name || e.column}: ${e.detail}` : e.detail;
     if (!input) { unplaced.push(`${e.pointer || ""} ${text}`.trim()); continue; }
@@ -162,7 +164,7 @@ function showProblem(form, problem, prefix = "") {
 const main = () => document.getElementById("main");
 function page(title, ...children) {
   const m = main();
-  m.replaceChildren(h("h1", {}, title), ...children.filter((c) => c !== null && c !== undefined));
+  m.replaceChildren(h("h1", {}, title), ...children.flat().filter((c) => c !== null && c !== undefined));
   document.title = `${title} · deckvib`;
   m.focus({ preventScroll: true });
 }
@@ -717,6 +719,26 @@ function reportView(job, rep) {
   return out;
 }
 
+/**
+ * Inline CSV data (`values` as text with `format.type = "csv"`, how the wide Bode tables
+ * travel) as rows, in place. Vega's own CSV reader compiles a row constructor with
+ * `new Function`, which the page's Content-Security-Policy (no `unsafe-eval`) forbids.
+ * Cells are numbers where they parse as one, empty cells null, the rest strings.
+ */
+function inlineCsv(node) {
+  if (Array.isArray(node)) { node.forEach(inlineCsv); return node; }
+  if (!node || typeof node !== "object") return node;
+  if (typeof node.values === "string" && node.format && node.format.type === "csv") {
+    const lines = node.values.split(/\r?\n/).filter((l) => l.length);
+    const split = (l) => [...l.matchAll(/("([^"]|"")*"|[^,]*)(,|$)/g)].slice(0, -1).map((m) => m[1].startsWith('"') ? m[1].slice(1, -1).replace(/""/g, '"') : m[1]);
+    const head = split(lines[0]);
+    node.values = lines.slice(1).map((l) => Object.fromEntries(split(l).map((c, i) => [head[i], c === "" ? null : Number.isFinite(Number(c)) ? Number(c) : c])));
+    delete node.format;
+  }
+  for (const v of Object.values(node)) if (v && typeof v === "object") inlineCsv(v);
+  return node;
+}
+
 /** Renders Vega-Lite plots with vega-embed (vendored). SVG, so marks are in the page. */
 function plots(list) {
   return list.map((p) => {
@@ -724,7 +746,7 @@ function plots(list) {
     const target = h("div", {});
     box.append(target);
     if (window.vegaEmbed) {
-      window.vegaEmbed(target, p.spec, { renderer: "svg", actions: { export: true, source: false, compiled: false, editor: false }, ast: true, expr: window.vega.expressionInterpreter })
+      window.vegaEmbed(target, inlineCsv(structuredClone(p.spec)), { renderer: "svg", actions: { export: true, source: false, compiled: false, editor: false }, ast: true, expr: window.vega.expressionInterpreter })
         .catch((e) => target.replaceChildren(h("div", { class: "alert" }, `Plot ${p.name}: ${e.message}`)));
     } else {
       target.append(h("p", { class: "muted" }, "Vega did not load."));

@@ -1,4 +1,4 @@
-//! Scale-out (issue 12): a server restart under load on either backend, and on PostgreSQL
+//! Scale-out: a server restart under load on either backend, and on PostgreSQL
 //! many worker processes ("many machines" on one host) with one SIGKILLed and one database
 //! connection cut, and `LISTEN/NOTIFY` pick-up of an idle worker.
 //!
