@@ -1013,6 +1013,18 @@ fn nsm_sizing(out: &mut String, r: &NsmSizingResult) {
     }
 }
 
+/// A nonlinear curve's legend name: its base amplitude and how it was computed.
+fn curve_label(
+    base_amplitude_m: f64,
+    sweep: Option<analysis::nonlinear::time_domain::SweepDirection>,
+) -> String {
+    format!(
+        "A {} mm {}",
+        sig(base_amplitude_m * 1e3, 3),
+        sweep_label(sweep)
+    )
+}
+
 fn sweep_label(s: Option<analysis::nonlinear::time_domain::SweepDirection>) -> &'static str {
     use analysis::nonlinear::time_domain::SweepDirection;
     match s {
@@ -1170,11 +1182,7 @@ fn nonlinear_isolator(out: &mut String, r: &IsolatorResult) {
         Axis::log("transmissibility |z|/A [-]"),
     );
     for (i, cv) in r.curves.iter().enumerate() {
-        let name = format!(
-            "A {} mm {}",
-            sig(cv.base_amplitude_m * 1e3, 3),
-            sweep_label(cv.sweep)
-        );
+        let name = curve_label(cv.base_amplitude_m, cv.sweep);
         c.lines.extend(branches(
             &name,
             colour(i),
@@ -1197,14 +1205,7 @@ fn nonlinear_isolator(out: &mut String, r: &IsolatorResult) {
     let fold_pts: Vec<_> = r
         .folds
         .iter()
-        .map(|j| {
-            let a = r
-                .curves
-                .iter()
-                .find(|c| c.base_amplitude_m == j.base_amplitude_m)
-                .map_or(j.base_amplitude_m, |c| c.base_amplitude_m);
-            Some((j.frequency_hz, j.response_amplitude_m / a))
-        })
+        .map(|j| Some((j.frequency_hz, j.response_amplitude_m / j.base_amplitude_m)))
         .collect();
     if !fold_pts.is_empty() {
         c.lines.push(Line {
@@ -1262,11 +1263,7 @@ fn nonlinear_cabin(out: &mut String, r: &CabinResult) {
         Axis::log(&format!("|{}| / A [-]", DOF_NAMES[dir])),
     );
     for (i, cv) in r.curves.iter().enumerate() {
-        let name = format!(
-            "A {} mm {}",
-            sig(cv.base_amplitude_m * 1e3, 3),
-            sweep_label(cv.sweep)
-        );
+        let name = curve_label(cv.base_amplitude_m, cv.sweep);
         c.lines.extend(branches(
             &name,
             colour(i),
@@ -1284,11 +1281,7 @@ fn nonlinear_cabin(out: &mut String, r: &CabinResult) {
             Axis::log("|z| [mm]"),
         );
         for (i, cv) in r.curves.iter().enumerate() {
-            let label = format!(
-                "A {} mm {}",
-                sig(cv.base_amplitude_m * 1e3, 3),
-                sweep_label(cv.sweep)
-            );
+            let label = curve_label(cv.base_amplitude_m, cv.sweep);
             c.lines.extend(branches(
                 &label,
                 colour(i),

@@ -11,7 +11,7 @@ use serde::Deserialize;
 use super::convert::{convert, ConvertError, Measure, Metric, Quantity};
 use super::measured::{Measured, Samples};
 use super::moments::{moments, Moments};
-use super::rao::RaoTable;
+use super::rao::{DofSampler, RaoTable};
 use super::sea::{Normalisation, SeaState};
 use crate::dof::DOF_NAMES;
 use crate::error::{from_value, Errors, InputError};
@@ -282,19 +282,12 @@ impl Spectrum {
         }
     }
 
-    /// The native value at `f` (SI); `None` where the spectrum is not defined there.
-    fn native_at(&self, f: f64, dof: Option<usize>) -> Option<f64> {
+    /// The native value at `f` (SI); `None` where the spectrum is not defined there. A vessel
+    /// response is read through `vessel`, its RAOs prepared for the requested DOF.
+    fn native_at(&self, f: f64, vessel: Option<&DofSampler<'_>>) -> Option<f64> {
         match self {
             Spectrum::Sea(s) => Some(s.s_hz(f)),
-            Spectrum::VesselResponse {
-                sea,
-                rao,
-                heading_deg,
-                position_m,
-            } => {
-                let r = rao.dof_sampler(*heading_deg, *position_m, dof?)?.at(f)?;
-                Some(r.norm_sqr() * sea.s_hz(f))
-            }
+            Spectrum::VesselResponse { sea, .. } => Some(vessel?.at(f)?.norm_sqr() * sea.s_hz(f)),
             Spectrum::Measured(m) => {
                 // PSDs are interpolated linearly between samples; lines exist only where
                 // measured (a tonal amplitude between two lines is not their average).
@@ -336,24 +329,17 @@ impl Spectrum {
         let vessel = match (self, dof) {
             (
                 Spectrum::VesselResponse {
-                    sea,
                     rao,
                     heading_deg,
                     position_m,
+                    ..
                 },
                 Some(d),
-            ) => Some((sea, rao.dof_sampler(*heading_deg, *position_m, d))),
+            ) => rao.dof_sampler(*heading_deg, *position_m, d),
             _ => None,
         };
         for &f in frequency_hz {
-            let native_value = match &vessel {
-                Some((sea, sampler)) => sampler
-                    .as_ref()
-                    .and_then(|s| s.at(f))
-                    .map(|r| r.norm_sqr() * sea.s_hz(f)),
-                None => self.native_at(f, dof),
-            };
-            let v = match native_value {
+            let v = match self.native_at(f, vessel.as_ref()) {
                 Some(x) => Some(convert(x, f, native, to)?),
                 None => None,
             };
