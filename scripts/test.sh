@@ -101,9 +101,9 @@ else
     command -v chromium >/dev/null || { echo "chromium is not installed and could not be" >&2; exit 1; }
     command -v node >/dev/null || { echo "node is not installed and could not be" >&2; exit 1; }
     [ -d web/node_modules/playwright-core ] || (cd web && npm ci --no-audit --no-fund --loglevel=error)
-    cargo build -q -p deckvib-server
+    # The debug server built for the contract tests above.
     SCREENSHOT_DIR="${CARGO_TARGET_DIR:-target}/browser-screenshots" \
-        node web/tests/forms.mjs "${CARGO_TARGET_DIR:-target}/debug/deckvib-server" 2>&1 | tee "$browserlog" || true
+        node web/tests/forms.mjs "$server_bin" 2>&1 | tee "$browserlog" || true
     # One "test result:" line for the closing count (ok/FAILED lines of the script).
     awk '/^ok  / { p++ } /^FAILED  / { f++ } END { printf "test result: browser. %d passed; %d failed\n", p, f }' "$browserlog" | tee -a "$log"
     grep -q "^browser tests: ok" "$browserlog"
