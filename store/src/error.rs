@@ -12,6 +12,10 @@ pub enum StoreError {
     /// A uniqueness rule or state rule refuses the write (the message says which).
     #[error("conflict: {0}")]
     Conflict(String),
+    /// The request breaks a rule of the data (a key's role that does not fit its organisation,
+    /// an unknown organisation, …): the server answers 422 with the message.
+    #[error("invalid: {0}")]
+    Invalid(String),
     /// Anything else: the caller logs it and answers 500.
     #[error("database error: {0}")]
     Db(#[from] sqlx::Error),

@@ -4,7 +4,8 @@
 use crate::db::{now_ms, WritePool};
 use crate::error::{is_unique_violation, retry_busy, Result, StoreError};
 use crate::records::{
-    job_from_row, CancelOutcome, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, StoreRow,
+    job_from_row, CancelOutcome, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, Scope,
+    StoreRow,
 };
 use crate::sql::on_pool;
 use crate::Store;
@@ -31,6 +32,16 @@ impl Store {
     /// `reuse_report`, a stored report of an identical input completes the job at once.
     pub async fn enqueue(&self, job: &NewJob) -> Result<(JobRecord, Enqueued)> {
         let input = job.input.to_string();
+        // Idempotency keys are per organisation. The key column is UNIQUE on its own (SQLite
+        // cannot swap that for a UNIQUE (organisation_id, idempotency_key) without rebuilding
+        // `jobs`), so the stored key is qualified: `<organisation id>:<key>`. Ids have a fixed
+        // length and no `:`, so two organisations' keys never collide; the key is never read
+        // back, only looked up.
+        let idempotency = job
+            .idempotency
+            .as_ref()
+            .map(|(key, hash)| (format!("{}:{key}", job.organisation_id), hash.as_str()));
+        let idempotency = &idempotency;
         for _ in 0..3 {
             let attempt: Attempt = on_pool!(self, writer, |pool, sql| {
                 retry_busy(|| async {
@@ -39,7 +50,7 @@ impl Store {
                         // PostgreSQL: no transaction. The key lookup and the insert need not be
                         // atomic: the unique key turns a race into a unique violation, and the
                         // caller's next round finds the other request's job.
-                        if let Some((key, request_hash)) = &job.idempotency {
+                        if let Some((key, request_hash)) = idempotency {
                             let existing = sqlx::query(sql.job_by_idempotency_key)
                                 .bind(key)
                                 .fetch_optional(pool)
@@ -57,10 +68,11 @@ impl Store {
                             .bind(job.cabin_revision)
                             .bind(job.priority)
                             .bind(job.max_attempts)
-                            .bind(job.idempotency.as_ref().map(|(k, _)| k.as_str()))
-                            .bind(job.idempotency.as_ref().map(|(_, h)| h.as_str()))
+                            .bind(idempotency.as_ref().map(|(k, _)| k.as_str()))
+                            .bind(idempotency.as_ref().map(|(_, h)| *h))
                             .bind(now)
                             .bind(job.reuse_report)
+                            .bind(job.organisation_id)
                             .fetch_one(pool)
                             .await;
                         return match row {
@@ -77,7 +89,7 @@ impl Store {
                         };
                     }
                     let mut tx = pool.begin_write().await?;
-                    if let Some((key, request_hash)) = &job.idempotency {
+                    if let Some((key, request_hash)) = idempotency {
                         let existing = sqlx::query(sql.job_by_idempotency_key)
                             .bind(key)
                             .fetch_optional(&mut *tx)
@@ -91,6 +103,7 @@ impl Store {
                         sqlx::query_scalar(sql.job_find_report_by_hash)
                             .bind(&job.input_hash)
                             .bind(job.kind.as_str())
+                            .bind(job.organisation_id)
                             .fetch_optional(&mut *tx)
                             .await?
                     } else {
@@ -111,10 +124,11 @@ impl Store {
                         .bind(job.cabin_revision)
                         .bind(job.priority)
                         .bind(job.max_attempts)
-                        .bind(job.idempotency.as_ref().map(|(k, _)| k.as_str()))
-                        .bind(job.idempotency.as_ref().map(|(_, h)| h.as_str()))
+                        .bind(idempotency.as_ref().map(|(k, _)| k.as_str()))
+                        .bind(idempotency.as_ref().map(|(_, h)| *h))
                         .bind(now)
                         .bind(reuse)
+                        .bind(job.organisation_id)
                         .fetch_one(&mut *tx)
                         .await;
                     let row = match row {
@@ -157,18 +171,22 @@ impl Store {
         ))
     }
 
-    pub async fn get_job(&self, id: JobId) -> Result<Option<JobRecord>> {
-        self.job_on(false, id).await
+    /// A job, if `scope` sees it (the yard every job, a supplier its own); `None` otherwise,
+    /// as for a missing one.
+    pub async fn get_job(&self, id: JobId, scope: Scope) -> Result<Option<JobRecord>> {
+        self.job_on(false, id, scope).await
     }
 
     /// A job read through the reader, or (`written`) through the writer, which on SQLite has
     /// seen every write of this process.
-    async fn job_on(&self, written: bool, id: JobId) -> Result<Option<JobRecord>> {
+    async fn job_on(&self, written: bool, id: JobId, scope: Scope) -> Result<Option<JobRecord>> {
+        let org = scope.org_filter();
         macro_rules! read {
             ($pool:expr, $sql:expr) => {{
                 let row = retry_busy(|| async {
                     Ok(sqlx::query($sql.job_get)
                         .bind(id)
+                        .bind(org)
                         .fetch_optional($pool)
                         .await?)
                 })
@@ -183,7 +201,9 @@ impl Store {
         }
     }
 
+    /// A page of the jobs `filter.scope` sees.
     pub async fn list_jobs(&self, filter: &JobFilter) -> Result<Vec<JobRecord>> {
+        let org = filter.scope.org_filter();
         on_pool!(self, reader, |pool, sql| {
             let rows = retry_busy(|| async {
                 Ok(sqlx::query(sql.job_list)
@@ -191,6 +211,7 @@ impl Store {
                     .bind(filter.kind.map(|k| k.as_str()))
                     .bind(filter.after.as_deref())
                     .bind(filter.limit)
+                    .bind(org)
                     .fetch_all(pool)
                     .await?)
             })
@@ -200,13 +221,15 @@ impl Store {
     }
 
     /// Requests cancellation: a queued job is cancelled at once, a running one at its worker's
-    /// next progress check.
-    pub async fn cancel_job(&self, id: JobId) -> Result<CancelOutcome> {
+    /// next progress check. [`StoreError::NotFound`] when `scope` does not see the job.
+    pub async fn cancel_job(&self, id: JobId, scope: Scope) -> Result<CancelOutcome> {
+        let org = scope.org_filter();
         let rec = on_pool!(self, writer, |pool, sql| {
             let row = retry_busy(|| async {
                 Ok(sqlx::query(sql.job_cancel)
                     .bind(id)
                     .bind(now_ms())
+                    .bind(org)
                     .fetch_optional(pool)
                     .await?)
             })
@@ -215,19 +238,22 @@ impl Store {
         });
         match rec {
             Some(rec) => Ok(CancelOutcome::Accepted(rec)),
-            None => match self.job_on(true, id).await? {
+            None => match self.job_on(true, id, scope).await? {
                 Some(rec) => Ok(CancelOutcome::AlreadyFinished(rec)),
                 None => Err(StoreError::NotFound),
             },
         }
     }
 
-    /// The report JSON text of a succeeded job, `None` until then.
-    pub async fn get_report(&self, job_id: JobId) -> Result<Option<String>> {
+    /// The report JSON text of a succeeded job `scope` sees, `None` until then (and for a job
+    /// it does not see).
+    pub async fn get_report(&self, job_id: JobId, scope: Scope) -> Result<Option<String>> {
+        let org = scope.org_filter();
         on_pool!(self, reader, |pool, sql| {
             retry_busy(|| async {
                 Ok(sqlx::query_scalar(sql.report_get)
                     .bind(job_id)
+                    .bind(org)
                     .fetch_optional(pool)
                     .await?)
             })
@@ -235,12 +261,19 @@ impl Store {
         })
     }
 
-    /// `(input JSON text, report JSON text)` of a succeeded job, `None` until then.
-    pub async fn get_report_with_input(&self, job_id: JobId) -> Result<Option<(String, String)>> {
+    /// `(input JSON text, report JSON text)` of a succeeded job `scope` sees, `None` until
+    /// then (and for a job it does not see).
+    pub async fn get_report_with_input(
+        &self,
+        job_id: JobId,
+        scope: Scope,
+    ) -> Result<Option<(String, String)>> {
+        let org = scope.org_filter();
         on_pool!(self, reader, |pool, sql| {
             retry_busy(|| async {
                 Ok(sqlx::query_as(sql.report_with_input_get)
                     .bind(job_id)
+                    .bind(org)
                     .fetch_optional(pool)
                     .await?)
             })

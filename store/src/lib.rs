@@ -8,10 +8,18 @@
 //! - [`db`]: opening the database (the backend by URL; on SQLite WAL, one writer connection,
 //!   a reader pool; on PostgreSQL one pool; migrations).
 //! - [`error`]: [`StoreError`] and the busy/locked retry.
-//! - [`records`]: the typed rows ([`JobId`], [`SpecId`], [`JobStatus`], [`JobRecord`], …).
+//! - [`records`]: the typed rows ([`JobId`], [`SpecId`], [`JobStatus`], [`JobRecord`],
+//!   [`OrgId`], [`Role`], [`Scope`], [`Author`], …).
 //! - [`specs`], [`jobs`]: the repositories the API uses; [`queue`]: the worker side.
+//! - [`access`]: organisations (the yard, fixed id [`YARD`], and its suppliers), API keys
+//!   (the secret's hash, role, organisation, last use, revocation) and shares of specs with
+//!   suppliers. Every spec and job has an owning organisation and every revision its
+//!   [`Author`]; spec and job reads and writes take a [`Scope`] whose filter is part of each
+//!   statement (one parameter, NULL for the yard), so a supplier's pages are full and what
+//!   it may not see answers exactly as what does not exist.
 //! - `diag`: counts for the end-to-end tests (feature `test-diagnostics`).
 
+pub mod access;
 pub mod db;
 #[cfg(any(test, feature = "test-diagnostics"))]
 pub mod diag;
@@ -28,6 +36,7 @@ pub use diag::{test_postgres_url, Counts, TestDatabase, TEST_POSTGRES_ENV};
 pub use error::{is_busy, Result, StoreError};
 pub use queue::{Claimed, Heartbeat, JobWakeups, Lease, Outcome, RescueSettings};
 pub use records::{
-    CancelOutcome, Collection, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, SpecId,
-    SpecRecord,
+    Author, CancelOutcome, Collection, Enqueued, JobFilter, JobId, JobRecord, JobStatus, KeyId,
+    KeyRecord, NewJob, NewKey, OrgId, OrgKind, OrganisationRecord, RevisionRecord, Role, Scope,
+    SpecId, SpecRecord, YARD,
 };

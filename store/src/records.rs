@@ -109,6 +109,168 @@ uuid_id!(
     /// Id of a spec (a cabin or a vessel), the same for all its revisions.
     SpecId
 );
+uuid_id!(
+    /// Id of an organisation (the yard or a supplier).
+    OrgId
+);
+uuid_id!(
+    /// Id of an API key (not its secret).
+    KeyId
+);
+
+/// The yard: the organisation that operates the deployment, created by the access migration
+/// with this fixed id (a zero timestamp, so it sorts before every minted id).
+pub const YARD: OrgId = OrgId(uuid::Uuid::from_u128(
+    0x00000000_0000_7000_8000_000000000001,
+));
+
+impl OrgId {
+    /// The yard's id ([`YARD`]).
+    pub const fn yard() -> OrgId {
+        YARD
+    }
+}
+
+/// What an API key may do: admins and engineers act for the yard, suppliers for their own
+/// organisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    Admin,
+    Engineer,
+    Supplier,
+}
+
+impl Role {
+    pub const ALL: [Role; 3] = [Role::Admin, Role::Engineer, Role::Supplier];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Role::Admin => "admin",
+            Role::Engineer => "engineer",
+            Role::Supplier => "supplier",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Role> {
+        Role::ALL.into_iter().find(|x| x.as_str() == s)
+    }
+
+    /// The kind of organisation a key of this role belongs to.
+    pub fn organisation_kind(self) -> OrgKind {
+        match self {
+            Role::Admin | Role::Engineer => OrgKind::Yard,
+            Role::Supplier => OrgKind::Supplier,
+        }
+    }
+}
+
+impl fmt::Display for Role {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The yard (one per deployment) or a supplier.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum OrgKind {
+    Yard,
+    Supplier,
+}
+
+impl OrgKind {
+    pub const ALL: [OrgKind; 2] = [OrgKind::Yard, OrgKind::Supplier];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            OrgKind::Yard => "yard",
+            OrgKind::Supplier => "supplier",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<OrgKind> {
+        OrgKind::ALL.into_iter().find(|x| x.as_str() == s)
+    }
+}
+
+impl fmt::Display for OrgKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Whose data a request sees: the whole yard (admins, engineers, the local engineer) or one
+/// supplier organisation. The `Default` is `Yard` only so that [`JobFilter`] keeps its
+/// `Default` (tests and yard-side callers); a request of a supplier key must set its scope.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Scope {
+    #[default]
+    Yard,
+    Supplier(OrgId),
+}
+
+impl Scope {
+    /// The statements' scope parameter: NULL for the yard (no filter), else the supplier.
+    pub(crate) fn org_filter(self) -> Option<OrgId> {
+        match self {
+            Scope::Yard => None,
+            Scope::Supplier(org) => Some(org),
+        }
+    }
+}
+
+/// Who made a write (recorded on each revision, denormalised: it stands after the key is
+/// revoked or renamed).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Author {
+    /// `None` for the local engineer and for migrations.
+    pub key_id: Option<KeyId>,
+    /// The key's name, `local engineer`, or `migration` for seeded rows.
+    pub name: String,
+    pub role: Role,
+    pub organisation_id: OrgId,
+}
+
+/// An organisation.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OrganisationRecord {
+    pub id: OrgId,
+    pub name: String,
+    pub kind: OrgKind,
+    pub created_at: i64,
+}
+
+/// An API key as listed (its secret's hash is only given out by
+/// [`Store::key_secret`](crate::Store::key_secret)).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct KeyRecord {
+    pub id: KeyId,
+    pub name: String,
+    pub role: Role,
+    pub organisation_id: OrgId,
+    pub created_at: i64,
+    pub last_used_at: Option<i64>,
+    pub revoked_at: Option<i64>,
+}
+
+/// A key to create.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NewKey {
+    pub name: String,
+    pub role: Role,
+    pub organisation_id: OrgId,
+}
+
+/// One revision of a spec in its history.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RevisionRecord {
+    pub revision: i64,
+    pub created_at: i64,
+    pub author: Author,
+}
 
 /// Which spec collection a row belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -132,6 +294,8 @@ impl Collection {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpecRecord {
     pub id: SpecId,
+    /// The owner.
+    pub organisation_id: OrgId,
     pub latest_revision: i64,
     pub revision: i64,
     pub body: serde_json::Value,
@@ -139,6 +303,8 @@ pub struct SpecRecord {
     pub updated_at: i64,
     pub revision_created_at: i64,
     pub archived_at: Option<i64>,
+    /// Who made the revision shown.
+    pub author: Author,
 }
 
 /// Job status.
@@ -210,6 +376,8 @@ pub struct JobRecord {
     pub created_at: i64,
     pub started_at: Option<i64>,
     pub finished_at: Option<i64>,
+    /// The organisation that submitted it.
+    pub organisation_id: OrgId,
 }
 
 /// A job to enqueue: the input is already resolved to its inline form and validated.
@@ -222,10 +390,13 @@ pub struct NewJob {
     pub cabin_revision: Option<i64>,
     pub priority: i64,
     pub max_attempts: i64,
-    /// `Idempotency-Key` header and the hash of the request it came with.
+    /// `Idempotency-Key` header and the hash of the request it came with. Keys are per
+    /// organisation: the same key from two organisations names two jobs.
     pub idempotency: Option<(String, String)>,
     /// Reuse a stored report of the same kind and input hash instead of running again.
     pub reuse_report: bool,
+    /// The submitting organisation (owner of the job).
+    pub organisation_id: OrgId,
 }
 
 /// Whether [`Store::enqueue`](crate::Store::enqueue) created the job or found it by its
@@ -253,6 +424,8 @@ pub struct JobFilter {
     /// The cursor: an id as the client sent it (opaque, compared as text).
     pub after: Option<String>,
     pub limit: i64,
+    /// Whose jobs: the yard sees all, a supplier its own.
+    pub scope: Scope,
 }
 
 fn corrupt(what: impl fmt::Display) -> StoreError {
@@ -310,6 +483,51 @@ pub(crate) fn spec_from_row(row: &impl StoreRow) -> Result<SpecRecord> {
         updated_at: row.col("updated_at")?,
         revision_created_at: row.col("revision_created_at")?,
         archived_at: row.col("archived_at")?,
+        organisation_id: row.col("organisation_id")?,
+        author: author_from_row(row)?,
+    })
+}
+
+/// The `author_*` columns of a revision.
+pub(crate) fn author_from_row(row: &impl StoreRow) -> Result<Author> {
+    let role: String = row.col("author_role")?;
+    Ok(Author {
+        key_id: row.col("author_key_id")?,
+        name: row.col("author_name")?,
+        role: Role::parse(&role).ok_or_else(|| corrupt(format!("author role `{role}`")))?,
+        organisation_id: row.col("author_organisation_id")?,
+    })
+}
+
+pub(crate) fn revision_from_row(row: &impl StoreRow) -> Result<RevisionRecord> {
+    Ok(RevisionRecord {
+        revision: row.col("revision")?,
+        created_at: row.col("created_at")?,
+        author: author_from_row(row)?,
+    })
+}
+
+pub(crate) fn organisation_from_row(row: &impl StoreRow) -> Result<OrganisationRecord> {
+    let kind: String = row.col("kind")?;
+    Ok(OrganisationRecord {
+        id: row.col("id")?,
+        name: row.col("name")?,
+        kind: OrgKind::parse(&kind)
+            .ok_or_else(|| corrupt(format!("organisation kind `{kind}`")))?,
+        created_at: row.col("created_at")?,
+    })
+}
+
+pub(crate) fn key_from_row(row: &impl StoreRow) -> Result<KeyRecord> {
+    let role: String = row.col("role")?;
+    Ok(KeyRecord {
+        id: row.col("id")?,
+        name: row.col("name")?,
+        role: Role::parse(&role).ok_or_else(|| corrupt(format!("key role `{role}`")))?,
+        organisation_id: row.col("organisation_id")?,
+        created_at: row.col("created_at")?,
+        last_used_at: row.col("last_used_at")?,
+        revoked_at: row.col("revoked_at")?,
     })
 }
 
@@ -334,6 +552,7 @@ pub(crate) fn job_from_row(row: &impl StoreRow) -> Result<JobRecord> {
         created_at: row.col("created_at")?,
         started_at: row.col("started_at")?,
         finished_at: row.col("finished_at")?,
+        organisation_id: row.col("organisation_id")?,
     })
 }
 
@@ -350,6 +569,12 @@ mod tests {
         assert_eq!(JobId::parse(&text.replace('-', "")), None);
         assert_eq!(JobId::parse(&format!("{{{text}}}")), None);
         assert_eq!(SpecId::parse("nope"), None);
+        assert_eq!(
+            OrgId::parse("00000000-0000-7000-8000-000000000001"),
+            Some(YARD),
+            "the yard's id is the one the access migration writes"
+        );
+        assert!(YARD < OrgId::new(), "the yard sorts first");
         assert!(
             JobId::new() > id,
             "later ids sort later (the cursors rely on it)"

@@ -1,17 +1,24 @@
-//! The spec repositories (cabins and vessels): immutable revisions, archiving, cursor pages.
+//! The spec repositories (cabins, vessels, spectra): immutable revisions with their authors,
+//! archiving, cursor pages, each read and write within a [`Scope`] (the filter is in the
+//! statements, so an invisible spec answers exactly as a missing one and pages stay full).
 
 use crate::db::{now_ms, WritePool};
 use crate::error::{retry_busy, Result, StoreError};
-use crate::records::{spec_from_row, Collection, SpecId, SpecRecord};
+use crate::records::{
+    revision_from_row, spec_from_row, Author, Collection, OrgId, RevisionRecord, Scope, SpecId,
+    SpecRecord,
+};
 use crate::sql::on_pool;
 use crate::Store;
 
 impl Store {
-    /// Stores a new spec at revision 1.
+    /// Stores a new spec at revision 1, owned by `owner`, written by `author`.
     pub async fn create_spec(
         &self,
         collection: Collection,
         body: &serde_json::Value,
+        owner: OrgId,
+        author: &Author,
     ) -> Result<SpecRecord> {
         let id = SpecId::new();
         let text = body.to_string();
@@ -23,6 +30,7 @@ impl Store {
                     .bind(id)
                     .bind(collection.as_str())
                     .bind(now)
+                    .bind(owner)
                     .execute(&mut *tx)
                     .await?;
                 sqlx::query(sql.spec_revision_insert)
@@ -30,6 +38,10 @@ impl Store {
                     .bind(1i64)
                     .bind(&text)
                     .bind(now)
+                    .bind(author.key_id)
+                    .bind(&author.name)
+                    .bind(author.role.as_str())
+                    .bind(author.organisation_id)
                     .execute(&mut *tx)
                     .await?;
                 tx.commit().await?;
@@ -40,13 +52,18 @@ impl Store {
         self.latest_written(collection, id).await
     }
 
-    /// Adds a revision (the old ones stay). An archived spec refuses ([`StoreError::Conflict`]).
+    /// Adds a revision by `author` (the old ones stay). [`StoreError::NotFound`] when `scope`
+    /// may not write the spec (a supplier writes only its own specs, not those shared with
+    /// it); an archived spec refuses ([`StoreError::Conflict`]).
     pub async fn revise_spec(
         &self,
         collection: Collection,
         id: SpecId,
         body: &serde_json::Value,
+        scope: Scope,
+        author: &Author,
     ) -> Result<SpecRecord> {
+        let org = scope.org_filter();
         let text = body.to_string();
         on_pool!(self, writer, |pool, sql| {
             retry_busy(|| async {
@@ -56,12 +73,14 @@ impl Store {
                     .bind(id)
                     .bind(collection.as_str())
                     .bind(now)
+                    .bind(org)
                     .fetch_optional(&mut *tx)
                     .await?;
                 let Some(rev) = rev else {
                     let state: Option<Option<i64>> = sqlx::query_scalar(sql.spec_state)
                         .bind(id)
                         .bind(collection.as_str())
+                        .bind(org)
                         .fetch_optional(&mut *tx)
                         .await?;
                     return Err(match state {
@@ -77,6 +96,10 @@ impl Store {
                     .bind(rev)
                     .bind(&text)
                     .bind(now)
+                    .bind(author.key_id)
+                    .bind(&author.name)
+                    .bind(author.role.as_str())
+                    .bind(author.organisation_id)
                     .execute(&mut *tx)
                     .await?;
                 tx.commit().await?;
@@ -87,19 +110,22 @@ impl Store {
         self.latest_written(collection, id).await
     }
 
-    /// A spec at `revision` (None = latest).
+    /// A spec at `revision` (None = latest), if `scope` reads it (a supplier reads its own
+    /// specs and those shared with it); `None` otherwise, as for a missing one.
     pub async fn get_spec(
         &self,
         collection: Collection,
         id: SpecId,
         revision: Option<i64>,
+        scope: Scope,
     ) -> Result<Option<SpecRecord>> {
-        self.get_spec_on(false, collection, id, revision).await
+        self.get_spec_on(false, collection, id, revision, scope)
+            .await
     }
 
     /// The latest revision read through the writer, which has seen this process's writes.
     async fn latest_written(&self, collection: Collection, id: SpecId) -> Result<SpecRecord> {
-        self.get_spec_on(true, collection, id, None)
+        self.get_spec_on(true, collection, id, None, Scope::Yard)
             .await?
             .ok_or(StoreError::NotFound)
     }
@@ -110,7 +136,9 @@ impl Store {
         collection: Collection,
         id: SpecId,
         revision: Option<i64>,
+        scope: Scope,
     ) -> Result<Option<SpecRecord>> {
+        let org = scope.org_filter();
         macro_rules! read {
             ($pool:expr, $sql:expr) => {{
                 let row = retry_busy(|| async {
@@ -118,6 +146,7 @@ impl Store {
                         .bind(id)
                         .bind(collection.as_str())
                         .bind(revision)
+                        .bind(org)
                         .fetch_optional($pool)
                         .await?)
                 })
@@ -132,14 +161,16 @@ impl Store {
         }
     }
 
-    /// A page of specs after the cursor `after` (an id), at most `limit`.
+    /// A page of the specs `scope` reads after the cursor `after` (an id), at most `limit`.
     pub async fn list_specs(
         &self,
         collection: Collection,
         after: Option<&str>,
         limit: i64,
         include_archived: bool,
+        scope: Scope,
     ) -> Result<Vec<SpecRecord>> {
+        let org = scope.org_filter();
         on_pool!(self, reader, |pool, sql| {
             let rows = retry_busy(|| async {
                 Ok(sqlx::query(sql.spec_list)
@@ -147,6 +178,7 @@ impl Store {
                     .bind(after)
                     .bind(include_archived)
                     .bind(limit)
+                    .bind(org)
                     .fetch_all(pool)
                     .await?)
             })
@@ -155,14 +187,22 @@ impl Store {
         })
     }
 
-    /// Archives a spec (idempotent). [`StoreError::NotFound`] when there is none.
-    pub async fn archive_spec(&self, collection: Collection, id: SpecId) -> Result<()> {
+    /// Archives a spec (idempotent). [`StoreError::NotFound`] when there is none or `scope`
+    /// may not write it.
+    pub async fn archive_spec(
+        &self,
+        collection: Collection,
+        id: SpecId,
+        scope: Scope,
+    ) -> Result<()> {
+        let org = scope.org_filter();
         let done = on_pool!(self, writer, |pool, sql| {
             retry_busy(|| async {
                 Ok(sqlx::query(sql.spec_archive)
                     .bind(id)
                     .bind(collection.as_str())
                     .bind(now_ms())
+                    .bind(org)
                     .execute(pool)
                     .await?
                     .rows_affected())
@@ -175,11 +215,48 @@ impl Store {
             Ok(())
         }
     }
+
+    /// The revisions of a spec `scope` reads, oldest first, with their authors; `None` when
+    /// there is no such spec or it is not visible.
+    pub async fn list_revisions(
+        &self,
+        collection: Collection,
+        id: SpecId,
+        scope: Scope,
+    ) -> Result<Option<Vec<RevisionRecord>>> {
+        let org = scope.org_filter();
+        let revisions: Vec<RevisionRecord> = on_pool!(self, reader, |pool, sql| {
+            let rows = retry_busy(|| async {
+                Ok(sqlx::query(sql.spec_revision_list)
+                    .bind(id)
+                    .bind(collection.as_str())
+                    .bind(org)
+                    .fetch_all(pool)
+                    .await?)
+            })
+            .await?;
+            rows.iter()
+                .map(revision_from_row)
+                .collect::<Result<Vec<_>>>()?
+        });
+        // A spec always has its first revision: no row means no visible spec.
+        Ok((!revisions.is_empty()).then_some(revisions))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::records::{Role, YARD};
+
+    fn engineer() -> Author {
+        Author {
+            key_id: None,
+            name: "local engineer".into(),
+            role: Role::Engineer,
+            organisation_id: YARD,
+        }
+    }
 
     #[tokio::test]
     async fn revisions_keep_old_bodies_and_archived_specs_refuse_new_ones() {
@@ -187,36 +264,61 @@ mod tests {
         // A fresh database holds the default catalogue's revisions already.
         let seeded = s.counts().await.unwrap().spec_revisions;
         let a = s
-            .create_spec(Collection::Vessel, &serde_json::json!({"v": 1}))
+            .create_spec(
+                Collection::Vessel,
+                &serde_json::json!({"v": 1}),
+                YARD,
+                &engineer(),
+            )
             .await
             .unwrap();
         let b = s
-            .revise_spec(Collection::Vessel, a.id, &serde_json::json!({"v": 2}))
+            .revise_spec(
+                Collection::Vessel,
+                a.id,
+                &serde_json::json!({"v": 2}),
+                Scope::Yard,
+                &engineer(),
+            )
             .await
             .unwrap();
         assert_eq!((b.revision, b.latest_revision), (2, 2));
         let old = s
-            .get_spec(Collection::Vessel, a.id, Some(1))
+            .get_spec(Collection::Vessel, a.id, Some(1), Scope::Yard)
             .await
             .unwrap()
             .unwrap();
         assert_eq!(old.body, serde_json::json!({"v": 1}));
         assert!(
-            s.get_spec(Collection::Cabin, a.id, None)
+            s.get_spec(Collection::Cabin, a.id, None, Scope::Yard)
                 .await
                 .unwrap()
                 .is_none(),
             "collections are separate"
         );
-        s.archive_spec(Collection::Vessel, a.id).await.unwrap();
+        s.archive_spec(Collection::Vessel, a.id, Scope::Yard)
+            .await
+            .unwrap();
         assert!(matches!(
-            s.revise_spec(Collection::Vessel, a.id, &serde_json::json!({"v": 3}))
-                .await,
+            s.revise_spec(
+                Collection::Vessel,
+                a.id,
+                &serde_json::json!({"v": 3}),
+                Scope::Yard,
+                &engineer(),
+            )
+            .await,
             Err(StoreError::Conflict(_))
         ));
         assert!(matches!(
-            s.revise_spec(Collection::Vessel, SpecId::new(), &serde_json::json!({}))
-                .await,
+            s.revise_spec(
+                Collection::Vessel,
+                SpecId::new(),
+                &serde_json::json!({}),
+                Scope::Yard,
+                &engineer(),
+            )
+            .await,
             Err(StoreError::NotFound)
         ));
         assert_eq!(s.counts().await.unwrap().spec_revisions, seeded + 2);

@@ -7,7 +7,7 @@ use std::str::FromStr;
 use sqlx::migrate::Migrate;
 use sqlx::sqlite::SqliteConnectOptions;
 use sqlx::{ConnectOptions, Connection};
-use store::{Collection, SpecId, Store, MIGRATOR};
+use store::{Author, Collection, Role, Scope, SpecId, Store, MIGRATOR, YARD};
 
 #[tokio::test]
 async fn first_schema_upgrades_with_rows_and_references_intact() {
@@ -57,14 +57,14 @@ async fn first_schema_upgrades_with_rows_and_references_intact() {
     let store = Store::open(&url).await.unwrap();
     let sid = SpecId::parse(cabin_id).unwrap();
     let cabin = store
-        .get_spec(Collection::Cabin, sid, Some(1))
+        .get_spec(Collection::Cabin, sid, Some(1), Scope::Yard)
         .await
         .unwrap()
         .expect("the cabin survives");
     assert_eq!(cabin.latest_revision, 2);
     assert_eq!(cabin.body, serde_json::json!({"mass_kg": 4000.0}));
     let job = store
-        .get_job(store::JobId::parse(job_id).unwrap())
+        .get_job(store::JobId::parse(job_id).unwrap(), Scope::Yard)
         .await
         .unwrap()
         .expect("the job survives");
@@ -74,6 +74,13 @@ async fn first_schema_upgrades_with_rows_and_references_intact() {
         .create_spec(
             Collection::Spectrum,
             &serde_json::json!({"name": "sea", "kind": "jonswap", "hs_m": 2.0, "tp_s": 8.0}),
+            YARD,
+            &Author {
+                key_id: None,
+                name: "local engineer".into(),
+                role: Role::Engineer,
+                organisation_id: YARD,
+            },
         )
         .await
         .unwrap();
