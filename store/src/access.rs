@@ -907,6 +907,65 @@ mod tests {
         s.touch_key(KeyId::new(), 1).await.unwrap();
     }
 
+    #[tokio::test]
+    async fn the_schema_itself_refuses_keys_and_owners_that_break_the_rules() {
+        // Writes that bypass the store's statements: the constraints and triggers of the
+        // access migration refuse them on both backends.
+        let (s, _db) = crate::diag::TestDatabase::open().await;
+        let a = s.create_organisation("Acme Mounts").await.unwrap().id;
+        let key = |role: &str, org: String| {
+            format!(
+                "INSERT INTO api_keys (id, organisation_id, role, name, secret_sha256, created_at) \
+                 VALUES ('{}', '{org}', '{role}', 'k', '{}', 1)",
+                KeyId::new(),
+                "a".repeat(64)
+            )
+        };
+        let spec = |org: OrgId| {
+            format!(
+                "INSERT INTO specs (id, collection, organisation_id, latest_revision, created_at, \
+                 updated_at) VALUES ('{}', 'cabin', '{org}', 1, 1, 1)",
+                SpecId::new()
+            )
+        };
+        let job = |org: OrgId| {
+            format!(
+                "INSERT INTO jobs (id, kind, status, input, input_hash, max_attempts, run_at, \
+                 created_at, organisation_id) VALUES ('{}', 'modal', 'queued', '{{}}', 'h', 1, 1, \
+                 1, '{org}')",
+                JobId::new()
+            )
+        };
+        let refused = [
+            key("engineer", a.to_string()),
+            key("supplier", YARD.to_string()),
+            key("supplier", OrgId::new().to_string()),
+            spec(OrgId::new()),
+            job(OrgId::new()),
+            "INSERT INTO organisations (id, name, kind, created_at) \
+             VALUES ('01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11', 'second yard', 'yard', 1)"
+                .to_string(),
+        ];
+        for statement in refused {
+            let done = on_pool!(s, writer, |pool, _sql| {
+                sqlx::query(&statement).execute(pool).await.map(|_| ())
+            });
+            assert!(done.is_err(), "accepted: {statement}");
+        }
+        // The same statements with rows that keep the rules pass.
+        for statement in [
+            key("supplier", a.to_string()),
+            key("admin", YARD.to_string()),
+            spec(a),
+            job(a),
+        ] {
+            on_pool!(s, writer, |pool, _sql| {
+                sqlx::query(&statement).execute(pool).await.unwrap();
+            });
+        }
+        assert_eq!(s.count_active_keys().await.unwrap(), 2);
+    }
+
     /// The backend's migrations before the access migration, from a copy of its directory.
     async fn migrations_before_access(
         postgres: bool,
