@@ -87,7 +87,7 @@ PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$
 # its random inputs cost no analysis time; the smoke test above ran real jobs.
 "$venv/bin/python" tests/client/serve.py --workers 0 "$server_bin" -- sh -c \
     'exec "$0" --config-file tests/client/schemathesis.toml run --checks all --exclude-checks use_after_free --seed 1 \
-        --max-examples 20 --workers 1 "$DECKVIB_URL/openapi.json"' \
+        --max-examples 20 --workers 1 -H "Authorization: Bearer $DECKVIB_API_KEY" "$DECKVIB_URL/openapi.json"' \
     "$venv/bin/schemathesis" 2>&1 | tee -a "$log"
 
 # ---- the web forms in a real browser (headless Chromium, Debian's package; playwright-core) --

@@ -76,6 +76,95 @@ impl TestApp {
         }
     }
 
+    /// A server that requires API keys: before it starts, its database gets two supplier
+    /// organisations and a key for each role ([`Keys`]); requests then name their key
+    /// ([`as_key`](Self::as_key)).
+    pub async fn spawn_keyed(workers: usize) -> (TestApp, Keys) {
+        let db = store::TestDatabase::create().await;
+        let seed = store::Store::open(&db.url).await.expect("store opens");
+        let org_a = seed.create_organisation("supplier A").await.unwrap().id;
+        let org_b = seed.create_organisation("supplier B").await.unwrap().id;
+        let key = |name: &str, role: store::Role, org: store::OrgId| {
+            let seed = seed.clone();
+            let name = name.to_string();
+            async move {
+                server::auth::create_key(
+                    &seed,
+                    &store::NewKey {
+                        name,
+                        role,
+                        organisation_id: org,
+                    },
+                )
+                .await
+                .expect("key")
+                .1
+            }
+        };
+        let keys = Keys {
+            admin: key("admin", store::Role::Admin, store::YARD).await,
+            engineer: key("yard engineer", store::Role::Engineer, store::YARD).await,
+            supplier_a: key("A integration", store::Role::Supplier, org_a).await,
+            supplier_b: key("B integration", store::Role::Supplier, org_b).await,
+            org_a: org_a.to_string(),
+            org_b: org_b.to_string(),
+        };
+        seed.close().await;
+        let db_url = db.url.clone();
+        let mut cfg = server::Config::for_database(&db_url);
+        cfg.queue.poll_ms = 20;
+        cfg.queue.rescue_ms = 200;
+        cfg.workers = Some(workers);
+        let (base, store, tx, handle) = start(cfg.clone()).await;
+        let app = TestApp {
+            base,
+            client: reqwest::Client::new(),
+            store,
+            db_url,
+            cfg,
+            shutdown: Some(tx),
+            handle: Some(handle),
+            db,
+        };
+        (app, keys)
+    }
+
+    /// A request with `Authorization: Bearer <key>` (and a JSON body when given).
+    pub async fn as_key(
+        &self,
+        method: &str,
+        path: &str,
+        key: &str,
+        body: Option<&Value>,
+    ) -> reqwest::Response {
+        let method = reqwest::Method::from_bytes(method.as_bytes()).expect("method");
+        let mut req = self.client.request(method, self.url(path)).bearer_auth(key);
+        if let Some(b) = body {
+            req = req.json(b);
+        }
+        req.send().await.expect("request")
+    }
+
+    /// [`as_key`](Self::as_key), expecting `status`; returns the JSON body (null when empty).
+    pub async fn as_key_ok(
+        &self,
+        method: &str,
+        path: &str,
+        key: &str,
+        body: Option<&Value>,
+        status: u16,
+    ) -> Value {
+        let res = self.as_key(method, path, key, body).await;
+        let got = res.status().as_u16();
+        let text = res.text().await.unwrap();
+        assert_eq!(got, status, "{method} {path}: {text}");
+        if text.is_empty() {
+            Value::Null
+        } else {
+            serde_json::from_str(&text).unwrap()
+        }
+    }
+
     /// Whether this test runs on PostgreSQL (see the module docs).
     pub fn is_postgres(&self) -> bool {
         self.db.is_postgres()
@@ -200,6 +289,16 @@ impl TestApp {
     pub async fn stop(mut self) {
         self.halt().await;
     }
+}
+
+/// The tokens of [`TestApp::spawn_keyed`]: one key per role, suppliers in two organisations.
+pub struct Keys {
+    pub admin: String,
+    pub engineer: String,
+    pub supplier_a: String,
+    pub supplier_b: String,
+    pub org_a: String,
+    pub org_b: String,
 }
 
 /// Path of the built `deckvib-worker` binary (next to this test's `deps/` directory; the

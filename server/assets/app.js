@@ -5,9 +5,15 @@
 
 // ---- the API --------------------------------------------------------------------------------
 
+// A server that requires keys takes `Authorization: Bearer <key>`; the key typed into the
+// header form is kept for this browser tab only (sessionStorage), never in the page's URL.
+const KEY_SLOT = "deckvib-api-key";
+const apiKey = () => sessionStorage.getItem(KEY_SLOT) || "";
+
 /** One request; resolves to `{ok, status, data}` (data: parsed JSON, or text). */
 async function api(method, path, body, contentType) {
   const init = { method, headers: { Accept: "application/json, application/problem+json" } };
+  if (apiKey()) init.headers.Authorization = "Bearer " + apiKey();
   if (body !== undefined) {
     init.headers["Content-Type"] = contentType || "application/json";
     init.body = typeof body === "string" ? body : JSON.stringify(body);
@@ -693,8 +699,8 @@ async function jobPage(id) {
 function reportView(job, rep) {
   const out = [
     h("div", { class: "actions" },
-      h("a", { class: "button secondary", href: `/api/v1/jobs/${job.id}/report`, download: `report-${job.id}.json` }, "Download JSON report"),
-      h("a", { class: "button secondary", href: `/api/v1/jobs/${job.id}/report.html`, target: "_blank" }, "Printable HTML report")),
+      h("a", { class: "button secondary", href: `/api/v1/jobs/${job.id}/report`, download: `report-${job.id}.json`, onclick: withKey }, "Download JSON report"),
+      h("a", { class: "button secondary", href: `/api/v1/jobs/${job.id}/report.html`, target: "_blank", onclick: withKey }, "Printable HTML report")),
     h("p", {}, rep.summary),
     h("p", { class: "muted" }, `input hash ${rep.input_hash}`, job.cabin_id ? ` · cabin ${job.cabin_id} revision ${job.cabin_revision}` : ""),
     ...rep.warnings.map((w) => h("div", { class: "warn" }, w)),
@@ -757,6 +763,43 @@ function plots(list) {
 
 // ---- routing --------------------------------------------------------------------------------
 
+/** A link to an API resource, followed with the key when one is set (a plain link cannot
+ * carry an Authorization header): fetched, then saved or opened from a blob. */
+async function withKey(e) {
+  if (!apiKey()) return;
+  e.preventDefault();
+  const a = e.currentTarget;
+  const res = await fetch(a.href, { headers: { Authorization: "Bearer " + apiKey() } });
+  const url = URL.createObjectURL(await res.blob());
+  if (a.hasAttribute("download")) {
+    const d = h("a", { href: url, download: a.getAttribute("download") });
+    document.body.append(d); d.click(); d.remove();
+  } else {
+    window.open(url, "_blank");
+  }
+  setTimeout(() => URL.revokeObjectURL(url), 60000);
+}
+
+/** The header's key form and the caller the server sees (`GET /api/v1/me`). */
+async function showCaller() {
+  const box = document.getElementById("caller");
+  if (!box) return;
+  const r = await api("GET", "/api/v1/me");
+  const who = r.ok
+    ? `${r.data.name} (${r.data.role}${r.data.mode === "local" ? ", local server without keys" : ""})`
+    : (apiKey() ? "key not accepted" : "an API key is needed");
+  const id = nextId("key");
+  const input = h("input", { id, type: "password", autocomplete: "off", placeholder: "dvk_…", value: apiKey(), "aria-label": "API key" });
+  box.replaceChildren(
+    h("span", { class: "muted", "aria-live": "polite" }, who),
+    h("form", { class: "inline", onsubmit: (e) => {
+      e.preventDefault();
+      if (input.value.trim()) sessionStorage.setItem(KEY_SLOT, input.value.trim());
+      else sessionStorage.removeItem(KEY_SLOT);
+      showCaller(); route();
+    } }, h("label", { for: id, class: "visually-hidden" }, "API key"), input, h("button", { type: "submit", class: "secondary" }, "Use key")));
+}
+
 async function route() {
   const [path, qs] = (location.hash.slice(1) || "/").split("?");
   const query = new URLSearchParams(qs || "");
@@ -780,4 +823,5 @@ async function route() {
   }
 }
 window.addEventListener("hashchange", route);
+showCaller();
 route();

@@ -5,12 +5,13 @@
 
 use analysis::Kind;
 use store::{
-    CancelOutcome, Collection, Enqueued, JobFilter, JobId, JobRecord, NewJob, SpecId, SpecRecord,
-    Store, StoreError,
+    CancelOutcome, Collection, Enqueued, JobFilter, JobId, JobRecord, NewJob, OrgId,
+    OrganisationRecord, RevisionRecord, Scope, SpecId, SpecRecord, Store, StoreError,
 };
 
 use std::sync::Arc;
 
+use crate::auth::Principal;
 use crate::spectrum_cache::SpectrumCache;
 use crate::views::JobRequest;
 
@@ -41,6 +42,7 @@ impl From<StoreError> for AppError {
         match e {
             StoreError::NotFound => AppError::NotFound("not found".into()),
             StoreError::Conflict(m) => AppError::Conflict(m),
+            StoreError::Invalid(m) => AppError::Invalid(analysis::InputError::new("", m)),
             other => AppError::Store(other),
         }
     }
@@ -76,28 +78,40 @@ fn validate_spec(collection: Collection, body: &serde_json::Value) -> AppResult<
 }
 
 /// Stores a new, validated spec at revision 1.
+/// The caller's organisation owns it; a supplier's cabin is seen by its organisation and the
+/// yard only.
 pub async fn create_spec(
     store: &Store,
+    who: &Principal,
     collection: Collection,
     body: serde_json::Value,
 ) -> AppResult<SpecRecord> {
     validate_spec(collection, &body)?;
     check_vessel_references(store, collection, &body).await?;
-    Ok(store.create_spec(collection, &body).await?)
+    Ok(store
+        .create_spec(collection, &body, who.organisation_id, &who.author())
+        .await?)
 }
 
 /// A spec at `revision` (None = latest); the error tells a missing spec from a missing revision.
+/// A spec outside `scope` is not found, exactly as one that does not exist.
 pub async fn get_spec(
     store: &Store,
+    scope: Scope,
     collection: Collection,
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<SpecRecord> {
     let sid = spec_id(collection, id)?;
-    match store.get_spec(collection, sid, revision).await? {
+    match store.get_spec(collection, sid, revision, scope).await? {
         Some(r) => Ok(r),
         None => match revision {
-            Some(n) if store.get_spec(collection, sid, None).await?.is_some() => {
+            Some(n)
+                if store
+                    .get_spec(collection, sid, None, scope)
+                    .await?
+                    .is_some() =>
+            {
                 Err(AppError::NotFound(format!(
                     "{} `{id}` has no revision {n}",
                     collection.as_str()
@@ -111,20 +125,24 @@ pub async fn get_spec(
 /// One page of specs and the cursor of the next (None on the last page).
 pub async fn list_specs(
     store: &Store,
+    scope: Scope,
     collection: Collection,
     cursor: Option<&str>,
     limit: i64,
     include_archived: bool,
 ) -> AppResult<(Vec<SpecRecord>, Option<String>)> {
     let items = store
-        .list_specs(collection, cursor, limit + 1, include_archived)
+        .list_specs(collection, cursor, limit + 1, include_archived, scope)
         .await?;
     Ok(page(items, limit, |r| r.id.to_string()))
 }
 
 /// Adds a validated revision.
+/// Only its owner's organisation (or the yard) may revise a spec; to anyone else it is not
+/// found.
 pub async fn revise_spec(
     store: &Store,
+    who: &Principal,
     collection: Collection,
     id: &str,
     body: serde_json::Value,
@@ -132,7 +150,13 @@ pub async fn revise_spec(
     validate_spec(collection, &body)?;
     check_vessel_references(store, collection, &body).await?;
     match store
-        .revise_spec(collection, spec_id(collection, id)?, &body)
+        .revise_spec(
+            collection,
+            spec_id(collection, id)?,
+            &body,
+            who.scope(),
+            &who.author(),
+        )
         .await
     {
         Err(StoreError::NotFound) => Err(spec_not_found(collection, id)),
@@ -141,14 +165,89 @@ pub async fn revise_spec(
 }
 
 /// Archives a spec (idempotent).
-pub async fn archive_spec(store: &Store, collection: Collection, id: &str) -> AppResult<()> {
+pub async fn archive_spec(
+    store: &Store,
+    scope: Scope,
+    collection: Collection,
+    id: &str,
+) -> AppResult<()> {
     match store
-        .archive_spec(collection, spec_id(collection, id)?)
+        .archive_spec(collection, spec_id(collection, id)?, scope)
         .await
     {
         Err(StoreError::NotFound) => Err(spec_not_found(collection, id)),
         other => Ok(other?),
     }
+}
+
+/// Every revision of a spec, oldest first, each with who made it.
+pub async fn list_revisions(
+    store: &Store,
+    scope: Scope,
+    collection: Collection,
+    id: &str,
+) -> AppResult<Vec<RevisionRecord>> {
+    store
+        .list_revisions(collection, spec_id(collection, id)?, scope)
+        .await?
+        .ok_or_else(|| spec_not_found(collection, id))
+}
+
+/// The organisation a path names, for a share: an unknown one is not found, the yard (which
+/// sees everything already) a broken rule.
+async fn share_target(store: &Store, organisation_id: &str) -> AppResult<OrgId> {
+    let not_found = || AppError::NotFound(format!("no organisation with id `{organisation_id}`"));
+    let org = OrgId::parse(organisation_id).ok_or_else(not_found)?;
+    let rec = store.get_organisation(org).await?.ok_or_else(not_found)?;
+    if rec.kind == store::OrgKind::Yard {
+        return Err(invalid(
+            "/organisation_id",
+            "the yard sees every spec already; share with a supplier organisation",
+        ));
+    }
+    Ok(org)
+}
+
+/// Shares a vessel or spectrum with a supplier organisation (idempotent).
+pub async fn share_spec(
+    store: &Store,
+    collection: Collection,
+    id: &str,
+    organisation_id: &str,
+) -> AppResult<()> {
+    let sid = spec_id(collection, id)?;
+    let org = share_target(store, organisation_id).await?;
+    match store.share_spec(collection, sid, org).await {
+        Err(StoreError::NotFound) => Err(spec_not_found(collection, id)),
+        other => Ok(other?),
+    }
+}
+
+/// Withdraws a share (idempotent: not shared is fine).
+pub async fn unshare_spec(
+    store: &Store,
+    collection: Collection,
+    id: &str,
+    organisation_id: &str,
+) -> AppResult<()> {
+    let sid = spec_id(collection, id)?;
+    let org = share_target(store, organisation_id).await?;
+    match store.unshare_spec(collection, sid, org).await {
+        Err(StoreError::NotFound) => Err(spec_not_found(collection, id)),
+        other => Ok(other?),
+    }
+}
+
+/// The organisations a vessel or spectrum is shared with.
+pub async fn list_shares(
+    store: &Store,
+    collection: Collection,
+    id: &str,
+) -> AppResult<Vec<OrganisationRecord>> {
+    store
+        .list_shares(collection, spec_id(collection, id)?)
+        .await?
+        .ok_or_else(|| spec_not_found(collection, id))
 }
 
 /// Cuts a `limit + 1` fetch to `limit` and names the cursor of the next page.
@@ -252,6 +351,7 @@ fn take_reference(
 /// so the job records which revision it ran on while the worker sees only the inline input.
 async fn resolve_cabin(
     store: &Store,
+    scope: Scope,
     input: &mut serde_json::Map<String, serde_json::Value>,
 ) -> AppResult<Option<(SpecId, i64)>> {
     let Some((id, rev)) = take_reference(input, "cabin")? else {
@@ -260,13 +360,13 @@ async fn resolve_cabin(
     // A missing reference is a broken input field (422), not a missing resource (404).
     let no_cabin = || invalid("/input/cabin_id", format!("no cabin with id `{id}`"));
     let sid = SpecId::parse(&id).ok_or_else(no_cabin)?;
-    let rec = match store.get_spec(Collection::Cabin, sid, rev).await? {
+    let rec = match store.get_spec(Collection::Cabin, sid, rev, scope).await? {
         Some(r) => r,
         None => {
             return Err(match rev {
                 Some(n)
                     if store
-                        .get_spec(Collection::Cabin, sid, None)
+                        .get_spec(Collection::Cabin, sid, None, scope)
                         .await?
                         .is_some() =>
                 {
@@ -293,13 +393,17 @@ async fn resolve_cabin(
 /// read the excitation, the vessel's `spectrum_ids` (and any `spectrum_ids` of the input) by
 /// their stored bodies at their latest revisions (a vessel response with its pinned sea state
 /// inline), so the worker sees only inline input.
+///
+/// The vessel and the input's own `spectrum_ids` are read in the caller's `scope`; the
+/// spectra a visible vessel names come with it (sharing a vessel shares its excitation).
 async fn resolve_excitation(
     store: &Store,
+    scope: Scope,
     kind: Kind,
     input: &mut serde_json::Map<String, serde_json::Value>,
 ) -> AppResult<()> {
     if let Some((id, rev)) = take_reference(input, "vessel")? {
-        let rec = match get_spec(store, Collection::Vessel, &id, rev).await {
+        let rec = match get_spec(store, scope, Collection::Vessel, &id, rev).await {
             Ok(r) => r,
             Err(AppError::NotFound(m)) => return Err(invalid("/input/vessel_id", m)),
             Err(e) => return Err(e),
@@ -309,7 +413,8 @@ async fn resolve_excitation(
     if !matches!(kind, Kind::Response | Kind::ApprovalCheck) {
         return Ok(());
     }
-    let mut ids: Vec<(String, String)> = Vec::new();
+    // (pointer, id, the scope it is read in)
+    let mut ids: Vec<(String, String, Scope)> = Vec::new();
     if let Some(v) = input.remove("spectrum_ids") {
         let Some(list) = v.as_array() else {
             return Err(invalid(
@@ -324,7 +429,7 @@ async fn resolve_excitation(
                     "must be a string",
                 ));
             };
-            ids.push((format!("/input/spectrum_ids/{i}"), x.to_string()));
+            ids.push((format!("/input/spectrum_ids/{i}"), x.to_string(), scope));
         }
     }
     if let Some(list) = input
@@ -336,6 +441,7 @@ async fn resolve_excitation(
             ids.push((
                 format!("/input/vessel/spectrum_ids/{i}"),
                 x.as_str().unwrap_or_default().to_string(),
+                Scope::Yard,
             ));
         }
     }
@@ -347,8 +453,8 @@ async fn resolve_excitation(
         Some(serde_json::Value::Array(a)) => a,
         Some(_) => return Err(invalid("/input/spectra", "must be an array")),
     };
-    for (pointer, id) in ids {
-        let rec = match get_spec(store, Collection::Spectrum, &id, None).await {
+    for (pointer, id, scope) in ids {
+        let rec = match get_spec(store, scope, Collection::Spectrum, &id, None).await {
             Ok(r) => r,
             Err(AppError::NotFound(m)) => return Err(invalid(&pointer, m)),
             Err(e) => return Err(e),
@@ -373,6 +479,7 @@ async fn resolve_excitation(
 /// same key with a different request is a conflict.
 pub async fn submit_job(
     store: &Store,
+    who: &Principal,
     policy: JobPolicy,
     req: JobRequest,
     idempotency_key: Option<String>,
@@ -396,8 +503,8 @@ pub async fn submit_job(
         kind.as_str(),
         &serde_json::json!({"input": input, "priority": priority}),
     );
-    let cabin = resolve_cabin(store, &mut input).await?;
-    resolve_excitation(store, kind, &mut input).await?;
+    let cabin = resolve_cabin(store, who.scope(), &mut input).await?;
+    resolve_excitation(store, who.scope(), kind, &mut input).await?;
     let input = serde_json::Value::Object(input);
     analysis::validate(kind, &input).map_err(prefix_input)?;
     let input_hash = analysis::report::input_hash(kind.as_str(), &input);
@@ -411,6 +518,7 @@ pub async fn submit_job(
         max_attempts: policy.max_attempts,
         idempotency: idempotency_key.map(|k| (k, request_hash)),
         reuse_report: policy.reuse_reports,
+        organisation_id: who.organisation_id,
     };
     let (job, how) = store.enqueue(&job).await?;
     Ok(Submitted {
@@ -428,9 +536,9 @@ fn job_id(id: &str) -> AppResult<JobId> {
     JobId::parse(id).ok_or_else(|| job_not_found(id))
 }
 
-pub async fn get_job(store: &Store, id: &str) -> AppResult<JobRecord> {
+pub async fn get_job(store: &Store, scope: Scope, id: &str) -> AppResult<JobRecord> {
     store
-        .get_job(job_id(id)?)
+        .get_job(job_id(id)?, scope)
         .await?
         .ok_or_else(|| job_not_found(id))
 }
@@ -438,6 +546,7 @@ pub async fn get_job(store: &Store, id: &str) -> AppResult<JobRecord> {
 /// One page of jobs and the cursor of the next (None on the last page).
 pub async fn list_jobs(
     store: &Store,
+    scope: Scope,
     status: Option<store::JobStatus>,
     kind: Option<Kind>,
     cursor: Option<String>,
@@ -449,6 +558,7 @@ pub async fn list_jobs(
             kind,
             after: cursor,
             limit: limit + 1,
+            scope,
         })
         .await?;
     Ok(page(items, limit, |j| j.id.to_string()))
@@ -456,8 +566,8 @@ pub async fn list_jobs(
 
 /// Cancels a job. Cancelling a cancelled job answers it again; a succeeded or failed job is a
 /// conflict.
-pub async fn cancel_job(store: &Store, id: &str) -> AppResult<JobRecord> {
-    match store.cancel_job(job_id(id)?).await {
+pub async fn cancel_job(store: &Store, scope: Scope, id: &str) -> AppResult<JobRecord> {
+    match store.cancel_job(job_id(id)?, scope).await {
         Ok(CancelOutcome::Accepted(j)) => Ok(j),
         Ok(CancelOutcome::AlreadyFinished(j)) if j.status == store::JobStatus::Cancelled => Ok(j),
         Ok(CancelOutcome::AlreadyFinished(j)) => Err(AppError::Conflict(format!(
@@ -471,18 +581,18 @@ pub async fn cancel_job(store: &Store, id: &str) -> AppResult<JobRecord> {
 
 /// The report JSON text of a succeeded job; until then "not ready" with the job's status (an
 /// unknown id is not found).
-pub async fn get_report(store: &Store, id: &str) -> AppResult<String> {
+pub async fn get_report(store: &Store, scope: Scope, id: &str) -> AppResult<String> {
     let jid = job_id(id)?;
-    if let Some(body) = store.get_report(jid).await? {
+    if let Some(body) = store.get_report(jid, scope).await? {
         return Ok(body);
     }
-    Err(no_report(store, jid, id).await)
+    Err(no_report(store, scope, jid, id).await)
 }
 
 /// Why a job has no report: it does not exist (404), or it has not succeeded yet (409
 /// `report-not-ready`, with its status).
-async fn no_report(store: &Store, jid: JobId, id: &str) -> AppError {
-    match store.get_job(jid).await {
+async fn no_report(store: &Store, scope: Scope, jid: JobId, id: &str) -> AppError {
+    match store.get_job(jid, scope).await {
         Err(e) => e.into(),
         Ok(None) => job_not_found(id),
         Ok(Some(j)) => AppError::ReportNotReady {
@@ -496,14 +606,18 @@ async fn no_report(store: &Store, jid: JobId, id: &str) -> AppError {
 /// text as stored). The same not-found answers as [`get_report`].
 pub async fn get_report_with_input(
     store: &Store,
+    scope: Scope,
     id: &str,
 ) -> AppResult<(JobRecord, String, String)> {
     let jid = job_id(id)?;
-    let Some((input, body)) = store.get_report_with_input(jid).await? else {
-        return Err(no_report(store, jid, id).await);
+    let Some((input, body)) = store.get_report_with_input(jid, scope).await? else {
+        return Err(no_report(store, scope, jid, id).await);
     };
     // A succeeded job is terminal: the row read now is the one the report belongs to.
-    let job = store.get_job(jid).await?.ok_or_else(|| job_not_found(id))?;
+    let job = store
+        .get_job(jid, scope)
+        .await?
+        .ok_or_else(|| job_not_found(id))?;
     Ok((job, input, body))
 }
 
@@ -528,13 +642,17 @@ async fn resolve_sea_state(
         )
     };
     let sid = SpecId::parse(id).ok_or_else(missing)?;
-    let rec = match store.get_spec(Collection::Spectrum, sid, revision).await? {
+    // The sea state behind a spectrum the caller may read comes with it.
+    let rec = match store
+        .get_spec(Collection::Spectrum, sid, revision, Scope::Yard)
+        .await?
+    {
         Some(r) => r,
         None => {
             return Err(match revision {
                 Some(n)
                     if store
-                        .get_spec(Collection::Spectrum, sid, None)
+                        .get_spec(Collection::Spectrum, sid, None, Scope::Yard)
                         .await?
                         .is_some() =>
                 {
@@ -569,7 +687,7 @@ async fn prepare_spectrum(
     if let Some(v) = body.get("vessel_id").and_then(|v| v.as_str()) {
         let found = match SpecId::parse(v) {
             Some(sid) => store
-                .get_spec(Collection::Vessel, sid, None)
+                .get_spec(Collection::Vessel, sid, None, Scope::Yard)
                 .await?
                 .is_some(),
             None => false,
@@ -611,14 +729,26 @@ async fn prepare_spectrum(
 }
 
 /// Stores a new spectrum at revision 1 (see [`prepare_spectrum`] for what is checked).
-pub async fn create_spectrum(store: &Store, body: serde_json::Value) -> AppResult<SpecRecord> {
+pub async fn create_spectrum(
+    store: &Store,
+    who: &Principal,
+    body: serde_json::Value,
+) -> AppResult<SpecRecord> {
     let body = prepare_spectrum(store, body).await?;
-    Ok(store.create_spec(Collection::Spectrum, &body).await?)
+    Ok(store
+        .create_spec(
+            Collection::Spectrum,
+            &body,
+            who.organisation_id,
+            &who.author(),
+        )
+        .await?)
 }
 
 /// Adds a validated revision to a spectrum.
 pub async fn revise_spectrum(
     store: &Store,
+    who: &Principal,
     cache: &SpectrumCache,
     id: &str,
     body: serde_json::Value,
@@ -629,6 +759,8 @@ pub async fn revise_spectrum(
             Collection::Spectrum,
             spec_id(Collection::Spectrum, id)?,
             &body,
+            who.scope(),
+            &who.author(),
         )
         .await
     {
@@ -645,22 +777,27 @@ pub async fn revise_spectrum(
 /// A stored spectrum at `revision` (None = latest), parsed, with its sea state resolved at
 /// the pinned revision, and the revision it is. The latest revision comes from `cache`
 /// without a database read while it is fresh (see [`SpectrumCache`]).
+///
+/// The cache serves the yard; a supplier's read goes to the store, which alone knows what is
+/// shared with it (the parsed spectrum is still shared through the cache).
 pub async fn load_spectrum(
     store: &Store,
+    scope: Scope,
     cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<(i64, Arc<Spectrum>)> {
     // Keyed by the canonical id, so every spelling of one id shares its entries.
     let key = spec_id(Collection::Spectrum, id)?.to_string();
-    let hit = match revision {
-        None => cache.latest_parsed(&key),
-        Some(n) => cache.parsed(&key, n).map(|s| (n, s)),
+    let hit = match (scope, revision) {
+        (Scope::Supplier(_), _) => None,
+        (Scope::Yard, None) => cache.latest_parsed(&key),
+        (Scope::Yard, Some(n)) => cache.parsed(&key, n).map(|s| (n, s)),
     };
     if let Some(hit) = hit {
         return Ok(hit);
     }
-    let (rec, s) = load_spectrum_record(store, cache, id, revision).await?;
+    let (rec, s) = load_spectrum_record(store, scope, cache, id, revision).await?;
     Ok((rec.revision, s))
 }
 
@@ -669,11 +806,12 @@ pub async fn load_spectrum(
 /// behind the service's back: a server error, not the client's.
 async fn load_spectrum_record(
     store: &Store,
+    scope: Scope,
     cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<(SpecRecord, Arc<Spectrum>)> {
-    let rec = get_spec(store, Collection::Spectrum, id, revision).await?;
+    let rec = get_spec(store, scope, Collection::Spectrum, id, revision).await?;
     let key = rec.id.to_string();
     cache.put_latest(&key, rec.latest_revision);
     if let Some(s) = cache.parsed(&key, rec.revision) {
@@ -721,17 +859,21 @@ fn check_dof(spectrum: &Spectrum, dof: Option<usize>) -> AppResult<()> {
     Ok(())
 }
 
+/// What a samples or statistics request measures: the quantity (None = the spectrum's own)
+/// and, for a vessel response, the DOF.
+pub type Measure = (Option<Quantity>, Option<usize>);
+
 /// Samples a stored spectrum on `frequency_hz` (a validated grid).
 pub async fn sample_spectrum(
     store: &Store,
+    scope: Scope,
     cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
     frequency_hz: &[f64],
-    quantity: Option<Quantity>,
-    dof: Option<usize>,
+    (quantity, dof): Measure,
 ) -> AppResult<(i64, SampledSpectrum)> {
-    let (rev, s) = load_spectrum(store, cache, id, revision).await?;
+    let (rev, s) = load_spectrum(store, scope, cache, id, revision).await?;
     check_dof(&s, dof)?;
     Ok((
         rev,
@@ -777,14 +919,14 @@ pub struct SpectrumStats {
 /// [`default_band`]); a band that is empty or reversed is a 422 naming `max_hz`.
 pub async fn spectrum_statistics(
     store: &Store,
+    scope: Scope,
     cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
     band: (Option<f64>, Option<f64>),
-    quantity: Option<Quantity>,
-    dof: Option<usize>,
+    (quantity, dof): Measure,
 ) -> AppResult<SpectrumStats> {
-    let (_, s) = load_spectrum(store, cache, id, revision).await?;
+    let (_, s) = load_spectrum(store, scope, cache, id, revision).await?;
     check_dof(&s, dof)?;
     let (lo, hi) = default_band(&s);
     let (min_hz, max_hz) = (band.0.unwrap_or(lo), band.1.unwrap_or(hi));
@@ -838,7 +980,7 @@ async fn check_vessel_references(
         let id = id.as_str().unwrap_or_default();
         let found = match SpecId::parse(id) {
             Some(sid) => store
-                .get_spec(Collection::Spectrum, sid, None)
+                .get_spec(Collection::Spectrum, sid, None, Scope::Yard)
                 .await?
                 .is_some(),
             None => false,
@@ -860,7 +1002,7 @@ async fn resolve_spectrum(
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<analysis::excitation::SpectrumRef> {
-    let (rec, spectrum) = load_spectrum_record(store, cache, id, revision).await?;
+    let (rec, spectrum) = load_spectrum_record(store, Scope::Yard, cache, id, revision).await?;
     Ok(analysis::excitation::SpectrumRef {
         id: id.to_string(),
         name: rec.body["name"].as_str().map(str::to_string),
@@ -871,14 +1013,16 @@ async fn resolve_spectrum(
 
 /// The excitation view of a vessel at `revision` (None = latest): its sources' bands, its
 /// spectra (each at its latest revision) and the isolation windows narrowed by `margin`.
+/// The vessel is read in `scope`; its spectra come with it.
 pub async fn vessel_excitation(
     store: &Store,
+    scope: Scope,
     cache: &SpectrumCache,
     id: &str,
     revision: Option<i64>,
     margin: f64,
 ) -> AppResult<analysis::excitation::Excitation> {
-    let rec = get_spec(store, Collection::Vessel, id, revision).await?;
+    let rec = get_spec(store, scope, Collection::Vessel, id, revision).await?;
     let vessel = analysis::vessel::Vessel::from_json(&rec.body, "")
         .map_err(|e| AppError::Conflict(format!("stored vessel `{id}` does not validate: {e}")))?;
     let mut spectra = Vec::new();

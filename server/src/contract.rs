@@ -41,7 +41,74 @@ pub fn finish(mut doc: Value) -> Value {
         }
     }
     links(&mut doc);
+    security(&mut doc);
     doc
+}
+
+/// The roles of [`crate::auth::ROUTES`] on every operation: a bearer `securitySchemes` entry,
+/// `security` naming the admitted roles (OpenAPI 3.1 lets a non-OAuth requirement list role
+/// names), the roles in the description, and the 401/403 answers.
+fn security(doc: &mut Value) {
+    if let Some(components) = doc.get_mut("components").and_then(Value::as_object_mut) {
+        components.insert(
+            "securitySchemes".into(),
+            json!({"api_key": {
+                "type": "http",
+                "scheme": "bearer",
+                "bearerFormat": "dvk_<key id>_<secret>",
+                "description": "An API key (`POST /api/v1/keys` or `deckvib-server keys create`), \
+                    each for a role within an organisation: admin (keys and organisations, and \
+                    everything an engineer may do), engineer (reads and writes everything of the \
+                    yard), supplier (its own cabins and jobs, and the vessels and spectra shared \
+                    with its organisation; another organisation's ids answer 404). A server \
+                    bound to loopback with no keys serves requests without a key as the local \
+                    engineer."
+            }}),
+        );
+    }
+    let problem = json!({"description": "", "content": {"application/problem+json": {
+        "schema": {"$ref": "#/components/schemas/Problem"}}}});
+    let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
+        return;
+    };
+    for (path, item) in paths.iter_mut() {
+        let Some(item) = item.as_object_mut() else {
+            continue;
+        };
+        for (method, op) in item.iter_mut() {
+            let Some(op) = op.as_object_mut() else {
+                continue;
+            };
+            let Some(roles) = crate::auth::roles_for(&method.to_uppercase(), path) else {
+                continue;
+            };
+            if roles.is_empty() {
+                op.insert("security".into(), json!([]));
+                continue;
+            }
+            let names: Vec<&str> = roles.iter().map(|r| r.as_str()).collect();
+            op.insert("security".into(), json!([{"api_key": names}]));
+            let line = format!("Roles: {}.", names.join(", "));
+            let text = match op.get("description").and_then(Value::as_str) {
+                Some(d) if !d.is_empty() => format!("{d}\n\n{line}"),
+                _ => line,
+            };
+            op.insert("description".into(), Value::String(text));
+            if let Some(responses) = op.get_mut("responses").and_then(Value::as_object_mut) {
+                let mut unauthorized = problem.clone();
+                unauthorized["description"] = json!(
+                    "No valid API key (a revoked or unknown key, or none where keys are required)"
+                );
+                responses.insert("401".into(), unauthorized);
+                if names.len() < 3 {
+                    let mut forbidden = problem.clone();
+                    forbidden["description"] =
+                        json!(format!("The key's role is not {}", names.join(" or ")));
+                    responses.insert("403".into(), forbidden);
+                }
+            }
+        }
+    }
 }
 
 /// `snake_case` → `PascalCase` (`stroke_exceeded` → `StrokeExceeded`).

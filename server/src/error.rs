@@ -56,6 +56,12 @@ pub enum ApiError {
     /// Not parseable at all: malformed JSON, a bad query string (400).
     #[error("{detail}")]
     BadRequest { pointer: String, detail: String },
+    /// No key, or a key that is not valid (401, with `WWW-Authenticate: Bearer`).
+    #[error("{0}")]
+    Unauthorized(String),
+    /// A valid key whose role the route does not admit (403).
+    #[error("{0}")]
+    Forbidden(String),
     #[error("{0}")]
     NotFound(String),
     #[error("{0}")]
@@ -83,6 +89,8 @@ impl From<store::StoreError> for ApiError {
             store::StoreError::NotFound => ApiError::NotFound("not found".into()),
             // Unique-key and state conflicts of the store are one kind of answer: 409.
             store::StoreError::Conflict(m) => ApiError::Conflict(m),
+            // A rule of the store's (a key's role and organisation): the request's fault.
+            store::StoreError::Invalid(m) => ApiError::invalid("", m),
             other => ApiError::Internal(other.into()),
         }
     }
@@ -119,6 +127,8 @@ impl ApiError {
         match self {
             ApiError::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
             ApiError::BadRequest { .. } => StatusCode::BAD_REQUEST,
+            ApiError::Unauthorized(_) => StatusCode::UNAUTHORIZED,
+            ApiError::Forbidden(_) => StatusCode::FORBIDDEN,
             ApiError::NotFound(_) => StatusCode::NOT_FOUND,
             ApiError::Conflict(_) | ApiError::ReportNotReady { .. } => StatusCode::CONFLICT,
             ApiError::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
@@ -133,6 +143,8 @@ impl ApiError {
         let (slug, title) = match self {
             ApiError::Invalid(_) => ("invalid-input", "Invalid input"),
             ApiError::BadRequest { .. } => ("bad-request", "Bad request"),
+            ApiError::Unauthorized(_) => ("unauthorized", "Unauthorized"),
+            ApiError::Forbidden(_) => ("forbidden", "Forbidden"),
             ApiError::NotFound(_) => ("not-found", "Not found"),
             ApiError::Conflict(_) => ("conflict", "Conflict"),
             ApiError::ReportNotReady { .. } => ("report-not-ready", "Report not ready"),
@@ -196,6 +208,12 @@ impl IntoResponse for ApiError {
         let mut res = (status, body).into_response();
         res.headers_mut()
             .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        if let ApiError::Unauthorized(_) = self {
+            res.headers_mut().insert(
+                header::WWW_AUTHENTICATE,
+                HeaderValue::from_static("Bearer realm=\"deckvib\""),
+            );
+        }
         res
     }
 }

@@ -18,6 +18,8 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 
 pub mod api;
 pub mod app;
+pub mod auth;
+pub mod cli;
 pub mod contract;
 pub mod error;
 pub mod extract;
@@ -105,25 +107,38 @@ pub struct AppState {
     pub finished_jobs: Arc<FinishedJobs>,
     /// Parsed spectra and their latest revisions, for samples without a database read.
     pub spectra: Arc<spectrum_cache::SpectrumCache>,
+    /// Keyless local engineer or keys required, and the keys' last-use bookkeeping.
+    pub auth: Arc<auth::Auth>,
 }
 
-/// Bounded cache of terminal job views (cleared when full; rows are cheap to re-read).
+/// Bounded cache of terminal job views (cleared when full; rows are cheap to re-read), each
+/// with the organisation that owns the job so that a hit is served only within its scope.
 #[derive(Default)]
-pub struct FinishedJobs(std::sync::RwLock<std::collections::HashMap<String, axum::body::Bytes>>);
+pub struct FinishedJobs(
+    std::sync::RwLock<std::collections::HashMap<String, (store::OrgId, axum::body::Bytes)>>,
+);
 
 impl FinishedJobs {
     const CAPACITY: usize = 20_000;
 
-    pub fn get(&self, id: &str) -> Option<axum::body::Bytes> {
-        self.0.read().ok()?.get(id).cloned()
+    /// The cached view of job `id` if `scope` may see it (else the caller asks the store,
+    /// which answers not found: the same answer as for an uncached job).
+    pub fn get(&self, id: &str, scope: store::Scope) -> Option<axum::body::Bytes> {
+        let m = self.0.read().ok()?;
+        let (org, body) = m.get(id)?;
+        match scope {
+            store::Scope::Yard => Some(body.clone()),
+            store::Scope::Supplier(o) if o == *org => Some(body.clone()),
+            store::Scope::Supplier(_) => None,
+        }
     }
 
-    pub fn put(&self, id: String, body: axum::body::Bytes) {
+    pub fn put(&self, id: String, org: store::OrgId, body: axum::body::Bytes) {
         if let Ok(mut m) = self.0.write() {
             if m.len() >= Self::CAPACITY {
                 m.clear();
             }
-            m.insert(id, body);
+            m.insert(id, (org, body));
         }
     }
 }
@@ -141,6 +156,7 @@ impl FinishedJobs {
         (name = "vessels", description = "Vessel specifications, with revisions"),
         (name = "jobs", description = "Analysis jobs and their reports"),
         (name = "spectra", description = "Excitation spectra (sea states, vessel responses, measured deck vibration) with provenance and revisions; samples and statistics"),
+        (name = "access", description = "Who am I, organisations and API keys. Keys are sent as `Authorization: Bearer <key>`; each operation's `security` names the roles it admits. A server bound to loopback with no keys in its database serves every request without a key as the single local engineer"),
         (name = "meta", description = "Health")
     ),
     components(schemas(
@@ -204,7 +220,8 @@ fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .merge(api::jobs::router())
         .merge(api::report_html::router())
         .merge(api::excitation::router())
-        .merge(api::spectra::router());
+        .merge(api::spectra::router())
+        .merge(api::access::router());
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(health))
         .nest("/api/v1", v1)
@@ -230,6 +247,12 @@ pub fn openapi_json() -> String {
 pub fn router(state: AppState) -> Router {
     let limit = state.cfg.body_limit_bytes;
     let (api, _) = api_router();
+    // Every routed API request passes the route table (a route layer: an unknown path stays
+    // a 404, not a 401).
+    let api = api.route_layer(axum::middleware::from_fn_with_state(
+        state.clone(),
+        auth::authorize,
+    ));
     // The UI validates nothing itself: with `validatorUrl` unset it would send the document
     // to swagger.io's online validator from every browser that opens it on a real host.
     let swagger: Router = utoipa_swagger_ui::SwaggerUi::new("/docs")
@@ -279,6 +302,7 @@ impl Application {
     pub async fn build(config: Config) -> anyhow::Result<Self> {
         let store =
             store::Store::open_with(&config.database_url, config.queue.store_options()).await?;
+        let mode = auth::mode_at_start(&store, config.bind).await?;
         let workers = config
             .workers
             .unwrap_or_else(worker::config::default_workers);
@@ -294,6 +318,7 @@ impl Application {
             }),
             finished_jobs: Arc::default(),
             spectra: Arc::default(),
+            auth: Arc::new(auth::Auth::new(mode)),
         };
         let listener = tokio::net::TcpListener::bind(config.bind).await?;
         let port = listener.local_addr()?.port();

@@ -20,20 +20,44 @@ enum Command {
     /// Print the OpenAPI 3.1 document (regenerate the checked-in copy with
     /// `cargo run -p deckvib-server -- openapi > openapi/openapi.json`).
     Openapi,
+    /// Manage API keys in the database (works while a server runs; a server started without
+    /// keys goes on serving the local engineer until it is restarted).
+    Keys {
+        #[command(flatten)]
+        db: server::cli::DatabaseArg,
+        #[command(subcommand)]
+        command: server::cli::KeysCommand,
+    },
+    /// Manage supplier organisations in the database.
+    Organisations {
+        #[command(flatten)]
+        db: server::cli::DatabaseArg,
+        #[command(subcommand)]
+        command: server::cli::OrganisationsCommand,
+    },
 }
 
 #[tokio::main]
 async fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    if let Some(Command::Openapi) = cli.command {
-        print!("{}", server::openapi_json());
-        return std::process::ExitCode::SUCCESS;
-    }
-    worker::init_tracing();
-    match server::run(cli.config).await {
+    let result = match cli.command {
+        Some(Command::Openapi) => {
+            print!("{}", server::openapi_json());
+            return std::process::ExitCode::SUCCESS;
+        }
+        Some(Command::Keys { db, command }) => server::cli::keys(&db, command).await,
+        Some(Command::Organisations { db, command }) => {
+            server::cli::organisations(&db, command).await
+        }
+        None => {
+            worker::init_tracing();
+            server::run(cli.config).await
+        }
+    };
+    match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            tracing::error!("deckvib-server failed: {e:#}");
+            eprintln!("deckvib-server: {e:#}");
             std::process::ExitCode::from(1)
         }
     }

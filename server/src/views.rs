@@ -34,6 +34,10 @@ macro_rules! spec_resource {
             "created_at": "2026-12-14T09:30:00.000Z", "updated_at": "2026-12-14T10:05:12.345Z",
             "revision_created_at": "2026-12-14T10:05:12.345Z",
             "archived": false, "archived_at": null,
+            "organisation_id": "00000000-0000-7000-8000-000000000001",
+            "revision_author": {"name": "hull design office", "role": "engineer",
+                "organisation_id": "00000000-0000-7000-8000-000000000001",
+                "key_id": "01937c1d-0a11-7b22-8c33-4d5e6f708192"},
             "spec": $example
         }))]
         pub struct $name {
@@ -55,6 +59,11 @@ macro_rules! spec_resource {
             pub archived: bool,
             #[schema(format = DateTime)]
             pub archived_at: Option<String>,
+            /// The organisation that owns it (the yard, or the supplier that created it).
+            #[schema(format = "uuid")]
+            pub organisation_id: String,
+            /// Who stored the revision shown.
+            pub revision_author: RevisionAuthor,
             #[schema(value_type = $spec)]
             pub spec: serde_json::Value,
         }
@@ -70,6 +79,8 @@ macro_rules! spec_resource {
                     revision_created_at: rfc3339(r.revision_created_at),
                     archived: r.archived_at.is_some(),
                     archived_at: r.archived_at.map(rfc3339),
+                    organisation_id: r.organisation_id.to_string(),
+                    revision_author: r.author.into(),
                     spec: r.body,
                 }
             }
@@ -102,6 +113,195 @@ spec_resource!(
            "cutter": {"blades": 6, "rpm_min": 20.0, "rpm_max": 40.0}})
 );
 
+/// Who stored a revision: recorded when it was written, so it stands after the key is
+/// revoked or renamed.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct RevisionAuthor {
+    /// The key's name; `local engineer` for a keyless local server, `migration` for the
+    /// seeded catalogue.
+    pub name: String,
+    pub role: store::Role,
+    #[schema(format = "uuid")]
+    pub organisation_id: String,
+    /// The key used (null without one).
+    #[schema(format = "uuid")]
+    pub key_id: Option<String>,
+}
+
+impl From<store::Author> for RevisionAuthor {
+    fn from(a: store::Author) -> Self {
+        RevisionAuthor {
+            name: a.name,
+            role: a.role,
+            organisation_id: a.organisation_id.to_string(),
+            key_id: a.key_id.map(|k| k.to_string()),
+        }
+    }
+}
+
+/// One revision of a spec and who made it.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct Revision {
+    #[schema(minimum = 1)]
+    pub revision: i64,
+    #[schema(format = DateTime)]
+    pub created_at: String,
+    pub author: RevisionAuthor,
+}
+
+/// Every revision of a spec, oldest first.
+#[derive(Debug, Serialize, ToSchema)]
+#[schema(example = json!({"items": [
+    {"revision": 1, "created_at": "2026-12-14T09:30:00.000Z",
+     "author": {"name": "Trelleborg proposals", "role": "supplier",
+                "organisation_id": "01937c1d-0000-7b22-8c33-4d5e6f708192",
+                "key_id": "01937c1d-0a11-7b22-8c33-4d5e6f708192"}}]}))]
+pub struct RevisionPage {
+    pub items: Vec<Revision>,
+}
+
+impl From<Vec<store::RevisionRecord>> for RevisionPage {
+    fn from(v: Vec<store::RevisionRecord>) -> Self {
+        RevisionPage {
+            items: v
+                .into_iter()
+                .map(|r| Revision {
+                    revision: r.revision,
+                    created_at: rfc3339(r.created_at),
+                    author: r.author.into(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// An organisation: the yard (the operator of this deployment) or a supplier.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct Organisation {
+    #[schema(format = "uuid")]
+    pub id: String,
+    pub name: String,
+    pub kind: store::OrgKind,
+    #[schema(format = DateTime)]
+    pub created_at: String,
+}
+
+impl From<store::OrganisationRecord> for Organisation {
+    fn from(o: store::OrganisationRecord) -> Self {
+        Organisation {
+            id: o.id.to_string(),
+            name: o.name,
+            kind: o.kind,
+            created_at: rfc3339(o.created_at),
+        }
+    }
+}
+
+/// Organisations, oldest first.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct OrganisationPage {
+    pub items: Vec<Organisation>,
+}
+
+impl From<Vec<store::OrganisationRecord>> for OrganisationPage {
+    fn from(v: Vec<store::OrganisationRecord>) -> Self {
+        OrganisationPage {
+            items: v.into_iter().map(Into::into).collect(),
+        }
+    }
+}
+
+/// `POST /api/v1/organisations`: a supplier organisation.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"name": "Trelleborg proposals"}))]
+pub struct NewOrganisation {
+    /// 1–100 characters, unique.
+    #[schema(min_length = 1, max_length = 100)]
+    pub name: String,
+}
+
+/// An API key as listed (its secret is never shown again after creation).
+#[derive(Debug, Serialize, ToSchema)]
+pub struct ApiKey {
+    #[schema(format = "uuid")]
+    pub id: String,
+    pub name: String,
+    pub role: store::Role,
+    #[schema(format = "uuid")]
+    pub organisation_id: String,
+    #[schema(format = DateTime)]
+    pub created_at: String,
+    /// Last request made with it (recorded to the minute).
+    #[schema(format = DateTime)]
+    pub last_used_at: Option<String>,
+    pub revoked: bool,
+    #[schema(format = DateTime)]
+    pub revoked_at: Option<String>,
+}
+
+impl From<store::KeyRecord> for ApiKey {
+    fn from(k: store::KeyRecord) -> Self {
+        ApiKey {
+            id: k.id.to_string(),
+            name: k.name,
+            role: k.role,
+            organisation_id: k.organisation_id.to_string(),
+            created_at: rfc3339(k.created_at),
+            last_used_at: k.last_used_at.map(rfc3339),
+            revoked: k.revoked_at.is_some(),
+            revoked_at: k.revoked_at.map(rfc3339),
+        }
+    }
+}
+
+/// API keys, oldest first.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct ApiKeyPage {
+    pub items: Vec<ApiKey>,
+}
+
+/// `POST /api/v1/keys`.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"name": "hull design office", "role": "engineer"}))]
+pub struct NewApiKey {
+    /// Who or what uses it: 1–100 characters. Revisions made with it record this name.
+    #[schema(min_length = 1, max_length = 100)]
+    pub name: String,
+    pub role: store::Role,
+    /// Required for a supplier key (a supplier organisation); admin and engineer keys belong
+    /// to the yard (the default).
+    #[schema(format = "uuid")]
+    pub organisation_id: Option<String>,
+}
+
+/// A new key with its token: the only time the token is shown. Send it as
+/// `Authorization: Bearer <token>`.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct CreatedApiKey {
+    pub key: ApiKey,
+    #[schema(example = "dvk_0193a0b2c3d47e5f8a9b0c1d2e3f4a5b_3f0c…")]
+    pub token: String,
+}
+
+/// `GET /api/v1/me`: who the server takes the caller for.
+#[derive(Debug, Serialize, ToSchema)]
+#[schema(example = json!({"name": "local engineer", "role": "engineer",
+    "organisation_id": "00000000-0000-7000-8000-000000000001", "key_id": null, "mode": "local"}))]
+pub struct Me {
+    pub name: String,
+    pub role: store::Role,
+    #[schema(format = "uuid")]
+    pub organisation_id: String,
+    #[schema(format = "uuid")]
+    pub key_id: Option<String>,
+    /// `local`: a keyless loopback server (requests without a key are the local engineer);
+    /// `keys`: every request needs a key.
+    #[schema(pattern = "^(local|keys)$")]
+    pub mode: String,
+}
+
 /// The job status of the store is the schema (same names on the wire and in the database).
 pub use store::JobStatus;
 
@@ -132,6 +332,7 @@ pub struct JobRequest {
     "priority": 0, "input_hash": "5f1c0e1f1d2a3b4c5d6e7f8091a2b3c4d5e6f708192a3b4c5d6e7f8091a2b3c4",
     "cabin_id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11", "cabin_revision": 1,
     "reused_report_of": null, "worker": "w-3f2a9c",
+    "organisation_id": "00000000-0000-7000-8000-000000000001",
     "created_at": "2026-12-14T10:06:00.000Z", "started_at": "2026-12-14T10:06:00.004Z",
     "finished_at": "2026-12-14T10:06:00.009Z"
 }))]
@@ -163,6 +364,9 @@ pub struct Job {
     pub reused_report_of: Option<String>,
     /// Worker that holds or held the job.
     pub worker: Option<String>,
+    /// The organisation that submitted it (a supplier sees only its own jobs).
+    #[schema(format = "uuid")]
+    pub organisation_id: String,
     #[schema(format = DateTime)]
     pub created_at: String,
     #[schema(format = DateTime)]
@@ -188,6 +392,7 @@ impl From<store::JobRecord> for Job {
             cabin_revision: j.cabin_revision,
             reused_report_of: j.report_job_id.map(String::from),
             worker: j.locked_by,
+            organisation_id: j.organisation_id.to_string(),
             created_at: rfc3339(j.created_at),
             started_at: j.started_at.map(rfc3339),
             finished_at: j.finished_at.map(rfc3339),

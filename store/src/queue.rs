@@ -538,6 +538,7 @@ mod tests {
             max_attempts: 2,
             idempotency: None,
             reuse_report: false,
+            organisation_id: crate::YARD,
         }
     }
 
@@ -582,7 +583,11 @@ mod tests {
             s.finish(&[success(&b[0].lease)], FAST).await.unwrap(),
             vec![false]
         );
-        let j = s.get_job(b[0].lease.job_id).await.unwrap().unwrap();
+        let j = s
+            .get_job(b[0].lease.job_id, crate::Scope::Yard)
+            .await
+            .unwrap()
+            .unwrap();
         assert_eq!((j.status, j.attempt), (JobStatus::Succeeded, 2));
         let c: Counts = s.counts().await.unwrap();
         assert_eq!(c.reports, 1);
@@ -601,7 +606,11 @@ mod tests {
             retryable: false,
         };
         assert_eq!(s.finish(&[bad], FAST).await.unwrap(), vec![true]);
-        let j = s.get_job(c[0].lease.job_id).await.unwrap().unwrap();
+        let j = s
+            .get_job(c[0].lease.job_id, crate::Scope::Yard)
+            .await
+            .unwrap()
+            .unwrap();
         assert_eq!((j.status, j.attempt), (JobStatus::Failed, 1));
         assert!(j.error.unwrap().contains("mass_kg"));
 
@@ -633,7 +642,7 @@ mod tests {
         let (s, _d) = store().await;
         let (queued, _) = s.enqueue(&job(1)).await.unwrap();
         let c = s.claim("a", 1, 1, 60_000).await.unwrap();
-        let cancel = s.cancel_job(queued.id).await.unwrap();
+        let cancel = s.cancel_job(queued.id, crate::Scope::Yard).await.unwrap();
         match cancel {
             crate::CancelOutcome::Accepted(j) => {
                 assert_eq!(j.status, JobStatus::Running);
@@ -652,7 +661,11 @@ mod tests {
         )
         .await
         .unwrap();
-        let j = s.get_job(queued.id).await.unwrap().unwrap();
+        let j = s
+            .get_job(queued.id, crate::Scope::Yard)
+            .await
+            .unwrap()
+            .unwrap();
         assert_eq!(j.status, JobStatus::Cancelled);
 
         let (other, _) = s.enqueue(&job(2)).await.unwrap();
@@ -665,7 +678,11 @@ mod tests {
         )
         .await
         .unwrap();
-        let j = s.get_job(other.id).await.unwrap().unwrap();
+        let j = s
+            .get_job(other.id, crate::Scope::Yard)
+            .await
+            .unwrap()
+            .unwrap();
         assert_eq!(
             (j.status, j.attempt, j.locked_by),
             (JobStatus::Queued, 0, None)
@@ -682,10 +699,18 @@ mod tests {
         assert_eq!(c.len(), 2);
         assert_eq!((c[0].lease.job_id, c[0].started), (first.id, true));
         assert_eq!((c[1].lease.job_id, c[1].started), (second.id, false));
-        let j1 = s.get_job(first.id).await.unwrap().unwrap();
+        let j1 = s
+            .get_job(first.id, crate::Scope::Yard)
+            .await
+            .unwrap()
+            .unwrap();
         assert_eq!(j1.status, JobStatus::Running);
         assert!(j1.started_at.is_some());
-        let j2 = s.get_job(second.id).await.unwrap().unwrap();
+        let j2 = s
+            .get_job(second.id, crate::Scope::Yard)
+            .await
+            .unwrap()
+            .unwrap();
         assert_eq!((j2.status, j2.started_at), (JobStatus::Queued, None));
         assert_eq!(j2.attempt, 1, "the attempt is the lease's fence");
         // Taken: another worker does not claim it.
@@ -698,13 +723,21 @@ mod tests {
         );
         // Started: running with its started_at, and then it completes.
         assert!(s.start(&c[1].lease, 60_000).await.unwrap());
-        let j2 = s.get_job(second.id).await.unwrap().unwrap();
+        let j2 = s
+            .get_job(second.id, crate::Scope::Yard)
+            .await
+            .unwrap()
+            .unwrap();
         assert_eq!(j2.status, JobStatus::Running);
         assert!(j2.started_at.unwrap() >= j2.created_at);
         // A retried start (its answer lost) applies again and changes nothing.
         tokio::time::sleep(std::time::Duration::from_millis(5)).await;
         assert!(s.start(&c[1].lease, 60_000).await.unwrap(), "idempotent");
-        let again = s.get_job(second.id).await.unwrap().unwrap();
+        let again = s
+            .get_job(second.id, crate::Scope::Yard)
+            .await
+            .unwrap()
+            .unwrap();
         assert_eq!(again.started_at, j2.started_at);
         assert_eq!(
             s.finish(&[success(&c[1].lease), success(&c[0].lease)], FAST)
@@ -733,7 +766,7 @@ mod tests {
         };
         // Cancel while prefetched: cancelled at once, as any queued job; the start is fenced
         // out and so is the heartbeat.
-        match s.cancel_job(a.id).await.unwrap() {
+        match s.cancel_job(a.id, crate::Scope::Yard).await.unwrap() {
             crate::CancelOutcome::Accepted(j) => assert_eq!(j.status, JobStatus::Cancelled),
             other => panic!("{other:?}"),
         }
@@ -746,7 +779,7 @@ mod tests {
                 .unwrap(),
             vec![true]
         );
-        let jb = s.get_job(b.id).await.unwrap().unwrap();
+        let jb = s.get_job(b.id, crate::Scope::Yard).await.unwrap().unwrap();
         assert_eq!((jb.status, jb.attempt), (JobStatus::Queued, 0));
         // The worker died with c prefetched: once the lease expires, rescue gives it back
         // (attempt not spent) and the dead worker's start is fenced out.
@@ -762,7 +795,7 @@ mod tests {
         assert!(s.heartbeat(&lease(c.id), 0.0, -1).await.unwrap().alive);
         let rescued = s.rescue_expired(FAST).await.unwrap();
         assert_eq!(rescued, vec![(c.id, JobStatus::Queued)]);
-        let jc = s.get_job(c.id).await.unwrap().unwrap();
+        let jc = s.get_job(c.id, crate::Scope::Yard).await.unwrap().unwrap();
         assert_eq!(
             (jc.status, jc.attempt, jc.started_at),
             (JobStatus::Queued, 0, None)

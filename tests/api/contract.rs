@@ -173,10 +173,11 @@ async fn every_documented_request_example_works_on_a_fresh_database() {
         examples.len() >= 4,
         "expected the job, cabin, vessel and spectrum examples: {examples:?}"
     );
-    let app = TestApp::spawn(0).await;
+    // With an admin key: the examples of the administration routes are documented too.
+    let (app, k) = TestApp::spawn_keyed(0).await;
     for (what, body) in examples {
         let path = what.split(' ').next().unwrap();
-        let res = app.post(path, &body).await;
+        let res = app.as_key("POST", path, &k.admin, Some(&body)).await;
         let status = res.status().as_u16();
         let text = res.text().await.unwrap();
         assert!((200..300).contains(&status), "{what}: {status} {text}");

@@ -1,6 +1,7 @@
 //! End-to-end tests of the service: each test spawns the real server on port 0 with its own
 //! temp database and talks HTTP; queue tests run real `deckvib-worker` processes beside it.
 
+mod access;
 mod approval;
 mod bad_inputs;
 mod contract;

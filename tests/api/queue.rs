@@ -229,7 +229,7 @@ async fn a_prefetched_job_stays_queued_until_its_slot_frees() {
     assert_eq!(done["attempt"], 1, "{done}");
     let rec = app
         .store
-        .get_job(store::JobId::parse(&second).unwrap())
+        .get_job(store::JobId::parse(&second).unwrap(), store::Scope::Yard)
         .await
         .unwrap()
         .unwrap();

@@ -326,7 +326,7 @@ async fn an_idle_worker_is_woken_by_notify_within_50_ms() {
         app.wait_job(&id, Duration::from_secs(30)).await;
         let j = app
             .store
-            .get_job(JobId::parse(&id).unwrap())
+            .get_job(JobId::parse(&id).unwrap(), store::Scope::Yard)
             .await
             .unwrap()
             .unwrap();

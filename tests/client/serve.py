@@ -3,7 +3,9 @@
     python serve.py [--workers N] SERVER_BINARY -- COMMAND...
 
 The server gets a free port on 127.0.0.1 and a temporary SQLite database (migrated, with the
-default catalogue); COMMAND runs with DECKVIB_URL set to the server's base URL. The exit code
+default catalogue) holding one admin key, made with `SERVER_BINARY keys create` before the
+server starts (so the server requires keys); COMMAND runs with DECKVIB_URL set to the server's
+base URL and DECKVIB_API_KEY to the key. The exit code
 is COMMAND's (or 1 when the server does not come up); the server's log goes to stderr when
 the command fails.
 """
@@ -41,6 +43,15 @@ def main() -> int:
             DECKVIB_WORKERS=workers,
             DECKVIB_LOG=os.environ.get("DECKVIB_LOG", "warn"),
         )
+        made = subprocess.run(
+            [server, "keys", "create", "--role", "admin", "--name", "contract tests"],
+            env=env, capture_output=True, text=True,
+        )
+        if made.returncode != 0:
+            sys.stderr.write(made.stderr)
+            print("serve.py: could not create the admin key", file=sys.stderr)
+            return 1
+        key = made.stdout.strip()
         log = open(os.path.join(tmp, "server.log"), "w+")
         proc = subprocess.Popen([server], env=env, stdout=log, stderr=subprocess.STDOUT)
         try:
@@ -58,7 +69,7 @@ def main() -> int:
                     print(f"serve.py: {server} did not come up on {base}", file=sys.stderr)
                     return 1
                 time.sleep(0.1)
-            rc = subprocess.call(command, env=dict(os.environ, DECKVIB_URL=base))
+            rc = subprocess.call(command, env=dict(os.environ, DECKVIB_URL=base, DECKVIB_API_KEY=key))
         finally:
             proc.send_signal(signal.SIGTERM)
             try:

@@ -12,7 +12,7 @@ import os
 import sys
 import time
 
-from deckvib_client import Client
+from deckvib_client import AuthenticatedClient, Client
 from deckvib_client.api.cabins import create_cabin, get_cabin
 from deckvib_client.api.jobs import create_job, get_job, get_report
 from deckvib_client.models import (
@@ -73,7 +73,12 @@ def run(client: Client, request, report_class, what: str):
 
 
 def main() -> None:
-    client = Client(base_url=os.environ["DECKVIB_URL"], raise_on_unexpected_status=True)
+    base = os.environ["DECKVIB_URL"]
+    # serve.py started the server with an admin key (DECKVIB_API_KEY): the generated client
+    # sends it as a bearer token, and without it the server answers 401 as documented.
+    client = AuthenticatedClient(base_url=base, token=os.environ["DECKVIB_API_KEY"], raise_on_unexpected_status=True)
+    anonymous = get_cabin.sync_detailed(client=Client(base_url=base), id="01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11")
+    check(anonymous.status_code == 401 and isinstance(anonymous.parsed, Problem), "no key: a typed 401 Problem")
 
     mounts = [
         MountSpec(name=n, position_m=[x, y, 0.0], stiffness_n_per_m=[4.0e5, 4.0e5, 1.0e6], damping_ratio=0.05)

@@ -33,6 +33,9 @@ pub struct CheckOptions {
     pub design: String,
     /// Base URL of a deckvib server (`http://host:port`); `None` runs offline.
     pub server: Option<String>,
+    /// With `server`: the API key sent as `Authorization: Bearer …` (a server that requires
+    /// keys answers 401 without one).
+    pub api_key: Option<String>,
     /// How long to wait for the server's job to finish.
     pub timeout: Duration,
     pub format: Format,
@@ -95,7 +98,7 @@ fn run_check(opts: &CheckOptions) -> Result<Value, Failure> {
     let input = design_input(&design).map_err(Failure::invalid)?;
     match &opts.server {
         None => run_offline(&input),
-        Some(url) => run_on_server(url, &input, opts.timeout),
+        Some(url) => run_on_server(url, opts.api_key.as_deref(), &input, opts.timeout),
     }
 }
 
@@ -197,12 +200,22 @@ fn problem_lines(status: u16, body: &Value) -> Vec<String> {
     lines
 }
 
-fn run_on_server(url: &str, input: &Value, timeout: Duration) -> Result<Value, Failure> {
+fn run_on_server(
+    url: &str,
+    api_key: Option<&str>,
+    input: &Value,
+    timeout: Duration,
+) -> Result<Value, Failure> {
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .map_err(|e| Failure::failed(format!("cannot start the runtime: {e}")))?;
-    rt.block_on(server_check(url.trim_end_matches('/'), input, timeout))
+    rt.block_on(server_check(
+        url.trim_end_matches('/'),
+        api_key,
+        input,
+        timeout,
+    ))
 }
 
 /// GET or POST, answering `(status, body JSON)`; a 4xx is invalid input (exit 2), a network
@@ -229,8 +242,21 @@ async fn call(req: reqwest::RequestBuilder, what: &str) -> Result<Value, Failure
     Ok(body)
 }
 
-async fn server_check(base: &str, input: &Value, timeout: Duration) -> Result<Value, Failure> {
+async fn server_check(
+    base: &str,
+    api_key: Option<&str>,
+    input: &Value,
+    timeout: Duration,
+) -> Result<Value, Failure> {
+    let mut headers = reqwest::header::HeaderMap::new();
+    if let Some(key) = api_key {
+        let mut v = reqwest::header::HeaderValue::from_str(&format!("Bearer {}", key.trim()))
+            .map_err(|_| Failure::invalid(vec!["--api-key: not a valid header value".into()]))?;
+        v.set_sensitive(true);
+        headers.insert(reqwest::header::AUTHORIZATION, v);
+    }
     let client = reqwest::Client::builder()
+        .default_headers(headers)
         .timeout(Duration::from_secs(30))
         .build()
         .map_err(|e| Failure::failed(format!("cannot build the HTTP client: {e}")))?;

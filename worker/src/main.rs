@@ -32,6 +32,14 @@ enum Command {
         /// Run the check as a job of this deckvib server (e.g. `http://localhost:8080`).
         #[arg(long, value_name = "URL")]
         server: Option<String>,
+        /// With `--server`: the API key of a server that requires keys.
+        #[arg(
+            long,
+            env = "DECKVIB_API_KEY",
+            value_name = "KEY",
+            hide_env_values = true
+        )]
+        api_key: Option<String>,
         /// With `--server`: seconds to wait for the job to finish.
         #[arg(long, value_name = "SECONDS", default_value_t = 300)]
         timeout: u64,
@@ -56,12 +64,14 @@ fn main() -> std::process::ExitCode {
         Some(Command::Check {
             design,
             server,
+            api_key,
             timeout,
             format,
         }) => {
             let opts = worker::check::CheckOptions {
                 design,
                 server,
+                api_key,
                 timeout: std::time::Duration::from_secs(timeout),
                 format,
             };

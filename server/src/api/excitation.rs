@@ -45,6 +45,7 @@ pub struct ExcitationParams {
     ))]
 pub async fn get_vessel_excitation(
     State(st): State<AppState>,
+    axum::Extension(who): axum::Extension<crate::auth::Principal>,
     Path(id): Path<String>,
     Query(p): Query<ExcitationParams>,
 ) -> ApiResult<Json<analysis::excitation::Excitation>> {
@@ -73,7 +74,7 @@ pub async fn get_vessel_excitation(
         },
     };
     Ok(Json(
-        app::vessel_excitation(&st.store, &st.spectra, &id, revision, margin).await?,
+        app::vessel_excitation(&st.store, who.scope(), &st.spectra, &id, revision, margin).await?,
     ))
 }
 

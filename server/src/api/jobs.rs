@@ -3,12 +3,14 @@
 use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
+use axum::Extension;
 use axum::Json;
 use serde::Deserialize;
 use utoipa::IntoParams;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use crate::app;
+use crate::auth::Principal;
 use crate::error::{ApiError, ApiResult, Problem};
 use crate::extract::{cursor_param, int_param, JsonBody, Query};
 use crate::views::{Job, JobPage, JobRequest};
@@ -102,12 +104,13 @@ fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
     ))]
 pub async fn create_job(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     headers: HeaderMap,
     JsonBody(body): JsonBody,
 ) -> ApiResult<Response> {
     let key = idempotency_key(&headers)?;
     let req: JobRequest = analysis::error::from_value(&body, "")?;
-    let submitted = app::submit_job(&st.store, st.cfg.job_policy(), req, key).await?;
+    let submitted = app::submit_job(&st.store, &who, st.cfg.job_policy(), req, key).await?;
     if submitted.wants_worker() {
         st.notify.notify_one();
     }
@@ -132,6 +135,7 @@ pub async fn create_job(
     ))]
 pub async fn list_jobs(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Query(p): Query<JobListParams>,
 ) -> ApiResult<Json<JobPage>> {
     let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
@@ -152,7 +156,8 @@ pub async fn list_jobs(
         ),
     };
     let cursor = cursor_param(p.cursor, |c| store::JobId::parse(c).is_some())?;
-    let (items, next_cursor) = app::list_jobs(&st.store, status, kind, cursor, limit).await?;
+    let (items, next_cursor) =
+        app::list_jobs(&st.store, who.scope(), status, kind, cursor, limit).await?;
     Ok(Json(JobPage {
         items: items.into_iter().map(Job::from).collect(),
         next_cursor,
@@ -166,17 +171,23 @@ pub async fn list_jobs(
         (status = 200, description = "The job", body = Job),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Response> {
-    let body = match st.finished_jobs.get(&id) {
+pub async fn get_job(
+    State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
+    Path(id): Path<String>,
+) -> ApiResult<Response> {
+    // A cached view is served only within the scope its job belongs to.
+    let body = match st.finished_jobs.get(&id, who.scope()) {
         Some(b) => b,
         None => {
-            let j = app::get_job(&st.store, &id).await?;
+            let j = app::get_job(&st.store, who.scope(), &id).await?;
             let terminal = j.status.is_terminal();
+            let org = j.organisation_id;
             let body = axum::body::Bytes::from(
                 serde_json::to_vec(&Job::from(j)).map_err(|e| ApiError::Internal(e.into()))?,
             );
             if terminal {
-                st.finished_jobs.put(id, body.clone());
+                st.finished_jobs.put(id, org, body.clone());
             }
             body
         }
@@ -196,9 +207,10 @@ pub async fn get_job(State(st): State<AppState>, Path(id): Path<String>) -> ApiR
     ))]
 pub async fn cancel_job(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Path(id): Path<String>,
 ) -> ApiResult<(StatusCode, Json<Job>)> {
-    let j = app::cancel_job(&st.store, &id).await?;
+    let j = app::cancel_job(&st.store, who.scope(), &id).await?;
     Ok((StatusCode::ACCEPTED, Json(j.into())))
 }
 
@@ -214,7 +226,11 @@ pub async fn cancel_job(
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has no report: it has not succeeded (yet); `job_status` says its status", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_report(State(st): State<AppState>, Path(id): Path<String>) -> ApiResult<Response> {
-    let body = app::get_report(&st.store, &id).await?;
+pub async fn get_report(
+    State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
+    Path(id): Path<String>,
+) -> ApiResult<Response> {
+    let body = app::get_report(&st.store, who.scope(), &id).await?;
     Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response())
 }

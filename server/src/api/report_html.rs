@@ -31,9 +31,10 @@ pub(crate) fn router() -> OpenApiRouter<AppState> {
     ))]
 pub async fn get_report_html(
     State(st): State<AppState>,
+    axum::Extension(who): axum::Extension<crate::auth::Principal>,
     Path(id): Path<String>,
 ) -> ApiResult<Response> {
-    let (job, input, body) = app::get_report_with_input(&st.store, &id).await?;
+    let (job, input, body) = app::get_report_with_input(&st.store, who.scope(), &id).await?;
     let view = Job::from(job);
     let meta = render::JobMeta {
         job_id: view.id,

@@ -3,6 +3,7 @@
 use axum::extract::{Path, State};
 use axum::http::{header, StatusCode};
 use axum::response::IntoResponse;
+use axum::Extension;
 use axum::Json;
 use serde::Deserialize;
 use store::Collection;
@@ -10,9 +11,10 @@ use utoipa::IntoParams;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use crate::app;
+use crate::auth::Principal;
 use crate::error::{ApiError, ApiResult, Problem};
 use crate::extract::{bool_param, cursor_param, int_param, JsonBody, Query};
-use crate::views::{CabinPage, CabinResource, VesselPage, VesselResource};
+use crate::views::{CabinPage, CabinResource, RevisionPage, VesselPage, VesselResource};
 use crate::AppState;
 
 /// Cursor pagination.
@@ -48,10 +50,11 @@ macro_rules! spec_endpoints {
         collection: $collection:expr, what: $what:tt, id_doc: $id_doc:tt, location_doc: $location_doc:tt,
         tag: $tag:tt,
         spec: $spec:ty, resource: $resource:ident, page: $page:ident,
-        paths: ($items:tt, $item:tt, $revision:tt),
+        paths: ($items:tt, $item:tt, $revisions:tt, $revision:tt),
         $(#[$create_doc:meta])* create: $create:ident,
         $(#[$list_doc:meta])* list: $list:ident,
         $(#[$get_doc:meta])* get: $get:ident,
+        $(#[$revisions_doc:meta])* revisions: $list_revisions:ident,
         $(#[$revision_doc:meta])* revision: $get_revision:ident,
         $(#[$put_doc:meta])* put: $put:ident,
         $(#[$delete_doc:meta])* delete: $delete:ident $(,)?
@@ -69,9 +72,10 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $create(
             State(st): State<AppState>,
+            Extension(who): Extension<Principal>,
             JsonBody(body): JsonBody,
         ) -> ApiResult<impl IntoResponse> {
-            let r = app::create_spec(&st.store, $collection, body).await?;
+            let r = app::create_spec(&st.store, &who, $collection, body).await?;
             Ok(created($tag, &r.id.to_string(), $resource::from(r)))
         }
 
@@ -83,9 +87,10 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $list(
             State(st): State<AppState>,
+            Extension(who): Extension<Principal>,
             Query(p): Query<ListParams>,
         ) -> ApiResult<Json<$page>> {
-            let (items, next_cursor) = list(&st, $collection, p).await?;
+            let (items, next_cursor) = list(&st, &who, $collection, p).await?;
             Ok(Json($page {
                 items: items.into_iter().map(Into::into).collect(),
                 next_cursor,
@@ -101,10 +106,27 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $get(
             State(st): State<AppState>,
+            Extension(who): Extension<Principal>,
             Path(id): Path<String>,
         ) -> ApiResult<Json<$resource>> {
-            let r = app::get_spec(&st.store, $collection, &id, None).await?;
+            let r = app::get_spec(&st.store, who.scope(), $collection, &id, None).await?;
             Ok(Json(r.into()))
+        }
+
+        $(#[$revisions_doc])*
+        #[utoipa::path(get, path = $revisions, tag = $tag,
+            params(("id" = String, Path, description = $id_doc, format = "uuid")),
+            responses(
+                (status = 200, description = "Every revision, oldest first, with its author", body = RevisionPage),
+                (status = 404, description = concat!("No such ", $what), body = Problem, content_type = "application/problem+json"),
+            ))]
+        pub async fn $list_revisions(
+            State(st): State<AppState>,
+            Extension(who): Extension<Principal>,
+            Path(id): Path<String>,
+        ) -> ApiResult<Json<RevisionPage>> {
+            let items = app::list_revisions(&st.store, who.scope(), $collection, &id).await?;
+            Ok(Json(RevisionPage::from(items)))
         }
 
         $(#[$revision_doc])*
@@ -116,10 +138,11 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $get_revision(
             State(st): State<AppState>,
+            Extension(who): Extension<Principal>,
             Path((id, rev)): Path<(String, String)>,
         ) -> ApiResult<Json<$resource>> {
             let rev = parse_revision(&rev)?;
-            let r = app::get_spec(&st.store, $collection, &id, Some(rev)).await?;
+            let r = app::get_spec(&st.store, who.scope(), $collection, &id, Some(rev)).await?;
             Ok(Json(r.into()))
         }
 
@@ -138,10 +161,11 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $put(
             State(st): State<AppState>,
+            Extension(who): Extension<Principal>,
             Path(id): Path<String>,
             JsonBody(body): JsonBody,
         ) -> ApiResult<Json<$resource>> {
-            let r = app::revise_spec(&st.store, $collection, &id, body).await?;
+            let r = app::revise_spec(&st.store, &who, $collection, &id, body).await?;
             Ok(Json(r.into()))
         }
 
@@ -154,9 +178,10 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $delete(
             State(st): State<AppState>,
+            Extension(who): Extension<Principal>,
             Path(id): Path<String>,
         ) -> ApiResult<StatusCode> {
-            app::archive_spec(&st.store, $collection, &id).await?;
+            app::archive_spec(&st.store, who.scope(), $collection, &id).await?;
             Ok(StatusCode::NO_CONTENT)
         }
     };
@@ -166,19 +191,32 @@ pub(crate) fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
         .routes(routes!(create_cabin, list_cabins))
         .routes(routes!(get_cabin, put_cabin, delete_cabin))
+        .routes(routes!(list_cabin_revisions))
         .routes(routes!(get_cabin_revision))
         .routes(routes!(create_vessel, list_vessels))
         .routes(routes!(get_vessel, put_vessel, delete_vessel))
+        .routes(routes!(list_vessel_revisions))
         .routes(routes!(get_vessel_revision))
+        .routes(routes!(list_vessel_shares))
+        .routes(routes!(share_vessel, unshare_vessel))
 }
 
 async fn list(
     st: &AppState,
+    who: &Principal,
     collection: Collection,
     p: ListParams,
 ) -> ApiResult<(Vec<store::SpecRecord>, Option<String>)> {
     let (limit, archived, cursor) = p.checked()?;
-    Ok(app::list_specs(&st.store, collection, cursor.as_deref(), limit, archived).await?)
+    Ok(app::list_specs(
+        &st.store,
+        who.scope(),
+        collection,
+        cursor.as_deref(),
+        limit,
+        archived,
+    )
+    .await?)
 }
 
 fn created<T: serde::Serialize>(prefix: &str, id: &str, body: T) -> impl IntoResponse {
@@ -193,7 +231,7 @@ spec_endpoints! {
     collection: Collection::Cabin, what: "cabin", id_doc: "Cabin id",
     location_doc: "URL of the new cabin", tag: "cabins",
     spec: analysis::cabin::CabinSpec, resource: CabinResource, page: CabinPage,
-    paths: ("/cabins", "/cabins/{id}", "/cabins/{id}/revisions/{revision}"),
+    paths: ("/cabins", "/cabins/{id}", "/cabins/{id}/revisions", "/cabins/{id}/revisions/{revision}"),
     /// Store a new cabin (revision 1).
     ///
     /// The body is the cabin spec; it is validated completely (every broken rule is named by its
@@ -203,6 +241,8 @@ spec_endpoints! {
     list: list_cabins,
     /// Get a cabin at its latest revision (archived cabins stay readable).
     get: get_cabin,
+    /// List a cabin's revisions: number, time and author (key name, role, organisation).
+    revisions: list_cabin_revisions,
     /// Get one revision of a cabin.
     revision: get_cabin_revision,
     /// Replace a cabin's spec: stores a new immutable revision (the old ones stay readable).
@@ -215,13 +255,15 @@ spec_endpoints! {
     collection: Collection::Vessel, what: "vessel", id_doc: "Vessel id",
     location_doc: "URL of the new vessel", tag: "vessels",
     spec: analysis::vessel::VesselSpec, resource: VesselResource, page: VesselPage,
-    paths: ("/vessels", "/vessels/{id}", "/vessels/{id}/revisions/{revision}"),
+    paths: ("/vessels", "/vessels/{id}", "/vessels/{id}/revisions", "/vessels/{id}/revisions/{revision}"),
     /// Store a new vessel (revision 1).
     create: create_vessel,
     /// List vessels (latest revisions), oldest first, with cursor pagination.
     list: list_vessels,
     /// Get a vessel at its latest revision (archived vessels stay readable).
     get: get_vessel,
+    /// List a vessel's revisions: number, time and author (key name, role, organisation).
+    revisions: list_vessel_revisions,
     /// Get one revision of a vessel.
     revision: get_vessel_revision,
     /// Replace a vessel's spec: stores a new immutable revision.
@@ -237,4 +279,10 @@ fn parse_revision(s: &str) -> ApiResult<i64> {
             "revision `{s}` does not exist (revisions are 1, 2, …)"
         ))),
     }
+}
+
+crate::api::shares::share_endpoints! {
+    collection: Collection::Vessel, what: "vessel", tag: "vessels",
+    paths: ("/vessels/{id}/shares", "/vessels/{id}/shares/{organisation_id}"),
+    list: list_vessel_shares, share: share_vessel, unshare: unshare_vessel,
 }

@@ -5,6 +5,7 @@
 use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
+use axum::Extension;
 use axum::Json;
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
@@ -17,9 +18,12 @@ use analysis::spectra::{parse_csv, Quantity};
 
 use super::specs::ListParams;
 use crate::app::{self, AppError};
+use crate::auth::Principal;
 use crate::error::{ApiError, ApiResult, CsvProblem, Problem, UploadProblem};
 use crate::extract::{bool_param, Query, SpectrumUpload};
-use crate::views::{SpectrumPage, SpectrumResource, SpectrumSpec, SpectrumStatistics};
+use crate::views::{
+    RevisionPage, SpectrumPage, SpectrumResource, SpectrumSpec, SpectrumStatistics,
+};
 use crate::AppState;
 
 /// A CSV upload's example: a handheld meter's export (`;` and decimal commas).
@@ -193,13 +197,14 @@ fn csv_pointers(e: AppError) -> AppError {
     ))]
 pub async fn create_spectrum(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     upload: SpectrumUpload,
 ) -> Result<impl IntoResponse, UploadError> {
     let r = match upload {
-        SpectrumUpload::Json(body) => app::create_spectrum(&st.store, body).await?,
+        SpectrumUpload::Json(body) => app::create_spectrum(&st.store, &who, body).await?,
         SpectrumUpload::Csv { text, query } => {
             let body = csv_body(&text, &query)?;
-            app::create_spectrum(&st.store, body)
+            app::create_spectrum(&st.store, &who, body)
                 .await
                 .map_err(csv_pointers)?
         }
@@ -220,11 +225,13 @@ pub async fn create_spectrum(
     ))]
 pub async fn list_spectra(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Query(p): Query<ListParams>,
 ) -> ApiResult<Json<SpectrumPage>> {
     let (limit, archived, cursor) = p.checked()?;
     let (items, next_cursor) = app::list_specs(
         &st.store,
+        who.scope(),
         Collection::Spectrum,
         cursor.as_deref(),
         limit,
@@ -246,10 +253,27 @@ pub async fn list_spectra(
     ))]
 pub async fn get_spectrum(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Path(id): Path<String>,
 ) -> ApiResult<Json<SpectrumResource>> {
-    let r = app::get_spec(&st.store, Collection::Spectrum, &id, None).await?;
+    let r = app::get_spec(&st.store, who.scope(), Collection::Spectrum, &id, None).await?;
     Ok(Json(r.into()))
+}
+
+/// List a spectrum's revisions: number, time and author (key name, role, organisation).
+#[utoipa::path(get, path = "/spectra/{id}/revisions", tag = "spectra",
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid")),
+    responses(
+        (status = 200, description = "Every revision, oldest first, with its author", body = RevisionPage),
+        (status = 404, description = "No such spectrum", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn list_spectrum_revisions(
+    State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
+    Path(id): Path<String>,
+) -> ApiResult<Json<RevisionPage>> {
+    let items = app::list_revisions(&st.store, who.scope(), Collection::Spectrum, &id).await?;
+    Ok(Json(RevisionPage::from(items)))
 }
 
 /// Get one revision of a spectrum.
@@ -261,6 +285,7 @@ pub async fn get_spectrum(
     ))]
 pub async fn get_spectrum_revision(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Path((id, rev)): Path<(String, String)>,
 ) -> ApiResult<Json<SpectrumResource>> {
     let rev = match rev.parse::<i64>() {
@@ -271,7 +296,7 @@ pub async fn get_spectrum_revision(
             )))
         }
     };
-    let r = app::get_spec(&st.store, Collection::Spectrum, &id, Some(rev)).await?;
+    let r = app::get_spec(&st.store, who.scope(), Collection::Spectrum, &id, Some(rev)).await?;
     Ok(Json(r.into()))
 }
 
@@ -295,16 +320,17 @@ pub async fn get_spectrum_revision(
     ))]
 pub async fn put_spectrum(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Path(id): Path<String>,
     upload: SpectrumUpload,
 ) -> Result<Json<SpectrumResource>, UploadError> {
     let r = match upload {
         SpectrumUpload::Json(body) => {
-            app::revise_spectrum(&st.store, &st.spectra, &id, body).await?
+            app::revise_spectrum(&st.store, &who, &st.spectra, &id, body).await?
         }
         SpectrumUpload::Csv { text, query } => {
             let body = csv_body(&text, &query)?;
-            app::revise_spectrum(&st.store, &st.spectra, &id, body)
+            app::revise_spectrum(&st.store, &who, &st.spectra, &id, body)
                 .await
                 .map_err(csv_pointers)?
         }
@@ -321,9 +347,10 @@ pub async fn put_spectrum(
     ))]
 pub async fn delete_spectrum(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Path(id): Path<String>,
 ) -> ApiResult<StatusCode> {
-    app::archive_spec(&st.store, Collection::Spectrum, &id).await?;
+    app::archive_spec(&st.store, who.scope(), Collection::Spectrum, &id).await?;
     Ok(StatusCode::NO_CONTENT)
 }
 
@@ -564,6 +591,7 @@ fn grid_param(p: &SamplesParams) -> ApiResult<Vec<f64>> {
     ))]
 pub async fn spectrum_samples(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Path(id): Path<String>,
     Query(p): Query<SamplesParams>,
     headers: HeaderMap,
@@ -572,8 +600,16 @@ pub async fn spectrum_samples(
     let quantity = quantity_param(p.quantity.as_deref())?;
     let dof = dof_param(p.dof.as_deref())?;
     let revision = revision_param(p.revision.as_deref())?;
-    let (rev, s) =
-        app::sample_spectrum(&st.store, &st.spectra, &id, revision, &f, quantity, dof).await?;
+    let (rev, s) = app::sample_spectrum(
+        &st.store,
+        who.scope(),
+        &st.spectra,
+        &id,
+        revision,
+        &f,
+        (quantity, dof),
+    )
+    .await?;
     // Same URL and same revision give the same bytes: the revision is the entity tag.
     let etag = header::HeaderValue::from_str(&format!("\"r{rev}\""))
         .map_err(|e| ApiError::Internal(e.into()))?;
@@ -616,6 +652,7 @@ pub async fn spectrum_samples(
     ))]
 pub async fn spectrum_statistics(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Path(id): Path<String>,
     Query(p): Query<StatisticsParams>,
 ) -> ApiResult<Json<SpectrumStatistics>> {
@@ -626,12 +663,12 @@ pub async fn spectrum_statistics(
     let revision = revision_param(p.revision.as_deref())?;
     let s = app::spectrum_statistics(
         &st.store,
+        who.scope(),
         &st.spectra,
         &id,
         revision,
         (min_hz, max_hz),
-        quantity,
-        dof,
+        (quantity, dof),
     )
     .await?;
     Ok(Json(SpectrumStatistics {
@@ -646,7 +683,16 @@ pub(crate) fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
         .routes(routes!(create_spectrum, list_spectra))
         .routes(routes!(get_spectrum, put_spectrum, delete_spectrum))
+        .routes(routes!(list_spectrum_revisions))
         .routes(routes!(get_spectrum_revision))
+        .routes(routes!(list_spectrum_shares))
+        .routes(routes!(share_spectrum, unshare_spectrum))
         .routes(routes!(spectrum_samples))
         .routes(routes!(spectrum_statistics))
+}
+
+crate::api::shares::share_endpoints! {
+    collection: Collection::Spectrum, what: "spectrum", tag: "spectra",
+    paths: ("/spectra/{id}/shares", "/spectra/{id}/shares/{organisation_id}"),
+    list: list_spectrum_shares, share: share_spectrum, unshare: unshare_spectrum,
 }
