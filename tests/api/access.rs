@@ -533,6 +533,21 @@ async fn revoked_keys_fail_at_once_and_used_keys_record_their_last_use() {
     // Revoking again is idempotent.
     app.as_key_ok("DELETE", &format!("/api/v1/keys/{id}"), &k.admin, None, 200)
         .await;
+    // An admin cannot revoke the key it is using (no lock-out by a slip).
+    let me = app
+        .as_key_ok("GET", "/api/v1/me", &k.admin, None, 200)
+        .await;
+    let own = app
+        .as_key(
+            "DELETE",
+            &format!("/api/v1/keys/{}", me["key_id"].as_str().unwrap()),
+            &k.admin,
+            None,
+        )
+        .await;
+    assert_eq!(own.status(), 409);
+    app.as_key_ok("GET", "/api/v1/me", &k.admin, None, 200)
+        .await;
     // A wrong secret for a real key id, a malformed token and a non-Bearer header all fail.
     let mut wrong = token.clone();
     let last = wrong.pop().unwrap();

@@ -185,18 +185,30 @@ pub async fn get_key(
 }
 
 /// Revoke an API key: every request with it fails from now on (idempotent; the key stays
-/// listed, with its revocation time, because revisions name it).
+/// listed, with its revocation time, because revisions name it). The key of the request
+/// itself is refused (409): an administrator cannot lock themselves out by a slip; revoke it
+/// with another admin key or `deckvib-server keys revoke`.
 #[utoipa::path(delete, path = "/keys/{id}", tag = "access",
     params(("id" = String, Path, description = "Key id", format = "uuid")),
     responses(
         (status = 200, description = "Revoked", body = ApiKey),
         (status = 404, description = "No such key", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The key of this very request", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn revoke_key(
     State(st): State<AppState>,
+    Extension(who): Extension<Principal>,
     Path(id): Path<String>,
 ) -> ApiResult<Json<ApiKey>> {
-    let rec = match st.store.revoke_key(key_id(&id)?).await {
+    let kid = key_id(&id)?;
+    if who.key_id == Some(kid) {
+        return Err(ApiError::Conflict(
+            "this is the key of this request: revoke it with another admin key or \
+             `deckvib-server keys revoke`"
+                .into(),
+        ));
+    }
+    let rec = match st.store.revoke_key(kid).await {
         Err(store::StoreError::NotFound) => {
             return Err(ApiError::NotFound(format!("no key with id `{id}`")))
         }
