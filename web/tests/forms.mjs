@@ -4,10 +4,12 @@
 //   1. creates a cabin through the form, runs a modal analysis, sees the frequency table and a
 //      rendered plot (an SVG with marks);
 //   2. types a negative mass and sees the API's error beside the mass field;
-//   3. opens the job's report.html with every network request but the page itself blocked.
+//   3. opens the job's report.html with every network request but the page itself blocked;
+//   4. on a second server that requires keys: the page says a key is needed, takes one in the
+//      header's key field, and then shows who the server takes the user for and the cabins.
 // A screenshot of each page goes to $SCREENSHOT_DIR (default target/browser-screenshots).
 // Usage: node web/tests/forms.mjs [path/to/deckvib-server]
-import { spawn } from "node:child_process";
+import { execFileSync, spawn } from "node:child_process";
 import { mkdtempSync, mkdirSync, rmSync } from "node:fs";
 import { createServer } from "node:net";
 import { tmpdir } from "node:os";
@@ -172,6 +174,34 @@ if (process.env.DECKVIB_BROWSER_REPORT_HTML !== "0") {
     await page.emulateMedia({ media: "print" });
   });
 }
+
+// A server that requires keys: an engineer key made on the command line before it starts.
+const keyedDir = mkdtempSync(join(tmpdir(), "deckvib-browser-keys-"));
+const keyedDb = `sqlite://${keyedDir}/db.sqlite?mode=rwc`;
+const token = execFileSync(bin, ["keys", "create", "--role", "engineer", "--name", "browser engineer"],
+  { env: { ...process.env, DECKVIB_DATABASE_URL: keyedDb }, stdio: ["ignore", "pipe", "ignore"] }).toString().trim();
+const keyedPort = await new Promise((ok) => { const s = createServer().listen(0, "127.0.0.1", () => { const p = s.address().port; s.close(() => ok(p)); }); });
+const keyed = spawn(bin, [], { env: { ...process.env, DECKVIB_BIND: `127.0.0.1:${keyedPort}`, DECKVIB_DATABASE_URL: keyedDb, DECKVIB_WORKERS: "0", DECKVIB_LOG: "warn" }, stdio: ["ignore", "inherit", "inherit"] });
+const keyedBase = `http://127.0.0.1:${keyedPort}`;
+for (let i = 0; ; i++) {
+  try { if ((await fetch(`${keyedBase}/health`)).ok) break; } catch (_) { /* not yet */ }
+  if (i > 200) throw new Error("the keyed server did not start");
+  await new Promise((r) => setTimeout(r, 100));
+}
+await test("api-key-field", async (page) => {
+  await page.goto(`${keyedBase}/#/cabins`);
+  await page.locator("#caller").getByText("an API key is needed").waitFor();
+  await page.getByLabel("API key").fill(token);
+  await page.getByRole("button", { name: "Use key" }).click();
+  await page.locator("#caller").getByText("browser engineer (engineer)").waitFor();
+  // The cabins page now lists through the key (a fresh database: none yet, and no error).
+  await page.waitForFunction(() => !document.querySelector("main .alert, main .error"));
+  const me = await page.evaluate(async () => (await fetch("/api/v1/me", { headers: { Authorization: "Bearer " + sessionStorage.getItem("deckvib-api-key") } })).json());
+  if (me.role !== "engineer" || me.mode !== "keys") throw new Error(`me: ${JSON.stringify(me)}`);
+});
+keyed.kill("SIGTERM");
+await new Promise((r) => keyed.on("exit", r));
+rmSync(keyedDir, { recursive: true, force: true });
 
 await browser.close();
 server.kill("SIGTERM");
