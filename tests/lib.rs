@@ -47,6 +47,14 @@ async fn start(cfg: server::Config) -> Running {
     (base, store, tx, handle)
 }
 
+/// The server settings of the tests: fast polling and rescue.
+fn test_config(db_url: &str) -> server::Config {
+    let mut cfg = server::Config::for_database(db_url);
+    cfg.queue.poll_ms = 20;
+    cfg.queue.rescue_ms = 200;
+    cfg
+}
+
 impl TestApp {
     /// Server with `workers` in-process worker slots.
     pub async fn spawn(workers: usize) -> TestApp {
@@ -56,9 +64,7 @@ impl TestApp {
     pub async fn spawn_with(configure: impl FnOnce(&mut server::Config)) -> TestApp {
         let db = store::TestDatabase::create().await;
         let db_url = db.url.clone();
-        let mut cfg = server::Config::for_database(&db_url);
-        cfg.queue.poll_ms = 20;
-        cfg.queue.rescue_ms = 200;
+        let mut cfg = test_config(&db_url);
         configure(&mut cfg);
         let (base, store, tx, handle) = start(cfg.clone()).await;
         TestApp {
@@ -111,9 +117,7 @@ impl TestApp {
         };
         seed.close().await;
         let db_url = db.url.clone();
-        let mut cfg = server::Config::for_database(&db_url);
-        cfg.queue.poll_ms = 20;
-        cfg.queue.rescue_ms = 200;
+        let mut cfg = test_config(&db_url);
         cfg.workers = Some(workers);
         let (base, store, tx, handle) = start(cfg.clone()).await;
         let app = TestApp {

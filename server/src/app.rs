@@ -208,31 +208,23 @@ async fn share_target(store: &Store, organisation_id: &str) -> AppResult<OrgId> 
     Ok(org)
 }
 
-/// Shares a vessel or spectrum with a supplier organisation (idempotent).
-pub async fn share_spec(
+/// Shares a vessel or spectrum with a supplier organisation (`shared`), or withdraws the share;
+/// idempotent both ways.
+pub async fn set_share(
     store: &Store,
     collection: Collection,
     id: &str,
     organisation_id: &str,
+    shared: bool,
 ) -> AppResult<()> {
     let sid = spec_id(collection, id)?;
     let org = share_target(store, organisation_id).await?;
-    match store.share_spec(collection, sid, org).await {
-        Err(StoreError::NotFound) => Err(spec_not_found(collection, id)),
-        other => Ok(other?),
-    }
-}
-
-/// Withdraws a share (idempotent: not shared is fine).
-pub async fn unshare_spec(
-    store: &Store,
-    collection: Collection,
-    id: &str,
-    organisation_id: &str,
-) -> AppResult<()> {
-    let sid = spec_id(collection, id)?;
-    let org = share_target(store, organisation_id).await?;
-    match store.unshare_spec(collection, sid, org).await {
+    let done = if shared {
+        store.share_spec(collection, sid, org).await
+    } else {
+        store.unshare_spec(collection, sid, org).await
+    };
+    match done {
         Err(StoreError::NotFound) => Err(spec_not_found(collection, id)),
         other => Ok(other?),
     }

@@ -40,7 +40,7 @@ macro_rules! share_endpoints {
             axum::extract::State(st): axum::extract::State<$crate::AppState>,
             axum::extract::Path((id, org)): axum::extract::Path<(String, String)>,
         ) -> $crate::error::ApiResult<axum::http::StatusCode> {
-            $crate::app::share_spec(&st.store, $collection, &id, &org).await?;
+            $crate::app::set_share(&st.store, $collection, &id, &org, true).await?;
             Ok(axum::http::StatusCode::NO_CONTENT)
         }
 
@@ -60,7 +60,7 @@ macro_rules! share_endpoints {
             axum::extract::State(st): axum::extract::State<$crate::AppState>,
             axum::extract::Path((id, org)): axum::extract::Path<(String, String)>,
         ) -> $crate::error::ApiResult<axum::http::StatusCode> {
-            $crate::app::unshare_spec(&st.store, $collection, &id, &org).await?;
+            $crate::app::set_share(&st.store, $collection, &id, &org, false).await?;
             Ok(axum::http::StatusCode::NO_CONTENT)
         }
     };
