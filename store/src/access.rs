@@ -148,10 +148,13 @@ impl Store {
     }
 
     /// For authentication: the key and its stored secret hash, revoked keys too (with
-    /// `revoked_at` set: the server refuses them). Read through the writer, so a revocation
-    /// this process made a moment ago is seen at once (SQLite's readers may lag behind).
+    /// `revoked_at` set: the server refuses them). Through the reader pool: every request
+    /// authenticates, and SQLite's one writer connection must stay free for writes. A
+    /// revocation is still seen at once: in WAL mode each statement of a reader starts a read
+    /// transaction that sees every transaction committed before it, so a revocation whose
+    /// answer has been sent is visible to the next request, from any process.
     pub async fn key_secret(&self, id: KeyId) -> Result<Option<(KeyRecord, String)>> {
-        on_pool!(self, writer, |pool, sql| {
+        on_pool!(self, reader, |pool, sql| {
             let row = retry_busy(|| async {
                 Ok(sqlx::query(sql.key_secret)
                     .bind(id)
