@@ -26,6 +26,8 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use deckvib_tests::cabin;
+
+mod profile;
 use serde_json::{json, Value};
 
 #[derive(Parser)]
@@ -61,6 +63,12 @@ struct Args {
     /// a fresh database on it instead of a SQLite file.
     #[arg(long)]
     postgres: Option<String>,
+    /// `--db-connections` of the server (default: its default).
+    #[arg(long)]
+    server_connections: Option<u32>,
+    /// `--db-connections` of each worker process (default: its default).
+    #[arg(long)]
+    worker_connections: Option<u32>,
 }
 
 /// A worker process and the file its log goes to.
@@ -166,6 +174,9 @@ async fn main() -> anyhow::Result<()> {
     if let Some(w) = in_process {
         cmd.arg("--workers").arg(w.to_string());
     }
+    if let Some(n) = args.server_connections {
+        cmd.arg("--db-connections").arg(n.to_string());
+    }
     let server = Server(cmd.spawn()?);
     let pid = server.0.id();
     let base = format!("http://127.0.0.1:{port}");
@@ -210,6 +221,11 @@ async fn main() -> anyhow::Result<()> {
                         .map(|p| vec!["--prefetch".to_string(), p.to_string()])
                         .unwrap_or_default(),
                 )
+                .args(
+                    args.worker_connections
+                        .map(|n| vec!["--db-connections".to_string(), n.to_string()])
+                        .unwrap_or_default(),
+                )
                 .env("DECKVIB_LOG", "warn,worker::pool=info")
                 .env("NO_COLOR", "1")
                 .stdin(Stdio::null())
@@ -223,6 +239,26 @@ async fn main() -> anyhow::Result<()> {
     let rss_idle = rss_kib(pid);
 
     // ---- throughput ----------------------------------------------------------------------
+    let mut probe = match &pg {
+        Some(db) => Some(profile::PgProbe::connect(&db.url).await?),
+        None => None,
+    };
+    let pg_before = match probe.as_mut() {
+        Some(p) => Some(p.counters().await?),
+        None => None,
+    };
+    let waits = probe
+        .as_ref()
+        .map(|p| p.sample_waits(Duration::from_millis(10)));
+    let worker_pids: Vec<u32> = workers.iter().map(|w| w.child.id()).collect();
+    let ticks = |pids: &[u32]| -> u64 { pids.iter().filter_map(|p| profile::cpu_ticks(*p)).sum() };
+    let self_pid = std::process::id();
+    let cpu_before = (
+        ticks(&[pid]),
+        ticks(&worker_pids),
+        ticks(&[self_pid]),
+        profile::machine_ticks(),
+    );
     let next = Arc::new(AtomicUsize::new(0));
     let started = Instant::now();
     let mut tasks = Vec::new();
@@ -277,6 +313,19 @@ async fn main() -> anyhow::Result<()> {
         tokio::time::sleep(Duration::from_millis(5)).await;
     }
     let elapsed = started.elapsed();
+    let cpu_after = (
+        ticks(&[pid]),
+        ticks(&worker_pids),
+        ticks(&[self_pid]),
+        profile::machine_ticks(),
+    );
+    if let Some((stop, _)) = &waits {
+        stop.store(true, Ordering::Relaxed);
+    }
+    let pg_at_end = match probe.as_mut() {
+        Some(p) => Some(p.counters().await?),
+        None => None,
+    };
     let mut succeeded = 0usize;
     let mut cursor: Option<String> = None;
     loop {
@@ -297,6 +346,14 @@ async fn main() -> anyhow::Result<()> {
         args.jobs
     );
     let rss_after_jobs = rss_kib(pid);
+    // The backends publish their transaction counts within a second or two of going idle.
+    let pg_after = match probe.as_mut() {
+        Some(p) => {
+            tokio::time::sleep(Duration::from_secs(2)).await;
+            Some((p.counters().await?, p.statements().await?))
+        }
+        None => None,
+    };
 
     // ---- GET latency ---------------------------------------------------------------------
     let urls: Arc<Vec<reqwest::Url>> = Arc::new(
@@ -388,6 +445,73 @@ async fn main() -> anyhow::Result<()> {
             *p50 as f64 / 1e3,
             *p99 as f64 / 1e3,
             *max as f64 / 1e3
+        );
+    }
+    // ---- what the run cost per job --------------------------------------------------------
+    let jobs = args.jobs as f64;
+    let per_job = |b: u64, a: u64| profile::ticks_ms(b, a) * 1e3 / jobs;
+    let mut cpu = format!(
+        "server {:.0} µs, workers {:.0} µs, bench client {:.0} µs",
+        per_job(cpu_before.0, cpu_after.0),
+        per_job(cpu_before.1, cpu_after.1),
+        per_job(cpu_before.2, cpu_after.2),
+    );
+    if let (Some(b), Some(a)) = (&pg_before, &pg_at_end) {
+        // Backends that existed at both readings, plus those born during the run (from 0).
+        let t: u64 = a
+            .backend_ticks
+            .iter()
+            .map(|(p, t)| t.saturating_sub(*b.backend_ticks.get(p).unwrap_or(&0)))
+            .sum();
+        cpu.push_str(&format!(
+            ", PostgreSQL backends {:.0} µs ({} backends)",
+            t as f64 * 1e3 * 1e3 / 100.0 / jobs,
+            a.backend_ticks.len()
+        ));
+    }
+    if let (Some((bb, bt)), Some((ab, at))) = (cpu_before.3, cpu_after.3) {
+        cpu.push_str(&format!(
+            "; the machine was busy {:.0} % of its cores' time",
+            100.0 * (ab - bb) as f64 / (at - bt).max(1) as f64
+        ));
+    }
+    println!("| CPU per job (user + system, during the job run) | {cpu} |");
+    if let (Some(b), Some((a, statements))) = (&pg_before, &pg_after) {
+        println!(
+            "| PostgreSQL per job (run's database; WAL: whole server) | {:.2} commits, {:.3} rollbacks, {:.2} WAL records, {:.3} WAL writes, {:.3} WAL flushes (fsync) |",
+            (a.xact_commit - b.xact_commit) as f64 / jobs,
+            (a.xact_rollback - b.xact_rollback) as f64 / jobs,
+            (a.wal_records - b.wal_records) as f64 / jobs,
+            (a.wal_write - b.wal_write) as f64 / jobs,
+            (a.wal_sync - b.wal_sync) as f64 / jobs,
+        );
+        for (calls, mean_ms, rows, query) in statements {
+            let text: String = query
+                .split_whitespace()
+                .filter(|w| !w.starts_with("--"))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let text: String = text.chars().take(90).collect();
+            println!(
+                "| statement: {:.3} per job, {mean_ms:.3} ms mean, {rows} rows | `{}` |",
+                *calls as f64 / jobs,
+                text.replace('|', "\\|")
+            );
+        }
+    }
+    if let Some((_, counts)) = &waits {
+        let counts = counts.lock().unwrap();
+        let total: u64 = counts.values().sum();
+        let mut v: Vec<_> = counts.iter().collect();
+        v.sort_by(|a, b| b.1.cmp(a.1));
+        let shown: Vec<String> = v
+            .iter()
+            .take(8)
+            .map(|(k, n)| format!("{k} {:.1} %", 100.0 * **n as f64 / total.max(1) as f64))
+            .collect();
+        println!(
+            "| PostgreSQL backends' state, sampled every 10 ms ({total} samples) | {} |",
+            shown.join("; ")
         );
     }
     println!(

@@ -23,18 +23,24 @@
 //! - A lost connection (terminated backend, restart, network) is retried with backoff like a
 //!   busy SQLite ([`crate::error::is_busy`]); every queue write is fenced, so a retry after a
 //!   commit whose answer was lost applies nothing twice.
+//! - The queue's frequent statements (claim, start, completions, heartbeats) run on a few
+//!   connections kept out of the pool between them ([`KeptConnections`]): sqlx pings every
+//!   connection it gets back (a round trip and a wake-up of the backend per statement, which
+//!   cannot be turned off), and a worker sends several such statements per job.
 
 use std::future::Future;
 use std::str::FromStr;
 use std::time::Duration;
 
-use sqlx::postgres::{PgConnectOptions, PgPool, PgPoolOptions, Postgres};
+use sqlx::pool::PoolConnection;
+use sqlx::postgres::{PgConnectOptions, PgConnection, PgPool, PgPoolOptions, Postgres};
 use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
 };
 use sqlx::{Sqlite, Transaction};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use tokio::sync::Notify;
+use tokio::sync::{Mutex as AsyncMutex, Notify, OwnedMutexGuard};
 
 use crate::error::{retry_busy, Result};
 
@@ -94,7 +100,98 @@ pub(crate) enum Pools {
         pool: PgPool,
         /// Wakes the notifier task ([`Store::wake_workers`]).
         wake: Arc<Notify>,
+        /// The queue's connections kept out of the pool.
+        kept: Arc<KeptConnections>,
     },
+}
+
+/// A few connections of the pool that the queue's statements keep between uses instead of
+/// giving them back: sqlx pings each connection given back to its pool (one more round trip
+/// and backend wake-up per statement). A kept connection is filled from the pool on first
+/// use, so a process that never claims (a server without workers) holds none; when all are
+/// busy a statement takes one from the pool as usual. A statement that fails or is
+/// cancelled gives its connection back to the pool (which pings it and drops it if broken),
+/// so a lost connection is replaced by the next use.
+#[derive(Debug)]
+pub(crate) struct KeptConnections {
+    slots: Vec<Arc<AsyncMutex<Option<PoolConnection<Postgres>>>>>,
+    /// Set by [`Store::close`]: the pool cannot close while connections are kept.
+    closed: AtomicBool,
+}
+
+impl KeptConnections {
+    /// Half the pool, at most 4 (claim, completions, starts and heartbeats run at once), so
+    /// that the API's statements keep most of the pool.
+    fn for_pool(connections: u32) -> KeptConnections {
+        let n = (connections / 2).clamp(1, 4) as usize;
+        KeptConnections {
+            slots: (0..n).map(|_| Arc::new(AsyncMutex::new(None))).collect(),
+            closed: AtomicBool::new(false),
+        }
+    }
+
+    /// A connection for one statement: a free kept one (filled from the pool if empty),
+    /// else one of the pool's.
+    pub(crate) async fn get(&self, pool: &PgPool) -> Result<QueueConnection> {
+        if !self.closed.load(Ordering::Acquire) {
+            for slot in &self.slots {
+                if let Ok(mut guard) = slot.clone().try_lock_owned() {
+                    if guard.is_none() {
+                        *guard = Some(pool.acquire().await?);
+                    }
+                    return Ok(QueueConnection::Kept {
+                        slot: guard,
+                        ok: false,
+                    });
+                }
+            }
+        }
+        Ok(QueueConnection::Pooled(pool.acquire().await?))
+    }
+
+    /// Gives every kept connection back to the pool (before it closes).
+    async fn release_all(&self) {
+        self.closed.store(true, Ordering::Release);
+        for slot in &self.slots {
+            slot.lock().await.take();
+        }
+    }
+}
+
+/// A connection of [`KeptConnections::get`]. Call [`QueueConnection::succeeded`] after the
+/// statement answered; a kept connection that was not (an error, a cancelled future) goes
+/// back to the pool instead of staying kept.
+pub(crate) enum QueueConnection {
+    Kept {
+        slot: OwnedMutexGuard<Option<PoolConnection<Postgres>>>,
+        ok: bool,
+    },
+    Pooled(PoolConnection<Postgres>),
+}
+
+impl QueueConnection {
+    pub(crate) fn conn(&mut self) -> &mut PgConnection {
+        match self {
+            QueueConnection::Kept { slot, .. } => slot.as_mut().expect("filled by get"),
+            QueueConnection::Pooled(c) => c,
+        }
+    }
+
+    /// The statement answered: the connection is fine to keep.
+    pub(crate) fn succeeded(&mut self) {
+        if let QueueConnection::Kept { ok, .. } = self {
+            *ok = true;
+        }
+    }
+}
+
+impl Drop for QueueConnection {
+    fn drop(&mut self) {
+        if let QueueConnection::Kept { slot, ok: false } = self {
+            // Back to the pool, which tests it (and drains an interrupted exchange).
+            slot.take();
+        }
+    }
 }
 
 /// The database handle shared by server and workers (cheap to clone).
@@ -205,8 +302,9 @@ impl Store {
         retry_busy(|| async { Ok(PG_MIGRATOR.run(&pool).await?) }).await?;
         let wake = Arc::new(Notify::new());
         tokio::spawn(notifier(pool.clone(), wake.clone()));
+        let kept = Arc::new(KeptConnections::for_pool(opts.connections.max(2)));
         Ok(Store {
-            pools: Pools::Postgres { pool, wake },
+            pools: Pools::Postgres { pool, wake, kept },
         })
     }
 
@@ -280,7 +378,8 @@ impl Store {
                 reader.close().await;
                 writer.close().await;
             }
-            Pools::Postgres { pool, wake } => {
+            Pools::Postgres { pool, wake, kept } => {
+                kept.release_all().await;
                 pool.close().await;
                 wake.notify_one(); // the notifier sees the closed pool and ends
             }

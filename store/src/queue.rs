@@ -51,6 +51,13 @@ pub struct Heartbeat {
     pub cancel_requested: bool,
 }
 
+/// Answer of [`Store::commit`]: per start and per outcome, whether it applied.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Committed {
+    pub started: Vec<bool>,
+    pub finished: Vec<bool>,
+}
+
 /// Backoff of retries: `base · 2^(attempt−1)` capped at `cap`, plus up to `base` of jitter.
 #[derive(Debug, Clone, Copy)]
 pub struct RescueSettings {
@@ -99,6 +106,37 @@ impl Outcome {
     }
 }
 
+/// One queue statement, retried while busy: `$run` (given the executor and the backend's
+/// statements) is sent, and `$then` maps its answer `$out`. On PostgreSQL on a kept connection
+/// ([`crate::db::KeptConnections`]: no ping after each statement), on SQLite on the writer.
+macro_rules! queue_statement {
+    ($store:expr, |$exec:ident, $sql:ident| $run:expr, |$out:ident| $then:expr) => {
+        match &$store.pools {
+            Pools::Sqlite { writer, .. } => {
+                let $sql: &crate::sql::Sql = &crate::sql::SQLITE;
+                let $out = retry_busy(|| async {
+                    let $exec = writer;
+                    Ok($run.await?)
+                })
+                .await?;
+                $then
+            }
+            Pools::Postgres { pool, kept, .. } => {
+                let $sql: &crate::sql::Sql = &crate::sql::POSTGRES;
+                let $out = retry_busy(|| async {
+                    let mut connection = kept.get(pool).await?;
+                    let $exec = connection.conn();
+                    let out = $run.await?;
+                    connection.succeeded();
+                    Ok(out)
+                })
+                .await?;
+                $then
+            }
+        }
+    };
+}
+
 /// Runs one fenced transition (`… WHERE id = ? AND locked_by = ? AND attempt = ? AND
 /// status = 'running'`, binding job, worker, attempt and now) on `$tx`; true when it applied.
 macro_rules! fenced_transition {
@@ -140,35 +178,34 @@ impl Store {
         start_now: i64,
         lease_ms: i64,
     ) -> Result<Vec<Claimed>> {
-        let mut out = on_pool!(self, writer, |pool, sql| {
-            let rows = retry_busy(|| async {
-                Ok(sqlx::query(sql.queue_claim)
-                    .bind(worker_id)
-                    .bind(now_ms())
-                    .bind(lease_ms)
-                    .bind(n)
-                    .bind(start_now)
-                    .fetch_all(pool)
-                    .await?)
-            })
-            .await?;
-            let mut out = Vec::with_capacity(rows.len());
-            for row in rows {
-                let status: String = row.col("status")?;
-                out.push(Claimed {
-                    lease: Lease {
-                        job_id: row.col("id")?,
-                        worker_id: worker_id.to_string(),
-                        attempt: row.col("attempt")?,
-                    },
-                    kind: kind_column(&row)?,
-                    input: json_column(&row, "input")?,
-                    max_attempts: row.col("max_attempts")?,
-                    started: status == "running",
-                });
+        let mut out = queue_statement!(
+            self,
+            |exec, sql| sqlx::query(sql.queue_claim)
+                .bind(worker_id)
+                .bind(now_ms())
+                .bind(lease_ms)
+                .bind(n)
+                .bind(start_now)
+                .fetch_all(exec),
+            |rows| {
+                let mut out = Vec::with_capacity(rows.len());
+                for row in rows {
+                    let status: String = row.col("status")?;
+                    out.push(Claimed {
+                        lease: Lease {
+                            job_id: row.col("id")?,
+                            worker_id: worker_id.to_string(),
+                            attempt: row.col("attempt")?,
+                        },
+                        kind: kind_column(&row)?,
+                        input: json_column(&row, "input")?,
+                        max_attempts: row.col("max_attempts")?,
+                        started: status == "running",
+                    });
+                }
+                out
             }
-            out
-        });
+        );
         // Claim order is the queue order (RETURNING has none of its own); those started
         // first, as the statement chose them in queue order.
         out.sort_by_key(|c| (!c.started, c.lease.job_id));
@@ -179,21 +216,20 @@ impl Store {
     /// `lease_ms`, fenced on the lease. False when the lease was lost or the job was cancelled
     /// while it waited (the worker drops it; nothing was written).
     pub async fn start(&self, lease: &Lease, lease_ms: i64) -> Result<bool> {
-        let affected = on_pool!(self, writer, |pool, sql| {
-            retry_busy(|| async {
+        let affected = queue_statement!(
+            self,
+            |exec, sql| {
                 let now = now_ms();
-                Ok(sqlx::query(sql.queue_start)
+                sqlx::query(sql.queue_start)
                     .bind(lease.job_id)
                     .bind(&lease.worker_id)
                     .bind(lease.attempt)
                     .bind(now)
                     .bind(now + lease_ms)
-                    .execute(pool)
-                    .await?
-                    .rows_affected())
-            })
-            .await?
-        });
+                    .execute(exec)
+            },
+            |done| done.rows_affected()
+        );
         Ok(affected == 1)
     }
 
@@ -209,19 +245,17 @@ impl Store {
         } else {
             0.0
         };
-        let row: Option<i64> = on_pool!(self, writer, |pool, sql| {
-            retry_busy(|| async {
-                Ok(sqlx::query_scalar(sql.queue_heartbeat)
-                    .bind(lease.job_id)
-                    .bind(&lease.worker_id)
-                    .bind(lease.attempt)
-                    .bind(progress)
-                    .bind(now_ms() + lease_ms)
-                    .fetch_optional(pool)
-                    .await?)
-            })
-            .await?
-        });
+        let row: Option<i64> = queue_statement!(
+            self,
+            |exec, sql| sqlx::query_scalar(sql.queue_heartbeat)
+                .bind(lease.job_id)
+                .bind(&lease.worker_id)
+                .bind(lease.attempt)
+                .bind(progress)
+                .bind(now_ms() + lease_ms)
+                .fetch_optional(exec),
+            |row| row
+        );
         Ok(match row {
             Some(c) => Heartbeat {
                 alive: true,
@@ -240,29 +274,55 @@ impl Store {
     /// A retry after a lost connection is safe: if the first commit did land, every outcome is
     /// fenced out on the retry (answered false), so nothing is completed or reported twice.
     pub async fn finish(&self, outcomes: &[Outcome], retry: RescueSettings) -> Result<Vec<bool>> {
-        let applied = self.finish_once(outcomes, retry).await?;
+        Ok(self.commit(&[], 0, outcomes, retry).await?.finished)
+    }
+
+    /// One batch of a worker's writes: the starts of prefetched jobs (each as [`Store::start`],
+    /// leases renewed for `start_lease_ms`) and outcomes (as [`Store::finish`]), each fenced on
+    /// its own lease. On PostgreSQL the starts and the successes are one statement, so a start
+    /// costs no round trip of its own; it commits durably when the batch holds a completion and
+    /// without waiting for a flush otherwise (as [`Store::start`]). A lease must not be both
+    /// started and finished in one batch (its outcome waits for its start).
+    pub async fn commit(
+        &self,
+        starts: &[Lease],
+        start_lease_ms: i64,
+        outcomes: &[Outcome],
+        retry: RescueSettings,
+    ) -> Result<Committed> {
+        let committed = self
+            .commit_once(starts, start_lease_ms, outcomes, retry)
+            .await?;
         // A released job is due at once: wake the listening workers.
         if outcomes
             .iter()
-            .zip(&applied)
+            .zip(&committed.finished)
             .any(|(o, ok)| *ok && matches!(o, Outcome::Released { .. }))
         {
             self.wake_workers();
         }
-        Ok(applied)
+        Ok(committed)
     }
 
-    async fn finish_once(&self, outcomes: &[Outcome], retry: RescueSettings) -> Result<Vec<bool>> {
+    async fn commit_once(
+        &self,
+        starts: &[Lease],
+        start_lease_ms: i64,
+        outcomes: &[Outcome],
+        retry: RescueSettings,
+    ) -> Result<Committed> {
         // Arrays are PostgreSQL's: only its statements have the batch form.
-        let (Pools::Postgres { pool, .. }, Some(statement)) =
+        let (Pools::Postgres { pool, kept, .. }, Some(statement)) =
             (&self.pools, crate::sql::POSTGRES.queue_succeed_many)
         else {
-            return self.finish_in_transaction(outcomes, retry).await;
+            return self
+                .commit_in_transaction(starts, start_lease_ms, outcomes, retry)
+                .await;
         };
-        // PostgreSQL: the successes (nearly every outcome) in one statement, the rest in a
-        // transaction as on SQLite. Each outcome is fenced on its own, so the two commits
-        // need not be one.
-        let mut applied = vec![false; outcomes.len()];
+        // PostgreSQL: the starts and the successes (nearly every outcome) in one statement,
+        // the rest in a transaction as on SQLite. Each write is fenced on its own, so the two
+        // commits need not be one.
+        let mut finished = vec![false; outcomes.len()];
         let mut seen = std::collections::HashSet::new();
         let (mut ids, mut workers, mut attempts, mut hashes, mut bodies) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -290,47 +350,97 @@ impl Store {
                 }
             }
         }
-        if !ids.is_empty() {
-            let done: Vec<JobId> = retry_busy(|| async {
-                Ok(sqlx::query_scalar(statement)
+        let mut start_seen = std::collections::HashSet::new();
+        let (mut start_ids, mut start_workers, mut start_attempts) =
+            (Vec::new(), Vec::new(), Vec::new());
+        for l in starts {
+            // The same start twice is one (idempotent). Two leases of one job may both be sent:
+            // the fence lets at most one of them match the row.
+            if start_seen.insert((l.job_id, l.worker_id.as_str(), l.attempt)) {
+                start_ids.push(l.job_id.to_string());
+                start_workers.push(l.worker_id.as_str());
+                start_attempts.push(l.attempt);
+            }
+        }
+        let mut started_ids = std::collections::HashSet::new();
+        if !ids.is_empty() || !start_ids.is_empty() {
+            let rows: Vec<(JobId, bool, i64, String)> = retry_busy(|| async {
+                let now = now_ms();
+                let mut c = kept.get(pool).await?;
+                let rows = sqlx::query_as(statement)
                     .bind(&ids)
                     .bind(&workers)
                     .bind(&attempts)
                     .bind(&hashes)
                     .bind(&bodies)
-                    .bind(now_ms())
-                    .fetch_all(pool)
-                    .await?)
+                    .bind(now)
+                    .bind(&start_ids)
+                    .bind(&start_workers)
+                    .bind(&start_attempts)
+                    .bind(now + start_lease_ms)
+                    .fetch_all(c.conn())
+                    .await?;
+                c.succeeded();
+                Ok(rows)
             })
             .await?;
-            let done: std::collections::HashSet<JobId> = done.into_iter().collect();
+            let mut done = std::collections::HashSet::new();
+            for (id, started, attempt, worker) in rows {
+                if started {
+                    started_ids.insert((id, worker, attempt));
+                } else {
+                    done.insert(id);
+                }
+            }
             let mut first = std::collections::HashSet::new();
             for (i, o) in outcomes.iter().enumerate() {
                 if let Outcome::Succeeded { lease, .. } = o {
-                    applied[i] = done.contains(&lease.job_id) && first.insert(lease.job_id);
+                    finished[i] = done.contains(&lease.job_id) && first.insert(lease.job_id);
                 }
             }
         }
+        let started = starts
+            .iter()
+            .map(|l| started_ids.contains(&(l.job_id, l.worker_id.clone(), l.attempt)))
+            .collect();
         if !others.is_empty() {
-            let rest = self.finish_in_transaction(&others, retry).await?;
+            let rest = self
+                .commit_in_transaction(&[], 0, &others, retry)
+                .await?
+                .finished;
             for (i, ok) in other_at.into_iter().zip(rest) {
-                applied[i] = ok;
+                finished[i] = ok;
             }
         }
-        Ok(applied)
+        Ok(Committed { started, finished })
     }
 
-    /// Applies outcomes in one write transaction, one fenced statement (and its report and
-    /// event) per outcome.
-    async fn finish_in_transaction(
+    /// Applies starts and outcomes in one write transaction, one fenced statement (and its
+    /// report and event) each.
+    async fn commit_in_transaction(
         &self,
+        starts: &[Lease],
+        start_lease_ms: i64,
         outcomes: &[Outcome],
         retry: RescueSettings,
-    ) -> Result<Vec<bool>> {
+    ) -> Result<Committed> {
         on_pool!(self, writer, |pool, sql| {
             retry_busy(|| async {
                 let now = now_ms();
                 let mut tx = pool.begin_write().await?;
+                let mut started = Vec::with_capacity(starts.len());
+                for l in starts {
+                    let n = sqlx::query(sql.queue_start)
+                        .bind(l.job_id)
+                        .bind(&l.worker_id)
+                        .bind(l.attempt)
+                        .bind(now)
+                        .bind(now + start_lease_ms)
+                        .execute(&mut *tx)
+                        .await?
+                        .rows_affected();
+                    started.push(n == 1);
+                }
                 let mut applied = Vec::with_capacity(outcomes.len());
                 for o in outcomes {
                     let l = o.lease();
@@ -394,7 +504,10 @@ impl Store {
                     applied.push(ok);
                 }
                 tx.commit().await?;
-                Ok(applied)
+                Ok(Committed {
+                    started,
+                    finished: applied,
+                })
             })
             .await
         })
@@ -772,5 +885,71 @@ mod tests {
         assert_eq!((y[0].lease.job_id, y[0].lease.attempt), (c.id, 1));
         assert!(!s.finish(&[success(&lease(c.id))], FAST).await.unwrap()[0]);
         assert!(s.finish(&[success(&y[0].lease)], FAST).await.unwrap()[0]);
+    }
+
+    #[tokio::test]
+    async fn starts_ride_in_the_completions_batch_and_stay_fenced() {
+        let (s, _d) = store().await;
+        let (a, _) = s.enqueue(&job(1)).await.unwrap();
+        let (b, _) = s.enqueue(&job(2)).await.unwrap();
+        let (c, _) = s.enqueue(&job(3)).await.unwrap();
+        // One slot: a starts with the claim, b and c are prefetched.
+        let claimed = s.claim("w", 3, 1, 60_000).await.unwrap();
+        let lease = |id: JobId| {
+            claimed
+                .iter()
+                .find(|c| c.lease.job_id == id)
+                .unwrap()
+                .lease
+                .clone()
+        };
+        assert!(claimed[0].started && !claimed[1].started && !claimed[2].started);
+        // c is cancelled while it waits; a start of b by another worker and one of an older
+        // attempt are fenced out, in the same batch as b's own start and a's completion.
+        assert!(matches!(
+            s.cancel_job(c.id).await.unwrap(),
+            crate::CancelOutcome::Accepted(_)
+        ));
+        let other_worker = Lease {
+            worker_id: "x".into(),
+            ..lease(b.id)
+        };
+        let older = Lease {
+            attempt: 0,
+            ..lease(b.id)
+        };
+        let batch = s
+            .commit(
+                &[other_worker, lease(b.id), lease(c.id), older, lease(b.id)],
+                60_000,
+                &[success(&lease(a.id))],
+                FAST,
+            )
+            .await
+            .unwrap();
+        assert_eq!(batch.started, vec![false, true, false, false, true]);
+        assert_eq!(batch.finished, vec![true]);
+        let jb = s.get_job(b.id).await.unwrap().unwrap();
+        assert_eq!((jb.status, jb.attempt), (JobStatus::Running, 1));
+        assert!(jb.started_at.is_some());
+        let jc = s.get_job(c.id).await.unwrap().unwrap();
+        assert_eq!(jc.status, JobStatus::Cancelled);
+        assert!(jc.started_at.is_none());
+        // A started job completes; the completion of a job that never started is fenced out.
+        let batch = s
+            .commit(&[], 0, &[success(&lease(b.id)), success(&lease(c.id))], FAST)
+            .await
+            .unwrap();
+        assert_eq!(batch.finished, vec![true, false]);
+        assert!(batch.started.is_empty());
+        assert_eq!(s.counts().await.unwrap().reports, 2);
+        // A batch of starts alone applies too (nothing to complete).
+        let (d, _) = s.enqueue(&job(4)).await.unwrap();
+        let pre = s.claim("w", 1, 0, 60_000).await.unwrap();
+        assert_eq!((pre[0].lease.job_id, pre[0].started), (d.id, false));
+        let batch = s.commit(&[pre[0].lease.clone()], 60_000, &[], FAST).await.unwrap();
+        assert_eq!(batch.started, vec![true]);
+        let jd = s.get_job(d.id).await.unwrap().unwrap();
+        assert_eq!(jd.status, JobStatus::Running);
     }
 }

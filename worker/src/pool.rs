@@ -11,7 +11,9 @@
 //!   [`JobControl`] of atomics as its [`analysis::Control`];
 //! - a *heartbeat* task renews the lease and writes progress of jobs running longer than
 //!   `heartbeat_interval`, and reads their cancellation flag;
-//! - a *committer* task applies finished outcomes in batches, one transaction per batch.
+//! - a *committer* task applies finished outcomes and the starts of prefetched jobs in
+//!   batches, one transaction per batch (on PostgreSQL one statement: a start rides on the
+//!   completions' round trip instead of costing one of its own).
 //!
 //! Shutdown (the `shutdown` watch turns true): stop claiming; let in-flight jobs finish for up
 //! to `shutdown_grace`; then stop the rest and release them to the queue (attempt not spent).
@@ -178,8 +180,7 @@ pub async fn run_pool(
             .expect("the analysis thread pool starts"),
     );
     let inflight: InFlightMap = Arc::new(Mutex::new(HashMap::new()));
-    let (done_tx, done_rx) =
-        mpsc::unbounded_channel::<(Outcome, tokio::sync::OwnedSemaphorePermit)>();
+    let (done_tx, done_rx) = mpsc::unbounded_channel::<ToCommit>();
 
     let committer = tokio::spawn(committer(
         store.clone(),
@@ -305,9 +306,7 @@ pub async fn run_pool(
             let exec = exec_permits.clone();
             let done = done_tx.clone();
             let analysis_pool = analysis_pool.clone();
-            let store = store.clone();
             let inflight = inflight.clone();
-            let lease_ms = cfg.lease.as_millis() as i64;
             tokio::spawn(async move {
                 let started = job.started;
                 let _slot = match slot {
@@ -324,7 +323,7 @@ pub async fn run_pool(
                     match ctl.stop_reason() {
                         STOP_NONE => {}
                         STOP_SHUTDOWN => {
-                            let _ = done.send((Outcome::Released { lease }, permit));
+                            let _ = done.send(ToCommit::Outcome(Outcome::Released { lease }, permit));
                             return;
                         }
                         _ => {
@@ -333,21 +332,29 @@ pub async fn run_pool(
                         }
                     }
                 }
-                // Starting a prefetched job (`running`, `started_at`) is one fenced statement,
-                // sent while the analysis already runs so that its round trip is not added to
-                // every short job: its outcome is committed only once the start is known to
-                // have applied (a completion is fenced on `running` anyway), and a start that
-                // is refused (cancelled or rescued meanwhile) stops the analysis.
+                // Starting a prefetched job (`running`, `started_at`) is one fenced write, sent
+                // with the committer's next batch while the analysis already runs, so that it
+                // adds neither a round trip of its own nor a wait to every short job: its
+                // outcome is committed only once the start is known to have applied (a
+                // completion is fenced on `running` anyway), and a start that is refused
+                // (cancelled or rescued meanwhile) stops the analysis.
                 let start = (!started).then(|| {
-                    let (store, lease, ctl) = (store.clone(), lease.clone(), ctl.clone());
-                    tokio::spawn(async move {
-                        let applied = store.start(&lease, lease_ms).await;
+                    let (tx, rx) = tokio::sync::oneshot::channel();
+                    let _ = done.send(ToCommit::Start(lease.clone(), tx));
+                    let ctl = ctl.clone();
+                    async move {
+                        let applied = rx
+                            .await
+                            .unwrap_or_else(|_| Err("the committer stopped".to_string()));
                         if !matches!(applied, Ok(true)) {
                             ctl.stop_with(STOP_LOST);
                         }
                         applied
-                    })
+                    }
                 });
+                // A start waits in the committer's queue: its answer is awaited beside the
+                // analysis, so that a refused start stops the analysis at once.
+                let start = start.map(tokio::spawn);
                 // The analysis runs on the dedicated rayon pool (its own parallel curves and
                 // points stay on that pool too); the async side only awaits the oneshot.
                 let (tx, rx) = tokio::sync::oneshot::channel();
@@ -389,7 +396,7 @@ pub async fn run_pool(
                         }
                     }
                 }
-                let _ = done.send((outcome, permit));
+                let _ = done.send(ToCommit::Outcome(outcome, permit));
             });
         }
         drop(permits);
@@ -485,45 +492,81 @@ impl ClaimLatency {
     }
 }
 
+/// What the committer writes: an outcome (its in-flight permit freed once written) or the
+/// start of a prefetched job (answered whether it applied).
+enum ToCommit {
+    Outcome(Outcome, tokio::sync::OwnedSemaphorePermit),
+    Start(Lease, tokio::sync::oneshot::Sender<Result<bool, String>>),
+}
+
 async fn committer(
     store: Store,
     cfg: Arc<PoolConfig>,
-    mut rx: mpsc::UnboundedReceiver<(Outcome, tokio::sync::OwnedSemaphorePermit)>,
+    mut rx: mpsc::UnboundedReceiver<ToCommit>,
     inflight: InFlightMap,
 ) {
-    let mut batch = Vec::new();
+    let lease_ms = cfg.lease.as_millis() as i64;
     while let Some(first) = rx.recv().await {
-        batch.push(first);
-        while batch.len() < 256 {
+        let mut outcomes = Vec::new();
+        let mut permits = Vec::new();
+        let mut starts = Vec::new();
+        let mut answers = Vec::new();
+        let mut take = |x: ToCommit| match x {
+            ToCommit::Outcome(o, p) => {
+                outcomes.push(o);
+                permits.push(p);
+            }
+            ToCommit::Start(l, tx) => {
+                starts.push(l);
+                answers.push(tx);
+            }
+        };
+        take(first);
+        for _ in 1..256 {
             match rx.try_recv() {
-                Ok(x) => batch.push(x),
+                Ok(x) => take(x),
                 Err(_) => break,
             }
         }
-        let outcomes: Vec<Outcome> = batch.iter().map(|(o, _)| o.clone()).collect();
         let mut delay = Duration::from_millis(50);
+        let mut result = Err(String::new());
         for attempt in 0..5 {
-            match store.finish(&outcomes, cfg.retry).await {
-                Ok(applied) => {
-                    for (o, ok) in outcomes.iter().zip(applied) {
-                        let l = o.lease();
-                        if ok {
-                            tracing::debug!(job = %l.job_id, attempt = l.attempt, outcome = outcome_name(o), "finished");
-                        } else {
-                            tracing::warn!(job = %l.job_id, attempt = l.attempt, "lease lost before completion; result dropped");
-                        }
-                    }
+            match store.commit(&starts, lease_ms, &outcomes, cfg.retry).await {
+                Ok(committed) => {
+                    result = Ok(committed);
                     break;
                 }
                 Err(e) => {
+                    result = Err(e.to_string());
                     // The leases stay: if this never succeeds, rescue re-runs the jobs.
                     tracing::error!(
                         attempt,
-                        "committing {} outcomes failed: {e}",
-                        outcomes.len()
+                        "committing {} outcomes and {} starts failed: {e}",
+                        outcomes.len(),
+                        starts.len()
                     );
                     tokio::time::sleep(delay).await;
                     delay *= 2;
+                }
+            }
+        }
+        match result {
+            Ok(committed) => {
+                for (tx, ok) in answers.into_iter().zip(committed.started) {
+                    let _ = tx.send(Ok(ok));
+                }
+                for (o, ok) in outcomes.iter().zip(committed.finished) {
+                    let l = o.lease();
+                    if ok {
+                        tracing::debug!(job = %l.job_id, attempt = l.attempt, outcome = outcome_name(o), "finished");
+                    } else {
+                        tracing::warn!(job = %l.job_id, attempt = l.attempt, "lease lost before completion; result dropped");
+                    }
+                }
+            }
+            Err(e) => {
+                for tx in answers {
+                    let _ = tx.send(Err(format!("the start could not be written: {e}")));
                 }
             }
         }
@@ -533,7 +576,7 @@ async fn committer(
                 map.remove(o.lease());
             }
         }
-        batch.clear(); // frees the in-flight permits
+        drop(permits); // frees the in-flight places
     }
 }
 

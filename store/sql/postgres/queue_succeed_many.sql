@@ -1,12 +1,36 @@
--- Completions of a batch in one statement (one round trip, one commit, no BEGIN/COMMIT):
--- $1 job ids, $2 workers, $3 attempts, $4 input hashes, $5 report bodies (arrays of the same
--- length, one element per outcome, ids distinct), $6 = now. Each completion is fenced exactly
--- as queue_succeed.sql (lease holder, attempt, `running`); the report and the event are
--- inserted for the completed rows only, in the same statement, so a report exists exactly
--- once. Returns the ids that completed.
+-- One batch of a worker's writes in one statement (one round trip, one commit, no
+-- BEGIN/COMMIT): the completions ($1 job ids, $2 workers, $3 attempts, $4 input hashes,
+-- $5 report bodies: arrays of the same length, ids distinct; $6 = now) and the starts of
+-- prefetched jobs ($7 job ids, $8 workers, $9 attempts, ids distinct; leases renewed to $10).
+-- Each completion is fenced exactly as queue_succeed.sql (lease holder, attempt, `running`);
+-- the report and the event are inserted for the completed rows only, in the same statement, so
+-- a report exists exactly once. Each start is fenced exactly as queue_start.sql. The worker
+-- never sends the start and the completion of one job in one batch (its outcome waits for its
+-- start). Returns each completed job with `started` false and each started one with true, with
+-- the attempt and the worker of its lease.
+--
+-- A batch of starts alone does not wait for its WAL flush (synchronous_commit off for this
+-- statement's transaction only, as queue_start.sql explains); with a completion in it, the
+-- commit is durable.
 WITH o AS (
     SELECT * FROM unnest($1::text[], $2::text[], $3::bigint[], $4::text[], $5::text[])
         AS o(id, worker_id, attempt, input_hash, body)
+),
+s AS (
+    SELECT * FROM unnest($7::text[], $8::text[], $9::bigint[]) AS s(id, worker_id, attempt)
+),
+started AS (
+    UPDATE jobs j
+    SET started_at = CASE WHEN j.status = 'queued' THEN $6 ELSE j.started_at END,
+        progress = CASE WHEN j.status = 'queued' THEN 0 ELSE j.progress END,
+        status = 'running', lease_expires_at = $10
+    FROM s
+    WHERE j.id = s.id AND j.locked_by = s.worker_id AND j.attempt = s.attempt
+      AND j.lease_expires_at IS NOT NULL AND j.status IN ('queued', 'running')
+      AND set_config('synchronous_commit',
+                     CASE WHEN cardinality($1::text[]) = 0 THEN 'off'
+                          ELSE current_setting('synchronous_commit') END, true) IS NOT NULL
+    RETURNING j.id, j.attempt, j.locked_by
 ),
 done AS (
     UPDATE jobs j
@@ -23,4 +47,6 @@ event AS (
     INSERT INTO job_events (job_id, attempt, event, worker_id, detail, at)
     SELECT done.id, done.attempt, 'succeeded', done.locked_by, NULL, $6 FROM done
 )
-SELECT id FROM done
+SELECT id, false AS started, attempt, locked_by FROM done
+UNION ALL
+SELECT id, true AS started, attempt, locked_by FROM started
