@@ -64,7 +64,6 @@ pub struct PgCounters {
 pub struct PgProbe {
     conn: PgConnection,
     url: String,
-    pub database: String,
     /// Whether `pg_stat_statements` is loaded (`shared_preload_libraries`) and installed here.
     pub statements: bool,
 }
@@ -73,9 +72,6 @@ impl PgProbe {
     pub async fn connect(url: &str) -> anyhow::Result<PgProbe> {
         let opts: PgConnectOptions = url.parse()?;
         let mut conn = opts.connect().await?;
-        let database: String = sqlx::query_scalar("SELECT current_database()")
-            .fetch_one(&mut conn)
-            .await?;
         // Needs the library preloaded; without it the statement counts are left out.
         let statements = sqlx::query("CREATE EXTENSION IF NOT EXISTS pg_stat_statements")
             .execute(&mut conn)
@@ -88,7 +84,6 @@ impl PgProbe {
         Ok(PgProbe {
             conn,
             url: url.to_string(),
-            database,
             statements,
         })
     }

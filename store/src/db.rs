@@ -37,7 +37,7 @@ use sqlx::postgres::{PgConnectOptions, PgConnection, PgPool, PgPoolOptions, Post
 use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
 };
-use sqlx::{Sqlite, Transaction};
+use sqlx::{ConnectOptions, Connection, Sqlite, Transaction};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use tokio::sync::{Mutex as AsyncMutex, Notify, OwnedMutexGuard};
@@ -283,7 +283,26 @@ impl Store {
     }
 
     async fn open_postgres(url: &str, opts: StoreOptions) -> Result<Store> {
-        let options = PgConnectOptions::from_str(url)?;
+        let mut options = PgConnectOptions::from_str(url)?;
+        // Reports (about 12 KB of JSON for a modal analysis) are compressed when stored; lz4
+        // costs the database about a third of the CPU of the default pglz (measured: 44
+        // against 124 µs per report), and a report is written once per job. Only where the
+        // server was built with it; reading needs no setting (each value names its method).
+        let lz4 = retry_busy(|| async {
+            let mut conn = options.connect().await?;
+            let lz4: bool = sqlx::query_scalar(
+                "SELECT COALESCE(bool_or(m = 'lz4'), false) FROM pg_settings, unnest(enumvals) AS m \
+                 WHERE name = 'default_toast_compression'",
+            )
+            .fetch_one(&mut conn)
+            .await?;
+            let _ = conn.close().await;
+            Ok(lz4)
+        })
+        .await?;
+        if lz4 {
+            options = options.options([("default_toast_compression", "lz4")]);
+        }
         // Connecting is retried like any transient failure (the server may be starting).
         let pool = retry_busy(|| async {
             Ok(PgPoolOptions::new()

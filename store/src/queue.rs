@@ -51,6 +51,13 @@ pub struct Heartbeat {
     pub cancel_requested: bool,
 }
 
+/// The start of a prefetched job (see [`Store::commit`]): its lease and when its slot took it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Start {
+    pub lease: Lease,
+    pub at_ms: i64,
+}
+
 /// Answer of [`Store::commit`]: per start and per outcome, whether it applied.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Committed {
@@ -278,14 +285,16 @@ impl Store {
     }
 
     /// One batch of a worker's writes: the starts of prefetched jobs (each as [`Store::start`],
-    /// leases renewed for `start_lease_ms`) and outcomes (as [`Store::finish`]), each fenced on
-    /// its own lease. On PostgreSQL the starts and the successes are one statement, so a start
-    /// costs no round trip of its own; it commits durably when the batch holds a completion and
-    /// without waiting for a flush otherwise (as [`Store::start`]). A lease must not be both
-    /// started and finished in one batch (its outcome waits for its start).
+    /// `started_at` its [`Start::at_ms`], the lease renewed for `start_lease_ms`) and outcomes
+    /// (as [`Store::finish`]), each fenced on its own lease; the starts apply before the
+    /// outcomes. On PostgreSQL the starts and the successes are one statement, so a start costs
+    /// no round trip of its own; it commits durably when the batch holds a completion and
+    /// without waiting for a flush otherwise (as [`Store::start`]). A success whose start is in
+    /// the same batch (a short analysis that ended before its start was written) is started and
+    /// completed in one write: the job goes from prefetched to succeeded, with its start time.
     pub async fn commit(
         &self,
-        starts: &[Lease],
+        starts: &[Start],
         start_lease_ms: i64,
         outcomes: &[Outcome],
         retry: RescueSettings,
@@ -306,7 +315,7 @@ impl Store {
 
     async fn commit_once(
         &self,
-        starts: &[Lease],
+        starts: &[Start],
         start_lease_ms: i64,
         outcomes: &[Outcome],
         retry: RescueSettings,
@@ -323,9 +332,19 @@ impl Store {
         // the rest in a transaction as on SQLite. Each write is fenced on its own, so the two
         // commits need not be one.
         let mut finished = vec![false; outcomes.len()];
+        // A success whose start is in this batch takes the start into its own write.
+        let start_of: std::collections::HashMap<&Lease, i64> =
+            starts.iter().map(|s| (&s.lease, s.at_ms)).collect();
+        let mut merged = std::collections::HashMap::new();
         let mut seen = std::collections::HashSet::new();
-        let (mut ids, mut workers, mut attempts, mut hashes, mut bodies) =
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut ids, mut workers, mut attempts, mut hashes, mut bodies, mut started_at) = (
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+        );
         let mut others = Vec::new();
         let mut other_at = Vec::new();
         for (i, o) in outcomes.iter().enumerate() {
@@ -343,6 +362,11 @@ impl Store {
                     attempts.push(lease.attempt);
                     hashes.push(input_hash.as_str());
                     bodies.push(report_json.as_str());
+                    let at = start_of.get(lease).copied();
+                    if at.is_some() {
+                        merged.insert(lease, i);
+                    }
+                    started_at.push(at);
                 }
                 other => {
                     others.push(other.clone());
@@ -351,15 +375,19 @@ impl Store {
             }
         }
         let mut start_seen = std::collections::HashSet::new();
-        let (mut start_ids, mut start_workers, mut start_attempts) =
-            (Vec::new(), Vec::new(), Vec::new());
-        for l in starts {
+        let (mut start_ids, mut start_workers, mut start_attempts, mut start_at) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for st in starts {
+            let l = &st.lease;
             // The same start twice is one (idempotent). Two leases of one job may both be sent:
             // the fence lets at most one of them match the row.
-            if start_seen.insert((l.job_id, l.worker_id.as_str(), l.attempt)) {
+            if !merged.contains_key(l)
+                && start_seen.insert((l.job_id, l.worker_id.as_str(), l.attempt))
+            {
                 start_ids.push(l.job_id.to_string());
                 start_workers.push(l.worker_id.as_str());
                 start_attempts.push(l.attempt);
+                start_at.push(st.at_ms);
             }
         }
         let mut started_ids = std::collections::HashSet::new();
@@ -378,6 +406,8 @@ impl Store {
                     .bind(&start_workers)
                     .bind(&start_attempts)
                     .bind(now + start_lease_ms)
+                    .bind(&started_at)
+                    .bind(&start_at)
                     .fetch_all(c.conn())
                     .await?;
                 c.succeeded();
@@ -399,9 +429,16 @@ impl Store {
                 }
             }
         }
+        // A merged start applied if its completion did.
         let started = starts
             .iter()
-            .map(|l| started_ids.contains(&(l.job_id, l.worker_id.clone(), l.attempt)))
+            .map(|st| match merged.get(&st.lease) {
+                Some(&i) => finished[i],
+                None => {
+                    let l = &st.lease;
+                    started_ids.contains(&(l.job_id, l.worker_id.clone(), l.attempt))
+                }
+            })
             .collect();
         if !others.is_empty() {
             let rest = self
@@ -419,7 +456,7 @@ impl Store {
     /// report and event) each.
     async fn commit_in_transaction(
         &self,
-        starts: &[Lease],
+        starts: &[Start],
         start_lease_ms: i64,
         outcomes: &[Outcome],
         retry: RescueSettings,
@@ -429,12 +466,13 @@ impl Store {
                 let now = now_ms();
                 let mut tx = pool.begin_write().await?;
                 let mut started = Vec::with_capacity(starts.len());
-                for l in starts {
+                for st in starts {
+                    let l = &st.lease;
                     let n = sqlx::query(sql.queue_start)
                         .bind(l.job_id)
                         .bind(&l.worker_id)
                         .bind(l.attempt)
-                        .bind(now)
+                        .bind(st.at_ms)
                         .bind(now + start_lease_ms)
                         .execute(&mut *tx)
                         .await?
@@ -887,6 +925,13 @@ mod tests {
         assert!(s.finish(&[success(&y[0].lease)], FAST).await.unwrap()[0]);
     }
 
+    fn start(lease: &Lease, at_ms: i64) -> Start {
+        Start {
+            lease: lease.clone(),
+            at_ms,
+        }
+    }
+
     #[tokio::test]
     async fn starts_ride_in_the_completions_batch_and_stay_fenced() {
         let (s, _d) = store().await;
@@ -918,9 +963,16 @@ mod tests {
             attempt: 0,
             ..lease(b.id)
         };
+        let at = now_ms() - 7;
         let batch = s
             .commit(
-                &[other_worker, lease(b.id), lease(c.id), older, lease(b.id)],
+                &[
+                    start(&other_worker, at),
+                    start(&lease(b.id), at),
+                    start(&lease(c.id), at),
+                    start(&older, at),
+                    start(&lease(b.id), at),
+                ],
                 60_000,
                 &[success(&lease(a.id))],
                 FAST,
@@ -930,11 +982,12 @@ mod tests {
         assert_eq!(batch.started, vec![false, true, false, false, true]);
         assert_eq!(batch.finished, vec![true]);
         let jb = s.get_job(b.id).await.unwrap().unwrap();
-        assert_eq!((jb.status, jb.attempt), (JobStatus::Running, 1));
-        assert!(jb.started_at.is_some());
+        assert_eq!(
+            (jb.status, jb.attempt, jb.started_at),
+            (JobStatus::Running, 1, Some(at))
+        );
         let jc = s.get_job(c.id).await.unwrap().unwrap();
-        assert_eq!(jc.status, JobStatus::Cancelled);
-        assert!(jc.started_at.is_none());
+        assert_eq!((jc.status, jc.started_at), (JobStatus::Cancelled, None));
         // A started job completes; the completion of a job that never started is fenced out.
         let batch = s
             .commit(&[], 0, &[success(&lease(b.id)), success(&lease(c.id))], FAST)
@@ -947,9 +1000,75 @@ mod tests {
         let (d, _) = s.enqueue(&job(4)).await.unwrap();
         let pre = s.claim("w", 1, 0, 60_000).await.unwrap();
         assert_eq!((pre[0].lease.job_id, pre[0].started), (d.id, false));
-        let batch = s.commit(&[pre[0].lease.clone()], 60_000, &[], FAST).await.unwrap();
+        let batch = s
+            .commit(&[start(&pre[0].lease, at)], 60_000, &[], FAST)
+            .await
+            .unwrap();
         assert_eq!(batch.started, vec![true]);
         let jd = s.get_job(d.id).await.unwrap().unwrap();
         assert_eq!(jd.status, JobStatus::Running);
+    }
+
+    #[tokio::test]
+    async fn a_short_job_is_started_and_completed_in_one_batch() {
+        let (s, _d) = store().await;
+        let (a, _) = s.enqueue(&job(1)).await.unwrap();
+        let (b, _) = s.enqueue(&job(2)).await.unwrap();
+        let pre = s.claim("w", 2, 0, 60_000).await.unwrap();
+        assert!(pre.iter().all(|c| !c.started));
+        let (la, lb) = (pre[0].lease.clone(), pre[1].lease.clone());
+        assert_eq!((la.job_id, lb.job_id), (a.id, b.id));
+        // b is cancelled while prefetched: its start and completion in one batch are fenced
+        // out together; a's apply together (it never reads running, its start time is kept).
+        assert!(matches!(
+            s.cancel_job(b.id).await.unwrap(),
+            crate::CancelOutcome::Accepted(_)
+        ));
+        let at = now_ms() - 5;
+        let batch = s
+            .commit(
+                &[start(&la, at), start(&lb, at)],
+                60_000,
+                &[success(&la), success(&lb)],
+                FAST,
+            )
+            .await
+            .unwrap();
+        assert_eq!(batch.started, vec![true, false]);
+        assert_eq!(batch.finished, vec![true, false]);
+        let ja = s.get_job(a.id).await.unwrap().unwrap();
+        assert_eq!((ja.status, ja.started_at), (JobStatus::Succeeded, Some(at)));
+        assert!(ja.finished_at.unwrap() >= at);
+        assert_eq!(
+            s.get_job(b.id).await.unwrap().unwrap().status,
+            JobStatus::Cancelled
+        );
+        assert_eq!(s.counts().await.unwrap().reports, 1);
+        // Without its start, a prefetched job's completion stays fenced out (`running` needed).
+        let (c, _) = s.enqueue(&job(3)).await.unwrap();
+        let pre = s.claim("w", 1, 0, 60_000).await.unwrap();
+        assert_eq!(pre[0].lease.job_id, c.id);
+        assert_eq!(
+            s.commit(&[], 0, &[success(&pre[0].lease)], FAST)
+                .await
+                .unwrap()
+                .finished,
+            vec![false]
+        );
+        // A retried batch (its answer lost after the commit) applies nothing twice.
+        let (d, _) = s.enqueue(&job(4)).await.unwrap();
+        let pre = s.claim("v", 1, 0, 60_000).await.unwrap();
+        assert_eq!(pre[0].lease.job_id, d.id);
+        let once = s
+            .commit(&[start(&pre[0].lease, at)], 60_000, &[success(&pre[0].lease)], FAST)
+            .await
+            .unwrap();
+        assert_eq!((once.started, once.finished), (vec![true], vec![true]));
+        let again = s
+            .commit(&[start(&pre[0].lease, at)], 60_000, &[success(&pre[0].lease)], FAST)
+            .await
+            .unwrap();
+        assert_eq!(again.finished, vec![false]);
+        assert_eq!(s.counts().await.unwrap().reports, 2);
     }
 }

@@ -332,29 +332,37 @@ pub async fn run_pool(
                         }
                     }
                 }
-                // Starting a prefetched job (`running`, `started_at`) is one fenced write, sent
-                // with the committer's next batch while the analysis already runs, so that it
-                // adds neither a round trip of its own nor a wait to every short job: its
-                // outcome is committed only once the start is known to have applied (a
-                // completion is fenced on `running` anyway), and a start that is refused
-                // (cancelled or rescued meanwhile) stops the analysis.
-                let start = (!started).then(|| {
+                // Starting a prefetched job (`running`, `started_at`) is one fenced write that
+                // goes with the committer's next batch while the analysis already runs, so that
+                // it costs neither a round trip of its own nor a wait: if the analysis ends
+                // first, its completion takes the start into the same write (see
+                // `Store::commit`). A start that is refused (cancelled or rescued meanwhile)
+                // stops the analysis; its outcome is then fenced out like any stale one.
+                if !started {
                     let (tx, rx) = tokio::sync::oneshot::channel();
-                    let _ = done.send(ToCommit::Start(lease.clone(), tx));
-                    let ctl = ctl.clone();
-                    async move {
-                        let applied = rx
-                            .await
-                            .unwrap_or_else(|_| Err("the committer stopped".to_string()));
-                        if !matches!(applied, Ok(true)) {
-                            ctl.stop_with(STOP_LOST);
+                    let start = store::queue::Start {
+                        lease: lease.clone(),
+                        at_ms: store::now_ms(),
+                    };
+                    let _ = done.send(ToCommit::Start(start, tx));
+                    let (ctl, lease) = (ctl.clone(), lease.clone());
+                    tokio::spawn(async move {
+                        match rx.await {
+                            Ok(Ok(true)) => {}
+                            Ok(Ok(false)) => {
+                                tracing::info!(job = %lease.job_id, "not started: lease lost or cancelled while prefetched");
+                                ctl.stop_with(STOP_LOST);
+                            }
+                            Ok(Err(e)) => {
+                                // The database is unreachable: the job stays leased to us and
+                                // is rescued when that lapses; our outcome will be fenced out.
+                                tracing::error!(job = %lease.job_id, "start failed: {e}");
+                                ctl.stop_with(STOP_LOST);
+                            }
+                            Err(_) => {}
                         }
-                        applied
-                    }
-                });
-                // A start waits in the committer's queue: its answer is awaited beside the
-                // analysis, so that a refused start stops the analysis at once.
-                let start = start.map(tokio::spawn);
+                    });
+                }
                 // The analysis runs on the dedicated rayon pool (its own parallel curves and
                 // points stay on that pool too); the async side only awaits the oneshot.
                 let (tx, rx) = tokio::sync::oneshot::channel();
@@ -377,25 +385,6 @@ pub async fn run_pool(
                     }
                 };
                 drop(_slot);
-                if let Some(start) = start {
-                    match start.await {
-                        Ok(Ok(true)) => {}
-                        refused => {
-                            // Not started: the job is cancelled, rescued, or (the database
-                            // unreachable) still leased to us and rescued when that lapses.
-                            match refused {
-                                Ok(Err(e)) => {
-                                    tracing::error!(job = %lease.job_id, "start failed: {e}")
-                                }
-                                _ => {
-                                    tracing::info!(job = %lease.job_id, "not started: lease lost or cancelled while prefetched")
-                                }
-                            }
-                            inflight.lock().unwrap().remove(&lease);
-                            return;
-                        }
-                    }
-                }
                 let _ = done.send(ToCommit::Outcome(outcome, permit));
             });
         }
@@ -493,10 +482,11 @@ impl ClaimLatency {
 }
 
 /// What the committer writes: an outcome (its in-flight permit freed once written) or the
-/// start of a prefetched job (answered whether it applied).
+/// start of a prefetched job (answered whether it applied). A job's start is always sent
+/// before its outcome.
 enum ToCommit {
     Outcome(Outcome, tokio::sync::OwnedSemaphorePermit),
-    Start(Lease, tokio::sync::oneshot::Sender<Result<bool, String>>),
+    Start(store::queue::Start, tokio::sync::oneshot::Sender<Result<bool, String>>),
 }
 
 async fn committer(

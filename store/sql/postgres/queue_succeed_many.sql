@@ -1,27 +1,32 @@
 -- One batch of a worker's writes in one statement (one round trip, one commit, no
 -- BEGIN/COMMIT): the completions ($1 job ids, $2 workers, $3 attempts, $4 input hashes,
--- $5 report bodies: arrays of the same length, ids distinct; $6 = now) and the starts of
--- prefetched jobs ($7 job ids, $8 workers, $9 attempts, ids distinct; leases renewed to $10).
+-- $5 report bodies, $11 start times: arrays of the same length, ids distinct; $6 = now) and
+-- the starts of prefetched jobs ($7 job ids, $8 workers, $9 attempts, $12 start times, ids
+-- distinct; leases renewed to $10).
 -- Each completion is fenced exactly as queue_succeed.sql (lease holder, attempt, `running`);
 -- the report and the event are inserted for the completed rows only, in the same statement, so
--- a report exists exactly once. Each start is fenced exactly as queue_start.sql. The worker
--- never sends the start and the completion of one job in one batch (its outcome waits for its
--- start). Returns each completed job with `started` false and each started one with true, with
--- the attempt and the worker of its lease.
+-- a report exists exactly once. Each start is fenced exactly as queue_start.sql. A completion
+-- with a start time ($11 not NULL) is a prefetched job whose start had not been written when
+-- its analysis ended (the store leaves that start out of the batch): it is started and
+-- completed in this one write, fenced as its start would have been (lease holder, attempt,
+-- still leased and `queued`, or `running` if a retry finds the start applied).
+-- Returns each completed job with `started` false and each started one with true, with the
+-- attempt and the worker of its lease.
 --
 -- A batch of starts alone does not wait for its WAL flush (synchronous_commit off for this
 -- statement's transaction only, as queue_start.sql explains); with a completion in it, the
 -- commit is durable.
 WITH o AS (
-    SELECT * FROM unnest($1::text[], $2::text[], $3::bigint[], $4::text[], $5::text[])
-        AS o(id, worker_id, attempt, input_hash, body)
+    SELECT * FROM unnest($1::text[], $2::text[], $3::bigint[], $4::text[], $5::text[], $11::bigint[])
+        AS o(id, worker_id, attempt, input_hash, body, started_at)
 ),
 s AS (
-    SELECT * FROM unnest($7::text[], $8::text[], $9::bigint[]) AS s(id, worker_id, attempt)
+    SELECT * FROM unnest($7::text[], $8::text[], $9::bigint[], $12::bigint[])
+        AS s(id, worker_id, attempt, started_at)
 ),
 started AS (
     UPDATE jobs j
-    SET started_at = CASE WHEN j.status = 'queued' THEN $6 ELSE j.started_at END,
+    SET started_at = CASE WHEN j.status = 'queued' THEN s.started_at ELSE j.started_at END,
         progress = CASE WHEN j.status = 'queued' THEN 0 ELSE j.progress END,
         status = 'running', lease_expires_at = $10
     FROM s
@@ -34,9 +39,12 @@ started AS (
 ),
 done AS (
     UPDATE jobs j
-    SET status = 'succeeded', progress = 1, error = NULL, finished_at = $6, lease_expires_at = NULL
+    SET status = 'succeeded', progress = 1, error = NULL, finished_at = $6, lease_expires_at = NULL,
+        started_at = COALESCE(j.started_at, o.started_at)
     FROM o
-    WHERE j.id = o.id AND j.locked_by = o.worker_id AND j.attempt = o.attempt AND j.status = 'running'
+    WHERE j.id = o.id AND j.locked_by = o.worker_id AND j.attempt = o.attempt
+      AND (j.status = 'running'
+           OR (o.started_at IS NOT NULL AND j.status = 'queued' AND j.lease_expires_at IS NOT NULL))
     RETURNING j.id, j.attempt, j.locked_by
 ),
 report AS (
