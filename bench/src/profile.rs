@@ -143,7 +143,10 @@ impl PgProbe {
     pub fn sample_waits(
         &self,
         every: Duration,
-    ) -> (Arc<std::sync::atomic::AtomicBool>, Arc<Mutex<HashMap<String, u64>>>) {
+    ) -> (
+        Arc<std::sync::atomic::AtomicBool>,
+        Arc<Mutex<HashMap<String, u64>>>,
+    ) {
         let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
         let counts = Arc::new(Mutex::new(HashMap::new()));
         let (url, s, c) = (self.url.clone(), stop.clone(), counts.clone());

@@ -990,7 +990,12 @@ mod tests {
         assert_eq!((jc.status, jc.started_at), (JobStatus::Cancelled, None));
         // A started job completes; the completion of a job that never started is fenced out.
         let batch = s
-            .commit(&[], 0, &[success(&lease(b.id)), success(&lease(c.id))], FAST)
+            .commit(
+                &[],
+                0,
+                &[success(&lease(b.id)), success(&lease(c.id))],
+                FAST,
+            )
             .await
             .unwrap();
         assert_eq!(batch.finished, vec![true, false]);
@@ -1060,12 +1065,22 @@ mod tests {
         let pre = s.claim("v", 1, 0, 60_000).await.unwrap();
         assert_eq!(pre[0].lease.job_id, d.id);
         let once = s
-            .commit(&[start(&pre[0].lease, at)], 60_000, &[success(&pre[0].lease)], FAST)
+            .commit(
+                &[start(&pre[0].lease, at)],
+                60_000,
+                &[success(&pre[0].lease)],
+                FAST,
+            )
             .await
             .unwrap();
         assert_eq!((once.started, once.finished), (vec![true], vec![true]));
         let again = s
-            .commit(&[start(&pre[0].lease, at)], 60_000, &[success(&pre[0].lease)], FAST)
+            .commit(
+                &[start(&pre[0].lease, at)],
+                60_000,
+                &[success(&pre[0].lease)],
+                FAST,
+            )
             .await
             .unwrap();
         assert_eq!(again.finished, vec![false]);

@@ -323,7 +323,8 @@ pub async fn run_pool(
                     match ctl.stop_reason() {
                         STOP_NONE => {}
                         STOP_SHUTDOWN => {
-                            let _ = done.send(ToCommit::Outcome(Outcome::Released { lease }, permit));
+                            let _ =
+                                done.send(ToCommit::Outcome(Outcome::Released { lease }, permit));
                             return;
                         }
                         _ => {
@@ -486,7 +487,10 @@ impl ClaimLatency {
 /// before its outcome.
 enum ToCommit {
     Outcome(Outcome, tokio::sync::OwnedSemaphorePermit),
-    Start(store::queue::Start, tokio::sync::oneshot::Sender<Result<bool, String>>),
+    Start(
+        store::queue::Start,
+        tokio::sync::oneshot::Sender<Result<bool, String>>,
+    ),
 }
 
 async fn committer(
