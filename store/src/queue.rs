@@ -985,7 +985,7 @@ mod tests {
         // c is cancelled while it waits; a start of b by another worker and one of an older
         // attempt are fenced out, in the same batch as b's own start and a's completion.
         assert!(matches!(
-            s.cancel_job(c.id).await.unwrap(),
+            s.cancel_job(c.id, crate::Scope::Yard).await.unwrap(),
             crate::CancelOutcome::Accepted(_)
         ));
         let other_worker = Lease {
@@ -1014,12 +1014,12 @@ mod tests {
             .unwrap();
         assert_eq!(batch.started, vec![false, true, false, false, true]);
         assert_eq!(batch.finished, vec![true]);
-        let jb = s.get_job(b.id).await.unwrap().unwrap();
+        let jb = s.get_job(b.id, crate::Scope::Yard).await.unwrap().unwrap();
         assert_eq!(
             (jb.status, jb.attempt, jb.started_at),
             (JobStatus::Running, 1, Some(at))
         );
-        let jc = s.get_job(c.id).await.unwrap().unwrap();
+        let jc = s.get_job(c.id, crate::Scope::Yard).await.unwrap().unwrap();
         assert_eq!((jc.status, jc.started_at), (JobStatus::Cancelled, None));
         // A started job completes; the completion of a job that never started is fenced out.
         let batch = s
@@ -1043,7 +1043,7 @@ mod tests {
             .await
             .unwrap();
         assert_eq!(batch.started, vec![true]);
-        let jd = s.get_job(d.id).await.unwrap().unwrap();
+        let jd = s.get_job(d.id, crate::Scope::Yard).await.unwrap().unwrap();
         assert_eq!(jd.status, JobStatus::Running);
     }
 
@@ -1059,7 +1059,7 @@ mod tests {
         // b is cancelled while prefetched: its start and completion in one batch are fenced
         // out together; a's apply together (it never reads running, its start time is kept).
         assert!(matches!(
-            s.cancel_job(b.id).await.unwrap(),
+            s.cancel_job(b.id, crate::Scope::Yard).await.unwrap(),
             crate::CancelOutcome::Accepted(_)
         ));
         let at = now_ms() - 5;
@@ -1074,11 +1074,15 @@ mod tests {
             .unwrap();
         assert_eq!(batch.started, vec![true, false]);
         assert_eq!(batch.finished, vec![true, false]);
-        let ja = s.get_job(a.id).await.unwrap().unwrap();
+        let ja = s.get_job(a.id, crate::Scope::Yard).await.unwrap().unwrap();
         assert_eq!((ja.status, ja.started_at), (JobStatus::Succeeded, Some(at)));
         assert!(ja.finished_at.unwrap() >= at);
         assert_eq!(
-            s.get_job(b.id).await.unwrap().unwrap().status,
+            s.get_job(b.id, crate::Scope::Yard)
+                .await
+                .unwrap()
+                .unwrap()
+                .status,
             JobStatus::Cancelled
         );
         assert_eq!(s.counts().await.unwrap().reports, 1);

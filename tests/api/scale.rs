@@ -341,18 +341,18 @@ async fn an_idle_worker_is_woken_by_notify_within_50_ms() {
     pickups.sort();
     after_answer.sort();
     eprintln!("notify pick-up, ms (sorted): {pickups:?}; from the POST's answer: {after_answer:?}");
-    // Each one well below the 10 s poll: every pick-up was the notification's. The path now
-    // holds one WAL flush (the enqueue's own, durable commit): the notification's commit and
-    // the claim do not wait for one, and no rescue transaction runs before a woken claim.
-    // Measured alone at load average 11: 2-17 ms in 70 of 70. In the whole suite on two cores
-    // (other tests' analyses and worker processes beside it) one pick-up in ten can still miss
-    // 50 ms, so 9 of 10 it stays.
+    // Each one well below the 10 s poll: every pick-up was the notification's. The wake-up is
+    // timed from the POST's answer, when the job exists for anyone: from `created_at` it would
+    // include the enqueue's own durable commit (its WAL flush), which is not the wake-up's.
+    // Measured alone: 0-3 ms from the answer (2-12 ms from `created_at`). In the whole suite
+    // on two cores (other tests' analyses and worker processes beside it) a scheduling stall
+    // can still delay one in ten, so 9 of 10 within 50 ms, and the median within 20 ms.
     assert!(
         *pickups.last().unwrap() < 1_000,
         "every pick-up by notification: {pickups:?}"
     );
     assert!(
-        pickups[8] < 50,
-        "9 of 10 idle pick-ups within 50 ms: {pickups:?}"
+        after_answer[8] < 50 && after_answer[4] < 20,
+        "9 of 10 idle pick-ups within 50 ms of the POST's answer, the median within 20 ms: {after_answer:?}"
     );
 }
