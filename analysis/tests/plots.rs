@@ -279,6 +279,29 @@ fn six_dof() -> Report {
     )
 }
 
+/// The 6-DOF NSM cabin in heave at 10 mm by continuation: the heave curve folds twice
+/// (as the 1-DOF isolator of one mount does, thesis fig. 4-21).
+fn six_dof_folds() -> Report {
+    static R: OnceLock<Report> = OnceLock::new();
+    R.get_or_init(|| {
+        report(
+            Kind::NonlinearTransmissibility,
+            json!({"cabin": nsm_cabin(), "base_direction": "heave", "method": "continuation",
+                   "base_amplitudes_m": [0.01], "frequencies_hz": {"start": 0.3, "stop": 5.0, "points": 8}}),
+        )
+    })
+    .clone()
+}
+
+/// The decoupled box with its CoG moved off the mounts' elastic centre by `[x, y]` (still in
+/// the mounts' plane, no products of inertia): an x offset couples heave with pitch only, a
+/// y offset heave with roll only.
+fn offset_cabin(offset_m: [f64; 2]) -> Value {
+    let mut c = decoupled_cabin();
+    c["cog_m"] = json!([offset_m[0], offset_m[1], 0.0]);
+    c
+}
+
 fn nsm_cabin_sizing() -> Report {
     report(
         Kind::NsmSizing,
@@ -319,6 +342,22 @@ fn every_plot() -> Vec<(String, Plot)> {
             ),
         ),
         ("nsm_sizing cabin".into(), nsm_cabin_sizing()),
+        (
+            "nsm_sizing constant preload".into(),
+            report(
+                Kind::NsmSizing,
+                json!({"mass_kg": 5.0, "target_frequency_hz": 1.0, "main_stiffness_n_per_m": 450.0,
+                       "bar_length_m": 0.1, "variant": "constant_preload", "stroke_m": 0.03}),
+            ),
+        ),
+        (
+            "transmissibility CoG off-centre in x".into(),
+            transmissibility(offset_cabin([0.3, 0.0]), 40),
+        ),
+        (
+            "nonlinear 6-DOF continuation, folds".into(),
+            six_dof_folds(),
+        ),
         ("nonlinear 1-DOF continuation".into(), continuation_1dof()),
         ("nonlinear 1-DOF time domain".into(), time_domain_1dof()),
         ("nonlinear 6-DOF".into(), six_dof()),
@@ -437,6 +476,23 @@ fn every_plot_of_every_kind_is_valid_vega_lite_v5() {
         ("transmissibility coupled", "points_transmissibility"),
         ("nsm_sizing cabin", "nsm_force"),
         ("nsm_sizing cabin", "nsm_stiffness"),
+        ("nsm_sizing cabin", "nsm_bar_length"),
+        ("nsm_sizing cabin", "nsm_secondary_stiffness"),
+        ("nsm_sizing cabin", "nsm_preload"),
+        ("nsm_sizing isolator", "nsm_bar_length"),
+        ("nsm_sizing constant preload", "nsm_preload"),
+        (
+            "transmissibility CoG off-centre in x",
+            "transmissibility_heave_rotation",
+        ),
+        (
+            "transmissibility coupled",
+            "transmissibility_heave_rotation",
+        ),
+        (
+            "nonlinear 6-DOF continuation, folds",
+            "nonlinear_transmissibility_cog",
+        ),
         ("nonlinear 1-DOF continuation", "nonlinear_transmissibility"),
         ("nonlinear 1-DOF time domain", "nonlinear_relative_stroke"),
         ("nonlinear 6-DOF", "nonlinear_transmissibility_cog"),
@@ -759,9 +815,15 @@ fn six_dof_panels_in_dof_order_with_other_motion_apart() {
     let s = spec(&r, "nonlinear_transmissibility_cog");
     assert_eq!(strings(&s["facet"]["sort"]), ["surge", "sway", "heave"]);
     let layers = s["spec"]["layer"].as_array().unwrap();
-    assert_eq!(layers[0]["transform"][0]["filter"], "datum.period1");
+    assert_eq!(
+        layers[0]["transform"][0]["filter"],
+        "datum.period1 === true"
+    );
     assert_eq!(layers[0]["mark"]["type"], "line");
-    assert_eq!(layers[1]["transform"][0]["filter"], "!datum.period1");
+    assert_eq!(
+        layers[1]["transform"][0]["filter"],
+        "datum.period1 === false"
+    );
     assert_eq!(layers[1]["mark"]["type"], "point");
     let rows = s["data"]["values"].as_array().unwrap();
     assert!(!rows.is_empty());
@@ -771,6 +833,8 @@ fn six_dof_panels_in_dof_order_with_other_motion_apart() {
                 row["segment"].is_u64() && row.get("outcome").is_none(),
                 "{row}"
             );
+        } else if row["fold"] == true || row["jump"] == true {
+            assert!(row.get("period1").is_none(), "{row}");
         } else {
             assert!(
                 row["outcome"].is_string() && row.get("segment").is_none(),
@@ -884,5 +948,234 @@ fn response_against_deck_legend_in_axis_order_and_domain_from_data() {
     assert_eq!(
         numbers(&top["encoding"]["y"]["scale"]["domain"]),
         min_max(rows.iter().map(|r| r["v"].as_f64().unwrap()))
+    );
+}
+
+/// Heave ↔ rotation cross terms: none for a cabin whose CoG sits on the mounts' elastic
+/// centre; an x offset gives heave ↔ pitch and not heave ↔ roll, a y offset the reverse; the
+/// curves are the result's H_ij, drawn only above the stated coupling ratio.
+#[test]
+fn heave_rotation_cross_terms_only_where_an_off_centre_cog_couples_them() {
+    use analysis::kinds::transmissibility::{
+        coupling_ratio, heave_rotation_terms, HEAVE_ROTATION_COUPLING_MIN,
+    };
+    let ratios = |r: &Report| {
+        let KindResult::Transmissibility(t) = &r.result else {
+            panic!()
+        };
+        (
+            coupling_ratio(&t.transmissibility, (2, 4)),
+            coupling_ratio(&t.transmissibility, (2, 3)),
+            heave_rotation_terms(t),
+        )
+    };
+    let symmetric = transmissibility(decoupled_cabin(), 40);
+    let (pitch, roll, terms) = ratios(&symmetric);
+    assert!(pitch < 1e-12 && roll < 1e-12, "{pitch:e} {roll:e}");
+    assert!(terms.is_empty());
+    assert!(symmetric
+        .plots
+        .iter()
+        .all(|p| p.name != "transmissibility_heave_rotation"));
+
+    let x = transmissibility(offset_cabin([0.3, 0.0]), 40);
+    let (pitch, roll, terms) = ratios(&x);
+    let (x_pitch, x_roll) = (pitch, roll);
+    // 0.3 m over a 1.5 m half-spread: the static ratio e/a is 0.2; exact zero for roll.
+    assert!(pitch > 0.05, "{pitch}");
+    assert!(roll < 1e-12, "{roll:e}");
+    assert_eq!(terms, [(2, 4), (4, 2)]);
+    let s = spec(&x, "transmissibility_heave_rotation");
+    for panel in s["vconcat"].as_array().unwrap() {
+        assert_eq!(
+            strings(&panel["encoding"]["color"]["scale"]["domain"]),
+            ["heave ← base pitch", "pitch ← base heave"]
+        );
+    }
+    let res = x.result.to_value();
+    let f = numbers(&res["frequencies_hz"]);
+    let rows = rows(&s["data"]);
+    assert_eq!(rows.len(), f.len());
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row["m0"], res["transmissibility"]["magnitude"][k][2][4]);
+        assert_eq!(row["m1"], res["transmissibility"]["magnitude"][k][4][2]);
+        assert_eq!(row["p1"], res["transmissibility"]["phase_deg"][k][4][2]);
+    }
+
+    let y = transmissibility(offset_cabin([0.0, 0.25]), 40);
+    let (pitch, roll, terms) = ratios(&y);
+    assert!(roll > 0.05 && pitch < 1e-12, "{pitch:e} {roll:e}");
+    assert_eq!(terms, [(2, 3), (3, 2)]);
+    println!(
+        "VALIDATION P9: heave-rotation coupling ratio: symmetric < 1e-12; x offset 0.3 m: heave-pitch {x_pitch:.3}, heave-roll {x_roll:e}; y offset 0.25 m: heave-roll {roll:.3}, heave-pitch {pitch:e}; drawn above {HEAVE_ROTATION_COUPLING_MIN:e}"
+    );
+}
+
+/// 6 DOF by continuation: the folds of the heave curve are marked (◆) in the heave panel at
+/// |q|/A of the result's folds, on the panels' data domain, as the 1-DOF plot marks them.
+#[test]
+fn six_dof_folds_are_marked_in_the_panel_of_the_excited_dof() {
+    let r = six_dof_folds();
+    let KindResult::Nonlinear(analysis::kinds::nonlinear::NonlinearResult::Cabin(c)) = &r.result
+    else {
+        panic!()
+    };
+    assert!(c.folds.len() >= 2, "{:?}", c.folds);
+    let s = spec(&r, "nonlinear_transmissibility_cog");
+    let layers = s["spec"]["layer"].as_array().unwrap();
+    let fold_layer = layers
+        .iter()
+        .find(|l| l["mark"]["shape"] == "diamond")
+        .expect("a fold layer");
+    assert_eq!(fold_layer["transform"][0]["filter"], "datum.fold === true");
+    let rows = s["data"]["values"].as_array().unwrap();
+    let marked: Vec<&Value> = rows.iter().filter(|r| r["fold"] == true).collect();
+    assert_eq!(marked.len(), c.folds.len());
+    for (m, f) in marked.iter().zip(&c.folds) {
+        assert_eq!(m["panel"], "heave");
+        assert_eq!(m["kind"], "fold");
+        assert_eq!(m["frequency_hz"].as_f64().unwrap(), f.frequency_hz);
+        assert_eq!(
+            m["transmissibility"].as_f64().unwrap(),
+            f.response_amplitude_m / f.base_amplitude_m
+        );
+    }
+    // One domain for every layer, the marks included.
+    let y = numbers(&layers[0]["encoding"]["y"]["scale"]["domain"]);
+    assert_eq!(
+        y,
+        min_max(rows.iter().filter_map(|r| r["transmissibility"].as_f64()))
+    );
+    println!(
+        "VALIDATION P10: 6-DOF heave 10 mm: {} folds marked in the heave panel",
+        marked.len()
+    );
+}
+
+/// Thesis Figs. 4-10 to 4-12 around the sized design: the design's curve in every family is
+/// the main F(z), k(z); other bar lengths keep k(0) (the preload follows L) and their linear
+/// range grows with L (in proportion: k depends on z/L only); a stiffer k2 at the same
+/// preload is more nonlinear; a larger preload lowers k(0) (k(0) = k1 − 2P/L, §4.1.2).
+#[test]
+fn nsm_design_families_of_thesis_figs_4_10_to_4_12() {
+    use analysis::kinds::nsm_sizing::{design_families, NsmSizingResult};
+    let r = report(
+        Kind::NsmSizing,
+        json!({"mass_kg": 5.0, "target_frequency_hz": 1.0, "main_stiffness_n_per_m": 450.0,
+               "bar_length_m": 0.1, "secondary_stiffness_n_per_m": 2000.0, "stroke_m": 0.03}),
+    );
+    let KindResult::NsmSizing(NsmSizingResult::Isolator(s)) = &r.result else {
+        panic!()
+    };
+    let fams = design_families(s);
+    let names: Vec<&str> = fams.iter().map(|f| f.name).collect();
+    assert_eq!(
+        names,
+        ["nsm_bar_length", "nsm_secondary_stiffness", "nsm_preload"]
+    );
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    for f in &fams {
+        assert!(f.variants.len() >= 3, "{}: {:?}", f.name, f.variants.len());
+        let design: Vec<_> = f.variants.iter().filter(|v| v.is_design).collect();
+        assert_eq!(design.len(), 1, "{}", f.name);
+        assert_eq!(design[0].evaluation.curve, s.curve, "{}", f.name);
+        // The plot: legend in the family's order, the design's rows the main curve, the axes on
+        // the data's domain.
+        let p = spec(&r, f.name);
+        let labels: Vec<String> = f.variants.iter().map(|v| v.label.clone()).collect();
+        let rows = p["data"]["values"].as_array().unwrap();
+        for (panel, field) in p["vconcat"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(["force_n", "stiffness_n_per_m"])
+        {
+            assert_eq!(
+                strings(&panel["encoding"]["color"]["scale"]["domain"]),
+                labels
+            );
+            assert_eq!(panel["encoding"]["y"]["field"], field);
+            assert_eq!(
+                numbers(&panel["encoding"]["y"]["scale"]["domain"]),
+                min_max(rows.iter().map(|r| r[field].as_f64().unwrap()))
+            );
+            assert_eq!(
+                numbers(&panel["encoding"]["x"]["scale"]["domain"]),
+                min_max(rows.iter().map(|r| r["deflection_mm"].as_f64().unwrap()))
+            );
+        }
+        let drawn: Vec<f64> = rows
+            .iter()
+            .filter(|row| row["series"] == json!(design[0].label))
+            .map(|row| row["stiffness_n_per_m"].as_f64().unwrap())
+            .collect();
+        let main: Vec<f64> = s.curve.iter().map(|c| c.stiffness_n_per_m).collect();
+        assert_eq!(drawn, main, "{}", f.name);
+    }
+    let k0 = s.stiffness_at_zero_n_per_m;
+    // Fig. 4-10.
+    let bar = &fams[0].variants;
+    for w in bar.windows(2) {
+        let (a, b) = (&w[0].evaluation, &w[1].evaluation);
+        assert!(a.bar_length_m < b.bar_length_m);
+        assert!(a.linear_range_m < b.linear_range_m);
+        assert!(
+            (a.linear_range_m / a.bar_length_m - b.linear_range_m / b.bar_length_m).abs() < 1e-9
+        );
+        assert!(a.preload_n < b.preload_n, "longer bars, more preload");
+    }
+    for v in bar {
+        assert!(
+            close(v.evaluation.stiffness_at_zero_n_per_m, k0),
+            "{}",
+            v.label
+        );
+    }
+    // Fig. 4-11.
+    let k2 = &fams[1].variants;
+    let nonlinearity = |e: &analysis::nsm::sizing::NsmSizing| {
+        e.curve.last().unwrap().stiffness_n_per_m - e.stiffness_at_zero_n_per_m
+    };
+    for w in k2.windows(2) {
+        let (a, b) = (&w[0].evaluation, &w[1].evaluation);
+        assert!(a.secondary_stiffness_n_per_m < b.secondary_stiffness_n_per_m);
+        assert!(
+            nonlinearity(a) < nonlinearity(b),
+            "{} {}",
+            w[0].label,
+            w[1].label
+        );
+        assert!(close(a.preload_n, s.preload_n) && close(b.preload_n, s.preload_n));
+        assert_eq!(
+            a.curve.last().unwrap().deflection_m,
+            s.curve.last().unwrap().deflection_m
+        );
+    }
+    for v in k2 {
+        assert!(close(v.evaluation.stiffness_at_zero_n_per_m, k0));
+    }
+    // Fig. 4-12.
+    let pre = &fams[2].variants;
+    for w in pre.windows(2) {
+        let (a, b) = (&w[0].evaluation, &w[1].evaluation);
+        assert!(a.preload_n < b.preload_n);
+        assert!(a.stiffness_at_zero_n_per_m > b.stiffness_at_zero_n_per_m);
+        assert_eq!(a.bar_length_m, s.bar_length_m);
+        assert!(
+            close(
+                a.stiffness_at_zero_n_per_m,
+                s.main_stiffness_n_per_m - 2.0 * a.preload_n / s.bar_length_m
+            ),
+            "eq. 72"
+        );
+    }
+    println!(
+        "VALIDATION P11: NSM families: L {:?} mm → linear range {:?} mm at k(0) = {k0:.4} N/m; k2 {:?} → k(z_max) − k(0) {:?}; P {:?} N → k(0) {:?}",
+        bar.iter().map(|v| v.evaluation.bar_length_m * 1e3).collect::<Vec<_>>(),
+        bar.iter().map(|v| (v.evaluation.linear_range_m * 1e4).round() / 10.0).collect::<Vec<_>>(),
+        k2.iter().map(|v| v.evaluation.secondary_stiffness_n_per_m.unwrap()).collect::<Vec<_>>(),
+        k2.iter().map(|v| (nonlinearity(&v.evaluation) * 10.0).round() / 10.0).collect::<Vec<_>>(),
+        pre.iter().map(|v| (v.evaluation.preload_n * 100.0).round() / 100.0).collect::<Vec<_>>(),
+        pre.iter().map(|v| (v.evaluation.stiffness_at_zero_n_per_m * 10.0).round() / 10.0).collect::<Vec<_>>(),
     );
 }

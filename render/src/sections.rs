@@ -400,6 +400,46 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
     } else {
         out.push_str("<p>Cross terms roll per sway and pitch per surge are zero at every frequency: those motions are decoupled in this cabin.</p>");
     }
+    // Heave ↔ pitch and heave ↔ roll, where an off-centre CoG couples them: the terms and
+    // the threshold are the Vega-Lite plots' (`heave_rotation_terms`).
+    let terms = analysis::kinds::transmissibility::heave_rotation_terms(r);
+    if !terms.is_empty() {
+        let mut mag = Chart::new(
+            "Heave–rotation cross terms |H_ij|",
+            Axis::log("frequency [Hz]"),
+            Axis::log("|H_ij| [m/rad, rad/m]"),
+        );
+        let mut ph = Chart::new(
+            "Phase of the heave–rotation cross terms",
+            Axis::log("frequency [Hz]"),
+            Axis::lin("phase [deg]"),
+        );
+        for (n, &(i, j)) in terms.iter().enumerate() {
+            let name = format!("{} per base {}", DOF_NAMES[i], DOF_NAMES[j]);
+            mag.lines.push(Line {
+                name: name.clone(),
+                colour: colour(n),
+                stroke: Stroke::Solid,
+                points: series(&|k| r.transmissibility.magnitude[k].map(|m| m[i][j])),
+            });
+            ph.lines.push(Line {
+                name,
+                colour: colour(n),
+                stroke: Stroke::Solid,
+                points: series(&|k| r.transmissibility.phase_deg[k].map(|m| m[i][j])),
+            });
+        }
+        figure(
+            out,
+            plots::line_chart(&mag),
+            &format!("Bode magnitude of the heave–rotation couplings of a CoG off the mounts' elastic centre (x offset: heave–pitch, y offset: heave–roll); drawn where the coupling ratio √(|H_ij H_ji| / |H_ii H_jj|) exceeds {:e} somewhere on the grid.", analysis::kinds::transmissibility::HEAVE_ROTATION_COUPLING_MIN),
+        );
+        figure(
+            out,
+            plots::line_chart(&ph),
+            "Bode phase of the heave–rotation cross terms (e^{+iΩt}: a lag is negative).",
+        );
+    }
     for p in &r.points {
         let mut c = Chart::new(
             &format!("Point {}: translation per unit base translation", p.name),
@@ -951,7 +991,70 @@ fn nsm_curves(out: &mut String, named: &[(String, &NsmSizing)]) {
     );
 }
 
+/// Thesis Figs. 4-10 to 4-12: the design's bar-length, secondary-spring and preload studies,
+/// F(z) and k(z) per family (the families are `analysis`'s, as in the Vega-Lite plots).
+fn nsm_families(out: &mut String, r: &NsmSizingResult) {
+    use analysis::kinds::nsm_sizing::{design_families, family_design};
+    let Some((mount, s)) = family_design(r) else {
+        return;
+    };
+    let who = mount
+        .map(|m| format!(" Mount {m}, the largest static load."))
+        .unwrap_or_default();
+    out.push_str("<h3>Design studies (thesis §4.1.3)</h3>");
+    for f in design_families(s) {
+        let mut force = Chart::new(
+            &format!("{}: force F(z)", f.title),
+            Axis::lin("deflection z [mm]"),
+            Axis::lin("force [N]"),
+        );
+        let mut stiff = Chart::new(
+            &format!("{}: stiffness k(z)", f.title),
+            Axis::lin("deflection z [mm]"),
+            Axis::lin("stiffness [N/m]"),
+        );
+        for (i, v) in f.variants.iter().enumerate() {
+            // The design solid, its variants dashed.
+            let stroke = if v.is_design {
+                Stroke::Solid
+            } else {
+                Stroke::Dashed
+            };
+            let curve = &v.evaluation.curve;
+            force.lines.push(Line {
+                name: v.label.clone(),
+                colour: colour(i),
+                stroke,
+                points: curve
+                    .iter()
+                    .map(|c| Some((c.deflection_m * 1e3, c.force_n)))
+                    .collect(),
+            });
+            stiff.lines.push(Line {
+                name: v.label.clone(),
+                colour: colour(i),
+                stroke,
+                points: curve
+                    .iter()
+                    .map(|c| Some((c.deflection_m * 1e3, c.stiffness_n_per_m)))
+                    .collect(),
+            });
+        }
+        let caption = format!(
+            "{} The design solid, its variants dashed; each evaluated over the design's stroke with the mechanism's own laws (eq. 69, 71).{who}",
+            f.title
+        );
+        figure(out, plots::line_chart(&force), &caption);
+        figure(out, plots::line_chart(&stiff), &caption);
+    }
+}
+
 fn nsm_sizing(out: &mut String, r: &NsmSizingResult) {
+    nsm_sizing_tables(out, r);
+    nsm_families(out, r);
+}
+
+fn nsm_sizing_tables(out: &mut String, r: &NsmSizingResult) {
     match r {
         NsmSizingResult::Isolator(s) => {
             nsm_parameters(out, "NSM sizing", s);
@@ -1273,7 +1376,21 @@ fn nonlinear_cabin(out: &mut String, r: &CabinResult) {
             |p| (p.outcome, p.stable),
         ));
     }
-    figure(out, plots::line_chart(&c), "Stable branches solid, unstable dashed, points that are not period-1 steady states as crosses (never joined into a curve).");
+    // The folds' and jumps' amplitudes are the excited DOF's: marked on this chart only.
+    let fold_pts: Vec<_> = r
+        .folds
+        .iter()
+        .map(|j| Some((j.frequency_hz, j.response_amplitude_m / j.base_amplitude_m)))
+        .collect();
+    if !fold_pts.is_empty() {
+        c.lines.push(Line {
+            name: "jump / fold".into(),
+            colour: plotters::style::RGBColor(0, 0, 0),
+            stroke: Stroke::Dots,
+            points: fold_pts,
+        });
+    }
+    figure(out, plots::line_chart(&c), "Stable branches solid, unstable dashed, points that are not period-1 steady states as crosses (never joined into a curve); jumps and folds of the excited DOF as black dots.");
     for (pi, name) in r.points.iter().enumerate() {
         let mut c = Chart::new(
             &format!("Point {name}: vertical amplitude"),

@@ -267,6 +267,44 @@ const CROSS_TERMS: [(usize, usize); 4] = [(0, 4), (4, 0), (1, 3), (3, 1)];
 /// exact zero of a decoupled cabin up to round-off: not drawn.
 const CROSS_TERM_FLOOR: f64 = 1e-9;
 
+/// The heave–rotation cross terms drawn where they are real, `(response, base)` pairs: heave
+/// ↔ pitch, coupled by a CoG off the mounts' elastic centre in x, and heave ↔ roll, by an
+/// offset in y (the heave stiffness then acts through a lever arm about the CoG: `K_heave,pitch
+/// = −Σ k_z (x_i − x_cog)`; docs/design.md, Conventions).
+pub const HEAVE_ROTATION_TERMS: [[(usize, usize); 2]; 2] = [[(2, 4), (4, 2)], [(2, 3), (3, 2)]];
+
+/// A heave–rotation pair is drawn when its coupling ratio `max_f √(|H_ij H_ji| / |H_ii H_jj|)`
+/// exceeds this. The ratio is dimensionless (`H_ij` in m/rad times `H_ji` in rad/m) and
+/// relative to the diagonal; a cabin whose CoG sits on the elastic centre gives round-off,
+/// about 1e-16, while an offset of 1 mm on a 2 m mount spread gives about 1e-3: the threshold
+/// sits between them, far above round-off and below any coupling an engineer would read.
+pub const HEAVE_ROTATION_COUPLING_MIN: f64 = 1e-6;
+
+/// The coupling ratio of the pair `(i, j)`/`(j, i)` over the grid (see
+/// [`HEAVE_ROTATION_COUPLING_MIN`]); 0 where nothing is known (singular rows are skipped).
+pub fn coupling_ratio(h: &frf::MatrixSeries, (i, j): (usize, usize)) -> f64 {
+    h.magnitude
+        .iter()
+        .flatten()
+        .filter_map(|m| {
+            let diag = m[i][i] * m[j][j];
+            (diag > 0.0).then(|| (m[i][j] * m[j][i] / diag).sqrt())
+        })
+        .filter(|r| r.is_finite())
+        .fold(0.0, f64::max)
+}
+
+/// The heave–rotation cross terms of `r` worth drawing, `(response, base)`, in the order of
+/// [`HEAVE_ROTATION_TERMS`]: both terms of every pair whose coupling is real.
+pub fn heave_rotation_terms(r: &TransmissibilityResult) -> Vec<(usize, usize)> {
+    HEAVE_ROTATION_TERMS
+        .iter()
+        .filter(|pair| coupling_ratio(&r.transmissibility, pair[0]) > HEAVE_ROTATION_COUPLING_MIN)
+        .flatten()
+        .copied()
+        .collect()
+}
+
 /// Magnitudes below this fraction of their curve's largest are round-off of an exact zero
 /// (e.g. a coupling that vanishes at one frequency); on a log axis they would stretch the
 /// domain over decades of noise, so they are not drawn (the numbers stay in `result`).
@@ -347,6 +385,25 @@ fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
             "Transmissibility cross terms H_ij, rocking couplings (surge ↔ pitch, sway ↔ roll)",
             "|H_ij| [m/rad, rad/m]",
             cross,
+        ));
+    }
+    let heave_rotation: Vec<(Curve, Curve)> = heave_rotation_terms(r)
+        .into_iter()
+        .map(|(i, j)| {
+            entry_curves(
+                format!("{} ← base {}", DOF_NAMES[i], DOF_NAMES[j]),
+                &h.magnitude,
+                &h.phase_deg,
+                (i, j),
+            )
+        })
+        .collect();
+    if !heave_rotation.is_empty() {
+        out.push(bode(
+            "transmissibility_heave_rotation",
+            "Transmissibility cross terms H_ij, heave ↔ rotation (CoG off the mounts' elastic centre: x offset heave ↔ pitch, y offset heave ↔ roll)",
+            "|H_ij| [m/rad, rad/m]",
+            heave_rotation,
         ));
     }
     let compliance: Vec<Curve> = (0..3)

@@ -421,11 +421,7 @@ fn isolator_text(r: &IsolatorResult) -> (String, Vec<String>, Vec<Plot>) {
     let mut jumps = Vec::new();
     for f in &r.folds {
         let t = f.response_amplitude_m / f.base_amplitude_m;
-        let kind = match f.kind {
-            JumpKind::Fold => "fold",
-            JumpKind::JumpDown => "jump down",
-            JumpKind::JumpUp => "jump up",
-        };
+        let kind = jump_name(f.kind);
         if t > 0.0 {
             folds.push(
                 json!({"frequency_hz": f.frequency_hz, "transmissibility": t,
@@ -716,17 +712,79 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
         }
         labels.push(series);
     }
+    // Folds (continuation) and jumps (time domain) in the panel of the excited DOF, where the
+    // result states their amplitude (`FoldReport::response_amplitude_m` is the excited DOF's),
+    // as the 1-DOF plot marks them; the other panels and the named points have no amplitude
+    // at the fold, so nothing is marked there.
+    for f in &r.folds {
+        let t = f.response_amplitude_m / f.base_amplitude_m;
+        if t > 0.0 {
+            tv.push(
+                json!({"frequency_hz": f.frequency_hz, "transmissibility": t,
+                           "panel": dof_name, "series": series_label(f.base_amplitude_m, f.sweep),
+                           "fold": true, "kind": jump_name(f.kind)}),
+            );
+        }
+        if let (Some(nf), Some(nz)) = (f.next_frequency_hz, f.next_response_amplitude_m) {
+            let nt = nz / f.base_amplitude_m;
+            if t > 0.0 && nt > 0.0 {
+                tv.push(
+                    json!({"frequency_hz": f.frequency_hz, "transmissibility": t,
+                               "next_frequency_hz": nf, "next_transmissibility": nt,
+                               "panel": dof_name, "jump": true, "kind": jump_name(f.kind)}),
+                );
+            }
+        }
+    }
+    let color_of = || ordered_color("series", &labels, Some("base amplitude, sweep"));
     let plot = |name: &str,
                 title: &str,
                 values: Vec<Value>,
                 panels: &[String],
                 panel_title: &str| {
         let (x, y) = log_xy(
-            rows_domain(&values, "frequency_hz"),
-            rows_domain(&values, "transmissibility"),
+            rows_domain(&values, &["frequency_hz", "next_frequency_hz"]),
+            rows_domain(&values, &["transmissibility", "next_transmissibility"]),
             "|q| / A",
         );
-        let color = ordered_color("series", &labels, Some("base amplitude, sweep"));
+        let mut layers = vec![
+            json!({
+                "transform": [{"filter": "datum.period1 === true"}],
+                "mark": {"type": "line", "tooltip": true, "clip": true},
+                "encoding": {
+                    "x": x, "y": y, "color": color_of(),
+                    "strokeDash": {"field": "branch", "type": "nominal", "title": "period-1 branch (Floquet)",
+                                   "scale": {"domain": ["stable", "unstable", "unknown"]}},
+                    "detail": {"field": "segment", "type": "nominal"},
+                    "order": {"field": "order", "type": "quantitative"}
+                }
+            }),
+            json!({
+                "transform": [{"filter": "datum.period1 === false"}],
+                "mark": {"type": "point", "filled": false, "size": 60, "tooltip": true, "clip": true},
+                "encoding": {
+                    "x": x, "y": y, "color": color_of(),
+                    "shape": {"field": "outcome", "type": "nominal", "title": "not period-1 (max over window)"}
+                }
+            }),
+        ];
+        if values.iter().any(|v| v["jump"] == true) {
+            layers.push(json!({
+                "transform": [{"filter": "datum.jump === true"}],
+                "mark": {"type": "rule", "strokeDash": [2, 2], "color": "black", "clip": true},
+                "encoding": {"x": x, "y": y, "x2": {"field": "next_frequency_hz"}, "y2": {"field": "next_transmissibility"}}
+            }));
+        }
+        if values.iter().any(|v| v["fold"] == true) {
+            layers.push(json!({
+                "transform": [{"filter": "datum.fold === true"}],
+                "mark": {"type": "point", "shape": "diamond", "filled": true, "size": 90, "color": "black", "tooltip": true, "clip": true},
+                "encoding": {"x": x, "y": y,
+                             "tooltip": [{"field": "kind", "type": "nominal"}, {"field": "series", "type": "nominal"},
+                                         {"field": "frequency_hz", "type": "quantitative", "format": ".4g"},
+                                         {"field": "transmissibility", "type": "quantitative", "format": ".4g"}]}
+            }));
+        }
         Plot {
             name: name.into(),
             title: title.into(),
@@ -738,27 +796,7 @@ fn cabin_text(r: &CabinResult, cabin: &Cabin) -> (String, Vec<String>, Vec<Plot>
                 "columns": 3,
                 "spec": {
                     "width": 300, "height": 220,
-                    "layer": [
-                        {
-                            "transform": [{"filter": "datum.period1"}],
-                            "mark": {"type": "line", "tooltip": true, "clip": true},
-                            "encoding": {
-                                "x": x, "y": y, "color": color,
-                                "strokeDash": {"field": "branch", "type": "nominal", "title": "period-1 branch (Floquet)",
-                                               "scale": {"domain": ["stable", "unstable", "unknown"]}},
-                                "detail": {"field": "segment", "type": "nominal"},
-                                "order": {"field": "order", "type": "quantitative"}
-                            }
-                        },
-                        {
-                            "transform": [{"filter": "!datum.period1"}],
-                            "mark": {"type": "point", "filled": false, "size": 60, "tooltip": true, "clip": true},
-                            "encoding": {
-                                "x": x, "y": y, "color": color,
-                                "shape": {"field": "outcome", "type": "nominal", "title": "not period-1 (max over window)"}
-                            }
-                        }
-                    ]
+                    "layer": layers
                 }
             }),
         }
@@ -843,12 +881,22 @@ fn log_xy(x_domain: Option<[f64; 2]>, y_domain: Option<[f64; 2]>, y_title: &str)
     )
 }
 
-/// Domain of the `field` values of `rows` on a log axis.
-fn rows_domain<'a>(rows: impl IntoIterator<Item = &'a Value>, field: &str) -> Option<[f64; 2]> {
+/// Domain of the values of `rows` in any of `fields` on a log axis.
+fn rows_domain<'a>(rows: impl IntoIterator<Item = &'a Value>, fields: &[&str]) -> Option<[f64; 2]> {
     data_domain(
-        rows.into_iter().filter_map(|r| r[field].as_f64()),
+        rows.into_iter()
+            .flat_map(|r| fields.iter().filter_map(|f| r[*f].as_f64())),
         Scale::Log,
     )
+}
+
+/// A fold's or a jump's name in the plots' tooltips.
+fn jump_name(k: JumpKind) -> &'static str {
+    match k {
+        JumpKind::Fold => "fold",
+        JumpKind::JumpDown => "jump down",
+        JumpKind::JumpUp => "jump up",
+    }
 }
 
 /// Whether a time-domain job swept one way only (then no hysteresis, so no jumps, can be
