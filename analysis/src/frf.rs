@@ -18,7 +18,6 @@ use serde::{Deserialize, Serialize};
 use crate::cabin::{Cabin, DynamicTable, MountStiffness};
 use crate::dof::{Mat3x6, Mat6, Vec6, DOF_NAMES};
 use crate::error::InputError;
-use crate::json_numbers;
 use crate::{AnalysisError, Control};
 
 /// Complex 6×6.
@@ -281,8 +280,7 @@ pub fn solve_g_h(a: &CMat6, b: &CMat6) -> Option<(CMat6, CMat6)> {
 }
 
 /// 6×6 matrices per frequency, magnitude and phase; `null` where the system is singular.
-/// Serialised by `json_numbers` (the JSON the derived code would write, written faster).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct MatrixSeries {
     /// `magnitude[k][i][j]` = |X_ij| at `frequencies_hz[k]`: response in DOF i per unit in DOF j.
@@ -291,9 +289,8 @@ pub struct MatrixSeries {
     pub phase_deg: Vec<Option<[[f64; 6]; 6]>>,
 }
 
-/// Translation of a named point per unit base motion of each base DOF. Serialised like
-/// [`MatrixSeries`].
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+/// Translation of a named point per unit base motion of each base DOF.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PointSeries {
     pub name: String,
@@ -301,33 +298,6 @@ pub struct PointSeries {
     /// `magnitude[k][axis][j]`: |u_axis| (m) per unit base motion in DOF j (m or rad); axis x, y, z.
     pub magnitude: Vec<Option<[[f64; 6]; 3]>>,
     pub phase_deg: Vec<Option<[[f64; 6]; 3]>>,
-}
-
-// By hand rather than derived: the arrays are written by `json_numbers` (the same bytes,
-// `tests/report_bytes.rs`), magnitude and phase side by side. Field names and order are the
-// derived ones (and the `Deserialize` derive's, which reads them back).
-impl Serialize for MatrixSeries {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
-        let (m, p) = json_numbers::matrices_text_pair(&self.magnitude, &self.phase_deg);
-        let mut s = serializer.serialize_struct("MatrixSeries", 2)?;
-        s.serialize_field("magnitude", &json_numbers::Raw(&m))?;
-        s.serialize_field("phase_deg", &json_numbers::Raw(&p))?;
-        s.end()
-    }
-}
-
-impl Serialize for PointSeries {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
-        let (m, p) = json_numbers::matrices_text_pair(&self.magnitude, &self.phase_deg);
-        let mut s = serializer.serialize_struct("PointSeries", 4)?;
-        s.serialize_field("name", &self.name)?;
-        s.serialize_field("position_m", &self.position_m)?;
-        s.serialize_field("magnitude", &json_numbers::Raw(&m))?;
-        s.serialize_field("phase_deg", &json_numbers::Raw(&p))?;
-        s.end()
-    }
 }
 
 /// Resonance peak of a diagonal transmissibility on the grid.

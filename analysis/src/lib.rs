@@ -16,7 +16,6 @@ pub mod error;
 pub mod excitation;
 pub mod frf;
 pub mod grid;
-pub mod json_numbers;
 pub mod kind;
 pub mod kinds;
 pub mod modal;

@@ -76,7 +76,7 @@ fn thesis_prototype_1_51_hz_to_1_0_hz() {
         assert!(s[f].is_number(), "result field {f}");
     }
     assert!(all_finite(&r.result.to_value()));
-    assert_eq!(r.plots.len(), 2);
+    assert_eq!(r.plots.len(), 5, "F(z), k(z) and the three design studies");
     assert_eq!(
         r.plots[0].spec["$schema"],
         "https://vega.github.io/schema/vega-lite/v5.json"

@@ -1,7 +1,6 @@
 //! The printable report's newer figures and the stored text it reads: a transmissibility
-//! report with awkward numbers reads back from its text unchanged (its big arrays are written
-//! by hand, `analysis::json_numbers`); the heave–rotation cross terms are drawn where an
-//! off-centre CoG couples them; the NSM design studies of thesis Figs. 4-10 to 4-12; the
+//! report with awkward numbers reads back from its text unchanged; the heave–rotation cross
+//! terms are drawn where an off-centre CoG couples them; the NSM design studies of thesis Figs. 4-10 to 4-12; the
 //! folds of a 6-DOF curve marked.
 
 use analysis::kinds::nsm_sizing::{design_families, family_design};
@@ -99,9 +98,8 @@ fn nsm_design_studies_of_thesis_figs_4_10_to_4_12() {
     assert!(html.contains("Design studies (thesis §4.1.3)"));
     for f in &families {
         // Each family's F(z) and k(z), every variant in the legend.
-        assert_eq!(
+        assert!(
             html.matches(&render::fmt::esc(f.title).to_string()).count() >= 2,
-            true,
             "{}",
             f.name
         );
@@ -116,4 +114,29 @@ fn nsm_design_studies_of_thesis_figs_4_10_to_4_12() {
     for fig in ["Fig. 4-10", "Fig. 4-11", "Fig. 4-12"] {
         assert!(html.contains(fig), "{fig}");
     }
+}
+
+/// The 6-DOF NSM cabin in heave at 10 mm by continuation folds twice: the page marks the
+/// folds on the excited DOF's chart, as it does for the 1-DOF isolator.
+#[test]
+fn six_dof_folds_are_marked_on_the_excited_dof_chart() {
+    let k_req = std::f64::consts::TAU.powi(2) * 1000.0;
+    let nsm = json!({"main_stiffness_n_per_m": 2.0 * k_req, "secondary_stiffness_n_per_m": k_req * 0.3 / 2.0 / 0.1,
+                     "bar_length_m": 0.3, "preload_compression_m": 0.1});
+    let mount = |name: &str, x: f64, y: f64| json!({"name": name, "position_m": [x, y, 1.2], "stiffness_n_per_m": [k_req, k_req, 0.0], "damping_ratio": 0.03, "nsm": nsm});
+    let input = json!({
+        "cabin": {"mass_kg": 4000.0, "cog_m": [0.0, 0.0, 1.2], "box_m": [3.0, 2.5, 2.4],
+                  "mounts": [mount("fp", 1.2, 1.0), mount("fs", 1.2, -1.0), mount("ap", -1.2, 1.0), mount("as", -1.2, -1.0)]},
+        "base_direction": "heave", "method": "continuation", "base_amplitudes_m": [0.01],
+        "frequencies_hz": {"start": 0.3, "stop": 5.0, "points": 8}
+    });
+    let r = analysis::run(Kind::NonlinearTransmissibility, &input, &NoControl).unwrap();
+    let KindResult::Nonlinear(analysis::kinds::nonlinear::NonlinearResult::Cabin(c)) = &r.result
+    else {
+        panic!()
+    };
+    assert!(c.folds.len() >= 2);
+    let html = page(&input, &r);
+    assert!(html.contains("jump / fold"), "no fold marks");
+    assert!(html.contains("jumps and folds of the excited DOF as black dots"));
 }
