@@ -275,9 +275,10 @@ pub const HEAVE_ROTATION_TERMS: [[(usize, usize); 2]; 2] = [[(2, 4), (4, 2)], [(
 
 /// A heave–rotation pair is drawn when its coupling ratio `max_f √(|H_ij H_ji| / |H_ii H_jj|)`
 /// exceeds this. The ratio is dimensionless (`H_ij` in m/rad times `H_ji` in rad/m) and
-/// relative to the diagonal; a cabin whose CoG sits on the elastic centre gives round-off,
-/// about 1e-16, while an offset of 1 mm on a 2 m mount spread gives about 1e-3: the threshold
-/// sits between them, far above round-off and below any coupling an engineer would read.
+/// relative to the diagonal; a cabin whose CoG sits on the elastic centre gives exactly 0 or
+/// round-off (< 1e-12, tests/plots.rs), while a real offset gives a ratio of the order of the
+/// offset over the mounts' half-spread (0.68 measured for 0.3 m over 1.5 m): the threshold sits
+/// far above round-off and below any coupling an engineer would read.
 pub const HEAVE_ROTATION_COUPLING_MIN: f64 = 1e-6;
 
 /// The coupling ratio of the pair `(i, j)`/`(j, i)` over the grid (see
