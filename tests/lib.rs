@@ -62,7 +62,14 @@ impl TestApp {
     }
 
     pub async fn spawn_with(configure: impl FnOnce(&mut server::Config)) -> TestApp {
-        let db = store::TestDatabase::create().await;
+        Self::start_on(store::TestDatabase::create().await, configure).await
+    }
+
+    /// Starts the server on `db` (which a test may have seeded) with the test settings.
+    async fn start_on(
+        db: store::TestDatabase,
+        configure: impl FnOnce(&mut server::Config),
+    ) -> TestApp {
         let db_url = db.url.clone();
         let mut cfg = test_config(&db_url);
         configure(&mut cfg);
@@ -116,20 +123,7 @@ impl TestApp {
             org_b: org_b.to_string(),
         };
         seed.close().await;
-        let db_url = db.url.clone();
-        let mut cfg = test_config(&db_url);
-        cfg.workers = Some(workers);
-        let (base, store, tx, handle) = start(cfg.clone()).await;
-        let app = TestApp {
-            base,
-            client: reqwest::Client::new(),
-            store,
-            db_url,
-            cfg,
-            shutdown: Some(tx),
-            handle: Some(handle),
-            db,
-        };
+        let app = Self::start_on(db, |c| c.workers = Some(workers)).await;
         (app, keys)
     }
 
