@@ -196,7 +196,13 @@ async fn four_workers_two_thousand_jobs_one_killed_one_connection_cut() {
     // SIGKILL worker 1 while it holds leases (so there is something to rescue): the job it
     // runs and those it has prefetched (still `queued`, leased to it; before the kill no
     // rescue has run on worker 1's jobs, so a queued job naming it is one it prefetched).
+    // Its jobs take milliseconds, so a snapshot of its leases taken while it runs is stale by
+    // the time of the kill (CI once saw all 9 finished in between). So it is frozen first
+    // (SIGSTOP), what it had already sent is given time to land, and only then are its
+    // leases read: from then on it changes nothing, and every lease read must be rescued.
     let held = loop {
+        workers[0].freeze();
+        tokio::time::sleep(Duration::from_millis(150)).await;
         let mut held: Vec<(JobId, JobStatus)> = Vec::new();
         for status in [JobStatus::Running, JobStatus::Queued] {
             let jobs = app
@@ -214,11 +220,10 @@ async fn four_workers_two_thousand_jobs_one_killed_one_connection_cut() {
                     .map(|j| (j.id, j.status)),
             );
         }
-        // Several leases, some prefetched: with jobs of milliseconds worker 1 may still finish
-        // one or two between this read and the kill, not all of them.
-        if held.len() >= 4 && held.iter().any(|(_, s)| *s == JobStatus::Queued) {
+        if held.len() >= 2 && held.iter().any(|(_, s)| *s == JobStatus::Queued) {
             break held;
         }
+        workers[0].thaw();
         assert!(
             started.elapsed() < Duration::from_secs(60),
             "worker 1 never held a job"
@@ -254,28 +259,21 @@ async fn four_workers_two_thousand_jobs_one_killed_one_connection_cut() {
         "both faults happened mid-run"
     );
     let jobs = assert_exactly_once(&app, &ids).await;
-    // Each job worker 1 held either finished there in the moment before the kill, or was
-    // rescued and run again elsewhere; with its prefetched jobs there is always some of these.
-    // A running one spent its attempt; a prefetched one never started and got it back.
-    let mut rescued = 0;
+    // Every job worker 1 held when it froze was rescued and run again elsewhere: a running
+    // one spent its attempt; a prefetched one never started and got it back.
     for (id, held_as) in &held {
         let j = jobs.iter().find(|j| j.id == *id).unwrap();
-        if j.locked_by.as_deref() == Some("chaos-w1") {
-            assert_eq!(j.attempt, 1, "finished by worker 1 before the kill: {j:?}");
-        } else {
-            let spent = i64::from(*held_as == JobStatus::Running);
-            assert!(
-                j.attempt > spent,
-                "the killed worker's job (held {held_as}) was rescued: {j:?}"
-            );
-            rescued += 1;
-        }
+        assert_ne!(
+            j.locked_by.as_deref(),
+            Some("chaos-w1"),
+            "a frozen worker finished nothing: {j:?}"
+        );
+        let spent = i64::from(*held_as == JobStatus::Running);
+        assert!(
+            j.attempt > spent,
+            "the killed worker's job (held {held_as}) was rescued: {j:?}"
+        );
     }
-    assert!(
-        rescued > 0,
-        "some of worker 1's {} leases were rescued",
-        held.len()
-    );
     for w in &mut workers[1..] {
         assert!(
             matches!(w.child.try_wait(), Ok(None)),
