@@ -6,7 +6,7 @@
 use analysis::Kind;
 use store::{
     CancelOutcome, Collection, Enqueued, JobFilter, JobId, JobRecord, NewJob, OrgId,
-    OrganisationRecord, RevisionRecord, Scope, SpecId, SpecRecord, Store, StoreError,
+    OrganisationRecord, RevisionRecord, Scope, ShareRefused, SpecId, SpecRecord, Store, StoreError,
 };
 
 use std::sync::Arc;
@@ -193,23 +193,9 @@ pub async fn list_revisions(
         .ok_or_else(|| spec_not_found(collection, id))
 }
 
-/// The organisation a path names, for a share: an unknown one is not found, the yard (which
-/// sees everything already) a broken rule.
-async fn share_target(store: &Store, organisation_id: &str) -> AppResult<OrgId> {
-    let not_found = || AppError::NotFound(format!("no organisation with id `{organisation_id}`"));
-    let org = OrgId::parse(organisation_id).ok_or_else(not_found)?;
-    let rec = store.get_organisation(org).await?.ok_or_else(not_found)?;
-    if rec.kind == store::OrgKind::Yard {
-        return Err(invalid(
-            "/organisation_id",
-            "the yard sees every spec already; share with a supplier organisation",
-        ));
-    }
-    Ok(org)
-}
-
 /// Shares a vessel or spectrum with a supplier organisation (`shared`), or withdraws the share;
-/// idempotent both ways.
+/// idempotent both ways. The store checks the organisation and the spec in the write's
+/// transaction; an id that names neither is a 404, the yard a 422.
 pub async fn set_share(
     store: &Store,
     collection: Collection,
@@ -217,16 +203,17 @@ pub async fn set_share(
     organisation_id: &str,
     shared: bool,
 ) -> AppResult<()> {
+    let no_org = || AppError::NotFound(format!("no organisation with id `{organisation_id}`"));
     let sid = spec_id(collection, id)?;
-    let org = share_target(store, organisation_id).await?;
-    let done = if shared {
-        store.share_spec(collection, sid, org).await
-    } else {
-        store.unshare_spec(collection, sid, org).await
-    };
-    match done {
-        Err(StoreError::NotFound) => Err(spec_not_found(collection, id)),
-        other => Ok(other?),
+    let org = OrgId::parse(organisation_id).ok_or_else(no_org)?;
+    match store.set_share(collection, sid, org, shared).await? {
+        Ok(()) => Ok(()),
+        Err(ShareRefused::NoOrganisation) => Err(no_org()),
+        Err(ShareRefused::Yard) => Err(invalid(
+            "/organisation_id",
+            "the yard sees every spec already; share with a supplier organisation",
+        )),
+        Err(ShareRefused::NoSpec) => Err(spec_not_found(collection, id)),
     }
 }
 

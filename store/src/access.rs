@@ -12,6 +12,18 @@ use crate::records::{
 use crate::sql::on_pool;
 use crate::Store;
 
+/// Why [`Store::set_share`] refused: told apart so that the server can answer 404 for an
+/// unknown organisation or spec and 422 for the yard.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShareRefused {
+    /// No organisation has the id.
+    NoOrganisation,
+    /// The organisation is the yard, which reads every spec anyway.
+    Yard,
+    /// No vessel or spectrum (of the collection named) has the id.
+    NoSpec,
+}
+
 impl Store {
     /// A new supplier organisation. [`StoreError::Conflict`] when the name is taken.
     pub async fn create_organisation(&self, name: &str) -> Result<OrganisationRecord> {
@@ -215,54 +227,50 @@ impl Store {
         })
     }
 
-    /// Shares a spec with a supplier, which then reads it (idempotent).
-    /// [`StoreError::NotFound`] when there is no such spec; [`StoreError::Invalid`] when the
-    /// organisation is unknown or is the yard (which reads everything anyway).
-    pub async fn share_spec(&self, collection: Collection, id: SpecId, org: OrgId) -> Result<()> {
+    /// Shares a spec with a supplier, which then reads it (idempotent); see [`Store::set_share`].
+    pub async fn share_spec(
+        &self,
+        collection: Collection,
+        id: SpecId,
+        org: OrgId,
+    ) -> Result<Result<(), ShareRefused>> {
+        self.set_share(collection, id, org, true).await
+    }
+
+    /// Ends a share (idempotent); see [`Store::set_share`].
+    pub async fn unshare_spec(
+        &self,
+        collection: Collection,
+        id: SpecId,
+        org: OrgId,
+    ) -> Result<Result<(), ShareRefused>> {
+        self.set_share(collection, id, org, false).await
+    }
+
+    /// Shares a spec with a supplier organisation (`shared`) or ends the share, idempotent
+    /// both ways. The organisation and the spec are checked in the same transaction as the
+    /// write, and a refusal says which check failed (the organisation first), so the server
+    /// answers an unknown organisation or spec with 404 and the yard with 422 without
+    /// reading either itself.
+    pub async fn set_share(
+        &self,
+        collection: Collection,
+        id: SpecId,
+        org: OrgId,
+        shared: bool,
+    ) -> Result<Result<(), ShareRefused>> {
         on_pool!(self, writer, |pool, sql| {
             retry_busy(|| async {
                 let mut tx = pool.begin_write().await?;
-                let state: Option<Option<i64>> = sqlx::query_scalar(sql.spec_state)
-                    .bind(id)
-                    .bind(collection.as_str())
-                    .bind(None::<OrgId>)
-                    .fetch_optional(&mut *tx)
-                    .await?;
-                if state.is_none() {
-                    return Err(StoreError::NotFound);
-                }
                 let row = sqlx::query(sql.organisation_get)
                     .bind(org)
                     .fetch_optional(&mut *tx)
                     .await?;
                 match row.as_ref().map(organisation_from_row).transpose()? {
-                    None => return Err(StoreError::Invalid(format!("no organisation {org}"))),
-                    Some(o) if o.kind != OrgKind::Supplier => {
-                        return Err(StoreError::Invalid(format!(
-                            "specs are shared with suppliers; {} is the yard",
-                            o.name
-                        )))
-                    }
+                    None => return Ok(Err(ShareRefused::NoOrganisation)),
+                    Some(o) if o.kind != OrgKind::Supplier => return Ok(Err(ShareRefused::Yard)),
                     Some(_) => {}
                 }
-                sqlx::query(sql.share_insert)
-                    .bind(id)
-                    .bind(org)
-                    .bind(now_ms())
-                    .execute(&mut *tx)
-                    .await?;
-                tx.commit().await?;
-                Ok(())
-            })
-            .await
-        })
-    }
-
-    /// Ends a share (idempotent). [`StoreError::NotFound`] when there is no such spec.
-    pub async fn unshare_spec(&self, collection: Collection, id: SpecId, org: OrgId) -> Result<()> {
-        on_pool!(self, writer, |pool, sql| {
-            retry_busy(|| async {
-                let mut tx = pool.begin_write().await?;
                 let state: Option<Option<i64>> = sqlx::query_scalar(sql.spec_state)
                     .bind(id)
                     .bind(collection.as_str())
@@ -270,15 +278,24 @@ impl Store {
                     .fetch_optional(&mut *tx)
                     .await?;
                 if state.is_none() {
-                    return Err(StoreError::NotFound);
+                    return Ok(Err(ShareRefused::NoSpec));
                 }
-                sqlx::query(sql.share_delete)
-                    .bind(id)
-                    .bind(org)
-                    .execute(&mut *tx)
-                    .await?;
+                if shared {
+                    sqlx::query(sql.share_insert)
+                        .bind(id)
+                        .bind(org)
+                        .bind(now_ms())
+                        .execute(&mut *tx)
+                        .await?;
+                } else {
+                    sqlx::query(sql.share_delete)
+                        .bind(id)
+                        .bind(org)
+                        .execute(&mut *tx)
+                        .await?;
+                }
                 tx.commit().await?;
-                Ok(())
+                Ok(Ok(()))
             })
             .await
         })
@@ -410,9 +427,11 @@ mod tests {
             .unwrap();
         s.share_spec(Collection::Vessel, shared.id, a.id)
             .await
+            .unwrap()
             .unwrap();
         s.share_spec(Collection::Vessel, shared.id, a.id)
             .await
+            .unwrap()
             .unwrap(); // idempotent
         let shares = s.list_shares(Collection::Vessel, shared.id).await.unwrap();
         assert_eq!(shares, Some(vec![a.clone()]));
@@ -539,37 +558,54 @@ mod tests {
         assert!(all_pages(&s, Collection::Spectrum, 5, sa).await.is_empty());
         s.share_spec(Collection::Spectrum, spectrum, a.id)
             .await
+            .unwrap()
             .unwrap();
         assert_eq!(
             all_pages(&s, Collection::Spectrum, 5, sa).await,
             vec![spectrum]
         );
-        assert!(matches!(
-            s.share_spec(Collection::Vessel, spectrum, a.id).await,
-            Err(StoreError::NotFound)
-        ));
+        assert_eq!(
+            s.share_spec(Collection::Vessel, spectrum, a.id)
+                .await
+                .unwrap(),
+            Err(ShareRefused::NoSpec)
+        );
 
         // Sharing rules.
-        assert!(matches!(
-            s.share_spec(Collection::Vessel, private.id, YARD).await,
-            Err(StoreError::Invalid(_))
-        ));
-        assert!(matches!(
+        assert_eq!(
+            s.share_spec(Collection::Vessel, private.id, YARD)
+                .await
+                .unwrap(),
+            Err(ShareRefused::Yard)
+        );
+        assert_eq!(
             s.share_spec(Collection::Vessel, private.id, OrgId::new())
-                .await,
-            Err(StoreError::Invalid(_))
-        ));
-        assert!(matches!(
-            s.share_spec(Collection::Vessel, SpecId::new(), a.id).await,
-            Err(StoreError::NotFound)
-        ));
+                .await
+                .unwrap(),
+            Err(ShareRefused::NoOrganisation)
+        );
+        // The organisation is checked first: an unknown one with an unknown spec names it.
+        assert_eq!(
+            s.unshare_spec(Collection::Vessel, SpecId::new(), OrgId::new())
+                .await
+                .unwrap(),
+            Err(ShareRefused::NoOrganisation)
+        );
+        assert_eq!(
+            s.share_spec(Collection::Vessel, SpecId::new(), a.id)
+                .await
+                .unwrap(),
+            Err(ShareRefused::NoSpec)
+        );
 
         // After unsharing, the vessel is gone for a.
         s.unshare_spec(Collection::Vessel, shared.id, a.id)
             .await
+            .unwrap()
             .unwrap();
         s.unshare_spec(Collection::Vessel, shared.id, a.id)
             .await
+            .unwrap()
             .unwrap(); // idempotent
         assert!(get(Collection::Vessel, shared.id, sa).await.is_none());
         assert!(all_pages(&s, Collection::Vessel, 2, sa).await.is_empty());
@@ -582,11 +618,12 @@ mod tests {
             s.list_shares(Collection::Vessel, shared.id).await.unwrap(),
             Some(vec![])
         );
-        assert!(matches!(
+        assert_eq!(
             s.unshare_spec(Collection::Vessel, SpecId::new(), a.id)
-                .await,
-            Err(StoreError::NotFound)
-        ));
+                .await
+                .unwrap(),
+            Err(ShareRefused::NoSpec)
+        );
     }
 
     fn job(n: i64, org: OrgId, key: Option<&str>) -> NewJob {

@@ -30,6 +30,7 @@ pub mod records;
 pub mod specs;
 mod sql;
 
+pub use access::ShareRefused;
 pub use db::{now_ms, Backend, Store, StoreOptions, MIGRATOR, PG_MIGRATOR};
 #[cfg(any(test, feature = "test-diagnostics"))]
 pub use diag::{test_postgres_url, Counts, TestDatabase, TEST_POSTGRES_ENV};
