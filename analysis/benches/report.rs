@@ -3,8 +3,9 @@
 //! Run: `cargo bench -p deckvib-analysis --bench report`.
 //!
 //! The numbers (`result`) are computed once outside the loop; what is timed is what the
-//! service does with them: `present` (summary, warnings, plots) and `serde_json::to_vec` of
-//! the whole report.
+//! service does with them: `present_to_json` (summary, warnings and plots, and the report's
+//! JSON, `result` written on a second thread meanwhile), and for comparison the same on one
+//! thread (`present` then `serde_json::to_vec` of the whole report).
 
 use analysis::kinds::transmissibility::TransmissibilityKind;
 use analysis::kinds::AnalysisKind;
@@ -55,6 +56,24 @@ fn benches(c: &mut Criterion) {
                 report.plots = p.plots;
                 report.warnings = p.warnings;
                 black_box(serde_json::to_vec(&report).unwrap())
+            })
+        },
+    );
+    // What the worker does: `present_to_json` (the same bytes; `result` written on a second
+    // rayon thread while the plots are built). Checked here to be the same text as above.
+    assert_eq!(
+        analysis::present_to_json::<TransmissibilityKind>(&raw, &parsed, &result).json,
+        serde_json::to_string(&report).unwrap()
+    );
+    c.bench_function(
+        "report/transmissibility_1000_freqs_2_points_present_to_json",
+        |b| {
+            b.iter(|| {
+                analysis::present_to_json::<TransmissibilityKind>(
+                    black_box(&raw),
+                    black_box(&parsed),
+                    black_box(&result),
+                )
             })
         },
     );

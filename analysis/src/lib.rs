@@ -35,7 +35,9 @@ pub use control::{Control, NoControl};
 pub use error::{AnalysisError, FieldError, InputError};
 pub use kind::Kind;
 pub use plot::Plot;
-pub use run::{is_available, run, validate, KindResult, Report};
+pub use run::{
+    is_available, present_to_json, run, run_json, validate, KindResult, Report, ReportJson,
+};
 
 /// Standard gravity [m/s²] (ISO 80000-3), used for all static deflections.
 pub const STANDARD_GRAVITY_M_PER_S2: f64 = 9.80665;

@@ -1179,3 +1179,73 @@ fn nsm_design_families_of_thesis_figs_4_10_to_4_12() {
         pre.iter().map(|v| (v.evaluation.stiffness_at_zero_n_per_m * 10.0).round() / 10.0).collect::<Vec<_>>(),
     );
 }
+
+/// The queue stores `run_json`'s text, which writes the report in two halves (the `result` on
+/// a second thread): it must be the derived serialisation of `run`'s report byte for byte, for
+/// every kind, with a rayon pool of one thread (the halves one after the other) and of two.
+#[test]
+fn the_report_writer_writes_exactly_the_derived_json_for_every_kind() {
+    let cases: Vec<(Kind, Value)> = vec![
+        (Kind::Modal, json!({"cabin": coupled_cabin()})),
+        (
+            Kind::Transmissibility,
+            json!({"cabin": coupled_cabin(), "frequencies_hz": {"start": 0.2, "stop": 50.0, "points": 60}}),
+        ),
+        // From 0 Hz, and an undamped cabin: rows the solver leaves null, and warnings.
+        (
+            Kind::Transmissibility,
+            json!({"cabin": sizing_cabin(), "frequencies_hz": [0.0, 0.5, 1.0, 2.0, 5.0]}),
+        ),
+        (
+            Kind::NsmSizing,
+            json!({"cabin": sizing_cabin(), "target_frequency_hz": 1.0, "allowable_static_deflection_m": 0.02,
+                   "secondary_stiffness_n_per_m": 2.0e6, "stroke_m": 0.05}),
+        ),
+        (
+            Kind::NonlinearTransmissibility,
+            json!({"isolator": isolator(), "method": "continuation", "base_amplitudes_m": [0.01],
+                   "frequencies_hz": {"start": 0.5, "stop": 3.0, "points": 12}}),
+        ),
+        (
+            Kind::NonlinearTransmissibility,
+            json!({"cabin": nsm_cabin(), "base_direction": "surge", "base_amplitudes_m": [0.01],
+                   "sweep": "up", "frequencies_hz": [0.3, 0.6, 1.5, 4.0]}),
+        ),
+        (
+            Kind::Response,
+            json!({"cabin": decoupled_cabin(), "vessel": vessel()}),
+        ),
+        (
+            Kind::ApprovalCheck,
+            json!({"cabin": decoupled_cabin(), "vessel": vessel(), "use": "crew_accommodation",
+                   "rules": {"robustness_samples": 0}}),
+        ),
+    ];
+    let kinds: BTreeSet<&str> = cases.iter().map(|(k, _)| k.as_str()).collect();
+    assert_eq!(kinds.len(), 6, "every kind has a case: {kinds:?}");
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for (kind, input) in &cases {
+            let derived = serde_json::to_string(&report(*kind, input.clone())).unwrap();
+            let written = pool
+                .install(|| analysis::run_json(*kind, input, &NoControl))
+                .unwrap_or_else(|e| panic!("{kind:?}: {e:?}"));
+            assert!(
+                written.json == derived,
+                "{kind:?} on {threads} thread(s): {} bytes written, {} derived; first difference at byte {:?}",
+                written.json.len(),
+                derived.len(),
+                written
+                    .json
+                    .bytes()
+                    .zip(derived.bytes())
+                    .position(|(a, b)| a != b)
+            );
+            let hash = serde_json::from_str::<Value>(&derived).unwrap()["input_hash"].clone();
+            assert_eq!(Value::String(written.input_hash), hash);
+        }
+    }
+}

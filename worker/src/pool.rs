@@ -128,20 +128,15 @@ pub fn execute(job: &Claimed, ctl: &JobControl) -> Outcome {
     let result = if analysis::Control::is_cancelled(ctl) {
         Err(analysis::AnalysisError::Cancelled)
     } else {
-        analysis::run(kind, &job.input, ctl)
+        // The report's JSON is written as the report is presented (`result` on a second rayon
+        // thread of the analysis pool when one is free): the same text as `to_string(&run(..))`.
+        analysis::run_json(kind, &job.input, ctl)
     };
     match result {
-        Ok(report) => match serde_json::to_string(&report) {
-            Ok(report_json) => Outcome::Succeeded {
-                lease,
-                input_hash: report.input_hash,
-                report_json,
-            },
-            Err(e) => Outcome::Failed {
-                lease,
-                error: format!("report not serialisable: {e}"),
-                retryable: false,
-            },
+        Ok(report) => Outcome::Succeeded {
+            lease,
+            input_hash: report.input_hash,
+            report_json: report.json,
         },
         Err(analysis::AnalysisError::Invalid(e)) => Outcome::Failed {
             lease,

@@ -38,8 +38,9 @@ pub trait AnalysisKind {
     /// The validated input: only [`AnalysisKind::parse`] builds one, so `compute` never
     /// re-checks.
     type Input: Send + Sync;
-    /// The kind's numbers (`result` of the report).
-    type Output: Serialize;
+    /// The kind's numbers: its JSON is the report's `result`, byte for byte (the report's
+    /// writer serialises it from here, see [`crate::run::present_to_json`]).
+    type Output: Serialize + Sync;
     /// Parses and validates the submitted JSON; every error names its JSON pointer.
     fn parse(input: &serde_json::Value) -> Result<Self::Input, InputError>;
     /// Computes the numbers. Pure and deterministic; reports progress and honours
@@ -47,4 +48,15 @@ pub trait AnalysisKind {
     fn compute(input: &Self::Input, ctl: &dyn Control) -> Result<Self::Output, AnalysisError>;
     /// Summary, plots and warnings from the input and the numbers.
     fn present(input: &Self::Input, output: &Self::Output) -> Presentation;
+    /// The report's `result` as JSON: `serde_json::to_vec(output)`. A kind whose result is
+    /// large may write it in parts on rayon threads; the bytes stay the same (a test holds
+    /// every kind to the derived serialisation).
+    fn result_json(output: &Self::Output) -> Vec<u8> {
+        serde_json::to_vec(output).expect("a kind's result always serialises")
+    }
+}
+
+/// Appends `v` as compact JSON, as `serde_json::to_vec` writes it.
+pub(crate) fn put_json<T: Serialize + ?Sized>(out: &mut Vec<u8>, v: &T) {
+    serde_json::to_writer(out, v).expect("report fields always serialise");
 }

@@ -67,6 +67,50 @@ impl AnalysisKind for TransmissibilityKind {
         frf::analyse(&input.cabin, input.grid.as_slice(), ctl).map(|(r, _)| r)
     }
 
+    /// The derived serialisation, in three parts on rayon threads: H, G and the named points
+    /// are each about a third of the result's numbers (216,000 for 1,000 frequencies and two
+    /// points), so a free core takes what the other has not started.
+    fn result_json(r: &TransmissibilityResult) -> Vec<u8> {
+        use super::put_json as put;
+        // ~20 bytes a number: 72 numbers a frequency in H or G, 36 a point.
+        let n = r.frequencies_hz.len();
+        let (mut json, (g, points)) = rayon::join(
+            || {
+                let mut a = Vec::with_capacity(64 + n * 72 * 21);
+                a.extend_from_slice(b"{\"frequencies_hz\":");
+                put(&mut a, &r.frequencies_hz);
+                a.extend_from_slice(b",\"transmissibility\":");
+                put(&mut a, &r.transmissibility);
+                a
+            },
+            || {
+                rayon::join(
+                    || {
+                        let mut b = Vec::with_capacity(64 + n * 72 * 21);
+                        b.extend_from_slice(b",\"compliance\":");
+                        put(&mut b, &r.compliance);
+                        b
+                    },
+                    || {
+                        let mut c = Vec::with_capacity(1024 + n * r.points.len() * 36 * 21);
+                        c.extend_from_slice(b",\"points\":");
+                        put(&mut c, &r.points);
+                        c.extend_from_slice(b",\"peaks\":");
+                        put(&mut c, &r.peaks);
+                        c.extend_from_slice(b",\"singular_frequencies_hz\":");
+                        put(&mut c, &r.singular_frequencies_hz);
+                        c.push(b'}');
+                        c
+                    },
+                )
+            },
+        );
+        json.reserve_exact(g.len() + points.len());
+        json.extend_from_slice(&g);
+        json.extend_from_slice(&points);
+        json
+    }
+
     fn present(input: &TransmissibilityInput, result: &TransmissibilityResult) -> Presentation {
         let cabin = &input.cabin;
         let mut warnings = cabin.warnings().to_vec();
