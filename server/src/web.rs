@@ -1,7 +1,9 @@
-//! The engineering department's web forms: `GET /` and `GET /assets/{file}`, plain files
-//! embedded in the binary (no build step, no CDN; the Vega builds are vendored copies pinned by
-//! `web/package-lock.json`). The pages speak only the public API, as a supplier's integration
-//! does; they are not part of the API, so not in the OpenAPI document.
+//! The engineering department's web forms: `GET /` and `GET /assets/{file}`, files embedded in
+//! the binary (no CDN). `app.js` is compiled from the TypeScript in `web/src/` (a client typed
+//! by the OpenAPI document) and committed, so building the server never needs node; the Vega
+//! builds and openapi-fetch are vendored copies pinned by `web/package-lock.json`. The pages
+//! speak only the public API, as a supplier's integration does; they are not part of the API,
+//! so not in the OpenAPI document.
 
 use axum::extract::Path;
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
@@ -22,6 +24,11 @@ const ASSETS: &[(&str, &str, &[u8])] = &[
         "app.css",
         "text/css; charset=utf-8",
         include_bytes!("../assets/app.css"),
+    ),
+    (
+        "vendor/openapi-fetch.js",
+        "text/javascript; charset=utf-8",
+        include_bytes!("../assets/vendor/openapi-fetch.js"),
     ),
     (
         "vendor/vega.min.js",

@@ -18,17 +18,31 @@ async fn the_forms_and_their_assets_are_served_from_the_binary() {
         .to_string();
     assert!(csp.contains("default-src 'self'"), "{csp}");
     let html = page.text().await.unwrap();
-    // Every script and stylesheet is ours, and each one is served.
-    let refs: Vec<&str> = html
+    // Every script and stylesheet is ours, and each one is served; so is every module the
+    // forms' script imports (`app.js` is an ES module importing the vendored openapi-fetch).
+    let mut refs: Vec<String> = html
         .split(['"', '\''])
         .filter(|s| s.starts_with("/assets/"))
+        .map(str::to_string)
         .collect();
+    let script = app.get("/assets/app.js").await.text().await.unwrap();
+    let imports: Vec<String> = script
+        .split("from \"./")
+        .skip(1)
+        .filter_map(|s| s.split('"').next())
+        .map(|m| format!("/assets/{m}"))
+        .collect();
+    assert!(
+        imports.contains(&"/assets/vendor/openapi-fetch.js".to_string()),
+        "{imports:?}"
+    );
+    refs.extend(imports);
     assert!(refs.len() >= 5, "{refs:?}");
     assert!(
         !html.contains("https://") && !html.contains("http://"),
         "no outside URL"
     );
-    for r in refs {
+    for r in &refs {
         let res = app.get(r).await;
         assert_eq!(res.status(), 200, "{r}");
         let ctype = res.headers()["content-type"].to_str().unwrap().to_string();
