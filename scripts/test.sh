@@ -91,6 +91,7 @@ PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$
     "$venv/bin/schemathesis" 2>&1 | tee -a "$log"
 
 # ---- the web forms in a real browser (headless Chromium, Debian's package; playwright-core) --
+# web/check.sh first checks that the committed app.js and generated types are current, then
 # web/tests/forms.mjs starts the debug server on a free port with a fresh database; it leaves a
 # screenshot of each page in target/browser-screenshots/. DECKVIB_SKIP_BROWSER=1 skips, loudly.
 if [ "${DECKVIB_SKIP_BROWSER:-}" = 1 ]; then
@@ -101,6 +102,9 @@ else
     command -v chromium >/dev/null || { echo "chromium is not installed and could not be" >&2; exit 1; }
     command -v node >/dev/null || { echo "node is not installed and could not be" >&2; exit 1; }
     [ -d web/node_modules/playwright-core ] || (cd web && npm ci --no-audit --no-fund --loglevel=error)
+    # The forms' committed build output is current: types generated from openapi/openapi.json,
+    # app.js compiled from web/src/app.ts, vendored files by checksum. A stale one fails the run.
+    bash web/check.sh 2>&1 | tee -a "$log"
     # The debug server built for the contract tests above.
     SCREENSHOT_DIR="${CARGO_TARGET_DIR:-target}/browser-screenshots" \
         node web/tests/forms.mjs "$server_bin" 2>&1 | tee "$browserlog" || true

@@ -4,8 +4,9 @@
 //   1. creates a cabin through the form, runs a modal analysis, sees the frequency table and a
 //      rendered plot (an SVG with marks);
 //   2. types a negative mass and sees the API's error beside the mass field;
-//   3. opens the job's report.html with every network request but the page itself blocked;
-//   4. on a second server that requires keys: the page says a key is needed, takes one in the
+//   3. uploads a measured spectrum as CSV (a bad cell shown by line and column, then a good file);
+//   4. opens the job's report.html with every network request but the page itself blocked;
+//   5. on a second server that requires keys: the page says a key is needed, takes one in the
 //      header's key field, and then shows who the server takes the user for and the cabins.
 // A screenshot of each page goes to $SCREENSHOT_DIR (default target/browser-screenshots).
 // Usage: node web/tests/forms.mjs [path/to/deckvib-server]
@@ -157,6 +158,27 @@ await test("vessel-spectrum-transmissibility-pages", async (page) => {
   const msg = await page.locator(".field-error").first().textContent();
   if (!msg.includes("/frequencies_hz")) throw new Error(`parameter error: ${msg}`);
 }, { width: 1024, height: 1366 });
+
+await test("measured-spectrum-csv-upload", async (page) => {
+  // The upload sends the file as text/csv with its metadata in the query string (the one
+  // request the generated types leave untyped); a bad cell comes back by line and column.
+  await page.goto(`${base}/#/spectra`);
+  await byPointer(page, "/query/name").fill("Browser CSV");
+  await byPointer(page, "/query/metric").selectOption("amplitude");
+  await page.locator("#csv-file").setInputFiles({ name: "bad.csv", mimeType: "text/csv", buffer: Buffer.from("f,value\n1,0.5\n2,x\n") });
+  await page.getByRole("button", { name: "Upload" }).click();
+  const alert = page.locator("form[aria-label='Measured spectrum'] .alert");
+  await alert.waitFor();
+  if (!/line 3, column value/.test(await alert.textContent())) throw new Error(`CSV problem: ${await alert.textContent()}`);
+  await page.locator("#csv-file").setInputFiles({ name: "good.csv", mimeType: "text/csv", buffer: Buffer.from("f,value\n1,0.5\n2,0.8\n4,0.3\n") });
+  await page.getByRole("button", { name: "Upload" }).click();
+  await page.waitForURL(/#\/spectra\/[0-9a-f-]{36}$/);
+  await plotsRendered(page);
+  const sp = await (await fetch(`${base}/api/v1/spectra/${page.url().split("/").pop()}`)).json();
+  const s = sp.spec;
+  if (s.name !== "Browser CSV" || s.kind !== "measured" || s.metric !== "amplitude" || s.quantity !== "velocity" || s.unit !== "mm/s" || s.direction !== "z" || s.frequency_hz.length !== 3)
+    throw new Error(`stored spectrum: ${JSON.stringify(s)}`);
+});
 
 if (process.env.DECKVIB_BROWSER_REPORT_HTML !== "0") {
   await test("report-html-offline", async (page) => {
