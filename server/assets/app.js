@@ -598,16 +598,17 @@ async function spectraPage() {
     const csv = h("form", { novalidate: true, "aria-label": "Measured spectrum" }, h("fieldset", {}, h("legend", {}, "Upload a measured spectrum (CSV with a header row)"), h("div", { class: "grid" }, field("Name", "/query/name", "", { type: "text" }).box, selectField("Quantity", "/query/quantity", quantities, "velocity").box, selectField("Metric", "/query/metric", metrics, "rms").box, field("Unit (as measured, e.g. mm/s)", "/query/unit", "mm/s", { type: "text" }).box, selectField("Direction", "/query/direction", directions, "z").box, field("Measurement point", "/query/measurement_point", "", { type: "text" }).box), h("div", { class: "field" }, h("label", { for: "csv-file" }, "CSV file"), h("input", { id: "csv-file", type: "file", accept: ".csv,text/csv", dataset: { pointer: "/body" } })), h("div", { class: "actions" }, h("button", { type: "submit" }, "Upload"))));
     csv.addEventListener("submit", async (e) => {
         e.preventDefault();
-        const params = new URLSearchParams();
+        const query = {};
         for (const el of csv.querySelectorAll("[data-pointer^='/query/']"))
             if (el.value)
-                params.set((el.dataset.pointer ?? "").slice(7), el.value);
+                query[(el.dataset.pointer ?? "").slice(7)] = el.value;
         const file = csv.querySelector("#csv-file")?.files?.[0];
-        // The CSV's metadata travel in the query string; the document describes them in the
-        // operation's text but declares no query parameters, so they are serialized here.
+        // The CSV's metadata travel in the query string (the operation's documented parameters);
+        // the fields are sent as typed, and the server names a bad one by `/query/<name>`.
         const r = await call(client.POST("/api/v1/spectra", {
+            params: { query: submitted(query) },
             body: file ? await file.text() : "", bodySerializer: (b) => b,
-            headers: { "Content-Type": "text/csv" }, querySerializer: () => params.toString(),
+            headers: { "Content-Type": "text/csv" },
         }));
         if (!r.ok)
             return showProblem(csv, r.data);

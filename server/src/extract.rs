@@ -224,17 +224,6 @@ impl<S: Send + Sync> FromRequest<S> for SpectrumUpload {
 
     async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
         let (ct, essence) = content_type(&req);
-        if essence != "text/csv" {
-            return JsonBody::from_request(req, state)
-                .await
-                .map(|b| SpectrumUpload::Json(b.0))
-                .map_err(|e| match e {
-                    ApiError::UnsupportedMediaType(_) => ApiError::UnsupportedMediaType(format!(
-                        "Content-Type `{ct}` is not accepted: send application/json or text/csv"
-                    )),
-                    other => other,
-                });
-        }
         let query: Vec<(String, String)> = req
             .uri()
             .query()
@@ -246,6 +235,25 @@ impl<S: Send + Sync> FromRequest<S> for SpectrumUpload {
                 (percent_decode(k), percent_decode(v))
             })
             .collect();
+        if essence != "text/csv" {
+            // The query string holds a CSV upload's metadata; with JSON they would be silently
+            // ignored, so a client that put them there (and not in the body) hears of it.
+            if let Some((k, _)) = query.first() {
+                return Err(ApiError::invalid(
+                    format!("/query/{k}"),
+                    "query parameters are the metadata of a CSV upload (Content-Type: text/csv); a JSON spectrum carries them in its body",
+                ));
+            }
+            return JsonBody::from_request(req, state)
+                .await
+                .map(|b| SpectrumUpload::Json(b.0))
+                .map_err(|e| match e {
+                    ApiError::UnsupportedMediaType(_) => ApiError::UnsupportedMediaType(format!(
+                        "Content-Type `{ct}` is not accepted: send application/json or text/csv"
+                    )),
+                    other => other,
+                });
+        }
         let bytes = read_limited(req).await?;
         // Meters export Latin-1 now and then (a `°` or `µ` in a header); the numbers are ASCII
         // either way, so a lossy decode loses nothing that is read.

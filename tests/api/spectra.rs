@@ -352,6 +352,15 @@ async fn bad_csv_files_name_line_and_column_and_store_nothing() {
             "Frequency [Hz]",
         ),
     ];
+    // A JSON body with a CSV upload's metadata in the query string: they would be ignored, so
+    // the request is refused naming the first, and nothing is stored.
+    let r = app
+        .post("/api/v1/spectra?name=x&cutter_rpm=30", &jonswap())
+        .await;
+    assert_eq!(r.status(), 422);
+    let p: Value = r.json().await.unwrap();
+    assert_eq!(p["pointer"], "/query/name", "{p}");
+    assert!(ids(&app).await.is_empty(), "nothing stored");
     for (what, csv, line, column, column_name) in cases {
         let (status, p) = post_csv(&app, query, csv).await;
         assert_eq!(status, 422, "{what}: {p}");

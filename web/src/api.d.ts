@@ -364,7 +364,8 @@ export interface paths {
          *     headed `value` or the only other one; `;` or tab delimiters allow decimal commas. The
          *     metadata are query parameters: `name`, `quantity`, `metric`, `unit`, `direction`,
          *     `measurement_point`, `vessel_id`, `position_m=x,y,z`, `cutter_rpm`, `soil`, `draught_m`,
-         *     `condition_notes`, `date`, `source`, `author`, `notes`, `typical`. It is stored as the
+         *     `condition_notes`, `date`, `source`, `author`, `notes`, `typical` (a JSON body takes no
+         *     query parameters: a 422 names the first). It is stored as the
          *     equivalent JSON `measured` body (values in the original unit, `csv_lines` = rows read). A
          *     bad file is a 422 whose `errors[]` name each bad cell by `line`, `column` and
          *     `column_name`; nothing is stored.
@@ -4869,7 +4870,51 @@ export interface operations {
     };
     create_spectrum: {
         parameters: {
-            query?: never;
+            query?: {
+                /**
+                 * @description Name of the spectrum (CSV upload; required there, non-empty).
+                 * @example cutter 30 rpm, wheelhouse floor
+                 */
+                name?: string;
+                /** @description Measured quantity (CSV upload; required there). */
+                quantity?: components["schemas"]["Quantity"];
+                /** @description `amplitude`, `rms` or `psd` (CSV upload; required there). */
+                metric?: components["schemas"]["Metric"];
+                /**
+                 * @description Unit of the values as measured, e.g. `mm/s` (CSV upload; required there).
+                 * @example mm/s
+                 */
+                unit?: string;
+                /** @description Deck axis of the measurement (CSV upload; required there). */
+                direction?: components["schemas"]["Direction"];
+                /** @description Where the meter stood, in words. */
+                measurement_point?: string;
+                /** @description The vessel measured on: a stored vessel's id. */
+                vessel_id?: string;
+                /**
+                 * @description Location on board [m], deck axes: three numbers `x,y,z`.
+                 * @example 12.5,0,6.2
+                 */
+                position_m?: string;
+                /** @description Cutter speed during the measurement [rpm] (condition). */
+                cutter_rpm?: number;
+                /** @description Soil being cut (condition). */
+                soil?: string;
+                /** @description Draught during the measurement [m] (condition). */
+                draught_m?: number;
+                /** @description Notes on the operating condition. */
+                condition_notes?: string;
+                /** @description Date of the measurement, `YYYY-MM-DD`. */
+                date?: string;
+                /** @description Where the data come from (report, meter, file). */
+                source?: string;
+                /** @description Who measured. */
+                author?: string;
+                /** @description Free notes. */
+                notes?: string;
+                /** @description Whether the spectrum is typical of the vessel type (`true` or `false`). */
+                typical?: boolean;
+            };
             header?: never;
             path?: never;
             cookie?: never;

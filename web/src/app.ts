@@ -687,14 +687,16 @@ async function spectraPage(): Promise<void> {
       h("div", { class: "actions" }, h("button", { type: "submit" }, "Upload"))));
   csv.addEventListener("submit", async (e) => {
     e.preventDefault();
-    const params = new URLSearchParams();
-    for (const el of csv.querySelectorAll<HTMLInputElement>("[data-pointer^='/query/']")) if (el.value) params.set((el.dataset.pointer ?? "").slice(7), el.value);
+    type CsvQuery = NonNullable<paths["/api/v1/spectra"]["post"]["parameters"]["query"]>;
+    const query: Record<string, string> = {};
+    for (const el of csv.querySelectorAll<HTMLInputElement>("[data-pointer^='/query/']")) if (el.value) query[(el.dataset.pointer ?? "").slice(7)] = el.value;
     const file = csv.querySelector<HTMLInputElement>("#csv-file")?.files?.[0];
-    // The CSV's metadata travel in the query string; the document describes them in the
-    // operation's text but declares no query parameters, so they are serialized here.
+    // The CSV's metadata travel in the query string (the operation's documented parameters);
+    // the fields are sent as typed, and the server names a bad one by `/query/<name>`.
     const r = await call(client.POST("/api/v1/spectra", {
+      params: { query: submitted<CsvQuery>(query) },
       body: file ? await file.text() : "", bodySerializer: (b) => b,
-      headers: { "Content-Type": "text/csv" }, querySerializer: () => params.toString(),
+      headers: { "Content-Type": "text/csv" },
     }));
     if (!r.ok) return showProblem(csv, r.data);
     location.hash = `#/spectra/${r.data.id}`;

@@ -56,6 +56,59 @@ impl IntoResponse for UploadError {
     }
 }
 
+/// The metadata of a CSV upload (`Content-Type: text/csv`), in the query string: the
+/// document's description of what [`csv_body`] reads (it reads them itself, to name a bad one
+/// by `/query/<name>`). A JSON body carries the same fields in the body and takes none here.
+#[derive(IntoParams)]
+#[into_params(parameter_in = Query)]
+#[allow(dead_code)] // read through `csv_body`; this type only documents the parameters
+struct CsvUploadParams {
+    /// Name of the spectrum (CSV upload; required there, non-empty).
+    #[param(example = "cutter 30 rpm, wheelhouse floor")]
+    name: Option<String>,
+    /// Measured quantity (CSV upload; required there).
+    #[param(value_type = Option<analysis::spectra::Quantity>)]
+    quantity: Option<String>,
+    /// `amplitude`, `rms` or `psd` (CSV upload; required there).
+    #[param(value_type = Option<analysis::spectra::Metric>)]
+    metric: Option<String>,
+    /// Unit of the values as measured, e.g. `mm/s` (CSV upload; required there).
+    #[param(example = "mm/s")]
+    unit: Option<String>,
+    /// Deck axis of the measurement (CSV upload; required there).
+    #[param(value_type = Option<analysis::spectra::Direction>)]
+    direction: Option<String>,
+    /// Where the meter stood, in words.
+    measurement_point: Option<String>,
+    /// The vessel measured on: a stored vessel's id.
+    #[param(value_type = Option<String>, format = "uuid")]
+    vessel_id: Option<String>,
+    /// Location on board [m], deck axes: three numbers `x,y,z`.
+    #[param(example = "12.5,0,6.2", pattern = r"^[^,]+,[^,]+,[^,]+$")]
+    position_m: Option<String>,
+    /// Cutter speed during the measurement [rpm] (condition).
+    #[param(value_type = Option<f64>)]
+    cutter_rpm: Option<String>,
+    /// Soil being cut (condition).
+    soil: Option<String>,
+    /// Draught during the measurement [m] (condition).
+    #[param(value_type = Option<f64>)]
+    draught_m: Option<String>,
+    /// Notes on the operating condition.
+    condition_notes: Option<String>,
+    /// Date of the measurement, `YYYY-MM-DD`.
+    date: Option<String>,
+    /// Where the data come from (report, meter, file).
+    source: Option<String>,
+    /// Who measured.
+    author: Option<String>,
+    /// Free notes.
+    notes: Option<String>,
+    /// Whether the spectrum is typical of the vessel type (`true` or `false`).
+    #[param(value_type = Option<bool>)]
+    typical: Option<String>,
+}
+
 /// Query parameters of a CSV upload that go into the stored body as strings.
 const CSV_TEXT_PARAMS: [&str; 10] = [
     "name",
@@ -176,11 +229,12 @@ fn csv_pointers(e: AppError) -> AppError {
 /// headed `value` or the only other one; `;` or tab delimiters allow decimal commas. The
 /// metadata are query parameters: `name`, `quantity`, `metric`, `unit`, `direction`,
 /// `measurement_point`, `vessel_id`, `position_m=x,y,z`, `cutter_rpm`, `soil`, `draught_m`,
-/// `condition_notes`, `date`, `source`, `author`, `notes`, `typical`. It is stored as the
+/// `condition_notes`, `date`, `source`, `author`, `notes`, `typical` (a JSON body takes no
+/// query parameters: a 422 names the first). It is stored as the
 /// equivalent JSON `measured` body (values in the original unit, `csv_lines` = rows read). A
 /// bad file is a 422 whose `errors[]` name each bad cell by `line`, `column` and
 /// `column_name`; nothing is stored.
-#[utoipa::path(post, path = "/spectra", tag = "spectra",
+#[utoipa::path(post, path = "/spectra", tag = "spectra", params(CsvUploadParams),
     request_body(description = "A spectrum as JSON, or a measured spectrum as CSV with its metadata in the query string",
         content(
             (SpectrumSpec = "application/json"),
