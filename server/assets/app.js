@@ -162,6 +162,24 @@ const inputAt = (form, p) => form.querySelector(`[data-pointer="${p}"]`);
 const isRecord = (x) => typeof x === "object" && x !== null && !Array.isArray(x);
 /** The file chosen in the file input an event came from. */
 const chosenFile = (e) => (e.currentTarget instanceof HTMLInputElement ? e.currentTarget.files?.[0] : undefined);
+/** An "Import JSON" button: the chosen file's object is handed to `load` (it replaces the
+ * form's spec); a file that is not a JSON object is shown as a problem on the form. */
+function importJson(form, load) {
+    return h("label", { class: "button secondary" }, "Import JSON", h("input", { type: "file", accept: ".json,application/json", hidden: true, onchange: async (e) => {
+            const file = chosenFile(e);
+            if (!file)
+                return;
+            try {
+                const spec = JSON.parse(await file.text());
+                if (!isRecord(spec))
+                    throw new Error("not a JSON object");
+                load(spec);
+            }
+            catch (err) {
+                showProblem(form, { title: "Not JSON", detail: String(err) });
+            }
+        } }));
+}
 // ---- problems beside their fields -----------------------------------------------------------
 function clearProblems(form) {
     form.querySelectorAll(".field-error").forEach((e) => e.remove());
@@ -362,21 +380,7 @@ async function cabinPage(id) {
             } }, "Add mount"))), h("fieldset", {}, h("legend", {}, "Named points (responses are reported there)"), h("div", { class: "table-wrap" }, h("table", { class: "mounts" }, h("thead", {}, h("tr", {}, ["name", "x [m]", "y [m]", "z [m]", ""].map((t) => h("th", {}, t)))), h("tbody", {}, (c.points || []).map(pointRow)))), h("div", { class: "actions" }, h("button", { type: "button", class: "secondary", onclick: () => edit((s) => {
                 const points = s.points ??= [];
                 points.push({ name: `p${points.length + 1}`, position_m: [0, 0, 0] });
-            }) }, "Add point"))), h("div", { class: "actions" }, h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create cabin"), h("button", { type: "button", class: "secondary", onclick: () => download(`${(read().name || "cabin").replace(/\W+/g, "_")}.json`, JSON.stringify(read(), null, 2)) }, "Export JSON"), h("label", { class: "button secondary" }, "Import JSON", h("input", { type: "file", accept: "application/json,.json", hidden: true, onchange: async (e) => {
-                const f = chosenFile(e);
-                if (!f)
-                    return;
-                try {
-                    const spec = JSON.parse(await f.text());
-                    if (!isRecord(spec))
-                        throw new Error("not a JSON object");
-                    state.spec = spec;
-                    render();
-                }
-                catch (err) {
-                    showProblem(form, { title: "Not JSON", detail: String(err) });
-                }
-            } })), saved ? h("a", { class: "button secondary", href: `#/jobs/new?cabin=${saved.id}` }, "Run an analysis") : null));
+            }) }, "Add point"))), h("div", { class: "actions" }, h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create cabin"), h("button", { type: "button", class: "secondary", onclick: () => download(`${(read().name || "cabin").replace(/\W+/g, "_")}.json`, JSON.stringify(read(), null, 2)) }, "Export JSON"), importJson(form, (spec) => { state.spec = spec; render(); }), saved ? h("a", { class: "button secondary", href: `#/jobs/new?cabin=${saved.id}` }, "Run an analysis") : null));
         redraw();
     }
     form.addEventListener("input", redraw);
@@ -520,21 +524,7 @@ async function vesselPage(id) {
         form.replaceChildren(h("fieldset", {}, h("legend", {}, "Main particulars"), h("div", { class: "grid" }, f("Name", "name", null, "text"), selectField("Type", "/vessel_type", types, c.vessel_type ?? "").box, f("IMO number", "imo_number", null, "text"), f("Length over all", "length_overall_m", "m"), f("Length between perpendiculars", "length_between_perpendiculars_m", "m"), f("Beam", "beam_m", "m"), f("Depth", "depth_m", "m"), f("Draught", "draught_m", "m"), f("Displacement", "displacement_kg", "kg"))), h("fieldset", {}, h("legend", {}, "Rotating sources"), h("div", { class: "table-wrap" }, h("table", { class: "mounts" }, h("thead", {}, h("tr", {}, ["kind", "name", "rpm", "rpm min", "rpm max", "blades", "harmonics", "orders", ""].map((t) => h("th", {}, t)))), h("tbody", {}, (c.sources || []).map((src, i) => h("tr", { class: "source", dataset: { origin: i } }, h("td", {}, h("select", { dataset: { pointer: `/sources/${i}/kind` }, "aria-label": `source ${i + 1} kind` }, sourceKinds.map((k) => h("option", { value: k, selected: k === src.kind }, k)))), cell(`/sources/${i}/name`, src.name, `source ${i + 1} name`, "name", "text"), SOURCE_NUMBERS.map((k) => cell(`/sources/${i}/${k}`, src[k], `source ${i + 1} ${k}`)), cell(`/sources/${i}/orders`, (src.orders || []).join(", "), `source ${i + 1} orders`, "name", "text"), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove source ${i + 1}`, onclick: () => edit((s) => { s.sources?.splice(i, 1); }) }, "×"))))))), h("div", { class: "actions" }, h("button", { type: "button", class: "secondary", onclick: () => edit((s) => {
                 const sources = s.sources ??= [];
                 sources.push({ kind: "pump", name: `source ${sources.length + 1}`, rpm: 216, blades: 3 });
-            }) }, "Add source"))), h("div", { class: "actions" }, h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create vessel"), h("button", { type: "button", class: "secondary", onclick: () => download("vessel.json", JSON.stringify(read(), null, 2)) }, "Export JSON"), h("label", { class: "button secondary" }, "Import JSON", h("input", { type: "file", accept: ".json,application/json", hidden: true, onchange: async (e) => {
-                const file = chosenFile(e);
-                if (!file)
-                    return;
-                try {
-                    const spec = JSON.parse(await file.text());
-                    if (!isRecord(spec))
-                        throw new Error("not a JSON object");
-                    state.spec = spec;
-                    render();
-                }
-                catch (err) {
-                    showProblem(form, { title: "Not JSON", detail: String(err) });
-                }
-            } })), saved ? h("a", { class: "button secondary", href: `/api/v1/vessels/${saved.id}/excitation` }, "Excitation bands (JSON)") : null));
+            }) }, "Add source"))), h("div", { class: "actions" }, h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create vessel"), h("button", { type: "button", class: "secondary", onclick: () => download("vessel.json", JSON.stringify(read(), null, 2)) }, "Export JSON"), importJson(form, (spec) => { state.spec = spec; render(); }), saved ? h("a", { class: "button secondary", href: `/api/v1/vessels/${saved.id}/excitation` }, "Excitation bands (JSON)") : null));
     }
     form.addEventListener("submit", async (e) => {
         e.preventDefault();

@@ -201,6 +201,19 @@ const isRecord = (x: unknown): x is Record<string, unknown> => typeof x === "obj
 /** The file chosen in the file input an event came from. */
 const chosenFile = (e: Event): File | undefined => (e.currentTarget instanceof HTMLInputElement ? e.currentTarget.files?.[0] : undefined);
 
+/** An "Import JSON" button: the chosen file's object is handed to `load` (it replaces the
+ * form's spec); a file that is not a JSON object is shown as a problem on the form. */
+function importJson(form: HTMLElement, load: (spec: Record<string, unknown>) => void): HTMLElement {
+  return h("label", { class: "button secondary" }, "Import JSON", h("input", { type: "file", accept: ".json,application/json", hidden: true, onchange: async (e: Event) => {
+    const file = chosenFile(e); if (!file) return;
+    try {
+      const spec: unknown = JSON.parse(await file.text());
+      if (!isRecord(spec)) throw new Error("not a JSON object");
+      load(spec);
+    } catch (err) { showProblem(form, { title: "Not JSON", detail: String(err) }); }
+  } }));
+}
+
 // ---- problems beside their fields -----------------------------------------------------------
 
 function clearProblems(form: HTMLElement): void {
@@ -435,14 +448,7 @@ async function cabinPage(id: string | null): Promise<void> {
       h("div", { class: "actions" },
         h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create cabin"),
         h("button", { type: "button", class: "secondary", onclick: () => download(`${(read().name || "cabin").replace(/\W+/g, "_")}.json`, JSON.stringify(read(), null, 2)) }, "Export JSON"),
-        h("label", { class: "button secondary" }, "Import JSON", h("input", { type: "file", accept: "application/json,.json", hidden: true, onchange: async (e) => {
-          const f = chosenFile(e); if (!f) return;
-          try {
-            const spec: unknown = JSON.parse(await f.text());
-            if (!isRecord(spec)) throw new Error("not a JSON object");
-            state.spec = spec; render();
-          } catch (err) { showProblem(form, { title: "Not JSON", detail: String(err) }); }
-        } })),
+        importJson(form, (spec) => { state.spec = spec; render(); }),
         saved ? h("a", { class: "button secondary", href: `#/jobs/new?cabin=${saved.id}` }, "Run an analysis") : null));
     redraw();
   }
@@ -594,14 +600,7 @@ async function vesselPage(id: string | null): Promise<void> {
       h("div", { class: "actions" },
         h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create vessel"),
         h("button", { type: "button", class: "secondary", onclick: () => download("vessel.json", JSON.stringify(read(), null, 2)) }, "Export JSON"),
-        h("label", { class: "button secondary" }, "Import JSON", h("input", { type: "file", accept: ".json,application/json", hidden: true, onchange: async (e) => {
-          const file = chosenFile(e); if (!file) return;
-          try {
-            const spec: unknown = JSON.parse(await file.text());
-            if (!isRecord(spec)) throw new Error("not a JSON object");
-            state.spec = spec; render();
-          } catch (err) { showProblem(form, { title: "Not JSON", detail: String(err) }); }
-        } })),
+        importJson(form, (spec) => { state.spec = spec; render(); }),
         saved ? h("a", { class: "button secondary", href: `/api/v1/vessels/${saved.id}/excitation` }, "Excitation bands (JSON)") : null));
   }
   form.addEventListener("submit", async (e) => {
