@@ -361,6 +361,14 @@ async fn bad_csv_files_name_line_and_column_and_store_nothing() {
     let p: Value = r.json().await.unwrap();
     assert_eq!(p["pointer"], "/query/name", "{p}");
     assert!(ids(&app).await.is_empty(), "nothing stored");
+    // Likewise a revision (PUT takes JSON or CSV as POST does): no new revision.
+    let url = format!("/api/v1/spectra/{}", CATALOGUE[0]);
+    let before = app.get_json(&url).await["latest_revision"].clone();
+    let r = app.put(&format!("{url}?typical=true"), &jonswap()).await;
+    assert_eq!(r.status(), 422);
+    let p: Value = r.json().await.unwrap();
+    assert_eq!(p["pointer"], "/query/typical", "{p}");
+    assert_eq!(app.get_json(&url).await["latest_revision"], before);
     for (what, csv, line, column, column_name) in cases {
         let (status, p) = post_csv(&app, query, csv).await;
         assert_eq!(status, 422, "{what}: {p}");

@@ -5043,7 +5043,51 @@ export interface operations {
     };
     put_spectrum: {
         parameters: {
-            query?: never;
+            query?: {
+                /**
+                 * @description Name of the spectrum (CSV upload; required there, non-empty).
+                 * @example cutter 30 rpm, wheelhouse floor
+                 */
+                name?: string;
+                /** @description Measured quantity (CSV upload; required there). */
+                quantity?: components["schemas"]["Quantity"];
+                /** @description `amplitude`, `rms` or `psd` (CSV upload; required there). */
+                metric?: components["schemas"]["Metric"];
+                /**
+                 * @description Unit of the values as measured, e.g. `mm/s` (CSV upload; required there).
+                 * @example mm/s
+                 */
+                unit?: string;
+                /** @description Deck axis of the measurement (CSV upload; required there). */
+                direction?: components["schemas"]["Direction"];
+                /** @description Where the meter stood, in words. */
+                measurement_point?: string;
+                /** @description The vessel measured on: a stored vessel's id. */
+                vessel_id?: string;
+                /**
+                 * @description Location on board [m], deck axes: three numbers `x,y,z`.
+                 * @example 12.5,0,6.2
+                 */
+                position_m?: string;
+                /** @description Cutter speed during the measurement [rpm] (condition). */
+                cutter_rpm?: number;
+                /** @description Soil being cut (condition). */
+                soil?: string;
+                /** @description Draught during the measurement [m] (condition). */
+                draught_m?: number;
+                /** @description Notes on the operating condition. */
+                condition_notes?: string;
+                /** @description Date of the measurement, `YYYY-MM-DD`. */
+                date?: string;
+                /** @description Where the data come from (report, meter, file). */
+                source?: string;
+                /** @description Who measured. */
+                author?: string;
+                /** @description Free notes. */
+                notes?: string;
+                /** @description Whether the spectrum is typical of the vessel type (`true` or `false`). */
+                typical?: boolean;
+            };
             header?: never;
             path: {
                 /** @description Spectrum id */

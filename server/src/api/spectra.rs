@@ -356,7 +356,7 @@ pub async fn get_spectrum_revision(
 
 /// Replace a spectrum: stores a new immutable revision (JSON or CSV, as for `POST`).
 #[utoipa::path(put, path = "/spectra/{id}", tag = "spectra",
-    params(("id" = String, Path, description = "Spectrum id", format = "uuid")),
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid"), CsvUploadParams),
     request_body(description = "A spectrum as JSON, or a measured spectrum as CSV with its metadata in the query string",
         content(
             (SpectrumSpec = "application/json"),
