@@ -41,11 +41,12 @@ pub struct Principal {
 impl Principal {
     /// The one user of a server bound to loopback with no keys in its database.
     pub fn local_engineer() -> Principal {
+        let a = Author::local_engineer();
         Principal {
-            key_id: None,
-            name: "local engineer".into(),
-            role: Role::Engineer,
-            organisation_id: store::YARD,
+            key_id: a.key_id,
+            name: a.name,
+            role: a.role,
+            organisation_id: a.organisation_id,
         }
     }
 

@@ -341,15 +341,6 @@ mod tests {
     use crate::records::{Author, JobFilter, JobId, NewJob, Role, Scope, SpecRecord, YARD};
     use crate::{CancelOutcome, Enqueued, JobStatus};
 
-    fn engineer() -> Author {
-        Author {
-            key_id: None,
-            name: "local engineer".into(),
-            role: Role::Engineer,
-            organisation_id: YARD,
-        }
-    }
-
     fn supplier(org: OrgId, name: &str) -> Author {
         Author {
             key_id: None,
@@ -418,11 +409,21 @@ mod tests {
 
         // Vessels: the yard's, one shared with a.
         let shared = s
-            .create_spec(Collection::Vessel, &json!({"v": 1}), YARD, &engineer())
+            .create_spec(
+                Collection::Vessel,
+                &json!({"v": 1}),
+                YARD,
+                &Author::local_engineer(),
+            )
             .await
             .unwrap();
         let private = s
-            .create_spec(Collection::Vessel, &json!({"v": 2}), YARD, &engineer())
+            .create_spec(
+                Collection::Vessel,
+                &json!({"v": 2}),
+                YARD,
+                &Author::local_engineer(),
+            )
             .await
             .unwrap();
         s.share_spec(Collection::Vessel, shared.id, a.id)
@@ -527,7 +528,7 @@ mod tests {
                 theirs[0],
                 &body,
                 Scope::Yard,
-                &engineer(),
+                &Author::local_engineer(),
             )
             .await
             .unwrap();
@@ -805,7 +806,7 @@ mod tests {
             c.id,
             &json!({"r": 2}),
             Scope::Yard,
-            &engineer(),
+            &Author::local_engineer(),
         )
         .await
         .unwrap();
@@ -820,7 +821,7 @@ mod tests {
             revs.iter()
                 .map(|r| (r.revision, r.author.clone()))
                 .collect::<Vec<_>>(),
-            vec![(1, by_key.clone()), (2, engineer())]
+            vec![(1, by_key.clone()), (2, Author::local_engineer())]
         );
         let first = s
             .get_spec(Collection::Cabin, c.id, Some(1), Scope::Yard)
@@ -1074,7 +1075,7 @@ mod tests {
         assert_eq!((rec.organisation_id, rec.revision), (YARD, 2));
         assert_eq!(
             rec.author,
-            engineer(),
+            Author::local_engineer(),
             "earlier writes were the local engineer's"
         );
         assert!(s
@@ -1087,7 +1088,7 @@ mod tests {
             cabin,
             &json!({"r": 3}),
             Scope::Yard,
-            &engineer(),
+            &Author::local_engineer(),
         )
         .await
         .unwrap();

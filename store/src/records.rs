@@ -234,6 +234,18 @@ pub struct Author {
     pub organisation_id: OrgId,
 }
 
+impl Author {
+    /// The single local engineer of a server bound to loopback with no keys (the yard's).
+    pub fn local_engineer() -> Author {
+        Author {
+            key_id: None,
+            name: "local engineer".into(),
+            role: Role::Engineer,
+            organisation_id: YARD,
+        }
+    }
+}
+
 /// An organisation.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct OrganisationRecord {

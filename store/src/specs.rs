@@ -247,16 +247,7 @@ impl Store {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::records::{Role, YARD};
-
-    fn engineer() -> Author {
-        Author {
-            key_id: None,
-            name: "local engineer".into(),
-            role: Role::Engineer,
-            organisation_id: YARD,
-        }
-    }
+    use crate::records::YARD;
 
     #[tokio::test]
     async fn revisions_keep_old_bodies_and_archived_specs_refuse_new_ones() {
@@ -268,7 +259,7 @@ mod tests {
                 Collection::Vessel,
                 &serde_json::json!({"v": 1}),
                 YARD,
-                &engineer(),
+                &Author::local_engineer(),
             )
             .await
             .unwrap();
@@ -278,7 +269,7 @@ mod tests {
                 a.id,
                 &serde_json::json!({"v": 2}),
                 Scope::Yard,
-                &engineer(),
+                &Author::local_engineer(),
             )
             .await
             .unwrap();
@@ -305,7 +296,7 @@ mod tests {
                 a.id,
                 &serde_json::json!({"v": 3}),
                 Scope::Yard,
-                &engineer(),
+                &Author::local_engineer(),
             )
             .await,
             Err(StoreError::Conflict(_))
@@ -316,7 +307,7 @@ mod tests {
                 SpecId::new(),
                 &serde_json::json!({}),
                 Scope::Yard,
-                &engineer(),
+                &Author::local_engineer(),
             )
             .await,
             Err(StoreError::NotFound)

@@ -7,7 +7,7 @@ use std::str::FromStr;
 use sqlx::migrate::Migrate;
 use sqlx::sqlite::SqliteConnectOptions;
 use sqlx::{ConnectOptions, Connection};
-use store::{Author, Collection, Role, Scope, SpecId, Store, MIGRATOR, YARD};
+use store::{Author, Collection, Scope, SpecId, Store, MIGRATOR, YARD};
 
 #[tokio::test]
 async fn first_schema_upgrades_with_rows_and_references_intact() {
@@ -75,12 +75,7 @@ async fn first_schema_upgrades_with_rows_and_references_intact() {
             Collection::Spectrum,
             &serde_json::json!({"name": "sea", "kind": "jonswap", "hs_m": 2.0, "tp_s": 8.0}),
             YARD,
-            &Author {
-                key_id: None,
-                name: "local engineer".into(),
-                role: Role::Engineer,
-                organisation_id: YARD,
-            },
+            &Author::local_engineer(),
         )
         .await
         .unwrap();
