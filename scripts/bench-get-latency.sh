@@ -12,7 +12,7 @@ cargo build -q --release -p deckvib-server
 bin="${CARGO_TARGET_DIR:-target}/release/deckvib-server"
 dir="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$dir"' EXIT
-body="{\"kind\": \"modal\", \"input\": $(cat examples/operator-cabin.json)}"
+body="{\"kind\": \"modal\", \"input\": $(cat examples/modal.json)}"
 for case in succeeded queued; do
     port=$((18000 + RANDOM % 1000))
     workers=2; [ "$case" = queued ] && workers=0

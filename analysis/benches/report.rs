@@ -33,7 +33,7 @@ fn input() -> serde_json::Value {
 
 fn benches(c: &mut Criterion) {
     let raw = input();
-    let parsed = TransmissibilityKind::parse(&raw).unwrap();
+    let parsed = analysis::kinds::parse_input::<TransmissibilityKind>(&raw).unwrap();
     let result = TransmissibilityKind::compute(&parsed, &NoControl).unwrap();
     let p = TransmissibilityKind::present(&parsed, &result);
     let mut report = Report {

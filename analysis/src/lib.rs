@@ -16,7 +16,6 @@ pub mod error;
 pub mod excitation;
 pub mod frf;
 pub mod grid;
-pub mod kind;
 pub mod kinds;
 pub mod modal;
 pub mod nonlinear;
@@ -33,11 +32,9 @@ pub mod vessel;
 
 pub use control::{Control, NoControl};
 pub use error::{AnalysisError, FieldError, InputError};
-pub use kind::Kind;
+pub use kinds::{AnalysisKind, Kind, KindResult, Reference};
 pub use plot::Plot;
-pub use run::{
-    is_available, present_to_json, run, run_json, validate, KindResult, Report, ReportJson,
-};
+pub use run::{present_to_json, run, run_json, validate, Report, ReportJson};
 
 /// Standard gravity [m/s²] (ISO 80000-3), used for all static deflections.
 pub const STANDARD_GRAVITY_M_PER_S2: f64 = 9.80665;

@@ -1,17 +1,17 @@
 //! One entry point for every analysis kind: `run(kind, input, control) -> Report`.
 //! The CLI (`deckvib-worker analyze`) and the job queue both call exactly this.
 //!
-//! Every kind is registered once in the `registry!` invocation below; that one line gives its
-//! `validate` and `run` arms and its [`KindResult`] variant.
+//! The `validate`, `run` and `run_json` arms are generated from the registry
+//! ([`for_each_kind!`](crate::for_each_kind)), so every kind has each of them.
 
 use serde::Serialize;
 use serde_json::Value;
 
-use crate::kinds::{self, AnalysisKind, Presentation};
+use crate::kinds::{self, parse_input, Presentation, Registered};
 use crate::plot::Plot;
 use crate::{AnalysisError, Control, InputError};
 
-pub use crate::kind::Kind;
+pub use crate::kinds::{Kind, KindResult};
 
 /// A finished analysis: what the queue stores and `GET /jobs/{id}/report` returns.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -23,23 +23,14 @@ pub struct Report {
     pub input_hash: String,
     /// One paragraph an engineer reads first.
     pub summary: String,
-    /// The kind's numbers; which ones `kind` says.
+    /// The kind's numbers; which ones `kind` says (the OpenAPI document names each kind's
+    /// result in its own report schema).
+    #[cfg_attr(feature = "openapi", schema(value_type = Object))]
     pub result: KindResult,
     /// Vega-Lite v5 specifications with their data inline.
     pub plots: Vec<Plot>,
     /// What the numbers depend on: non-convergence, extrapolated mount data, coupling…
     pub warnings: Vec<String>,
-}
-
-/// The error for a kind this build names but cannot run ([`is_available`] is false).
-fn unavailable(kind: Kind) -> InputError {
-    InputError::new(
-        "/kind",
-        format!(
-            "analysis kind `{}` is not available in this version",
-            kind.as_str()
-        ),
-    )
 }
 
 /// The one place a report gets its `kind` and `input_hash`.
@@ -55,15 +46,15 @@ fn assemble(kind: Kind, input: &Value, p: Presentation, result: KindResult) -> R
 }
 
 /// Parse, compute, present: every trait kind runs through here.
-fn run_kind<K: AnalysisKind>(
+fn run_kind<K: Registered>(
     input: &Value,
     ctl: &dyn Control,
-    wrap: impl FnOnce(K::Output) -> KindResult,
+    wrap: impl FnOnce(K::Result) -> KindResult,
 ) -> Result<Report, AnalysisError> {
-    let parsed = K::parse(input)?;
+    let parsed = parse_input::<K>(input)?;
     let output = K::compute(&parsed, ctl)?;
     let presentation = K::present(&parsed, &output);
-    Ok(assemble(K::KIND, input, presentation, wrap(output)))
+    Ok(assemble(K::KIND, input, presentation, wrap(output.into())))
 }
 
 /// A finished analysis as the queue stores it: the report's JSON text and its input hash.
@@ -81,7 +72,7 @@ pub struct ReportJson {
 /// another rayon thread while the summary, warnings and plots are built and written. With one
 /// thread (a rayon pool of one, as a one-slot worker has) the two halves run one after the
 /// other, as before.
-pub fn present_to_json<K: AnalysisKind>(
+pub fn present_to_json<K: Registered>(
     raw_input: &Value,
     parsed: &K::Input,
     output: &K::Output,
@@ -129,42 +120,24 @@ fn head_and_tail(kind: Kind, input_hash: &str, p: &Presentation) -> (Vec<u8>, Ve
 }
 
 /// Parse, compute, and write the report's JSON ([`present_to_json`]).
-fn run_kind_json<K: AnalysisKind>(
+fn run_kind_json<K: Registered>(
     input: &Value,
     ctl: &dyn Control,
 ) -> Result<ReportJson, AnalysisError> {
-    let parsed = K::parse(input)?;
+    let parsed = parse_input::<K>(input)?;
     let output = K::compute(&parsed, ctl)?;
     Ok(present_to_json::<K>(input, &parsed, &output))
 }
 
-/// `Kind => Variant(KindType, ResultType)` per kind; the report's `result` is `ResultType`,
-/// built from the kind's `Output` by `From` (identity for most kinds).
-macro_rules! registry {
-    ( $( $kind:ident => $variant:ident($k:ty, $out:ty), )* ) => {
-        /// The `result` of a report, one variant per kind. Serialised untagged: the JSON is
-        /// the kind's result itself, and the report's `kind` says which one it is.
-        #[derive(Debug, Clone, PartialEq, Serialize)]
-        #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-        #[serde(untagged)]
-        #[allow(clippy::large_enum_variant)] // one per report, moved once
-        pub enum KindResult {
-            $( $variant($out), )*
-        }
-
-        /// Whether this build can run `kind`: it has a line in the registry below.
-        pub fn is_available(kind: Kind) -> bool {
-            matches!(kind, $( Kind::$kind )|*)
-        }
-
+/// The per-kind arms of [`validate`], [`run`] and [`run_json`], from the registry.
+macro_rules! dispatch {
+    ( $( $variant:ident = $name:literal => $k:path, )* ) => {
         /// Checks `input` for `kind` without computing anything (the kind's `parse` only):
         /// what the service calls before it stores a job, so bad input is a 4xx and nothing
         /// is written.
         pub fn validate(kind: Kind, input: &Value) -> Result<(), InputError> {
             match kind {
-                $( Kind::$kind => <$k as AnalysisKind>::parse(input).map(|_| ()), )*
-                #[allow(unreachable_patterns)]
-                _ => Err(unavailable(kind)),
+                $( Kind::$variant => parse_input::<$k>(input).map(|_| ()), )*
             }
         }
 
@@ -172,9 +145,7 @@ macro_rules! registry {
         /// bit.
         pub fn run(kind: Kind, input: &Value, ctl: &dyn Control) -> Result<Report, AnalysisError> {
             match kind {
-                $( Kind::$kind => run_kind::<$k>(input, ctl, |o| KindResult::$variant(o.into())), )*
-                #[allow(unreachable_patterns)]
-                _ => Err(unavailable(kind).into()),
+                $( Kind::$variant => run_kind::<$k>(input, ctl, KindResult::$variant), )*
             }
         }
 
@@ -186,35 +157,101 @@ macro_rules! registry {
             ctl: &dyn Control,
         ) -> Result<ReportJson, AnalysisError> {
             match kind {
-                $( Kind::$kind => run_kind_json::<$k>(input, ctl), )*
-                #[allow(unreachable_patterns)]
-                _ => Err(unavailable(kind).into()),
+                $( Kind::$variant => run_kind_json::<$k>(input, ctl), )*
             }
         }
     };
 }
 
-registry! {
-    Modal => Modal(kinds::modal::ModalKind, crate::modal::ModalResult),
-    Transmissibility => Transmissibility(
-        kinds::transmissibility::TransmissibilityKind,
-        crate::frf::TransmissibilityResult
-    ),
-    Response => Response(kinds::response::ResponseKind, kinds::response::ResponseResult),
-    ApprovalCheck => ApprovalCheck(
-        kinds::approval_check::ApprovalCheckKind,
-        kinds::approval_check::ApprovalResult
-    ),
-    NonlinearTransmissibility => Nonlinear(
-        kinds::nonlinear::NonlinearTransmissibility,
-        kinds::nonlinear::NonlinearResult
-    ),
-    NsmSizing => NsmSizing(kinds::nsm_sizing::NsmSizingKind, kinds::nsm_sizing::NsmSizingResult),
+crate::for_each_kind!(dispatch);
+
+/// The stored report with its result typed; `kind` and `plots` are skipped (serde ignores
+/// unknown fields without building them).
+struct Stored {
+    input_hash: String,
+    summary: String,
+    warnings: Vec<String>,
+    result: KindResult,
 }
 
-impl KindResult {
-    /// The result as the report's JSON shows it.
-    pub fn to_value(&self) -> Value {
-        serde_json::to_value(self).expect("finite numbers serialise")
+impl Report {
+    /// The typed report from its stored JSON text (`GET …/report`'s body), the inverse of
+    /// [`run_json`] but for `plots`, which stay empty (the printable page draws its own from
+    /// the numbers). One pass reads the kind, one the typed result, never through a
+    /// `serde_json::Value` tree (for a 1,000-frequency transmissibility report, 3.6 MB of
+    /// JSON, the tree costs most of the time).
+    pub fn from_stored(s: &str) -> Result<Report, String> {
+        #[derive(serde::Deserialize)]
+        struct Head {
+            kind: Kind,
+        }
+        let kind = serde_json::from_str::<Head>(s)
+            .map_err(|e| format!("the stored report does not read back: {e}"))?
+            .kind;
+        let st = stored_seed(kind, s).map_err(|e| {
+            format!(
+                "the stored {} result does not read back: {e}",
+                kind.as_str()
+            )
+        })?;
+        Ok(Report {
+            kind,
+            input_hash: st.input_hash,
+            summary: st.summary,
+            result: st.result,
+            plots: Vec::new(),
+            warnings: st.warnings,
+        })
     }
+}
+
+/// Reads a stored report whose kind is known: its `result` as that kind's type.
+fn stored_seed(kind: Kind, s: &str) -> Result<Stored, serde_json::Error> {
+    use serde::de::{DeserializeSeed, IgnoredAny, MapAccess, Visitor};
+    struct Seed(Kind);
+    struct ResultSeed(Kind);
+    impl<'de> DeserializeSeed<'de> for ResultSeed {
+        type Value = KindResult;
+        fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<KindResult, D::Error> {
+            KindResult::deserialize_as(self.0, d)
+        }
+    }
+    impl<'de> Visitor<'de> for Seed {
+        type Value = Stored;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a report object")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<Stored, A::Error> {
+            let (mut input_hash, mut summary, mut warnings, mut result) =
+                (None, None, Vec::new(), None);
+            while let Some(key) = m.next_key::<std::borrow::Cow<'de, str>>()? {
+                match key.as_ref() {
+                    "input_hash" => input_hash = Some(m.next_value()?),
+                    "summary" => summary = Some(m.next_value()?),
+                    "warnings" => warnings = m.next_value()?,
+                    "result" => result = Some(m.next_value_seed(ResultSeed(self.0))?),
+                    _ => {
+                        m.next_value::<IgnoredAny>()?;
+                    }
+                }
+            }
+            use serde::de::Error;
+            Ok(Stored {
+                input_hash: input_hash.ok_or_else(|| A::Error::missing_field("input_hash"))?,
+                summary: summary.ok_or_else(|| A::Error::missing_field("summary"))?,
+                warnings,
+                result: result.ok_or_else(|| A::Error::missing_field("result"))?,
+            })
+        }
+    }
+    impl<'de> DeserializeSeed<'de> for Seed {
+        type Value = Stored;
+        fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<Stored, D::Error> {
+            d.deserialize_map(self)
+        }
+    }
+    let mut de = serde_json::Deserializer::from_str(s);
+    let st = Seed(kind).deserialize(&mut de)?;
+    de.end()?;
+    Ok(st)
 }

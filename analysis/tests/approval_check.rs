@@ -3,7 +3,7 @@
 //! closed form: surge/sway √(4k_h/m), heave √(4k_z/m), roll 1.22 × heave, pitch 1.33 ×
 //! heave, yaw 1.73 × surge (4,000 kg, 3 × 2.5 × 2.5 m, mounts at (±1.5, ±1.25, 0) m).
 
-use analysis::kinds::approval_check::{ApprovalResult, Severity, Verdict};
+use analysis::kinds::approval_check::{ApprovalCheckResult, Severity, Verdict};
 use analysis::{run, Kind, KindResult, NoControl};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -40,7 +40,7 @@ fn vessel(harmonics: u32, level_mm_s: Option<f64>) -> Value {
            "beam_m": 18.0, "depth_m": 5.0, "draught_m": 3.0, "wave_motion_max_hz": 0.3, "sources": [src]})
 }
 
-fn check(input: Value) -> ApprovalResult {
+fn check(input: Value) -> ApprovalCheckResult {
     let r = run(Kind::ApprovalCheck, &input, &NoControl).expect("check runs");
     match r.result {
         KindResult::ApprovalCheck(x) => x,
@@ -49,7 +49,7 @@ fn check(input: Value) -> ApprovalResult {
 }
 
 fn errors<'a>(
-    r: &'a ApprovalResult,
+    r: &'a ApprovalCheckResult,
     rule: &str,
 ) -> Vec<&'a analysis::kinds::approval_check::Finding> {
     r.findings

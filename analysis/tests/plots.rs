@@ -1016,7 +1016,9 @@ fn heave_rotation_cross_terms_only_where_an_off_centre_cog_couples_them() {
 #[test]
 fn six_dof_folds_are_marked_in_the_panel_of_the_excited_dof() {
     let r = six_dof_folds();
-    let KindResult::Nonlinear(analysis::kinds::nonlinear::NonlinearResult::Cabin(c)) = &r.result
+    let KindResult::NonlinearTransmissibility(
+        analysis::kinds::nonlinear::NonlinearTransmissibilityResult::Cabin(c),
+    ) = &r.result
     else {
         panic!()
     };

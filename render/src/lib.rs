@@ -10,8 +10,7 @@
 use std::fmt::Write;
 
 use analysis::cabin::CabinSpec;
-use analysis::{Kind, KindResult, Report};
-use serde::de::DeserializeOwned;
+use analysis::Report;
 use serde_json::Value;
 
 pub mod drawing;
@@ -34,111 +33,17 @@ pub struct JobMeta {
     pub finished_at: Option<String>,
 }
 
-fn typed<T: DeserializeOwned>(v: &Value, what: &str) -> Result<T, String> {
-    T::deserialize(v).map_err(|e| format!("the stored {what} result does not read back: {e}"))
-}
-
-/// The typed report from its stored JSON (`GET …/report`'s body). The kind names the
-/// result's type (the JSON `result` is untagged). `plots` stay empty: the page draws its
-/// own from the numbers.
+/// The typed report from its stored JSON (`GET …/report`'s body) as a `Value`; see
+/// [`report_from_str`].
 pub fn report_from_json(v: &Value) -> Result<Report, String> {
-    let kind = v["kind"]
-        .as_str()
-        .ok_or("the report has no kind")
-        .and_then(|k| Kind::parse(k).map_err(|_| "the report's kind is unknown"))?;
-    let r = &v["result"];
-    let result = match kind {
-        Kind::Modal => KindResult::Modal(typed(r, "modal")?),
-        Kind::Transmissibility => KindResult::Transmissibility(typed(r, "transmissibility")?),
-        Kind::Response => KindResult::Response(typed(r, "response")?),
-        Kind::ApprovalCheck => KindResult::ApprovalCheck(typed(r, "approval_check")?),
-        Kind::NonlinearTransmissibility => KindResult::Nonlinear(typed(r, "nonlinear")?),
-        Kind::NsmSizing => KindResult::NsmSizing(typed(r, "nsm_sizing")?),
-        #[allow(unreachable_patterns)]
-        _ => return Err(format!("no page for kind `{}`", kind.as_str())),
-    };
-    let strings = |key: &str| -> Vec<String> {
-        v[key]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .filter_map(|s| s.as_str().map(str::to_string))
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
-    Ok(Report {
-        kind,
-        input_hash: v["input_hash"].as_str().unwrap_or_default().to_string(),
-        summary: v["summary"].as_str().unwrap_or_default().to_string(),
-        result,
-        plots: Vec::new(),
-        warnings: strings("warnings"),
-    })
+    report_from_str(&v.to_string())
 }
 
-#[derive(Deserialize)]
-struct Head {
-    kind: Kind,
-}
-
-/// The stored report with its result typed; `kind` and `plots` are skipped (serde ignores
-/// unknown fields without building them).
-#[derive(Deserialize)]
-struct Stored<T> {
-    input_hash: String,
-    summary: String,
-    #[serde(default)]
-    warnings: Vec<String>,
-    result: T,
-}
-
-/// [`report_from_json`] straight from the stored text, as the server has it: one pass to read
-/// the kind, one into the typed result, never through a `serde_json::Value` tree (for a
-/// 1,000-frequency transmissibility report, 3.6 MB of JSON, the tree costs most of the time).
+/// The typed report from its stored text, as the server has it
+/// ([`analysis::Report::from_stored`]: the kind names the result's type; `plots` stay empty,
+/// the page draws its own from the numbers).
 pub fn report_from_str(s: &str) -> Result<Report, String> {
-    let kind = serde_json::from_str::<Head>(s)
-        .map_err(|e| format!("the stored report does not read back: {e}"))?
-        .kind;
-    macro_rules! read {
-        ($variant:ident, $t:ty) => {{
-            let st: Stored<$t> = serde_json::from_str(s).map_err(|e| {
-                format!(
-                    "the stored {} result does not read back: {e}",
-                    kind.as_str()
-                )
-            })?;
-            (
-                KindResult::$variant(st.result),
-                st.input_hash,
-                st.summary,
-                st.warnings,
-            )
-        }};
-    }
-    let (result, input_hash, summary, warnings) = match kind {
-        Kind::Modal => read!(Modal, analysis::modal::ModalResult),
-        Kind::Transmissibility => read!(Transmissibility, analysis::frf::TransmissibilityResult),
-        Kind::Response => read!(Response, analysis::kinds::response::ResponseResult),
-        Kind::ApprovalCheck => read!(
-            ApprovalCheck,
-            analysis::kinds::approval_check::ApprovalResult
-        ),
-        Kind::NonlinearTransmissibility => {
-            read!(Nonlinear, analysis::kinds::nonlinear::NonlinearResult)
-        }
-        Kind::NsmSizing => read!(NsmSizing, analysis::kinds::nsm_sizing::NsmSizingResult),
-        #[allow(unreachable_patterns)]
-        _ => return Err(format!("no page for kind `{}`", kind.as_str())),
-    };
-    Ok(Report {
-        kind,
-        input_hash,
-        summary,
-        result,
-        plots: Vec::new(),
-        warnings,
-    })
+    Report::from_stored(s)
 }
 
 /// The print and screen stylesheet: A4 with 15 mm margins, one section per page, figures

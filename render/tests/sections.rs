@@ -131,7 +131,9 @@ fn six_dof_folds_are_marked_on_the_excited_dof_chart() {
         "frequencies_hz": {"start": 0.3, "stop": 5.0, "points": 8}
     });
     let r = analysis::run(Kind::NonlinearTransmissibility, &input, &NoControl).unwrap();
-    let KindResult::Nonlinear(analysis::kinds::nonlinear::NonlinearResult::Cabin(c)) = &r.result
+    let KindResult::NonlinearTransmissibility(
+        analysis::kinds::nonlinear::NonlinearTransmissibilityResult::Cabin(c),
+    ) = &r.result
     else {
         panic!()
     };

@@ -3,7 +3,7 @@
 //! reuse, and the domain answers (not found, conflict) as [`AppError`]. Handlers in
 //! [`crate::api`] only extract, call one function here and map the result to a response.
 
-use analysis::Kind;
+use analysis::{Kind, Reference};
 use store::{
     CancelOutcome, Collection, Enqueued, JobFilter, JobId, JobRecord, NewJob, OrgId,
     OrganisationRecord, RevisionRecord, Scope, ShareRefused, SpecId, SpecRecord, Store, StoreError,
@@ -368,17 +368,11 @@ async fn resolve_cabin(
     Ok(Some((rec.id, rec.revision)))
 }
 
-/// Replaces `vessel_id` (+ `vessel_revision`) by the stored vessel and, for the kinds that
-/// read the excitation, the vessel's `spectrum_ids` (and any `spectrum_ids` of the input) by
-/// their stored bodies at their latest revisions (a vessel response with its pinned sea state
-/// inline), so the worker sees only inline input.
-///
-/// The vessel and the input's own `spectrum_ids` are read in the caller's `scope`; the
-/// spectra a visible vessel names come with it (sharing a vessel shares its excitation).
-async fn resolve_excitation(
+/// Replaces `vessel_id` (+ `vessel_revision`) by the stored vessel, read in the caller's
+/// `scope`.
+async fn resolve_vessel(
     store: &Store,
     scope: Scope,
-    kind: Kind,
     input: &mut serde_json::Map<String, serde_json::Value>,
 ) -> AppResult<()> {
     if let Some((id, rev)) = take_reference(input, "vessel")? {
@@ -389,9 +383,20 @@ async fn resolve_excitation(
         };
         input.insert("vessel".into(), rec.body);
     }
-    if !matches!(kind, Kind::Response | Kind::ApprovalCheck) {
-        return Ok(());
-    }
+    Ok(())
+}
+
+/// Replaces the input's `spectrum_ids` and the (resolved) vessel's `spectrum_ids` by their
+/// stored bodies at their latest revisions (a vessel response with its pinned sea state
+/// inline), appended to `spectra`, so the worker sees only inline input.
+///
+/// The input's own `spectrum_ids` are read in the caller's `scope`; the spectra a visible
+/// vessel names come with it (sharing a vessel shares its excitation).
+async fn resolve_spectra(
+    store: &Store,
+    scope: Scope,
+    input: &mut serde_json::Map<String, serde_json::Value>,
+) -> AppResult<()> {
     // (pointer, id, the scope it is read in)
     let mut ids: Vec<(String, String, Scope)> = Vec::new();
     if let Some(v) = input.remove("spectrum_ids") {
@@ -464,15 +469,6 @@ pub async fn submit_job(
     idempotency_key: Option<String>,
 ) -> AppResult<Submitted> {
     let kind = Kind::parse(&req.kind)?;
-    if !analysis::is_available(kind) {
-        return Err(invalid(
-            "/kind",
-            format!(
-                "analysis kind `{}` is not available in this version",
-                kind.as_str()
-            ),
-        ));
-    }
     let serde_json::Value::Object(mut input) = req.input else {
         return Err(invalid("/input", "must be an object"));
     };
@@ -482,8 +478,16 @@ pub async fn submit_job(
         kind.as_str(),
         &serde_json::json!({"input": input, "priority": priority}),
     );
-    let cabin = resolve_cabin(store, who.scope(), &mut input).await?;
-    resolve_excitation(store, who.scope(), kind, &mut input).await?;
+    // Each stored thing the kind may reference; a vessel before the spectra it names.
+    let mut cabin = None;
+    let order = [Reference::Cabin, Reference::Vessel, Reference::Spectra];
+    for r in order.iter().filter(|r| kind.references().contains(r)) {
+        match r {
+            Reference::Cabin => cabin = resolve_cabin(store, who.scope(), &mut input).await?,
+            Reference::Vessel => resolve_vessel(store, who.scope(), &mut input).await?,
+            Reference::Spectra => resolve_spectra(store, who.scope(), &mut input).await?,
+        }
+    }
     let input = serde_json::Value::Object(input);
     analysis::validate(kind, &input).map_err(prefix_input)?;
     let input_hash = analysis::report::input_hash(kind.as_str(), &input);

@@ -21,7 +21,9 @@
 
 use serde_json::{json, Map, Value};
 
-use analysis::Kind;
+use analysis::{AnalysisKind, Kind, Reference};
+use utoipa::openapi::{Components, RefOr, Schema};
+use utoipa::ToSchema;
 
 const REF: &str = "#/components/schemas/";
 
@@ -192,32 +194,51 @@ pub fn tagged_unions(schemas: &mut Map<String, Value>) {
     }
 }
 
-/// The component names of a kind: its job request, its input and its report's result.
-/// Exhaustive over [`Kind`], so a new kind does not compile until its contract is named.
-pub fn kind_schemas(kind: Kind) -> (&'static str, &'static str, &'static str) {
-    match kind {
-        Kind::Modal => ("ModalJobRequest", "ModalInput", "ModalResult"),
-        Kind::Transmissibility => (
-            "TransmissibilityJobRequest",
-            "TransmissibilityInput",
-            "TransmissibilityResult",
-        ),
-        Kind::NonlinearTransmissibility => {
-            ("NonlinearJobRequest", "NonlinearInput", "NonlinearResult")
-        }
-        Kind::NsmSizing => ("NsmSizingJobRequest", "NsmSizingInput", "NsmSizingResult"),
-        Kind::Response => ("ResponseJobRequest", "ResponseInput", "ResponseResult"),
-        Kind::ApprovalCheck => (
-            "ApprovalCheckJobRequest",
-            "ApprovalCheckInput",
-            "ApprovalResult",
-        ),
-    }
+/// The component names of a kind: its job request, its input (the kind's request type) and
+/// its report's result.
+pub fn kind_schemas(kind: Kind) -> (String, String, String) {
+    let (input, result) = kind_schema_names(kind);
+    (
+        format!("{}JobRequest", pascal(kind.as_str())),
+        input,
+        result,
+    )
 }
 
-/// The kinds this build runs, in [`Kind::ALL`] order.
-fn runnable() -> impl Iterator<Item = Kind> {
-    Kind::ALL.into_iter().filter(|k| analysis::is_available(*k))
+/// [`kind_schema_names`] and [`add_kind_schemas`], from the analysis registry: every kind's
+/// request and result types carry their own schemas.
+macro_rules! kind_contracts {
+    ( $( $variant:ident = $name:literal => $k:path, )* ) => {
+        /// The schema names of a kind's request (the job's `input`) and result.
+        pub fn kind_schema_names(kind: Kind) -> (String, String) {
+            match kind {
+                $( Kind::$variant => (
+                    <<$k as AnalysisKind>::Request as ToSchema>::name().into_owned(),
+                    <<$k as AnalysisKind>::Result as ToSchema>::name().into_owned(),
+                ), )*
+            }
+        }
+
+        /// Every kind's request and result schemas, with the schemas they reference, into
+        /// the document's components.
+        pub fn add_kind_schemas(components: &mut Components) {
+            let mut all = Vec::new();
+            $(
+                push_schema::<<$k as AnalysisKind>::Request>(&mut all);
+                push_schema::<<$k as AnalysisKind>::Result>(&mut all);
+            )*
+            for (name, schema) in all {
+                components.schemas.entry(name).or_insert(schema);
+            }
+        }
+    };
+}
+
+analysis::for_each_kind!(kind_contracts);
+
+fn push_schema<T: ToSchema>(out: &mut Vec<(String, RefOr<Schema>)>) {
+    out.push((T::name().into_owned(), T::schema()));
+    T::schemas(out);
 }
 
 /// Adds the stored-spec reference `{name}_id` (+ `{name}_revision`) beside an inline `{name}`
@@ -241,20 +262,37 @@ fn add_reference(input: &mut Value, name: &str, what: &str) {
     );
     if let Some(req) = input.get_mut("required").and_then(Value::as_array_mut) {
         req.retain(|r| r != name);
+        if req.is_empty() {
+            input.as_object_mut().map(|o| o.remove("required"));
+        }
+    }
+}
+
+/// The stored spectra an input names by id (`spectrum_ids`), resolved into `spectra`.
+fn add_spectrum_ids(input: &mut Value) {
+    if let Some(props) = input.get_mut("properties").and_then(Value::as_object_mut) {
+        props.insert(
+            "spectrum_ids".into(),
+            json!({"type": "array", "items": {"type": "string", "format": "uuid"},
+                "description": "Stored spectra, read at their latest revisions."}),
+        );
     }
 }
 
 /// `JobRequest`, `Report` and `Kind` per kind (see the module comment).
 pub fn typed_jobs(schemas: &mut Map<String, Value>) {
-    let kinds: Vec<Kind> = runnable().collect();
-    if let Some(k) = schemas.get_mut("Kind") {
-        k["enum"] = json!(kinds.iter().map(|k| k.as_str()).collect::<Vec<_>>());
-    }
+    let kinds = Kind::ALL;
     for k in &kinds {
         let (_, input, _) = kind_schemas(*k);
-        if let Some(s) = schemas.get_mut(input) {
-            add_reference(s, "cabin", "cabin");
-            add_reference(s, "vessel", "vessel");
+        let Some(s) = schemas.get_mut(&input) else {
+            continue;
+        };
+        for r in k.references() {
+            match r {
+                Reference::Cabin => add_reference(s, "cabin", "cabin"),
+                Reference::Vessel => add_reference(s, "vessel", "vessel"),
+                Reference::Spectra => add_spectrum_ids(s),
+            }
         }
     }
     let request = schemas.get("JobRequest").cloned().unwrap_or(json!({}));
@@ -278,7 +316,7 @@ pub fn typed_jobs(schemas: &mut Map<String, Value>) {
             r["properties"]["priority"] = p.clone();
         }
         let r_ref = format!("{REF}{req_name}");
-        schemas.insert(req_name.into(), r);
+        schemas.insert(req_name, r);
         req_refs.push(json!({"$ref": r_ref}));
         req_map.insert(k.as_str().into(), json!(r_ref));
 

@@ -23,7 +23,6 @@ pub mod cli;
 pub mod contract;
 pub mod error;
 pub mod extract;
-pub mod job_inputs;
 pub mod spectrum_cache;
 pub mod views;
 pub mod web;
@@ -161,18 +160,6 @@ impl FinishedJobs {
     ),
     components(schemas(
         Problem,
-        analysis::modal::ModalResult,
-        analysis::frf::TransmissibilityResult,
-        analysis::kinds::nsm_sizing::NsmSizingResult,
-        analysis::kinds::nonlinear::NonlinearResult,
-        analysis::kinds::response::ResponseResult,
-        analysis::kinds::approval_check::ApprovalResult,
-        job_inputs::ModalInput,
-        job_inputs::TransmissibilityInput,
-        analysis::kinds::nsm_sizing::NsmSizingInput,
-        analysis::kinds::nonlinear::NonlinearInput,
-        job_inputs::ResponseInput,
-        job_inputs::ApprovalCheckInput,
         analysis::FieldError
     ))
 )]
@@ -222,7 +209,10 @@ fn api_router() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .merge(api::excitation::router())
         .merge(api::spectra::router())
         .merge(api::access::router());
-    OpenApiRouter::with_openapi(ApiDoc::openapi())
+    // Each kind's request and result schemas come from the kind itself (the registry).
+    let mut doc = ApiDoc::openapi();
+    contract::add_kind_schemas(doc.components.get_or_insert_with(Default::default));
+    OpenApiRouter::with_openapi(doc)
         .routes(routes!(health))
         .nest("/api/v1", v1)
         .split_for_parts()

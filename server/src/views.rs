@@ -420,68 +420,7 @@ pub struct Health {
 
 // ---- spectra ----------------------------------------------------------------------------------
 
-/// Kinds of spectrum.
-#[derive(Debug, Serialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum SpectrumKind {
-    Jonswap,
-    PiersonMoskowitz,
-    VesselResponse,
-    Measured,
-}
-
-/// A spectrum as submitted: flat, `name`, `kind`, the kind's fields and the provenance.
-///
-/// - `jonswap`: `hs_m`, `tp_s`, optional `gamma` (DNV-RP-C205 rule when omitted), `sigma_a`,
-///   `sigma_b`, `normalisation` (`dnv` or `integral`).
-/// - `pierson_moskowitz`: `hs_m`, `tp_s`.
-/// - `vessel_response`: `sea_state` (an inline jonswap or pierson_moskowitz body with its
-///   `kind`) or `sea_state_id` (+ optional `sea_state_revision`: the server pins the revision
-///   it used), `rao`, `heading_deg`, and `position_m` (required: where on board).
-/// - `measured`: `quantity`, `metric`, `unit` (as given, e.g. `mm/s`; converted to SI on input),
-///   `direction`, optional `measurement_point`, `frequency_hz[]` (> 0, ascending) and `value[]`
-///   (≥ 0). Also accepted as `text/csv` with the metadata in the query string.
-#[derive(Debug, Serialize, ToSchema)]
-#[schema(example = json!({"name": "North Sea design sea", "kind": "jonswap", "hs_m": 2.5, "tp_s": 8.0,
-    "gamma": 3.3, "source": "DNV-RP-C205 §3.5.5", "typical": true}))]
-pub struct SpectrumSpec {
-    /// Non-empty.
-    pub name: String,
-    pub kind: SpectrumKind,
-    /// Significant wave height [m] (jonswap, pierson_moskowitz).
-    pub hs_m: Option<f64>,
-    /// Peak period [s] (jonswap, pierson_moskowitz).
-    pub tp_s: Option<f64>,
-    /// Peak enhancement ≥ 1 (jonswap).
-    pub gamma: Option<f64>,
-    pub sigma_a: Option<f64>,
-    pub sigma_b: Option<f64>,
-    pub normalisation: Option<analysis::spectra::Normalisation>,
-    /// Inline sea state of a vessel response (`{"kind": "jonswap", …}`).
-    #[schema(value_type = Option<Object>)]
-    pub sea_state: Option<serde_json::Value>,
-    /// Id of a stored jonswap or pierson_moskowitz spectrum (vessel_response).
-    #[schema(format = "uuid")]
-    pub sea_state_id: Option<String>,
-    /// Its revision (default the latest; the stored body records the one used).
-    pub sea_state_revision: Option<i64>,
-    pub rao: Option<analysis::spectra::RaoSpec>,
-    /// Wave heading [deg] (vessel_response).
-    pub heading_deg: Option<f64>,
-    /// Measured quantity.
-    pub quantity: Option<analysis::spectra::Quantity>,
-    pub metric: Option<analysis::spectra::Metric>,
-    /// Unit of `value` as given (e.g. `mm/s`, `g`, `(mm/s)^2/Hz`).
-    pub unit: Option<String>,
-    pub direction: Option<analysis::spectra::Direction>,
-    pub measurement_point: Option<String>,
-    /// Frequencies [Hz] of a measured spectrum, > 0 and strictly ascending.
-    pub frequency_hz: Option<Vec<f64>>,
-    /// Values in `unit`, ≥ 0, one per frequency.
-    pub value: Option<Vec<f64>>,
-    #[serde(flatten)]
-    pub provenance: analysis::spectra::Provenance,
-}
+pub use analysis::spectra::{SpectrumKind, SpectrumSpec};
 
 spec_resource!(
     SpectrumResource,

@@ -27,7 +27,7 @@ fn case(name: &'static str, path: &str, body: Value, status: u16, pointer: &'sta
     }
 }
 
-/// The 1-DOF isolator of examples/nsm-isolator-sweep.json.
+/// The 1-DOF isolator of examples/nonlinear_transmissibility.json.
 fn isolator() -> Value {
     json!({"mass_kg": 1000.0, "main_stiffness_n_per_m": 78956.8,
         "secondary_stiffness_n_per_m": 59217.6, "bar_length_m": 0.3,

@@ -190,12 +190,11 @@ fn schemas(doc: &Value) -> &serde_json::Map<String, Value> {
 }
 
 #[test]
-fn job_request_and_report_are_discriminated_over_the_kinds_this_build_runs() {
+fn job_request_and_report_are_discriminated_over_every_kind() {
     let doc = doc();
     let s = schemas(&doc);
     let runnable: BTreeSet<String> = analysis::Kind::ALL
         .into_iter()
-        .filter(|k| analysis::is_available(*k))
         .map(|k| k.as_str().to_string())
         .collect();
     let kind_enum: BTreeSet<String> = s["Kind"]["enum"]
@@ -228,23 +227,34 @@ fn job_request_and_report_are_discriminated_over_the_kinds_this_build_runs() {
             assert!(s.contains_key(target), "{name}.{typed} → {target}");
         }
     }
-    // Every input that takes a cabin takes a stored one too; the inline cabin is then optional.
-    for input in [
-        "ModalInput",
-        "TransmissibilityInput",
-        "NsmSizingInput",
-        "NonlinearInput",
-        "ResponseInput",
-        "ApprovalCheckInput",
-    ] {
-        let p = &s[input]["properties"];
-        assert_eq!(p["cabin_id"]["format"], "uuid", "{input}");
-        assert_eq!(p["cabin_revision"]["minimum"], 1, "{input}");
-        let required = s[input]["required"].as_array().cloned().unwrap_or_default();
-        assert!(!required.contains(&json!("cabin")), "{input}");
-    }
-    for input in ["ResponseInput", "ApprovalCheckInput"] {
-        assert_eq!(s[input]["properties"]["vessel_id"]["format"], "uuid");
+    // Every kind's request is named `…Request` and its result `…Result`; every reference
+    // the kind declares is in its request schema, and the inline thing is then optional.
+    for kind in analysis::Kind::ALL {
+        let (_, input, result) = server::contract::kind_schemas(kind);
+        assert!(input.ends_with("Request"), "{kind:?}: {input}");
+        assert!(result.ends_with("Result"), "{kind:?}: {result}");
+        let p = &s[&input]["properties"];
+        let required = s[&input]["required"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default();
+        for r in kind.references() {
+            match r {
+                analysis::Reference::Cabin | analysis::Reference::Vessel => {
+                    let name = if *r == analysis::Reference::Cabin {
+                        "cabin"
+                    } else {
+                        "vessel"
+                    };
+                    assert_eq!(p[format!("{name}_id")]["format"], "uuid", "{input}");
+                    assert_eq!(p[format!("{name}_revision")]["minimum"], 1, "{input}");
+                    assert!(!required.contains(&json!(name)), "{input}");
+                }
+                analysis::Reference::Spectra => {
+                    assert_eq!(p["spectrum_ids"]["items"]["format"], "uuid", "{input}");
+                }
+            }
+        }
     }
     assert!(!s.contains_key("KindResult"));
 }

@@ -122,7 +122,7 @@ def main() -> None:
         client,
         NsmSizingJobRequest(
             kind="nsm_sizing",
-            # examples/nsm-prototype.json (the thesis' prototype)
+            # examples/nsm_sizing.json (the thesis' prototype)
             input_=NsmSizingInput(
                 mass_kg=5.0,
                 target_frequency_hz=1.0,
@@ -143,7 +143,7 @@ def main() -> None:
         NonlinearJobRequest(
             kind="nonlinear_transmissibility",
             input_=NonlinearInput(
-                # examples/nsm-isolator-sweep.json (the thesis' §4.2 isolator)
+                # examples/nonlinear_transmissibility.json (the thesis' §4.2 isolator)
                 isolator=IsolatorSpec(
                     mass_kg=1000.0,
                     main_stiffness_n_per_m=78956.8,

@@ -9,10 +9,7 @@ fn bin() -> Command {
 }
 
 fn example() -> String {
-    format!(
-        "{}/../examples/operator-cabin.json",
-        env!("CARGO_MANIFEST_DIR")
-    )
+    format!("{}/../examples/modal.json", env!("CARGO_MANIFEST_DIR"))
 }
 
 #[test]

@@ -14,6 +14,8 @@ pub mod spectrum;
 pub use bands::{bands, sea_band, windows, Band, Origin, RotatingSource, SourceKind, Window};
 pub use convert::{convert, parse_unit, ConvertError, Measure, Metric, Quantity, Unit};
 pub use entry::{kind_fields, sea_state_ref, Condition, Provenance, SeaStateRef, SpectrumEntry};
+#[cfg(feature = "openapi")]
+pub use entry::{SpectrumKind, SpectrumSpec};
 pub use measured::{parse_csv, CsvError, Measured, MeasuredError, Samples};
 pub use moments::{band_rms, moments, Moments};
 pub use rao::{response_psd, DofSampler, RaoSpec, RaoTable, RotationUnit};

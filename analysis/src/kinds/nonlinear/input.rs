@@ -1,4 +1,4 @@
-//! The `nonlinear_transmissibility` input: its schema and its parsing into a [`Job`].
+//! The `nonlinear_transmissibility` input: its schema and its parsing into a [`NonlinearTransmissibilityInput`].
 //!
 //! Input: `{isolator: {...}}` (1 DOF) or `{cabin: {...}, base_direction}` (6 DOF), plus
 //! `base_amplitudes_m` (default 5, 10, 25 mm as in the thesis), `frequencies_hz` (a list or
@@ -126,7 +126,7 @@ pub struct TimeDomainSpec {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-pub struct NonlinearInput {
+pub struct NonlinearTransmissibilityRequest {
     #[serde(default)]
     #[cfg_attr(feature = "openapi", schema(value_type = Option<IsolatorSpec>))]
     pub isolator: Option<Value>,
@@ -163,7 +163,7 @@ pub struct NonlinearInput {
 
 /// The parsed job: only [`parse`] builds one.
 #[derive(Debug, Clone)]
-pub struct Job {
+pub struct NonlinearTransmissibilityInput {
     pub(super) model: Model,
     pub(super) amplitudes_m: Vec<f64>,
     pub(super) frequencies_hz: Vec<f64>,
@@ -213,8 +213,9 @@ fn parse_end_stop(
     })
 }
 
-pub(super) fn parse(input: &Value) -> Result<Job, InputError> {
-    let i: NonlinearInput = from_value(input, "")?;
+pub(super) fn parse(
+    i: NonlinearTransmissibilityRequest,
+) -> Result<NonlinearTransmissibilityInput, InputError> {
     let mut errs = Errors::default();
     let amplitudes_m = i
         .base_amplitudes_m
@@ -396,7 +397,7 @@ pub(super) fn parse(input: &Value) -> Result<Job, InputError> {
         SweepSpec::Down => vec![SweepDirection::Down],
         SweepSpec::Both => vec![SweepDirection::Up, SweepDirection::Down],
     };
-    Ok(Job {
+    Ok(NonlinearTransmissibilityInput {
         model,
         amplitudes_m,
         frequencies_hz,
@@ -424,7 +425,7 @@ pub const MAX_CONTINUATION_POINTS_CABIN: usize = 500_000;
 /// The job's total work against its cap, by method and model (an error names the cap).
 fn check_work(
     errs: &mut Errors,
-    i: &NonlinearInput,
+    i: &NonlinearTransmissibilityRequest,
     amplitudes: usize,
     frequencies: usize,
     copts: &ContinuationOptions,

@@ -11,21 +11,20 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
 use input::Model;
 pub use input::{
-    BaseDirection, EndStopSpec, IsolatorSpec, Job, Method, NonlinearInput, SweepSpec,
-    TimeDomainSpec, DEFAULT_BASE_AMPLITUDES_M, DEFAULT_DAMPING_RATIO, DEFAULT_STROKE_LIMIT_RATIO,
-    MAX_CONTINUATION_POINTS_CABIN, MAX_CONTINUATION_POINTS_ISOLATOR, MAX_STEADY_STATES_CABIN,
-    MAX_STEADY_STATES_ISOLATOR,
+    BaseDirection, EndStopSpec, IsolatorSpec, Method, NonlinearTransmissibilityInput,
+    NonlinearTransmissibilityRequest, SweepSpec, TimeDomainSpec, DEFAULT_BASE_AMPLITUDES_M,
+    DEFAULT_DAMPING_RATIO, DEFAULT_STROKE_LIMIT_RATIO, MAX_CONTINUATION_POINTS_CABIN,
+    MAX_CONTINUATION_POINTS_ISOLATOR, MAX_STEADY_STATES_CABIN, MAX_STEADY_STATES_ISOLATOR,
 };
 
-use super::{AnalysisKind, Presentation};
+use super::{AnalysisKind, Presentation, Reference};
 use crate::nonlinear::continuation::{self, BifurcationKind, ContinuationCurve, CurveOutcome};
 use crate::nonlinear::model::{Cabin6, CurvePoint, CurvePoint6, Fold, Oscillator1, PointOutcome};
 use crate::nonlinear::time_domain::{self, SweepDirection};
-use crate::{AnalysisError, Control, InputError, Kind};
+use crate::{AnalysisError, Control, InputError};
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 /// Up- and down-sweep amplitudes at one frequency that differ by more than this fraction of
@@ -35,22 +34,32 @@ const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 pub const HYSTERESIS_TOLERANCE: f64 = 0.01;
 
 /// The `nonlinear_transmissibility` kind.
-pub struct NonlinearTransmissibility;
+pub struct NonlinearTransmissibilityKind;
 
-impl AnalysisKind for NonlinearTransmissibility {
-    const KIND: Kind = Kind::NonlinearTransmissibility;
-    type Input = Job;
-    type Output = NonlinearResult;
+impl AnalysisKind for NonlinearTransmissibilityKind {
+    type Request = NonlinearTransmissibilityRequest;
+    type Input = NonlinearTransmissibilityInput;
+    type Output = NonlinearTransmissibilityResult;
+    type Result = NonlinearTransmissibilityResult;
+    const REFERENCES: &'static [Reference] = &[Reference::Cabin];
 
-    fn parse(input: &Value) -> Result<Job, InputError> {
-        input::parse(input)
+    fn parse(
+        request: NonlinearTransmissibilityRequest,
+    ) -> Result<NonlinearTransmissibilityInput, InputError> {
+        input::parse(request)
     }
 
-    fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisError> {
+    fn compute(
+        job: &NonlinearTransmissibilityInput,
+        ctl: &dyn Control,
+    ) -> Result<NonlinearTransmissibilityResult, AnalysisError> {
         compute(job, ctl)
     }
 
-    fn present(job: &Job, result: &NonlinearResult) -> Presentation {
+    fn present(
+        job: &NonlinearTransmissibilityInput,
+        result: &NonlinearTransmissibilityResult,
+    ) -> Presentation {
         present::present(job, result)
     }
 }
@@ -269,7 +278,7 @@ pub struct CabinResult {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(untagged)]
-pub enum NonlinearResult {
+pub enum NonlinearTransmissibilityResult {
     Isolator(IsolatorResult),
     Cabin(CabinResult),
 }
@@ -446,7 +455,7 @@ trait CurveModel: Sync {
     fn sweep(
         &self,
         a: f64,
-        job: &Job,
+        job: &NonlinearTransmissibilityInput,
         dir: SweepDirection,
         ctl: &dyn Control,
         tick: &(dyn Fn() + Sync),
@@ -456,7 +465,7 @@ trait CurveModel: Sync {
         a: f64,
         f_lo: f64,
         f_hi: f64,
-        job: &Job,
+        job: &NonlinearTransmissibilityInput,
     ) -> ContinuationCurve<Self::Point>;
     /// Key of a point for [`hysteresis_jumps`] and [`sweep_bifurcations`].
     fn jump_key(&self, p: &Self::Point) -> JumpKey;
@@ -469,14 +478,20 @@ impl CurveModel for IsolatorModel<'_> {
     fn sweep(
         &self,
         a: f64,
-        job: &Job,
+        job: &NonlinearTransmissibilityInput,
         dir: SweepDirection,
         ctl: &dyn Control,
         tick: &(dyn Fn() + Sync),
     ) -> Result<Vec<CurvePoint>, AnalysisError> {
         time_domain::sweep_1dof_with(self.0, a, &job.frequencies_hz, dir, &job.opts, ctl, tick)
     }
-    fn continuation(&self, a: f64, f_lo: f64, f_hi: f64, job: &Job) -> ContinuationCurve {
+    fn continuation(
+        &self,
+        a: f64,
+        f_lo: f64,
+        f_hi: f64,
+        job: &NonlinearTransmissibilityInput,
+    ) -> ContinuationCurve {
         continuation::curve_1dof(self.0, a, f_lo, f_hi, &job.copts)
     }
     fn jump_key(&self, p: &CurvePoint) -> JumpKey {
@@ -499,7 +514,7 @@ impl CurveModel for CabinModel<'_> {
     fn sweep(
         &self,
         a: f64,
-        job: &Job,
+        job: &NonlinearTransmissibilityInput,
         dir: SweepDirection,
         ctl: &dyn Control,
         tick: &(dyn Fn() + Sync),
@@ -520,7 +535,7 @@ impl CurveModel for CabinModel<'_> {
         a: f64,
         f_lo: f64,
         f_hi: f64,
-        job: &Job,
+        job: &NonlinearTransmissibilityInput,
     ) -> ContinuationCurve<CurvePoint6> {
         continuation::curve_6dof(self.cabin6, self.dof, a, f_lo, f_hi, &job.copts)
     }
@@ -543,7 +558,7 @@ type CurvesAndFolds<P> = (Vec<Curve<P>>, Vec<FoldReport>, Vec<BifurcationReport>
 /// sequential, so the result does not depend on the thread count.
 fn curves<M: CurveModel>(
     model: &M,
-    job: &Job,
+    job: &NonlinearTransmissibilityInput,
     ctl: &dyn Control,
 ) -> Result<CurvesAndFolds<M::Point>, AnalysisError> {
     let combos: Vec<(f64, Option<SweepDirection>)> = match job.method {
@@ -636,7 +651,10 @@ fn curves<M: CurveModel>(
 }
 
 /// Computes the job's result (no text).
-fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisError> {
+fn compute(
+    job: &NonlinearTransmissibilityInput,
+    ctl: &dyn Control,
+) -> Result<NonlinearTransmissibilityResult, AnalysisError> {
     match &job.model {
         Model::Isolator {
             osc,
@@ -659,7 +677,7 @@ fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisErro
                     .norm(),
                 })
                 .collect();
-            Ok(NonlinearResult::Isolator(IsolatorResult {
+            Ok(NonlinearTransmissibilityResult::Isolator(IsolatorResult {
                 isolator: spec.clone(),
                 stiffness_at_zero_n_per_m: k0,
                 natural_frequency_hz: wn / TWO_PI,
@@ -699,7 +717,7 @@ fn compute(job: &Job, ctl: &dyn Control) -> Result<NonlinearResult, AnalysisErro
                     }
                 }
             }
-            Ok(NonlinearResult::Cabin(CabinResult {
+            Ok(NonlinearTransmissibilityResult::Cabin(CabinResult {
                 base_direction: *direction,
                 points: cabin6.points.iter().map(|(n, _)| n.clone()).collect(),
                 nsm_mounts: cabin6

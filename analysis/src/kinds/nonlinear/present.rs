@@ -5,8 +5,8 @@ use serde_json::{json, Value};
 
 use super::input::Model;
 use super::{
-    BifurcationReport, CabinResult, IsolatorResult, Job, JumpKind, Method, NonlinearResult,
-    OutcomeCounts,
+    BifurcationReport, CabinResult, IsolatorResult, JumpKind, Method,
+    NonlinearTransmissibilityInput, NonlinearTransmissibilityResult, OutcomeCounts,
 };
 use crate::cabin::Cabin;
 use crate::kinds::Presentation;
@@ -15,10 +15,13 @@ use crate::nonlinear::model::PointOutcome;
 use crate::nonlinear::time_domain::SweepDirection;
 use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 
-pub(super) fn present(job: &Job, result: &NonlinearResult) -> Presentation {
+pub(super) fn present(
+    job: &NonlinearTransmissibilityInput,
+    result: &NonlinearTransmissibilityResult,
+) -> Presentation {
     let (summary, warnings, plots) = match result {
-        NonlinearResult::Isolator(r) => isolator_text(r),
-        NonlinearResult::Cabin(r) => {
+        NonlinearTransmissibilityResult::Isolator(r) => isolator_text(r),
+        NonlinearTransmissibilityResult::Cabin(r) => {
             let Model::Cabin { cabin, .. } = &job.model else {
                 unreachable!("cabin result from a cabin model")
             };

@@ -20,18 +20,18 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
 use super::response::{
-    band_label, compute_response, parse_cabin, parse_excitation, ExcitationInput, RawSpectrum,
+    band_label, compute_response, parse_cabin, parse_excitation, ExcitationInput, InlineSpectrum,
     ResponseResult,
 };
-use super::{AnalysisKind, Presentation};
+use super::{AnalysisKind, Presentation, Reference};
 use crate::cabin::Cabin;
 use crate::dof::DOF_NAMES;
-use crate::error::{from_value, Errors, InputError};
+use crate::error::{Errors, InputError};
 use crate::frf::LinearSystem;
 use crate::nsm::{Mechanism, SpringPreloadedNsm};
 use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 use crate::spectra::{bands, sea_band, Band, Origin};
-use crate::{AnalysisError, Control, Kind, STANDARD_GRAVITY_M_PER_S2};
+use crate::{AnalysisError, Control, STANDARD_GRAVITY_M_PER_S2};
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
@@ -121,26 +121,33 @@ impl Default for Rules {
     }
 }
 
+/// Input of `approval_check`: the response's input plus the cabin's use and the rules.
 #[derive(Debug, Clone, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-struct RawInput {
-    cabin: Value,
-    vessel: Value,
+pub struct ApprovalCheckRequest {
+    #[cfg_attr(feature = "openapi", schema(value_type = crate::cabin::CabinSpec))]
+    pub cabin: Value,
+    /// The vessel (inline, or `vessel_id`): required.
+    #[cfg_attr(feature = "openapi", schema(value_type = crate::vessel::VesselSpec))]
+    pub vessel: Value,
     #[serde(default)]
-    spectra: Vec<RawSpectrum>,
+    pub spectra: Vec<InlineSpectrum>,
     #[serde(default)]
-    cabin_origin_m: Option<[f64; 3]>,
+    #[cfg_attr(feature = "openapi", schema(min_items = 3, max_items = 3))]
+    pub cabin_origin_m: Option<[f64; 3]>,
     #[serde(default)]
-    frequencies_hz: Option<Value>,
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<crate::grid::GridSpec>))]
+    pub frequencies_hz: Option<Value>,
     #[serde(rename = "use")]
-    use_: Use,
+    pub use_: Use,
     #[serde(default)]
-    rules: Rules,
+    pub rules: Rules,
 }
 
 /// A validated `approval_check` input.
 #[derive(Debug, Clone)]
-pub struct ApprovalInput {
+pub struct ApprovalCheckInput {
     pub cabin: Cabin,
     pub excitation: ExcitationInput,
     pub use_: Use,
@@ -233,7 +240,7 @@ pub struct Robustness {
 /// The `approval_check` kind's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-pub struct ApprovalResult {
+pub struct ApprovalCheckResult {
     pub verdict: Verdict,
     #[serde(rename = "use")]
     pub use_: Use,
@@ -645,12 +652,14 @@ fn comfort(resp: &ResponseResult, use_: Use, g: [f64; 2]) -> Vec<Finding> {
 }
 
 impl AnalysisKind for ApprovalCheckKind {
-    const KIND: Kind = Kind::ApprovalCheck;
-    type Input = ApprovalInput;
-    type Output = ApprovalResult;
+    type Request = ApprovalCheckRequest;
+    type Input = ApprovalCheckInput;
+    type Output = ApprovalCheckResult;
+    type Result = ApprovalCheckResult;
+    const REFERENCES: &'static [Reference] =
+        &[Reference::Cabin, Reference::Vessel, Reference::Spectra];
 
-    fn parse(input: &Value) -> Result<ApprovalInput, InputError> {
-        let raw: RawInput = from_value(input, "")?;
+    fn parse(raw: ApprovalCheckRequest) -> Result<ApprovalCheckInput, InputError> {
         let mut errs = Errors::default();
         let cabin = parse_cabin(&raw.cabin, &mut errs);
         let exc = parse_excitation(
@@ -703,7 +712,7 @@ impl AnalysisKind for ApprovalCheckKind {
         );
         errs.into_result()?;
         match (cabin, exc) {
-            (Some(cabin), Some(excitation)) => Ok(ApprovalInput {
+            (Some(cabin), Some(excitation)) => Ok(ApprovalCheckInput {
                 cabin,
                 excitation,
                 use_: raw.use_,
@@ -713,7 +722,10 @@ impl AnalysisKind for ApprovalCheckKind {
         }
     }
 
-    fn compute(i: &ApprovalInput, ctl: &dyn Control) -> Result<ApprovalResult, AnalysisError> {
+    fn compute(
+        i: &ApprovalCheckInput,
+        ctl: &dyn Control,
+    ) -> Result<ApprovalCheckResult, AnalysisError> {
         let r = &i.rules;
         let (f, dofs) = modes(&i.cabin)?;
         let bands = all_bands(&i.excitation);
@@ -758,7 +770,7 @@ impl AnalysisKind for ApprovalCheckKind {
             Verdict::Pass
         };
         ctl.progress(1.0);
-        Ok(ApprovalResult {
+        Ok(ApprovalCheckResult {
             verdict,
             use_: i.use_,
             findings,
@@ -772,7 +784,7 @@ impl AnalysisKind for ApprovalCheckKind {
         })
     }
 
-    fn present(i: &ApprovalInput, r: &ApprovalResult) -> Presentation {
+    fn present(i: &ApprovalCheckInput, r: &ApprovalCheckResult) -> Presentation {
         let errors: Vec<&Finding> = r
             .findings
             .iter()
@@ -817,7 +829,7 @@ impl AnalysisKind for ApprovalCheckKind {
 /// The vessel's spectrum overview (thesis Fig. 3-13, `crate::excitation`) with the cabin's
 /// natural frequencies drawn on it: red where a mode has a resonance finding, black where it
 /// is clear.
-fn overview_with_findings(i: &ApprovalInput, r: &ApprovalResult) -> Option<Plot> {
+fn overview_with_findings(i: &ApprovalCheckInput, r: &ApprovalCheckResult) -> Option<Plot> {
     let v = i.excitation.vessel.as_ref()?;
     let mut plot = crate::excitation::excitation(v, &[], r.rules.resonance_margin).plot;
     let flagged: Vec<usize> = r
@@ -858,7 +870,7 @@ fn overview_with_findings(i: &ApprovalInput, r: &ApprovalResult) -> Option<Plot>
 /// Natural frequencies against the excitation bands over the cutter's speed range
 /// (Campbell-style): each band as a line `f = order × rpm / 60` over its rpm range, the modes
 /// as horizontal rules with their ±margin, log frequency.
-fn campbell(_i: &ApprovalInput, r: &ApprovalResult) -> Plot {
+fn campbell(_i: &ApprovalCheckInput, r: &ApprovalCheckResult) -> Plot {
     let mut lines = Vec::new();
     for b in &r.bands {
         let (Some(lo), Some(hi)) = (b.rpm_min, b.rpm_max) else {

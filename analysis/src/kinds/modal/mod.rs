@@ -4,36 +4,40 @@
 use serde::Deserialize;
 use serde_json::{json, Value};
 
-use super::{AnalysisKind, Presentation};
+use super::{AnalysisKind, Presentation, Reference};
 use crate::cabin::Cabin;
 use crate::dof::DOF_NAMES;
-use crate::error::{from_value, InputError};
+use crate::error::InputError;
 use crate::modal::{self, ModalResult, Mode, DEFLECTION_SPREAD_LIMIT_M};
 use crate::plot::{Plot, VEGA_LITE_SCHEMA};
 use crate::stats::min_max;
-use crate::{AnalysisError, Control, Kind};
+use crate::{AnalysisError, Control};
 
 /// The `modal` analysis kind.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ModalKind;
 
-/// Input schema of the `modal` kind.
+/// Input of `modal`: the cabin (inline, or `cabin_id`). Its mounts must restrain all six
+/// DOFs.
 #[derive(Debug, Clone, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-struct ModalInput {
-    cabin: Value,
+pub struct ModalRequest {
+    #[cfg_attr(feature = "openapi", schema(value_type = crate::cabin::CabinSpec))]
+    pub cabin: Value,
 }
 
 impl AnalysisKind for ModalKind {
-    const KIND: Kind = Kind::Modal;
+    type Request = ModalRequest;
     /// A cabin whose stiffness restrains all six DOFs.
     type Input = Cabin;
     type Output = ModalResult;
+    type Result = ModalResult;
+    const REFERENCES: &'static [Reference] = &[Reference::Cabin];
 
     /// Parses `{"cabin": {...}}`. A mechanism or a statically unstable cabin has no six
     /// modes, so it is rejected here (naming the free DOFs) rather than failing as a job.
-    fn parse(input: &Value) -> Result<Cabin, InputError> {
-        let i: ModalInput = from_value(input, "")?;
+    fn parse(i: ModalRequest) -> Result<Cabin, InputError> {
         let cabin = Cabin::from_json(&i.cabin, "/cabin")?;
         modal::solve_cabin(&cabin, "/cabin")?;
         Ok(cabin)

@@ -15,9 +15,9 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::{AnalysisKind, Presentation};
+use super::{AnalysisKind, Presentation, Reference};
 use crate::cabin::Cabin;
-use crate::error::{from_value, Errors, InputError};
+use crate::error::{Errors, InputError};
 use crate::grid::FrequencyGrid;
 use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 use crate::response::{
@@ -27,35 +27,53 @@ use crate::spectra::{
     bands, convert, Band, Direction, Measure, Metric, Origin, Quantity, Spectrum, SpectrumEntry,
 };
 use crate::vessel::Vessel;
-use crate::{AnalysisError, Control, Kind};
+use crate::{AnalysisError, Control};
 
 /// The `response` analysis kind.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ResponseKind;
 
+/// Input of `response`: the cabin's response on deck to a vessel's sources and spectra.
 #[derive(Debug, Clone, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-struct RawInput {
-    cabin: Value,
+pub struct ResponseRequest {
+    #[cfg_attr(feature = "openapi", schema(value_type = crate::cabin::CabinSpec))]
+    pub cabin: Value,
+    /// The vessel whose sources (and `spectrum_ids`) excite the deck.
     #[serde(default)]
-    vessel: Option<Value>,
+    #[cfg_attr(
+        feature = "openapi",
+        schema(value_type = Option<crate::vessel::VesselSpec>, nullable = false)
+    )]
+    pub vessel: Option<Value>,
+    /// Spectra given inline.
     #[serde(default)]
-    spectra: Vec<RawSpectrum>,
+    pub spectra: Vec<InlineSpectrum>,
+    /// Deck position of the cabin's coordinate origin [m] (default `[0, 0, 0]`).
     #[serde(default)]
-    cabin_origin_m: Option<[f64; 3]>,
+    #[cfg_attr(feature = "openapi", schema(min_items = 3, max_items = 3))]
+    pub cabin_origin_m: Option<[f64; 3]>,
+    /// Grid of the broadband responses [Hz] (default 2,000 log-spaced points 0.02–100 Hz).
     #[serde(default)]
-    frequencies_hz: Option<Value>,
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<crate::grid::GridSpec>))]
+    pub frequencies_hz: Option<Value>,
 }
 
-/// One spectrum of the input: a catalogue body (as stored, a vessel response with its sea
+/// One spectrum given inline: a catalogue body (as stored, a vessel response with its sea
 /// state inline), with the id and revision it was read at when the service resolved it.
 #[derive(Debug, Clone, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-pub struct RawSpectrum {
+pub struct InlineSpectrum {
+    /// Catalogue id it was read from (informative).
     #[serde(default)]
+    #[cfg_attr(feature = "openapi", schema(format = "uuid"))]
     pub id: Option<String>,
     #[serde(default)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1))]
     pub revision: Option<i64>,
+    #[cfg_attr(feature = "openapi", schema(value_type = crate::spectra::SpectrumSpec))]
     pub spectrum: Value,
 }
 
@@ -94,7 +112,7 @@ fn default_grid() -> Value {
 }
 
 /// Parses the spectra at `/spectra/i/spectrum`.
-pub fn parse_spectra(raw: &[RawSpectrum], errs: &mut Errors) -> Vec<InputSpectrum> {
+pub fn parse_spectra(raw: &[InlineSpectrum], errs: &mut Errors) -> Vec<InputSpectrum> {
     let mut out = Vec::new();
     for (i, r) in raw.iter().enumerate() {
         let base = format!("/spectra/{i}/spectrum");
@@ -136,7 +154,7 @@ pub fn parse_spectra(raw: &[RawSpectrum], errs: &mut Errors) -> Vec<InputSpectru
 /// `frequencies_hz`) of a response or approval input.
 pub fn parse_excitation(
     vessel: Option<&Value>,
-    spectra: &[RawSpectrum],
+    spectra: &[InlineSpectrum],
     origin: Option<[f64; 3]>,
     grid: Option<&Value>,
     errs: &mut Errors,
@@ -434,12 +452,14 @@ pub fn compute_response(
 }
 
 impl AnalysisKind for ResponseKind {
-    const KIND: Kind = Kind::Response;
+    type Request = ResponseRequest;
     type Input = ResponseInput;
     type Output = ResponseResult;
+    type Result = ResponseResult;
+    const REFERENCES: &'static [Reference] =
+        &[Reference::Cabin, Reference::Vessel, Reference::Spectra];
 
-    fn parse(input: &Value) -> Result<ResponseInput, InputError> {
-        let raw: RawInput = from_value(input, "")?;
+    fn parse(raw: ResponseRequest) -> Result<ResponseInput, InputError> {
         let mut errs = Errors::default();
         let cabin = parse_cabin(&raw.cabin, &mut errs);
         let exc = parse_excitation(

@@ -12,15 +12,15 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::{AnalysisKind, Presentation};
+use super::{AnalysisKind, Presentation, Reference};
 use crate::cabin::Cabin;
-use crate::error::{from_value, Errors, InputError};
+use crate::error::{Errors, InputError};
 use crate::modal::{self, ModalTrouble, DEFLECTION_SPREAD_LIMIT_M};
 use crate::nsm::sizing::{self, BarLength, MainSpring, NsmSizing, SizingRequest, Variant};
 use crate::nsm::{ConstantPreloadNsm, Mechanism, SpringPreloadedNsm};
 use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 use crate::stats::min_max;
-use crate::{AnalysisError, Control, Kind, STANDARD_GRAVITY_M_PER_S2};
+use crate::{AnalysisError, Control, STANDARD_GRAVITY_M_PER_S2};
 
 /// The `nsm_sizing` analysis kind.
 #[derive(Debug, Clone, Copy, Default)]
@@ -32,7 +32,7 @@ pub struct NsmSizingKind;
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-pub struct NsmSizingInput {
+pub struct NsmSizingRequest {
     /// A cabin spec: each mount is sized from its vertical static load.
     #[serde(default)]
     #[cfg_attr(feature = "openapi", schema(value_type = Option<crate::cabin::CabinSpec>))]
@@ -72,7 +72,7 @@ pub struct NsmSizingInput {
 
 /// A validated `nsm_sizing` input: only [`NsmSizingKind::parse`] builds one.
 #[derive(Debug, Clone)]
-pub struct NsmSizingPlan(Task);
+pub struct NsmSizingInput(Task);
 
 /// What the kind does, once parsed.
 #[derive(Debug, Clone)]
@@ -92,8 +92,7 @@ enum Task {
     },
 }
 
-fn parse(input: &Value) -> Result<Task, InputError> {
-    let i: NsmSizingInput = from_value(input, "")?;
+fn parse(i: NsmSizingRequest) -> Result<Task, InputError> {
     let mut errs = Errors::default();
     for (name, v) in [
         ("mass_kg", i.mass_kg),
@@ -380,14 +379,16 @@ impl From<NsmSizingOutput> for NsmSizingResult {
 }
 
 impl AnalysisKind for NsmSizingKind {
-    const KIND: Kind = Kind::NsmSizing;
-    type Input = NsmSizingPlan;
+    type Request = NsmSizingRequest;
+    type Input = NsmSizingInput;
     type Output = NsmSizingOutput;
+    type Result = NsmSizingResult;
+    const REFERENCES: &'static [Reference] = &[Reference::Cabin];
 
     /// Parses and checks the input. For a cabin the statics are solved and every mount sized
     /// too, since a mechanism or a mount in tension cannot be sized.
-    fn parse(input: &Value) -> Result<NsmSizingPlan, InputError> {
-        let task = parse(input)?;
+    fn parse(request: NsmSizingRequest) -> Result<NsmSizingInput, InputError> {
+        let task = parse(request)?;
         if let Task::Cabin { cabin, template } = &task {
             // Only a mechanism is refused: statics and sizing use k1, so an NSM mount whose
             // k(0) is not positive does not stop a cabin from being sized.
@@ -398,10 +399,10 @@ impl AnalysisKind for NsmSizingKind {
             }
             cabin_sizing(cabin, template)?;
         }
-        Ok(NsmSizingPlan(task))
+        Ok(NsmSizingInput(task))
     }
 
-    fn compute(plan: &NsmSizingPlan, ctl: &dyn Control) -> Result<NsmSizingOutput, AnalysisError> {
+    fn compute(plan: &NsmSizingInput, ctl: &dyn Control) -> Result<NsmSizingOutput, AnalysisError> {
         if ctl.is_cancelled() {
             return Err(AnalysisError::Cancelled);
         }
@@ -434,7 +435,7 @@ impl AnalysisKind for NsmSizingKind {
         Ok(NsmSizingOutput { result, warnings })
     }
 
-    fn present(plan: &NsmSizingPlan, output: &NsmSizingOutput) -> Presentation {
+    fn present(plan: &NsmSizingInput, output: &NsmSizingOutput) -> Presentation {
         let (summary, plots, mut warnings) = match (&plan.0, &output.result) {
             (Task::Cabin { cabin, template }, NsmSizingResult::Cabin(r)) => {
                 let mut summary = format!(

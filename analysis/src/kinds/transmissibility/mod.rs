@@ -5,26 +5,30 @@
 use serde::Deserialize;
 use serde_json::Value;
 
-use super::{AnalysisKind, Presentation};
+use super::{AnalysisKind, Presentation, Reference};
 use crate::cabin::{Cabin, MountStiffness};
 use crate::dof::{AXIS_NAMES, DOF_NAMES};
-use crate::error::{from_value, InputError};
+use crate::error::InputError;
 use crate::frf::{self, TransmissibilityResult};
 use crate::grid::FrequencyGrid;
 use crate::plot::{BodeChart, Curve, LineChart, Plot, Scale};
 use crate::stats::min_max;
-use crate::{AnalysisError, Control, Kind};
+use crate::{AnalysisError, Control};
 
 /// The `transmissibility` analysis kind.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct TransmissibilityKind;
 
-/// Input schema of the `transmissibility` kind.
+/// Input of `transmissibility`: the cabin and the frequencies of the transfer functions.
 #[derive(Debug, Clone, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
-struct FrfInput {
-    cabin: Value,
-    frequencies_hz: Value,
+pub struct TransmissibilityRequest {
+    #[cfg_attr(feature = "openapi", schema(value_type = crate::cabin::CabinSpec))]
+    pub cabin: Value,
+    /// Frequencies [Hz]: a list, or `{start, stop, points, spacing}`.
+    #[cfg_attr(feature = "openapi", schema(value_type = crate::grid::GridSpec))]
+    pub frequencies_hz: Value,
 }
 
 /// A validated `transmissibility` input.
@@ -36,13 +40,14 @@ pub struct TransmissibilityInput {
 }
 
 impl AnalysisKind for TransmissibilityKind {
-    const KIND: Kind = Kind::Transmissibility;
+    type Request = TransmissibilityRequest;
     type Input = TransmissibilityInput;
     type Output = TransmissibilityResult;
+    type Result = TransmissibilityResult;
+    const REFERENCES: &'static [Reference] = &[Reference::Cabin];
 
     /// Parses the cabin and the grid (both checked, so every problem is named in one pass).
-    fn parse(input: &Value) -> Result<TransmissibilityInput, InputError> {
-        let i: FrfInput = from_value(input, "")?;
+    fn parse(i: TransmissibilityRequest) -> Result<TransmissibilityInput, InputError> {
         let cabin = Cabin::from_json(&i.cabin, "/cabin");
         let grid = FrequencyGrid::parse(&i.frequencies_hz, "/frequencies_hz");
         match (cabin, grid) {

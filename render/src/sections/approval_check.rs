@@ -1,0 +1,208 @@
+//! The `approval_check` section of the printable page.
+
+use std::fmt::Write;
+
+use serde_json::Value;
+
+use super::response::response;
+use super::{figure, table, Section};
+use crate::fmt::{esc, opt, sig};
+use crate::plots::{self, colour, Axis, Chart, Line, Stroke};
+use analysis::kinds::approval_check::ApprovalCheckResult;
+
+impl Section for ApprovalCheckResult {
+    fn section(&self, out: &mut String) {
+        approval(out, self)
+    }
+}
+
+fn approval(out: &mut String, r: &ApprovalCheckResult) {
+    let verdict = serde_json::to_value(r.verdict)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    let use_ = serde_json::to_value(r.use_)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    let _ = write!(
+        out,
+        r#"<p><span class="verdict {v}">Verdict: {V}</span></p><p>Use: {u}; ISO 6954 guideline {lo}/{hi} mm/s.</p>"#,
+        v = esc(&verdict),
+        V = esc(&verdict.to_uppercase()),
+        u = esc(&use_),
+        lo = sig(r.comfort_guideline_mm_per_s[0], 2),
+        hi = sig(r.comfort_guideline_mm_per_s[1], 2),
+    );
+    let rows: Vec<Vec<String>> = r
+        .findings
+        .iter()
+        .map(|f| {
+            let sev = serde_json::to_value(f.severity)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default();
+            vec![
+                format!(r#"<span class="sev-{s}">{s}</span>"#, s = esc(&sev)),
+                esc(&f.rule).to_string(),
+                f.mode.map_or("—".into(), |m| m.to_string()),
+                opt(f.frequency_hz, 4),
+                f.band.as_ref().map_or("—".into(), |b| {
+                    format!(
+                        "{} {}–{}",
+                        esc(&b.source),
+                        sig(b.min_hz, 4),
+                        sig(b.max_hz, 4)
+                    )
+                }),
+                opt(f.margin_percent, 3),
+                opt(f.value, 4),
+                opt(f.limit, 4),
+                esc(&f.message).to_string(),
+            ]
+        })
+        .collect();
+    table(
+        out,
+        "Findings",
+        &[
+            "Severity",
+            "Rule",
+            "Mode",
+            "f [Hz]",
+            "Band [Hz]",
+            "Margin [%]",
+            "Value",
+            "Limit",
+            "Message",
+        ],
+        &rows,
+        &[0, 1, 4, 8],
+    );
+    let rows: Vec<Vec<String>> = r
+        .natural_frequencies_hz
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let range = r
+                .robustness
+                .as_ref()
+                .and_then(|rb| rb.frequency_range_hz.get(i))
+                .map_or("—".into(), |x| {
+                    format!("{}–{}", sig(x[0], 4), sig(x[1], 4))
+                });
+            vec![
+                (i + 1).to_string(),
+                sig(*f, 4),
+                esc(r.mode_dofs.get(i).map_or("", String::as_str)).to_string(),
+                range,
+            ]
+        })
+        .collect();
+    table(
+        out,
+        "Natural frequencies",
+        &[
+            "Mode",
+            "f [Hz]",
+            "Dominant",
+            "Range over the robustness samples [Hz]",
+        ],
+        &rows,
+        &[2],
+    );
+    let rows: Vec<Vec<String>> = r
+        .bands
+        .iter()
+        .map(|b| {
+            let origin = serde_json::to_value(b.origin)
+                .ok()
+                .and_then(|v| v.get("type").and_then(Value::as_str).map(str::to_string))
+                .unwrap_or_default();
+            vec![
+                esc(&b.source).to_string(),
+                esc(&origin).to_string(),
+                sig(b.min_hz, 4),
+                sig(b.max_hz, 4),
+                if b.primary { "yes".into() } else { "no".into() },
+            ]
+        })
+        .collect();
+    table(
+        out,
+        "Excitation bands checked",
+        &["Source", "Origin", "From [Hz]", "To [Hz]", "Primary"],
+        &rows,
+        &[0, 1],
+    );
+    if let Some(rb) = &r.robustness {
+        let _ = write!(
+            out,
+            "<p>Robustness: {} of {} samples fail{}.</p>",
+            rb.failed_samples,
+            rb.samples,
+            rb.first_failure
+                .as_ref()
+                .map_or(String::new(), |(rule, n)| format!(
+                    " (first: sample {n}, rule {})",
+                    esc(rule)
+                ))
+        );
+    }
+    // Frequency map: the bands shaded, each mode at its frequency (dot) with its range over
+    // the robustness samples (line).
+    let mut c = Chart::new(
+        "Natural frequencies against the excitation bands",
+        Axis::log("frequency [Hz]"),
+        Axis::lin("mode"),
+    );
+    c.bands = r.bands.iter().map(|b| (b.min_hz, b.max_hz)).collect();
+    c.lines.push(Line {
+        name: "natural frequency".into(),
+        colour: colour(0),
+        stroke: Stroke::Dots,
+        points: r
+            .natural_frequencies_hz
+            .iter()
+            .enumerate()
+            .map(|(i, f)| Some((*f, (i + 1) as f64)))
+            .collect(),
+    });
+    if let Some(rb) = &r.robustness {
+        let mut pts = Vec::new();
+        for (i, x) in rb.frequency_range_hz.iter().enumerate() {
+            let y = (i + 1) as f64;
+            pts.extend([Some((x[0], y)), Some((x[1], y)), None]);
+        }
+        c.lines.push(Line {
+            name: "range over samples".into(),
+            colour: colour(3),
+            stroke: Stroke::Solid,
+            points: pts,
+        });
+    }
+    figure(
+        out,
+        plots::line_chart(&c),
+        "Excitation bands (shaded) and the natural frequencies; the resonance rule wants every mode clear of every band by the margin.",
+    );
+    let rules = serde_json::to_value(&r.rules).unwrap_or(Value::Null);
+    if let Some(o) = rules.as_object() {
+        let rows: Vec<Vec<String>> = o
+            .iter()
+            .map(|(k, v)| {
+                vec![
+                    format!("<code>{}</code>", esc(k)),
+                    match v {
+                        Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| sig(x, 4)),
+                        Value::String(s) => esc(s).to_string(),
+                        other => esc(&other.to_string()).to_string(),
+                    },
+                ]
+            })
+            .collect();
+        table(out, "Rules used", &["Rule", "Value"], &rows, &[0, 1]);
+    }
+    out.push_str("<h3>Response the comfort rule read</h3>");
+    response(out, &r.response);
+}

@@ -1,0 +1,200 @@
+//! The `response` section of the printable page.
+
+use std::fmt::Write;
+
+use super::{figure, table, v3, Section};
+use crate::fmt::{esc, sig};
+use crate::plots::{self, colour, Axis, Chart, Line, Stroke};
+use analysis::kinds::response::ResponseResult;
+
+impl Section for ResponseResult {
+    fn section(&self, out: &mut String) {
+        response(out, self)
+    }
+}
+
+pub(super) fn response(out: &mut String, r: &ResponseResult) {
+    let _ = write!(
+        out,
+        "<p>Inputs: {} tonal bands with a deck level, {} without (transmissibility only), {} broadband; {} samples per band; CoG in deck axes ({}) m.</p>",
+        r.inputs.bands_with_level,
+        r.inputs.bands_without_level,
+        r.inputs.broadband,
+        r.band_samples,
+        v3(&r.cog_deck_m, 4)
+    );
+    if !r.inputs.not_used.is_empty() {
+        out.push_str("<p>Not used:</p><ul>");
+        for n in &r.inputs.not_used {
+            let _ = write!(out, "<li>{}</li>", esc(n));
+        }
+        out.push_str("</ul>");
+    }
+    let weighted = |w: &analysis::response::Weighted, d: usize| {
+        if w.assessed {
+            sig(w.value, d)
+        } else {
+            "not assessed".into()
+        }
+    };
+    let rows: Vec<Vec<String>> = r
+        .points
+        .iter()
+        .flat_map(|p| {
+            p.axes.iter().map(move |a| {
+                vec![
+                    esc(&p.name).to_string(),
+                    esc(&a.axis).to_string(),
+                    weighted(&a.iso6954_velocity_mm_per_s, 3),
+                    weighted(&a.iso2631_acceleration_m_per_s2, 3),
+                ]
+            })
+        })
+        .collect();
+    table(
+        out,
+        "Comfort values per point and axis",
+        &[
+            "Point",
+            "Axis",
+            "ISO 6954 v_w [mm/s]",
+            "ISO 2631-1 a_w [m/s²]",
+        ],
+        &rows,
+        &[0, 1],
+    );
+    let rows: Vec<Vec<String>> = r
+        .points
+        .iter()
+        .map(|p| {
+            vec![
+                esc(&p.name).to_string(),
+                v3(&p.position_m, 4),
+                sig(p.iso6954_max_mm_per_s, 3),
+                sig(p.iso2631_vector_sum_m_per_s2, 3),
+            ]
+        })
+        .collect();
+    table(
+        out,
+        "Per point",
+        &[
+            "Point",
+            "Position [m]",
+            "ISO 6954 max [mm/s]",
+            "ISO 2631-1 vector sum [m/s²]",
+        ],
+        &rows,
+        &[0],
+    );
+    let mut rows = Vec::new();
+    for p in &r.points {
+        for a in &p.axes {
+            for b in &a.bands {
+                rows.push(vec![
+                    esc(&p.name).to_string(),
+                    esc(&a.axis).to_string(),
+                    esc(&b.input).to_string(),
+                    format!("{}–{}", sig(b.band.min_hz, 4), sig(b.band.max_hz, 4)),
+                    sig(b.transmissibility_max, 3),
+                    sig(b.transmissibility_max_at_hz, 4),
+                    sig(b.transmissibility_centre, 3),
+                    b.deck
+                        .map_or("—".into(), |m| sig(m.velocity_rms_mm_per_s, 3)),
+                    b.response_max
+                        .map_or("—".into(), |m| sig(m.velocity_rms_mm_per_s, 3)),
+                ]);
+            }
+            for b in &a.broadband {
+                rows.push(vec![
+                    esc(&p.name).to_string(),
+                    esc(&a.axis).to_string(),
+                    esc(&b.input).to_string(),
+                    "broadband".into(),
+                    "—".into(),
+                    "—".into(),
+                    "—".into(),
+                    sig(b.deck_velocity_rms_mm_per_s, 3),
+                    sig(b.velocity_rms_mm_per_s, 3),
+                ]);
+            }
+        }
+    }
+    if !rows.is_empty() {
+        table(
+            out,
+            "Response bands",
+            &[
+                "Point",
+                "Axis",
+                "Input",
+                "Band [Hz]",
+                "T max",
+                "at [Hz]",
+                "T centre",
+                "Deck v rms [mm/s]",
+                "Response v rms [mm/s]",
+            ],
+            &rows,
+            &[0, 1, 2],
+        );
+    }
+    // Response against deck: each band with a known level, deck (dots) and response at the
+    // band's worst frequency (crosses), per axis.
+    for p in &r.points {
+        let mut c = Chart::new(
+            &format!("Point {}: response against deck", p.name),
+            Axis::log("frequency [Hz]"),
+            Axis::log("velocity rms [mm/s]"),
+        );
+        for (ai, a) in p.axes.iter().enumerate() {
+            let deck: Vec<_> = a
+                .bands
+                .iter()
+                .filter_map(|b| {
+                    b.deck
+                        .map(|m| Some((m.frequency_hz, m.velocity_rms_mm_per_s)))
+                })
+                .collect();
+            let resp: Vec<_> = a
+                .bands
+                .iter()
+                .filter_map(|b| {
+                    b.response_max
+                        .map(|m| Some((m.frequency_hz, m.velocity_rms_mm_per_s)))
+                })
+                .collect();
+            if !deck.is_empty() {
+                c.lines.push(Line {
+                    name: format!("deck {}", a.axis),
+                    colour: colour(ai),
+                    stroke: Stroke::Dots,
+                    points: deck,
+                });
+            }
+            if !resp.is_empty() {
+                c.lines.push(Line {
+                    name: format!("response {}", a.axis),
+                    colour: colour(ai),
+                    stroke: Stroke::Crosses,
+                    points: resp,
+                });
+            }
+        }
+        if !c.lines.is_empty() {
+            figure(
+                out,
+                plots::line_chart(&c),
+                "Tonal bands with a known deck level: deck velocity (dots) and the point's response at the band's worst frequency (crosses).",
+            );
+        }
+    }
+    if !r.singular_frequencies_hz.is_empty() {
+        let list: Vec<String> = r
+            .singular_frequencies_hz
+            .iter()
+            .map(|f| sig(*f, 4))
+            .collect();
+        let _ = write!(out, "<p>Singular, left out: {} Hz.</p>", list.join(", "));
+    }
+}
