@@ -10,7 +10,7 @@ use analysis::nonlinear::continuation::{curve_1dof, curve_6dof, ContinuationOpti
 use analysis::nonlinear::model::{DuffingSpring, Oscillator1};
 use criterion::{criterion_group, criterion_main, Criterion};
 
-#[path = "../tests/support/mod.rs"]
+#[path = "../tests/validation/support.rs"]
 mod support;
 use support::{box_cabin, TestNsm};
 

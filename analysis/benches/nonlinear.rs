@@ -18,7 +18,7 @@ use analysis::{run, Kind, NoControl};
 use criterion::{criterion_group, criterion_main, Criterion};
 use serde_json::{json, Value};
 
-#[path = "../tests/support/mod.rs"]
+#[path = "../tests/validation/support.rs"]
 mod support;
 use support::{box_cabin, nsm_1hz};
 

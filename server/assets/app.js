@@ -626,23 +626,32 @@ async function spectrumPage(id) {
                 encoding: { x: { field: "f", type: "quantitative", scale: { type: "log" }, title: "frequency [Hz]" }, y: { field: "v", type: "quantitative", scale: { type: "log" }, title: samples.data.unit } }
             } }]) : failed(samples), h("h2", {}, "Stored body"), h("pre", {}, JSON.stringify(sp.spec, null, 2)));
 }
-/** Each kind's parameters besides the cabin and the vessel, as the form starts them. */
-const KIND_DEFAULTS = {
-    modal: { cabin: true, params: {} },
-    transmissibility: { cabin: true, params: { frequencies_hz: { start: 0.5, stop: 50, points: 300, spacing: "log" } } },
-    nsm_sizing: { cabin: true, params: { target_frequency_hz: 1.0, stroke_m: 0.02 } },
-    nonlinear_transmissibility: { cabin: false, params: {
-            isolator: { mass_kg: 1000, main_stiffness_n_per_m: 78957, secondary_stiffness_n_per_m: 59218, bar_length_m: 0.3, preload_compression_m: 0.1 },
-            frequencies_hz: { start: 0.2, stop: 5, points: 60 }, base_amplitudes_m: [0.005, 0.01]
-        } },
-    response: { cabin: true, vessel: true, params: { cabin_origin_m: [0, 0, 0] } },
-    approval_check: { cabin: true, vessel: true, params: { use: "crew_accommodation" } },
-};
-const isKind = (k) => Object.hasOwn(KIND_DEFAULTS, k);
-const KINDS = Object.keys(KIND_DEFAULTS).filter(isKind);
-const kindDefaults = (k) => isKind(k) ? KIND_DEFAULTS[k] : { cabin: true, params: {} };
+// ---- analyses -------------------------------------------------------------------------------
+/**
+ * A kind's form defaults, from the contract alone (no list of kinds in this page): its
+ * request schema (`JobRequest`'s mapping → `…JobRequest` → its `input`) says whether it takes
+ * a stored cabin (`cabin_id`) or vessel (`vessel_id`); its example (the kind's
+ * `examples/<kind>.json`) is the form's starting parameters, less the inline cabin and vessel
+ * that the pickers replace.
+ */
+async function kindDefaults(kind) {
+    const s = await schemas();
+    const name = (ref) => (typeof ref === "string" ? ref.split("/").pop() || "" : "");
+    const job = s[name(s.JobRequest?.discriminator?.mapping?.[kind])];
+    const input = s[name(job?.properties?.input?.$ref)];
+    const props = input?.properties || {};
+    const example = input?.examples?.[0];
+    const params = isRecord(example) ? { ...example } : {};
+    const cabin = "cabin_id" in props && "cabin" in params;
+    const vessel = "vessel_id" in props;
+    if (cabin)
+        delete params.cabin;
+    if (vessel)
+        delete params.vessel;
+    return { cabin, vessel, params };
+}
 async function newJobPage(query) {
-    const kinds = await enumOf("Kind", KINDS);
+    const kinds = await enumOf("Kind", []);
     const [cl, vl] = await Promise.all([cabinsList(), vesselsList()]);
     if (!cl.ok)
         return page("Run an analysis", failed(cl));
@@ -654,8 +663,8 @@ async function newJobPage(query) {
     const kindSel = selectField("Kind", "/kind", kinds, query.get("kind") || "modal", { onchange: () => fill(true) });
     const cabinSel = selectField("Cabin", "/cabin_id", [["", "— none (give it in the parameters) —"], ...cabins.map((c) => [c.id, `${c.spec.name || c.id} (rev ${c.revision})`])], query.get("cabin") || cabins.at(-1)?.id || "");
     const vesselSel = selectField("Vessel", "/vessel_id", [["", "— none —"], ...vessels.map((v) => [v.id, `${v.spec.name} (rev ${v.revision})`])], vessels.at(-1)?.id || "");
-    function fill(reset) {
-        const d = kindDefaults(kindSel.input.value);
+    async function fill(reset) {
+        const d = await kindDefaults(kindSel.input.value);
         if (reset || !params.value)
             params.value = JSON.stringify(d.params, null, 2);
         if (reset && !d.cabin)
@@ -665,7 +674,7 @@ async function newJobPage(query) {
         vesselSel.box.hidden = !d.vessel;
     }
     form.append(h("fieldset", {}, h("legend", {}, "Analysis"), h("div", { class: "grid" }, kindSel.box, cabinSel.box, vesselSel.box), h("div", { class: "field" }, h("label", { for: "job-params" }, "Parameters (JSON: the kind's input besides cabin_id and vessel_id; units in the field names)"), params, h("span", { id: "params-help", class: "muted" }, "See the kind's input schema in the ", h("a", { href: "/docs/" }, "API docs"), "."))), h("div", { class: "actions" }, h("button", { type: "submit" }, "Run")));
-    fill(false);
+    await fill(false);
     form.addEventListener("submit", async (e) => {
         e.preventDefault();
         let input;

@@ -219,6 +219,16 @@ macro_rules! kind_contracts {
             }
         }
 
+        /// The kind's example input (`examples/<kind>.json`; a kind without one does not
+        /// compile): the request schema's example, which the web forms start from.
+        pub fn kind_example(kind: Kind) -> &'static str {
+            match kind {
+                $( Kind::$variant => include_str!(concat!(
+                    env!("CARGO_MANIFEST_DIR"), "/../examples/", $name, ".json"
+                )), )*
+            }
+        }
+
         /// Every kind's request and result schemas, with the schemas they reference, into
         /// the document's components.
         pub fn add_kind_schemas(components: &mut Components) {
@@ -287,6 +297,9 @@ pub fn typed_jobs(schemas: &mut Map<String, Value>) {
         let Some(s) = schemas.get_mut(&input) else {
             continue;
         };
+        let example: Value =
+            serde_json::from_str(kind_example(*k)).expect("the kind's example is JSON");
+        s["examples"] = json!([example]);
         for r in k.references() {
             match r {
                 Reference::Cabin => add_reference(s, "cabin", "cabin"),

@@ -47,6 +47,27 @@ fn assert_self_contained(kind: &str, html: &str) {
     }
 }
 
+/// Every kind of the registry through the service from its example (`examples/<kind>.json`):
+/// submitted, run, its JSON report is the kind's, and its page renders self-contained.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_kind_runs_its_example_through_the_service_and_prints() {
+    let app = TestApp::spawn(2).await;
+    for kind in analysis::Kind::ALL {
+        let path = format!(
+            "{}/../examples/{}.json",
+            env!("CARGO_MANIFEST_DIR"),
+            kind.as_str()
+        );
+        let input: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let (id, r) = finished(&app, kind.as_str(), input).await;
+        assert_eq!(r["kind"], kind.as_str());
+        assert!(r["result"].is_object(), "{kind:?}");
+        let html = html_of(&app, &id).await;
+        assert_self_contained(kind.as_str(), &html);
+    }
+    app.stop().await;
+}
+
 fn sig4(x: f64) -> String {
     render::fmt::sig(x, 4)
 }

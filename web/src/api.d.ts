@@ -774,44 +774,12 @@ export interface components {
         ApiKeyPage: {
             items: components["schemas"]["ApiKey"][];
         };
-        /** @description Input of `approval_check`: the response's input plus the cabin's use and the rules. */
-        ApprovalCheckInput: {
-            cabin?: components["schemas"]["CabinSpec"];
-            /**
-             * Format: uuid
-             * @description Id of a stored cabin, instead of an inline `cabin` (give one of them); the server resolves it and the job records the revision used.
-             */
-            cabin_id?: string;
-            cabin_origin_m?: number[] | null;
-            /**
-             * Format: int64
-             * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
-             */
-            cabin_revision?: number;
-            frequencies_hz?: null | components["schemas"]["GridSpec"];
-            rules?: components["schemas"]["Rules"];
-            spectra?: components["schemas"]["InlineSpectrum"][];
-            spectrum_ids?: string[];
-            use: components["schemas"]["Use"];
-            /** @description The vessel (inline, or `vessel_id`): required. */
-            vessel?: components["schemas"]["VesselSpec"];
-            /**
-             * Format: uuid
-             * @description Id of a stored vessel, instead of an inline `vessel` (give one of them); the server resolves it and the job records the revision used.
-             */
-            vessel_id?: string;
-            /**
-             * Format: int64
-             * @description Revision of `vessel_id` (default the latest); only with `vessel_id`.
-             */
-            vessel_revision?: number;
-        };
         /**
          * ApprovalCheckJobRequest
          * @description A `approval_check` job.
          */
         ApprovalCheckJobRequest: {
-            input: components["schemas"]["ApprovalCheckInput"];
+            input: components["schemas"]["ApprovalCheckRequest"];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -837,14 +805,210 @@ export interface components {
             kind: "approval_check";
             /** @description Vega-Lite v5 specifications with their data inline. */
             plots: components["schemas"]["Plot"][];
-            result: components["schemas"]["ApprovalResult"];
+            result: components["schemas"]["ApprovalCheckResult"];
             /** @description One paragraph an engineer reads first. */
             summary: string;
             /** @description What the numbers depend on: non-convergence, extrapolated mount data, coupling… */
             warnings: string[];
         };
+        /**
+         * @description Input of `approval_check`: the response's input plus the cabin's use and the rules.
+         * @example {
+         *       "cabin": {
+         *         "box_m": [
+         *           3,
+         *           2.5,
+         *           2.4
+         *         ],
+         *         "cog_m": [
+         *           0,
+         *           0,
+         *           1.2
+         *         ],
+         *         "mass_kg": 4000,
+         *         "mounts": [
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "fwd-port",
+         *             "position_m": [
+         *               1.2,
+         *               1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "fwd-stbd",
+         *             "position_m": [
+         *               1.2,
+         *               -1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "aft-port",
+         *             "position_m": [
+         *               -1.2,
+         *               1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "aft-stbd",
+         *             "position_m": [
+         *               -1.2,
+         *               -1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           }
+         *         ],
+         *         "name": "Operator cabin, Beaver 50 (example)",
+         *         "points": [
+         *           {
+         *             "name": "dredge master's chair",
+         *             "position_m": [
+         *               0.5,
+         *               0,
+         *               1
+         *             ]
+         *           },
+         *           {
+         *             "name": "roof corner fwd-port",
+         *             "position_m": [
+         *               1.5,
+         *               1.25,
+         *               2.4
+         *             ]
+         *           }
+         *         ]
+         *       },
+         *       "cabin_origin_m": [
+         *         -20,
+         *         0,
+         *         8
+         *       ],
+         *       "use": "crew_accommodation",
+         *       "vessel": {
+         *         "beam_m": 18.6,
+         *         "depth_m": 5,
+         *         "draught_m": 3.5,
+         *         "length_overall_m": 104,
+         *         "name": "Shanti Sagar XVI",
+         *         "notes": "Particulars from thesis Table 1 (length OA 104 m, width 18.6 m, depth 5 m; cutter power 1,500 kW, total installed 13,000 kW, dredging depth 29 m, suction pipe 0.9 m). The draught (3.5 m) is not in the thesis: an assumed value for a Beaver-type CSD, used by no analysis. Wave motion below 0.3 Hz (thesis §3.2.2, Table 5). No deck levels: the thesis gives the spectra only as figures (Figs. 3-3 to 3-5), so no amplitude is stated.",
+         *         "sources": [
+         *           {
+         *             "blades": 6,
+         *             "harmonics": 3,
+         *             "kind": "cutter",
+         *             "name": "cutter",
+         *             "rpm_max": 40,
+         *             "rpm_min": 20,
+         *             "source": "thesis §3.2.3: cutter 20-40 rpm, a typical head has six blades, blade passing 2-4 Hz (Table 5: 2-3.5 Hz); harmonics x1-x3",
+         *             "typical": true
+         *           },
+         *           {
+         *             "blades": 3,
+         *             "harmonics": 3,
+         *             "kind": "pump",
+         *             "name": "submerged dredge pump",
+         *             "rpm": 216,
+         *             "source": "thesis §3.2.4 and Table 4: 216 rpm (3.6 Hz), three blades, blade passing 10.8 Hz",
+         *             "typical": false
+         *           },
+         *           {
+         *             "blades": 3,
+         *             "harmonics": 3,
+         *             "kind": "pump",
+         *             "name": "inboard dredge pump",
+         *             "rpm": 324,
+         *             "source": "thesis §3.2.4 and Table 4: 324 rpm (5.4 Hz), three blades, blade passing 16.2 Hz",
+         *             "typical": false
+         *           },
+         *           {
+         *             "kind": "engine",
+         *             "name": "diesel engines",
+         *             "orders": [
+         *               1,
+         *               2
+         *             ],
+         *             "rpm_max": 1000,
+         *             "rpm_min": 900,
+         *             "source": "thesis §3.2.4 and Table 4: about 1,000 rpm (16.7 Hz); range 900-1,000 rpm and orders 1, 2 assumed (Table 5 gives 10-25 Hz for the diesel engine)",
+         *             "typical": true
+         *           },
+         *           {
+         *             "kind": "motor",
+         *             "name": "e-motors",
+         *             "orders": [
+         *               1
+         *             ],
+         *             "rpm_max": 1000,
+         *             "rpm_min": 950,
+         *             "source": "thesis §3.2.4 and Table 4: about 1,000 rpm (16.7 Hz); range 950-1,000 rpm assumed",
+         *             "typical": true
+         *           }
+         *         ],
+         *         "vessel_type": "cutter_suction_dredger",
+         *         "wave_motion_max_hz": 0.3
+         *       }
+         *     }
+         */
+        ApprovalCheckRequest: {
+            cabin?: components["schemas"]["CabinSpec"];
+            /**
+             * Format: uuid
+             * @description Id of a stored cabin, instead of an inline `cabin` (give one of them); the server resolves it and the job records the revision used.
+             */
+            cabin_id?: string;
+            cabin_origin_m?: number[] | null;
+            /**
+             * Format: int64
+             * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
+             */
+            cabin_revision?: number;
+            frequencies_hz?: null | components["schemas"]["GridSpec"];
+            rules?: components["schemas"]["Rules"];
+            spectra?: components["schemas"]["InlineSpectrum"][];
+            /** @description Stored spectra, read at their latest revisions. */
+            spectrum_ids?: string[];
+            use: components["schemas"]["Use"];
+            /** @description The vessel (inline, or `vessel_id`): required. */
+            vessel?: components["schemas"]["VesselSpec"];
+            /**
+             * Format: uuid
+             * @description Id of a stored vessel, instead of an inline `vessel` (give one of them); the server resolves it and the job records the revision used.
+             */
+            vessel_id?: string;
+            /**
+             * Format: int64
+             * @description Revision of `vessel_id` (default the latest); only with `vessel_id`.
+             */
+            vessel_revision?: number;
+        };
         /** @description The `approval_check` kind's result. */
-        ApprovalResult: {
+        ApprovalCheckResult: {
             /** @description The bands checked. */
             bands: components["schemas"]["Band"][];
             /** @description ISO 6954 guideline used (lower, upper) [mm/s]. */
@@ -1736,7 +1900,10 @@ export interface components {
             /** Format: double */
             izz: number;
         };
-        /** @description One spectrum given inline: a catalogue body (a vessel response with its sea state inline). */
+        /**
+         * @description One spectrum given inline: a catalogue body (as stored, a vessel response with its sea
+         *     state inline), with the id and revision it was read at when the service resolved it.
+         */
         InlineSpectrum: {
             /**
              * Format: uuid
@@ -1902,7 +2069,7 @@ export interface components {
             next_cursor?: string | null;
         };
         /** @description `POST /api/v1/jobs`: an analysis to run. */
-        JobRequest: components["schemas"]["ModalJobRequest"] | components["schemas"]["TransmissibilityJobRequest"] | components["schemas"]["NonlinearJobRequest"] | components["schemas"]["NsmSizingJobRequest"] | components["schemas"]["ResponseJobRequest"] | components["schemas"]["ApprovalCheckJobRequest"];
+        JobRequest: components["schemas"]["ModalJobRequest"] | components["schemas"]["TransmissibilityJobRequest"] | components["schemas"]["NonlinearTransmissibilityJobRequest"] | components["schemas"]["NsmSizingJobRequest"] | components["schemas"]["ResponseJobRequest"] | components["schemas"]["ApprovalCheckJobRequest"];
         /**
          * @description Job status.
          * @enum {string}
@@ -1914,7 +2081,7 @@ export interface components {
          */
         JumpKind: "jump_down" | "jump_up" | "fold";
         /**
-         * @description Analysis kinds (every one is available in this version; `crate::is_available` says so).
+         * @description Analysis kinds: every kind this version runs.
          * @enum {string}
          */
         Kind: "modal" | "transmissibility" | "nonlinear_transmissibility" | "nsm_sizing" | "response" | "approval_check";
@@ -1970,26 +2137,12 @@ export interface components {
          * @enum {string}
          */
         Metric: "amplitude" | "rms" | "psd";
-        /** @description Input of `modal`: the cabin (inline, or `cabin_id`). Its mounts must restrain all six DOFs. */
-        ModalInput: {
-            cabin?: components["schemas"]["CabinSpec"];
-            /**
-             * Format: uuid
-             * @description Id of a stored cabin, instead of an inline `cabin` (give one of them); the server resolves it and the job records the revision used.
-             */
-            cabin_id?: string;
-            /**
-             * Format: int64
-             * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
-             */
-            cabin_revision?: number;
-        };
         /**
          * ModalJobRequest
          * @description A `modal` job.
          */
         ModalJobRequest: {
-            input: components["schemas"]["ModalInput"];
+            input: components["schemas"]["ModalRequest"];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -2020,6 +2173,115 @@ export interface components {
             summary: string;
             /** @description What the numbers depend on: non-convergence, extrapolated mount data, coupling… */
             warnings: string[];
+        };
+        /**
+         * @description Input of `modal`: the cabin (inline, or `cabin_id`). Its mounts must restrain all six
+         *     DOFs.
+         * @example {
+         *       "cabin": {
+         *         "box_m": [
+         *           3,
+         *           2.5,
+         *           2.4
+         *         ],
+         *         "cog_m": [
+         *           0,
+         *           0,
+         *           1.2
+         *         ],
+         *         "mass_kg": 4000,
+         *         "mounts": [
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "fwd-port",
+         *             "position_m": [
+         *               1.2,
+         *               1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "fwd-stbd",
+         *             "position_m": [
+         *               1.2,
+         *               -1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "aft-port",
+         *             "position_m": [
+         *               -1.2,
+         *               1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "aft-stbd",
+         *             "position_m": [
+         *               -1.2,
+         *               -1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           }
+         *         ],
+         *         "name": "Operator cabin, Beaver 50 (example)",
+         *         "points": [
+         *           {
+         *             "name": "dredge master's chair",
+         *             "position_m": [
+         *               0.5,
+         *               0,
+         *               1
+         *             ]
+         *           },
+         *           {
+         *             "name": "roof corner fwd-port",
+         *             "position_m": [
+         *               1.5,
+         *               1.25,
+         *               2.4
+         *             ]
+         *           }
+         *         ]
+         *       }
+         *     }
+         */
+        ModalRequest: {
+            cabin?: components["schemas"]["CabinSpec"];
+            /**
+             * Format: uuid
+             * @description Id of a stored cabin, instead of an inline `cabin` (give one of them); the server resolves it and the job records the revision used.
+             */
+            cabin_id?: string;
+            /**
+             * Format: int64
+             * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
+             */
+            cabin_revision?: number;
         };
         /** @description The `modal` kind's result. */
         ModalResult: {
@@ -2209,10 +2471,70 @@ export interface components {
             name: string;
         };
         /**
+         * NonlinearTransmissibilityJobRequest
+         * @description A `nonlinear_transmissibility` job.
+         */
+        NonlinearTransmissibilityJobRequest: {
+            input: components["schemas"]["NonlinearTransmissibilityRequest"];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "nonlinear_transmissibility";
+            /**
+             * Format: int64
+             * @description Lower runs first (default 0).
+             */
+            priority?: number | null;
+        };
+        /**
+         * NonlinearTransmissibilityReport
+         * @description The report of a `nonlinear_transmissibility` job.
+         */
+        NonlinearTransmissibilityReport: {
+            /** @description SHA-256 (hex) of the kind and the canonical JSON of the input: equal inputs, equal hash. */
+            input_hash: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "nonlinear_transmissibility";
+            /** @description Vega-Lite v5 specifications with their data inline. */
+            plots: components["schemas"]["Plot"][];
+            result: components["schemas"]["NonlinearTransmissibilityResult"];
+            /** @description One paragraph an engineer reads first. */
+            summary: string;
+            /** @description What the numbers depend on: non-convergence, extrapolated mount data, coupling… */
+            warnings: string[];
+        };
+        /**
          * @description Input of the `nonlinear_transmissibility` kind (schema; the job parses it field by field
          *     so errors carry the exact JSON pointer). Give `isolator` (1 DOF) or `cabin` (6 DOF).
+         * @example {
+         *       "base_amplitudes_m": [
+         *         0.005,
+         *         0.01,
+         *         0.025
+         *       ],
+         *       "frequencies_hz": {
+         *         "points": 200,
+         *         "spacing": "log",
+         *         "start": 0.2,
+         *         "stop": 10
+         *       },
+         *       "isolator": {
+         *         "bar_length_m": 0.3,
+         *         "damping_ratio": 0.03,
+         *         "main_stiffness_n_per_m": 78956.8,
+         *         "mass_kg": 1000,
+         *         "preload_compression_m": 0.1,
+         *         "secondary_stiffness_n_per_m": 59217.6
+         *       },
+         *       "method": "time_domain",
+         *       "sweep": "both"
+         *     }
          */
-        NonlinearInput: {
+        NonlinearTransmissibilityRequest: {
             /** @description Base amplitudes A [m] (default 0.005, 0.010, 0.025). */
             base_amplitudes_m?: number[] | null;
             base_direction?: null | components["schemas"]["BaseDirection"];
@@ -2241,45 +2563,8 @@ export interface components {
             sweep?: components["schemas"]["SweepSpec"];
             time_domain?: null | components["schemas"]["TimeDomainSpec"];
         };
-        /**
-         * NonlinearJobRequest
-         * @description A `nonlinear_transmissibility` job.
-         */
-        NonlinearJobRequest: {
-            input: components["schemas"]["NonlinearInput"];
-            /**
-             * @description discriminator enum property added by openapi-typescript
-             * @enum {string}
-             */
-            kind: "nonlinear_transmissibility";
-            /**
-             * Format: int64
-             * @description Lower runs first (default 0).
-             */
-            priority?: number | null;
-        };
         /** @description The `nonlinear_transmissibility` kind's result. */
-        NonlinearResult: components["schemas"]["IsolatorResult"] | components["schemas"]["CabinResult"];
-        /**
-         * NonlinearTransmissibilityReport
-         * @description The report of a `nonlinear_transmissibility` job.
-         */
-        NonlinearTransmissibilityReport: {
-            /** @description SHA-256 (hex) of the kind and the canonical JSON of the input: equal inputs, equal hash. */
-            input_hash: string;
-            /**
-             * @description discriminator enum property added by openapi-typescript
-             * @enum {string}
-             */
-            kind: "nonlinear_transmissibility";
-            /** @description Vega-Lite v5 specifications with their data inline. */
-            plots: components["schemas"]["Plot"][];
-            result: components["schemas"]["NonlinearResult"];
-            /** @description One paragraph an engineer reads first. */
-            summary: string;
-            /** @description What the numbers depend on: non-convergence, extrapolated mount data, coupling… */
-            warnings: string[];
-        };
+        NonlinearTransmissibilityResult: components["schemas"]["IsolatorResult"] | components["schemas"]["CabinResult"];
         /**
          * @description How the JONSWAP spectrum is scaled.
          * @enum {string}
@@ -2441,11 +2726,56 @@ export interface components {
             variant: components["schemas"]["Variant"];
         };
         /**
+         * NsmSizingJobRequest
+         * @description A `nsm_sizing` job.
+         */
+        NsmSizingJobRequest: {
+            input: components["schemas"]["NsmSizingRequest"];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "nsm_sizing";
+            /**
+             * Format: int64
+             * @description Lower runs first (default 0).
+             */
+            priority?: number | null;
+        };
+        /**
+         * NsmSizingReport
+         * @description The report of a `nsm_sizing` job.
+         */
+        NsmSizingReport: {
+            /** @description SHA-256 (hex) of the kind and the canonical JSON of the input: equal inputs, equal hash. */
+            input_hash: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "nsm_sizing";
+            /** @description Vega-Lite v5 specifications with their data inline. */
+            plots: components["schemas"]["Plot"][];
+            result: components["schemas"]["NsmSizingResult"];
+            /** @description One paragraph an engineer reads first. */
+            summary: string;
+            /** @description What the numbers depend on: non-convergence, extrapolated mount data, coupling… */
+            warnings: string[];
+        };
+        /**
          * @description Input of the `nsm_sizing` kind (schema; the kind parses it field by field so errors carry
          *     the exact JSON pointer). Give `mass_kg` (one isolator) or `cabin` (every mount sized for
          *     its own static load); `target_frequency_hz` to size, or the preload to evaluate.
+         * @example {
+         *       "bar_length_m": 0.1,
+         *       "main_stiffness_n_per_m": 450,
+         *       "mass_kg": 5,
+         *       "secondary_stiffness_n_per_m": 2000,
+         *       "stroke_m": 0.03,
+         *       "target_frequency_hz": 1
+         *     }
          */
-        NsmSizingInput: {
+        NsmSizingRequest: {
             /**
              * Format: double
              * @description Allowable static deflection δ [m]: k1 = m g / δ.
@@ -2508,43 +2838,6 @@ export interface components {
              */
             target_frequency_hz?: number | null;
             variant?: components["schemas"]["Variant"];
-        };
-        /**
-         * NsmSizingJobRequest
-         * @description A `nsm_sizing` job.
-         */
-        NsmSizingJobRequest: {
-            input: components["schemas"]["NsmSizingInput"];
-            /**
-             * @description discriminator enum property added by openapi-typescript
-             * @enum {string}
-             */
-            kind: "nsm_sizing";
-            /**
-             * Format: int64
-             * @description Lower runs first (default 0).
-             */
-            priority?: number | null;
-        };
-        /**
-         * NsmSizingReport
-         * @description The report of a `nsm_sizing` job.
-         */
-        NsmSizingReport: {
-            /** @description SHA-256 (hex) of the kind and the canonical JSON of the input: equal inputs, equal hash. */
-            input_hash: string;
-            /**
-             * @description discriminator enum property added by openapi-typescript
-             * @enum {string}
-             */
-            kind: "nsm_sizing";
-            /** @description Vega-Lite v5 specifications with their data inline. */
-            plots: components["schemas"]["Plot"][];
-            result: components["schemas"]["NsmSizingResult"];
-            /** @description One paragraph an engineer reads first. */
-            summary: string;
-            /** @description What the numbers depend on: non-convergence, extrapolated mount data, coupling… */
-            warnings: string[];
         };
         /** @description The `nsm_sizing` kind's result: one isolator, or every mount of a cabin. */
         NsmSizingResult: components["schemas"]["NsmSizing"] | components["schemas"]["CabinNsmSizing"];
@@ -2810,45 +3103,12 @@ export interface components {
         };
         /** @description A finished analysis: what the queue stores and `GET /jobs/{id}/report` returns. */
         Report: components["schemas"]["ModalReport"] | components["schemas"]["TransmissibilityReport"] | components["schemas"]["NonlinearTransmissibilityReport"] | components["schemas"]["NsmSizingReport"] | components["schemas"]["ResponseReport"] | components["schemas"]["ApprovalCheckReport"];
-        /** @description Input of `response`: the cabin's response on deck to a vessel's sources and spectra. */
-        ResponseInput: {
-            cabin?: components["schemas"]["CabinSpec"];
-            /**
-             * Format: uuid
-             * @description Id of a stored cabin, instead of an inline `cabin` (give one of them); the server resolves it and the job records the revision used.
-             */
-            cabin_id?: string;
-            /** @description Deck position of the cabin's coordinate origin [m] (default `[0, 0, 0]`). */
-            cabin_origin_m?: number[] | null;
-            /**
-             * Format: int64
-             * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
-             */
-            cabin_revision?: number;
-            frequencies_hz?: null | components["schemas"]["GridSpec"];
-            /** @description Spectra given inline. */
-            spectra?: components["schemas"]["InlineSpectrum"][];
-            /** @description Stored spectra, read at their latest revisions. */
-            spectrum_ids?: string[];
-            /** @description The vessel whose sources (and `spectrum_ids`) excite the deck. */
-            vessel?: components["schemas"]["VesselSpec"];
-            /**
-             * Format: uuid
-             * @description Id of a stored vessel, instead of an inline `vessel` (give one of them); the server resolves it and the job records the revision used.
-             */
-            vessel_id?: string;
-            /**
-             * Format: int64
-             * @description Revision of `vessel_id` (default the latest); only with `vessel_id`.
-             */
-            vessel_revision?: number;
-        };
         /**
          * ResponseJobRequest
          * @description A `response` job.
          */
         ResponseJobRequest: {
-            input: components["schemas"]["ResponseInput"];
+            input: components["schemas"]["ResponseRequest"];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -2879,6 +3139,201 @@ export interface components {
             summary: string;
             /** @description What the numbers depend on: non-convergence, extrapolated mount data, coupling… */
             warnings: string[];
+        };
+        /**
+         * @description Input of `response`: the cabin's response on deck to a vessel's sources and spectra.
+         * @example {
+         *       "cabin": {
+         *         "box_m": [
+         *           3,
+         *           2.5,
+         *           2.4
+         *         ],
+         *         "cog_m": [
+         *           0,
+         *           0,
+         *           1.2
+         *         ],
+         *         "mass_kg": 4000,
+         *         "mounts": [
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "fwd-port",
+         *             "position_m": [
+         *               1.2,
+         *               1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "fwd-stbd",
+         *             "position_m": [
+         *               1.2,
+         *               -1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "aft-port",
+         *             "position_m": [
+         *               -1.2,
+         *               1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "aft-stbd",
+         *             "position_m": [
+         *               -1.2,
+         *               -1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           }
+         *         ],
+         *         "name": "Operator cabin, Beaver 50 (example)",
+         *         "points": [
+         *           {
+         *             "name": "dredge master's chair",
+         *             "position_m": [
+         *               0.5,
+         *               0,
+         *               1
+         *             ]
+         *           },
+         *           {
+         *             "name": "roof corner fwd-port",
+         *             "position_m": [
+         *               1.5,
+         *               1.25,
+         *               2.4
+         *             ]
+         *           }
+         *         ]
+         *       },
+         *       "cabin_origin_m": [
+         *         -20,
+         *         0,
+         *         8
+         *       ],
+         *       "vessel": {
+         *         "beam_m": 18.6,
+         *         "depth_m": 5,
+         *         "draught_m": 3.5,
+         *         "length_overall_m": 104,
+         *         "name": "Shanti Sagar XVI",
+         *         "notes": "Particulars from thesis Table 1 (length OA 104 m, width 18.6 m, depth 5 m; cutter power 1,500 kW, total installed 13,000 kW, dredging depth 29 m, suction pipe 0.9 m). The draught (3.5 m) is not in the thesis: an assumed value for a Beaver-type CSD, used by no analysis. Wave motion below 0.3 Hz (thesis §3.2.2, Table 5). No deck levels: the thesis gives the spectra only as figures (Figs. 3-3 to 3-5), so no amplitude is stated.",
+         *         "sources": [
+         *           {
+         *             "blades": 6,
+         *             "harmonics": 3,
+         *             "kind": "cutter",
+         *             "name": "cutter",
+         *             "rpm_max": 40,
+         *             "rpm_min": 20,
+         *             "source": "thesis §3.2.3: cutter 20-40 rpm, a typical head has six blades, blade passing 2-4 Hz (Table 5: 2-3.5 Hz); harmonics x1-x3",
+         *             "typical": true
+         *           },
+         *           {
+         *             "blades": 3,
+         *             "harmonics": 3,
+         *             "kind": "pump",
+         *             "name": "submerged dredge pump",
+         *             "rpm": 216,
+         *             "source": "thesis §3.2.4 and Table 4: 216 rpm (3.6 Hz), three blades, blade passing 10.8 Hz",
+         *             "typical": false
+         *           },
+         *           {
+         *             "blades": 3,
+         *             "harmonics": 3,
+         *             "kind": "pump",
+         *             "name": "inboard dredge pump",
+         *             "rpm": 324,
+         *             "source": "thesis §3.2.4 and Table 4: 324 rpm (5.4 Hz), three blades, blade passing 16.2 Hz",
+         *             "typical": false
+         *           },
+         *           {
+         *             "kind": "engine",
+         *             "name": "diesel engines",
+         *             "orders": [
+         *               1,
+         *               2
+         *             ],
+         *             "rpm_max": 1000,
+         *             "rpm_min": 900,
+         *             "source": "thesis §3.2.4 and Table 4: about 1,000 rpm (16.7 Hz); range 900-1,000 rpm and orders 1, 2 assumed (Table 5 gives 10-25 Hz for the diesel engine)",
+         *             "typical": true
+         *           },
+         *           {
+         *             "kind": "motor",
+         *             "name": "e-motors",
+         *             "orders": [
+         *               1
+         *             ],
+         *             "rpm_max": 1000,
+         *             "rpm_min": 950,
+         *             "source": "thesis §3.2.4 and Table 4: about 1,000 rpm (16.7 Hz); range 950-1,000 rpm assumed",
+         *             "typical": true
+         *           }
+         *         ],
+         *         "vessel_type": "cutter_suction_dredger",
+         *         "wave_motion_max_hz": 0.3
+         *       }
+         *     }
+         */
+        ResponseRequest: {
+            cabin?: components["schemas"]["CabinSpec"];
+            /**
+             * Format: uuid
+             * @description Id of a stored cabin, instead of an inline `cabin` (give one of them); the server resolves it and the job records the revision used.
+             */
+            cabin_id?: string;
+            /** @description Deck position of the cabin's coordinate origin [m] (default `[0, 0, 0]`). */
+            cabin_origin_m?: number[] | null;
+            /**
+             * Format: int64
+             * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
+             */
+            cabin_revision?: number;
+            frequencies_hz?: null | components["schemas"]["GridSpec"];
+            /** @description Spectra given inline. */
+            spectra?: components["schemas"]["InlineSpectrum"][];
+            /** @description Stored spectra, read at their latest revisions. */
+            spectrum_ids?: string[];
+            /** @description The vessel whose sources (and `spectrum_ids`) excite the deck. */
+            vessel?: components["schemas"]["VesselSpec"];
+            /**
+             * Format: uuid
+             * @description Id of a stored vessel, instead of an inline `vessel` (give one of them); the server resolves it and the job records the revision used.
+             */
+            vessel_id?: string;
+            /**
+             * Format: int64
+             * @description Revision of `vessel_id` (default the latest); only with `vessel_id`.
+             */
+            vessel_revision?: number;
         };
         /** @description The `response` kind's result. */
         ResponseResult: {
@@ -3377,28 +3832,12 @@ export interface components {
             /** Format: double */
             steady_tolerance?: number | null;
         };
-        /** @description Input of `transmissibility`: the cabin and the frequencies of the transfer functions. */
-        TransmissibilityInput: {
-            cabin?: components["schemas"]["CabinSpec"];
-            /**
-             * Format: uuid
-             * @description Id of a stored cabin, instead of an inline `cabin` (give one of them); the server resolves it and the job records the revision used.
-             */
-            cabin_id?: string;
-            /**
-             * Format: int64
-             * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
-             */
-            cabin_revision?: number;
-            /** @description Frequencies [Hz]: a list, or `{start, stop, points, spacing}`. */
-            frequencies_hz: components["schemas"]["GridSpec"];
-        };
         /**
          * TransmissibilityJobRequest
          * @description A `transmissibility` job.
          */
         TransmissibilityJobRequest: {
-            input: components["schemas"]["TransmissibilityInput"];
+            input: components["schemas"]["TransmissibilityRequest"];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -3429,6 +3868,122 @@ export interface components {
             summary: string;
             /** @description What the numbers depend on: non-convergence, extrapolated mount data, coupling… */
             warnings: string[];
+        };
+        /**
+         * @description Input of `transmissibility`: the cabin and the frequencies of the transfer functions.
+         * @example {
+         *       "cabin": {
+         *         "box_m": [
+         *           3,
+         *           2.5,
+         *           2.4
+         *         ],
+         *         "cog_m": [
+         *           0,
+         *           0,
+         *           1.2
+         *         ],
+         *         "mass_kg": 4000,
+         *         "mounts": [
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "fwd-port",
+         *             "position_m": [
+         *               1.2,
+         *               1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "fwd-stbd",
+         *             "position_m": [
+         *               1.2,
+         *               -1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "aft-port",
+         *             "position_m": [
+         *               -1.2,
+         *               1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           },
+         *           {
+         *             "damping_ratio": 0.05,
+         *             "name": "aft-stbd",
+         *             "position_m": [
+         *               -1.2,
+         *               -1,
+         *               0
+         *             ],
+         *             "stiffness_n_per_m": [
+         *               400000,
+         *               400000,
+         *               1000000
+         *             ]
+         *           }
+         *         ],
+         *         "name": "Operator cabin, Beaver 50 (example)",
+         *         "points": [
+         *           {
+         *             "name": "dredge master's chair",
+         *             "position_m": [
+         *               0.5,
+         *               0,
+         *               1
+         *             ]
+         *           },
+         *           {
+         *             "name": "roof corner fwd-port",
+         *             "position_m": [
+         *               1.5,
+         *               1.25,
+         *               2.4
+         *             ]
+         *           }
+         *         ]
+         *       },
+         *       "frequencies_hz": {
+         *         "points": 200,
+         *         "spacing": "log",
+         *         "start": 0.5,
+         *         "stop": 50
+         *       }
+         *     }
+         */
+        TransmissibilityRequest: {
+            cabin?: components["schemas"]["CabinSpec"];
+            /**
+             * Format: uuid
+             * @description Id of a stored cabin, instead of an inline `cabin` (give one of them); the server resolves it and the job records the revision used.
+             */
+            cabin_id?: string;
+            /**
+             * Format: int64
+             * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
+             */
+            cabin_revision?: number;
+            /** @description Frequencies [Hz]: a list, or `{start, stop, points, spacing}`. */
+            frequencies_hz: components["schemas"]["GridSpec"];
         };
         /** @description The `transmissibility` kind's result. */
         TransmissibilityResult: {

@@ -99,13 +99,20 @@ const spectraList = () => listAll((cursor) => call(client.GET("/api/v1/spectra",
 
 /** The names of the document's string enums (Kind, VesselType, …). */
 type EnumName = { [K in keyof Schemas]: Schemas[K] extends string ? K : never }[keyof Schemas];
-type Document = { components?: { schemas?: Record<string, { enum?: unknown[] } | undefined> } };
-let schemaCache: Promise<Record<string, { enum?: unknown[] } | undefined>> | null = null;
+/** The parts of a schema object the page reads. */
+type SchemaObject = {
+  enum?: unknown[];
+  properties?: Record<string, { $ref?: string } | undefined>;
+  discriminator?: { mapping?: Record<string, string> };
+  examples?: unknown[];
+};
+type Document = { components?: { schemas?: Record<string, SchemaObject | undefined> } };
+let schemaCache: Promise<Record<string, SchemaObject | undefined>> | null = null;
 /**
  * The OpenAPI document's schemas (enums for the selects come from the running server's
  * contract). The document is not an operation of itself, so this one is a plain fetch.
  */
-function schemas(): Promise<Record<string, { enum?: unknown[] } | undefined>> {
+function schemas(): Promise<Record<string, SchemaObject | undefined>> {
   schemaCache ??= (async () => {
     try {
       const headers: Record<string, string> = { Accept: ACCEPT };
@@ -733,34 +740,30 @@ async function spectrumPage(id: string): Promise<void> {
 
 // ---- analyses -------------------------------------------------------------------------------
 
-/** Each kind's input schema (the parameters of the form are its fields besides the cabin). */
-interface InputOf {
-  modal: Schemas["ModalInput"];
-  transmissibility: Schemas["TransmissibilityInput"];
-  nsm_sizing: Schemas["NsmSizingInput"];
-  nonlinear_transmissibility: Schemas["NonlinearInput"];
-  response: Schemas["ResponseInput"];
-  approval_check: Schemas["ApprovalCheckInput"];
+/**
+ * A kind's form defaults, from the contract alone (no list of kinds in this page): its
+ * request schema (`JobRequest`'s mapping → `…JobRequest` → its `input`) says whether it takes
+ * a stored cabin (`cabin_id`) or vessel (`vessel_id`); its example (the kind's
+ * `examples/<kind>.json`) is the form's starting parameters, less the inline cabin and vessel
+ * that the pickers replace.
+ */
+async function kindDefaults(kind: string): Promise<{ cabin: boolean; vessel: boolean; params: Record<string, unknown> }> {
+  const s = await schemas();
+  const name = (ref: unknown): string => (typeof ref === "string" ? ref.split("/").pop() || "" : "");
+  const job = s[name(s.JobRequest?.discriminator?.mapping?.[kind])];
+  const input = s[name(job?.properties?.input?.$ref)];
+  const props = input?.properties || {};
+  const example = input?.examples?.[0];
+  const params: Record<string, unknown> = isRecord(example) ? { ...example } : {};
+  const cabin = "cabin_id" in props && "cabin" in params;
+  const vessel = "vessel_id" in props;
+  if (cabin) delete params.cabin;
+  if (vessel) delete params.vessel;
+  return { cabin, vessel, params };
 }
-type KindDefaults = { [K in Kind]: { cabin: boolean; vessel?: boolean; params: Partial<InputOf[K]> } };
-/** Each kind's parameters besides the cabin and the vessel, as the form starts them. */
-const KIND_DEFAULTS: KindDefaults = {
-  modal: { cabin: true, params: {} },
-  transmissibility: { cabin: true, params: { frequencies_hz: { start: 0.5, stop: 50, points: 300, spacing: "log" } } },
-  nsm_sizing: { cabin: true, params: { target_frequency_hz: 1.0, stroke_m: 0.02 } },
-  nonlinear_transmissibility: { cabin: false, params: {
-    isolator: { mass_kg: 1000, main_stiffness_n_per_m: 78957, secondary_stiffness_n_per_m: 59218, bar_length_m: 0.3, preload_compression_m: 0.1 },
-    frequencies_hz: { start: 0.2, stop: 5, points: 60 }, base_amplitudes_m: [0.005, 0.01] } },
-  response: { cabin: true, vessel: true, params: { cabin_origin_m: [0, 0, 0] } },
-  approval_check: { cabin: true, vessel: true, params: { use: "crew_accommodation" } },
-};
-const isKind = (k: string): k is Kind => Object.hasOwn(KIND_DEFAULTS, k);
-const KINDS: Kind[] = Object.keys(KIND_DEFAULTS).filter(isKind);
-const kindDefaults = (k: string): { cabin: boolean; vessel?: boolean; params: object } =>
-  isKind(k) ? KIND_DEFAULTS[k] : { cabin: true, params: {} };
 
 async function newJobPage(query: URLSearchParams): Promise<void> {
-  const kinds = await enumOf("Kind", KINDS);
+  const kinds = await enumOf("Kind", []);
   const [cl, vl] = await Promise.all([cabinsList(), vesselsList()]);
   if (!cl.ok) return page("Run an analysis", failed(cl));
   if (!vl.ok) return page("Run an analysis", failed(vl));
@@ -770,8 +773,8 @@ async function newJobPage(query: URLSearchParams): Promise<void> {
   const kindSel = selectField("Kind", "/kind", kinds, query.get("kind") || "modal", { onchange: () => fill(true) });
   const cabinSel = selectField("Cabin", "/cabin_id", [["", "— none (give it in the parameters) —"], ...cabins.map((c): Option => [c.id, `${c.spec.name || c.id} (rev ${c.revision})`])], query.get("cabin") || cabins.at(-1)?.id || "");
   const vesselSel = selectField("Vessel", "/vessel_id", [["", "— none —"], ...vessels.map((v): Option => [v.id, `${v.spec.name} (rev ${v.revision})`])], vessels.at(-1)?.id || "");
-  function fill(reset: boolean): void {
-    const d = kindDefaults(kindSel.input.value);
+  async function fill(reset: boolean): Promise<void> {
+    const d = await kindDefaults(kindSel.input.value);
     if (reset || !params.value) params.value = JSON.stringify(d.params, null, 2);
     if (reset && !d.cabin) cabinSel.input.value = "";
     if (reset && d.cabin && !cabinSel.input.value) cabinSel.input.value = query.get("cabin") || cabins.at(-1)?.id || "";
@@ -783,7 +786,7 @@ async function newJobPage(query: URLSearchParams): Promise<void> {
       h("div", { class: "field" }, h("label", { for: "job-params" }, "Parameters (JSON: the kind's input besides cabin_id and vessel_id; units in the field names)"), params,
         h("span", { id: "params-help", class: "muted" }, "See the kind's input schema in the ", h("a", { href: "/docs/" }, "API docs"), "."))),
     h("div", { class: "actions" }, h("button", { type: "submit" }, "Run")));
-  fill(false);
+  await fill(false);
   form.addEventListener("submit", async (e) => {
     e.preventDefault();
     let input: Record<string, unknown>;

@@ -9,8 +9,7 @@ use analysis::{Kind, NoControl};
 use nalgebra::{Complex, Matrix2, Matrix3, Rotation3, Vector3};
 use serde_json::{json, Value};
 
-mod support;
-use support::four_mount_cabin;
+use crate::support::four_mount_cabin;
 
 const PI: f64 = std::f64::consts::PI;
 const G: f64 = analysis::STANDARD_GRAVITY_M_PER_S2;

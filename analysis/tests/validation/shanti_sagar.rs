@@ -8,11 +8,11 @@ use analysis::vessel::Vessel;
 use analysis::{Kind, KindResult, NoControl};
 use serde_json::{json, Value};
 
-const CABIN_RUBBER: &str = include_str!("../../examples/shanti-sagar-xvi/cabin-rubber.json");
-const CABIN_NSM: &str = include_str!("../../examples/shanti-sagar-xvi/cabin-nsm.json");
-const VESSEL: &str = include_str!("../../examples/shanti-sagar-xvi/vessel.json");
-const DESIGN_RUBBER: &str = include_str!("../../examples/shanti-sagar-xvi/design-rubber.json");
-const DESIGN_NSM: &str = include_str!("../../examples/shanti-sagar-xvi/design-nsm.json");
+const CABIN_RUBBER: &str = include_str!("../../../examples/shanti-sagar-xvi/cabin-rubber.json");
+const CABIN_NSM: &str = include_str!("../../../examples/shanti-sagar-xvi/cabin-nsm.json");
+const VESSEL: &str = include_str!("../../../examples/shanti-sagar-xvi/vessel.json");
+const DESIGN_RUBBER: &str = include_str!("../../../examples/shanti-sagar-xvi/design-rubber.json");
+const DESIGN_NSM: &str = include_str!("../../../examples/shanti-sagar-xvi/design-nsm.json");
 
 /// Natural frequencies `(dominant DOF, Hz)` from the `modal` kind, by ascending frequency.
 fn modes(cabin_text: &str) -> Vec<(String, f64)> {

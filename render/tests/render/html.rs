@@ -14,7 +14,7 @@ fn cabin(name: &str) -> Value {
 
 fn design() -> Value {
     serde_json::from_str(include_str!(
-        "../../examples/shanti-sagar-xvi/design-rubber.json"
+        "../../../examples/shanti-sagar-xvi/design-rubber.json"
     ))
     .unwrap()
 }
@@ -25,7 +25,9 @@ fn inputs() -> Vec<(Kind, Value)> {
     let d = design();
     let mut approval = d.clone();
     approval["rules"] = json!({"robustness_samples": 20});
-    vec![
+    // Every kind of the registry from its example, then the shapes the examples do not show.
+    let mut all: Vec<(Kind, Value)> = Kind::ALL.into_iter().map(|k| (k, example(k))).collect();
+    all.extend([
         (Kind::Modal, json!({"cabin": cabin("modal cabin")})),
         (
             Kind::Transmissibility,
@@ -34,7 +36,7 @@ fn inputs() -> Vec<(Kind, Value)> {
         (
             Kind::NsmSizing,
             serde_json::from_str(include_str!(
-                "../../examples/shanti-sagar-xvi/nsm-sizing.json"
+                "../../../examples/shanti-sagar-xvi/nsm-sizing.json"
             ))
             .unwrap(),
         ),
@@ -50,7 +52,18 @@ fn inputs() -> Vec<(Kind, Value)> {
             json!({"cabin": d["cabin"], "vessel": d["vessel"]}),
         ),
         (Kind::ApprovalCheck, approval),
-    ]
+    ]);
+    all
+}
+
+/// `examples/<kind>.json`.
+fn example(kind: Kind) -> Value {
+    let path = format!(
+        "{}/../examples/{}.json",
+        env!("CARGO_MANIFEST_DIR"),
+        kind.as_str()
+    );
+    serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
 }
 
 fn page(input: &Value, r: &Report) -> String {

@@ -19,8 +19,7 @@ use analysis::nsm::SpringPreloadedNsm;
 use analysis::{run, Kind, NoControl};
 use serde_json::{json, Value};
 
-mod support;
-use support::{box_cabin, nsm_1hz};
+use crate::support::{box_cabin, nsm_1hz};
 
 fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..n)

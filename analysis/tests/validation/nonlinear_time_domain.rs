@@ -13,8 +13,7 @@ use analysis::nsm::SpringPreloadedNsm;
 use analysis::{run, AnalysisError, Control, Kind, NoControl};
 use serde_json::{json, Value};
 
-mod support;
-use support::nsm_1hz;
+use crate::support::nsm_1hz;
 
 fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..n)

@@ -11,8 +11,7 @@ use analysis::nonlinear::continuation::{
 use analysis::nonlinear::model::{DuffingSpring, EndStop, LinearSpring, Oscillator1, PointOutcome};
 use nalgebra::{Complex, SMatrix};
 
-mod support;
-use support::{box_cabin, TestNsm};
+use crate::support::{box_cabin, TestNsm};
 
 const MASS_KG: f64 = 1000.0;
 

@@ -1,5 +1,5 @@
-//! Fixtures shared by the validation tests and the benches: each test binary includes this
-//! module (`mod support;`), each bench by path (`#[path = "../tests/support/mod.rs"]`), so a
+//! Fixtures shared by the validation tests and the benches: the validation binary's
+//! `support` module, and each bench's by path (`#[path = "../tests/validation/support.rs"]`), so a
 //! design is written once and the benches measure exactly what the tests validate.
 //! Each includer uses a subset, hence `dead_code` is allowed here.
 #![allow(dead_code)]

@@ -5,18 +5,16 @@
 //! apart by stability, points that are not period-1 steady states in a layer of their own,
 //! folds marked, and the data carrying only what is drawn.
 
-mod support;
-
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
+use crate::support::nsm_1hz;
 use analysis::dof::DOF_NAMES;
 use analysis::plot::VEGA_LITE_SCHEMA;
 use analysis::{run, Kind, KindResult, NoControl, Plot, Report};
 use serde_json::{json, Value};
 use sha2::{Digest, Sha256};
-use support::nsm_1hz;
 
 const SCHEMA_FILE: &str = "vega-lite-v5.23.0.schema.json";
 /// sha256 of `build/vega-lite-schema.json` in the npm package `vega-lite@5.23.0`.
@@ -151,7 +149,7 @@ fn colours_are_ordered(v: &Value) -> bool {
     }
 }
 
-fn assert_plot_ok(p: &Plot) {
+pub(crate) fn assert_plot_ok(p: &Plot) {
     assert_eq!(p.spec["$schema"], VEGA_LITE_SCHEMA, "{}", p.name);
     assert!(VEGA_LITE_SCHEMA.ends_with("/vega-lite/v5.json"));
     let errors = schema_errors(&p.spec);
@@ -460,7 +458,7 @@ fn every_plot_of_every_kind_is_valid_vega_lite_v5() {
             .insert(p.name.clone());
     }
     // For a renderer check outside the tests (e.g. compiling each spec with the vega-lite npm
-    // package): `DECKVIB_PLOTS_DUMP=/tmp/plots.json cargo test -p deckvib-analysis --test plots`.
+    // package): `DECKVIB_PLOTS_DUMP=/tmp/plots.json cargo test -p deckvib-analysis --test validation plots::`.
     if let Ok(path) = std::env::var("DECKVIB_PLOTS_DUMP") {
         let all: Vec<&Plot> = plots.iter().map(|(_, p)| p).collect();
         std::fs::write(path, serde_json::to_vec(&all).unwrap()).unwrap();
@@ -1224,7 +1222,11 @@ fn the_report_writer_writes_exactly_the_derived_json_for_every_kind() {
         ),
     ];
     let kinds: BTreeSet<&str> = cases.iter().map(|(k, _)| k.as_str()).collect();
-    assert_eq!(kinds.len(), 6, "every kind has a case: {kinds:?}");
+    assert_eq!(
+        kinds.len(),
+        Kind::ALL.len(),
+        "every kind has a case: {kinds:?}"
+    );
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

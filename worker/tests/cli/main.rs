@@ -1,0 +1,5 @@
+//! The worker binary from the outside: its arguments, `analyze` and `check`.
+
+mod analyze;
+mod args;
+mod check;
