@@ -1,3 +1,3 @@
 INSERT INTO organisations (id, name, kind, created_at)
-VALUES (?1, ?2, ?3, ?4)
+VALUES ($1, $2, $3, $4)
 RETURNING id, name, kind, created_at

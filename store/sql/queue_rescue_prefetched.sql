@@ -3,5 +3,5 @@
 -- in queue_rescue.sql, naming the last holder; the attempt returned is the one that lapsed.
 UPDATE jobs
 SET attempt = attempt - 1, lease_expires_at = NULL
-WHERE status = 'queued' AND lease_expires_at IS NOT NULL AND lease_expires_at < ?1
+WHERE status = 'queued' AND lease_expires_at IS NOT NULL AND lease_expires_at < $1
 RETURNING id, status, attempt + 1 AS attempt, locked_by

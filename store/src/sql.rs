@@ -1,7 +1,35 @@
-//! The statements of each backend: `store/sql/*.sql` for SQLite, `store/sql/postgres/*.sql`
-//! for PostgreSQL, the same names and meaning (the PostgreSQL ones use `$n` placeholders and
-//! its dialect: `FOR UPDATE SKIP LOCKED`, `LEAST`/`GREATEST`, `pg_notify`). The store's logic
-//! is written once and picks its statements from the backend's [`Sql`].
+//! The statements of each backend. A statement both backends run as written is one file,
+//! `store/sql/<name>.sql`, shared by both. Its placeholders are numbered `$1, $2, …`, which
+//! PostgreSQL takes natively and sqlx's SQLite driver binds too (SQLite reads `$1` as a named
+//! parameter and sqlx maps the name `$NNN` to argument NNN; a name used twice, like `$2` in
+//! `($2 IS NULL OR organisation_id = $2)`, is one parameter, as with `?2`). A shared statement
+//! must not put `::` or `(` right after a placeholder: SQLite would read either as part of the
+//! parameter's name.
+//!
+//! Only statements that really differ in dialect have one file per backend,
+//! `store/sql/sqlite/<name>.sql` and `store/sql/postgres/<name>.sql`:
+//!
+//! - `queue_claim`: PostgreSQL takes the due rows `FOR UPDATE SKIP LOCKED` (concurrent
+//!   claimers in other processes skip each other's rows; SQLite has one writer per file and no
+//!   row locks), ranks them in a second step (no window function beside `FOR UPDATE`) and does
+//!   not wait for the WAL flush (`set_config('synchronous_commit', 'off', true)`);
+//! - `queue_start`: the same `synchronous_commit` off (a PostgreSQL setting);
+//! - `queue_fail`, `queue_rescue`: the retry backoff, `MIN`, `<<` and `ABS(RANDOM()) % n` on
+//!   SQLite (64-bit integer `RANDOM()`), `LEAST`, `2::bigint ^` and `floor(random() * n)` on
+//!   PostgreSQL (`random()` is a float in [0, 1));
+//! - `queue_heartbeat`: the monotonic progress, scalar `MAX(a, b)` on SQLite, `GREATEST` on
+//!   PostgreSQL (neither has the other's).
+//!
+//! and four exist on PostgreSQL only (`store/sql/postgres/`), for what SQLite does otherwise:
+//!
+//! - `job_enqueue`: the enqueue as one statement of data-modifying CTEs (SQLite has none; it
+//!   runs `job_insert` in a transaction on its in-process writer, where round trips are free);
+//! - `queue_succeed_many`: a batch of completions and starts in one statement over `unnest`ed
+//!   arrays (SQLite has no arrays; it runs `queue_succeed` per job in the batch's transaction);
+//! - `queue_notify`: `pg_notify` (SQLite wakes workers with an in-process `Notify` and polling);
+//! - `diag_terminate`: `pg_terminate_backend`, the chaos test's lost connection (`diag.rs`).
+//!
+//! The store's logic is written once and picks its statements from the backend's [`Sql`].
 
 /// One backend's statements.
 pub(crate) struct Sql {
@@ -62,84 +90,49 @@ pub(crate) struct Sql {
     pub queue_succeed_many: Option<&'static str>,
 }
 
+/// One backend's [`Sql`]: the shared statements (`store/sql/<name>.sql`, listed here once),
+/// the dialect's own (`store/sql/<dir>/<name>.sql`, named by the caller) and the optional
+/// statements given as expressions. A name in neither list, or in both, does not compile.
 macro_rules! statements {
-    ($dir:literal, $notify:expr, $enqueue:expr, $succeed_many:expr) => {
+    ($dir:literal, own: [$($own:ident),* $(,)?], $($field:ident: $value:expr),* $(,)?) => {
+        statements!(@build $dir,
+            shared: [
+                diag_completions, diag_counts, event_insert, job_by_idempotency_key, job_cancel,
+                job_find_report_by_hash, job_get, job_insert, job_list, key_count_active, key_get,
+                key_insert, key_list, key_revoke, key_secret, key_touch, organisation_get,
+                organisation_insert, organisation_list, queue_cancelled, queue_release,
+                queue_report_insert, queue_rescue_prefetched, queue_succeed, report_get,
+                report_with_input_get, share_delete, share_insert, share_list, spec_archive,
+                spec_bump_revision, spec_get, spec_insert, spec_list, spec_revision_insert,
+                spec_revision_list, spec_state
+            ],
+            own: [$($own),*],
+            $($field: $value),*
+        )
+    };
+    (@build $dir:literal, shared: [$($shared:ident),*], own: [$($own:ident),*],
+        $($field:ident: $value:expr),*) => {
         Sql {
-            diag_completions: include_str!(concat!("../sql/", $dir, "diag_completions.sql")),
-            diag_counts: include_str!(concat!("../sql/", $dir, "diag_counts.sql")),
-            event_insert: include_str!(concat!("../sql/", $dir, "event_insert.sql")),
-            job_by_idempotency_key: include_str!(concat!(
-                "../sql/",
-                $dir,
-                "job_by_idempotency_key.sql"
-            )),
-            job_cancel: include_str!(concat!("../sql/", $dir, "job_cancel.sql")),
-            job_find_report_by_hash: include_str!(concat!(
-                "../sql/",
-                $dir,
-                "job_find_report_by_hash.sql"
-            )),
-            job_get: include_str!(concat!("../sql/", $dir, "job_get.sql")),
-            job_insert: include_str!(concat!("../sql/", $dir, "job_insert.sql")),
-            job_list: include_str!(concat!("../sql/", $dir, "job_list.sql")),
-            key_count_active: include_str!(concat!("../sql/", $dir, "key_count_active.sql")),
-            key_get: include_str!(concat!("../sql/", $dir, "key_get.sql")),
-            key_insert: include_str!(concat!("../sql/", $dir, "key_insert.sql")),
-            key_list: include_str!(concat!("../sql/", $dir, "key_list.sql")),
-            key_revoke: include_str!(concat!("../sql/", $dir, "key_revoke.sql")),
-            key_secret: include_str!(concat!("../sql/", $dir, "key_secret.sql")),
-            key_touch: include_str!(concat!("../sql/", $dir, "key_touch.sql")),
-            organisation_get: include_str!(concat!("../sql/", $dir, "organisation_get.sql")),
-            organisation_insert: include_str!(concat!("../sql/", $dir, "organisation_insert.sql")),
-            organisation_list: include_str!(concat!("../sql/", $dir, "organisation_list.sql")),
-            share_delete: include_str!(concat!("../sql/", $dir, "share_delete.sql")),
-            share_insert: include_str!(concat!("../sql/", $dir, "share_insert.sql")),
-            share_list: include_str!(concat!("../sql/", $dir, "share_list.sql")),
-            queue_cancelled: include_str!(concat!("../sql/", $dir, "queue_cancelled.sql")),
-            queue_claim: include_str!(concat!("../sql/", $dir, "queue_claim.sql")),
-            queue_fail: include_str!(concat!("../sql/", $dir, "queue_fail.sql")),
-            queue_heartbeat: include_str!(concat!("../sql/", $dir, "queue_heartbeat.sql")),
-            queue_release: include_str!(concat!("../sql/", $dir, "queue_release.sql")),
-            queue_report_insert: include_str!(concat!("../sql/", $dir, "queue_report_insert.sql")),
-            queue_rescue: include_str!(concat!("../sql/", $dir, "queue_rescue.sql")),
-            queue_rescue_prefetched: include_str!(concat!(
-                "../sql/",
-                $dir,
-                "queue_rescue_prefetched.sql"
-            )),
-            queue_start: include_str!(concat!("../sql/", $dir, "queue_start.sql")),
-            queue_succeed: include_str!(concat!("../sql/", $dir, "queue_succeed.sql")),
-            report_get: include_str!(concat!("../sql/", $dir, "report_get.sql")),
-            report_with_input_get: include_str!(concat!(
-                "../sql/",
-                $dir,
-                "report_with_input_get.sql"
-            )),
-            spec_archive: include_str!(concat!("../sql/", $dir, "spec_archive.sql")),
-            spec_bump_revision: include_str!(concat!("../sql/", $dir, "spec_bump_revision.sql")),
-            spec_get: include_str!(concat!("../sql/", $dir, "spec_get.sql")),
-            spec_insert: include_str!(concat!("../sql/", $dir, "spec_insert.sql")),
-            spec_list: include_str!(concat!("../sql/", $dir, "spec_list.sql")),
-            spec_revision_insert: include_str!(concat!(
-                "../sql/",
-                $dir,
-                "spec_revision_insert.sql"
-            )),
-            spec_revision_list: include_str!(concat!("../sql/", $dir, "spec_revision_list.sql")),
-            spec_state: include_str!(concat!("../sql/", $dir, "spec_state.sql")),
-            queue_notify: $notify,
-            job_enqueue: $enqueue,
-            queue_succeed_many: $succeed_many,
+            $($shared: include_str!(concat!("../sql/", stringify!($shared), ".sql")),)*
+            $($own: include_str!(concat!("../sql/", $dir, "/", stringify!($own), ".sql")),)*
+            $($field: $value,)*
         }
     };
 }
 
-pub(crate) static SQLITE: Sql = statements!("", None, None, None);
+pub(crate) static SQLITE: Sql = statements!(
+    "sqlite",
+    own: [queue_claim, queue_fail, queue_heartbeat, queue_rescue, queue_start],
+    queue_notify: None,
+    job_enqueue: None,
+    queue_succeed_many: None,
+);
 pub(crate) static POSTGRES: Sql = statements!(
-    "postgres/",
-    Some(include_str!("../sql/postgres/queue_notify.sql")),
-    Some(include_str!("../sql/postgres/job_enqueue.sql")),
-    Some(include_str!("../sql/postgres/queue_succeed_many.sql"))
+    "postgres",
+    own: [queue_claim, queue_fail, queue_heartbeat, queue_rescue, queue_start],
+    queue_notify: Some(include_str!("../sql/postgres/queue_notify.sql")),
+    job_enqueue: Some(include_str!("../sql/postgres/job_enqueue.sql")),
+    queue_succeed_many: Some(include_str!("../sql/postgres/queue_succeed_many.sql")),
 );
 
 /// Runs `$body` once per backend arm with `$pool` bound to the backend's pool for `$role`
@@ -169,3 +162,62 @@ macro_rules! on_pool {
     };
 }
 pub(crate) use on_pool;
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+    use std::path::Path;
+
+    fn names(dir: &Path) -> BTreeSet<String> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| {
+                let name = e.unwrap().file_name().into_string().unwrap();
+                name.strip_suffix(".sql").map(str::to_owned)
+            })
+            .collect()
+    }
+
+    /// A statement is either shared or has a file on each backend that runs it; the dialect
+    /// twins exist in pairs (PostgreSQL alone may have more: the statements SQLite does
+    /// otherwise).
+    #[test]
+    fn statement_files_are_shared_or_per_backend() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sql");
+        let shared = names(&root);
+        let sqlite = names(&root.join("sqlite"));
+        let postgres = names(&root.join("postgres"));
+        assert!(shared.is_disjoint(&sqlite), "{:?}", shared.intersection(&sqlite));
+        assert!(shared.is_disjoint(&postgres), "{:?}", shared.intersection(&postgres));
+        assert!(sqlite.is_subset(&postgres), "{:?}", sqlite.difference(&postgres));
+    }
+
+    /// Shared statements use `$n` placeholders only, never `?`, and none is followed by `::`,
+    /// `(` or an identifier character, which SQLite would read as part of the parameter's
+    /// name (its Tcl-style `$name::x(…)` variables).
+    #[test]
+    fn shared_statements_use_numbered_dollar_placeholders() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sql");
+        for name in names(&root) {
+            let text = std::fs::read_to_string(root.join(format!("{name}.sql"))).unwrap();
+            for line in text.lines() {
+                let code = line.split("--").next().unwrap();
+                // `?` may appear inside a string literal, not as a placeholder.
+                let outside_strings: String =
+                    code.split('\'').step_by(2).collect::<Vec<_>>().concat();
+                assert!(!outside_strings.contains('?'), "{name}.sql: `?` placeholder: {line}");
+                let bytes = outside_strings.as_bytes();
+                for (i, _) in outside_strings.match_indices('$') {
+                    let digits = bytes[i + 1..].iter().take_while(|b| b.is_ascii_digit()).count();
+                    assert!(digits > 0, "{name}.sql: `$` without a number: {line}");
+                    let next = bytes.get(i + 1 + digits).copied();
+                    assert!(
+                        !matches!(next, Some(b':' | b'(' | b'_') | Some(b'a'..=b'z' | b'A'..=b'Z')),
+                        "{name}.sql: placeholder followed by {:?}: {line}",
+                        next.map(char::from)
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,1 +1,0 @@
-SELECT COUNT(*) FROM api_keys WHERE revoked_at IS NULL

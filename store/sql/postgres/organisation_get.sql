@@ -1,1 +1,0 @@
-SELECT id, name, kind, created_at FROM organisations WHERE id = $1
