@@ -9,7 +9,7 @@ use crate::records::{
     key_from_row, organisation_from_row, Collection, KeyId, KeyRecord, NewKey, OrgId, OrgKind,
     OrganisationRecord, SpecId, StoreRow,
 };
-use crate::sql::on_pool;
+use crate::db::on_pool;
 use crate::Store;
 
 /// Why [`Store::set_share`] refused: told apart so that the server can answer 404 for an

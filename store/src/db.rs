@@ -105,6 +105,35 @@ pub(crate) enum Pools {
     },
 }
 
+/// Runs `$body` once per backend arm with `$pool` bound to the backend's pool for `$role`
+/// (`writer` or `reader`; PostgreSQL has one pool for both) and `$sql` to its statements.
+/// The body is written once and type-checked against both drivers. It lives beside [`Pools`],
+/// whose arms it matches; [`crate::sql`] only holds the statements (so `sql` depends on nothing).
+macro_rules! on_pool {
+    ($store:expr, $role:ident, |$pool:ident, $sql:ident| $body:expr) => {
+        match &$store.pools {
+            $crate::db::Pools::Sqlite { writer, reader } => {
+                let _ = (&writer, &reader);
+                let $pool = $crate::db::on_pool!(@role writer reader $role);
+                let $sql: &$crate::sql::Sql = &$crate::sql::SQLITE;
+                $body
+            }
+            $crate::db::Pools::Postgres { pool, .. } => {
+                let $pool = pool;
+                let $sql: &$crate::sql::Sql = &$crate::sql::POSTGRES;
+                $body
+            }
+        }
+    };
+    (@role $w:ident $r:ident writer) => {
+        $w
+    };
+    (@role $w:ident $r:ident reader) => {
+        $r
+    };
+}
+pub(crate) use on_pool;
+
 /// A few connections of the pool that the queue's statements keep between uses instead of
 /// giving them back: sqlx pings each connection given back to its pool (one more round trip
 /// and backend wake-up per statement). A kept connection is filled from the pool on first
@@ -407,7 +436,7 @@ impl Store {
 
     /// `SELECT 1` on the read pool.
     pub async fn ping(&self) -> Result<()> {
-        crate::sql::on_pool!(self, reader, |pool, _sql| {
+        on_pool!(self, reader, |pool, _sql| {
             sqlx::query("SELECT 1").execute(pool).await?;
         });
         Ok(())

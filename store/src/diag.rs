@@ -9,7 +9,7 @@ use sqlx::{ConnectOptions, Connection};
 
 use crate::error::Result;
 use crate::records::{JobId, StoreRow};
-use crate::sql::on_pool;
+use crate::db::on_pool;
 use crate::Store;
 
 /// Row counts, for tests and diagnostics.

@@ -7,7 +7,7 @@ use crate::records::{
     job_from_row, CancelOutcome, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, Scope,
     StoreRow,
 };
-use crate::sql::on_pool;
+use crate::db::on_pool;
 use crate::Store;
 
 /// What one enqueue transaction did: `Some` job, or `None` when another transaction inserted

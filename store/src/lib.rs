@@ -1,9 +1,11 @@
 //! Persistence of deckvib (sqlx over SQLite, the default, or PostgreSQL, chosen by the URL):
 //! specs with immutable revisions, the job queue and the reports. All SQL of the project lives
-//! in `store/sql/*.sql` (SQLite) and `store/sql/postgres/*.sql` (the same statements in
-//! PostgreSQL's dialect) and is bound at run time (`sqlx::query(include_str!(..))`); the
-//! logic around the statements is written once for both ([`sql`]'s `on_pool!`), and every
-//! statement runs in the tests of each backend (`scripts/test.sh` runs them twice).
+//! in `store/sql/`: one file per statement where both backends run it as written
+//! (`store/sql/<name>.sql`, `$n` placeholders), one per backend where the dialects differ
+//! (`store/sql/sqlite/`, `store/sql/postgres/`; the list and the reasons are in `sql.rs`),
+//! bound at run time (`sqlx::query(include_str!(..))`); the logic around the statements is
+//! written once for both ([`db`]'s `on_pool!`), and every statement runs in the tests of each
+//! backend (`scripts/test.sh` runs them twice).
 //!
 //! - [`db`]: opening the database (the backend by URL; on SQLite WAL, one writer connection,
 //!   a reader pool; on PostgreSQL one pool; migrations).

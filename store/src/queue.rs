@@ -18,7 +18,7 @@ use sqlx::postgres::PgListener;
 use crate::db::{now_ms, Pools, WritePool};
 use crate::error::{retry_busy, Result};
 use crate::records::{json_column, kind_column, JobId, JobStatus, StoreRow};
-use crate::sql::on_pool;
+use crate::db::on_pool;
 use crate::{Store, StoreError};
 
 /// The fence of one claimed attempt: only this `(job, worker, attempt)` may write the result.

@@ -8,7 +8,7 @@ use crate::records::{
     revision_from_row, spec_from_row, Author, Collection, OrgId, RevisionRecord, Scope, SpecId,
     SpecRecord,
 };
-use crate::sql::on_pool;
+use crate::db::on_pool;
 use crate::Store;
 
 impl Store {

@@ -135,34 +135,6 @@ pub(crate) static POSTGRES: Sql = statements!(
     queue_succeed_many: Some(include_str!("../sql/postgres/queue_succeed_many.sql")),
 );
 
-/// Runs `$body` once per backend arm with `$pool` bound to the backend's pool for `$role`
-/// (`writer` or `reader`; PostgreSQL has one pool for both) and `$sql` to its statements.
-/// The body is written once and type-checked against both drivers.
-macro_rules! on_pool {
-    ($store:expr, $role:ident, |$pool:ident, $sql:ident| $body:expr) => {
-        match &$store.pools {
-            $crate::db::Pools::Sqlite { writer, reader } => {
-                let _ = (&writer, &reader);
-                let $pool = $crate::sql::on_pool!(@role writer reader $role);
-                let $sql: &$crate::sql::Sql = &$crate::sql::SQLITE;
-                $body
-            }
-            $crate::db::Pools::Postgres { pool, .. } => {
-                let $pool = pool;
-                let $sql: &$crate::sql::Sql = &$crate::sql::POSTGRES;
-                $body
-            }
-        }
-    };
-    (@role $w:ident $r:ident writer) => {
-        $w
-    };
-    (@role $w:ident $r:ident reader) => {
-        $r
-    };
-}
-pub(crate) use on_pool;
-
 #[cfg(test)]
 mod tests {
     use std::collections::BTreeSet;
