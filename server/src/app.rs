@@ -488,7 +488,7 @@ pub async fn submit_job(
     analysis::validate(kind, &input).map_err(prefix_input)?;
     let input_hash = analysis::report::input_hash(kind.as_str(), &input);
     let job = NewJob {
-        kind,
+        kind: kind.as_str().into(),
         input,
         input_hash,
         cabin_id: cabin.map(|c| c.0),
@@ -534,7 +534,7 @@ pub async fn list_jobs(
     let items = store
         .list_jobs(&JobFilter {
             status,
-            kind,
+            kind: kind.map(|k| k.as_str().into()),
             after: cursor,
             limit: limit + 1,
             scope,

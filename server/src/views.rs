@@ -339,7 +339,9 @@ pub struct JobRequest {
 pub struct Job {
     #[schema(format = "uuid")]
     pub id: String,
-    pub kind: analysis::Kind,
+    // As stored (the store keeps kinds as text); the server only writes parsed ones.
+    #[schema(value_type = analysis::Kind)]
+    pub kind: String,
     pub status: JobStatus,
     /// Attempts started so far (a rescued or retried job counts each).
     pub attempt: i64,
@@ -379,7 +381,7 @@ impl From<store::JobRecord> for Job {
     fn from(j: store::JobRecord) -> Self {
         Job {
             id: j.id.to_string(),
-            kind: j.kind,
+            kind: j.kind.into(),
             status: j.status,
             attempt: j.attempt,
             max_attempts: j.max_attempts,

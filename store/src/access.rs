@@ -333,7 +333,6 @@ impl Store {
 
 #[cfg(test)]
 mod tests {
-    use analysis::Kind;
     use serde_json::json;
 
     use super::*;
@@ -629,7 +628,7 @@ mod tests {
 
     fn job(n: i64, org: OrgId, key: Option<&str>) -> NewJob {
         NewJob {
-            kind: Kind::Modal,
+            kind: "modal".into(),
             input: json!({"n": n}),
             input_hash: format!("h{n}"),
             cabin_id: None,

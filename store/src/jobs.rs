@@ -208,7 +208,7 @@ impl Store {
             let rows = retry_busy(|| async {
                 Ok(sqlx::query(sql.job_list)
                     .bind(filter.status.map(|s| s.as_str()))
-                    .bind(filter.kind.map(|k| k.as_str()))
+                    .bind(filter.kind.as_ref().map(|k| k.as_str()))
                     .bind(filter.after.as_deref())
                     .bind(filter.limit)
                     .bind(org)

@@ -12,12 +12,11 @@
 //! - [`Store::job_wakeups`]: `LISTEN/NOTIFY` wake-ups on PostgreSQL (polling stays the
 //!   fallback).
 
-use analysis::Kind;
 use sqlx::postgres::PgListener;
 
 use crate::db::{now_ms, Pools, WritePool};
 use crate::error::{retry_busy, Result};
-use crate::records::{json_column, kind_column, JobId, JobStatus, StoreRow};
+use crate::records::{json_column, kind_column, JobId, JobStatus, KindName, StoreRow};
 use crate::db::on_pool;
 use crate::{Store, StoreError};
 
@@ -33,9 +32,9 @@ pub struct Lease {
 #[derive(Debug, Clone)]
 pub struct Claimed {
     pub lease: Lease,
-    /// The kind, or why this build cannot run it (a row written by a newer build): the worker
-    /// fails that one job instead of the whole claim failing.
-    pub kind: Result<Kind, analysis::InputError>,
+    /// The kind as stored. The worker parses it; one this build cannot run (a row written by a
+    /// newer build) fails that one job instead of the whole claim failing.
+    pub kind: KindName,
     pub input: serde_json::Value,
     pub max_attempts: i64,
     /// True when the claim started it (`running`); false when it is prefetched (still
@@ -680,7 +679,7 @@ mod tests {
 
     fn job(n: i64) -> NewJob {
         NewJob {
-            kind: Kind::Modal,
+            kind: "modal".into(),
             input: serde_json::json!({"n": n}),
             input_hash: format!("h{n}"),
             cabin_id: None,

@@ -3,7 +3,6 @@
 
 use std::fmt;
 
-use analysis::Kind;
 use sqlx::postgres::{PgRow, Postgres};
 use sqlx::sqlite::{Sqlite, SqliteRow};
 use sqlx::{Decode, Type};
@@ -368,11 +367,59 @@ impl fmt::Display for JobStatus {
     }
 }
 
+/// An analysis kind as the store keeps it: the text of the `kind` column. The store does not
+/// know the kinds (it does not depend on `analysis`); the server parses a request's kind with
+/// `analysis::Kind::parse` before it writes a job, and the worker parses a claimed job's kind
+/// before it runs it, failing that one job if this build does not know it (a row written by a
+/// newer build).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct KindName(String);
+
+impl KindName {
+    pub fn new(name: impl Into<String>) -> Self {
+        Self(name.into())
+    }
+
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl fmt::Display for KindName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl From<&str> for KindName {
+    fn from(name: &str) -> Self {
+        Self::new(name)
+    }
+}
+
+impl From<String> for KindName {
+    fn from(name: String) -> Self {
+        Self(name)
+    }
+}
+
+impl From<KindName> for String {
+    fn from(kind: KindName) -> Self {
+        kind.0
+    }
+}
+
+impl AsRef<str> for KindName {
+    fn as_ref(&self) -> &str {
+        &self.0
+    }
+}
+
 /// A job row as the API shows it (the input itself is not carried).
 #[derive(Debug, Clone, PartialEq)]
 pub struct JobRecord {
     pub id: JobId,
-    pub kind: Kind,
+    pub kind: KindName,
     pub status: JobStatus,
     pub input_hash: String,
     pub cabin_id: Option<SpecId>,
@@ -395,7 +442,8 @@ pub struct JobRecord {
 /// A job to enqueue: the input is already resolved to its inline form and validated.
 #[derive(Debug, Clone)]
 pub struct NewJob {
-    pub kind: Kind,
+    /// Already parsed by the caller (`analysis::Kind::parse`): the store writes it as given.
+    pub kind: KindName,
     pub input: serde_json::Value,
     pub input_hash: String,
     pub cabin_id: Option<SpecId>,
@@ -432,7 +480,7 @@ pub enum CancelOutcome {
 #[derive(Debug, Clone, Default)]
 pub struct JobFilter {
     pub status: Option<JobStatus>,
-    pub kind: Option<Kind>,
+    pub kind: Option<KindName>,
     /// The cursor: an id as the client sent it (opaque, compared as text).
     pub after: Option<String>,
     pub limit: i64,
@@ -478,11 +526,9 @@ pub(crate) fn json_column(row: &impl StoreRow, column: &str) -> Result<serde_jso
     serde_json::from_str(&text).map_err(corrupt)
 }
 
-/// The `kind` column; a kind this build does not know (a row written by a newer build) is an
-/// `Err` the caller decides about.
-pub(crate) fn kind_column(row: &impl StoreRow) -> Result<Result<Kind, analysis::InputError>> {
-    let kind: String = row.col("kind")?;
-    Ok(Kind::parse(&kind))
+/// The `kind` column, as stored (the consumer parses it, see [`KindName`]).
+pub(crate) fn kind_column(row: &impl StoreRow) -> Result<KindName> {
+    Ok(KindName(row.col("kind")?))
 }
 
 pub(crate) fn spec_from_row(row: &impl StoreRow) -> Result<SpecRecord> {
@@ -547,7 +593,7 @@ pub(crate) fn job_from_row(row: &impl StoreRow) -> Result<JobRecord> {
     let status: String = row.col("status")?;
     Ok(JobRecord {
         id: row.col("id")?,
-        kind: kind_column(row)?.map_err(corrupt)?,
+        kind: kind_column(row)?,
         status: JobStatus::parse(&status)
             .ok_or_else(|| corrupt(format!("job status `{status}`")))?,
         input_hash: row.col("input_hash")?,

@@ -114,8 +114,10 @@ type InFlightMap = Arc<Mutex<HashMap<Lease, InFlight>>>;
 /// Runs one analysis to its outcome (blocking; call on the blocking pool).
 pub fn execute(job: &Claimed, ctl: &JobControl) -> Outcome {
     let lease = job.lease.clone();
-    let kind = match &job.kind {
-        Ok(k) => *k,
+    // The store keeps the kind as text; one this build does not know (a row written by a newer
+    // build) fails this job, not the claim.
+    let kind = match analysis::Kind::parse(job.kind.as_str()) {
+        Ok(k) => k,
         Err(e) => {
             return Outcome::Failed {
                 lease,
@@ -291,7 +293,7 @@ pub async fn run_pool(
                     started: Instant::now(),
                 },
             );
-            tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = ?job.kind.as_ref().map(|k| k.as_str()), "claimed");
+            tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = %job.kind, "claimed");
             // A job the claim started has its slot already; a prefetched one waits for one.
             let slot = if job.started {
                 Some(slots_now.pop().expect("one free slot per started job"))
