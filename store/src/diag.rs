@@ -7,9 +7,9 @@ use std::str::FromStr;
 use sqlx::postgres::PgConnectOptions;
 use sqlx::{ConnectOptions, Connection};
 
+use crate::db::on_pool;
 use crate::error::Result;
 use crate::records::{JobId, StoreRow};
-use crate::db::on_pool;
 use crate::Store;
 
 /// Row counts, for tests and diagnostics.

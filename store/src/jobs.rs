@@ -1,13 +1,13 @@
 //! The job repository (API side): enqueue with idempotency and report reuse, read, list,
 //! cancel, and the stored report. The worker side is [`crate::queue`].
 
+use crate::db::on_pool;
 use crate::db::{now_ms, WritePool};
 use crate::error::{is_unique_violation, retry_busy, Result, StoreError};
 use crate::records::{
     job_from_row, CancelOutcome, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, Scope,
     StoreRow,
 };
-use crate::db::on_pool;
 use crate::Store;
 
 /// What one enqueue transaction did: `Some` job, or `None` when another transaction inserted
@@ -30,6 +30,9 @@ fn replay<R: StoreRow>(row: &R, request_hash: &str) -> Result<(JobRecord, Enqueu
 impl Store {
     /// Enqueues a job, or returns the job an idempotency key already names. With
     /// `reuse_report`, a stored report of an identical input completes the job at once.
+    // Long (about 140 lines) on purpose: both ways of enqueueing (PostgreSQL's one statement,
+    // SQLite's transaction) and the idempotency replay sit side by side so that they visibly
+    // bind the same parameters in the same order.
     pub async fn enqueue(&self, job: &NewJob) -> Result<(JobRecord, Enqueued)> {
         let input = job.input.to_string();
         // Idempotency keys are per organisation. The key column is UNIQUE on its own (SQLite

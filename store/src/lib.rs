@@ -40,6 +40,6 @@ pub use error::{is_busy, Result, StoreError};
 pub use queue::{Claimed, Heartbeat, JobWakeups, Lease, Outcome, RescueSettings};
 pub use records::{
     Author, CancelOutcome, Collection, Enqueued, JobFilter, JobId, JobRecord, JobStatus, KeyId,
-    KeyRecord, KindName, NewJob, NewKey, OrgId, OrgKind, OrganisationRecord, RevisionRecord, Role, Scope,
-    SpecId, SpecRecord, YARD,
+    KeyRecord, KindName, NewJob, NewKey, OrgId, OrgKind, OrganisationRecord, RevisionRecord, Role,
+    Scope, SpecId, SpecRecord, YARD,
 };

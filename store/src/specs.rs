@@ -2,13 +2,13 @@
 //! archiving, cursor pages, each read and write within a [`Scope`] (the filter is in the
 //! statements, so an invisible spec answers exactly as a missing one and pages stay full).
 
+use crate::db::on_pool;
 use crate::db::{now_ms, WritePool};
 use crate::error::{retry_busy, Result, StoreError};
 use crate::records::{
     revision_from_row, spec_from_row, Author, Collection, OrgId, RevisionRecord, Scope, SpecId,
     SpecRecord,
 };
-use crate::db::on_pool;
 use crate::Store;
 
 impl Store {

@@ -159,9 +159,21 @@ mod tests {
         let shared = names(&root);
         let sqlite = names(&root.join("sqlite"));
         let postgres = names(&root.join("postgres"));
-        assert!(shared.is_disjoint(&sqlite), "{:?}", shared.intersection(&sqlite));
-        assert!(shared.is_disjoint(&postgres), "{:?}", shared.intersection(&postgres));
-        assert!(sqlite.is_subset(&postgres), "{:?}", sqlite.difference(&postgres));
+        assert!(
+            shared.is_disjoint(&sqlite),
+            "{:?}",
+            shared.intersection(&sqlite)
+        );
+        assert!(
+            shared.is_disjoint(&postgres),
+            "{:?}",
+            shared.intersection(&postgres)
+        );
+        assert!(
+            sqlite.is_subset(&postgres),
+            "{:?}",
+            sqlite.difference(&postgres)
+        );
     }
 
     /// Shared statements use `$n` placeholders only, never `?`, and none is followed by `::`,
@@ -177,10 +189,16 @@ mod tests {
                 // `?` may appear inside a string literal, not as a placeholder.
                 let outside_strings: String =
                     code.split('\'').step_by(2).collect::<Vec<_>>().concat();
-                assert!(!outside_strings.contains('?'), "{name}.sql: `?` placeholder: {line}");
+                assert!(
+                    !outside_strings.contains('?'),
+                    "{name}.sql: `?` placeholder: {line}"
+                );
                 let bytes = outside_strings.as_bytes();
                 for (i, _) in outside_strings.match_indices('$') {
-                    let digits = bytes[i + 1..].iter().take_while(|b| b.is_ascii_digit()).count();
+                    let digits = bytes[i + 1..]
+                        .iter()
+                        .take_while(|b| b.is_ascii_digit())
+                        .count();
                     assert!(digits > 0, "{name}.sql: `$` without a number: {line}");
                     let next = bytes.get(i + 1 + digits).copied();
                     assert!(
