@@ -1,13 +1,13 @@
 //! The job repository (API side): enqueue with idempotency and report reuse, read, list,
 //! cancel, and the stored report. The worker side is [`crate::queue`].
 
+use crate::db::on_pool;
 use crate::db::{now_ms, WritePool};
 use crate::error::{is_unique_violation, retry_busy, Result, StoreError};
 use crate::records::{
     job_from_row, CancelOutcome, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, Scope,
     StoreRow,
 };
-use crate::sql::on_pool;
 use crate::Store;
 
 /// What one enqueue transaction did: `Some` job, or `None` when another transaction inserted
@@ -30,6 +30,9 @@ fn replay<R: StoreRow>(row: &R, request_hash: &str) -> Result<(JobRecord, Enqueu
 impl Store {
     /// Enqueues a job, or returns the job an idempotency key already names. With
     /// `reuse_report`, a stored report of an identical input completes the job at once.
+    // Long (about 140 lines) on purpose: both ways of enqueueing (PostgreSQL's one statement,
+    // SQLite's transaction) and the idempotency replay sit side by side so that they visibly
+    // bind the same parameters in the same order.
     pub async fn enqueue(&self, job: &NewJob) -> Result<(JobRecord, Enqueued)> {
         let input = job.input.to_string();
         // Idempotency keys are per organisation. The key column is UNIQUE on its own (SQLite
@@ -208,7 +211,7 @@ impl Store {
             let rows = retry_busy(|| async {
                 Ok(sqlx::query(sql.job_list)
                     .bind(filter.status.map(|s| s.as_str()))
-                    .bind(filter.kind.map(|k| k.as_str()))
+                    .bind(filter.kind.as_ref().map(|k| k.as_str()))
                     .bind(filter.after.as_deref())
                     .bind(filter.limit)
                     .bind(org)
