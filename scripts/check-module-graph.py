@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
-"""Checks the top-level module graph of the analysis crate (ARCHITECTURE.md, Invariants).
+"""Checks the top-level module graph of a crate (ARCHITECTURE.md, Invariants).
 
 An edge `a -> b` is a `crate::b` path in a file of module `a` (`use crate::{b, c::d}` groups
-included; `crate::Name` re-exported at the crate root counts as its module). Test modules
-(from the first `#[cfg(test)]` on) and comments are ignored. Fails when
+included; `crate::Name` re-exported at the crate root counts as its module). The crate root
+(`lib.rs` or `main.rs`) is a node too, `crate`: a module that names an item defined there
+(`crate::AppState`) depends on it, and the root depends on each module its own code uses
+(`module::item` outside its `mod` and `pub use` lines). Test code (from the first
+`#[cfg(test)]` of a file on, and files named `tests.rs`) and comments are ignored. Fails when
 
 - the graph has a cycle, or
-- a numerics module imports a presentation module (`kinds`, `run`, `report`, `plot`).
+- in the analysis crate, a numerics module imports a presentation module (`kinds`, `run`,
+  `report`, `plot`).
 
-Usage: python3 scripts/check-module-graph.py [analysis/src] [--edges]
+Usage: python3 scripts/check-module-graph.py [SRC_DIR ...] [--edges]   (default analysis/src)
 """
 import os
 import re
@@ -74,26 +78,62 @@ def imports(text, modules, reexports):
     return out
 
 
+ROOT = "crate"
+
+
+def root_items(text):
+    """Names of the items the crate root defines itself (not re-exports)."""
+    text = strip(text)
+    return set(
+        re.findall(
+            r"(?:pub(?:\([^)]*\))?\s+)?(?:struct|enum|fn|const|trait|type|static|union)\s+([A-Za-z_][A-Za-z0-9_]*)",
+            text,
+        )
+    )
+
+
+def root_imports(text, modules):
+    """Modules the root's own code uses (`m::x` or `crate::m`), its `mod`/`pub use` lines aside."""
+    text = strip(text)
+    text = re.sub(r"(?m)^\s*(pub(\([^)]*\))?\s+)?mod\s+\w+\s*;", "", text)
+    text = re.sub(r"(?s)\bpub\s+use\s+[^;]*;", "", text)
+    used = set(re.findall(r"(?<![\w:])([a-z_][a-z0-9_]*)::", text))
+    used |= set(re.findall(r"\bcrate::([a-z_][a-z0-9_]*)", text))
+    return {m for m in used if m in modules}
+
+
 def graph(src):
     files = {}
+    root_file = None
     for root, _, fs in os.walk(src):
         for f in fs:
             if f.endswith(".rs"):
                 p = os.path.join(root, f)
                 rel = os.path.relpath(p, src).replace(os.sep, "/")
                 if rel in ("lib.rs", "main.rs"):
+                    if rel == "lib.rs" or root_file is None:
+                        root_file = p
+                    continue
+                if f == "tests.rs":
                     continue
                 top = rel.split("/")[0]
                 files.setdefault(top[:-3] if top.endswith(".rs") else top, []).append(p)
     modules = set(files)
-    reexports = root_reexports(open(os.path.join(src, "lib.rs")).read())
+    root_text = open(root_file).read() if root_file else ""
+    reexports = root_reexports(root_text)
+    own = root_items(root_text) - set(reexports)
     g = {}
     for mod, paths in files.items():
         deps = set()
         for p in paths:
-            deps |= imports(open(p).read(), modules, reexports)
+            text = open(p).read()
+            deps |= imports(text, modules, reexports)
+            named = set(re.findall(r"\bcrate::([A-Za-z_][A-Za-z0-9_]*)", strip(text)))
+            if named & own:
+                deps.add(ROOT)
         deps.discard(mod)
         g[mod] = sorted(deps)
+    g[ROOT] = sorted(root_imports(root_text, modules))
     return g
 
 
@@ -129,27 +169,35 @@ def cycles(g):
     return out
 
 
-def main():
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    src = args[0] if args else "analysis/src"
+def check(src):
+    """Prints the findings for one crate's source dir; returns how many."""
     g = graph(src)
     if "--edges" in sys.argv:
         for m in sorted(g):
-            print(f"{m} -> {', '.join(g[m])}")
+            print(f"{src}: {m} -> {', '.join(g[m])}")
     bad = 0
     for comp in cycles(g):
-        print(f"cycle: {' <-> '.join(comp)}")
+        print(f"{src}: cycle: {' <-> '.join(comp)}")
         bad += 1
+    analysis = os.path.normpath(src).split(os.sep)[-2:] == ["analysis", "src"]
     for m, deps in sorted(g.items()):
-        if m in PRESENTERS:
+        if not analysis or m in PRESENTERS or m == ROOT:
             continue
         for d in deps:
             if d in PRESENTATION:
-                print(f"numerics module `{m}` imports presentation module `{d}`")
+                print(f"{src}: numerics module `{m}` imports presentation module `{d}`")
                 bad += 1
+    if not bad:
+        extra = ", numerics import no presentation" if analysis else ""
+        print(f"{src}: module graph: {len(g)} modules, no cycle{extra}")
+    return bad
+
+
+def main():
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    bad = sum(check(src) for src in (args or ["analysis/src"]))
     if bad:
         sys.exit(1)
-    print(f"analysis module graph: {len(g)} modules, no cycle, numerics import no presentation")
 
 
 if __name__ == "__main__":

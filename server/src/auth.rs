@@ -11,73 +11,20 @@
 
 use std::collections::HashMap;
 use std::net::SocketAddr;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use axum::extract::{MatchedPath, Request, State};
 use axum::http::{header, HeaderValue, Method};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use sha2::{Digest, Sha256};
-use store::{Author, KeyId, KeyRecord, NewKey, OrgId, Role, Scope, Store};
+use store::{Author, KeyId, KeyRecord, NewKey, Role, Store};
 use subtle::ConstantTimeEq;
 
 use crate::error::ApiError;
-use crate::AppState;
 
 /// The prefix of every deckvib API key (lets secret scanners recognise a leaked one).
 pub const TOKEN_PREFIX: &str = "dvk_";
-
-/// The caller of a request, as the handlers and the application layer see it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Principal {
-    /// The key used; `None` for the local engineer of a keyless loopback server.
-    pub key_id: Option<KeyId>,
-    /// The key's name (`local engineer` without a key): what revisions record as their author.
-    pub name: String,
-    pub role: Role,
-    pub organisation_id: OrgId,
-}
-
-impl Principal {
-    /// The one user of a server bound to loopback with no keys in its database.
-    pub fn local_engineer() -> Principal {
-        let a = Author::local_engineer();
-        Principal {
-            key_id: a.key_id,
-            name: a.name,
-            role: a.role,
-            organisation_id: a.organisation_id,
-        }
-    }
-
-    fn of_key(k: &KeyRecord) -> Principal {
-        Principal {
-            key_id: Some(k.id),
-            name: k.name.clone(),
-            role: k.role,
-            organisation_id: k.organisation_id,
-        }
-    }
-
-    /// Whose data this caller sees: a supplier only its organisation's (and what is shared
-    /// with it), everyone else the whole yard's.
-    pub fn scope(&self) -> Scope {
-        match self.role {
-            Role::Supplier => Scope::Supplier(self.organisation_id),
-            Role::Admin | Role::Engineer => Scope::Yard,
-        }
-    }
-
-    /// What a revision written by this caller records.
-    pub fn author(&self) -> Author {
-        Author {
-            key_id: self.key_id,
-            name: self.name.clone(),
-            role: self.role,
-            organisation_id: self.organisation_id,
-        }
-    }
-}
 
 /// How the server authenticates, decided at start ([`mode_at_start`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -191,6 +138,13 @@ pub fn display_name(raw: &str) -> Result<String, &'static str> {
 /// would serialise every read of an SQLite server on its one writer.
 const TOUCH_EVERY_MS: i64 = 60_000;
 
+/// What [`authorize`] needs of the application state: the store (keys) and the mode.
+#[derive(Clone)]
+pub struct Gate {
+    pub store: Store,
+    pub auth: Arc<Auth>,
+}
+
 /// The authentication state shared by the requests.
 pub struct Auth {
     pub mode: Mode,
@@ -210,7 +164,7 @@ impl Auth {
         &self,
         store: &Store,
         header: Option<&HeaderValue>,
-    ) -> Result<Option<Principal>, ApiError> {
+    ) -> Result<Option<Author>, ApiError> {
         let Some(value) = header else {
             return Ok(None);
         };
@@ -237,7 +191,7 @@ impl Auth {
             ));
         }
         self.touch(store, rec.id);
-        Ok(Some(Principal::of_key(&rec)))
+        Ok(Some(Author::of_key(&rec)))
     }
 
     fn touch(&self, store: &Store, id: KeyId) {
@@ -353,8 +307,8 @@ fn role_list(roles: &[Role]) -> String {
 }
 
 /// The middleware of every routed API request: authenticates, checks the route's roles, and
-/// hands the [`Principal`] to the handler as an extension. A HEAD is checked as its GET.
-pub async fn authorize(State(st): State<AppState>, mut req: Request, next: Next) -> Response {
+/// hands the [`Author`] to the handler as an extension. A HEAD is checked as its GET.
+pub async fn authorize(State(st): State<Gate>, mut req: Request, next: Next) -> Response {
     let path = req
         .extensions()
         .get::<MatchedPath>()
@@ -384,7 +338,7 @@ pub async fn authorize(State(st): State<AppState>, mut req: Request, next: Next)
         .await
     {
         Ok(Some(p)) => p,
-        Ok(None) if st.auth.mode == Mode::Local => Principal::local_engineer(),
+        Ok(None) if st.auth.mode == Mode::Local => Author::local_engineer(),
         Ok(None) => {
             return ApiError::Unauthorized(
                 "this server requires an API key: send `Authorization: Bearer <key>`".into(),

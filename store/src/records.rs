@@ -234,6 +234,25 @@ pub struct Author {
 }
 
 impl Author {
+    /// The caller a valid key names: a revision it writes records this.
+    pub fn of_key(k: &KeyRecord) -> Author {
+        Author {
+            key_id: Some(k.id),
+            name: k.name.clone(),
+            role: k.role,
+            organisation_id: k.organisation_id,
+        }
+    }
+
+    /// Whose data this caller sees: a supplier only its organisation's (and what is shared
+    /// with it), everyone else the whole yard's.
+    pub fn scope(&self) -> Scope {
+        match self.role {
+            Role::Supplier => Scope::Supplier(self.organisation_id),
+            Role::Admin | Role::Engineer => Scope::Yard,
+        }
+    }
+
     /// The single local engineer of a server bound to loopback with no keys (the yard's).
     pub fn local_engineer() -> Author {
         Author {

@@ -8,7 +8,7 @@ use axum::{Extension, Json};
 use store::{KeyId, NewKey, OrgId, Role};
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use crate::auth::{self, Principal};
+use crate::auth;
 use crate::error::{ApiError, ApiResult, Problem};
 use crate::extract::JsonBody;
 use crate::views::{
@@ -16,6 +16,7 @@ use crate::views::{
     OrganisationPage,
 };
 use crate::AppState;
+use store::Author;
 
 pub(crate) fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -30,7 +31,7 @@ pub(crate) fn router() -> OpenApiRouter<AppState> {
 /// engineer of a keyless loopback server.
 #[utoipa::path(get, path = "/me", tag = "access",
     responses((status = 200, description = "The caller", body = Me)))]
-pub async fn me(State(st): State<AppState>, Extension(who): Extension<Principal>) -> Json<Me> {
+pub async fn me(State(st): State<AppState>, Extension(who): Extension<Author>) -> Json<Me> {
     Json(Me {
         name: who.name,
         role: who.role,
@@ -197,7 +198,7 @@ pub async fn get_key(
     ))]
 pub async fn revoke_key(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
 ) -> ApiResult<Json<ApiKey>> {
     let kid = key_id(&id)?;

@@ -45,7 +45,7 @@ pub struct ExcitationParams {
     ))]
 pub async fn get_vessel_excitation(
     State(st): State<AppState>,
-    axum::Extension(who): axum::Extension<crate::auth::Principal>,
+    axum::Extension(who): axum::Extension<store::Author>,
     Path(id): Path<String>,
     Query(p): Query<ExcitationParams>,
 ) -> ApiResult<Json<analysis::excitation::Excitation>> {

@@ -10,11 +10,11 @@ use utoipa::IntoParams;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use crate::app;
-use crate::auth::Principal;
 use crate::error::{ApiError, ApiResult, Problem};
 use crate::extract::{cursor_param, int_param, JsonBody, Query};
 use crate::views::{Job, JobPage, JobRequest};
 use crate::AppState;
+use store::Author;
 
 pub(crate) fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -104,7 +104,7 @@ fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
     ))]
 pub async fn create_job(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     headers: HeaderMap,
     JsonBody(body): JsonBody,
 ) -> ApiResult<Response> {
@@ -135,7 +135,7 @@ pub async fn create_job(
     ))]
 pub async fn list_jobs(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Query(p): Query<JobListParams>,
 ) -> ApiResult<Json<JobPage>> {
     let limit = int_param("limit", p.limit.as_deref(), 50, 1, 500)?;
@@ -173,7 +173,7 @@ pub async fn list_jobs(
     ))]
 pub async fn get_job(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
 ) -> ApiResult<Response> {
     // A cached view is served only within the scope its job belongs to.
@@ -207,7 +207,7 @@ pub async fn get_job(
     ))]
 pub async fn cancel_job(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
 ) -> ApiResult<(StatusCode, Json<Job>)> {
     let j = app::cancel_job(&st.store, who.scope(), &id).await?;
@@ -228,7 +228,7 @@ pub async fn cancel_job(
     ))]
 pub async fn get_report(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
 ) -> ApiResult<Response> {
     let body = app::get_report(&st.store, who.scope(), &id).await?;

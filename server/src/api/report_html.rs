@@ -31,7 +31,7 @@ pub(crate) fn router() -> OpenApiRouter<AppState> {
     ))]
 pub async fn get_report_html(
     State(st): State<AppState>,
-    axum::Extension(who): axum::Extension<crate::auth::Principal>,
+    axum::Extension(who): axum::Extension<store::Author>,
     Path(id): Path<String>,
 ) -> ApiResult<Response> {
     let (job, input, body) = app::get_report_with_input(&st.store, who.scope(), &id).await?;

@@ -11,11 +11,11 @@ use utoipa::IntoParams;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use crate::app;
-use crate::auth::Principal;
 use crate::error::{ApiError, ApiResult, Problem};
 use crate::extract::{bool_param, cursor_param, int_param, JsonBody, Query};
 use crate::views::{CabinPage, CabinResource, RevisionPage, VesselPage, VesselResource};
 use crate::AppState;
+use store::Author;
 
 /// Cursor pagination.
 #[derive(Debug, Deserialize, IntoParams)]
@@ -72,7 +72,7 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $create(
             State(st): State<AppState>,
-            Extension(who): Extension<Principal>,
+            Extension(who): Extension<Author>,
             JsonBody(body): JsonBody,
         ) -> ApiResult<impl IntoResponse> {
             let r = app::create_spec(&st.store, &who, $collection, body).await?;
@@ -87,7 +87,7 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $list(
             State(st): State<AppState>,
-            Extension(who): Extension<Principal>,
+            Extension(who): Extension<Author>,
             Query(p): Query<ListParams>,
         ) -> ApiResult<Json<$page>> {
             let (items, next_cursor) = list(&st, &who, $collection, p).await?;
@@ -106,7 +106,7 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $get(
             State(st): State<AppState>,
-            Extension(who): Extension<Principal>,
+            Extension(who): Extension<Author>,
             Path(id): Path<String>,
         ) -> ApiResult<Json<$resource>> {
             let r = app::get_spec(&st.store, who.scope(), $collection, &id, None).await?;
@@ -122,7 +122,7 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $list_revisions(
             State(st): State<AppState>,
-            Extension(who): Extension<Principal>,
+            Extension(who): Extension<Author>,
             Path(id): Path<String>,
         ) -> ApiResult<Json<RevisionPage>> {
             let items = app::list_revisions(&st.store, who.scope(), $collection, &id).await?;
@@ -138,7 +138,7 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $get_revision(
             State(st): State<AppState>,
-            Extension(who): Extension<Principal>,
+            Extension(who): Extension<Author>,
             Path((id, rev)): Path<(String, String)>,
         ) -> ApiResult<Json<$resource>> {
             let rev = parse_revision(&rev)?;
@@ -161,7 +161,7 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $put(
             State(st): State<AppState>,
-            Extension(who): Extension<Principal>,
+            Extension(who): Extension<Author>,
             Path(id): Path<String>,
             JsonBody(body): JsonBody,
         ) -> ApiResult<Json<$resource>> {
@@ -178,7 +178,7 @@ macro_rules! spec_endpoints {
             ))]
         pub async fn $delete(
             State(st): State<AppState>,
-            Extension(who): Extension<Principal>,
+            Extension(who): Extension<Author>,
             Path(id): Path<String>,
         ) -> ApiResult<StatusCode> {
             app::archive_spec(&st.store, who.scope(), $collection, &id).await?;
@@ -203,7 +203,7 @@ pub(crate) fn router() -> OpenApiRouter<AppState> {
 
 async fn list(
     st: &AppState,
-    who: &Principal,
+    who: &Author,
     collection: Collection,
     p: ListParams,
 ) -> ApiResult<(Vec<store::SpecRecord>, Option<String>)> {

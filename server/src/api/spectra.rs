@@ -18,13 +18,13 @@ use analysis::spectra::{parse_csv, Quantity};
 
 use super::specs::ListParams;
 use crate::app::{self, AppError};
-use crate::auth::Principal;
 use crate::error::{ApiError, ApiResult, CsvProblem, Problem, UploadProblem};
 use crate::extract::{bool_param, Query, SpectrumUpload};
 use crate::views::{
     RevisionPage, SpectrumPage, SpectrumResource, SpectrumSpec, SpectrumStatistics,
 };
 use crate::AppState;
+use store::Author;
 
 /// A CSV upload's example: a handheld meter's export (`;` and decimal commas).
 const CSV_EXAMPLE: &str = "Frequency [Hz];Value\n4,0;0,8\n8,0;1,6\n12,5;0,9\n";
@@ -251,7 +251,7 @@ fn csv_pointers(e: AppError) -> AppError {
     ))]
 pub async fn create_spectrum(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     upload: SpectrumUpload,
 ) -> Result<impl IntoResponse, UploadError> {
     let r = match upload {
@@ -279,7 +279,7 @@ pub async fn create_spectrum(
     ))]
 pub async fn list_spectra(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Query(p): Query<ListParams>,
 ) -> ApiResult<Json<SpectrumPage>> {
     let (limit, archived, cursor) = p.checked()?;
@@ -307,7 +307,7 @@ pub async fn list_spectra(
     ))]
 pub async fn get_spectrum(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
 ) -> ApiResult<Json<SpectrumResource>> {
     let r = app::get_spec(&st.store, who.scope(), Collection::Spectrum, &id, None).await?;
@@ -323,7 +323,7 @@ pub async fn get_spectrum(
     ))]
 pub async fn list_spectrum_revisions(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
 ) -> ApiResult<Json<RevisionPage>> {
     let items = app::list_revisions(&st.store, who.scope(), Collection::Spectrum, &id).await?;
@@ -339,7 +339,7 @@ pub async fn list_spectrum_revisions(
     ))]
 pub async fn get_spectrum_revision(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path((id, rev)): Path<(String, String)>,
 ) -> ApiResult<Json<SpectrumResource>> {
     let rev = match rev.parse::<i64>() {
@@ -374,7 +374,7 @@ pub async fn get_spectrum_revision(
     ))]
 pub async fn put_spectrum(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
     upload: SpectrumUpload,
 ) -> Result<Json<SpectrumResource>, UploadError> {
@@ -401,7 +401,7 @@ pub async fn put_spectrum(
     ))]
 pub async fn delete_spectrum(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
 ) -> ApiResult<StatusCode> {
     app::archive_spec(&st.store, who.scope(), Collection::Spectrum, &id).await?;
@@ -645,7 +645,7 @@ fn grid_param(p: &SamplesParams) -> ApiResult<Vec<f64>> {
     ))]
 pub async fn spectrum_samples(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
     Query(p): Query<SamplesParams>,
     headers: HeaderMap,
@@ -706,7 +706,7 @@ pub async fn spectrum_samples(
     ))]
 pub async fn spectrum_statistics(
     State(st): State<AppState>,
-    Extension(who): Extension<Principal>,
+    Extension(who): Extension<Author>,
     Path(id): Path<String>,
     Query(p): Query<StatisticsParams>,
 ) -> ApiResult<Json<SpectrumStatistics>> {
