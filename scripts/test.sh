@@ -13,14 +13,37 @@ export SQLX_OFFLINE=true
 log="$(mktemp)"
 pglog="$(mktemp)"
 browserlog="$(mktemp)"
-trap 'rm -f "$log" "$pglog" "$browserlog"' EXIT
+artifacts="$(mktemp)"
+timings="$(mktemp)"
+trap 'rm -f "$log" "$pglog" "$browserlog" "$artifacts" "$timings"' EXIT
+target="${CARGO_TARGET_DIR:-target}"
+# Where the time goes (BENCHMARKS.md, "CI"): each section's wall-clock seconds, printed at the end.
+section_start=$(date +%s)
+section() { # section NAME: closes the running section under NAME
+    local now; now=$(date +%s)
+    printf '%-44s %5d s\n' "$1" $((now - section_start)) >> "$timings"
+    section_start=$now
+}
+
+# ---- build once -------------------------------------------------------------------------------
+# Every test binary of the workspace, and each criterion bench in test mode (so benches cannot
+# rot), in one build. The PostgreSQL pass and the contract checks below run these same
+# binaries: nothing is compiled twice (a `cargo test -p …` or `cargo build -p …` would unify
+# features differently and rebuild).
+cargo test --workspace --all-targets --no-run --message-format=json-render-diagnostics > "$artifacts"
+section "build (all test binaries and benches)"
+
 # ---- pass 1: SQLite ---------------------------------------------------------------------------
-# --all-targets also runs each criterion bench once in test mode, so benches cannot rot.
 # The PostgreSQL-only tests show as "ignored" here.
 (unset DECKVIB_TEST_POSTGRES_URL; cargo test --workspace --all-targets) 2>&1 | tee "$log"
+section "pass 1: every test on SQLite"
 (unset DECKVIB_TEST_POSTGRES_URL; cargo test --workspace --doc) 2>&1 | tee -a "$log"
+section "doc tests"
 
 # ---- pass 2: PostgreSQL ---------------------------------------------------------------------
+# The store's tests and the end-to-end suite again, on PostgreSQL, with the PostgreSQL-only
+# scale tests (chaos, NOTIFY pick-up): the test binaries pass 1 ran, each from its package's
+# directory as cargo runs it.
 if [ "${DECKVIB_SKIP_POSTGRES:-}" = 1 ]; then
     pg_skipped=1
     {
@@ -35,10 +58,33 @@ else
     pg_skipped=0
     export DECKVIB_TEST_POSTGRES_URL="${DECKVIB_TEST_POSTGRES_URL:-postgres://postgres@127.0.0.1:5432/postgres}"
     echo "---- PostgreSQL pass on $DECKVIB_TEST_POSTGRES_URL ----"
+    # (package dir, test binary) of the store's and the end-to-end crate's lib and test targets.
+    python3 - "$artifacts" > "$pglog.bins" <<'PY'
+import json, os, sys
+for line in open(sys.argv[1]):
+    try:
+        m = json.loads(line)
+    except ValueError:
+        continue
+    if m.get("reason") != "compiler-artifact" or not m.get("executable") or not m["profile"]["test"]:
+        continue
+    name, kinds = m["target"]["name"], m["target"]["kind"]
+    pkg = m["package_id"]
+    if ("deckvib-store" in pkg or "deckvib-tests" in pkg) and ("lib" in kinds or "test" in kinds):
+        print(os.path.dirname(m["manifest_path"]), m["executable"])
+PY
+    [ -s "$pglog.bins" ] || { echo "no store or end-to-end test binary was built" >&2; exit 1; }
     # A PostgreSQL that cannot be reached fails the tests (the first one to connect says so).
-    cargo test -p deckvib-store -p deckvib-tests --lib --tests -- --include-ignored 2>&1 | tee "$pglog"
+    pg_failed=0
+    while read -r dir bin; do
+        echo "     Running $bin (PostgreSQL)"
+        (cd "$dir" && "$bin" --include-ignored) 2>&1 | tee -a "$pglog" || pg_failed=1
+    done < "$pglog.bins"
+    rm -f "$pglog.bins"
     cat "$pglog" >> "$log"
+    [ "$pg_failed" = 0 ] || { echo "the PostgreSQL pass failed" >&2; exit 1; }
 fi
+section "pass 2: store and end-to-end on PostgreSQL"
 
 # ---- OpenAPI 3.1: openapi/openapi.json must be a valid document ------------------------------
 # (tests/api/openapi.rs checks that it equals what the server generates; regenerate with
@@ -64,6 +110,7 @@ assert doc["openapi"].startswith("3.1"), doc["openapi"]
 validate(doc, cls=OpenAPIV31SpecValidator)
 print(f"{sys.argv[1]}: valid OpenAPI {doc['openapi']} ({len(doc['paths'])} paths)")
 PY
+section "contract: OpenAPI 3.1 validation (venv)"
 
 # ---- the contract from the outside: a generated client and schemathesis ---------------------
 # (docs/design.md, "The API contract and limits"; VALIDATION.md, "The OpenAPI contract".)
@@ -73,12 +120,17 @@ PY
 # bounded number of cases against another fresh server, and fails on any finding. Each server
 # is the debug `deckvib-server` on a free port with a temporary SQLite database
 # (tests/client/serve.py).
-"$venv/bin/python" -m pip install -q --disable-pip-version-check \
-    'openapi-python-client==0.29.1' 'schemathesis==4.32.5' >/dev/null
-cargo build -q -p deckvib-server
-server_bin="$(realpath "${CARGO_TARGET_DIR:-target}/debug/deckvib-server")"
+"$venv/bin/python" - <<'PY' 2>/dev/null ||
+from importlib.metadata import version
+assert version("openapi-python-client") == "0.29.1" and version("schemathesis") == "4.32.5"
+PY
+    "$venv/bin/python" -m pip install -q --disable-pip-version-check \
+        'openapi-python-client==0.29.1' 'schemathesis==4.32.5' >/dev/null
+section "contract: Python packages"
+# The debug server the test build made (the same binary the end-to-end tests start).
+server_bin="$(realpath "$target/debug/deckvib-server")"
 client_dir="$(mktemp -d)"
-trap 'rm -f "$log" "$pglog" "$browserlog"; rm -rf "$client_dir"' EXIT
+trap 'rm -f "$log" "$pglog" "$browserlog" "$artifacts" "$timings"; rm -rf "$client_dir"' EXIT
 "$venv/bin/openapi-python-client" generate --path openapi/openapi.json --meta none \
     --config tests/client/generator.yaml --output-path "$client_dir/deckvib_client" >/dev/null
 PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$server_bin" -- \
@@ -89,6 +141,7 @@ PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$
     'exec "$0" --config-file tests/client/schemathesis.toml run --checks all --exclude-checks use_after_free --seed 1 \
         --max-examples 20 --workers 1 -H "Authorization: Bearer $DECKVIB_API_KEY" "$DECKVIB_URL/openapi.json"' \
     "$venv/bin/schemathesis" 2>&1 | tee -a "$log"
+section "contract: generated client and schemathesis"
 
 # ---- the web forms in a real browser (headless Chromium, Debian's package; playwright-core) --
 # web/check.sh first checks that the committed app.js and generated types are current, then
@@ -112,9 +165,14 @@ else
     awk '/^ok  / { p++ } /^FAILED  / { f++ } END { printf "test result: browser. %d passed; %d failed\n", p, f }' "$browserlog" | tee -a "$log"
     grep -q "^browser tests: ok" "$browserlog"
 fi
+section "browser: installs, web/check.sh, forms"
 
-# ---- analysis module graph: no cycle, numerics never import presentation (ARCHITECTURE.md) ----
-python3 scripts/check-module-graph.py analysis/src 2>&1 | tee -a "$log"
+# ---- module graphs: no cycle in any crate; analysis' numerics never import presentation ----
+python3 scripts/check-module-graph.py analysis/src render/src store/src server/src worker/src \
+    bench/src tests 2>&1 | tee -a "$log"
+
+echo "---- where the time went ----"
+cat "$timings"
 
 # One closing line for the whole run (cargo prints one summary per test binary), and the
 # PostgreSQL pass's share of it.

@@ -3,7 +3,7 @@
 //!
 //! A leaf: generic builders only; the kind-specific charts live with their kind in `kinds/`.
 //!
-//! Conventions every builder keeps (tested in `analysis/tests/plots.rs` against the vendored
+//! Conventions every builder keeps (tested in `analysis/tests/validation/plots.rs` against the vendored
 //! Vega-Lite schema):
 //! - curves over a frequency grid are stored *wide*: one row per frequency, one column per
 //!   curve (`c0`, `c1`, …), folded into long form by the spec itself, so the grid is written
