@@ -281,6 +281,10 @@ pub struct Responses {
 }
 
 /// The response of `cabin` to `inputs` at its named points (or its CoG).
+///
+/// Long on purpose: one pass over the inputs that fills the per-point band, broadband and
+/// comfort accumulators together, so each frequency's `evaluate` is done once and shared by
+/// all three (split, it would be repeated or its 6×6 results carried between functions).
 pub fn respond(
     cabin: &Cabin,
     inputs: &[DeckInput],

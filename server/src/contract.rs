@@ -9,7 +9,7 @@
 //!   client generator then names them `…Type0`, `…Type1`, …);
 //! - [`typed_jobs`]: `JobRequest` is a `oneOf` over the kinds this build runs, discriminated
 //!   on `kind`, each with its input schema; `Report` likewise, with `result` the kind's
-//!   result; the `Kind` enum lists only the kinds this build can run;
+//!   result; each kind's names, schemas and example generated from the registry;
 //! - [`tuples`]: a Rust tuple's `prefixItems` with `items: false` (valid 3.1, but not read by
 //!   common generators) gets `minItems`/`maxItems` and an `items` union;
 //! - [`flatten_all_of`]: a `#[serde(flatten)]` struct's `allOf` becomes one object (the

@@ -595,6 +595,10 @@ fn trace<P>(
 /// `M ÿ + C ẏ + K_lin y + Σ_e t_e F_e(t_eᵀ y) = A Ω² M e_j sin Ωt`, `y = q − q_b`.
 /// Per point: per-DOF absolute peaks and transmissibility, the named points' peaks, the
 /// largest relative vertical deflection and the critical mount (largest peak/stroke ratio).
+///
+/// Long on purpose: the model's assembly, the continuation call and the per-point
+/// post-processing read the converged harmonic coefficients in place, point by point; the
+/// continuation itself is `Tracker::track`.
 pub fn curve_6dof(
     cabin: &Cabin6,
     base_dof: usize,

@@ -299,6 +299,10 @@ impl HbSystem {
 
     /// Residual `R̂(u)` into `ws.r`, and with `jac` also `∂R̂/∂x̂` (`ws.jac`) and `∂R̂/∂p`
     /// (`ws.jp`). `false` when a sample leaves the domain or anything is non-finite.
+    ///
+    /// Long on purpose: the alternating-frequency-time loop (coefficients → samples →
+    /// forces and tangents → coefficients) fills the residual and both Jacobians in one sweep
+    /// over the time samples, on one workspace, allocating nothing.
     pub(crate) fn eval(&self, u: &[f64], ws: &mut Workspace, jac: bool) -> bool {
         let nd = self.ndof;
         let nc = self.ncoef;

@@ -312,6 +312,11 @@ impl<'a> Tracker<'a> {
         curve
     }
 
+    /// Pseudo-arclength continuation from `p_start` to `p_end`.
+    ///
+    /// Long on purpose: predictor, corrector, step control, fold bookkeeping and the stop
+    /// tests of one step share the tangent, the step length and the last two converged
+    /// points; the loop reads as the algorithm of docs/design.md in one place.
     fn track(&mut self, p_start: f64, p_end: f64) -> RawCurve {
         let nx = self.nx;
         let opts = self.opts;
