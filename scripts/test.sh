@@ -15,8 +15,8 @@ pglog="$(mktemp)"
 browserlog="$(mktemp)"
 artifacts="$(mktemp)"
 timings="$(mktemp)"
-trap 'rm -f "$log" "$pglog" "$browserlog" "$artifacts" "$timings"' EXIT
 target="${CARGO_TARGET_DIR:-target}"
+trap 'rm -f "$log" "$pglog" "$browserlog" "$artifacts" "$timings" "${installlog:-}"' EXIT
 # Where the time goes (BENCHMARKS.md, "CI"): each section's wall-clock seconds, printed at the end.
 section_start=$(date +%s)
 section() { # section NAME: closes the running section under NAME
@@ -24,6 +24,41 @@ section() { # section NAME: closes the running section under NAME
     printf '%-44s %5d s\n' "$1" $((now - section_start)) >> "$timings"
     section_start=$now
 }
+
+# ---- the tools the later sections need, installed in the background while cargo builds --------
+# Each install is skipped when what it installs is there: a Python venv with the contract
+# tools (openapi-spec-validator, openapi-python-client, schemathesis, pinned) under target/,
+# and for the browser test Debian's chromium and node and the npm packages of web/.
+venv="$target/openapi-venv"
+installlog="$(mktemp)"
+apt_install() {
+    command -v apt-get >/dev/null || return 1
+    apt-get update -qq >/dev/null 2>&1 || true
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@" >/dev/null 2>&1
+}
+install_tools() {
+    set -e
+    if [ ! -x "$venv/bin/python" ]; then
+        command -v python3 >/dev/null || apt_install python3 python3-venv
+        python3 -m venv "$venv" >/dev/null 2>&1 || { rm -rf "$venv"; apt_install python3-venv && python3 -m venv "$venv"; }
+    fi
+    "$venv/bin/python" - <<'PY' 2>/dev/null ||
+from importlib.metadata import version
+assert version("openapi-spec-validator").startswith("0.7.")
+assert version("openapi-python-client") == "0.29.1" and version("schemathesis") == "4.32.5"
+PY
+        "$venv/bin/python" -m pip install -q --disable-pip-version-check \
+            'openapi-spec-validator>=0.7,<0.8' 'openapi-python-client==0.29.1' 'schemathesis==4.32.5' >/dev/null
+    if [ "${DECKVIB_SKIP_BROWSER:-}" != 1 ]; then
+        command -v chromium >/dev/null || apt_install chromium || true
+        command -v node >/dev/null || apt_install nodejs npm || true
+        if command -v node >/dev/null && ! (cd web && npm ls --no-audit --no-fund >/dev/null 2>&1); then
+            (cd web && npm ci --no-audit --no-fund --loglevel=error)
+        fi
+    fi
+}
+install_tools > "$installlog" 2>&1 &
+install_pid=$!
 
 # ---- build once -------------------------------------------------------------------------------
 # Every test binary of the workspace, and each criterion bench in test mode (so benches cannot
@@ -89,18 +124,9 @@ section "pass 2: store and end-to-end on PostgreSQL"
 # ---- OpenAPI 3.1: openapi/openapi.json must be a valid document ------------------------------
 # (tests/api/openapi.rs checks that it equals what the server generates; regenerate with
 #  `cargo run -p deckvib-server -- openapi > openapi/openapi.json`.)
-venv="${CARGO_TARGET_DIR:-target}/openapi-venv"
-apt_install() {
-    command -v apt-get >/dev/null || return 1
-    apt-get update -qq >/dev/null 2>&1 || true
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@" >/dev/null 2>&1
-}
-if [ ! -x "$venv/bin/python" ]; then
-    command -v python3 >/dev/null || apt_install python3 python3-venv
-    python3 -m venv "$venv" >/dev/null 2>&1 || { rm -rf "$venv"; apt_install python3-venv && python3 -m venv "$venv"; }
-fi
-"$venv/bin/python" -c 'import openapi_spec_validator' 2>/dev/null ||
-    "$venv/bin/python" -m pip install -q --disable-pip-version-check 'openapi-spec-validator>=0.7,<0.8' >/dev/null
+# The tools (installed in the background since the start) are needed from here on.
+wait "$install_pid" || { cat "$installlog" >&2; echo "installing the test tools failed" >&2; exit 1; }
+section "waiting for the installs (after the cargo passes)"
 "$venv/bin/python" - openapi/openapi.json <<'PY'
 import json, sys
 from openapi_spec_validator import validate
@@ -120,17 +146,10 @@ section "contract: OpenAPI 3.1 validation (venv)"
 # bounded number of cases against another fresh server, and fails on any finding. Each server
 # is the debug `deckvib-server` on a free port with a temporary SQLite database
 # (tests/client/serve.py).
-"$venv/bin/python" - <<'PY' 2>/dev/null ||
-from importlib.metadata import version
-assert version("openapi-python-client") == "0.29.1" and version("schemathesis") == "4.32.5"
-PY
-    "$venv/bin/python" -m pip install -q --disable-pip-version-check \
-        'openapi-python-client==0.29.1' 'schemathesis==4.32.5' >/dev/null
-section "contract: Python packages"
 # The debug server the test build made (the same binary the end-to-end tests start).
 server_bin="$(realpath "$target/debug/deckvib-server")"
 client_dir="$(mktemp -d)"
-trap 'rm -f "$log" "$pglog" "$browserlog" "$artifacts" "$timings"; rm -rf "$client_dir"' EXIT
+trap 'rm -f "$log" "$pglog" "$browserlog" "$artifacts" "$timings" "$installlog"; rm -rf "$client_dir"' EXIT
 "$venv/bin/openapi-python-client" generate --path openapi/openapi.json --meta none \
     --config tests/client/generator.yaml --output-path "$client_dir/deckvib_client" >/dev/null
 PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$server_bin" -- \
@@ -150,11 +169,8 @@ section "contract: generated client and schemathesis"
 if [ "${DECKVIB_SKIP_BROWSER:-}" = 1 ]; then
     echo "## BROWSER TESTS SKIPPED (DECKVIB_SKIP_BROWSER=1): the web forms were NOT tested. ##" >&2
 else
-    command -v chromium >/dev/null || apt_install chromium || true
-    command -v node >/dev/null || apt_install nodejs npm || true
     command -v chromium >/dev/null || { echo "chromium is not installed and could not be" >&2; exit 1; }
     command -v node >/dev/null || { echo "node is not installed and could not be" >&2; exit 1; }
-    [ -d web/node_modules/playwright-core ] || (cd web && npm ci --no-audit --no-fund --loglevel=error)
     # The forms' committed build output is current: types generated from openapi/openapi.json,
     # app.js compiled from web/src/app.ts, vendored files by checksum. A stale one fails the run.
     bash web/check.sh 2>&1 | tee -a "$log"
@@ -165,7 +181,7 @@ else
     awk '/^ok  / { p++ } /^FAILED  / { f++ } END { printf "test result: browser. %d passed; %d failed\n", p, f }' "$browserlog" | tee -a "$log"
     grep -q "^browser tests: ok" "$browserlog"
 fi
-section "browser: installs, web/check.sh, forms"
+section "browser: web/check.sh and the forms in Chromium"
 
 # ---- module graphs: no cycle in any crate; analysis' numerics never import presentation ----
 python3 scripts/check-module-graph.py analysis/src render/src store/src server/src worker/src \

@@ -2,32 +2,37 @@
 
 Run by scripts/test.sh against a server that tests/client/serve.py started (DECKVIB_URL):
 store a cabin, then run modal (by cabin_id), transmissibility, nsm_sizing and a 1-DOF
-nonlinear_transmissibility job, and read each typed result. No hand-written model: every
+nonlinear_transmissibility job, and read each typed result; then every kind of the contract's
+`Kind` enum from its example (examples/<kind>.json). No hand-written model: every
 request and response is a class openapi-python-client generated from openapi/openapi.json,
 so a schema the server does not honour fails here (a response the client cannot parse into
 its class raises).
 """
 
+import json
 import os
 import sys
 import time
+from pathlib import Path
 
 from deckvib_client import AuthenticatedClient, Client
 from deckvib_client.api.cabins import create_cabin, get_cabin
 from deckvib_client.api.jobs import create_job, get_job, get_report
+from deckvib_client import models
 from deckvib_client.models import (
     CabinResource,
+    Kind,
     CabinSpec,
     Job,
     JobStatus,
-    ModalInput,
+    ModalRequest,
     ModalJobRequest,
     ModalReport,
     MountSpec,
-    NonlinearInput,
-    NonlinearJobRequest,
+    NonlinearTransmissibilityRequest,
+    NonlinearTransmissibilityJobRequest,
     NonlinearTransmissibilityReport,
-    NsmSizingInput,
+    NsmSizingRequest,
     NsmSizingJobRequest,
     NsmSizingReport,
     PointSpec,
@@ -36,7 +41,7 @@ from deckvib_client.models import (
     Spacing,
     SweepSpec,
     IsolatorSpec,
-    TransmissibilityInput,
+    TransmissibilityRequest,
     TransmissibilityJobRequest,
     TransmissibilityReport,
 )
@@ -98,7 +103,7 @@ def main() -> None:
     check(isinstance(again, CabinResource) and again.spec.mass_kg == 4000.0, "cabin reads back")
 
     # modal, by reference to the stored cabin
-    modal = run(client, ModalJobRequest(kind="modal", input_=ModalInput(cabin_id=stored.id)), ModalReport, "modal")
+    modal = run(client, ModalJobRequest(kind="modal", input_=ModalRequest(cabin_id=stored.id)), ModalReport, "modal")
     freqs = [m.frequency_hz for m in modal.result.modes]
     check(len(freqs) == 6 and all(f > 0 for f in freqs), f"modal: six positive natural frequencies {freqs}")
 
@@ -107,7 +112,7 @@ def main() -> None:
         client,
         TransmissibilityJobRequest(
             kind="transmissibility",
-            input_=TransmissibilityInput(
+            input_=TransmissibilityRequest(
                 cabin=spec,
                 frequencies_hz=RangeSpec(start=0.5, stop=50.0, points=40, spacing=Spacing.LOG),
             ),
@@ -123,7 +128,7 @@ def main() -> None:
         NsmSizingJobRequest(
             kind="nsm_sizing",
             # examples/nsm_sizing.json (the thesis' prototype)
-            input_=NsmSizingInput(
+            input_=NsmSizingRequest(
                 mass_kg=5.0,
                 target_frequency_hz=1.0,
                 main_stiffness_n_per_m=450.0,
@@ -140,9 +145,9 @@ def main() -> None:
     # nonlinear_transmissibility: the 1-DOF isolator, a short up-sweep
     nl = run(
         client,
-        NonlinearJobRequest(
+        NonlinearTransmissibilityJobRequest(
             kind="nonlinear_transmissibility",
-            input_=NonlinearInput(
+            input_=NonlinearTransmissibilityRequest(
                 # examples/nonlinear_transmissibility.json (the thesis' §4.2 isolator)
                 isolator=IsolatorSpec(
                     mass_kg=1000.0,
@@ -172,13 +177,25 @@ def main() -> None:
         client=client,
         body=TransmissibilityJobRequest(
             kind="transmissibility",
-            input_=TransmissibilityInput(cabin_id=stored.id, frequencies_hz=[1.0, 1.0e308]),
+            input_=TransmissibilityRequest(cabin_id=stored.id, frequencies_hz=[1.0, 1.0e308]),
         ),
     )
     check(
         isinstance(bad, Problem) and bad.pointer == "/input/frequencies_hz/1",
         f"an absurd frequency is a Problem at its pointer ({getattr(bad, 'detail', bad)})",
     )
+    # Every kind of the contract (the generated `Kind` enum) from its example
+    # (examples/<kind>.json), through the generated `<Kind>JobRequest` and `<Kind>Report`.
+    examples = Path(__file__).resolve().parents[2] / "examples"
+    for kind in Kind:
+        pascal = "".join(w.capitalize() for w in kind.value.split("_"))
+        request_class = getattr(models, f"{pascal}JobRequest")
+        report_class = getattr(models, f"{pascal}Report")
+        example = json.loads((examples / f"{kind.value}.json").read_text())
+        request = request_class.from_dict({"kind": kind.value, "input": example})
+        report = run(client, request, report_class, f"{kind.value} (its example)")
+        check(report.kind == kind.value and report.summary != "", f"{kind.value}: a typed report")
+
     print("smoke: all passed")
 
 
