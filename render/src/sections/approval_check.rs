@@ -16,7 +16,21 @@ impl Section for ApprovalCheckResult {
     }
 }
 
+/// The whole section: verdict, the tables, the frequency map, the rules and the response.
 fn approval(out: &mut String, r: &ApprovalCheckResult) {
+    verdict(out, r);
+    findings_table(out, r);
+    natural_frequencies_table(out, r);
+    bands_table(out, r);
+    robustness_line(out, r);
+    frequency_map(out, r);
+    rules_table(out, r);
+    out.push_str("<h3>Response the comfort rule read</h3>");
+    response(out, &r.response);
+}
+
+/// The verdict badge and the use with its ISO 6954 guideline.
+fn verdict(out: &mut String, r: &ApprovalCheckResult) {
     let verdict = serde_json::to_value(r.verdict)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
@@ -34,6 +48,10 @@ fn approval(out: &mut String, r: &ApprovalCheckResult) {
         lo = sig(r.comfort_guideline_mm_per_s[0], 2),
         hi = sig(r.comfort_guideline_mm_per_s[1], 2),
     );
+}
+
+/// The table of findings, one row per rule hit.
+fn findings_table(out: &mut String, r: &ApprovalCheckResult) {
     let rows: Vec<Vec<String>> = r
         .findings
         .iter()
@@ -79,6 +97,10 @@ fn approval(out: &mut String, r: &ApprovalCheckResult) {
         &rows,
         &[0, 1, 4, 8],
     );
+}
+
+/// The natural frequencies with their range over the robustness samples.
+fn natural_frequencies_table(out: &mut String, r: &ApprovalCheckResult) {
     let rows: Vec<Vec<String>> = r
         .natural_frequencies_hz
         .iter()
@@ -111,6 +133,10 @@ fn approval(out: &mut String, r: &ApprovalCheckResult) {
         &rows,
         &[2],
     );
+}
+
+/// The excitation bands the resonance rule checked.
+fn bands_table(out: &mut String, r: &ApprovalCheckResult) {
     let rows: Vec<Vec<String>> = r
         .bands
         .iter()
@@ -135,6 +161,10 @@ fn approval(out: &mut String, r: &ApprovalCheckResult) {
         &rows,
         &[0, 1],
     );
+}
+
+/// How many robustness samples fail, and the first failure (nothing without robustness).
+fn robustness_line(out: &mut String, r: &ApprovalCheckResult) {
     if let Some(rb) = &r.robustness {
         let _ = write!(
             out,
@@ -149,8 +179,11 @@ fn approval(out: &mut String, r: &ApprovalCheckResult) {
                 ))
         );
     }
-    // Frequency map: the bands shaded, each mode at its frequency (dot) with its range over
-    // the robustness samples (line).
+}
+
+/// Frequency map figure: the bands shaded, each mode at its frequency (dot) with its range
+/// over the robustness samples (line).
+fn frequency_map(out: &mut String, r: &ApprovalCheckResult) {
     let mut c = Chart::new(
         "Natural frequencies against the excitation bands",
         Axis::log("frequency [Hz]"),
@@ -186,6 +219,10 @@ fn approval(out: &mut String, r: &ApprovalCheckResult) {
         plots::line_chart(&c),
         "Excitation bands (shaded) and the natural frequencies; the resonance rule wants every mode clear of every band by the margin.",
     );
+}
+
+/// The rules the check used, as their JSON names and values.
+fn rules_table(out: &mut String, r: &ApprovalCheckResult) {
     let rules = serde_json::to_value(&r.rules).unwrap_or(Value::Null);
     if let Some(o) = rules.as_object() {
         let rows: Vec<Vec<String>> = o
@@ -203,6 +240,4 @@ fn approval(out: &mut String, r: &ApprovalCheckResult) {
             .collect();
         table(out, "Rules used", &["Rule", "Value"], &rows, &[0, 1]);
     }
-    out.push_str("<h3>Response the comfort rule read</h3>");
-    response(out, &r.response);
 }

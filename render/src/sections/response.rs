@@ -13,7 +13,20 @@ impl Section for ResponseResult {
     }
 }
 
+/// The whole section: the inputs, the tables, a chart per point, the singular frequencies.
 pub(super) fn response(out: &mut String, r: &ResponseResult) {
+    inputs(out, r);
+    comfort_table(out, r);
+    per_point_table(out, r);
+    bands_table(out, r);
+    for p in &r.points {
+        point_chart(out, p);
+    }
+    singular_line(out, r);
+}
+
+/// What the response was computed from, and the inputs it did not use.
+fn inputs(out: &mut String, r: &ResponseResult) {
     let _ = write!(
         out,
         "<p>Inputs: {} tonal bands with a deck level, {} without (transmissibility only), {} broadband; {} samples per band; CoG in deck axes ({}) m.</p>",
@@ -30,13 +43,19 @@ pub(super) fn response(out: &mut String, r: &ResponseResult) {
         }
         out.push_str("</ul>");
     }
-    let weighted = |w: &analysis::response::Weighted, d: usize| {
-        if w.assessed {
-            sig(w.value, d)
-        } else {
-            "not assessed".into()
-        }
-    };
+}
+
+/// A weighted comfort value, or "not assessed".
+fn weighted(w: &analysis::response::Weighted, d: usize) -> String {
+    if w.assessed {
+        sig(w.value, d)
+    } else {
+        "not assessed".into()
+    }
+}
+
+/// The ISO 6954 and ISO 2631-1 values per point and axis.
+fn comfort_table(out: &mut String, r: &ResponseResult) {
     let rows: Vec<Vec<String>> = r
         .points
         .iter()
@@ -63,6 +82,10 @@ pub(super) fn response(out: &mut String, r: &ResponseResult) {
         &rows,
         &[0, 1],
     );
+}
+
+/// Per point: its position and its worst comfort values.
+fn per_point_table(out: &mut String, r: &ResponseResult) {
     let rows: Vec<Vec<String>> = r
         .points
         .iter()
@@ -87,6 +110,10 @@ pub(super) fn response(out: &mut String, r: &ResponseResult) {
         &rows,
         &[0],
     );
+}
+
+/// Every tonal and broadband input per point and axis (no table when there is none).
+fn bands_table(out: &mut String, r: &ResponseResult) {
     let mut rows = Vec::new();
     for p in &r.points {
         for a in &p.axes {
@@ -139,56 +166,61 @@ pub(super) fn response(out: &mut String, r: &ResponseResult) {
             &[0, 1, 2],
         );
     }
-    // Response against deck: each band with a known level, deck (dots) and response at the
-    // band's worst frequency (crosses), per axis.
-    for p in &r.points {
-        let mut c = Chart::new(
-            &format!("Point {}: response against deck", p.name),
-            Axis::log("frequency [Hz]"),
-            Axis::log("velocity rms [mm/s]"),
-        );
-        for (ai, a) in p.axes.iter().enumerate() {
-            let deck: Vec<_> = a
-                .bands
-                .iter()
-                .filter_map(|b| {
-                    b.deck
-                        .map(|m| Some((m.frequency_hz, m.velocity_rms_mm_per_s)))
-                })
-                .collect();
-            let resp: Vec<_> = a
-                .bands
-                .iter()
-                .filter_map(|b| {
-                    b.response_max
-                        .map(|m| Some((m.frequency_hz, m.velocity_rms_mm_per_s)))
-                })
-                .collect();
-            if !deck.is_empty() {
-                c.lines.push(Line {
-                    name: format!("deck {}", a.axis),
-                    colour: colour(ai),
-                    stroke: Stroke::Dots,
-                    points: deck,
-                });
-            }
-            if !resp.is_empty() {
-                c.lines.push(Line {
-                    name: format!("response {}", a.axis),
-                    colour: colour(ai),
-                    stroke: Stroke::Crosses,
-                    points: resp,
-                });
-            }
+}
+
+/// Response against deck of one point: each band with a known level, deck (dots) and
+/// response at the band's worst frequency (crosses), per axis (no figure without a level).
+fn point_chart(out: &mut String, p: &analysis::response::PointResponse) {
+    let mut c = Chart::new(
+        &format!("Point {}: response against deck", p.name),
+        Axis::log("frequency [Hz]"),
+        Axis::log("velocity rms [mm/s]"),
+    );
+    for (ai, a) in p.axes.iter().enumerate() {
+        let deck: Vec<_> = a
+            .bands
+            .iter()
+            .filter_map(|b| {
+                b.deck
+                    .map(|m| Some((m.frequency_hz, m.velocity_rms_mm_per_s)))
+            })
+            .collect();
+        let resp: Vec<_> = a
+            .bands
+            .iter()
+            .filter_map(|b| {
+                b.response_max
+                    .map(|m| Some((m.frequency_hz, m.velocity_rms_mm_per_s)))
+            })
+            .collect();
+        if !deck.is_empty() {
+            c.lines.push(Line {
+                name: format!("deck {}", a.axis),
+                colour: colour(ai),
+                stroke: Stroke::Dots,
+                points: deck,
+            });
         }
-        if !c.lines.is_empty() {
-            figure(
-                out,
-                plots::line_chart(&c),
-                "Tonal bands with a known deck level: deck velocity (dots) and the point's response at the band's worst frequency (crosses).",
-            );
+        if !resp.is_empty() {
+            c.lines.push(Line {
+                name: format!("response {}", a.axis),
+                colour: colour(ai),
+                stroke: Stroke::Crosses,
+                points: resp,
+            });
         }
     }
+    if !c.lines.is_empty() {
+        figure(
+            out,
+            plots::line_chart(&c),
+            "Tonal bands with a known deck level: deck velocity (dots) and the point's response at the band's worst frequency (crosses).",
+        );
+    }
+}
+
+/// The singular frequencies left out (nothing when there is none).
+fn singular_line(out: &mut String, r: &ResponseResult) {
     if !r.singular_frequencies_hz.is_empty() {
         let list: Vec<String> = r
             .singular_frequencies_hz

@@ -15,7 +15,25 @@ impl Section for TransmissibilityResult {
     }
 }
 
+/// The whole section: the peaks, the singular frequencies, then the Bode figures.
 fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
+    peaks_table(out, r);
+    singular_line(out, r);
+    diagonal_bode(out, r);
+    sway_roll_surge_pitch(out, r);
+    heave_rotation(out, r);
+    for p in &r.points {
+        point_figure(out, r, p);
+    }
+}
+
+/// One curve over the frequency grid from the value at each grid index (`None`: a gap).
+fn series(f: &[f64], get: &dyn Fn(usize) -> Option<f64>) -> Vec<Option<(f64, f64)>> {
+    (0..f.len()).map(|k| get(k).map(|y| (f[k], y))).collect()
+}
+
+/// The resonance peak of each diagonal term and where isolation starts.
+fn peaks_table(out: &mut String, r: &TransmissibilityResult) {
     let rows: Vec<Vec<String>> = r
         .peaks
         .iter()
@@ -40,6 +58,10 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
         &rows,
         &[0],
     );
+}
+
+/// The singular frequencies left out of the plots (nothing when there is none).
+fn singular_line(out: &mut String, r: &TransmissibilityResult) {
     if !r.singular_frequencies_hz.is_empty() {
         let list: Vec<String> = r
             .singular_frequencies_hz
@@ -52,10 +74,11 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
             list.join(", ")
         );
     }
+}
+
+/// Bode magnitude and phase figures of the six diagonal terms.
+fn diagonal_bode(out: &mut String, r: &TransmissibilityResult) {
     let f = &r.frequencies_hz;
-    let series = |get: &dyn Fn(usize) -> Option<f64>| -> Vec<Option<(f64, f64)>> {
-        (0..f.len()).map(|k| get(k).map(|y| (f[k], y))).collect()
-    };
     let mut mag = Chart::new(
         "Transmissibility |H_ii| (diagonal)",
         Axis::log("frequency [Hz]"),
@@ -71,13 +94,13 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
             name: d.to_string(),
             colour: colour(i),
             stroke: Stroke::Solid,
-            points: series(&|k| r.transmissibility.magnitude[k].map(|m| m[i][i])),
+            points: series(f, &|k| r.transmissibility.magnitude[k].map(|m| m[i][i])),
         });
         ph.lines.push(Line {
             name: d.to_string(),
             colour: colour(i),
             stroke: Stroke::Solid,
-            points: series(&|k| r.transmissibility.phase_deg[k].map(|m| m[i][i])),
+            points: series(f, &|k| r.transmissibility.phase_deg[k].map(|m| m[i][i])),
         });
     }
     figure(out, plots::line_chart(&mag), "Bode magnitude of the diagonal terms: response in DOF i per unit base motion in DOF i; isolation where |H| < 1.");
@@ -86,7 +109,12 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
         plots::line_chart(&ph),
         "Bode phase of the diagonal terms (e^{+iΩt}: a lag is negative).",
     );
-    // The classic couplings of a cabin on mounts below its CoG: sway–roll and surge–pitch.
+}
+
+/// The classic couplings of a cabin on mounts below its CoG, sway–roll and surge–pitch: a
+/// figure, or a line saying they are zero.
+fn sway_roll_surge_pitch(out: &mut String, r: &TransmissibilityResult) {
+    let f = &r.frequencies_hz;
     let mut cross = Chart::new(
         "Cross terms |H_ij|",
         Axis::log("frequency [Hz]"),
@@ -97,7 +125,7 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
             name: format!("{} per {}", DOF_NAMES[i], DOF_NAMES[j]),
             colour: colour(n + 3),
             stroke: Stroke::Solid,
-            points: series(&|k| r.transmissibility.magnitude[k].map(|m| m[i][j])),
+            points: series(f, &|k| r.transmissibility.magnitude[k].map(|m| m[i][j])),
         });
     }
     if cross
@@ -114,8 +142,13 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
     } else {
         out.push_str("<p>Cross terms roll per sway and pitch per surge are zero at every frequency: those motions are decoupled in this cabin.</p>");
     }
-    // Heave ↔ pitch and heave ↔ roll, where an off-centre CoG couples them: the terms and
-    // the threshold are the Vega-Lite plots' (`heave_rotation_terms`).
+}
+
+/// Heave ↔ pitch and heave ↔ roll figures (magnitude, phase), where an off-centre CoG
+/// couples them: the terms and the threshold are the Vega-Lite plots'
+/// (`heave_rotation_terms`).
+fn heave_rotation(out: &mut String, r: &TransmissibilityResult) {
+    let f = &r.frequencies_hz;
     let terms = analysis::kinds::transmissibility::heave_rotation_terms(r);
     if !terms.is_empty() {
         let mut mag = Chart::new(
@@ -134,13 +167,13 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
                 name: name.clone(),
                 colour: colour(n),
                 stroke: Stroke::Solid,
-                points: series(&|k| r.transmissibility.magnitude[k].map(|m| m[i][j])),
+                points: series(f, &|k| r.transmissibility.magnitude[k].map(|m| m[i][j])),
             });
             ph.lines.push(Line {
                 name,
                 colour: colour(n),
                 stroke: Stroke::Solid,
-                points: series(&|k| r.transmissibility.phase_deg[k].map(|m| m[i][j])),
+                points: series(f, &|k| r.transmissibility.phase_deg[k].map(|m| m[i][j])),
             });
         }
         figure(
@@ -154,28 +187,31 @@ fn transmissibility(out: &mut String, r: &TransmissibilityResult) {
             "Bode phase of the heave–rotation cross terms (e^{+iΩt}: a lag is negative).",
         );
     }
-    for p in &r.points {
-        let mut c = Chart::new(
-            &format!("Point {}: translation per unit base translation", p.name),
-            Axis::log("frequency [Hz]"),
-            Axis::log("|u_a| per unit base motion in a [-]"),
-        );
-        for (a, ax) in AXIS_NAMES.iter().enumerate() {
-            c.lines.push(Line {
-                name: format!("{ax} per base {}", DOF_NAMES[a]),
-                colour: colour(a),
-                stroke: Stroke::Solid,
-                points: series(&|k| p.magnitude[k].map(|m| m[a][a])),
-            });
-        }
-        figure(
-            out,
-            plots::line_chart(&c),
-            &format!(
-                "Named point {} at ({}) m: transmissibility of each axis for base motion along that axis.",
-                p.name,
-                v3(&p.position_m, 3)
-            ),
-        );
+}
+
+/// One named point's figure: the transmissibility of each axis for base motion along it.
+fn point_figure(out: &mut String, r: &TransmissibilityResult, p: &analysis::frf::PointSeries) {
+    let f = &r.frequencies_hz;
+    let mut c = Chart::new(
+        &format!("Point {}: translation per unit base translation", p.name),
+        Axis::log("frequency [Hz]"),
+        Axis::log("|u_a| per unit base motion in a [-]"),
+    );
+    for (a, ax) in AXIS_NAMES.iter().enumerate() {
+        c.lines.push(Line {
+            name: format!("{ax} per base {}", DOF_NAMES[a]),
+            colour: colour(a),
+            stroke: Stroke::Solid,
+            points: series(f, &|k| p.magnitude[k].map(|m| m[a][a])),
+        });
     }
+    figure(
+        out,
+        plots::line_chart(&c),
+        &format!(
+            "Named point {} at ({}) m: transmissibility of each axis for base motion along that axis.",
+            p.name,
+            v3(&p.position_m, 3)
+        ),
+    );
 }
