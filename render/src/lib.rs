@@ -99,6 +99,26 @@ pub fn report_html(meta: &JobMeta, input: &Value, report: &Report) -> String {
         esc(&title)
     );
     let _ = write!(out, "<header><h1>{}</h1>", esc(&title));
+    meta_table(&mut out, meta, input, report, cabin.is_some(), &cabin_name);
+    summary(&mut out, report);
+    input_section(&mut out, cabin.as_ref(), input);
+    results_section(&mut out, report);
+    warnings_section(&mut out, report);
+    appendix(&mut out, input, report);
+    out.push_str("</body></html>\n");
+    out
+}
+
+/// The header's job table: ids, kind, input hash, the cabin, vessel and spectra used, reuse
+/// and the times.
+fn meta_table(
+    out: &mut String,
+    meta: &JobMeta,
+    input: &Value,
+    report: &Report,
+    has_cabin: bool,
+    cabin_name: &str,
+) {
     out.push_str(r#"<table class="meta"><caption>Job</caption>"#);
     let mut row = |k: &str, v: String| {
         let _ = write!(out, r#"<tr><th>{k}</th><td>{v}</td></tr>"#);
@@ -109,32 +129,8 @@ pub fn report_html(meta: &JobMeta, input: &Value, report: &Report) -> String {
         "Input hash (SHA-256)",
         format!(r#"<span class="hash">{}</span>"#, esc(&report.input_hash)),
     );
-    match (&meta.cabin_id, meta.cabin_revision) {
-        (Some(id), rev) => row(
-            "Cabin",
-            format!(
-                "stored cabin <code>{}</code>, revision {}{}",
-                esc(id),
-                rev.map_or("—".to_string(), |r| r.to_string()),
-                if cabin_name.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", esc(&cabin_name))
-                }
-            ),
-        ),
-        (None, _) if cabin.is_some() => row(
-            "Cabin",
-            format!(
-                "inline in the request{}",
-                if cabin_name.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", esc(&cabin_name))
-                }
-            ),
-        ),
-        _ => {}
+    if let Some(v) = cabin_cell(meta, has_cabin, cabin_name) {
+        row("Cabin", v);
     }
     if let Some(v) = input.get("vessel") {
         let name = v.get("name").and_then(Value::as_str).unwrap_or("unnamed");
@@ -160,17 +156,43 @@ pub fn report_html(meta: &JobMeta, input: &Value, report: &Report) -> String {
         row("Finished", esc(t).to_string());
     }
     out.push_str("</table>");
+}
+
+/// The job table's cabin cell: stored (id, revision) or inline, with its name; none when
+/// the input has no cabin and names no stored one.
+fn cabin_cell(meta: &JobMeta, has_cabin: bool, cabin_name: &str) -> Option<String> {
+    let name = if cabin_name.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", esc(cabin_name))
+    };
+    match (&meta.cabin_id, meta.cabin_revision) {
+        (Some(id), rev) => Some(format!(
+            "stored cabin <code>{}</code>, revision {}{}",
+            esc(id),
+            rev.map_or("—".to_string(), |r| r.to_string()),
+            name
+        )),
+        (None, _) if has_cabin => Some(format!("inline in the request{name}")),
+        _ => None,
+    }
+}
+
+/// The report's summary, closing the header.
+fn summary(out: &mut String, report: &Report) {
     let _ = write!(
         out,
         r#"<p class="summary">{}</p></header>"#,
         esc(&report.summary)
     );
+}
 
-    // 1 Input
+/// 1 Input: the cabin's tables and drawing (with its mode shapes), the scalar parameters.
+fn input_section(out: &mut String, cabin: Option<&CabinSpec>, input: &Value) {
     out.push_str(r#"<section id="input"><h2>1 Input</h2>"#);
-    match &cabin {
+    match cabin {
         Some(spec) => {
-            sections::cabin_tables(&mut out, spec);
+            sections::cabin_tables(out, spec);
             // The mode shapes of the drawing come from the cabin itself (every kind that has
             // a cabin has valid modes: validation rejects mechanisms and instabilities).
             let modes = analysis::cabin::Cabin::from_spec(spec, "/cabin")
@@ -183,15 +205,19 @@ pub fn report_html(meta: &JobMeta, input: &Value, report: &Report) -> String {
         }
         None => out.push_str("<p>No cabin in this input.</p>"),
     }
-    sections::scalar_parameters(&mut out, input);
+    sections::scalar_parameters(out, input);
     out.push_str("</section>");
+}
 
-    // 2 Results
+/// 2 Results: the kind's own section.
+fn results_section(out: &mut String, report: &Report) {
     out.push_str(r#"<section id="results"><h2>2 Results</h2>"#);
-    sections::results(&mut out, report);
+    sections::results(out, report);
     out.push_str("</section>");
+}
 
-    // 3 Warnings
+/// 3 Warnings, or "None.".
+fn warnings_section(out: &mut String, report: &Report) {
     out.push_str(r#"<section id="warnings"><h2>3 Warnings</h2>"#);
     if report.warnings.is_empty() {
         out.push_str("<p>None.</p>");
@@ -203,8 +229,10 @@ pub fn report_html(meta: &JobMeta, input: &Value, report: &Report) -> String {
         out.push_str("</ul>");
     }
     out.push_str("</section>");
+}
 
-    // Appendix: the input exactly as run, so the page alone reproduces the job.
+/// Appendix: the input exactly as run, so the page alone reproduces the job.
+fn appendix(out: &mut String, input: &Value, report: &Report) {
     let pretty = serde_json::to_string_pretty(input).unwrap_or_default();
     let _ = write!(
         out,
@@ -212,8 +240,6 @@ pub fn report_html(meta: &JobMeta, input: &Value, report: &Report) -> String {
         esc(&report.input_hash),
         esc(&pretty)
     );
-    out.push_str("</body></html>\n");
-    out
 }
 
 use serde::Deserialize;
