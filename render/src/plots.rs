@@ -6,6 +6,8 @@
 //! Log axes are drawn as linear axes of `log10` of the data with labels `10^v`: one code
 //! path for every chart, and non-positive values simply leave a gap.
 
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::fmt::sig;
@@ -160,118 +162,23 @@ macro_rules! legend {
     }};
 }
 
+/// The plotters chart every line chart draws on: both axes `f64` (log axes already mapped).
+type Plot<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws the chart into `buf`; `Ok(false)` when no value can be drawn (nothing written).
 fn draw_lines(c: &Chart, buf: &mut String) -> Result<bool, String> {
-    let mapped: Vec<Vec<Option<(f64, f64)>>> = c
-        .lines
-        .iter()
-        .map(|l| {
-            l.points
-                .iter()
-                .map(|p| p.and_then(|(x, y)| Some((c.x.map(x)?, c.y.map(y)?))))
-                .collect()
-        })
-        .collect();
-    let all = || mapped.iter().flatten().flatten();
-    let Some(xr) = range(
-        all()
-            .map(|p| p.0)
-            .chain(c.vlines.iter().filter_map(|v| c.x.map(v.0))),
-        false,
-    ) else {
-        return Ok(false);
-    };
-    let Some(yr) = range(all().map(|p| p.1), true) else {
+    let mapped = mapped_points(c);
+    let Some((xr, yr)) = ranges(c, &mapped) else {
         return Ok(false);
     };
     {
         let root = SVGBackend::with_string(buf, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&c.title, ("sans-serif", 15))
-            .margin(10)
-            .x_label_area_size(38)
-            .y_label_area_size(62)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(|e| e.to_string())?;
-        let xf = |v: &f64| c.x.label_of(*v);
-        let yf = |v: &f64| c.y.label_of(*v);
-        chart
-            .configure_mesh()
-            .x_desc(c.x.label.as_str())
-            .y_desc(c.y.label.as_str())
-            .x_label_formatter(&xf)
-            .y_label_formatter(&yf)
-            .x_labels(8)
-            .y_labels(8)
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        for &(lo, hi) in &c.bands {
-            if let (Some(a), Some(b)) = (c.x.map(lo), c.x.map(hi)) {
-                let (a, b) = (a.max(xr.0), b.min(xr.1));
-                if a < b {
-                    chart
-                        .draw_series(std::iter::once(Rectangle::new(
-                            [(a, yr.0), (b, yr.1)],
-                            RGBColor(255, 200, 120).mix(0.35).filled(),
-                        )))
-                        .map_err(|e| e.to_string())?;
-                }
-            }
-        }
-        for (x, _) in &c.vlines {
-            if let Some(x) = c.x.map(*x) {
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        [(x, yr.0), (x, yr.1)],
-                        5,
-                        4,
-                        RGBColor(90, 90, 90).stroke_width(1),
-                    ))
-                    .map_err(|e| e.to_string())?;
-            }
-        }
+        let mut chart = frame(&root, c, xr, yr)?;
+        draw_bands(&mut chart, c, xr, yr)?;
+        draw_vlines(&mut chart, c, yr)?;
         for (l, pts) in c.lines.iter().zip(&mapped) {
-            let col = l.colour;
-            match l.stroke {
-                Stroke::Solid | Stroke::Dashed => {
-                    // One polyline per run of present values: a gap is never bridged. The
-                    // first run carries the legend entry.
-                    let runs = pts.split(|p| p.is_none()).filter(|r| !r.is_empty());
-                    for (i, run) in runs.enumerate() {
-                        let run = run.iter().flatten().copied();
-                        let a = if l.stroke == Stroke::Solid {
-                            chart.draw_series(LineSeries::new(run, col.stroke_width(2)))
-                        } else {
-                            chart.draw_series(DashedLineSeries::new(run, 6, 4, col.stroke_width(2)))
-                        }
-                        .map_err(|e| e.to_string())?;
-                        if i == 0 {
-                            legend!(a, l);
-                        }
-                    }
-                }
-                Stroke::Crosses => legend!(
-                    chart
-                        .draw_series(pts.iter().flatten().map(|&p| Cross::new(
-                            p,
-                            4,
-                            col.stroke_width(1)
-                        )),)
-                        .map_err(|e| e.to_string())?,
-                    l,
-                ),
-                Stroke::Dots => legend!(
-                    chart
-                        .draw_series(
-                            pts.iter()
-                                .flatten()
-                                .map(|&p| Circle::new(p, 3, col.filled())),
-                        )
-                        .map_err(|e| e.to_string())?,
-                    l,
-                ),
-            }
+            draw_line(&mut chart, l, pts)?;
         }
         if c.lines.iter().any(|l| !l.name.is_empty()) {
             chart
@@ -285,6 +192,148 @@ fn draw_lines(c: &Chart, buf: &mut String) -> Result<bool, String> {
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(true)
+}
+
+/// Every series' points through the axes' mapping (`log10` on a log axis; `None` where a
+/// value cannot be drawn).
+fn mapped_points(c: &Chart) -> Vec<Vec<Option<(f64, f64)>>> {
+    c.lines
+        .iter()
+        .map(|l| {
+            l.points
+                .iter()
+                .map(|p| p.and_then(|(x, y)| Some((c.x.map(x)?, c.y.map(y)?))))
+                .collect()
+        })
+        .collect()
+}
+
+/// The x range (the points and the vertical markers, unpadded) and the y range (padded);
+/// none when either has no finite value.
+fn ranges(c: &Chart, mapped: &[Vec<Option<(f64, f64)>>]) -> Option<((f64, f64), (f64, f64))> {
+    let all = || mapped.iter().flatten().flatten();
+    let xr = range(
+        all()
+            .map(|p| p.0)
+            .chain(c.vlines.iter().filter_map(|v| c.x.map(v.0))),
+        false,
+    )?;
+    let yr = range(all().map(|p| p.1), true)?;
+    Some((xr, yr))
+}
+
+/// The chart area on `root`: title, margins, and the mesh with the axes' labels.
+fn frame<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    c: &Chart,
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<Plot<'a, 'b>, String> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(&c.title, ("sans-serif", 15))
+        .margin(10)
+        .x_label_area_size(38)
+        .y_label_area_size(62)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(|e| e.to_string())?;
+    let xf = |v: &f64| c.x.label_of(*v);
+    let yf = |v: &f64| c.y.label_of(*v);
+    chart
+        .configure_mesh()
+        .x_desc(c.x.label.as_str())
+        .y_desc(c.y.label.as_str())
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .x_labels(8)
+        .y_labels(8)
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
+/// The shaded x-ranges, clipped to the x range (a band outside it is not drawn).
+fn draw_bands(chart: &mut Plot, c: &Chart, xr: (f64, f64), yr: (f64, f64)) -> Result<(), String> {
+    for &(lo, hi) in &c.bands {
+        if let (Some(a), Some(b)) = (c.x.map(lo), c.x.map(hi)) {
+            let (a, b) = (a.max(xr.0), b.min(xr.1));
+            if a < b {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(a, yr.0), (b, yr.1)],
+                        RGBColor(255, 200, 120).mix(0.35).filled(),
+                    )))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The vertical markers, dashed over the whole y range.
+fn draw_vlines(chart: &mut Plot, c: &Chart, yr: (f64, f64)) -> Result<(), String> {
+    for (x, _) in &c.vlines {
+        if let Some(x) = c.x.map(*x) {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(x, yr.0), (x, yr.1)],
+                    5,
+                    4,
+                    RGBColor(90, 90, 90).stroke_width(1),
+                ))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
+}
+
+/// One series as its stroke says, with its legend entry.
+fn draw_line<'a, 'b: 'a>(
+    chart: &mut Plot<'a, 'b>,
+    l: &Line,
+    pts: &[Option<(f64, f64)>],
+) -> Result<(), String> {
+    let col = l.colour;
+    match l.stroke {
+        Stroke::Solid | Stroke::Dashed => {
+            // One polyline per run of present values: a gap is never bridged. The
+            // first run carries the legend entry.
+            let runs = pts.split(|p| p.is_none()).filter(|r| !r.is_empty());
+            for (i, run) in runs.enumerate() {
+                let run = run.iter().flatten().copied();
+                let a = if l.stroke == Stroke::Solid {
+                    chart.draw_series(LineSeries::new(run, col.stroke_width(2)))
+                } else {
+                    chart.draw_series(DashedLineSeries::new(run, 6, 4, col.stroke_width(2)))
+                }
+                .map_err(|e| e.to_string())?;
+                if i == 0 {
+                    legend!(a, l);
+                }
+            }
+        }
+        Stroke::Crosses => legend!(
+            chart
+                .draw_series(
+                    pts.iter()
+                        .flatten()
+                        .map(|&p| Cross::new(p, 4, col.stroke_width(1))),
+                )
+                .map_err(|e| e.to_string())?,
+            l,
+        ),
+        Stroke::Dots => legend!(
+            chart
+                .draw_series(
+                    pts.iter()
+                        .flatten()
+                        .map(|&p| Circle::new(p, 3, col.filled())),
+                )
+                .map_err(|e| e.to_string())?,
+            l,
+        ),
+    }
+    Ok(())
 }
 
 /// Stacked bars: one bar per category, one segment per entry of `stacks` (in order, e.g.
