@@ -1,11 +1,13 @@
 //! The `nonlinear_transmissibility` kind: the NSM isolator (1 DOF) or a cabin with NSM mounts
 //! (6 DOF) under harmonic base motion, by time-domain sweeps or by continuation (thesis
 //! §4.2.3, §4.3.5). `input` parses, this module computes the curves — in parallel over
-//! curves, one generic path for both models — and `present` writes the summary, warnings
-//! and plots.
+//! curves, one generic path for both models — and `present` writes the summary, `warnings`
+//! the warnings and `plots` the plots.
 
 mod input;
+mod plots;
 mod present;
+mod warnings;
 
 use std::sync::Mutex;
 
