@@ -267,95 +267,8 @@ pub(super) fn parse(
             "continuation options apply to method continuation only",
         );
     }
-    let mut opts = TimeDomainOptions::default();
-    if let Some(td) = &i.time_domain {
-        if let Some(v) = td.steady_tolerance {
-            let p = "/time_domain/steady_tolerance";
-            if errs.finite(p, v) {
-                errs.rule(p, v > 0.0 && v < 0.1, "must be in (0, 0.1)");
-            }
-            opts.steady_tolerance = v;
-        }
-        if let Some(v) = td.rtol {
-            let p = "/time_domain/rtol";
-            if errs.finite(p, v) {
-                errs.rule(p, (1e-13..=1e-4).contains(&v), "must be in [1e-13, 1e-4]");
-            }
-            opts.rtol = v;
-        }
-        if let Some(v) = td.max_periods {
-            if !(10..=1_000_000).contains(&v) {
-                errs.push("/time_domain/max_periods", "must be in 10..=1000000");
-            }
-            opts.max_periods = v;
-        }
-        if let Some(v) = td.samples_per_period {
-            if !(16..=4096).contains(&v) {
-                errs.push("/time_domain/samples_per_period", "must be in 16..=4096");
-            }
-            opts.samples_per_period = v;
-        }
-        if let Some(v) = td.extrapolate {
-            opts.extrapolate = v;
-        }
-    }
-    let model = match (&i.isolator, &i.cabin) {
-        (Some(_), Some(_)) => {
-            errs.push(
-                "/cabin",
-                "give either isolator (1 DOF) or cabin (6 DOF), not both",
-            );
-            None
-        }
-        (None, None) => {
-            errs.push(
-                "/isolator",
-                "required: the 1-DOF isolator (or a cabin with NSM mounts)",
-            );
-            None
-        }
-        (Some(v), None) => {
-            for (f, present) in [
-                ("/base_direction", i.base_direction.is_some()),
-                ("/stroke_limit_ratio", i.stroke_limit_ratio.is_some()),
-                ("/end_stop", i.end_stop.is_some()),
-            ] {
-                if present {
-                    errs.push(f, "applies to a cabin only; the isolator takes stroke_limit_m and end_stop itself");
-                }
-            }
-            match from_value::<IsolatorSpec>(v, "/isolator") {
-                Ok(spec) => parse_isolator(&mut errs, spec),
-                Err(e) => {
-                    errs.0.extend(e.errors);
-                    None
-                }
-            }
-        }
-        (None, Some(v)) => {
-            let ratio = i.stroke_limit_ratio.unwrap_or(DEFAULT_STROKE_LIMIT_RATIO);
-            if errs.finite("/stroke_limit_ratio", ratio) {
-                errs.rule(
-                    "/stroke_limit_ratio",
-                    ratio > 0.0 && ratio < 1.0,
-                    "must be in (0, 1): the mechanism is singular at |z| = L",
-                );
-            }
-            match Cabin::from_json(v, "/cabin") {
-                Ok(cabin) => parse_cabin(
-                    &mut errs,
-                    cabin,
-                    i.base_direction.unwrap_or_default(),
-                    ratio,
-                    i.end_stop.as_ref(),
-                ),
-                Err(e) => {
-                    errs.0.extend(e.errors);
-                    None
-                }
-            }
-        }
-    };
+    let opts = time_domain_options(&i, &mut errs);
+    let model = parse_model(&i, &mut errs);
     check_work(
         &mut errs,
         &i,
@@ -365,33 +278,7 @@ pub(super) fn parse(
     );
     errs.into_result()?;
     let model = model.expect("no errors means a model");
-    if i.method == Method::TimeDomain {
-        // A steady state is detected by the transient dying out: without damping it never does.
-        match &model {
-            Model::Isolator { osc, .. } if osc.damping_n_s_per_m <= 0.0 => {
-                let field = if i
-                    .isolator
-                    .as_ref()
-                    .is_some_and(|v| v.get("damping_n_s_per_m").is_some())
-                {
-                    "/isolator/damping_n_s_per_m"
-                } else {
-                    "/isolator/damping_ratio"
-                };
-                return Err(InputError::new(
-                    field,
-                    "must be > 0 for method time_domain: an undamped isolator never settles to a steady state (use method continuation for the undamped curve)",
-                ));
-            }
-            Model::Cabin { cabin6, .. } if time_domain::slowest_decay_rate_per_s(cabin6) <= 0.0 => {
-                return Err(InputError::new(
-                    "/cabin/mounts",
-                    "a mode of the cabin has no damping: the time-domain method needs the transients of every mode to decay — give the mounts damping_ratio or damping_n_s_per_m, or the cabin a modal_damping_ratio",
-                ));
-            }
-            _ => {}
-        }
-    }
+    check_damping(&i, &model)?;
     let directions = match i.sweep {
         SweepSpec::Up => vec![SweepDirection::Up],
         SweepSpec::Down => vec![SweepDirection::Down],
@@ -477,6 +364,140 @@ fn check_work(
             }
         }
     }
+}
+
+/// The time-domain options: the defaults, each one the request gives checked and used.
+fn time_domain_options(
+    i: &NonlinearTransmissibilityRequest,
+    errs: &mut Errors,
+) -> TimeDomainOptions {
+    let mut opts = TimeDomainOptions::default();
+    if let Some(td) = &i.time_domain {
+        if let Some(v) = td.steady_tolerance {
+            let p = "/time_domain/steady_tolerance";
+            if errs.finite(p, v) {
+                errs.rule(p, v > 0.0 && v < 0.1, "must be in (0, 0.1)");
+            }
+            opts.steady_tolerance = v;
+        }
+        if let Some(v) = td.rtol {
+            let p = "/time_domain/rtol";
+            if errs.finite(p, v) {
+                errs.rule(p, (1e-13..=1e-4).contains(&v), "must be in [1e-13, 1e-4]");
+            }
+            opts.rtol = v;
+        }
+        if let Some(v) = td.max_periods {
+            if !(10..=1_000_000).contains(&v) {
+                errs.push("/time_domain/max_periods", "must be in 10..=1000000");
+            }
+            opts.max_periods = v;
+        }
+        if let Some(v) = td.samples_per_period {
+            if !(16..=4096).contains(&v) {
+                errs.push("/time_domain/samples_per_period", "must be in 16..=4096");
+            }
+            opts.samples_per_period = v;
+        }
+        if let Some(v) = td.extrapolate {
+            opts.extrapolate = v;
+        }
+    }
+    opts
+}
+
+/// The model: the 1-DOF isolator or the 6-DOF cabin (exactly one of them), the fields that
+/// apply to the other refused.
+fn parse_model(i: &NonlinearTransmissibilityRequest, errs: &mut Errors) -> Option<Model> {
+    match (&i.isolator, &i.cabin) {
+        (Some(_), Some(_)) => {
+            errs.push(
+                "/cabin",
+                "give either isolator (1 DOF) or cabin (6 DOF), not both",
+            );
+            None
+        }
+        (None, None) => {
+            errs.push(
+                "/isolator",
+                "required: the 1-DOF isolator (or a cabin with NSM mounts)",
+            );
+            None
+        }
+        (Some(v), None) => {
+            for (f, present) in [
+                ("/base_direction", i.base_direction.is_some()),
+                ("/stroke_limit_ratio", i.stroke_limit_ratio.is_some()),
+                ("/end_stop", i.end_stop.is_some()),
+            ] {
+                if present {
+                    errs.push(f, "applies to a cabin only; the isolator takes stroke_limit_m and end_stop itself");
+                }
+            }
+            match from_value::<IsolatorSpec>(v, "/isolator") {
+                Ok(spec) => parse_isolator(errs, spec),
+                Err(e) => {
+                    errs.0.extend(e.errors);
+                    None
+                }
+            }
+        }
+        (None, Some(v)) => {
+            let ratio = i.stroke_limit_ratio.unwrap_or(DEFAULT_STROKE_LIMIT_RATIO);
+            if errs.finite("/stroke_limit_ratio", ratio) {
+                errs.rule(
+                    "/stroke_limit_ratio",
+                    ratio > 0.0 && ratio < 1.0,
+                    "must be in (0, 1): the mechanism is singular at |z| = L",
+                );
+            }
+            match Cabin::from_json(v, "/cabin") {
+                Ok(cabin) => parse_cabin(
+                    errs,
+                    cabin,
+                    i.base_direction.unwrap_or_default(),
+                    ratio,
+                    i.end_stop.as_ref(),
+                ),
+                Err(e) => {
+                    errs.0.extend(e.errors);
+                    None
+                }
+            }
+        }
+    }
+}
+
+/// A time-domain job needs damping: a steady state is detected by the transient dying out.
+fn check_damping(i: &NonlinearTransmissibilityRequest, model: &Model) -> Result<(), InputError> {
+    if i.method == Method::TimeDomain {
+        // A steady state is detected by the transient dying out: without damping it never does.
+        match model {
+            Model::Isolator { osc, .. } if osc.damping_n_s_per_m <= 0.0 => {
+                let field = if i
+                    .isolator
+                    .as_ref()
+                    .is_some_and(|v| v.get("damping_n_s_per_m").is_some())
+                {
+                    "/isolator/damping_n_s_per_m"
+                } else {
+                    "/isolator/damping_ratio"
+                };
+                return Err(InputError::new(
+                    field,
+                    "must be > 0 for method time_domain: an undamped isolator never settles to a steady state (use method continuation for the undamped curve)",
+                ));
+            }
+            Model::Cabin { cabin6, .. } if time_domain::slowest_decay_rate_per_s(cabin6) <= 0.0 => {
+                return Err(InputError::new(
+                    "/cabin/mounts",
+                    "a mode of the cabin has no damping: the time-domain method needs the transients of every mode to decay — give the mounts damping_ratio or damping_n_s_per_m, or the cabin a modal_damping_ratio",
+                ));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 fn parse_isolator(errs: &mut Errors, spec: IsolatorSpec) -> Option<Model> {
