@@ -33,7 +33,9 @@ async fn worker_killed_mid_analysis_is_rescued_by_another() {
     );
 
     let _b = WorkerProcess::spawn(&app.db_url, "worker-b", 1, &lease);
-    let done = app.wait_job(&id, Duration::from_secs(90)).await;
+    // The whole analysis again on B: generous, since a loaded 2-core machine runs it several
+    // times slower than a quiet one (seen: 80 % done at 90 s under a load of 9).
+    let done = app.wait_job(&id, Duration::from_secs(240)).await;
     assert_eq!(done["status"], "succeeded", "{done}");
     assert_eq!(done["attempt"], 2);
     assert_eq!(done["worker"], "worker-b");
