@@ -687,7 +687,7 @@ impl<const N: usize, S: BaseExcited<N>> PointRun<'_, N, S> {
 fn smallest_period(dn_hist: &[Vec<f64>], nn: usize, noise: f64) -> usize {
     let d_n = dn_hist[nn].last().copied().unwrap_or(0.0);
     (2..nn)
-        .filter(|p| nn % p == 0)
+        .filter(|p| nn.is_multiple_of(*p))
         .find(|p| dn_hist[*p].last().is_some_and(|d| *d <= 10.0 * d_n + noise))
         .unwrap_or(nn)
 }
