@@ -138,16 +138,52 @@ fn percentile(sorted: &[Duration], p: f64) -> Duration {
     sorted[i.min(sorted.len() - 1)]
 }
 
+/// CPU ticks of the server, the worker processes, this process, and the machine (busy,
+/// total), read together before and after the job run.
+type CpuTicks = (u64, u64, u64, Option<(u64, u64)>);
+
+/// The wait-event sampler of the job run: its stop flag and its counts per state.
+type Waits = (
+    Arc<std::sync::atomic::AtomicBool>,
+    Arc<std::sync::Mutex<std::collections::HashMap<String, u64>>>,
+);
+
+/// A statement of `pg_stat_statements`: calls, mean ms, rows, text.
+type Statement = (i64, f64, i64, String);
+
+/// The figures of the job run.
+struct JobRun {
+    ids: Vec<String>,
+    posted: Duration,
+    elapsed: Duration,
+    cpu_before: CpuTicks,
+    cpu_after: CpuTicks,
+    pg_before: Option<profile::PgCounters>,
+    pg_at_end: Option<profile::PgCounters>,
+    pg_after: Option<(profile::PgCounters, Vec<Statement>)>,
+    waits: Option<Waits>,
+    rss_after_jobs: u64,
+}
+
+/// The GET latency run: each request's latency, and when the run started.
+struct GetRun {
+    lat: Vec<Duration>,
+    started: Instant,
+}
+
+/// The server's RSS at the four readings, KiB.
+struct Rss {
+    idle: u64,
+    after_jobs: u64,
+    after_gets: u64,
+    idle_after: u64,
+}
+
 #[tokio::main]
 async fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let exe = std::env::current_exe()?;
-    let server_bin = exe.with_file_name(format!("deckvib-server{}", std::env::consts::EXE_SUFFIX));
-    anyhow::ensure!(
-        server_bin.exists(),
-        "{} not built: `cargo build --release -p deckvib-server -p deckvib-bench`",
-        server_bin.display()
-    );
+    let server_bin = sibling(&exe, "deckvib-server", "-p deckvib-server -p deckvib-bench")?;
     let dir = std::env::temp_dir().join(format!("deckvib-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let pg = match &args.postgres {
@@ -159,12 +195,68 @@ async fn main() -> anyhow::Result<()> {
         None => format!("sqlite://{}", dir.join("bench.db").display()),
     };
     let backend = if pg.is_some() { "PostgreSQL" } else { "SQLite" };
+    let (server, base, client) = start_server(&args, &server_bin, &db_url).await?;
+    let pid = server.0.id();
+    let workers = start_workers(&args, &exe, &dir, &db_url)?;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let rss_idle = rss_kib(pid);
+
+    // The probe lives to the end of the run (past the scratch database's drop).
+    let mut probe = match &pg {
+        Some(db) => Some(profile::PgProbe::connect(&db.url).await?),
+        None => None,
+    };
+    let jobs = job_run(&args, &client, &base, pid, &workers, probe.as_mut()).await?;
+    let mut gets = get_run(&args, &client, &base, &jobs.ids).await?;
+    let claims = stop_workers(workers);
+    let lat_elapsed = gets.started.elapsed();
+    gets.lat.sort();
+    let rss_after_gets = rss_kib(pid);
+    tokio::time::sleep(Duration::from_secs(2)).await;
+    let rss_idle_after = rss_kib(pid);
+    drop(server);
+    drop(pg);
+    let _ = std::fs::remove_dir_all(&dir);
+
+    print_runs(&args, backend, &jobs, &gets.lat, lat_elapsed, &claims);
+    print_cost(&args, &jobs);
+    print_rss(&Rss {
+        idle: rss_idle,
+        after_jobs: jobs.rss_after_jobs,
+        after_gets: rss_after_gets,
+        idle_after: rss_idle_after,
+    });
+    Ok(())
+}
+
+/// The binary `name` next to this one, or an error naming the build that makes it.
+fn sibling(
+    exe: &std::path::Path,
+    name: &str,
+    packages: &str,
+) -> anyhow::Result<std::path::PathBuf> {
+    let bin = exe.with_file_name(format!("{name}{}", std::env::consts::EXE_SUFFIX));
+    anyhow::ensure!(
+        bin.exists(),
+        "{} not built: `cargo build --release {packages}`",
+        bin.display()
+    );
+    Ok(bin)
+}
+
+/// Starts the server on a free loopback port and waits for its `/health` (20 s at most);
+/// its base URL and the client every run uses.
+async fn start_server(
+    args: &Args,
+    server_bin: &std::path::Path,
+    db_url: &str,
+) -> anyhow::Result<(Server, String, reqwest::Client)> {
     let port = std::net::TcpListener::bind("127.0.0.1:0")?
         .local_addr()?
         .port();
-    let mut cmd = Command::new(&server_bin);
+    let mut cmd = Command::new(server_bin);
     cmd.arg("--database-url")
-        .arg(&db_url)
+        .arg(db_url)
         .arg("--bind")
         .arg(format!("127.0.0.1:{port}"))
         .env("DECKVIB_LOG", "warn")
@@ -178,7 +270,6 @@ async fn main() -> anyhow::Result<()> {
         cmd.arg("--db-connections").arg(n.to_string());
     }
     let server = Server(cmd.spawn()?);
-    let pid = server.0.id();
     let base = format!("http://127.0.0.1:{port}");
     let client = reqwest::Client::builder()
         .pool_max_idle_per_host(args.connections.max(args.clients))
@@ -197,21 +288,26 @@ async fn main() -> anyhow::Result<()> {
         );
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
+    Ok((server, base, client))
+}
+
+/// The `--worker-processes` worker processes, each logging to a file of `dir` (none when
+/// the server runs the analyses itself).
+fn start_workers(
+    args: &Args,
+    exe: &std::path::Path,
+    dir: &std::path::Path,
+    db_url: &str,
+) -> anyhow::Result<Vec<WorkerProc>> {
     let mut workers = Vec::new();
     if args.worker_processes > 0 {
-        let worker_bin =
-            exe.with_file_name(format!("deckvib-worker{}", std::env::consts::EXE_SUFFIX));
-        anyhow::ensure!(
-            worker_bin.exists(),
-            "{} not built: `cargo build --release -p deckvib-worker`",
-            worker_bin.display()
-        );
+        let worker_bin = sibling(exe, "deckvib-worker", "-p deckvib-worker")?;
         for n in 0..args.worker_processes {
             let log = dir.join(format!("worker-{n}.log"));
             let child = Command::new(&worker_bin)
                 .args([
                     "--database-url",
-                    &db_url,
+                    db_url,
                     "--worker-id",
                     &format!("bench-w{n}"),
                 ])
@@ -235,14 +331,34 @@ async fn main() -> anyhow::Result<()> {
             workers.push(WorkerProc { child, log });
         }
     }
-    tokio::time::sleep(Duration::from_millis(500)).await;
-    let rss_idle = rss_kib(pid);
+    Ok(workers)
+}
 
-    // ---- throughput ----------------------------------------------------------------------
-    let mut probe = match &pg {
-        Some(db) => Some(profile::PgProbe::connect(&db.url).await?),
-        None => None,
-    };
+/// CPU ticks of the processes `pids`, summed.
+fn ticks(pids: &[u32]) -> u64 {
+    pids.iter().filter_map(|p| profile::cpu_ticks(*p)).sum()
+}
+
+/// One reading of [`CpuTicks`].
+fn cpu_ticks(pid: u32, worker_pids: &[u32], self_pid: u32) -> CpuTicks {
+    (
+        ticks(&[pid]),
+        ticks(worker_pids),
+        ticks(&[self_pid]),
+        profile::machine_ticks(),
+    )
+}
+
+/// The throughput run: `--jobs` modal jobs posted by `--clients` clients until every one
+/// has succeeded, with the CPU, PostgreSQL and RSS readings around it.
+async fn job_run(
+    args: &Args,
+    client: &reqwest::Client,
+    base: &str,
+    pid: u32,
+    workers: &[WorkerProc],
+    mut probe: Option<&mut profile::PgProbe>,
+) -> anyhow::Result<JobRun> {
     let pg_before = match probe.as_mut() {
         Some(p) => Some(p.counters().await?),
         None => None,
@@ -251,19 +367,60 @@ async fn main() -> anyhow::Result<()> {
         .as_ref()
         .map(|p| p.sample_waits(Duration::from_millis(10)));
     let worker_pids: Vec<u32> = workers.iter().map(|w| w.child.id()).collect();
-    let ticks = |pids: &[u32]| -> u64 { pids.iter().filter_map(|p| profile::cpu_ticks(*p)).sum() };
     let self_pid = std::process::id();
-    let cpu_before = (
-        ticks(&[pid]),
-        ticks(&worker_pids),
-        ticks(&[self_pid]),
-        profile::machine_ticks(),
-    );
-    let next = Arc::new(AtomicUsize::new(0));
+    let cpu_before = cpu_ticks(pid, &worker_pids, self_pid);
     let started = Instant::now();
+    let ids = post_jobs(args, client, base).await?;
+    let posted = started.elapsed();
+    wait_until_done(client, base, started).await?;
+    let elapsed = started.elapsed();
+    let cpu_after = cpu_ticks(pid, &worker_pids, self_pid);
+    if let Some((stop, _)) = &waits {
+        stop.store(true, Ordering::Relaxed);
+    }
+    let pg_at_end = match probe.as_mut() {
+        Some(p) => Some(p.counters().await?),
+        None => None,
+    };
+    let succeeded = count_succeeded(client, base).await?;
+    anyhow::ensure!(
+        succeeded == args.jobs,
+        "{succeeded} of {} succeeded",
+        args.jobs
+    );
+    let rss_after_jobs = rss_kib(pid);
+    // The backends publish their transaction counts within a second or two of going idle.
+    let pg_after = match probe.as_mut() {
+        Some(p) => {
+            tokio::time::sleep(Duration::from_secs(2)).await;
+            Some((p.counters().await?, p.statements().await?))
+        }
+        None => None,
+    };
+    Ok(JobRun {
+        ids,
+        posted,
+        elapsed,
+        cpu_before,
+        cpu_after,
+        pg_before,
+        pg_at_end,
+        pg_after,
+        waits,
+        rss_after_jobs,
+    })
+}
+
+/// POSTs the `--jobs` distinct modal jobs from `--clients` concurrent clients; their ids.
+async fn post_jobs(
+    args: &Args,
+    client: &reqwest::Client,
+    base: &str,
+) -> anyhow::Result<Vec<String>> {
+    let next = Arc::new(AtomicUsize::new(0));
     let mut tasks = Vec::new();
     for _ in 0..args.clients {
-        let (client, next, base) = (client.clone(), next.clone(), base.clone());
+        let (client, next, base) = (client.clone(), next.clone(), base.to_string());
         let total = args.jobs;
         tasks.push(tokio::spawn(async move {
             let mut ids = Vec::new();
@@ -290,8 +447,15 @@ async fn main() -> anyhow::Result<()> {
     for t in tasks {
         ids.extend(t.await??);
     }
-    let posted = started.elapsed();
-    // Done when nothing is queued or running any more.
+    Ok(ids)
+}
+
+/// Polls until nothing is queued or running any more (600 s after `started` at most).
+async fn wait_until_done(
+    client: &reqwest::Client,
+    base: &str,
+    started: Instant,
+) -> anyhow::Result<()> {
     loop {
         let mut open = 0;
         for status in ["queued", "running"] {
@@ -312,20 +476,11 @@ async fn main() -> anyhow::Result<()> {
         );
         tokio::time::sleep(Duration::from_millis(5)).await;
     }
-    let elapsed = started.elapsed();
-    let cpu_after = (
-        ticks(&[pid]),
-        ticks(&worker_pids),
-        ticks(&[self_pid]),
-        profile::machine_ticks(),
-    );
-    if let Some((stop, _)) = &waits {
-        stop.store(true, Ordering::Relaxed);
-    }
-    let pg_at_end = match probe.as_mut() {
-        Some(p) => Some(p.counters().await?),
-        None => None,
-    };
+    Ok(())
+}
+
+/// The succeeded jobs, counted over every page of the list.
+async fn count_succeeded(client: &reqwest::Client, base: &str) -> anyhow::Result<usize> {
     let mut succeeded = 0usize;
     let mut cursor: Option<String> = None;
     loop {
@@ -340,29 +495,24 @@ async fn main() -> anyhow::Result<()> {
             None => break,
         }
     }
-    anyhow::ensure!(
-        succeeded == args.jobs,
-        "{succeeded} of {} succeeded",
-        args.jobs
-    );
-    let rss_after_jobs = rss_kib(pid);
-    // The backends publish their transaction counts within a second or two of going idle.
-    let pg_after = match probe.as_mut() {
-        Some(p) => {
-            tokio::time::sleep(Duration::from_secs(2)).await;
-            Some((p.counters().await?, p.statements().await?))
-        }
-        None => None,
-    };
+    Ok(succeeded)
+}
 
-    // ---- GET latency ---------------------------------------------------------------------
+/// The GET latency run: `--requests` `GET /api/v1/jobs/{id}` over the job ids from
+/// `--connections` concurrent connections.
+async fn get_run(
+    args: &Args,
+    client: &reqwest::Client,
+    base: &str,
+    ids: &[String],
+) -> anyhow::Result<GetRun> {
     let urls: Arc<Vec<reqwest::Url>> = Arc::new(
         ids.iter()
             .map(|id| reqwest::Url::parse(&format!("{base}/api/v1/jobs/{id}")))
             .collect::<Result<_, _>>()?,
     );
     let per_conn = args.requests.div_ceil(args.connections.max(1));
-    let lat_start = Instant::now();
+    let started = Instant::now();
     let mut tasks = Vec::new();
     for c in 0..args.connections {
         let (client, urls) = (client.clone(), urls.clone());
@@ -383,7 +533,12 @@ async fn main() -> anyhow::Result<()> {
     for t in tasks {
         lat.extend(t.await??);
     }
-    // Stop the worker processes (SIGTERM: they log their claim latency on the way out).
+    Ok(GetRun { lat, started })
+}
+
+/// Stops the worker processes (SIGTERM: they log their claim latency on the way out); per
+/// worker that logged it, (claims, p50, p99, max) in µs.
+fn stop_workers(workers: Vec<WorkerProc>) -> Vec<(u64, u64, u64, u64)> {
     let mut claims = Vec::new();
     for mut w in workers {
         let _ = Command::new("kill")
@@ -400,15 +555,18 @@ async fn main() -> anyhow::Result<()> {
             ));
         }
     }
-    let lat_elapsed = lat_start.elapsed();
-    lat.sort();
-    let rss_after_gets = rss_kib(pid);
-    tokio::time::sleep(Duration::from_secs(2)).await;
-    let rss_idle_after = rss_kib(pid);
-    drop(server);
-    drop(pg);
-    let _ = std::fs::remove_dir_all(&dir);
+    claims
+}
 
+/// The table's head and the rows of the runs: jobs/s, GET latency, claim latency per worker.
+fn print_runs(
+    args: &Args,
+    backend: &str,
+    jobs: &JobRun,
+    lat: &[Duration],
+    lat_elapsed: Duration,
+    claims: &[(u64, u64, u64, u64)],
+) {
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     println!("| measurement | figure |");
     println!("| --- | --- |");
@@ -424,17 +582,17 @@ async fn main() -> anyhow::Result<()> {
         "| modal jobs end to end ({} jobs, {} clients, {backend}, {runners}) | **{:.0} jobs/s** (all posted in {:.2} s, all succeeded after {:.2} s) |",
         args.jobs,
         args.clients,
-        args.jobs as f64 / elapsed.as_secs_f64(),
-        posted.as_secs_f64(),
-        elapsed.as_secs_f64()
+        args.jobs as f64 / jobs.elapsed.as_secs_f64(),
+        jobs.posted.as_secs_f64(),
+        jobs.elapsed.as_secs_f64()
     );
     if !lat.is_empty() {
         println!(
         "| `GET /api/v1/jobs/{{id}}`, {} connections, {} requests | p50 **{:.2} ms**, p99 **{:.2} ms**, max {:.2} ms ({:.0} req/s) |",
         args.connections,
         lat.len(),
-        ms(percentile(&lat, 0.50)),
-        ms(percentile(&lat, 0.99)),
+        ms(percentile(lat, 0.50)),
+        ms(percentile(lat, 0.99)),
         ms(*lat.last().unwrap_or(&Duration::ZERO)),
         lat.len() as f64 / lat_elapsed.as_secs_f64()
     );
@@ -447,8 +605,13 @@ async fn main() -> anyhow::Result<()> {
             *max as f64 / 1e3
         );
     }
-    // ---- what the run cost per job --------------------------------------------------------
+}
+
+/// What the job run cost per job: CPU per process kind, and with PostgreSQL its counters,
+/// statements and the backends' sampled states.
+fn print_cost(args: &Args, run: &JobRun) {
     let jobs = args.jobs as f64;
+    let (cpu_before, cpu_after) = (&run.cpu_before, &run.cpu_after);
     let per_job = |b: u64, a: u64| profile::ticks_ms(b, a) * 1e3 / jobs;
     let mut cpu = format!(
         "server {:.0} µs, workers {:.0} µs, bench client {:.0} µs",
@@ -456,7 +619,7 @@ async fn main() -> anyhow::Result<()> {
         per_job(cpu_before.1, cpu_after.1),
         per_job(cpu_before.2, cpu_after.2),
     );
-    if let (Some(b), Some(a)) = (&pg_before, &pg_at_end) {
+    if let (Some(b), Some(a)) = (&run.pg_before, &run.pg_at_end) {
         // Backends that existed at both readings, plus those born during the run (from 0).
         let t: u64 = a
             .backend_ticks
@@ -476,7 +639,7 @@ async fn main() -> anyhow::Result<()> {
         ));
     }
     println!("| CPU per job (user + system, during the job run) | {cpu} |");
-    if let (Some(b), Some((a, statements))) = (&pg_before, &pg_after) {
+    if let (Some(b), Some((a, statements))) = (&run.pg_before, &run.pg_after) {
         println!(
             "| PostgreSQL per job (run's database; WAL: whole server) | {:.2} commits, {:.3} rollbacks, {:.2} WAL records, {:.3} WAL writes, {:.3} WAL flushes (fsync) |",
             (a.xact_commit - b.xact_commit) as f64 / jobs,
@@ -499,7 +662,7 @@ async fn main() -> anyhow::Result<()> {
             );
         }
     }
-    if let Some((_, counts)) = &waits {
+    if let Some((_, counts)) = &run.waits {
         let counts = counts.lock().unwrap();
         let total: u64 = counts.values().sum();
         let mut v: Vec<_> = counts.iter().collect();
@@ -514,15 +677,18 @@ async fn main() -> anyhow::Result<()> {
             shown.join("; ")
         );
     }
+}
+
+/// The server's RSS rows.
+fn print_rss(rss: &Rss) {
     println!(
         "| server RSS idle after start-up | **{:.1} MB** |",
-        rss_idle as f64 / 1024.0
+        rss.idle as f64 / 1024.0
     );
     println!(
         "| server RSS after the job run / after the GET run / idle again | {:.1} / {:.1} / {:.1} MB |",
-        rss_after_jobs as f64 / 1024.0,
-        rss_after_gets as f64 / 1024.0,
-        rss_idle_after as f64 / 1024.0
+        rss.after_jobs as f64 / 1024.0,
+        rss.after_gets as f64 / 1024.0,
+        rss.idle_after as f64 / 1024.0
     );
-    Ok(())
 }
