@@ -33,10 +33,38 @@ pub struct JobMeta {
     pub finished_at: Option<String>,
 }
 
-/// The typed report from its stored JSON (`GET …/report`'s body) as a `Value`; see
-/// [`report_from_str`].
+/// The typed report from its stored JSON (`GET …/report`'s body) as a `Value`, read from the
+/// tree (the kind names the result's type, [`analysis::KindResult::deserialize_as`]); the
+/// server reads the text instead, [`report_from_str`]. `plots` stay empty.
 pub fn report_from_json(v: &Value) -> Result<Report, String> {
-    report_from_str(&v.to_string())
+    let kind = v["kind"]
+        .as_str()
+        .ok_or("the report has no kind")
+        .and_then(|k| analysis::Kind::parse(k).map_err(|_| "the report's kind is unknown"))?;
+    let result = analysis::KindResult::deserialize_as(kind, &v["result"]).map_err(|e| {
+        format!(
+            "the stored {} result does not read back: {e}",
+            kind.as_str()
+        )
+    })?;
+    let strings = |key: &str| -> Vec<String> {
+        v[key]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|s| s.as_str().map(str::to_string))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    Ok(Report {
+        kind,
+        input_hash: v["input_hash"].as_str().unwrap_or_default().to_string(),
+        summary: v["summary"].as_str().unwrap_or_default().to_string(),
+        result,
+        plots: Vec::new(),
+        warnings: strings("warnings"),
+    })
 }
 
 /// The typed report from its stored text, as the server has it
