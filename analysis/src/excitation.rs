@@ -155,16 +155,29 @@ fn native(s: &Spectrum, f: &[f64], dof: Option<usize>) -> Vec<f64> {
     }
 }
 
-/// The excitation view of `vessel` with its resolved spectra, windows narrowed by `margin`
-/// (a fraction, 0 ≤ margin < 1; the caller checks it).
-pub fn excitation(vessel: &Vessel, spectra: &[SpectrumRef], margin: f64) -> Excitation {
-    let mut all: Vec<Band> = Vec::new();
-    if let Some(f) = vessel.wave_motion_max_hz() {
-        all.push(sea_band("wave motion (typical)", f));
-    }
+/// Upper edge of vessel motion in waves when the vessel does not state it (thesis Table 5).
+pub const WAVE_MAX_HZ: f64 = 0.3;
+
+/// Every excitation band of `vessel` a natural frequency must keep its margin from: the
+/// wave-motion band (to the vessel's `wave_motion_max_hz`, else [`WAVE_MAX_HZ`]) and every
+/// band of every source — shaft orders, blade passing and its harmonics, primary or not. The
+/// approval check's resonance rule and the windows of the excitation view both read this
+/// one list, so a natural frequency at any window's centre keeps the check's margin.
+pub fn vessel_bands(vessel: &Vessel) -> Vec<Band> {
+    let mut all = vec![sea_band(
+        "wave motion",
+        vessel.wave_motion_max_hz().unwrap_or(WAVE_MAX_HZ),
+    )];
     for s in vessel.sources() {
         all.extend(bands(&s));
     }
+    all
+}
+
+/// The excitation view of `vessel` with its resolved spectra, windows narrowed by `margin`
+/// (a fraction, 0 ≤ margin < 1; the caller checks it).
+pub fn excitation(vessel: &Vessel, spectra: &[SpectrumRef], margin: f64) -> Excitation {
+    let all = vessel_bands(vessel);
     let mut sea_states = Vec::new();
     let mut lines = Vec::new();
     let mut primary = all.clone();
@@ -362,29 +375,50 @@ mod tests {
     }
 
     #[test]
-    fn typical_inventory_gives_the_thesis_windows() {
+    fn typical_inventory_gives_the_thesis_windows_between_its_primary_bands() {
         let e = excitation(&typical_csd(), &[], DEFAULT_MARGIN);
         let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
-        let w: Vec<(f64, f64)> = e.windows.iter().map(|w| (w.min_hz, w.max_hz)).collect();
+        // Thesis Fig. 3-13 draws the windows between the primary bands only.
+        let primary: Vec<Band> = e.bands.iter().filter(|b| b.primary).cloned().collect();
+        let w: Vec<(f64, f64)> = windows(&primary, DEFAULT_MARGIN)
+            .iter()
+            .map(|w| (w.min_hz, w.max_hz))
+            .collect();
         assert_eq!(w.len(), 2, "{w:?}");
         assert!(close(w[0].0, 0.36) && close(w[0].1, 1.6), "{w:?}");
         assert!(close(w[1].0, 4.8) && close(w[1].1, 8.0), "{w:?}");
-        assert!(close(e.target_hz.unwrap(), (0.36f64 * 1.6).sqrt()));
+        // deckvib advertises the gaps between every band it checks: the cutter's shaft rate
+        // (0.33–0.67 Hz) narrows the first window, its ×2 and ×3 blade passing and the
+        // pumps' shaft rates close the second.
+        let w: Vec<(f64, f64)> = e.windows.iter().map(|w| (w.min_hz, w.max_hz)).collect();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(close(w[0].0, 0.8) && close(w[0].1, 1.6), "{w:?}");
+        assert!(close(e.target_hz.unwrap(), (0.8f64 * 1.6).sqrt()));
         // waves + cutter (shaft + 3 harmonics) + 2 pumps (shaft + 3 each) + motor + engine
         assert_eq!(e.bands.len(), 1 + 4 + 4 + 4 + 1 + 1);
     }
 
     #[test]
     fn a_sea_state_band_bounds_the_lowest_window() {
+        // Without the cutter (whose shaft rate, 0.33–0.67 Hz, would bound the lowest window)
+        // the lowest window runs from the wave band to the pumps' shaft rate (3.6 Hz).
+        let v = Vessel::from_json(
+            &json!({"name": "pumps only", "vessel_type": "cutter_suction_dredger",
+                "length_overall_m": 104.0, "beam_m": 18.6, "depth_m": 5.0, "draught_m": 3.5,
+                "wave_motion_max_hz": 0.3,
+                "sources": [{"kind": "pump", "name": "submerged dredge pump", "rpm": 216.0, "blades": 3}]}),
+            "",
+        )
+        .unwrap();
         // Tp = 9 s, γ = 3.3: the 1 % band is about 0.07–0.28 Hz, inside the typical 0.3 Hz.
-        let e = excitation(&typical_csd(), &[jonswap(2.0, 9.0)], DEFAULT_MARGIN);
+        let e = excitation(&v, &[jonswap(2.0, 9.0)], DEFAULT_MARGIN);
         let s = &e.sea_states[0];
         let (lo, hi) = (s.min_hz.unwrap(), s.max_hz.unwrap());
         assert!(lo > 0.06 && lo < 0.09 && hi > 0.26 && hi < 0.3, "{s:?}");
         assert!((s.peak_hz.unwrap() - 1.0 / 9.0).abs() < 0.002);
         assert!((e.windows[0].min_hz - 0.36).abs() < 1e-9);
         // A short sea (Tp = 4 s) reaches past 0.3 Hz: the lowest window narrows.
-        let e = excitation(&typical_csd(), &[jonswap(1.0, 4.0)], DEFAULT_MARGIN);
+        let e = excitation(&v, &[jonswap(1.0, 4.0)], DEFAULT_MARGIN);
         let hi = e.sea_states[0].max_hz.unwrap();
         assert!(hi > 0.5, "{hi}");
         assert!((e.windows[0].gap_min_hz - hi).abs() < 1e-12);
@@ -396,7 +430,10 @@ mod tests {
         let spec = &e.plot.spec;
         assert_eq!(spec["$schema"], VEGA_LITE_SCHEMA);
         let layers = spec["layer"].as_array().unwrap();
-        assert_eq!(layers[0]["data"]["values"].as_array().unwrap().len(), 2);
+        assert_eq!(
+            layers[0]["data"]["values"].as_array().unwrap().len(),
+            e.windows.len()
+        );
         assert_eq!(
             layers[1]["data"]["values"].as_array().unwrap().len(),
             e.bands.len()
@@ -424,7 +461,7 @@ mod tests {
     }
 
     #[test]
-    fn every_seeded_body_validates_and_the_example_has_the_thesis_windows() {
+    fn every_seeded_body_validates_and_the_example_has_one_window() {
         let bodies = seeded_bodies();
         assert_eq!(bodies.len(), 3);
         let vessel = Vessel::from_json(&bodies[0], "").unwrap();
@@ -448,13 +485,10 @@ mod tests {
             .map(|w| (w.gap_min_hz, w.gap_max_hz, w.min_hz, w.max_hz))
             .collect();
         let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
-        assert_eq!(w.len(), 2, "{w:?}");
-        assert!(
-            close(w[0].0, 0.3) && close(w[0].1, 2.0) && close(w[1].0, 4.0) && close(w[1].1, 10.0)
-        );
-        assert!(
-            close(w[0].2, 0.36) && close(w[0].3, 1.6) && close(w[1].2, 4.8) && close(w[1].3, 8.0)
-        );
+        // Between every band checked: the cutter's shaft rate (to 40/60 Hz) and blade passing.
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(close(w[0].0, 40.0 / 60.0) && close(w[0].1, 2.0), "{w:?}");
+        assert!(close(w[0].2, 0.8) && close(w[0].3, 1.6), "{w:?}");
         for s in &e.sea_states {
             assert!(s.max_hz.unwrap() < 0.3, "{s:?}");
         }

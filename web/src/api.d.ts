@@ -1009,6 +1009,8 @@ export interface components {
         };
         /** @description The `approval_check` kind's result. */
         ApprovalCheckResult: {
+            /** @description Per band (in `bands` order): which rules judged it and how it came out. */
+            band_checks: components["schemas"]["BandCheck"][];
             /** @description The bands checked. */
             bands: components["schemas"]["Band"][];
             /** @description ISO 6954 guideline used (lower, upper) [mm/s]. */
@@ -1026,6 +1028,11 @@ export interface components {
             use: components["schemas"]["Use"];
             verdict: components["schemas"]["Verdict"];
         };
+        /**
+         * @description How far a comfort value is assessed.
+         * @enum {string}
+         */
+        Assessment: "assessed" | "partially_assessed" | "not_assessed";
         /** @description One axis of one point. */
         AxisResponse: {
             /** @description `x`, `y` or `z`. */
@@ -1055,6 +1062,33 @@ export interface components {
             rpm_min?: number | null;
             /** @description The source's name. */
             source: string;
+        };
+        /** @description What judged one band, and how it came out. */
+        BandCheck: {
+            band: components["schemas"]["FindingBand"];
+            /** @description Whether a tonal deck level is known for it. */
+            level_known: boolean;
+            /** Format: double */
+            margin_percent?: number | null;
+            /**
+             * @description The nearest mode (1 = lowest) and its distance from the band, relative to the nearer
+             *     edge (0 inside) [%].
+             */
+            nearest_mode?: number | null;
+            /**
+             * @description `resonance_margin` (every band of the vessel, by frequency) and `isolation` (by its
+             *     transmissibility: a band with a level, or from `isolation_ratio` × the highest
+             *     natural frequency up). Never empty.
+             */
+            rules: string[];
+            severity?: null | components["schemas"]["Severity"];
+            /**
+             * Format: double
+             * @description The located maximum of the transmissibility over the band, where judged by it.
+             */
+            transmissibility_max?: number | null;
+            /** Format: double */
+            transmissibility_max_at_hz?: number | null;
         };
         /** @description A tonal band at one point and axis. */
         BandResponse: {
@@ -1104,6 +1138,37 @@ export interface components {
             kind: components["schemas"]["BifurcationKind"];
             method: components["schemas"]["Method"];
             sweep?: null | components["schemas"]["SweepDirection"];
+        };
+        /** @description The analysis grid of one broadband input and its convergence check. */
+        BroadbandGrid: {
+            /**
+             * Format: double
+             * @description Largest relative change between those two grids, of the velocity rms and the ISO 6954
+             *     value of every point and axis (relative to the largest of each) [%].
+             */
+            change_percent: number;
+            /** @description `change_percent` ≤ 0.5 %. */
+            converged: boolean;
+            /** @description Times every interval was halved; the values are on the last grid (`points`). */
+            halvings: number;
+            /**
+             * @description Points of the first grid: the user's grid inside the range, the input's own samples
+             *     and the points refined around natural frequencies (`refined_points` of them).
+             */
+            initial_points: number;
+            input: string;
+            points: number;
+            /** @description Where the input is defined [Hz]. */
+            range_hz: number[];
+            refined_points: number;
+            /** Format: double */
+            velocity_rms_coarser_mm_per_s: number;
+            /**
+             * Format: double
+             * @description The largest velocity rms over points and axes on the last grid and on the grid before
+             *     its last halving [mm/s].
+             */
+            velocity_rms_mm_per_s: number;
         };
         /** @description A broadband input at one point and axis. */
         BroadbandResponse: {
@@ -1319,6 +1384,11 @@ export interface components {
              */
             reference_frequency_hz?: number | null;
         };
+        /** @description ISO 6954:2000 (1–80 Hz) and ISO 2631-1 (0.5–80 Hz) coverage. */
+        ComfortCoverage: {
+            iso2631: components["schemas"]["Coverage"];
+            iso6954: components["schemas"]["Coverage"];
+        };
         /**
          * @description The operating condition a spectrum belongs to: a dredger's deck vibration depends on the
          *     cutter speed, the soil being cut and the draught (docs/design.md, excitation sources).
@@ -1420,6 +1490,16 @@ export interface components {
              * @default 64
              */
             time_samples: number;
+        };
+        /** @description One standard's evaluation range and what covers it. */
+        Coverage: {
+            assessment: components["schemas"]["Assessment"];
+            /** @description Their union, and the rest of the range (where no level is known) [Hz]. */
+            covered_hz: number[][];
+            /** @description The inputs with a known level that reach the range. */
+            inputs: components["schemas"]["InputCoverage"][];
+            range_hz: number[];
+            uncovered_hz: number[][];
         };
         /**
          * @description A new key with its token: the only time the token is shown. Send it as
@@ -1913,6 +1993,15 @@ export interface components {
             /** Format: int64 */
             revision?: number | null;
             spectrum: components["schemas"]["SpectrumSpec"];
+        };
+        /** @description The part of an evaluation range one input covers. */
+        InputCoverage: {
+            /**
+             * @description `[lo, hi]` [Hz]: a broadband input's defined range, a tonal band's speed range (a
+             *     measured line: one frequency), inside the evaluation range.
+             */
+            covered_hz: number[];
+            input: string;
         };
         /** @description What went into a response, and what was left out and why. */
         InputsUsed: {
@@ -3337,10 +3426,17 @@ export interface components {
         };
         /** @description The `response` kind's result. */
         ResponseResult: {
-            /** @description Frequencies sampled across each tonal band. */
+            /** @description Frequencies sampled across each tonal band before its worst frequency is located. */
             band_samples: number;
+            /** @description The analysis grid of each broadband input and its convergence check. */
+            broadband_grids: components["schemas"]["BroadbandGrid"][];
             /** @description The cabin's CoG in deck axes, where every input was moved to [m]. */
             cog_deck_m: number[];
+            /**
+             * @description Which part of 1–80 Hz (ISO 6954) and 0.5–80 Hz (ISO 2631-1) the inputs with a known
+             *     level cover.
+             */
+            comfort_coverage: components["schemas"]["ComfortCoverage"];
             inputs: components["schemas"]["InputsUsed"];
             /** @description Each named point (or the CoG when the cabin names none). */
             points: components["schemas"]["PointResponse"][];
@@ -3398,6 +3494,8 @@ export interface components {
         Robustness: {
             /** @description Samples whose resonance, isolation or static rules fail. */
             failed_samples: number;
+            /** @description Samples each rule failed (a sample can fail several). */
+            failures_by_rule: components["schemas"]["RuleFailures"][];
             /** @description The rule that failed in the first failing sample, and that sample's number (1-based). */
             first_failure?: [
                 string,
@@ -3405,6 +3503,14 @@ export interface components {
             ] | null;
             /** @description Range of each mode's natural frequency over the samples [Hz]. */
             frequency_range_hz: number[][];
+            /** @description The rule failed in the most samples (`None` when none failed). */
+            most_failed_rule?: string | null;
+            /**
+             * Format: double
+             * @description Share of samples that pass, and its Wilson score interval at 95 %.
+             */
+            pass_fraction: number;
+            pass_fraction_ci95: number[];
             samples: number;
         };
         /**
@@ -3418,6 +3524,11 @@ export interface components {
          * @enum {string}
          */
         RotationUnit: "deg_per_m" | "rad_per_m";
+        /** @description How many robustness samples one rule failed. */
+        RuleFailures: {
+            rule: string;
+            samples: number;
+        };
         /** @description The rules, each with its default (a request's `rules` overrides any of them). */
         Rules: {
             /**
@@ -3451,6 +3562,13 @@ export interface components {
              * @default 0.5
              */
             nsm_stroke_ratio: number;
+            /**
+             * Format: double
+             * @description Relative payload variation (0.1 = ±10 %, uniform): mass and inertia scaled together,
+             *     every NSM re-evaluated at the sampled payload.
+             * @default 0.1
+             */
+            payload_variation: number;
             /**
              * Format: double
              * @description Relative margin between a natural frequency and a band (0.2 = ±20 %).
@@ -4199,10 +4317,12 @@ export interface components {
         /** @description A weighted comfort value and what it covers. */
         Weighted: {
             /**
-             * @description Whether any input with a known level reached the value (false: `value` is 0 and means
+             * @description `assessed` only where the inputs with a known level cover the whole evaluation range;
+             *     `partially_assessed` where they cover part of it (`ResponseResult::comfort_coverage`
+             *     says which part); `not_assessed` where none reaches it (`value` is then 0 and means
              *     "not assessed", not "no vibration").
              */
-            assessed: boolean;
+            assessment: components["schemas"]["Assessment"];
             /** @description Tonal bands in the evaluation range whose deck level is unknown (not in `value`). */
             bands_without_level: number;
             /** Format: double */

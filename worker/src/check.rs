@@ -1,20 +1,32 @@
 //! `deckvib-worker check <design.json>`: the design-approval check for pipelines.
 //!
-//! A design file is `{cabin, vessel, use, rules?, spectra?}` with the cabin and vessel JSON of
-//! the API, inline. The check runs the `approval_check` analysis offline (default) or, with
-//! `--server URL`, as a job of a running deckvib service. Exit codes: 0 the verdict is pass,
-//! 1 it is fail (or the check could not be completed: server unreachable, job failed, timeout),
-//! 2 the input is invalid. A failing check is a normal report, printed like a passing one.
+//! A design file is exactly the input of an `approval_check` job (the kind's request,
+//! `analysis::kinds::approval_check::ApprovalCheckRequest`): the cabin and vessel JSON of the
+//! API inline, `use`, and any of the kind's other fields (`rules`, `spectra`,
+//! `cabin_origin_m`, `frequencies_hz`). There is no list of keys here: offline, the file goes
+//! to [`analysis::run`], which reads and checks it with the kind's own parser
+//! (`analysis::kinds::parse_input`, the parser [`analysis::validate`] runs when the service
+//! accepts a job and the worker runs when it computes one), so the fields accepted, and the
+//! message for a missing, unknown or wrong one, are the kind's. With `--server URL` the file
+//! is posted unchanged as the job's input and the service resolves and parses it the same
+//! way; stored things given by id (`cabin_id`, `vessel_id`, `spectrum_ids`, a vessel's
+//! `spectrum_ids`) are read from the service, so offline they are refused with a pointer to
+//! `--server` (a vessel's `spectrum_ids` are accepted offline when its spectra are inline in
+//! `spectra`). A file that runs as a job runs here, and one that runs here runs as a job.
+//!
+//! Exit codes: 0 the verdict is pass, 1 it is fail (or the check could not be completed:
+//! server unreachable, job failed, timeout), 2 the input is invalid. A failing check is a
+//! normal report, printed like a passing one.
 
 use std::time::{Duration, Instant};
 
-use serde_json::{json, Map, Value};
+use analysis::{Kind, Reference};
+use serde_json::{json, Value};
 
 use crate::analyze::{EXIT_FAILURE, EXIT_INVALID_INPUT, EXIT_OK};
 
-/// Keys of a design file; each is passed to the analysis under the same name.
-const DESIGN_KEYS: [&str; 5] = ["cabin", "vessel", "use", "rules", "spectra"];
-const REQUIRED_KEYS: [&str; 3] = ["cabin", "vessel", "use"];
+/// The analysis kind a design file is the input of.
+pub const KIND: Kind = Kind::ApprovalCheck;
 
 /// How findings are printed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -95,50 +107,54 @@ fn run_check(opts: &CheckOptions) -> Result<Value, Failure> {
         .map_err(|e| Failure::invalid(vec![format!("cannot read {}: {e}", opts.design)]))?;
     let design: Value = serde_json::from_str(&text)
         .map_err(|e| Failure::invalid(vec![format!("{}: malformed JSON: {e}", opts.design)]))?;
-    let input = design_input(&design).map_err(Failure::invalid)?;
     match &opts.server {
-        None => run_offline(&input),
-        Some(url) => run_on_server(url, opts.api_key.as_deref(), &input, opts.timeout),
+        None => run_offline(&design),
+        // The file as it is: the service resolves what it names by id and parses the rest
+        // with the kind's parser, as for any job.
+        Some(url) => run_on_server(url, opts.api_key.as_deref(), &design, opts.timeout),
     }
 }
 
-/// The `approval_check` input of a design file: its keys, checked and passed on as they are.
-/// Errors are `pointer: message` lines.
-pub fn design_input(design: &Value) -> Result<Value, Vec<String>> {
+/// What a design file names by id that only the service can read (the stored things the
+/// kind may reference, [`Kind::references`]): one `pointer: message` line each, empty when
+/// the file can run offline. Everything else is the kind parser's to judge.
+pub fn offline_references(design: &Value) -> Vec<String> {
     let Some(obj) = design.as_object() else {
-        return Err(vec![
-            "/: a design file is a JSON object {cabin, vessel, use, rules?, spectra?}".into(),
-        ]);
+        return Vec::new();
     };
-    let mut errors = Vec::new();
-    for k in obj.keys() {
-        if !DESIGN_KEYS.contains(&k.as_str()) {
-            errors.push(format!(
-                "/{k}: unknown key; a design file has {}",
-                DESIGN_KEYS.join(", ")
-            ));
-        }
-    }
-    for k in REQUIRED_KEYS {
-        if !obj.contains_key(k) {
-            errors.push(format!(
-                "/{k}: required{}",
-                match k {
-                    "use" => ": the cabin's use, passenger, crew_accommodation or work_space",
-                    "cabin" => ": the cabin JSON of the API, inline",
-                    _ => ": the vessel JSON of the API, inline",
+    let server = "is read from the service: run with --server URL";
+    let by_id = |name: &str| {
+        [format!("{name}_id"), format!("{name}_revision")]
+            .into_iter()
+            .find(|k| obj.contains_key(k))
+            .map(|k| {
+                format!("/{k}: a stored {name} {server}, or give the {name} inline as `{name}` in the design file")
+            })
+    };
+    let spectra = |pointer: &str| {
+        format!("{pointer}: stored spectra are read from the service: run with --server URL, or give the spectra inline as `spectra` in the design file")
+    };
+    let mut lines = Vec::new();
+    for r in KIND.references() {
+        match r {
+            Reference::Cabin => lines.extend(by_id("cabin")),
+            Reference::Vessel => lines.extend(by_id("vessel")),
+            Reference::Spectra => {
+                if obj.contains_key("spectrum_ids") {
+                    lines.push(spectra("/spectrum_ids"));
                 }
-            ));
+                let vessel_ids = obj
+                    .get("vessel")
+                    .and_then(|v| v.get("spectrum_ids"))
+                    .and_then(Value::as_array)
+                    .is_some_and(|a| !a.is_empty());
+                if vessel_ids && !obj.contains_key("spectra") {
+                    lines.push(spectra("/vessel/spectrum_ids"));
+                }
+            }
         }
     }
-    if !errors.is_empty() {
-        return Err(errors);
-    }
-    let input: Map<String, Value> = DESIGN_KEYS
-        .iter()
-        .filter_map(|k| obj.get(*k).map(|v| (k.to_string(), v.clone())))
-        .collect();
-    Ok(Value::Object(input))
+    lines
 }
 
 fn field_error_lines(e: &analysis::InputError) -> Vec<String> {
@@ -155,16 +171,15 @@ fn field_error_lines(e: &analysis::InputError) -> Vec<String> {
         .collect()
 }
 
-fn run_offline(input: &Value) -> Result<Value, Failure> {
-    let has_ids = input["vessel"]["spectrum_ids"]
-        .as_array()
-        .is_some_and(|a| !a.is_empty());
-    if has_ids && input.get("spectra").is_none() {
-        return Err(Failure::invalid(vec![
-            "/vessel/spectrum_ids: stored spectra are read from the service: run with --server URL, or give the spectra inline as `spectra` in the design file".into(),
-        ]));
+/// Runs the design file as the kind's input: [`analysis::run`] reads it into the kind's
+/// request and parses it (the job path's parser), then computes. Invalid input is the
+/// kind's field errors, `pointer: message` (pointers relative to the design file).
+pub fn run_offline(design: &Value) -> Result<Value, Failure> {
+    let refs = offline_references(design);
+    if !refs.is_empty() {
+        return Err(Failure::invalid(refs));
     }
-    match analysis::run(analysis::Kind::ApprovalCheck, input, &analysis::NoControl) {
+    match analysis::run(KIND, design, &analysis::NoControl) {
         Ok(report) => Ok(serde_json::to_value(report).expect("a report always serialises")),
         Err(analysis::AnalysisError::Invalid(e)) => Err(Failure::invalid(field_error_lines(&e))),
         Err(analysis::AnalysisError::Cancelled) => Err(Failure::failed("analysis cancelled")),
@@ -263,7 +278,7 @@ async fn server_check(
     let job = call(
         client
             .post(format!("{base}/api/v1/jobs"))
-            .json(&json!({"kind": "approval_check", "input": input})),
+            .json(&json!({"kind": KIND.as_str(), "input": input})),
         "POST /api/v1/jobs",
     )
     .await?;
@@ -352,16 +367,51 @@ mod tests {
     use super::*;
 
     #[test]
-    fn design_input_passes_the_keys_on_and_names_what_is_missing() {
-        let d = json!({"cabin": {"a": 1}, "vessel": {}, "use": "passenger", "rules": {"x": 1}});
-        assert_eq!(design_input(&d).unwrap(), d);
-        let e = design_input(&json!({"cabin": {}, "vessel": {}, "usage": 1})).unwrap_err();
+    fn offline_only_what_the_service_resolves_is_refused_here() {
+        let d = json!({"cabin": {}, "vessel": {}, "use": "passenger", "usage": 1});
         assert!(
-            e.iter().any(|l| l.starts_with("/usage: unknown key")),
+            offline_references(&d).is_empty(),
+            "the kind judges the rest"
+        );
+        assert!(offline_references(&json!([1])).is_empty());
+        let d = json!({"cabin_id": "x", "cabin_revision": 2, "vessel_revision": 1,
+                       "spectrum_ids": ["y"], "vessel": {"spectrum_ids": ["z"]}});
+        let lines = offline_references(&d);
+        let pointers: Vec<&str> = lines.iter().map(|l| l.split(':').next().unwrap()).collect();
+        assert_eq!(
+            pointers,
+            [
+                "/cabin_id",
+                "/vessel_revision",
+                "/spectrum_ids",
+                "/vessel/spectrum_ids"
+            ]
+        );
+        assert!(
+            lines.iter().all(|l| l.contains("--server URL")),
+            "{lines:?}"
+        );
+        // A vessel's spectra given inline run offline.
+        let d = json!({"vessel": {"spectrum_ids": ["z"]}, "spectra": []});
+        assert!(offline_references(&d).is_empty());
+    }
+
+    #[test]
+    fn offline_input_errors_are_the_kinds() {
+        let e = run_offline(&json!({"cabin": {}, "vessel": {}, "use": "passenger", "usage": 1}))
+            .unwrap_err();
+        assert_eq!(e.code, EXIT_INVALID_INPUT);
+        assert_eq!(e.lines.len(), 1, "{e:?}");
+        assert!(
+            e.lines[0].starts_with("/usage: unknown field `usage`, expected one of"),
             "{e:?}"
         );
-        assert!(e.iter().any(|l| l.starts_with("/use: required")), "{e:?}");
-        assert!(design_input(&json!([1])).is_err());
+        let e = run_offline(&json!({"cabin": {}, "vessel": {}})).unwrap_err();
+        assert_eq!(e.code, EXIT_INVALID_INPUT);
+        assert_eq!(e.lines, ["/use: missing field `use`"]);
+        let e = run_offline(&json!([1])).unwrap_err();
+        assert_eq!(e.code, EXIT_INVALID_INPUT);
+        assert!(e.lines[0].starts_with("/: "), "{e:?}");
     }
 
     #[test]

@@ -24,8 +24,9 @@ enum Command {
         /// Input JSON file, or `-` for stdin.
         input: String,
     },
-    /// Design-approval check of a design file `{cabin, vessel, use, rules?, spectra?}`: exit 0
-    /// on pass, 1 on fail, 2 on invalid input. Offline unless `--server` is given.
+    /// Design-approval check of a design file, the input of an `approval_check` job (`cabin`,
+    /// `vessel`, `use`, and the kind's optional fields): exit 0 on pass, 1 on fail, 2 on
+    /// invalid input. Offline unless `--server` is given.
     Check {
         /// Design file (JSON).
         design: String,

@@ -85,6 +85,23 @@ impl Cabin {
         c
     }
 
+    /// A copy carrying `factor` × its payload — mass and inertia scaled about the same CoG
+    /// (the change spread as the cabin's mass is) — with each mount's vertical stiffness
+    /// raised by `dkz_n_per_m[mount]` (an NSM mount's tangent at its new equilibrium less its
+    /// k(0): the mechanism is re-evaluated at the sampled payload, not kept at its design).
+    pub fn with_payload(&self, factor: f64, dkz_n_per_m: &[f64]) -> Cabin {
+        let mut c = self.clone();
+        c.mass_kg *= factor;
+        c.inertia_kg_m2 *= factor;
+        for (m, d) in c.mounts.iter_mut().zip(dkz_n_per_m) {
+            match &mut m.stiffness {
+                MountStiffness::Constant(k) => k[2] += d,
+                MountStiffness::Table(t) => t.stiffness_n_per_m.iter_mut().for_each(|k| k[2] += d),
+            }
+        }
+        c
+    }
+
     /// Whether any mount's stiffness depends on frequency.
     pub fn has_dynamic_mounts(&self) -> bool {
         self.mounts

@@ -260,6 +260,61 @@ impl Restoring for Mechanism {
     }
 }
 
+/// Static equilibrium of `mech` under an extra vertical load `dw_n` [N] (positive: a heavier
+/// payload, the mount moves down), on the stable branch that starts at z = 0, with the
+/// tangent stiffness there: `F(z) = −ΔW`, `F` the total force (thesis eq. 69; k(0) eq. 72).
+/// `None` where the loaded position is unstable (k(0) ≤ 0) or the force peaks below the load
+/// before |z| reaches L (the mechanism snaps through). The same answer as the payload cases of
+/// `sizing::evaluate` (which scan 4,096 steps); this one takes a safeguarded Newton iteration
+/// so a robustness study can call it per sample.
+pub fn equilibrium_under_load(mech: &Mechanism, dw_n: f64) -> Option<(f64, f64)> {
+    let l = mech.bar_length_m();
+    let k0 = mech.stiffness_n_per_m(0.0)?;
+    if k0 <= 0.0 {
+        return None;
+    }
+    let w = dw_n.abs();
+    let sign = if dw_n > 0.0 { -1.0 } else { 1.0 };
+    if w == 0.0 {
+        return Some((0.0, k0));
+    }
+    // F is odd: solve F(t) = w for t ≥ 0. Bracket [lo, hi] with F(lo) < w ≤ F(hi).
+    let (mut lo, mut hi) = (0.0, l * (1.0 - 1e-12));
+    let mut t = (w / k0).min(0.5 * hi);
+    let mut solved = false;
+    for _ in 0..100 {
+        let (ft, kt) = (mech.force_n(t)?, mech.stiffness_n_per_m(t)?);
+        if ft >= w {
+            hi = t;
+        } else {
+            lo = t;
+        }
+        if (ft - w).abs() <= 1e-12 * w || hi - lo <= 1e-15 * l {
+            solved = true;
+            break;
+        }
+        let next = t + (w - ft) / kt;
+        t = if kt > 0.0 && next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    if !solved || mech.force_n(t)? < w * (1.0 - 1e-9) {
+        return None;
+    }
+    // The branch from 0 must rise all the way to t: a k ≤ 0 on the way means the force
+    // peaked below the load (snap-through), whatever lies beyond.
+    let rising = (1..=64).all(|i| {
+        mech.stiffness_n_per_m(t * i as f64 / 64.0)
+            .is_some_and(|k| k > 0.0)
+    });
+    if !rising {
+        return None;
+    }
+    Some((sign * t, mech.stiffness_n_per_m(t)?))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,5 +2,6 @@
 //! every solver above it can share them.
 pub mod dopri5;
 pub mod monodromy;
+pub mod peak;
 
 pub use dopri5::{Dense, Dopri5, ForcedSystem, StepFailure};

@@ -5,11 +5,13 @@
 //! one (cutter head, pump impeller, propeller) mainly at the blade-passing frequency
 //! `B · n/60` and its harmonics. An rpm range makes each of these a band.
 //!
-//! Isolation windows are the gaps between the *primary* bands — sea-state motion, the first
-//! blade-passing harmonic of bladed machines, the stated orders of engines and motors: what
-//! the thesis' inventory lists. Shaft rates of bladed machines ("almost never present", thesis
-//! §3.2.3) and higher harmonics are secondary: they narrow no window, but the resonance-margin
-//! check must still keep natural frequencies off them.
+//! The *primary* bands — sea-state motion, the first blade-passing harmonic of bladed
+//! machines, the stated orders of engines and motors — are what the thesis' inventory lists
+//! (Fig. 3-13 draws its windows between them). Shaft rates of bladed machines and higher
+//! harmonics are secondary (thesis §3.2.3: "almost never present"), but the approval check
+//! keeps natural frequencies off them too; so the windows deckvib advertises are the gaps
+//! between *all* the bands it checks (`windows` takes the list it is given), and a natural
+//! frequency at any window's centre passes the resonance rule.
 
 use serde::{Deserialize, Serialize};
 
@@ -136,15 +138,11 @@ pub struct Window {
     pub target_hz: f64,
 }
 
-/// Isolation windows between the primary bands up to `max_hz`, each narrowed by `margin`;
+/// Isolation windows between `bands` (every band given, primary or not), each narrowed by `margin`;
 /// gaps the margin closes are not windows. Above the last band the window is open-ended and
 /// not listed (every natural frequency there amplifies the bands below it).
 pub fn windows(bands: &[Band], margin: f64) -> Vec<Window> {
-    let mut iv: Vec<(f64, f64)> = bands
-        .iter()
-        .filter(|b| b.primary)
-        .map(|b| (b.min_hz, b.max_hz))
-        .collect();
+    let mut iv: Vec<(f64, f64)> = bands.iter().map(|b| (b.min_hz, b.max_hz)).collect();
     iv.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut merged: Vec<(f64, f64)> = Vec::new();
     for (lo, hi) in iv {
@@ -262,11 +260,15 @@ mod tests {
         assert!((pump[1].min_hz - 10.8).abs() < 1e-12);
     }
 
-    /// The windows of the default inventory are thesis Fig. 3-13's 0.3–2 Hz and 4–10 Hz,
+    fn primary(b: Vec<Band>) -> Vec<Band> {
+        b.into_iter().filter(|b| b.primary).collect()
+    }
+
+    /// The windows between the primary bands of the default inventory are thesis Fig. 3-13's 0.3–2 Hz and 4–10 Hz,
     /// narrowed by the ±20 % margin: 0.36–1.6 Hz and 4.8–8.0 Hz.
     #[test]
     fn default_inventory_windows_are_the_thesis_gaps() {
-        let w = windows(&inventory(), 0.2);
+        let w = windows(&primary(inventory()), 0.2);
         assert_eq!(w.len(), 2, "{w:?}");
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
         assert!(close(w[0].gap_min_hz, 0.3) && close(w[0].gap_max_hz, 2.0));
@@ -278,7 +280,7 @@ mod tests {
 
     #[test]
     fn a_margin_can_close_a_window() {
-        let w = windows(&inventory(), 0.45);
+        let w = windows(&primary(inventory()), 0.45);
         assert_eq!(w.len(), 1); // 4·1.45 = 5.8 > 10·0.55 = 5.5 closes 4–10 Hz
         assert!((w[0].min_hz - 0.435).abs() < 1e-12);
     }

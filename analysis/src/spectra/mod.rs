@@ -20,4 +20,6 @@ pub use measured::{parse_csv, CsvError, Measured, MeasuredError, Samples};
 pub use moments::{band_rms, moments, Moments};
 pub use rao::{response_psd, DofSampler, RaoSpec, RaoTable, RotationUnit};
 pub use sea::{dnv_gamma, Normalisation, SeaState, SeaStateError};
-pub use spectrum::{parse_sea_state, Direction, SampleError, SampledSpectrum, Spectrum};
+pub use spectrum::{
+    parse_sea_state, psd_between, Direction, SampleError, SampledSpectrum, Spectrum,
+};

@@ -58,6 +58,26 @@ pub enum Spectrum {
     Measured(Measured),
 }
 
+/// A PSD sampled at `fs` (ascending) at `f`: log-log between two positive samples (a power
+/// law, so interpolating an acceleration PSD and converting it to displacement, `÷ ω⁴`,
+/// gives the same as converting first), linear where a sample is 0; `None` outside
+/// `[fs₀, fsₙ]`. One rule for every PSD the service reads (samples, response, approval).
+pub fn psd_between(fs: &[f64], vs: &[f64], f: f64) -> Option<f64> {
+    match fs.binary_search_by(|x| x.total_cmp(&f)) {
+        Ok(i) => vs.get(i).copied(),
+        Err(i) if i > 0 && i < fs.len() && i < vs.len() => {
+            let (f0, f1, v0, v1) = (fs[i - 1], fs[i], vs[i - 1], vs[i]);
+            if v0 > 0.0 && v1 > 0.0 && f0 > 0.0 {
+                let t = (f / f0).ln() / (f1 / f0).ln();
+                Some(v0 * (v1 / v0).powf(t))
+            } else {
+                Some(v0 + (f - f0) / (f1 - f0) * (v1 - v0))
+            }
+        }
+        Err(_) => None,
+    }
+}
+
 /// What a sample call returns.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -288,18 +308,16 @@ impl Spectrum {
         match self {
             Spectrum::Sea(s) => Some(s.s_hz(f)),
             Spectrum::VesselResponse { sea, .. } => Some(vessel?.at(f)?.norm_sqr() * sea.s_hz(f)),
+            // Lines exist only where measured (a tonal amplitude between two lines is not
+            // their average); PSDs are interpolated by `psd_between`.
+            Spectrum::Measured(m) if m.metric == Metric::Psd => {
+                psd_between(&m.frequency_hz, &m.value_si, f)
+            }
             Spectrum::Measured(m) => {
-                // PSDs are interpolated linearly between samples; lines exist only where
-                // measured (a tonal amplitude between two lines is not their average).
                 let fs = &m.frequency_hz;
-                match fs.binary_search_by(|x| x.total_cmp(&f)) {
-                    Ok(i) => Some(m.value_si[i]),
-                    Err(i) if m.metric == Metric::Psd && i > 0 && i < fs.len() => {
-                        let t = (f - fs[i - 1]) / (fs[i] - fs[i - 1]);
-                        Some(m.value_si[i - 1] + t * (m.value_si[i] - m.value_si[i - 1]))
-                    }
-                    Err(_) => None,
-                }
+                fs.binary_search_by(|x| x.total_cmp(&f))
+                    .ok()
+                    .map(|i| m.value_si[i])
             }
         }
     }

@@ -3,7 +3,7 @@
 //! closed form: surge/sway √(4k_h/m), heave √(4k_z/m), roll 1.22 × heave, pitch 1.33 ×
 //! heave, yaw 1.73 × surge (4,000 kg, 3 × 2.5 × 2.5 m, mounts at (±1.5, ±1.25, 0) m).
 
-use analysis::kinds::approval_check::{ApprovalCheckResult, Severity, Verdict};
+use analysis::kinds::approval_check::{ApprovalCheckResult, Finding, Severity, Verdict};
 use analysis::{run, Kind, KindResult, NoControl};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -182,8 +182,18 @@ fn comfort_follows_the_iso_6954_guideline_of_the_use() {
         .iter()
         .filter(|f| f.rule == "comfort")
         .collect();
-    assert!(c.iter().all(|f| f.severity == Severity::Info), "{c:?}");
-    assert_eq!(low.verdict, Verdict::Pass);
+    // Information per point and axis, and one warning: the cutter's 2–4 Hz is all of
+    // 1–80 Hz that a level covers.
+    let (cover, values): (Vec<&&Finding>, Vec<&&Finding>) = c
+        .iter()
+        .partition(|f| f.message.contains("partially assessed"));
+    assert_eq!(cover.len(), 1, "{c:?}");
+    assert_eq!(cover[0].severity, Severity::Warning);
+    assert!(values.iter().all(|f| f.severity == Severity::Info), "{c:?}");
+    // The verdict fails on isolation, not comfort: a stiff cabin follows the deck at 2–4 Hz
+    // (T ≥ 1), and a band with a level is judged by its transmissibility wherever it lies.
+    assert!(errors(&low, "comfort").is_empty());
+    assert!(!errors(&low, "isolation").is_empty());
     let high = run_with(20.0, "crew_accommodation");
     let e = errors(&high, "comfort");
     assert!(
@@ -197,13 +207,13 @@ fn comfort_follows_the_iso_6954_guideline_of_the_use() {
     let value = e[0].value.unwrap();
     let mid = run_with(20.0 * 6.0 / value, "work_space");
     assert!(
-        mid.findings
-            .iter()
-            .any(|f| f.rule == "comfort" && f.severity == Severity::Warning),
+        mid.findings.iter().any(|f| f.rule == "comfort"
+            && f.severity == Severity::Warning
+            && f.value.is_some_and(|v| v > 4.0)),
         "{:?}",
         mid.findings
     );
-    assert_eq!(mid.verdict, Verdict::Pass);
+    assert!(errors(&mid, "comfort").is_empty());
     // No level at all: said, not assumed.
     let none = check(
         json!({"cabin": cabin(6.0, 7.0, 0.05), "vessel": vessel(1, None), "use": "passenger", "rules": {"robustness_samples": 0}}),

@@ -3,6 +3,7 @@
 //! methods and the thesis' own numbers, one module per subject.
 
 mod approval_check;
+mod approval_edges;
 mod kinds;
 mod linear;
 mod nonlinear_continuation;

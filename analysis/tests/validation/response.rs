@@ -99,7 +99,11 @@ fn a_tonal_band_goes_through_the_sdof_transmissibility_by_hand() {
     let want = wm_velocity_gain(3.0) * 2.0 * t;
     let got = z.iso6954_velocity_mm_per_s.value;
     assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
-    assert!(z.iso6954_velocity_mm_per_s.assessed);
+    // One tone covers 3 Hz of 1–80 Hz: partially assessed, a lower bound.
+    assert_eq!(
+        z.iso6954_velocity_mm_per_s.assessment,
+        analysis::response::Assessment::PartiallyAssessed
+    );
     // The 0.5 Hz band without a level is named as missing only where it is in range (ISO
     // 2631's 0.5–80 Hz includes it, ISO 6954's 1–80 Hz does not).
     assert_eq!(z.iso6954_velocity_mm_per_s.bands_without_level, 0);
@@ -120,16 +124,25 @@ fn a_band_over_a_speed_range_reports_its_worst_frequency_and_centre() {
     let r = result(&json!({"cabin": cabin(kz, zeta), "vessel": vessel_with(src)}));
     let z = &r.points[0].axes[2];
     let h2 = z.bands.iter().find(|b| b.input.contains("×2")).unwrap();
+    // The SDOF peak lies just below fₙ, at r = √(√(1 + 8ζ²) − 1)/(2ζ) = 0.9975: inside the
+    // band, located there (not read at the 8 Hz edge).
+    let rp = ((1.0 + 8.0 * zeta * zeta).sqrt() - 1.0).sqrt() / (2.0 * zeta);
     assert!(
-        (h2.transmissibility_max_at_hz - 8.0).abs() < 1e-9,
-        "the band's top edge is the resonance"
+        (h2.transmissibility_max_at_hz / (8.0 * rp) - 1.0).abs() < 1e-4,
+        "{} vs {}",
+        h2.transmissibility_max_at_hz,
+        8.0 * rp
     );
-    let t8 = sdof_transmissibility(1.0, zeta).norm();
-    assert!((h2.transmissibility_max - t8).abs() < 1e-9 * t8);
+    let tp = sdof_transmissibility(rp, zeta).norm();
+    assert!((h2.transmissibility_max - tp).abs() < 1e-9 * tp);
+    assert!(tp > sdof_transmissibility(1.0, zeta).norm());
     let tc = sdof_transmissibility(6.0 / 8.0, zeta).norm();
     assert!((h2.transmissibility_centre - tc).abs() < 1e-9 * tc);
     // No level anywhere: comfort is not assessed, and the bands are counted as missing.
-    assert!(!z.iso6954_velocity_mm_per_s.assessed);
+    assert_eq!(
+        z.iso6954_velocity_mm_per_s.assessment,
+        analysis::response::Assessment::NotAssessed
+    );
     assert_eq!(z.iso6954_velocity_mm_per_s.value, 0.0);
     assert_eq!(r.inputs.bands_with_level, 0);
     assert_eq!(r.inputs.bands_without_level, 4);

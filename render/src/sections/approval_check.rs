@@ -135,12 +135,14 @@ fn natural_frequencies_table(out: &mut String, r: &ApprovalCheckResult) {
     );
 }
 
-/// The excitation bands the resonance rule checked.
+/// Every band checked: which rules judged it, the nearest mode, the transmissibility, the
+/// outcome (so a band between "resonance" and "isolation" is visibly judged).
 fn bands_table(out: &mut String, r: &ApprovalCheckResult) {
     let rows: Vec<Vec<String>> = r
         .bands
         .iter()
-        .map(|b| {
+        .zip(&r.band_checks)
+        .map(|(b, c)| {
             let origin = serde_json::to_value(b.origin)
                 .ok()
                 .and_then(|v| v.get("type").and_then(Value::as_str).map(str::to_string))
@@ -150,27 +152,68 @@ fn bands_table(out: &mut String, r: &ApprovalCheckResult) {
                 esc(&origin).to_string(),
                 sig(b.min_hz, 4),
                 sig(b.max_hz, 4),
-                if b.primary { "yes".into() } else { "no".into() },
+                if c.level_known {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+                esc(&c.rules.join(", ")).to_string(),
+                match (c.nearest_mode, c.margin_percent) {
+                    (Some(m), Some(p)) => format!("{m}: {}", sig(p, 4)),
+                    _ => "–".into(),
+                },
+                c.transmissibility_max.map_or("–".into(), |t| sig(t, 4)),
+                match c.severity {
+                    Some(analysis::kinds::approval_check::Severity::Error) => "error".into(),
+                    Some(analysis::kinds::approval_check::Severity::Warning) => "warning".into(),
+                    _ => "pass".into(),
+                },
             ]
         })
         .collect();
     table(
         out,
         "Excitation bands checked",
-        &["Source", "Origin", "From [Hz]", "To [Hz]", "Primary"],
+        &[
+            "Source",
+            "Origin",
+            "From [Hz]",
+            "To [Hz]",
+            "Level known",
+            "Judged by",
+            "Nearest mode: margin [%]",
+            "Transmissibility (max)",
+            "Outcome",
+        ],
         &rows,
-        &[0, 1],
+        &[0, 1, 5, 8],
     );
 }
 
-/// How many robustness samples fail, and the first failure (nothing without robustness).
+/// The robustness study's pass fraction with its interval, the rules that failed, the first
+/// failure (nothing without robustness).
 fn robustness_line(out: &mut String, r: &ApprovalCheckResult) {
     if let Some(rb) = &r.robustness {
+        let [lo, hi] = rb.pass_fraction_ci95;
+        let by_rule: Vec<String> = rb
+            .failures_by_rule
+            .iter()
+            .filter(|f| f.samples > 0)
+            .map(|f| format!("{} {}", esc(&f.rule), f.samples))
+            .collect();
         let _ = write!(
             out,
-            "<p>Robustness: {} of {} samples fail{}.</p>",
+            "<p>Robustness: {} of {} samples fail; pass fraction {} % (95 % Wilson interval {}–{} %){}{}.</p>",
             rb.failed_samples,
             rb.samples,
+            sig(100.0 * rb.pass_fraction, 4),
+            sig(100.0 * lo, 4),
+            sig(100.0 * hi, 4),
+            if by_rule.is_empty() {
+                String::new()
+            } else {
+                format!("; failures by rule: {}", by_rule.join(", "))
+            },
             rb.first_failure
                 .as_ref()
                 .map_or(String::new(), |(rule, n)| format!(

@@ -16,6 +16,7 @@ impl Section for ResponseResult {
 /// The whole section: the inputs, the tables, a chart per point, the singular frequencies.
 pub(super) fn response(out: &mut String, r: &ResponseResult) {
     inputs(out, r);
+    coverage_and_grids(out, r);
     comfort_table(out, r);
     per_point_table(out, r);
     bands_table(out, r);
@@ -29,7 +30,7 @@ pub(super) fn response(out: &mut String, r: &ResponseResult) {
 fn inputs(out: &mut String, r: &ResponseResult) {
     let _ = write!(
         out,
-        "<p>Inputs: {} tonal bands with a deck level, {} without (transmissibility only), {} broadband; {} samples per band; CoG in deck axes ({}) m.</p>",
+        "<p>Inputs: {} tonal bands with a deck level, {} without (transmissibility only), {} broadband; {} samples per band before each band's worst frequency is located; CoG in deck axes ({}) m.</p>",
         r.inputs.bands_with_level,
         r.inputs.bands_without_level,
         r.inputs.broadband,
@@ -45,12 +46,82 @@ fn inputs(out: &mut String, r: &ResponseResult) {
     }
 }
 
-/// A weighted comfort value, or "not assessed".
+/// A weighted comfort value, marked where partial, or "not assessed".
 fn weighted(w: &analysis::response::Weighted, d: usize) -> String {
-    if w.assessed {
-        sig(w.value, d)
-    } else {
-        "not assessed".into()
+    use analysis::response::Assessment;
+    match w.assessment {
+        Assessment::Assessed => sig(w.value, d),
+        Assessment::PartiallyAssessed => format!("≥ {} (partial)", sig(w.value, d)),
+        Assessment::NotAssessed => "not assessed".into(),
+    }
+}
+
+/// Which part of each comfort range the inputs cover, and each broadband grid's check.
+fn coverage_and_grids(out: &mut String, r: &ResponseResult) {
+    for (name, c) in [
+        ("ISO 6954", &r.comfort_coverage.iso6954),
+        ("ISO 2631-1", &r.comfort_coverage.iso2631),
+    ] {
+        let ranges = |v: &[[f64; 2]]| {
+            v.iter()
+                .map(|[a, b]| format!("{}–{}", sig(*a, 4), sig(*b, 4)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let _ = write!(
+            out,
+            "<p>{name} ({}–{} Hz): covered {} Hz{}.</p>",
+            sig(c.range_hz[0], 3),
+            sig(c.range_hz[1], 3),
+            if c.covered_hz.is_empty() {
+                "nowhere".into()
+            } else {
+                ranges(&c.covered_hz)
+            },
+            if c.uncovered_hz.is_empty() {
+                String::new()
+            } else {
+                format!("; no level known in {} Hz", ranges(&c.uncovered_hz))
+            }
+        );
+    }
+    let rows: Vec<Vec<String>> = r
+        .broadband_grids
+        .iter()
+        .map(|g| {
+            vec![
+                esc(&g.input).to_string(),
+                format!("{}–{}", sig(g.range_hz[0], 4), sig(g.range_hz[1], 4)),
+                format!("{} ({} refined)", g.initial_points, g.refined_points),
+                format!("{} ({} halvings)", g.points, g.halvings),
+                sig(g.velocity_rms_mm_per_s, 4),
+                sig(g.velocity_rms_coarser_mm_per_s, 4),
+                format!("{} %", sig(g.change_percent, 2)),
+                if g.converged {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+            ]
+        })
+        .collect();
+    if !rows.is_empty() {
+        table(
+            out,
+            "Broadband integration grids",
+            &[
+                "Input",
+                "Range [Hz]",
+                "Initial points",
+                "Final points",
+                "Velocity rms, final grid [mm/s]",
+                "Before the last halving [mm/s]",
+                "Change",
+                "Converged (≤ 0.5 %)",
+            ],
+            &rows,
+            &[0],
+        );
     }
 }
 

@@ -5,16 +5,27 @@
 //! - `resonance_margin`: no natural frequency within ±margin (default 20 %) of an excitation
 //!   band — every band of the vessel's sources (shaft orders, blade passing and its harmonics,
 //!   ×1…×3 by default) and the wave-motion band;
-//! - `isolation`: at every band above √2 × the highest natural frequency the transmissibility
-//!   (largest translational diagonal `|H_aa|` and same-axis point transmissibility over the
-//!   band) is below 1 — a warning where it is not below 0.5;
-//! - `comfort`: the ISO 6954:2000 value at every point below the upper guideline of the use
-//!   (a warning above the lower), where deck levels are known;
+//! - `isolation`: the transmissibility (largest translational diagonal `|H_aa|` and same-axis
+//!   point transmissibility, its maximum over the band located, not sampled) of every band
+//!   with a known deck level, whatever its distance from the modes, and of every band from
+//!   √2 × the highest natural frequency up, is below 1 — a warning where it is not below 0.5.
+//!   So no band with a level falls between "resonance" and "isolation"; `band_checks` states
+//!   which rules judged each band;
+//! - `comfort`: the ISO 6954:2000 value at every point not above the upper guideline of the
+//!   use (a warning above the lower), where deck levels are known; a warning where the inputs
+//!   cover only part of 1–80 Hz;
 //! - `static`: the static deflection of each linear mount ≤ 50 mm, their vertical spread ≤
 //!   2 mm, and each NSM's equilibrium at ±10 % payload within its stroke;
-//! - `robustness`: the resonance, isolation and static rules still hold with every mount
-//!   stiffness scaled by a factor drawn uniformly from ±20 % per mount and axis (Monte Carlo,
-//!   fixed seed, 1,000 samples); an NSM's varied stiffness is its tuned k(0).
+//! - `robustness`: the resonance, isolation and static rules still hold with the payload
+//!   scaled by a factor drawn uniformly from ±10 % and every mount stiffness by one from ±20 %
+//!   per mount and axis (Monte Carlo, fixed seed, 1,000 samples); at each payload an NSM is
+//!   re-evaluated (its new equilibrium within the stroke, its tangent stiffness there), and
+//!   its varied stiffness is that tangent. The pass fraction comes with its Wilson 95 %
+//!   interval and the rule that failed most.
+//!
+//! Edges: every limit is inclusive at its stated value within a relative [`EDGE_TOLERANCE`]
+//! (a mode exactly 20 % from a band keeps a 20 % margin, whatever the last bit of the
+//! division says); "amplification ≥ 1" fails at 1.
 //!
 //! Files: the rules at the nominal stiffness in `rules.rs`, the Monte Carlo robustness in
 //! `robustness.rs`, the plots in `plots.rs`; here the types, the verdict and the kind.
@@ -27,7 +38,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::response::{
-    compute_response, parse_cabin, parse_excitation, ExcitationInput, InlineSpectrum,
+    compute_response, deck_inputs, parse_cabin, parse_excitation, ExcitationInput, InlineSpectrum,
     ResponseResult,
 };
 use super::{AnalysisKind, Presentation, Reference};
@@ -38,7 +49,12 @@ use crate::spectra::{Band, Origin};
 use crate::{AnalysisError, Control};
 use plots::{campbell, overview_with_findings};
 use robustness::robustness;
-use rules::{all_bands, comfort, isolation, modes, resonance, statics};
+use rules::{check_bands, comfort, isolation, margin_percent, modes, resonance, statics};
+
+/// Relative tolerance of every rule's edge: a value within 1e-9 of a limit counts as on it.
+/// Far above the rounding of the computations (1e-15…1e-13), far below any engineering
+/// difference (a natural frequency to 1e-9 is 5 nHz at 5 Hz).
+pub const EDGE_TOLERANCE: f64 = 1e-9;
 
 /// The `approval_check` analysis kind.
 #[derive(Debug, Clone, Copy, Default)]
@@ -104,6 +120,9 @@ pub struct Rules {
     pub robustness_samples: usize,
     /// Relative stiffness variation of every mount and axis (0.2 = ±20 %, uniform).
     pub stiffness_variation: f64,
+    /// Relative payload variation (0.1 = ±10 %, uniform): mass and inertia scaled together,
+    /// every NSM re-evaluated at the sampled payload.
+    pub payload_variation: f64,
     /// Seed of the sample stream (SplitMix64), so a check repeats bit for bit.
     pub seed: u64,
 }
@@ -121,6 +140,7 @@ impl Default for Rules {
             nsm_payload_severity: Severity::Warning,
             robustness_samples: 1000,
             stiffness_variation: 0.2,
+            payload_variation: 0.1,
             seed: 1,
         }
     }
@@ -229,6 +249,36 @@ pub enum Verdict {
     Fail,
 }
 
+/// How many robustness samples one rule failed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct RuleFailures {
+    pub rule: String,
+    pub samples: usize,
+}
+
+/// What judged one band, and how it came out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct BandCheck {
+    pub band: FindingBand,
+    /// Whether a tonal deck level is known for it.
+    pub level_known: bool,
+    /// `resonance_margin` (every band of the vessel, by frequency) and `isolation` (by its
+    /// transmissibility: a band with a level, or from `isolation_ratio` × the highest
+    /// natural frequency up). Never empty.
+    pub rules: Vec<String>,
+    /// The nearest mode (1 = lowest) and its distance from the band, relative to the nearer
+    /// edge (0 inside) [%].
+    pub nearest_mode: Option<usize>,
+    pub margin_percent: Option<f64>,
+    /// The located maximum of the transmissibility over the band, where judged by it.
+    pub transmissibility_max: Option<f64>,
+    pub transmissibility_max_at_hz: Option<f64>,
+    /// The worst finding on this band: `error`, `warning`, or none (it passes).
+    pub severity: Option<Severity>,
+}
+
 /// The robustness study's outcome.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -236,6 +286,13 @@ pub struct Robustness {
     pub samples: usize,
     /// Samples whose resonance, isolation or static rules fail.
     pub failed_samples: usize,
+    /// Share of samples that pass, and its Wilson score interval at 95 %.
+    pub pass_fraction: f64,
+    pub pass_fraction_ci95: [f64; 2],
+    /// Samples each rule failed (a sample can fail several).
+    pub failures_by_rule: Vec<RuleFailures>,
+    /// The rule failed in the most samples (`None` when none failed).
+    pub most_failed_rule: Option<String>,
     /// The rule that failed in the first failing sample, and that sample's number (1-based).
     pub first_failure: Option<(String, usize)>,
     /// Range of each mode's natural frequency over the samples [Hz].
@@ -260,9 +317,55 @@ pub struct ApprovalCheckResult {
     pub mode_dofs: Vec<String>,
     /// The bands checked.
     pub bands: Vec<Band>,
+    /// Per band (in `bands` order): which rules judged it and how it came out.
+    pub band_checks: Vec<BandCheck>,
     pub robustness: Option<Robustness>,
     /// The response the comfort rule read.
     pub response: ResponseResult,
+}
+
+/// The per-band statement of the result: rules, nearest mode, transmissibility, outcome.
+fn band_checks(
+    f: &[f64],
+    bands: &[rules::CheckBand],
+    transmissibility: &[Option<crate::numerics::peak::Maximum>],
+    findings: &[Finding],
+) -> Vec<BandCheck> {
+    bands
+        .iter()
+        .zip(transmissibility)
+        .map(|(cb, t)| {
+            let fb = FindingBand::from(&cb.band);
+            let mut rules = Vec::new();
+            if cb.vessel {
+                rules.push("resonance_margin".to_string());
+            }
+            if t.is_some() {
+                rules.push("isolation".to_string());
+            }
+            let nearest = f
+                .iter()
+                .enumerate()
+                .map(|(i, fi)| (i + 1, margin_percent(*fi, &cb.band)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let severity = findings
+                .iter()
+                .filter(|x| x.band.as_ref() == Some(&fb))
+                .map(|x| x.severity)
+                .filter(|s| *s != Severity::Info)
+                .min();
+            BandCheck {
+                band: fb,
+                level_known: cb.level,
+                rules,
+                nearest_mode: nearest.map(|n| n.0),
+                margin_percent: nearest.map(|n| n.1),
+                transmissibility_max: t.map(|m| m.value),
+                transmissibility_max_at_hz: t.map(|m| m.at_hz),
+                severity,
+            }
+        })
+        .collect()
 }
 
 impl AnalysisKind for ApprovalCheckKind {
@@ -324,6 +427,11 @@ impl AnalysisKind for ApprovalCheckKind {
             (0.0..1.0).contains(&r.stiffness_variation),
             "must be in [0, 1)",
         );
+        errs.rule(
+            &p("payload_variation"),
+            (0.0..1.0).contains(&r.payload_variation),
+            "must be in [0, 1)",
+        );
         errs.into_result()?;
         match (cabin, exc) {
             (Some(cabin), Some(excitation)) => Ok(ApprovalCheckInput {
@@ -342,11 +450,13 @@ impl AnalysisKind for ApprovalCheckKind {
     ) -> Result<ApprovalCheckResult, AnalysisError> {
         let r = &i.rules;
         let (f, dofs) = modes(&i.cabin)?;
-        let bands = all_bands(&i.excitation);
+        let (inputs, _) = deck_inputs(&i.cabin, &i.excitation);
+        let bands = check_bands(&i.excitation, &inputs);
         let mut findings = resonance(&f, &dofs, &bands, r.resonance_margin);
-        let f_max = f.iter().copied().fold(0.0, f64::max);
         let sys = LinearSystem::new(&i.cabin)?;
-        findings.extend(isolation(&i.cabin, &sys, f_max, &bands, r));
+        let (iso, transmissibility) = isolation(&i.cabin, &sys, &f, &bands, r);
+        findings.extend(iso);
+        let band_checks = band_checks(&f, &bands, &transmissibility, &findings);
         let g = r.comfort_guideline_mm_per_s.unwrap_or_else(|| {
             let (lo, hi) = i.use_.guideline_mm_per_s();
             [lo, hi]
@@ -362,13 +472,14 @@ impl AnalysisKind for ApprovalCheckKind {
             } else {
                 Severity::Info
             };
-            let mut x = Finding::new("robustness", sev, match &rb.first_failure {
-                Some((rule, k)) => format!(
-                    "with every mount stiffness varied by ±{:.0} %, {} of {} samples fail (first: sample {k}, rule {rule}): the design does not hold within the stiffness tolerance of its mounts",
-                    100.0 * r.stiffness_variation, rb.failed_samples, rb.samples),
-                None => format!(
-                    "with every mount stiffness varied by ±{:.0} % ({} samples, seed {}), the resonance, isolation and static rules hold in every sample",
-                    100.0 * r.stiffness_variation, rb.samples, r.seed),
+            let [lo, hi] = rb.pass_fraction_ci95;
+            let mut x = Finding::new("robustness", sev, match (&rb.first_failure, &rb.most_failed_rule) {
+                (Some((_, k)), Some(most)) => format!(
+                    "with the payload varied by ±{:.0} % and every mount stiffness by ±{:.0} %, {} of {} samples fail (pass fraction {:.1} %, 95 % interval {:.1}–{:.1} %; most failed rule: {most}, first failure: sample {k}): the design does not hold within the tolerances of its payload and mounts",
+                    100.0 * r.payload_variation, 100.0 * r.stiffness_variation, rb.failed_samples, rb.samples, 100.0 * rb.pass_fraction, 100.0 * lo, 100.0 * hi),
+                _ => format!(
+                    "with the payload varied by ±{:.0} % and every mount stiffness by ±{:.0} % ({} samples, seed {}), the resonance, isolation and static rules hold in every sample (pass fraction 95 % interval {:.1}–{:.1} %)",
+                    100.0 * r.payload_variation, 100.0 * r.stiffness_variation, rb.samples, r.seed, 100.0 * lo, 100.0 * hi),
             });
             x.value = Some(rb.failed_samples as f64);
             x.limit = Some(0.0);
@@ -392,7 +503,8 @@ impl AnalysisKind for ApprovalCheckKind {
             comfort_guideline_mm_per_s: g,
             natural_frequencies_hz: f,
             mode_dofs: dofs,
-            bands,
+            bands: bands.into_iter().map(|b| b.band).collect(),
+            band_checks,
             robustness: rob,
             response,
         })

@@ -1,14 +1,16 @@
 //! The rules of `approval_check` at the nominal stiffness: the cabin's modes and the bands
 //! checked, resonance margin, isolation, static deflection and NSM payload, and comfort.
 
-use super::{Finding, Rules, Severity, Use};
+use super::{Finding, Rules, Severity, Use, EDGE_TOLERANCE};
 use crate::cabin::Cabin;
 use crate::dof::DOF_NAMES;
 use crate::error::InputError;
 use crate::frf::LinearSystem;
-use crate::kinds::response::{band_label, ExcitationInput, ResponseResult};
+use crate::kinds::response::{band_label, hz_ranges, ExcitationInput, ResponseResult};
 use crate::nsm::{Mechanism, SpringPreloadedNsm};
-use crate::spectra::{bands, sea_band, Band};
+use crate::numerics::peak::{maximise, Maximum};
+use crate::response::{Assessment, DeckInput};
+use crate::spectra::{Band, Origin};
 use crate::STANDARD_GRAVITY_M_PER_S2;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
@@ -28,26 +30,59 @@ pub(super) fn modes(cabin: &Cabin) -> Result<(Vec<f64>, Vec<String>), InputError
     Ok((f, d))
 }
 
-/// Every band checked: the sources' and the wave-motion band.
-pub(super) fn all_bands(exc: &ExcitationInput) -> Vec<Band> {
-    let mut out = Vec::new();
-    if let Some(v) = &exc.vessel {
-        out.push(sea_band(
-            "wave motion",
-            v.wave_motion_max_hz().unwrap_or(WAVE_MAX_HZ),
-        ));
-        for s in v.sources() {
-            out.extend(bands(&s));
+/// A band the check judges, and whether its deck level is known.
+#[derive(Debug, Clone)]
+pub(super) struct CheckBand {
+    pub band: Band,
+    /// A tonal deck level is known (the source's amplitude, or a measured line).
+    pub level: bool,
+    /// A band of the vessel's sources or waves (the resonance rule's); a measured line is
+    /// judged by its transmissibility only.
+    pub vessel: bool,
+}
+
+/// Every band checked: the vessel's (`excitation::vessel_bands`, the list the excitation
+/// view's windows come from), each marked with whether `inputs` give it a deck level, then
+/// the measured lines with a level.
+pub(super) fn check_bands(exc: &ExcitationInput, inputs: &[DeckInput]) -> Vec<CheckBand> {
+    let with_level = |b: &Band| {
+        inputs
+            .iter()
+            .any(|i| matches!(i, DeckInput::Tonal { band, level: Some(_), .. } if band == b))
+    };
+    let mut out: Vec<CheckBand> = exc
+        .vessel
+        .as_ref()
+        .map(crate::excitation::vessel_bands)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|band| CheckBand {
+            level: with_level(&band),
+            band,
+            vessel: true,
+        })
+        .collect();
+    for i in inputs {
+        if let DeckInput::Tonal {
+            band,
+            level: Some(_),
+            ..
+        } = i
+        {
+            if band.origin == Origin::Measured {
+                out.push(CheckBand {
+                    band: band.clone(),
+                    level: true,
+                    vessel: false,
+                });
+            }
         }
     }
     out
 }
 
-/// Upper edge of vessel motion in waves when the vessel does not state it (thesis Table 5).
-const WAVE_MAX_HZ: f64 = 0.3;
-
 /// Signed distance of `f` from `[lo, hi]` relative to the nearer edge (0 inside) [%].
-fn margin_percent(f: f64, b: &Band) -> f64 {
+pub(super) fn margin_percent(f: f64, b: &Band) -> f64 {
     if f > b.max_hz {
         100.0 * (f / b.max_hz - 1.0)
     } else if f < b.min_hz {
@@ -57,92 +92,131 @@ fn margin_percent(f: f64, b: &Band) -> f64 {
     }
 }
 
-/// Resonance findings (errors only) of frequencies `f` against `bands`.
-pub(super) fn resonance(f: &[f64], dofs: &[String], bands: &[Band], margin: f64) -> Vec<Finding> {
+/// Whether `value` breaks "at least `limit`" (inclusive within [`EDGE_TOLERANCE`]).
+pub(super) fn below(value: f64, limit: f64) -> bool {
+    value < limit * (1.0 - EDGE_TOLERANCE)
+}
+
+/// Whether `value` breaks "at most `limit`" (inclusive within [`EDGE_TOLERANCE`]).
+pub(super) fn above(value: f64, limit: f64) -> bool {
+    value > limit * (1.0 + EDGE_TOLERANCE)
+}
+
+/// `value` to the fewest decimals (≥ `min_decimals`) that keep it apart from `limit` when
+/// they differ by more than the edge tolerance, so a finding never reads "20.0 % … the
+/// margin is 20 %".
+pub(super) fn distinct(value: f64, limit: f64, min_decimals: usize) -> (String, String) {
+    let mut d = min_decimals;
+    while d < 9 && format!("{value:.d$}") == format!("{limit:.d$}") {
+        d += 1;
+    }
+    let lim = if d == min_decimals {
+        format!("{}", limit)
+    } else {
+        format!("{limit:.d$}")
+    };
+    (format!("{value:.d$}"), lim)
+}
+
+/// Resonance findings (errors only) of frequencies `f` against the vessel's bands: a mode
+/// closer than `margin` to a band fails; one exactly at the margin passes.
+pub(super) fn resonance(
+    f: &[f64],
+    dofs: &[String],
+    bands: &[CheckBand],
+    margin: f64,
+) -> Vec<Finding> {
     let mut out = Vec::new();
     for (i, &fi) in f.iter().enumerate() {
-        for b in bands {
+        for b in bands.iter().filter(|b| b.vessel).map(|b| &b.band) {
             let mp = margin_percent(fi, b);
-            if mp < 100.0 * margin {
-                let where_ = if mp == 0.0 {
-                    "inside".to_string()
-                } else {
-                    format!("{mp:.1} % from")
-                };
-                let mut x = Finding::new(
-                    "resonance_margin",
-                    Severity::Error,
-                    format!(
-                        "mode {} ({}) at {:.2} Hz lies {where_} {} ({:.2}–{:.2} Hz); the margin is ±{:.0} %: the cabin would resonate when that source runs there",
-                        i + 1,
-                        dofs[i],
-                        fi,
-                        band_label(b),
-                        b.min_hz,
-                        b.max_hz,
-                        100.0 * margin
-                    ),
-                );
-                x.mode = Some(i + 1);
-                x.frequency_hz = Some(fi);
-                x.band = Some(b.into());
-                x.margin_percent = Some(mp);
-                x.limit = Some(100.0 * margin);
-                out.push(x);
+            if !below(mp, 100.0 * margin) {
+                continue;
             }
+            let (mps, lim) = distinct(mp, 100.0 * margin, 1);
+            let where_ = if mp == 0.0 {
+                "inside".to_string()
+            } else {
+                format!("{mps} % from")
+            };
+            let mut x = Finding::new(
+                "resonance_margin",
+                Severity::Error,
+                format!(
+                    "mode {} ({}) at {:.2} Hz lies {where_} {} ({:.2}–{:.2} Hz); the margin is ±{lim} %: the cabin would resonate when that source runs there",
+                    i + 1,
+                    dofs[i],
+                    fi,
+                    band_label(b),
+                    b.min_hz,
+                    b.max_hz,
+                ),
+            );
+            x.mode = Some(i + 1);
+            x.frequency_hz = Some(fi);
+            x.band = Some(b.into());
+            x.margin_percent = Some(mp);
+            x.limit = Some(100.0 * margin);
+            out.push(x);
         }
     }
     out
 }
 
-/// Frequencies sampled across a band for the isolation rule (log-spaced, edges included).
+/// Frequencies sampled across a band for the isolation rule before its maximum is located
+/// (log-spaced, edges included; the natural frequencies inside the band are added).
 const ISOLATION_SAMPLES: usize = 5;
 
 /// Largest same-axis translational transmissibility over `b`: the diagonal `|H_aa|` at the
-/// CoG and `|[T_p H]_aa|` at each named point, a = x, y, z. `None` if H is singular there.
-fn band_transmissibility(sys: &LinearSystem, cabin: &Cabin, b: &Band) -> Option<(f64, f64)> {
-    let mut best = (0.0, b.min_hz);
-    let n = if b.max_hz > b.min_hz {
-        ISOLATION_SAMPLES
-    } else {
-        1
-    };
-    for i in 0..n {
-        let f = if n == 1 {
-            b.min_hz
-        } else {
-            b.min_hz * (b.max_hz / b.min_hz).powf(i as f64 / (n - 1) as f64)
-        };
+/// CoG and `|[T_p H]_aa|` at each named point, a = x, y, z, located (samples, the natural
+/// frequencies `f_n` inside the band, golden section: `numerics::peak`). `None` if H is
+/// singular everywhere sampled.
+pub(super) fn band_transmissibility(
+    sys: &LinearSystem,
+    cabin: &Cabin,
+    f_n: &[f64],
+    b: &Band,
+) -> Option<Maximum> {
+    let g = |f: f64| {
         let h = sys.evaluate(f)?.transmissibility;
+        let mut t: f64 = 0.0;
         for a in 0..3 {
-            let mut t = h[(a, a)].norm();
+            t = t.max(h[(a, a)].norm());
             for p in cabin.points() {
                 let row: nalgebra::Complex<f64> =
                     (0..6).map(|j| h[(j, a)] * p.transform[(a, j)]).sum();
                 t = t.max(row.norm());
             }
-            if t > best.0 {
-                best = (t, f);
-            }
         }
-    }
-    Some(best)
+        Some(t)
+    };
+    maximise(b.min_hz, b.max_hz, ISOLATION_SAMPLES, f_n, g)
 }
 
-/// Isolation findings: bands above `ratio × f_max`.
+/// Which bands the isolation rule judges by their transmissibility: every band with a level,
+/// whatever its distance from the modes, and every band from `ratio × f_max` up.
+pub(super) fn judged_by_transmissibility(b: &CheckBand, f_max: f64, ratio: f64) -> bool {
+    b.level || !below(b.band.min_hz, ratio * f_max)
+}
+
+/// Isolation findings and each judged band's transmissibility (`None`: not judged).
 pub(super) fn isolation(
     cabin: &Cabin,
     sys: &LinearSystem,
-    f_max: f64,
-    bands: &[Band],
+    f_n: &[f64],
+    bands: &[CheckBand],
     r: &Rules,
-) -> Vec<Finding> {
+) -> (Vec<Finding>, Vec<Option<Maximum>>) {
+    let f_max = f_n.iter().copied().fold(0.0, f64::max);
     let mut out = Vec::new();
-    for b in bands
-        .iter()
-        .filter(|b| b.min_hz > r.isolation_ratio * f_max)
-    {
-        let Some((t, at)) = band_transmissibility(sys, cabin, b) else {
+    let mut t_all = Vec::with_capacity(bands.len());
+    for cb in bands {
+        if !judged_by_transmissibility(cb, f_max, r.isolation_ratio) {
+            t_all.push(None);
+            continue;
+        }
+        let b = &cb.band;
+        let Some(m) = band_transmissibility(sys, cabin, f_n, b) else {
             out.push(Finding::new(
                 "isolation",
                 Severity::Error,
@@ -151,22 +225,42 @@ pub(super) fn isolation(
                     band_label(b)
                 ),
             ));
+            t_all.push(None);
             continue;
         };
-        let sev = if t >= 1.0 {
+        t_all.push(Some(m));
+        let (t, at) = (m.value, m.at_hz);
+        // "Amplification ≥ 1 is an error": 1 − tolerance counts as 1.
+        let sev = if !below(t, 1.0) {
             Severity::Error
-        } else if t >= r.isolation_warning_above {
+        } else if !below(t, r.isolation_warning_above) {
             Severity::Warning
         } else {
             continue;
+        };
+        let why = if cb.level {
+            "its deck level is known".to_string()
+        } else {
+            format!(
+                "it lies above {:.2} × the highest natural frequency ({:.2} Hz)",
+                r.isolation_ratio, f_max
+            )
         };
         let mut x = Finding::new(
             "isolation",
             sev,
             format!(
-                "{} ({:.2}–{:.2} Hz) lies above {:.2} × the highest natural frequency ({:.2} Hz), yet the transmissibility reaches {:.2} at {:.2} Hz{}",
-                band_label(b), b.min_hz, b.max_hz, r.isolation_ratio, f_max, t, at,
-                if sev == Severity::Error { ": the mounts pass this excitation on undiminished" } else { " (not below the warning level)" }
+                "{} ({:.2}–{:.2} Hz): {why}, and the transmissibility reaches {:.2} at {:.2} Hz{}",
+                band_label(b),
+                b.min_hz,
+                b.max_hz,
+                t,
+                at,
+                if sev == Severity::Error {
+                    ": the mounts pass this excitation on undiminished or amplified"
+                } else {
+                    " (not below the warning level)"
+                }
             ),
         );
         x.frequency_hz = Some(at);
@@ -179,7 +273,7 @@ pub(super) fn isolation(
         });
         out.push(x);
     }
-    out
+    (out, t_all)
 }
 
 /// Static findings of the linear mounts (deflection, spread) and the NSM payload cases.
@@ -198,7 +292,7 @@ pub(super) fn statics(
         }
         let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         z.push(d[2]);
-        if norm > r.static_deflection_limit_m {
+        if above(norm, r.static_deflection_limit_m) {
             let mut x = Finding::new("static", Severity::Error, format!(
                 "mount {} deflects {:.1} mm under the cabin's weight, more than the {:.0} mm limit: it is too soft to carry the load",
                 m.name, 1e3 * norm, 1e3 * r.static_deflection_limit_m));
@@ -209,7 +303,7 @@ pub(super) fn statics(
     }
     if z.len() >= 2 {
         let (lo, hi) = crate::stats::min_max(z.iter().copied());
-        if hi - lo > r.deflection_spread_limit_m {
+        if above(hi - lo, r.deflection_spread_limit_m) {
             let mut x = Finding::new("static", Severity::Error, format!(
                 "the static deflections of the mounts differ by {:.2} mm (limit {:.1} mm): the cabin sits askew and the mounts share the load unevenly — move the mounts or choose stiffnesses that follow the load",
                 1e3 * (hi - lo), 1e3 * r.deflection_spread_limit_m));
@@ -247,7 +341,7 @@ pub(super) fn statics(
                 continue;
             }
             let moved = match (c.isolation_frequency_hz, f0) {
-                (Some(f1), Some(f0)) => (f1 / f0 - 1.0).abs() > r.resonance_margin,
+                (Some(f1), Some(f0)) => above((f1 / f0 - 1.0).abs(), r.resonance_margin),
                 _ => true,
             };
             let sev = if !c.within_linear_range || moved {
@@ -270,47 +364,61 @@ pub(super) fn statics(
     Ok(out)
 }
 
+/// Comfort findings: each point and axis against the ISO 6954 guideline `g` (a value at a
+/// guideline passes it), and a warning where the inputs cover only part of 1–80 Hz.
 pub(super) fn comfort(resp: &ResponseResult, use_: Use, g: [f64; 2]) -> Vec<Finding> {
     let mut out = Vec::new();
-    let assessed = resp
-        .points
-        .iter()
-        .any(|p| p.axes.iter().any(|a| a.iso6954_velocity_mm_per_s.assessed));
-    if !assessed {
+    let cov = &resp.comfort_coverage.iso6954;
+    let reached = resp.points.iter().any(|p| {
+        p.axes
+            .iter()
+            .any(|a| a.iso6954_velocity_mm_per_s.assessment != Assessment::NotAssessed)
+    });
+    let use_name = match use_ {
+        Use::Passenger => "passenger",
+        Use::CrewAccommodation => "crew accommodation",
+        Use::WorkSpace => "work space",
+    };
+    if !reached {
         out.push(Finding::new("comfort", Severity::Info, format!(
-            "no deck level is known for any band in 1–80 Hz, so ISO 6954 comfort is not assessed (a level is never assumed): add the sources' amplitudes or a measured spectrum to check the {} guideline of {}/{} mm/s",
-            match use_ { Use::Passenger => "passenger", Use::CrewAccommodation => "crew accommodation", Use::WorkSpace => "work space" }, g[0], g[1])));
+            "no deck level is known for any band in 1–80 Hz, so ISO 6954 comfort is not assessed (a level is never assumed): add the sources' amplitudes or a measured spectrum to check the {use_name} guideline of {}/{} mm/s",
+            g[0], g[1])));
         return out;
+    }
+    if cov.assessment == Assessment::PartiallyAssessed {
+        out.push(Finding::new("comfort", Severity::Warning, format!(
+            "ISO 6954 is partially assessed: the inputs with a known deck level cover {} of 1–80 Hz, and nothing is known in {}; the values below are lower bounds of the {use_name} comfort",
+            hz_ranges(&cov.covered_hz), hz_ranges(&cov.uncovered_hz))));
     }
     for p in &resp.points {
         for a in &p.axes {
             let w = &a.iso6954_velocity_mm_per_s;
-            if !w.assessed {
+            if w.assessment == Assessment::NotAssessed {
                 continue;
             }
-            let (sev, lim, word) = if w.value > g[1] {
+            let (sev, lim, word) = if above(w.value, g[1]) {
                 (
                     Severity::Error,
                     g[1],
                     "above the upper guideline: adverse comments are probable",
                 )
-            } else if w.value > g[0] {
+            } else if above(w.value, g[0]) {
                 (
                     Severity::Warning,
                     g[0],
                     "above the lower guideline: adverse comments are possible",
                 )
             } else {
-                (Severity::Info, g[0], "below the lower guideline")
+                (Severity::Info, g[0], "not above the lower guideline")
             };
+            let (v, _) = distinct(w.value, lim, 2);
             let mut x = Finding::new(
                 "comfort",
                 sev,
                 format!(
-                    "at {} ({}) the ISO 6954 weighted rms velocity is {:.2} mm/s, {word}{}",
+                    "at {} ({}) the ISO 6954 weighted rms velocity is {v} mm/s, {word}{}",
                     p.name,
                     a.axis,
-                    w.value,
                     if w.bands_without_level > 0 {
                         format!(
                             "; {} bands in 1–80 Hz have no known deck level and are not included",

@@ -21,10 +21,12 @@ use crate::error::{Errors, InputError};
 use crate::grid::FrequencyGrid;
 use crate::plot::{axis_scale, data_domain, ordered_color, Plot, Scale, VEGA_LITE_SCHEMA};
 use crate::response::{
-    respond, unit_shape, DeckInput, PointResponse, Shape, ToneLevel, BAND_SAMPLES,
+    respond, unit_shape, Assessment, BroadbandGrid, BroadbandSource, ComfortCoverage, DeckInput,
+    PointResponse, ToneLevel, BAND_SAMPLES,
 };
 use crate::spectra::{
-    bands, convert, Band, Direction, Measure, Metric, Origin, Quantity, Spectrum, SpectrumEntry,
+    bands, convert, Band, Direction, Measure, Measured, Metric, Origin, Quantity, Spectrum,
+    SpectrumEntry,
 };
 use crate::vessel::Vessel;
 use crate::{AnalysisError, Control};
@@ -225,36 +227,7 @@ pub fn deck_inputs(cabin: &Cabin, exc: &ExcitationInput) -> (Vec<DeckInput>, Inp
     let mut used = InputsUsed::default();
     let mut out = Vec::new();
     if let Some(v) = &exc.vessel {
-        let levels = v.amplitudes();
-        for (src, spec) in v.sources().iter().zip(source_specs(v)) {
-            let bs = bands(src);
-            let with = level_band(&bs);
-            let level = levels.iter().find(|(n, _)| *n == src.name).map(|(_, a)| *a);
-            for (i, b) in bs.into_iter().enumerate() {
-                let (dir, lvl) = match (level, Some(i) == with) {
-                    (Some(a), true) => (Some(a.direction), tone_level(a)),
-                    _ => (None, None),
-                };
-                let shape = match dir {
-                    Some(d) => unit_shape(d, spec.unwrap_or(cog), cog),
-                    None => [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
-                };
-                if lvl.is_some() {
-                    used.bands_with_level += 1;
-                } else {
-                    used.bands_without_level += 1;
-                }
-                out.push(DeckInput::Tonal {
-                    label: band_label(&b),
-                    band: b,
-                    direction: if lvl.is_some() { dir } else { None },
-                    level: lvl,
-                    shape,
-                });
-            }
-        }
-    }
-    if let Some(v) = &exc.vessel {
+        source_inputs(v, cog, &mut out, &mut used);
         for id in v.spectrum_ids() {
             if !exc
                 .spectra
@@ -267,100 +240,170 @@ pub fn deck_inputs(cabin: &Cabin, exc: &ExcitationInput) -> (Vec<DeckInput>, Inp
             }
         }
     }
-    let grid = exc.grid.as_slice();
     for s in &exc.spectra {
-        match &s.spectrum {
-            Spectrum::Sea(_) => used.not_used.push(format!(
-                "{}: a sea state is wave elevation, not deck motion — store it as a vessel_response with the vessel's RAOs",
-                s.label
-            )),
-            Spectrum::VesselResponse {
-                sea,
-                rao,
-                heading_deg,
-                ..
-            } => {
-                let r = Vector3::from(cog) - Vector3::from(rao.reference_m());
-                let shape: Vec<_> = grid
-                    .iter()
-                    .map(|f| {
-                        rao.at(*f, *heading_deg)
-                            .map(|q| crate::spectra::rao::move_to(&q, &r))
-                    })
-                    .collect();
-                used.broadband += 1;
-                out.push(DeckInput::Broadband {
-                    label: s.label.clone(),
-                    f_hz: grid.to_vec(),
-                    psd_displacement: grid.iter().map(|f| sea.s_hz(*f)).collect(),
-                    shape: Shape::Sampled(shape),
-                });
+        spectrum_inputs(s, cog, exc.grid.as_slice(), &mut out, &mut used);
+    }
+    (out, used)
+}
+
+/// Every band of the vessel's rotating sources, the level on the lowest primary band of each.
+fn source_inputs(v: &Vessel, cog: [f64; 3], out: &mut Vec<DeckInput>, used: &mut InputsUsed) {
+    let levels = v.amplitudes();
+    for (src, spec) in v.sources().iter().zip(source_specs(v)) {
+        let bs = bands(src);
+        let with = level_band(&bs);
+        let level = levels.iter().find(|(n, _)| *n == src.name).map(|(_, a)| *a);
+        for (i, b) in bs.into_iter().enumerate() {
+            let (dir, lvl) = match (level, Some(i) == with) {
+                (Some(a), true) => (Some(a.direction), tone_level(a)),
+                _ => (None, None),
+            };
+            let shape = match dir {
+                Some(d) => unit_shape(d, spec.unwrap_or(cog), cog),
+                None => [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+            };
+            if lvl.is_some() {
+                used.bands_with_level += 1;
+            } else {
+                used.bands_without_level += 1;
             }
-            Spectrum::Measured(m) => {
-                let Some(d) = s.direction else { continue };
-                let shape = unit_shape(d, s.position_m.unwrap_or(cog), cog);
-                let from = Measure {
-                    quantity: m.quantity,
-                    metric: m.metric,
-                };
-                if m.metric == Metric::Psd {
-                    let to = Measure {
-                        quantity: Quantity::Displacement,
-                        metric: Metric::Psd,
-                    };
-                    let psd = m
-                        .frequency_hz
-                        .iter()
-                        .zip(&m.value_si)
-                        .map(|(f, v)| {
-                            if *f > 0.0 {
-                                convert(*v, *f, from, to).unwrap_or(0.0)
-                            } else {
-                                0.0
-                            }
-                        })
-                        .collect();
-                    used.broadband += 1;
-                    out.push(DeckInput::Broadband {
-                        label: s.label.clone(),
-                        f_hz: m.frequency_hz.clone(),
-                        psd_displacement: psd,
-                        shape: Shape::Fixed(shape),
-                    });
-                } else {
-                    let to = Measure {
-                        quantity: m.quantity,
-                        metric: Metric::Amplitude,
-                    };
-                    for (f, v) in m.frequency_hz.iter().zip(&m.value_si) {
-                        if *f <= 0.0 {
-                            continue;
-                        }
-                        used.bands_with_level += 1;
-                        out.push(DeckInput::Tonal {
-                            label: format!("{} line {f} Hz", s.label),
-                            band: Band {
-                                source: s.label.clone(),
-                                origin: Origin::Measured,
-                                rpm_min: None,
-                                rpm_max: None,
-                                min_hz: *f,
-                                max_hz: *f,
-                                primary: false,
-                            },
-                            direction: Some(d),
-                            level: Some(ToneLevel {
-                                amplitude_si: convert(*v, *f, from, to).unwrap_or(0.0),
-                                quantity: m.quantity,
-                            }),
-                            shape,
-                        });
-                    }
-                }
+            out.push(DeckInput::Tonal {
+                label: band_label(&b),
+                band: b,
+                direction: if lvl.is_some() { dir } else { None },
+                level: lvl,
+                shape,
+            });
+        }
+    }
+}
+
+/// The deck inputs of one spectrum: a vessel response or a measured PSD is broadband (on the
+/// user's `grid` inside its range, refined by the response), measured lines are tonal.
+fn spectrum_inputs(
+    s: &InputSpectrum,
+    cog: [f64; 3],
+    grid: &[f64],
+    out: &mut Vec<DeckInput>,
+    used: &mut InputsUsed,
+) {
+    match &s.spectrum {
+        Spectrum::Sea(_) => used.not_used.push(format!(
+            "{}: a sea state is wave elevation, not deck motion — store it as a vessel_response with the vessel's RAOs",
+            s.label
+        )),
+        Spectrum::VesselResponse {
+            sea,
+            rao,
+            heading_deg,
+            ..
+        } => {
+            let r = Vector3::from(cog) - Vector3::from(rao.reference_m());
+            let fs = rao.frequencies_hz();
+            let lo = fs.iter().copied().find(|f| *f > 0.0).unwrap_or(0.0);
+            let hi = fs.last().copied().unwrap_or(0.0);
+            used.broadband += 1;
+            out.push(DeckInput::Broadband {
+                label: s.label.clone(),
+                range_hz: [lo, hi],
+                base_hz: grid.to_vec(),
+                source: BroadbandSource::Waves {
+                    sea: *sea,
+                    rao: rao.clone(),
+                    heading_deg: *heading_deg,
+                    lever_m: [r.x, r.y, r.z],
+                },
+            });
+        }
+        Spectrum::Measured(m) => {
+            let Some(d) = s.direction else { return };
+            let shape = unit_shape(d, s.position_m.unwrap_or(cog), cog);
+            if m.metric == Metric::Psd {
+                out.push(measured_psd(&s.label, m, grid, shape));
+                used.broadband += 1;
+            } else {
+                measured_lines(&s.label, m, d, shape, out, used);
             }
         }
     }
-    (out, used)
+}
+
+/// A measured PSD as a broadband input: converted to displacement at its positive samples.
+fn measured_psd(label: &str, m: &Measured, grid: &[f64], shape: [f64; 6]) -> DeckInput {
+    let from = Measure {
+        quantity: m.quantity,
+        metric: m.metric,
+    };
+    let to = Measure {
+        quantity: Quantity::Displacement,
+        metric: Metric::Psd,
+    };
+    let (f_hz, psd): (Vec<f64>, Vec<f64>) = m
+        .frequency_hz
+        .iter()
+        .zip(&m.value_si)
+        .filter(|(f, _)| **f > 0.0)
+        .map(|(f, v)| (*f, convert(*v, *f, from, to).unwrap_or(0.0)))
+        .unzip();
+    let range_hz = [
+        f_hz.first().copied().unwrap_or(0.0),
+        f_hz.last().copied().unwrap_or(0.0),
+    ];
+    let mut base_hz = grid.to_vec();
+    base_hz.extend_from_slice(&f_hz);
+    DeckInput::Broadband {
+        label: label.to_string(),
+        range_hz,
+        base_hz,
+        source: BroadbandSource::Psd {
+            f_hz,
+            psd_displacement: psd,
+            shape,
+        },
+    }
+}
+
+/// One tonal input per measured line (amplitude or rms).
+fn measured_lines(
+    label: &str,
+    m: &Measured,
+    d: Direction,
+    shape: [f64; 6],
+    out: &mut Vec<DeckInput>,
+    used: &mut InputsUsed,
+) {
+    let from = Measure {
+        quantity: m.quantity,
+        metric: m.metric,
+    };
+    let to = Measure {
+        quantity: m.quantity,
+        metric: Metric::Amplitude,
+    };
+    for (f, v) in m.frequency_hz.iter().zip(&m.value_si) {
+        if *f <= 0.0 {
+            continue;
+        }
+        used.bands_with_level += 1;
+        out.push(DeckInput::Tonal {
+            label: format!("{label} line {f} Hz"),
+            band: Band {
+                source: label.to_string(),
+                origin: Origin::Measured,
+                rpm_min: None,
+                rpm_max: None,
+                min_hz: *f,
+                max_hz: *f,
+                primary: false,
+            },
+            direction: Some(d),
+            level: Some(ToneLevel {
+                amplitude_si: convert(*v, *f, from, to).unwrap_or(0.0),
+                quantity: m.quantity,
+            }),
+            shape,
+        });
+    }
 }
 
 /// The source positions of a vessel in `sources()` order (the legacy cutter has none).
@@ -410,8 +453,13 @@ pub struct ResponseResult {
     pub inputs: InputsUsed,
     /// The cabin's CoG in deck axes, where every input was moved to [m].
     pub cog_deck_m: [f64; 3],
-    /// Frequencies sampled across each tonal band.
+    /// Frequencies sampled across each tonal band before its worst frequency is located.
     pub band_samples: usize,
+    /// The analysis grid of each broadband input and its convergence check.
+    pub broadband_grids: Vec<BroadbandGrid>,
+    /// Which part of 1–80 Hz (ISO 6954) and 0.5–80 Hz (ISO 2631-1) the inputs with a known
+    /// level cover.
+    pub comfort_coverage: ComfortCoverage,
     /// Where the dynamic stiffness was singular (left out; add damping).
     pub singular_frequencies_hz: Vec<f64>,
 }
@@ -447,6 +495,8 @@ pub fn compute_response(
         inputs: used,
         cog_deck_m: [cog.x, cog.y, cog.z],
         band_samples: BAND_SAMPLES,
+        broadband_grids: r.broadband_grids,
+        comfort_coverage: r.comfort_coverage,
         singular_frequencies_hz: r.singular_frequencies_hz,
     })
 }
@@ -495,6 +545,28 @@ impl AnalysisKind for ResponseKind {
     }
 }
 
+/// `1–4.8 Hz, 9.6–80 Hz`.
+pub fn hz_ranges(r: &[[f64; 2]]) -> String {
+    r.iter()
+        .map(|[a, b]| format!("{}–{} Hz", fmt_hz(*a), fmt_hz(*b)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A frequency to 4 significant digits without trailing zeros.
+fn fmt_hz(f: f64) -> String {
+    let s = format!(
+        "{:.*}",
+        3usize.saturating_sub(f.abs().log10().floor().max(0.0) as usize),
+        f
+    );
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 /// Warnings of a response: what is not known and what was left out.
 pub fn response_warnings(r: &ResponseResult) -> Vec<String> {
     let mut w = Vec::new();
@@ -512,6 +584,25 @@ pub fn response_warnings(r: &ResponseResult) -> Vec<String> {
             r.singular_frequencies_hz[0]
         ));
     }
+    for (name, c) in [
+        ("ISO 6954", &r.comfort_coverage.iso6954),
+        ("ISO 2631-1", &r.comfort_coverage.iso2631),
+    ] {
+        if c.assessment == Assessment::PartiallyAssessed {
+            w.push(format!(
+                "{name} is partially assessed: no deck level is known in {} of its {}–{} Hz, so its values are lower bounds",
+                hz_ranges(&c.uncovered_hz),
+                c.range_hz[0],
+                c.range_hz[1]
+            ));
+        }
+    }
+    for g in r.broadband_grids.iter().filter(|g| !g.converged) {
+        w.push(format!(
+            "{}: the rms did not converge to 0.5 % after {} halvings of the grid ({} points): {:.3} against {:.3} mm/s ({:.2} % apart)",
+            g.input, g.halvings, g.points, g.velocity_rms_mm_per_s, g.velocity_rms_coarser_mm_per_s, g.change_percent
+        ));
+    }
     if r.inputs.bands_with_level + r.inputs.broadband > 0 {
         w.push("inputs are combined as uncorrelated, and each tonal band at its worst frequency within its speed range (every machine at its worst speed at once): conservative".into());
     }
@@ -523,10 +614,11 @@ fn summary(cabin: &Cabin, r: &ResponseResult) -> String {
         .points
         .iter()
         .max_by(|a, b| a.iso6954_max_mm_per_s.total_cmp(&b.iso6954_max_mm_per_s));
-    let assessed = r
-        .points
-        .iter()
-        .any(|p| p.axes.iter().any(|a| a.iso6954_velocity_mm_per_s.assessed));
+    let assessed = r.points.iter().any(|p| {
+        p.axes
+            .iter()
+            .any(|a| a.iso6954_velocity_mm_per_s.assessment != Assessment::NotAssessed)
+    });
     let mut s = format!(
         "Response of {} at {} points to {} tonal bands ({} with a known deck level) and {} broadband inputs.",
         cabin.name().unwrap_or("the cabin"),

@@ -11,8 +11,15 @@
 //! (`crate::frf`, thesis eq. 26 in 6 DOF) and `T_p = [I₃, −skew(p − cog)]`.
 //!
 //! - tonal band `[f_lo, f_hi]` (a machine over its speed range): `|X_a|` at the band's worst
-//!   frequency and at its centre, sampled on [`BAND_SAMPLES`] log-spaced frequencies;
-//! - broadband (PSD): `S_X,a(f) = |[T_p H e]_a|² S(f)`, rms by the trapezoid rule;
+//!   frequency and at its centre. The worst frequency is located, not sampled: [`BAND_SAMPLES`]
+//!   log-spaced frequencies plus the natural frequencies inside the band, each local maximum
+//!   refined by golden section (`numerics::peak`), so a resonance inside a band is read to
+//!   1e-6, not to the sample spacing;
+//! - broadband (PSD): `S_X,a(f) = |[T_p H e]_a|² S(f)`, rms by the trapezoid rule on a grid
+//!   that resolves the cabin's own peaks (`broadband.rs`): the user's grid inside the input's
+//!   range, the input's own samples, and points every tenth of a half-power width around
+//!   each natural frequency; then every interval halved until the rms changes by ≤ 0.5 %
+//!   ([`BroadbandGrid`] states the check);
 //! - different inputs are taken as uncorrelated: their mean squares add. Tonal bands add at
 //!   their worst frequencies (every machine at its worst speed at once: conservative).
 //!
@@ -26,27 +33,75 @@ use nalgebra::{Complex, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::cabin::Cabin;
-use crate::criteria::{wm_velocity_gain, Weighting};
+use crate::criteria::Weighting;
 use crate::dof::{point_transform, AXIS_NAMES};
 use crate::frf::{CMat3x6, CMat6, LinearSystem};
-use crate::spectra::{Band, Direction, Quantity};
+use crate::spectra::{Band, Direction, Quantity, RaoTable, SeaState};
 use crate::{AnalysisError, Control};
 
+mod broadband;
+mod coverage;
+mod tonal;
+
+pub use broadband::{analysis_grid, BroadbandGrid, CONVERGENCE_TOLERANCE};
+pub use coverage::{Assessment, ComfortCoverage, Coverage, InputCoverage};
+
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
-/// Frequencies sampled across a tonal band (log-spaced, edges included): a 20–40 rpm band
-/// is then sampled every 1.1 %, finer than the half-power width of a 1 %-damped peak (2 %).
+/// Frequencies sampled across a tonal band (log-spaced, edges included) before each local
+/// maximum is refined: a 20–40 rpm band is sampled every 1.1 %, so neighbouring peaks of
+/// modes ≥ 2 % apart fall into separate brackets.
 pub const BAND_SAMPLES: usize = 64;
 /// ISO 6954:2000 evaluation range [Hz].
 pub const ISO6954_RANGE_HZ: (f64, f64) = (1.0, 80.0);
 /// ISO 2631-1 evaluation range [Hz] (comfort; the weightings are defined 0.5–80 Hz).
 pub const ISO2631_RANGE_HZ: (f64, f64) = (0.5, 80.0);
 
-/// Base motion at the CoG per unit input, real (a fixed direction) or per frequency (RAOs).
+/// A broadband input, evaluated at any frequency of the analysis grid: its PSD of
+/// displacement per unit of the scalar and its base motion `e(f)` at the CoG.
 #[derive(Debug, Clone)]
-pub enum Shape {
-    Fixed([f64; 6]),
-    /// `e(f)` on the input's frequency grid; `None` where undefined (outside an RAO table).
-    Sampled(Vec<Option<[Complex<f64>; 6]>>),
+pub enum BroadbandSource {
+    /// A measured PSD converted to displacement at its samples [m²/Hz], interpolated
+    /// log-log between positive samples (linear otherwise: `spectra::psd_between`), in a
+    /// fixed direction `shape`.
+    Psd {
+        f_hz: Vec<f64>,
+        psd_displacement: Vec<f64>,
+        shape: [f64; 6],
+    },
+    /// A sea state's wave elevation through the vessel's RAOs, moved from the RAO reference
+    /// point by `lever_m` to the cabin's CoG (coherently: `spectra::rao::move_to`).
+    Waves {
+        sea: SeaState,
+        rao: Box<RaoTable>,
+        heading_deg: f64,
+        lever_m: [f64; 3],
+    },
+}
+
+impl BroadbandSource {
+    /// `(S(f), e(f))`, or `None` where the input is not defined (outside its samples or RAOs).
+    pub fn at(&self, f_hz: f64) -> Option<(f64, [Complex<f64>; 6])> {
+        match self {
+            BroadbandSource::Psd {
+                f_hz: fs,
+                psd_displacement,
+                shape,
+            } => {
+                let s = crate::spectra::psd_between(fs, psd_displacement, f_hz)?;
+                Some((s, shape.map(|x| Complex::new(x, 0.0))))
+            }
+            BroadbandSource::Waves {
+                sea,
+                rao,
+                heading_deg,
+                lever_m,
+            } => {
+                let q = rao.at(f_hz, *heading_deg)?;
+                let e = crate::spectra::rao::move_to(&q, &Vector3::from(*lever_m));
+                Some((sea.s_hz(f_hz), e))
+            }
+        }
+    }
 }
 
 /// A deck level of a tonal band: a peak amplitude in SI of `quantity`, constant over the band.
@@ -69,12 +124,15 @@ pub enum DeckInput {
         /// Base motion per unit deck level (a unit vector moved to the CoG).
         shape: [f64; 6],
     },
-    /// A PSD of displacement (m²/Hz per unit of the scalar, e.g. wave elevation) on `f_hz`.
+    /// A PSD of displacement (m²/Hz per unit of the scalar, e.g. wave elevation).
     Broadband {
         label: String,
-        f_hz: Vec<f64>,
-        psd_displacement: Vec<f64>,
-        shape: Shape,
+        /// Where the input is defined [Hz]: its samples' or its RAO table's range.
+        range_hz: [f64; 2],
+        /// The user's grid inside `range_hz` and the input's own sample frequencies: the
+        /// analysis grid refines it around the natural frequencies.
+        base_hz: Vec<f64>,
+        source: BroadbandSource,
     },
 }
 
@@ -168,9 +226,11 @@ pub struct Weighted {
     pub value: f64,
     /// Tonal bands in the evaluation range whose deck level is unknown (not in `value`).
     pub bands_without_level: usize,
-    /// Whether any input with a known level reached the value (false: `value` is 0 and means
+    /// `assessed` only where the inputs with a known level cover the whole evaluation range;
+    /// `partially_assessed` where they cover part of it (`ResponseResult::comfort_coverage`
+    /// says which part); `not_assessed` where none reaches it (`value` is then 0 and means
     /// "not assessed", not "no vibration").
-    pub assessed: bool,
+    pub assessment: Assessment,
 }
 
 /// One axis of one point.
@@ -206,22 +266,14 @@ fn h_at(sys: &LinearSystem, f: f64) -> Option<CMat6> {
     sys.evaluate(f).map(|r| r.transmissibility)
 }
 
-fn log_samples(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    if hi <= lo || lo <= 0.0 {
-        return vec![lo.max(hi)];
-    }
-    (0..n)
-        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-        .collect()
+/// `H e`: the cabin's CoG motion per unit input.
+fn h_times(h: &CMat6, e: &[Complex<f64>; 6]) -> [Complex<f64>; 6] {
+    std::array::from_fn(|i| (0..6).map(|j| h[(i, j)] * e[j]).sum())
 }
 
-/// `T_p H` for every point at one frequency.
-fn point_h(tp: &[CMat3x6], h: &CMat6) -> Vec<CMat3x6> {
-    tp.iter().map(|t| t * h).collect()
-}
-
-fn apply(th: &CMat3x6, e: &[Complex<f64>; 6]) -> [Complex<f64>; 3] {
-    std::array::from_fn(|a| (0..6).map(|j| th[(a, j)] * e[j]).sum())
+/// `T_p q`: the translation at a point of a CoG motion `q`.
+fn apply(tp: &CMat3x6, q: &[Complex<f64>; 6]) -> [Complex<f64>; 3] {
+    std::array::from_fn(|a| (0..6).map(|j| tp[(a, j)] * q[j]).sum())
 }
 
 /// The points the response is reported at: the cabin's named points, or its CoG.
@@ -256,8 +308,25 @@ struct ComfortSum {
     a2631_sq: f64,
     missing_6954: usize,
     missing_2631: usize,
-    assessed_6954: bool,
-    assessed_2631: bool,
+    /// Whether an input with a known level reached the evaluation range.
+    reached_6954: bool,
+    reached_2631: bool,
+}
+
+/// What one point and axis collect over the inputs.
+#[derive(Default, Clone)]
+struct PerAxis {
+    bands: Vec<BandResponse>,
+    broadband: Vec<BroadbandResponse>,
+    comfort: ComfortSum,
+}
+
+/// The shared state of one response: the system, the points' transforms, the modes.
+struct Context<'a> {
+    sys: &'a LinearSystem,
+    tp: &'a [CMat3x6],
+    /// Undamped natural frequency [Hz] and damping ratio of each mode.
+    modes: &'a [(f64, Option<f64>)],
 }
 
 fn in_range(b: &Band, r: (f64, f64)) -> bool {
@@ -278,13 +347,13 @@ fn weighting_for(axis: usize) -> Weighting {
 pub struct Responses {
     pub points: Vec<PointResponse>,
     pub singular_frequencies_hz: Vec<f64>,
+    /// The grid of each broadband input and its convergence check, in input order.
+    pub broadband_grids: Vec<BroadbandGrid>,
+    /// Which part of each comfort standard's range the inputs with a level cover.
+    pub comfort_coverage: ComfortCoverage,
 }
 
 /// The response of `cabin` to `inputs` at its named points (or its CoG).
-///
-/// Long on purpose: one pass over the inputs that fills the per-point band, broadband and
-/// comfort accumulators together, so each frequency's `evaluate` is done once and shared by
-/// all three (split, it would be repeated or its 6×6 results carried between functions).
 pub fn respond(
     cabin: &Cabin,
     inputs: &[DeckInput],
@@ -292,13 +361,20 @@ pub fn respond(
 ) -> Result<Responses, AnalysisError> {
     let mut singular = Vec::new();
     let sys = LinearSystem::new(cabin)?;
+    let modes: Vec<(f64, Option<f64>)> = crate::modal::analyse(cabin)?
+        .modes
+        .iter()
+        .map(|m| (m.frequency_hz, m.damping_ratio))
+        .collect();
     let points = report_points(cabin);
     let tp: Vec<CMat3x6> = points.iter().map(|p| p.2).collect();
-    let np = points.len();
-    // [point][axis] → (bands, broadband, comfort sums)
-    let mut bands: Vec<[Vec<BandResponse>; 3]> = vec![Default::default(); np];
-    let mut broad: Vec<[Vec<BroadbandResponse>; 3]> = vec![Default::default(); np];
-    let mut comfort = vec![[ComfortSum::default(); 3]; np];
+    let cx = Context {
+        sys: &sys,
+        tp: &tp,
+        modes: &modes,
+    };
+    let mut acc: Vec<[PerAxis; 3]> = vec![Default::default(); points.len()];
+    let mut grids = Vec::new();
     let n_inputs = inputs.len().max(1) as f64;
     for (k, input) in inputs.iter().enumerate() {
         if ctl.is_cancelled() {
@@ -311,184 +387,81 @@ pub fn respond(
                 direction,
                 level,
                 shape,
-            } => {
-                let e = shape.map(|x| Complex::new(x, 0.0));
-                let centre = 0.5 * (band.min_hz + band.max_hz);
-                let mut freqs = log_samples(band.min_hz, band.max_hz, BAND_SAMPLES);
-                freqs.push(centre);
-                // [point][axis] → (max |X|, at, centre |X|, max 6954 weighted, max 2631 weighted)
-                let mut best = vec![[(0.0f64, band.min_hz, 0.0f64, 0.0f64, 0.0f64); 3]; np];
-                for (i, &f) in freqs.iter().enumerate() {
-                    let Some(h) = h_at(&sys, f) else {
-                        singular.push(f);
-                        continue;
-                    };
-                    let is_centre = i == freqs.len() - 1;
-                    for (p, th) in point_h(&tp, &h).iter().enumerate() {
-                        let x = apply(th, &e);
-                        for a in 0..3 {
-                            let t = x[a].norm();
-                            let b = &mut best[p][a];
-                            if is_centre {
-                                b.2 = t;
-                                continue;
-                            }
-                            if t > b.0 {
-                                b.0 = t;
-                                b.1 = f;
-                            }
-                            if let Some(l) = level {
-                                let m = Motion::of(t * l.amplitude_si, l.quantity, f);
-                                if (ISO6954_RANGE_HZ.0..=ISO6954_RANGE_HZ.1).contains(&f) {
-                                    b.3 = b.3.max(wm_velocity_gain(f) * m.velocity_rms_mm_per_s);
-                                }
-                                if (ISO2631_RANGE_HZ.0..=ISO2631_RANGE_HZ.1).contains(&f) {
-                                    let a_rms = m.acceleration_m_per_s2 / std::f64::consts::SQRT_2;
-                                    b.4 = b.4.max(weighting_for(a).gain(f) * a_rms);
-                                }
-                            }
-                        }
-                    }
-                }
-                for p in 0..np {
-                    for a in 0..3 {
-                        let (tmax, fmax, tc, w6954, w2631) = best[p][a];
-                        let deck = match (level, direction) {
-                            (Some(l), Some(d)) if direction_index(*d) == a => {
-                                Some(Motion::of(l.amplitude_si, l.quantity, fmax))
-                            }
-                            _ => None,
-                        };
-                        let c = &mut comfort[p][a];
-                        if level.is_some() {
-                            c.v6954_sq += w6954 * w6954;
-                            c.a2631_sq += w2631 * w2631;
-                            c.assessed_6954 |= in_range(band, ISO6954_RANGE_HZ);
-                            c.assessed_2631 |= in_range(band, ISO2631_RANGE_HZ);
-                        } else {
-                            c.missing_6954 += usize::from(in_range(band, ISO6954_RANGE_HZ));
-                            c.missing_2631 += usize::from(in_range(band, ISO2631_RANGE_HZ));
-                        }
-                        bands[p][a].push(BandResponse {
-                            input: label.clone(),
-                            band: band.clone(),
-                            transmissibility_max: tmax,
-                            transmissibility_max_at_hz: fmax,
-                            transmissibility_centre: tc,
-                            deck,
-                            response_max: level
-                                .map(|l| Motion::of(tmax * l.amplitude_si, l.quantity, fmax)),
-                            response_centre: level
-                                .map(|l| Motion::of(tc * l.amplitude_si, l.quantity, centre)),
-                        });
-                    }
-                }
-            }
+            } => tonal::add(
+                &cx,
+                tonal::Tone {
+                    label,
+                    band,
+                    direction: *direction,
+                    level: *level,
+                    shape,
+                },
+                &mut acc,
+                &mut singular,
+            ),
             DeckInput::Broadband {
                 label,
-                f_hz,
-                psd_displacement,
-                shape,
-            } => {
-                // Per point and axis: PSD of displacement of the cabin and of the deck under it.
-                let n = f_hz.len();
-                let mut cab: Vec<Vec<[f64; 3]>> = vec![vec![[0.0; 3]; n]; np];
-                let mut dk: Vec<Vec<[f64; 3]>> = vec![vec![[0.0; 3]; n]; np];
-                for (i, &f) in f_hz.iter().enumerate() {
-                    let e = match shape {
-                        Shape::Fixed(s) => Some(s.map(|x| Complex::new(x, 0.0))),
-                        Shape::Sampled(v) => v[i],
-                    };
-                    let (Some(e), true) = (e, f > 0.0) else {
-                        continue;
-                    };
-                    let Some(h) = h_at(&sys, f) else {
-                        singular.push(f);
-                        continue;
-                    };
-                    let s = psd_displacement[i];
-                    for p in 0..np {
-                        let x = apply(&(tp[p] * h), &e);
-                        let u = apply(&tp[p], &e);
-                        for a in 0..3 {
-                            cab[p][i][a] = x[a].norm_sqr() * s;
-                            dk[p][i][a] = u[a].norm_sqr() * s;
-                        }
-                    }
-                }
-                for p in 0..np {
-                    for a in 0..3 {
-                        let sx: Vec<f64> = cab[p].iter().map(|v| v[a]).collect();
-                        let sd: Vec<f64> = dk[p].iter().map(|v| v[a]).collect();
-                        let order = |k: i32| -> Vec<f64> {
-                            f_hz.iter()
-                                .zip(&sx)
-                                .map(|(f, s)| s * (TWO_PI * f).powi(2 * k))
-                                .collect()
-                        };
-                        let (sv, sa) = (order(1), order(2));
-                        let (lo, hi) = (f_hz[0], f_hz[n - 1]);
-                        let rms = |s: &[f64]| crate::spectra::moments::band_rms(f_hz, s, lo, hi);
-                        let sdv: Vec<f64> = f_hz
-                            .iter()
-                            .zip(&sd)
-                            .map(|(f, s)| s * (TWO_PI * f).powi(2))
-                            .collect();
-                        let c = &mut comfort[p][a];
-                        let wv: Vec<f64> = f_hz
-                            .iter()
-                            .zip(&sv)
-                            .map(|(f, s)| wm_velocity_gain(*f).powi(2) * s)
-                            .collect();
-                        let wa: Vec<f64> = f_hz
-                            .iter()
-                            .zip(&sa)
-                            .map(|(f, s)| weighting_for(a).gain(*f).powi(2) * s)
-                            .collect();
-                        let (r6, r2) = (ISO6954_RANGE_HZ, ISO2631_RANGE_HZ);
-                        if hi >= r6.0 && lo <= r6.1 {
-                            let v = crate::spectra::moments::band_rms(f_hz, &wv, r6.0, r6.1);
-                            c.v6954_sq += (1e3 * v).powi(2);
-                            c.assessed_6954 = true;
-                        }
-                        if hi >= r2.0 && lo <= r2.1 {
-                            let v = crate::spectra::moments::band_rms(f_hz, &wa, r2.0, r2.1);
-                            c.a2631_sq += v * v;
-                            c.assessed_2631 = true;
-                        }
-                        broad[p][a].push(BroadbandResponse {
-                            input: label.clone(),
-                            displacement_rms_mm: 1e3 * rms(&sx),
-                            velocity_rms_mm_per_s: 1e3 * rms(&sv),
-                            acceleration_rms_m_per_s2: rms(&sa),
-                            deck_velocity_rms_mm_per_s: 1e3 * rms(&sdv),
-                        });
-                    }
-                }
-            }
+                range_hz,
+                base_hz,
+                source,
+            } => grids.push(broadband::add(
+                &cx,
+                label,
+                *range_hz,
+                base_hz,
+                source,
+                &mut acc,
+                &mut singular,
+            )),
         }
         ctl.progress((k + 1) as f64 / n_inputs);
     }
-    let points = points
+    let coverage = coverage::of(inputs);
+    let points = finish(points, acc, &coverage);
+    singular.sort_by(f64::total_cmp);
+    singular.dedup();
+    Ok(Responses {
+        points,
+        singular_frequencies_hz: singular,
+        broadband_grids: grids,
+        comfort_coverage: coverage,
+    })
+}
+
+/// The per-point results from the accumulators: comfort values with their assessment.
+fn finish(
+    points: Vec<(String, [f64; 3], CMat3x6)>,
+    mut acc: Vec<[PerAxis; 3]>,
+    coverage: &ComfortCoverage,
+) -> Vec<PointResponse> {
+    let status = |reached: bool, c: &Coverage| {
+        if reached {
+            c.assessment
+        } else {
+            Assessment::NotAssessed
+        }
+    };
+    points
         .into_iter()
         .enumerate()
         .map(|(p, (name, position_m, _))| {
             let axes: Vec<AxisResponse> = (0..3)
                 .map(|a| {
-                    let c = comfort[p][a];
+                    let x = std::mem::take(&mut acc[p][a]);
+                    let c = x.comfort;
                     AxisResponse {
                         axis: AXIS_NAMES[a].to_string(),
-                        bands: std::mem::take(&mut bands[p][a]),
-                        broadband: std::mem::take(&mut broad[p][a]),
+                        bands: x.bands,
+                        broadband: x.broadband,
                         iso6954_velocity_mm_per_s: Weighted {
                             value: c.v6954_sq.sqrt(),
                             bands_without_level: c.missing_6954,
-                            assessed: c.assessed_6954,
+                            assessment: status(c.reached_6954, &coverage.iso6954),
                         },
                         iso2631_acceleration_m_per_s2: Weighted {
                             value: c.a2631_sq.sqrt(),
                             bands_without_level: c.missing_2631,
-                            assessed: c.assessed_2631,
+                            assessment: status(c.reached_2631, &coverage.iso2631),
                         },
                     }
                 })
@@ -510,11 +483,5 @@ pub fn respond(
                 iso6954_max_mm_per_s: vmax,
             }
         })
-        .collect();
-    singular.sort_by(f64::total_cmp);
-    singular.dedup();
-    Ok(Responses {
-        points,
-        singular_frequencies_hz: singular,
-    })
+        .collect()
 }
