@@ -287,10 +287,7 @@ pub fn evaluate(
     let l = mech.bar_length_m();
     let k1 = mech.main_stiffness_n_per_m();
     let k0 = mech.stiffness_at_zero_n_per_m();
-    let k = |z: f64| mech.stiffness_n_per_m(z);
-    let f = |z: f64| mech.force_n(z);
     let g = STANDARD_GRAVITY_M_PER_S2;
-    let omega = |stiff: f64, m: f64| (stiff > 0.0).then(|| (stiff / m).sqrt());
 
     let k_req = target_frequency_hz.map_or(k0, |f_is| (TWO_PI * f_is).powi(2) * mass_kg);
     let iso = omega(k0, mass_kg).map(|w| w / TWO_PI);
@@ -300,6 +297,85 @@ pub fn evaluate(
         ));
     }
 
+    let ranges = stiffness_ranges(mech, l, k0);
+    let ratio = stroke_m / l;
+    warnings.extend(stroke_warning(stroke_m, l, ratio));
+    let spring = match mech {
+        Mechanism::SpringPreloaded(n) => preload_spring(n, l, stroke_m, &mut warnings),
+        Mechanism::ConstantPreload(_) => PreloadSpring::default(),
+    };
+    let cubic = cubic_stiffness(mech, l);
+    if cubic < 0.0 && k0 > 0.0 {
+        warnings.push(
+            "the mechanism softens with deflection (k3 < 0): a large enough disturbance or payload change makes it snap through".into(),
+        );
+    }
+    let payload = payload_sensitivity(
+        mech,
+        mass_kg,
+        stroke_m,
+        ranges.linear_range_m,
+        &mut warnings,
+    );
+    let curve = curve_samples(mech, stroke_m, l);
+
+    let sizing = NsmSizing {
+        variant: match mech {
+            Mechanism::SpringPreloaded(_) => Variant::SpringPreloaded,
+            Mechanism::ConstantPreload(_) => Variant::ConstantPreload,
+        },
+        mass_kg,
+        target_frequency_hz,
+        required_stiffness_n_per_m: k_req,
+        main_stiffness_n_per_m: k1,
+        main_spring_frequency_hz: (k1 / mass_kg).sqrt() / TWO_PI,
+        nsm_stiffness_n_per_m: k0 - k1,
+        bar_length_m: l,
+        secondary_stiffness_n_per_m: spring.k2,
+        preload_n: mech.preload_n(),
+        preload_compression_m: spring.ls,
+        stiffness_at_zero_n_per_m: k0,
+        isolation_frequency_hz: iso,
+        static_deflection_m: mass_kg * g / k1,
+        linear_spring_static_deflection_m: (k0 > 0.0).then(|| mass_kg * g / k0),
+        stroke_m,
+        stroke_to_bar_ratio: ratio,
+        cubic_stiffness_n_per_m3: cubic,
+        linear_range_m: ranges.linear_range_m,
+        linear_range_limited_by: ranges.linear_range_limited_by,
+        doubled_stiffness_deflection_m: ranges.doubled,
+        positive_stiffness_deflection_m: ranges.positive_again,
+        free_length_deflection_m: spring.free_length,
+        preload_spring_model: match mech {
+            Mechanism::SpringPreloaded(_) => PRELOAD_SPRING_MODEL,
+            Mechanism::ConstantPreload(_) => CONSTANT_PRELOAD_MODEL,
+        }
+        .into(),
+        min_secondary_stiffness_for_reversal_n_per_m: spring.min_k2,
+        payload_sensitivity: payload,
+        nsm: spring.nsm_params,
+        curve,
+    };
+    (sizing, warnings)
+}
+
+/// Linearised angular frequency √(k/m) [rad/s]; `None` when k ≤ 0 (nothing to oscillate about).
+fn omega(stiff: f64, m: f64) -> Option<f64> {
+    (stiff > 0.0).then(|| (stiff / m).sqrt())
+}
+
+/// Deflections at which k(z) changes character, from [`stiffness_ranges`].
+struct StiffnessRanges {
+    linear_range_m: f64,
+    linear_range_limited_by: LinearRangeLimit,
+    doubled: Option<f64>,
+    positive_again: Option<f64>,
+}
+
+/// Scans k(z) over (0, L) for the linear range, the doubling of k(0) (stable k(0)) and the
+/// return to k > 0 (unstable k(0)).
+fn stiffness_ranges(mech: &Mechanism, l: f64, k0: f64) -> StiffnessRanges {
+    let k = |z: f64| mech.stiffness_n_per_m(z);
     // Linear range: |k(z) − k(0)| ≤ 10 % |k(0)|.
     let band = LINEAR_RANGE_TOLERANCE * k0.abs();
     let (linear_range_m, linear_range_limited_by) =
@@ -313,92 +389,107 @@ pub fn evaluate(
     let positive_again = (k0 <= 0.0)
         .then(|| first_where(l, |z| k(z).map(|kz| kz > 0.0)))
         .flatten();
+    StiffnessRanges {
+        linear_range_m,
+        linear_range_limited_by,
+        doubled,
+        positive_again,
+    }
+}
 
-    let ratio = stroke_m / l;
+/// The warning when the stroke reaches, or comes close to, the singularity at |z| = L.
+fn stroke_warning(stroke_m: f64, l: f64, ratio: f64) -> Option<String> {
     if ratio >= 1.0 {
-        warnings.push(format!(
+        Some(format!(
             "the stroke ±{:.1} mm reaches the bar length L = {:.1} mm: the mechanism is singular at |z| = L and undefined beyond; the curves stop at ±0.99 L",
             stroke_m * 1e3,
             l * 1e3
-        ));
+        ))
     } else if ratio >= SINGULAR_STROKE_RATIO {
-        warnings.push(format!(
+        Some(format!(
             "the stroke ±{:.1} mm is {:.0} % of the bar length L = {:.1} mm: |z| → L within the stroke, where the force law is singular — lengthen the bars",
             stroke_m * 1e3,
             ratio * 100.0,
             l * 1e3
+        ))
+    } else {
+        None
+    }
+}
+
+/// The preload spring's numbers; all `None` for the constant-preload variant, which has none.
+#[derive(Default)]
+struct PreloadSpring {
+    free_length: Option<f64>,
+    min_k2: Option<f64>,
+    k2: Option<f64>,
+    ls: Option<f64>,
+    nsm_params: Option<NsmParams>,
+}
+
+/// Free-length travel and the k2 needed for the NSM force to reverse within the stroke
+/// (thesis §4.1.4), warning when it does not.
+fn preload_spring(
+    n: &SpringPreloadedNsm,
+    l: f64,
+    stroke_m: f64,
+    warnings: &mut Vec<String>,
+) -> PreloadSpring {
+    let fl = n.free_length_deflection_m();
+    let zs = stroke_m.min(l);
+    // ΔL at the stroke end; the spring reaches its free length within the stroke iff
+    // Ls ≤ ΔL(stroke), i.e. k2 ≥ P / ΔL(stroke).
+    let dl = l * (1.0 - ((1.0 - zs / l) * (1.0 + zs / l)).max(0.0).sqrt());
+    let min_k2 = (dl > 0.0 && n.preload_n() > 0.0).then(|| n.preload_n() / dl);
+    if n.preload_compression_m >= l {
+        warnings.push(format!(
+            "the secondary spring k2 = {:.6e} N/m cannot give the preload P = {:.6e} N within the mechanism: it needs a compression Ls = {:.1} mm ≥ the bar length L = {:.1} mm, so the preload never reverses and the mechanism softens with deflection — use k2 ≥ {:.6e} N/m",
+            n.secondary_stiffness_n_per_m,
+            n.preload_n(),
+            n.preload_compression_m * 1e3,
+            l * 1e3,
+            n.preload_n() / l
+        ));
+    } else if fl.is_some_and(|z| z > stroke_m) {
+        warnings.push(format!(
+            "the preload springs reach their free length only at ±{:.1} mm, beyond the stroke ±{:.1} mm: the NSM force does not reverse within the stroke (thesis §4.1.4 asks it to){}",
+            fl.unwrap_or(l) * 1e3,
+            stroke_m * 1e3,
+            min_k2.map(|k| format!("; that needs k2 ≥ {k:.6e} N/m")).unwrap_or_default()
         ));
     }
+    PreloadSpring {
+        free_length: fl,
+        min_k2,
+        k2: Some(n.secondary_stiffness_n_per_m),
+        ls: Some(n.preload_compression_m),
+        nsm_params: Some(NsmParams::from(n)),
+    }
+}
 
-    let (free_length, min_k2, k2, ls, nsm_params) = match mech {
-        Mechanism::SpringPreloaded(n) => {
-            let fl = n.free_length_deflection_m();
-            let zs = stroke_m.min(l);
-            // ΔL at the stroke end; the spring reaches its free length within the stroke iff
-            // Ls ≤ ΔL(stroke), i.e. k2 ≥ P / ΔL(stroke).
-            let dl = l * (1.0 - ((1.0 - zs / l) * (1.0 + zs / l)).max(0.0).sqrt());
-            let min_k2 = (dl > 0.0 && n.preload_n() > 0.0).then(|| n.preload_n() / dl);
-            if n.preload_compression_m >= l {
-                warnings.push(format!(
-                    "the secondary spring k2 = {:.6e} N/m cannot give the preload P = {:.6e} N within the mechanism: it needs a compression Ls = {:.1} mm ≥ the bar length L = {:.1} mm, so the preload never reverses and the mechanism softens with deflection — use k2 ≥ {:.6e} N/m",
-                    n.secondary_stiffness_n_per_m,
-                    n.preload_n(),
-                    n.preload_compression_m * 1e3,
-                    l * 1e3,
-                    n.preload_n() / l
-                ));
-            } else if fl.is_some_and(|z| z > stroke_m) {
-                warnings.push(format!(
-                    "the preload springs reach their free length only at ±{:.1} mm, beyond the stroke ±{:.1} mm: the NSM force does not reverse within the stroke (thesis §4.1.4 asks it to){}",
-                    fl.unwrap_or(l) * 1e3,
-                    stroke_m * 1e3,
-                    min_k2.map(|k| format!("; that needs k2 ≥ {k:.6e} N/m")).unwrap_or_default()
-                ));
-            }
-            (
-                fl,
-                min_k2,
-                Some(n.secondary_stiffness_n_per_m),
-                Some(n.preload_compression_m),
-                Some(NsmParams::from(n)),
-            )
-        }
-        Mechanism::ConstantPreload(_) => (None, None, None, None, None),
-    };
-    let cubic = match mech {
+/// `k3` of `F ≈ k(0) z + k3 z³` [N/m³].
+fn cubic_stiffness(mech: &Mechanism, l: f64) -> f64 {
+    match mech {
         Mechanism::SpringPreloaded(n) => n.cubic_stiffness_n_per_m3(),
         // F = k1 z − 2P (u + u³/2 + …): k3 = −P/L³.
         Mechanism::ConstantPreload(c) => -c.preload_n / (l * l * l),
-    };
-    if cubic < 0.0 && k0 > 0.0 {
-        warnings.push(
-            "the mechanism softens with deflection (k3 < 0): a large enough disturbance or payload change makes it snap through".into(),
-        );
     }
+}
 
-    // Payload sensitivity: the extra weight ΔW moves the equilibrium to F(z) = −ΔW. F is odd,
-    // so |z| solves F(|z|) = |ΔW| along the stable (k > 0) rising branch from z = 0.
+/// The isolator at each of [`PAYLOAD_FACTORS`], warning where it snaps through or leaves the
+/// stroke.
+fn payload_sensitivity(
+    mech: &Mechanism,
+    mass_kg: f64,
+    stroke_m: f64,
+    linear_range_m: f64,
+    warnings: &mut Vec<String>,
+) -> Vec<PayloadCase> {
     let mut payload = Vec::new();
     for factor in PAYLOAD_FACTORS {
-        let dw = (factor - 1.0) * mass_kg * g;
-        let mut snapped = k0 <= 0.0;
-        let t = if k0 > 0.0 {
-            first_where(l, |z| {
-                let (fz, kz) = (f(z)?, k(z)?);
-                if fz >= dw.abs() {
-                    Some(true)
-                } else if kz <= 0.0 {
-                    snapped = true;
-                    None // F has its maximum below the load: no equilibrium
-                } else {
-                    Some(false)
-                }
-            })
-        } else {
-            None
-        };
-        let z_eq = t.map(|t| if dw > 0.0 { -t } else { t });
-        let k_eq = z_eq.and_then(k);
+        let dw = (factor - 1.0) * mass_kg * STANDARD_GRAVITY_M_PER_S2;
+        let (z_eq, snapped) = payload_equilibrium(mech, dw);
+        let k_eq = z_eq.and_then(|z| mech.stiffness_n_per_m(z));
         let m = factor * mass_kg;
         if z_eq.is_none() {
             warnings.push(format!(
@@ -425,9 +516,40 @@ pub fn evaluate(
             within_stroke: z_eq.is_some_and(|z| z.abs() <= stroke_m),
         });
     }
+    payload
+}
 
+/// The static equilibrium under the extra weight `dw` [N], and whether the search found the
+/// force peaking below the load (snap-through; also when k(0) ≤ 0).
+fn payload_equilibrium(mech: &Mechanism, dw: f64) -> (Option<f64>, bool) {
+    let l = mech.bar_length_m();
+    let k0 = mech.stiffness_at_zero_n_per_m();
+    // The extra weight ΔW moves the equilibrium to F(z) = −ΔW. F is odd, so |z| solves
+    // F(|z|) = |ΔW| along the stable (k > 0) rising branch from z = 0.
+    let mut snapped = k0 <= 0.0;
+    let t = if k0 > 0.0 {
+        first_where(l, |z| {
+            let (fz, kz) = (mech.force_n(z)?, mech.stiffness_n_per_m(z)?);
+            if fz >= dw.abs() {
+                Some(true)
+            } else if kz <= 0.0 {
+                snapped = true;
+                None // F has its maximum below the load: no equilibrium
+            } else {
+                Some(false)
+            }
+        })
+    } else {
+        None
+    };
+    (t.map(|t| if dw > 0.0 { -t } else { t }), snapped)
+}
+
+/// F(z), k(z) at [`CURVE_SAMPLES`] points over ±stroke, stopping at ±0.99 L short of the
+/// singularity; z = 0 is exact.
+fn curve_samples(mech: &Mechanism, stroke_m: f64, l: f64) -> Vec<CurveSample> {
     let z_end = stroke_m.min(0.99 * l);
-    let curve = (0..CURVE_SAMPLES)
+    (0..CURVE_SAMPLES)
         .filter_map(|i| {
             let z = if i == CURVE_SAMPLES / 2 {
                 0.0
@@ -436,51 +558,12 @@ pub fn evaluate(
             };
             Some(CurveSample {
                 deflection_m: z,
-                force_n: f(z)?,
+                force_n: mech.force_n(z)?,
                 nsm_force_n: mech.nsm_force_n(z)?,
-                stiffness_n_per_m: k(z)?,
+                stiffness_n_per_m: mech.stiffness_n_per_m(z)?,
             })
         })
-        .collect();
-
-    let sizing = NsmSizing {
-        variant: match mech {
-            Mechanism::SpringPreloaded(_) => Variant::SpringPreloaded,
-            Mechanism::ConstantPreload(_) => Variant::ConstantPreload,
-        },
-        mass_kg,
-        target_frequency_hz,
-        required_stiffness_n_per_m: k_req,
-        main_stiffness_n_per_m: k1,
-        main_spring_frequency_hz: (k1 / mass_kg).sqrt() / TWO_PI,
-        nsm_stiffness_n_per_m: k0 - k1,
-        bar_length_m: l,
-        secondary_stiffness_n_per_m: k2,
-        preload_n: mech.preload_n(),
-        preload_compression_m: ls,
-        stiffness_at_zero_n_per_m: k0,
-        isolation_frequency_hz: iso,
-        static_deflection_m: mass_kg * g / k1,
-        linear_spring_static_deflection_m: (k0 > 0.0).then(|| mass_kg * g / k0),
-        stroke_m,
-        stroke_to_bar_ratio: ratio,
-        cubic_stiffness_n_per_m3: cubic,
-        linear_range_m,
-        linear_range_limited_by,
-        doubled_stiffness_deflection_m: doubled,
-        positive_stiffness_deflection_m: positive_again,
-        free_length_deflection_m: free_length,
-        preload_spring_model: match mech {
-            Mechanism::SpringPreloaded(_) => PRELOAD_SPRING_MODEL,
-            Mechanism::ConstantPreload(_) => CONSTANT_PRELOAD_MODEL,
-        }
-        .into(),
-        min_secondary_stiffness_for_reversal_n_per_m: min_k2,
-        payload_sensitivity: payload,
-        nsm: nsm_params,
-        curve,
-    };
-    (sizing, warnings)
+        .collect()
 }
 
 #[cfg(test)]
