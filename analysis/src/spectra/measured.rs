@@ -33,137 +33,23 @@ pub struct Samples {
 
 /// Parses a CSV export; `Err` lists every problem found (up to 50, then stops reading).
 pub fn parse_csv(text: &str) -> Result<Samples, Vec<CsvError>> {
-    const MAX_ERRORS: usize = 50;
-    let header_line = text.lines().next().unwrap_or("");
-    let delimiter = if header_line.contains(';') {
-        b';'
-    } else if header_line.contains('\t') {
-        b'\t'
-    } else {
-        b','
-    };
-    let decimal_comma = delimiter != b',';
+    let delimiter = sniff_delimiter(text.lines().next().unwrap_or(""));
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(delimiter)
         .flexible(true)
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
-    let err = |line, column: usize, name: &str, detail: String| CsvError {
-        line,
-        column: column + 1,
-        column_name: name.to_string(),
-        detail,
-    };
     let headers: Vec<String> = match rdr.headers() {
         Ok(h) => h.iter().map(str::to_string).collect(),
-        Err(e) => return Err(vec![err(1, 0, "", format!("unreadable header: {e}"))]),
+        Err(e) => return Err(vec![csv_error(1, 0, "", format!("unreadable header: {e}"))]),
     };
-    let lower: Vec<String> = headers.iter().map(|h| h.to_lowercase()).collect();
-    let Some(fcol) = lower.iter().position(|h| h.starts_with('f')) else {
-        return Err(vec![err(
-            1,
-            0,
-            "",
-            "missing column: no header starts with `f` (frequency)".into(),
-        )]);
-    };
-    let others: Vec<usize> = (0..headers.len()).filter(|&i| i != fcol).collect();
-    let vcol = match lower.iter().position(|h| h == "value") {
-        Some(i) => i,
-        None if others.len() == 1 => others[0],
-        None => {
-            return Err(vec![err(
-                1,
-                others.first().copied().unwrap_or(headers.len()),
-                "",
-                format!(
-                    "missing column: expected a column headed `value` or exactly one column besides `{}`",
-                    headers[fcol]
-                ),
-            )])
-        }
-    };
-    let number = |s: &str| -> Option<f64> {
-        let owned;
-        let s = if decimal_comma && s.contains(',') {
-            owned = s.replace(',', ".");
-            owned.as_str()
-        } else {
-            s
-        };
-        s.parse::<f64>().ok().filter(|x| x.is_finite())
-    };
-    let (mut f, mut v, mut errors) = (Vec::new(), Vec::new(), Vec::new());
-    for rec in rdr.records() {
-        if errors.len() >= MAX_ERRORS {
-            break;
-        }
-        let rec = match rec {
-            Ok(r) => r,
-            Err(e) => {
-                let line = e.position().map_or(0, |p| p.line());
-                errors.push(err(line, 0, "", format!("unreadable row: {e}")));
-                continue;
-            }
-        };
-        let line = rec.position().map_or(0, |p| p.line());
-        if rec.iter().all(str::is_empty) {
-            continue; // blank line
-        }
-        let mut cell = |col: usize| -> Option<f64> {
-            let name = &headers[col];
-            match rec.get(col) {
-                None | Some("") => {
-                    errors.push(err(line, col, name, "missing value".into()));
-                    None
-                }
-                Some(s) => number(s).or_else(|| {
-                    errors.push(err(
-                        line,
-                        col,
-                        name,
-                        format!("`{s}` is not a finite number"),
-                    ));
-                    None
-                }),
-            }
-        };
-        let (fx, vx) = (cell(fcol), cell(vcol));
-        if let Some(fx) = fx {
-            if fx <= 0.0 {
-                errors.push(err(
-                    line,
-                    fcol,
-                    &headers[fcol],
-                    format!("frequency must be > 0 Hz, is {fx}"),
-                ));
-            } else if let Some(prev) = f.last().filter(|p| fx <= **p) {
-                errors.push(err(
-                    line,
-                    fcol,
-                    &headers[fcol],
-                    format!("frequencies must be strictly ascending: {fx} follows {prev}"),
-                ));
-            }
-        }
-        if let Some(vx) = vx.filter(|x| *x < 0.0) {
-            errors.push(err(
-                line,
-                vcol,
-                &headers[vcol],
-                format!("value must be ≥ 0, is {vx}"),
-            ));
-        }
-        if let (Some(fx), Some(vx)) = (fx, vx) {
-            f.push(fx);
-            v.push(vx);
-        }
-    }
+    let cols = Columns::find(headers, delimiter != b',').map_err(|e| vec![e])?;
+    let (f, v, mut errors) = cols.read_records(rdr.records());
     if errors.is_empty() && f.is_empty() {
-        errors.push(err(
+        errors.push(csv_error(
             2,
-            fcol,
-            &headers[fcol],
+            cols.fcol,
+            &cols.headers[cols.fcol],
             "no data rows after the header".into(),
         ));
     }
@@ -174,6 +60,186 @@ pub fn parse_csv(text: &str) -> Result<Samples, Vec<CsvError>> {
         })
     } else {
         Err(errors)
+    }
+}
+
+/// The delimiter the header row uses: `;`, else tab, else `,`.
+fn sniff_delimiter(header_line: &str) -> u8 {
+    if header_line.contains(';') {
+        b';'
+    } else if header_line.contains('\t') {
+        b'\t'
+    } else {
+        b','
+    }
+}
+
+/// A [`CsvError`] at a 0-based `column` (reported 1-based, as a spreadsheet shows it).
+fn csv_error(line: u64, column: usize, name: &str, detail: String) -> CsvError {
+    CsvError {
+        line,
+        column: column + 1,
+        column_name: name.to_string(),
+        detail,
+    }
+}
+
+/// The header row and the two columns read from each record.
+struct Columns {
+    headers: Vec<String>,
+    /// Frequency column (0-based).
+    fcol: usize,
+    /// Value column (0-based).
+    vcol: usize,
+    /// Whether `2,5` reads as 2.5 (`;`- or tab-separated files, as European meters write).
+    decimal_comma: bool,
+}
+
+impl Columns {
+    /// Picks the frequency and value columns from the header (see the module doc).
+    fn find(headers: Vec<String>, decimal_comma: bool) -> Result<Columns, CsvError> {
+        let lower: Vec<String> = headers.iter().map(|h| h.to_lowercase()).collect();
+        let Some(fcol) = lower.iter().position(|h| h.starts_with('f')) else {
+            return Err(csv_error(
+                1,
+                0,
+                "",
+                "missing column: no header starts with `f` (frequency)".into(),
+            ));
+        };
+        let others: Vec<usize> = (0..headers.len()).filter(|&i| i != fcol).collect();
+        let vcol = match lower.iter().position(|h| h == "value") {
+            Some(i) => i,
+            None if others.len() == 1 => others[0],
+            None => {
+                return Err(csv_error(
+                    1,
+                    others.first().copied().unwrap_or(headers.len()),
+                    "",
+                    format!(
+                        "missing column: expected a column headed `value` or exactly one column besides `{}`",
+                        headers[fcol]
+                    ),
+                ))
+            }
+        };
+        Ok(Columns {
+            headers,
+            fcol,
+            vcol,
+            decimal_comma,
+        })
+    }
+
+    /// Reads every record into frequencies, values and errors, stopping after 50 errors.
+    fn read_records(
+        &self,
+        records: impl Iterator<Item = csv::Result<csv::StringRecord>>,
+    ) -> (Vec<f64>, Vec<f64>, Vec<CsvError>) {
+        const MAX_ERRORS: usize = 50;
+        let (mut f, mut v, mut errors) = (Vec::new(), Vec::new(), Vec::new());
+        for rec in records {
+            if errors.len() >= MAX_ERRORS {
+                break;
+            }
+            let rec = match rec {
+                Ok(r) => r,
+                Err(e) => {
+                    let line = e.position().map_or(0, |p| p.line());
+                    errors.push(csv_error(line, 0, "", format!("unreadable row: {e}")));
+                    continue;
+                }
+            };
+            if rec.iter().all(str::is_empty) {
+                continue; // blank line
+            }
+            self.read_row(&rec, &mut f, &mut v, &mut errors);
+        }
+        (f, v, errors)
+    }
+
+    /// Checks one non-blank record; its pair is kept only when both cells are numbers (the
+    /// range and order errors go to `errors`, which fails the whole file anyway).
+    fn read_row(
+        &self,
+        rec: &csv::StringRecord,
+        f: &mut Vec<f64>,
+        v: &mut Vec<f64>,
+        errors: &mut Vec<CsvError>,
+    ) {
+        let line = rec.position().map_or(0, |p| p.line());
+        let (fcol, vcol) = (self.fcol, self.vcol);
+        let (fx, vx) = (
+            self.cell(rec, line, fcol, errors),
+            self.cell(rec, line, vcol, errors),
+        );
+        if let Some(fx) = fx {
+            if fx <= 0.0 {
+                errors.push(csv_error(
+                    line,
+                    fcol,
+                    &self.headers[fcol],
+                    format!("frequency must be > 0 Hz, is {fx}"),
+                ));
+            } else if let Some(prev) = f.last().filter(|p| fx <= **p) {
+                errors.push(csv_error(
+                    line,
+                    fcol,
+                    &self.headers[fcol],
+                    format!("frequencies must be strictly ascending: {fx} follows {prev}"),
+                ));
+            }
+        }
+        if let Some(vx) = vx.filter(|x| *x < 0.0) {
+            errors.push(csv_error(
+                line,
+                vcol,
+                &self.headers[vcol],
+                format!("value must be ≥ 0, is {vx}"),
+            ));
+        }
+        if let (Some(fx), Some(vx)) = (fx, vx) {
+            f.push(fx);
+            v.push(vx);
+        }
+    }
+
+    /// The number in column `col`, or `None` with its error pushed.
+    fn cell(
+        &self,
+        rec: &csv::StringRecord,
+        line: u64,
+        col: usize,
+        errors: &mut Vec<CsvError>,
+    ) -> Option<f64> {
+        let name = &self.headers[col];
+        match rec.get(col) {
+            None | Some("") => {
+                errors.push(csv_error(line, col, name, "missing value".into()));
+                None
+            }
+            Some(s) => self.number(s).or_else(|| {
+                errors.push(csv_error(
+                    line,
+                    col,
+                    name,
+                    format!("`{s}` is not a finite number"),
+                ));
+                None
+            }),
+        }
+    }
+
+    /// A finite number, with a decimal comma where the delimiter allows one.
+    fn number(&self, s: &str) -> Option<f64> {
+        let owned;
+        let s = if self.decimal_comma && s.contains(',') {
+            owned = s.replace(',', ".");
+            owned.as_str()
+        } else {
+            s
+        };
+        s.parse::<f64>().ok().filter(|x| x.is_finite())
     }
 }
 
