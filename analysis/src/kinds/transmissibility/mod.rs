@@ -391,27 +391,14 @@ fn entry_curves<const R: usize>(
 
 fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
     let f = &r.frequencies_hz;
-    let x_scale = if f.iter().all(|x| *x > 0.0) {
-        Scale::Log
-    } else {
-        Scale::Linear
-    };
-    let bode = |name, title, magnitude_title, entries: Vec<(Curve, Curve)>| {
-        let (m, p): (Vec<Curve>, Vec<Curve>) = entries.into_iter().unzip();
-        BodeChart {
-            name,
-            title,
-            x_title: "frequency [Hz]",
-            magnitude_title,
-            x_scale,
-        }
-        .build(f, &m, &p)
-    };
+    let x_scale = frequency_scale(f);
     let h = &r.transmissibility;
     let diagonal = (0..6)
         .map(|i| entry_curves(DOF_NAMES[i].into(), &h.magnitude, &h.phase_deg, (i, i)))
         .collect();
-    let mut out = vec![bode(
+    let mut out = vec![bode_plot(
+        f,
+        x_scale,
         "transmissibility_diagonal",
         "Transmissibility H_ii (base DOF → same cabin DOF): magnitude and phase",
         "|H_ii| [-]",
@@ -419,18 +406,13 @@ fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
     )];
     let cross: Vec<(Curve, Curve)> = CROSS_TERMS
         .iter()
-        .map(|&(i, j)| {
-            entry_curves(
-                format!("{} ← base {}", DOF_NAMES[i], DOF_NAMES[j]),
-                &h.magnitude,
-                &h.phase_deg,
-                (i, j),
-            )
-        })
+        .map(|&ij| cross_term_curves(h, ij))
         .filter(|(m, _)| m.values.iter().flatten().any(|v| *v > CROSS_TERM_FLOOR))
         .collect();
     if !cross.is_empty() {
-        out.push(bode(
+        out.push(bode_plot(
+            f,
+            x_scale,
             "transmissibility_cross",
             "Transmissibility cross terms H_ij, rocking couplings (surge ↔ pitch, sway ↔ roll)",
             "|H_ij| [m/rad, rad/m]",
@@ -439,23 +421,66 @@ fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
     }
     let heave_rotation: Vec<(Curve, Curve)> = heave_rotation_terms(r)
         .into_iter()
-        .map(|(i, j)| {
-            entry_curves(
-                format!("{} ← base {}", DOF_NAMES[i], DOF_NAMES[j]),
-                &h.magnitude,
-                &h.phase_deg,
-                (i, j),
-            )
-        })
+        .map(|ij| cross_term_curves(h, ij))
         .collect();
     if !heave_rotation.is_empty() {
-        out.push(bode(
+        out.push(bode_plot(
+            f,
+            x_scale,
             "transmissibility_heave_rotation",
             "Transmissibility cross terms H_ij, heave ↔ rotation (CoG off the mounts' elastic centre: x offset heave ↔ pitch, y offset heave ↔ roll)",
             "|H_ij| [m/rad, rad/m]",
             heave_rotation,
         ));
     }
+    out.push(compliance_plot(r, x_scale));
+    if !r.points.is_empty() {
+        out.push(points_plot(r, x_scale));
+    }
+    out
+}
+
+/// Log frequency axis unless the grid holds 0 Hz (or below), which a log axis cannot place.
+fn frequency_scale(f: &[f64]) -> Scale {
+    if f.iter().all(|x| *x > 0.0) {
+        Scale::Log
+    } else {
+        Scale::Linear
+    }
+}
+
+/// A magnitude-and-phase chart over the frequencies `f` of the `(magnitude, phase)` pairs.
+fn bode_plot(
+    f: &[f64],
+    x_scale: Scale,
+    name: &str,
+    title: &str,
+    magnitude_title: &str,
+    entries: Vec<(Curve, Curve)>,
+) -> Plot {
+    let (m, p): (Vec<Curve>, Vec<Curve>) = entries.into_iter().unzip();
+    BodeChart {
+        name,
+        title,
+        x_title: "frequency [Hz]",
+        magnitude_title,
+        x_scale,
+    }
+    .build(f, &m, &p)
+}
+
+/// The curves of the cross term `H_ij`, labelled response ← base.
+fn cross_term_curves(h: &frf::MatrixSeries, (i, j): (usize, usize)) -> (Curve, Curve) {
+    entry_curves(
+        format!("{} ← base {}", DOF_NAMES[i], DOF_NAMES[j]),
+        &h.magnitude,
+        &h.phase_deg,
+        (i, j),
+    )
+}
+
+/// |G_ii| of the three translations (the rotations' compliances are not drawn).
+fn compliance_plot(r: &TransmissibilityResult, x_scale: Scale) -> Plot {
     let compliance: Vec<Curve> = (0..3)
         .map(|i| {
             entry_curves(
@@ -467,38 +492,39 @@ fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
             .0
         })
         .collect();
-    out.push(
-        LineChart {
-            name: "compliance_translational",
-            title: "Compliance |G_ii|, translations",
-            x_title: "frequency [Hz]",
-            y_title: "|G_ii| [m/N]",
-            x_scale,
-            y_scale: Scale::Log,
-        }
-        .build(f, &compliance),
-    );
-    if !r.points.is_empty() {
-        let entries = r
-            .points
-            .iter()
-            .flat_map(|p| {
-                (0..3).map(move |axis| {
-                    entry_curves(
-                        format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis]),
-                        &p.magnitude,
-                        &p.phase_deg,
-                        (axis, axis),
-                    )
-                })
-            })
-            .collect();
-        out.push(bode(
-            "points_transmissibility",
-            "Named points: translation per unit base translation (same axis), magnitude and phase",
-            "|u / q_b| [-]",
-            entries,
-        ));
+    LineChart {
+        name: "compliance_translational",
+        title: "Compliance |G_ii|, translations",
+        x_title: "frequency [Hz]",
+        y_title: "|G_ii| [m/N]",
+        x_scale,
+        y_scale: Scale::Log,
     }
-    out
+    .build(&r.frequencies_hz, &compliance)
+}
+
+/// Each named point's translation per unit base translation on the same axis.
+fn points_plot(r: &TransmissibilityResult, x_scale: Scale) -> Plot {
+    let entries = r
+        .points
+        .iter()
+        .flat_map(|p| {
+            (0..3).map(move |axis| {
+                entry_curves(
+                    format!("{} {} / base {}", p.name, AXIS_NAMES[axis], DOF_NAMES[axis]),
+                    &p.magnitude,
+                    &p.phase_deg,
+                    (axis, axis),
+                )
+            })
+        })
+        .collect();
+    bode_plot(
+        &r.frequencies_hz,
+        x_scale,
+        "points_transmissibility",
+        "Named points: translation per unit base translation (same axis), magnitude and phase",
+        "|u / q_b| [-]",
+        entries,
+    )
 }
