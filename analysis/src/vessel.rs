@@ -202,7 +202,37 @@ fn check_source(e: &mut Errors, p: &str, s: &SourceSpec) -> Option<RotatingSourc
         !s.name.trim().is_empty(),
         "must not be empty",
     );
-    let (rpm_min, rpm_max) = match (s.rpm, s.rpm_min, s.rpm_max) {
+    let (rpm_min, rpm_max) = check_speed(e, p, s);
+    check_excitation(e, p, s);
+    let harmonics = s.harmonics.unwrap_or(DEFAULT_HARMONICS);
+    e.rule(
+        &format!("{p}/harmonics"),
+        (1..=10).contains(&harmonics),
+        "must be from 1 to 10",
+    );
+    if let Some(a) = &s.amplitude {
+        check_amplitude(e, p, a);
+    }
+    if let Some(pos) = &s.position_m {
+        for (i, x) in pos.iter().enumerate() {
+            e.finite(&format!("{p}/position_m/{i}"), *x);
+        }
+    }
+    (e.0.len() == before).then(|| RotatingSource {
+        kind: s.kind,
+        name: s.name.clone(),
+        rpm_min,
+        rpm_max,
+        blades: s.blades,
+        orders: s.orders.clone().unwrap_or_default(),
+        harmonics,
+    })
+}
+
+/// The speed range `(rpm_min, rpm_max)` of a source at `p`: one `rpm`, or both ends of a
+/// range; NaN when the speed is not given one of those ways (the error is pushed).
+fn check_speed(e: &mut Errors, p: &str, s: &SourceSpec) -> (f64, f64) {
+    match (s.rpm, s.rpm_min, s.rpm_max) {
         (Some(r), None, None) => {
             e.positive(&format!("{p}/rpm"), r);
             (r, r)
@@ -229,11 +259,14 @@ fn check_source(e: &mut Errors, p: &str, s: &SourceSpec) -> Option<RotatingSourc
             );
             (f64::NAN, f64::NAN)
         }
-    };
+    }
+}
+
+/// What excites at a source at `p`: its `blades` and shaft `orders`, at least one of them.
+fn check_excitation(e: &mut Errors, p: &str, s: &SourceSpec) {
     if let Some(b) = s.blades {
         e.rule(&format!("{p}/blades"), b >= 1, "must be at least 1");
     }
-    let orders = s.orders.clone().unwrap_or_default();
     match &s.orders {
         Some(o) if o.is_empty() => {
             e.push(format!("{p}/orders"), "must have at least one order");
@@ -251,58 +284,41 @@ fn check_source(e: &mut Errors, p: &str, s: &SourceSpec) -> Option<RotatingSourc
         }
         None => {}
     }
-    let harmonics = s.harmonics.unwrap_or(DEFAULT_HARMONICS);
-    e.rule(
-        &format!("{p}/harmonics"),
-        (1..=10).contains(&harmonics),
-        "must be from 1 to 10",
-    );
-    if let Some(a) = &s.amplitude {
-        e.non_negative(&format!("{p}/amplitude/value"), a.value);
-        let pu = format!("{p}/amplitude/unit");
-        match parse_unit(&a.unit) {
-            Err(err) => e.push(pu, err.to_string()),
-            Ok(u) => {
-                if let Err(err) = u.check_metric(&a.unit, a.metric) {
-                    e.push(pu, err.to_string());
-                } else if u.quantity != a.quantity {
-                    e.push(
-                        pu,
-                        format!(
-                            "unit `{}` is not a {}",
-                            a.unit,
-                            match a.quantity {
-                                Quantity::Displacement => "displacement",
-                                Quantity::Velocity => "velocity",
-                                Quantity::Acceleration => "acceleration",
-                            }
-                        ),
-                    );
-                }
+}
+
+/// The deck level of a source at `p`: a non-negative value in a unit that fits its quantity
+/// and metric, along a translation.
+fn check_amplitude(e: &mut Errors, p: &str, a: &Amplitude) {
+    e.non_negative(&format!("{p}/amplitude/value"), a.value);
+    let pu = format!("{p}/amplitude/unit");
+    match parse_unit(&a.unit) {
+        Err(err) => e.push(pu, err.to_string()),
+        Ok(u) => {
+            if let Err(err) = u.check_metric(&a.unit, a.metric) {
+                e.push(pu, err.to_string());
+            } else if u.quantity != a.quantity {
+                e.push(
+                    pu,
+                    format!(
+                        "unit `{}` is not a {}",
+                        a.unit,
+                        match a.quantity {
+                            Quantity::Displacement => "displacement",
+                            Quantity::Velocity => "velocity",
+                            Quantity::Acceleration => "acceleration",
+                        }
+                    ),
+                );
             }
         }
-        // Rotations have no metres: a rotational level would need rad units, which the unit
-        // parser does not know, so only translations carry an amplitude.
-        e.rule(
-            &format!("{p}/amplitude/direction"),
-            matches!(a.direction, Direction::X | Direction::Y | Direction::Z),
-            "must be x, y or z (levels are given in metres-based units)",
-        );
     }
-    if let Some(pos) = &s.position_m {
-        for (i, x) in pos.iter().enumerate() {
-            e.finite(&format!("{p}/position_m/{i}"), *x);
-        }
-    }
-    (e.0.len() == before).then(|| RotatingSource {
-        kind: s.kind,
-        name: s.name.clone(),
-        rpm_min,
-        rpm_max,
-        blades: s.blades,
-        orders,
-        harmonics,
-    })
+    // Rotations have no metres: a rotational level would need rad units, which the unit
+    // parser does not know, so only translations carry an amplitude.
+    e.rule(
+        &format!("{p}/amplitude/direction"),
+        matches!(a.direction, Direction::X | Direction::Y | Direction::Z),
+        "must be x, y or z (levels are given in metres-based units)",
+    );
 }
 
 /// A validated vessel: only [`Vessel::from_json`] builds one.
