@@ -89,6 +89,66 @@ fn ascending(errs: &mut Errors, pointer: &str, xs: &[f64], lo: f64, hi: f64, uni
     }
 }
 
+/// Checks one DOF's `rows[heading][frequency]` at `p`: one row per heading, one value per
+/// frequency, each finite (and ≥ 0 when `nonneg`). A row of the wrong length is named once,
+/// not value by value.
+fn check_rows(errs: &mut Errors, p: &str, rows: &[Vec<f64>], nonneg: bool, nh: usize, nf: usize) {
+    if rows.len() != nh {
+        errs.push(
+            p,
+            format!("must have one row per heading ({nh}), has {}", rows.len()),
+        );
+        return;
+    }
+    for (h, row) in rows.iter().enumerate() {
+        if row.len() != nf {
+            errs.push(
+                format!("{p}/{h}"),
+                format!(
+                    "must have one value per frequency ({nf}), has {}",
+                    row.len()
+                ),
+            );
+            continue;
+        }
+        for (i, x) in row.iter().enumerate() {
+            let q = format!("{p}/{h}/{i}");
+            if nonneg {
+                errs.non_negative(&q, *x);
+            } else {
+                errs.finite(&q, *x);
+            }
+        }
+    }
+}
+
+/// Every value of `rows` times `factor` (the amplitudes in SI: rotations deg → rad).
+fn scaled(rows: &[Vec<f64>], factor: f64) -> Vec<Vec<f64>> {
+    rows.iter()
+        .map(|r| r.iter().map(|a| a * factor).collect())
+        .collect()
+}
+
+/// Phases [deg] to rad, unwrapped along frequency (each step the shorter arc, in [−π, π)),
+/// so the interpolation in frequency is a plain lerp on the hot path of sampling.
+fn unwrapped_rad(rows: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    rows.iter()
+        .map(|r| {
+            let mut prev: Option<f64> = None;
+            r.iter()
+                .map(|p| {
+                    let x = match prev {
+                        Some(q) => q + wrap_pi(p.to_radians() - q),
+                        None => p.to_radians(),
+                    };
+                    prev = Some(x);
+                    x
+                })
+                .collect()
+        })
+        .collect()
+}
+
 impl RaoTable {
     /// Parses and validates a table; `pointer` locates it in the whole input.
     pub fn from_json(value: &serde_json::Value, pointer: &str) -> Result<RaoTable, InputError> {
@@ -129,59 +189,10 @@ impl RaoTable {
                 ("amplitude", &t.amplitude, true),
                 ("phase_deg", &t.phase_deg, false),
             ] {
-                let p = format!("{base}/{name}");
-                if rows.len() != nh {
-                    errs.push(
-                        &p,
-                        format!("must have one row per heading ({nh}), has {}", rows.len()),
-                    );
-                    continue;
-                }
-                for (h, row) in rows.iter().enumerate() {
-                    if row.len() != nf {
-                        errs.push(
-                            format!("{p}/{h}"),
-                            format!(
-                                "must have one value per frequency ({nf}), has {}",
-                                row.len()
-                            ),
-                        );
-                        continue;
-                    }
-                    for (i, x) in row.iter().enumerate() {
-                        let q = format!("{p}/{h}/{i}");
-                        if nonneg {
-                            errs.non_negative(&q, *x);
-                        } else {
-                            errs.finite(&q, *x);
-                        }
-                    }
-                }
+                check_rows(&mut errs, &format!("{base}/{name}"), rows, nonneg, nh, nf);
             }
-            amplitude[d] = t
-                .amplitude
-                .iter()
-                .map(|r| r.iter().map(|a| a * to_rad(d)).collect())
-                .collect();
-            // Unwrapped along frequency (each step the shorter arc, in [−π, π)), so the
-            // interpolation in frequency is a plain lerp on the hot path of sampling.
-            phase_rad[d] = t
-                .phase_deg
-                .iter()
-                .map(|r| {
-                    let mut prev: Option<f64> = None;
-                    r.iter()
-                        .map(|p| {
-                            let x = match prev {
-                                Some(q) => q + wrap_pi(p.to_radians() - q),
-                                None => p.to_radians(),
-                            };
-                            prev = Some(x);
-                            x
-                        })
-                        .collect()
-                })
-                .collect();
+            amplitude[d] = scaled(&t.amplitude, to_rad(d));
+            phase_rad[d] = unwrapped_rad(&t.phase_deg);
         }
         errs.into_result()?;
         Ok(RaoTable {
