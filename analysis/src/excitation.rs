@@ -235,7 +235,8 @@ fn origin_label(b: &Band) -> String {
 
 /// Thesis Fig. 3-13 as Vega-Lite: windows shaded, one bar per band coloured by source
 /// (secondary bands lighter and half height), spectra as normalised lines (measured ones
-/// dashed), on a log frequency axis.
+/// dashed), on a log frequency axis. About 100 lines because most of it is the one Vega-Lite
+/// spec literal, which reads best whole.
 fn overview_plot(
     vessel: &str,
     bands: &[Band],

@@ -319,6 +319,32 @@ pub fn equilibrium_under_load(mech: &Mechanism, dw_n: f64) -> Option<(f64, f64)>
 mod tests {
     use super::*;
 
+    /// The robustness rule's Newton equilibrium equals the sizing's scan (4,096 steps and
+    /// bisection) on the payload cases of both Shanti Sagar designs and a snapping one.
+    #[test]
+    fn equilibrium_under_load_matches_the_sizings_payload_cases() {
+        for (l, ls) in [(0.1, 0.0431115), (0.2, 0.086223), (0.1, 0.049)] {
+            let mech = Mechanism::SpringPreloaded(SpringPreloadedNsm {
+                main_stiffness_n_per_m: 980_665.0,
+                secondary_stiffness_n_per_m: 1.0e6,
+                bar_length_m: l,
+                preload_compression_m: ls,
+            });
+            let (s, _) = sizing::evaluate(&mech, 3000.0, 0.5 * l, None);
+            for c in &s.payload_sensitivity {
+                let got = equilibrium_under_load(&mech, c.load_change_n);
+                match (got, c.equilibrium_shift_m, c.stiffness_n_per_m) {
+                    (Some((z, k)), Some(z0), Some(k0)) => {
+                        assert!((z - z0).abs() < 1e-9 * l, "L {l}: {z} vs {z0}");
+                        assert!((k - k0).abs() < 1e-6 * k0.abs().max(1.0), "{k} vs {k0}");
+                    }
+                    (None, None, _) => {}
+                    other => panic!("L {l}, Ls {ls}: {other:?}"),
+                }
+            }
+        }
+    }
+
     fn proto() -> SpringPreloadedNsm {
         SpringPreloadedNsm {
             main_stiffness_n_per_m: 450.0,
