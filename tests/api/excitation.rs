@@ -23,7 +23,7 @@ async fn problem(app: &TestApp, res: reqwest::Response, status: u16, pointer: &s
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn fresh_server_lists_the_example_vessel_with_the_thesis_windows() {
+async fn fresh_server_lists_the_example_vessel_with_its_window() {
     let app = TestApp::spawn(0).await;
     let list = app.get_json("/api/v1/vessels").await;
     let items = list["items"].as_array().unwrap();
@@ -35,23 +35,21 @@ async fn fresh_server_lists_the_example_vessel_with_the_thesis_windows() {
     let e = app
         .get_json(&format!("/api/v1/vessels/{EXAMPLE_VESSEL}/excitation"))
         .await;
+    // The gaps between every band the approval check keeps modes off: the cutter's shaft
+    // rate (to 40/60 Hz) and blade passing bound the one window; its ×2 and ×3 harmonics
+    // and the pumps' shaft rates close the thesis' 4–10 Hz gap.
     let w = e["windows"].as_array().unwrap();
-    assert_eq!(w.len(), 2, "{e}");
-    for (w, (gap, narrowed)) in w
-        .iter()
-        .zip([((0.3, 2.0), (0.36, 1.6)), ((4.0, 10.0), (4.8, 8.0))])
-    {
-        assert!(
-            close(&w["gap_min_hz"], gap.0) && close(&w["gap_max_hz"], gap.1),
-            "{w}"
-        );
-        assert!(
-            close(&w["min_hz"], narrowed.0) && close(&w["max_hz"], narrowed.1),
-            "{w}"
-        );
-    }
+    assert_eq!(w.len(), 1, "{e}");
+    assert!(
+        close(&w[0]["gap_min_hz"], 40.0 / 60.0) && close(&w[0]["gap_max_hz"], 2.0),
+        "{w:?}"
+    );
+    assert!(
+        close(&w[0]["min_hz"], 0.8) && close(&w[0]["max_hz"], 1.6),
+        "{w:?}"
+    );
     assert!(close(&e["margin"], 0.2));
-    assert!(close(&e["target_hz"], (0.36f64 * 1.6).sqrt()));
+    assert!(close(&e["target_hz"], (0.8f64 * 1.6).sqrt()));
     // Both seeded sea states, each below the typical 0.3 Hz wave-motion limit.
     let seas = e["sea_states"].as_array().unwrap();
     assert_eq!(seas.len(), 2);
@@ -77,13 +75,23 @@ async fn fresh_server_lists_the_example_vessel_with_the_thesis_windows() {
         "https://vega.github.io/schema/vega-lite/v5.json"
     );
 
-    // A wider margin closes the upper window (4·1.45 > 10·0.55).
+    // A wider margin narrows the window (0.667·1.45 to 2·0.55) and then closes it (0.5).
     let e = app
         .get_json(&format!(
             "/api/v1/vessels/{EXAMPLE_VESSEL}/excitation?margin=0.45&revision=1"
         ))
         .await;
-    assert_eq!(e["windows"].as_array().unwrap().len(), 1, "{e}");
+    let w = &e["windows"][0];
+    assert!(
+        close(&w["min_hz"], 1.45 * 40.0 / 60.0) && close(&w["max_hz"], 1.1),
+        "{e}"
+    );
+    let e = app
+        .get_json(&format!(
+            "/api/v1/vessels/{EXAMPLE_VESSEL}/excitation?margin=0.5&revision=1"
+        ))
+        .await;
+    assert_eq!(e["windows"].as_array().unwrap().len(), 0, "{e}");
     app.stop().await;
 }
 
@@ -102,10 +110,13 @@ async fn sources_and_spectrum_references_are_checked() {
     let e = app
         .get_json(&format!("/api/v1/vessels/{id}/excitation?margin=0"))
         .await;
-    // Without a wave-motion limit the sea state's own 1 % band bounds the lowest window.
+    // Without a wave-motion limit the thesis' 0.3 Hz bounds the lowest window, as in the
+    // approval check; the sea state's own 1 % band lies below it.
     let sea_hi = e["sea_states"][0]["max_hz"].as_f64().unwrap();
-    assert!(close(&e["windows"][0]["gap_min_hz"], sea_hi), "{e}");
-    assert!(close(&e["windows"][0]["gap_max_hz"], 2.0), "{e}");
+    assert!(sea_hi < 0.3, "{e}");
+    assert!(close(&e["bands"][0]["max_hz"], 0.3), "{e}");
+    assert!(close(&e["windows"][0]["gap_min_hz"], 0.3), "{e}");
+    assert!(close(&e["windows"][0]["gap_max_hz"], 20.0 / 60.0), "{e}");
 
     // The legacy cutter still reads as a cutter source.
     let legacy = app.post_ok("/api/v1/vessels", &vessel("legacy"), 201).await;

@@ -1,6 +1,7 @@
 //! The largest value of a function over an interval, located rather than sampled: a
 //! resonance between two samples is otherwise under-read by the square of the sample spacing
-//! over the half-power width (a 64-point band under a 2 %-damped mode read 12 % low).
+//! over the half-power width (64 samples over a 2–4 Hz band read a mode of loss factor
+//! 0.02, ζ ≈ 1 %, up to 12 % low: 1.1 % spacing against a 2 % half-power width).
 //!
 //! Method: log-spaced samples plus caller-given candidates (the natural frequencies inside
 //! the interval, where a narrow peak hides), then every local maximum of the sampled

@@ -91,6 +91,9 @@ fn resonance_margin_is_inclusive_at_twenty_percent() {
             .collect::<Vec<_>>()
     };
     assert!(heave_errors(4.8).is_empty(), "exactly on the margin passes");
+    println!(
+        "VALIDATION E1 heave 4.8 Hz = 1.2 × 4 Hz: pass; 4.8(1 − 1e-7): fail; 4.8(1 + 1e-7): pass"
+    );
     assert!(
         heave_errors(4.8 * (1.0 + 1e-7)).is_empty(),
         "just outside passes"
@@ -131,6 +134,10 @@ fn a_band_with_a_level_between_the_margin_and_root_two_is_judged_by_its_transmis
     let e = findings(&with, "isolation", Severity::Error);
     assert_eq!(e.len(), 1, "{:?}", with.findings);
     assert!((e[0].value.unwrap() / t - 1.0).abs() < 1e-9, "{:?}", e[0]);
+    println!(
+        "VALIDATION E2 band at 1.3 f_max: T = {:.6} (closed form {t:.6}); without level pass, with level fail",
+        e[0].value.unwrap()
+    );
     let b = &with.band_checks[1];
     assert_eq!(b.rules, vec!["resonance_margin", "isolation"]);
     assert_eq!(b.severity, Some(Severity::Error));
@@ -153,6 +160,10 @@ fn isolation_fails_at_unit_transmissibility_and_warns_just_above_root_two() {
     let e = findings(&on, "isolation", Severity::Error);
     assert_eq!(e.len(), 1, "T = 1 is an error: {:?}", on.findings);
     assert!((e[0].value.unwrap() - 1.0).abs() < 1e-9);
+    println!(
+        "VALIDATION E3 T(√2 f_z) = {:.12}: error",
+        e[0].value.unwrap()
+    );
     let above = at(s2 * (1.0 + 1e-4));
     assert!(findings(&above, "isolation", Severity::Error).is_empty());
     assert_eq!(
@@ -190,6 +201,12 @@ fn a_tonal_band_containing_a_resonance_reads_the_peak_to_a_tenth_of_a_percent() 
         b.transmissibility_max
     );
     assert!((b.transmissibility_max_at_hz / (3.03 * rp) - 1.0).abs() < 1e-4);
+    println!(
+        "VALIDATION E4 peak {:.6} at {:.5} Hz; closed form {peak:.6} at {:.5} Hz",
+        b.transmissibility_max,
+        b.transmissibility_max_at_hz,
+        3.03 * rp
+    );
 }
 
 /// A measured vertical velocity PSD `v(f)` [(mm/s)²/Hz] at 1 Hz steps, 1–80 Hz.
@@ -240,6 +257,10 @@ fn a_coarse_measured_psd_under_a_lightly_damped_mode_is_integrated_on_a_grid_tha
         .sum::<f64>()
         .sqrt();
     assert!(own < 0.8 * want, "the old reading {own} against {want}");
+    println!(
+        "VALIDATION E5 ISO 6954 {got:.4} mm/s; trapezoid 0.001 Hz {want:.4}; on the PSD's own samples {own:.4}; grid {} → {} points, change {:.3} %",
+        r.broadband_grids[0].initial_points, r.broadband_grids[0].points, r.broadband_grids[0].change_percent
+    );
     // The report states the check.
     let grid = &r.broadband_grids[0];
     assert!(grid.converged && grid.change_percent <= 0.5, "{grid:?}");
@@ -274,6 +295,7 @@ fn comfort_is_inclusive_at_the_upper_guideline() {
     let e = findings(&over, "comfort", Severity::Error);
     assert_eq!(e.len(), 1, "{:?}", over.findings);
     assert!(e[0].message.contains("6.00001 mm/s"), "{}", e[0].message);
+    println!("VALIDATION E6 ISO 6954 exactly 6 mm/s: pass (warning); 6(1 + 1e-6): error");
     // One line covers 15 Hz of 1–80 Hz: partially assessed, said as a warning.
     assert!(findings(&on, "comfort", Severity::Warning)
         .iter()
@@ -297,6 +319,7 @@ fn static_deflection_is_inclusive_at_its_limit() {
         "each of the four mounts"
     );
     assert!(findings(&at(kz * (1.0 + 1e-6)), "static", Severity::Error).is_empty());
+    println!("VALIDATION E7 δ = 50 mm: pass; k(1 − 1e-6): 4 errors; k(1 + 1e-6): pass");
 }
 
 #[test]
@@ -314,6 +337,10 @@ fn a_mode_at_every_advertised_window_centre_passes_the_resonance_rule() {
             .filter(|f| f.frequency_hz.is_some_and(|x| (x - c).abs() < 1e-6 * c))
             .collect();
         assert!(at_centre.is_empty(), "window {w:?}: {at_centre:?}");
+        println!(
+            "VALIDATION E8 window {:.3}–{:.3} Hz, centre {c:.4} Hz: no resonance finding",
+            w.min_hz, w.max_hz
+        );
     }
 }
 
@@ -347,4 +374,62 @@ fn an_rao_table_that_ends_below_the_range_is_not_assessed() {
         r.comfort_coverage.iso2631.assessment,
         Assessment::PartiallyAssessed
     );
+}
+
+/// The Shanti Sagar XVI NSM design with bars of length `l` (preload for the same k(0)).
+fn nsm_design(l: f64, rules: Value) -> Value {
+    let mut d: Value = serde_json::from_str(include_str!(
+        "../../../examples/shanti-sagar-xvi/design-nsm.json"
+    ))
+    .unwrap();
+    // k_NSM = −2P/L = −862,230 N/m with k2 = 1e6 N/m: Ls = 862,230 L / 2e6.
+    for m in d["cabin"]["mounts"].as_array_mut().unwrap() {
+        m["nsm"]["bar_length_m"] = json!(l);
+        m["nsm"]["preload_compression_m"] = json!(862_229.747_186_9 * l / 2.0e6);
+    }
+    d["rules"] = rules;
+    d
+}
+
+#[test]
+fn payload_variation_moves_a_short_barred_nsm_design_out_of_its_window() {
+    // The Shanti Sagar NSM design with 70 mm bars: ±20 % stiffness alone keeps every mode in
+    // the 0.80–1.60 Hz window; ±10 % payload alone moves each NSM along its force curve, its
+    // tangent stiffens, and the rocking modes leave the window towards the blade passing at
+    // 2 Hz (resonance margin).
+    let stiffness_only = check(nsm_design(
+        0.07,
+        json!({"payload_variation": 0.0, "stiffness_variation": 0.2}),
+    ));
+    let rb = stiffness_only.robustness.as_ref().unwrap();
+    assert_eq!(
+        stiffness_only.verdict,
+        Verdict::Pass,
+        "{:?}",
+        stiffness_only.findings
+    );
+    assert_eq!(rb.failed_samples, 0);
+    let payload_only = check(nsm_design(
+        0.07,
+        json!({"payload_variation": 0.1, "stiffness_variation": 0.0}),
+    ));
+    let rb = payload_only.robustness.as_ref().unwrap();
+    assert_eq!(payload_only.verdict, Verdict::Fail);
+    assert!(rb.failed_samples > 0);
+    assert_eq!(rb.most_failed_rule.as_deref(), Some("resonance_margin"));
+    let top = rb
+        .frequency_range_hz
+        .iter()
+        .map(|r| r[1])
+        .fold(0.0, f64::max);
+    assert!(top > 1.6, "a mode leaves the window: {top}");
+    let [lo, hi] = rb.pass_fraction_ci95;
+    assert!(lo < rb.pass_fraction && rb.pass_fraction < hi);
+    println!(
+        "VALIDATION E9 70 mm bars: ±20 % stiffness 0 of 1000 fail; ±10 % payload {} of 1000 fail (resonance_margin), highest mode {top:.3} Hz, pass fraction {:.3} (95 % {lo:.3}–{hi:.3})",
+        rb.failed_samples, rb.pass_fraction
+    );
+    // The example's 200 mm bars hold under both together (README).
+    let example = check(nsm_design(0.2, json!({})));
+    assert_eq!(example.robustness.as_ref().unwrap().failed_samples, 0);
 }
