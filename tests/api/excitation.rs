@@ -124,8 +124,10 @@ async fn sources_and_spectrum_references_are_checked() {
     let e = app
         .get_json(&format!("/api/v1/vessels/{lid}/excitation"))
         .await;
+    // Wave motion (the thesis' 0.3 Hz), then the cutter: shaft rate, blade passing ×1…
     assert_eq!(e["bands"][1]["source"], "cutter");
-    assert!(close(&e["bands"][1]["min_hz"], 2.0));
+    assert_eq!(e["bands"][2]["origin"]["type"], "blade_passing");
+    assert!(close(&e["bands"][2]["min_hz"], 2.0), "{e}");
 
     // Bad input: a 4xx naming the field, nothing stored.
     let before = app.get_json("/api/v1/vessels?limit=500").await["items"]
