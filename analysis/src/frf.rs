@@ -150,6 +150,45 @@ impl LinearSystem {
         (k, extrapolated)
     }
 
+    /// `A(Ω) = K* + iΩC − Ω²M` and `B(Ω) = K* + iΩC` at `f_hz` (thesis eq. 26 in 6 DOF:
+    /// `H = A⁻¹B`).
+    #[inline]
+    fn a_and_b(&self, f_hz: f64) -> (CMat6, CMat6) {
+        let omega = TWO_PI * f_hz;
+        let (k, _) = self.complex_stiffness(f_hz);
+        let mut a = k;
+        let mut b = k;
+        let w2 = omega * omega;
+        for idx in 0..36 {
+            let ic = Complex::new(0.0, omega * self.damping[idx]);
+            a[idx] += ic - Complex::new(w2 * self.mass[idx], 0.0);
+            b[idx] += ic;
+        }
+        (a, b)
+    }
+
+    /// `H(f) e`: the CoG motion per unit base motion `e`, by one solve of `A x = B e` (a
+    /// fraction of the work of the whole H, which the response does not need). `None` where
+    /// `A` is singular or the result is not finite.
+    #[inline]
+    pub fn transmit(&self, f_hz: f64, e: &[Complex<f64>; 6]) -> Option<[Complex<f64>; 6]> {
+        let (a, b) = self.a_and_b(f_hz);
+        let be: [Complex<f64>; 6] = std::array::from_fn(|i| (0..6).map(|j| b[(i, j)] * e[j]).sum());
+        let [x] = solve_columns(&a, [be])?;
+        Some(x)
+    }
+
+    /// The first three columns of H (base translations x, y, z), by one solve with three
+    /// right-hand sides: what the isolation rule reads.
+    #[inline]
+    pub fn translation_columns(&self, f_hz: f64) -> Option<[[Complex<f64>; 6]; 3]> {
+        let (a, b) = self.a_and_b(f_hz);
+        solve_columns(
+            &a,
+            std::array::from_fn(|c| std::array::from_fn(|i| b[(i, c)])),
+        )
+    }
+
     /// H and G at `f_hz`; `None` where `A(Ω)` is singular (an undamped system exactly at a
     /// natural frequency) or the result is not finite.
     #[inline]
@@ -199,6 +238,58 @@ impl LinearSystem {
         }
         Ok(())
     }
+}
+
+/// `A⁻¹ [b₀ … b_R]` by Gaussian elimination with partial pivoting on the stack; `None` if a
+/// pivot is exactly zero or a result is not finite. For a few right-hand sides this is
+/// cheaper than [`solve_g_h`]'s whole inverse.
+#[inline]
+pub fn solve_columns<const R: usize>(
+    a: &CMat6,
+    rhs: [[Complex<f64>; 6]; R],
+) -> Option<[[Complex<f64>; 6]; R]> {
+    let mut m = [[Complex::new(0.0, 0.0); 6]; 6];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = a[(i, j)];
+        }
+    }
+    let mut r = rhs;
+    for col in 0..6 {
+        let p = (col..6).max_by(|x, y| m[*x][col].norm_sqr().total_cmp(&m[*y][col].norm_sqr()))?;
+        if m[p][col].norm_sqr() == 0.0 {
+            return None;
+        }
+        m.swap(col, p);
+        for v in r.iter_mut() {
+            v.swap(col, p);
+        }
+        let inv = Complex::new(1.0, 0.0) / m[col][col];
+        for row in col + 1..6 {
+            let f = m[row][col] * inv;
+            let pivot_row = m[col];
+            for (x, t) in m[row][col..].iter_mut().zip(&pivot_row[col..]) {
+                *x -= f * *t;
+            }
+            for v in r.iter_mut() {
+                let t = v[col];
+                v[row] -= f * t;
+            }
+        }
+    }
+    for v in r.iter_mut() {
+        for row in (0..6).rev() {
+            let mut s = v[row];
+            for (a, x) in m[row][row + 1..].iter().zip(&v[row + 1..]) {
+                s -= *a * *x;
+            }
+            v[row] = s / m[row][row];
+        }
+    }
+    r.iter()
+        .flatten()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+        .then_some(r)
 }
 
 /// `G = A⁻¹` and `H = A⁻¹ B` in one Gauss–Jordan elimination with partial pivoting on the

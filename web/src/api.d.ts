@@ -1143,13 +1143,17 @@ export interface components {
         BroadbandGrid: {
             /**
              * Format: double
-             * @description Largest relative change between those two grids, of the velocity rms and the ISO 6954
-             *     value of every point and axis (relative to the largest of each) [%].
+             * @description Largest relative change between those two, of the velocity rms and the ISO 6954 value
+             *     of every point and axis (relative to the largest of each) [%]: about three times the
+             *     last grid's own error.
              */
             change_percent: number;
             /** @description `change_percent` ≤ 0.5 %. */
             converged: boolean;
-            /** @description Times every interval was halved; the values are on the last grid (`points`). */
+            /**
+             * @description Times every interval was halved after the first check failed; the values are on the
+             *     last grid (`points`).
+             */
             halvings: number;
             /**
              * @description Points of the first grid: the user's grid inside the range, the input's own samples
@@ -1165,8 +1169,8 @@ export interface components {
             velocity_rms_coarser_mm_per_s: number;
             /**
              * Format: double
-             * @description The largest velocity rms over points and axes on the last grid and on the grid before
-             *     its last halving [mm/s].
+             * @description The largest velocity rms over points and axes on the last grid and on every other
+             *     point of it (the grid coarsened once) [mm/s].
              */
             velocity_rms_mm_per_s: number;
         };

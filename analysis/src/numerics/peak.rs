@@ -12,9 +12,22 @@
 const INV_PHI: f64 = 0.618_033_988_749_894_9;
 
 /// Bracket width, relative to the frequency, at which golden-section search stops. Near a
-/// peak the magnitude is flat to second order: a bracket of 1e-7·f reads a peak of
-/// half-power width 2ζ·f to (1e-7 / 2ζ)², below 1e-6 relative even at ζ = 0.1 %.
-pub const PEAK_REL_TOL: f64 = 1e-7;
+/// peak the magnitude is flat to second order: a bracket of 1e-6·f reads a peak of
+/// half-power width 2ζ·f to (1e-6 / 2ζ)², below 1e-6 relative even at ζ = 0.1 %.
+pub const PEAK_REL_TOL: f64 = 1e-6;
+
+/// Relative step of the probe beside an edge sample that is a local maximum: where `g`
+/// falls into the interval from the edge, the edge is the maximum (a peak further inside
+/// is a sampled local maximum or a candidate) and no search is run. Monotone bands — every
+/// band above the modes — then cost one evaluation more than their samples.
+const EDGE_PROBE: f64 = 1e-6;
+
+/// Local maxima of the samples below this share of the largest sample are not refined. The
+/// callers put every natural frequency inside the interval among the samples, so each
+/// resonance is sampled within O(ζ²) of its peak, and a lower local maximum (a shoulder, a
+/// second mode's flank, rounding noise in a decoupled axis) cannot overtake the largest
+/// by refinement alone; searching them would only cost evaluations.
+const REFINE_SHARE: f64 = 0.5;
 
 /// The located maximum.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,7 +75,7 @@ pub fn refine_maximum(
             take(&mut best, *x, f[i]);
         }
     }
-    best?;
+    let top = best?.value;
     let n = f.len();
     for i in 0..n {
         let Some(vi) = v[i] else { continue };
@@ -72,14 +85,44 @@ pub fn refine_maximum(
         if left.is_some_and(|l| l > vi) || right.is_some_and(|r| r > vi) {
             continue;
         }
+        if vi < REFINE_SHARE * top {
+            continue;
+        }
         let a = if i > 0 { f[i - 1] } else { f[i] };
         let b = if i + 1 < n { f[i + 1] } else { f[i] };
         if b <= a {
             continue;
         }
+        let edge = match (i == 0, i + 1 == n) {
+            (true, false) => Some(f[i] * (1.0 + EDGE_PROBE)),
+            (false, true) => Some(f[i] * (1.0 - EDGE_PROBE)),
+            _ => None,
+        };
+        if let Some(x) = edge {
+            match g(x) {
+                Some(gx) if gx > vi => take(&mut best, gx, x),
+                _ => continue,
+            }
+        }
         golden(a, b, &mut g, |value, at| take(&mut best, value, at));
     }
     best
+}
+
+/// The largest sample, unrefined (where the caller knows there is nothing to locate).
+pub fn sampled_maximum(f: &[f64], v: &[Option<f64>]) -> Option<Maximum> {
+    f.iter()
+        .zip(v)
+        .filter_map(|(f, v)| {
+            v.map(|v| Maximum {
+                value: v,
+                at_hz: *f,
+            })
+        })
+        .fold(None, |b: Option<Maximum>, m| match b {
+            Some(b) if b.value >= m.value => Some(b),
+            _ => Some(m),
+        })
 }
 
 /// Largest `g` over `[lo, hi]`: [`sample_points`] then [`refine_maximum`].

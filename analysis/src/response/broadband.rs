@@ -5,22 +5,24 @@
 //! sample per four half-power widths; the trapezoid on the input's own samples read ISO 6954
 //! 5.7 mm/s where the integral is 10.1. The integrand `|T_p H e|² S` is therefore evaluated
 //! on the user's grid inside the input's range, the input's own samples, and points every
-//! tenth of a half-power width `2ζ f_n` within ±5 widths of each natural frequency; then
-//! every interval is halved until the largest velocity rms and ISO 6954 value change by no
-//! more than [`CONVERGENCE_TOLERANCE`] (at most [`MAX_HALVINGS`] times).
+//! tenth of a half-power width `2ζ f_n` within ±5 widths of each natural frequency. The
+//! trapezoid on that grid is compared with the trapezoid on every other point of it (the
+//! difference is about three times the grid's own error), and every interval is halved until
+//! the largest velocity rms and ISO 6954 value of the two agree to [`CONVERGENCE_TOLERANCE`]
+//! (at most [`MAX_HALVINGS`] times).
 
 use serde::{Deserialize, Serialize};
 
 use super::{
-    apply, h_at, h_times, weighting_for, BroadbandResponse, BroadbandSource, Context, PerAxis,
-    ISO2631_RANGE_HZ, ISO6954_RANGE_HZ,
+    apply, weighting_for, BroadbandResponse, BroadbandSource, Context, PerAxis, ISO2631_RANGE_HZ,
+    ISO6954_RANGE_HZ,
 };
 use crate::criteria::wm_velocity_gain;
-use crate::spectra::moments::band_rms;
+use crate::spectra::moments::band_integral;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
-/// Relative change of the rms between a grid and the grid with every interval halved below
-/// which the integral counts as converged (0.5 %).
+/// Relative difference of the rms between a grid and every other point of it below which the
+/// integral on the grid counts as converged (0.5 %).
 pub const CONVERGENCE_TOLERANCE: f64 = 0.005;
 /// Halvings at most: 4 multiply the points by 16.
 pub const MAX_HALVINGS: usize = 4;
@@ -43,15 +45,17 @@ pub struct BroadbandGrid {
     /// and the points refined around natural frequencies (`refined_points` of them).
     pub initial_points: usize,
     pub refined_points: usize,
-    /// Times every interval was halved; the values are on the last grid (`points`).
+    /// Times every interval was halved after the first check failed; the values are on the
+    /// last grid (`points`).
     pub halvings: usize,
     pub points: usize,
-    /// The largest velocity rms over points and axes on the last grid and on the grid before
-    /// its last halving [mm/s].
+    /// The largest velocity rms over points and axes on the last grid and on every other
+    /// point of it (the grid coarsened once) [mm/s].
     pub velocity_rms_mm_per_s: f64,
     pub velocity_rms_coarser_mm_per_s: f64,
-    /// Largest relative change between those two grids, of the velocity rms and the ISO 6954
-    /// value of every point and axis (relative to the largest of each) [%].
+    /// Largest relative change between those two, of the velocity rms and the ISO 6954 value
+    /// of every point and axis (relative to the largest of each) [%]: about three times the
+    /// last grid's own error.
     pub change_percent: f64,
     /// `change_percent` ≤ 0.5 %.
     pub converged: bool,
@@ -96,64 +100,100 @@ pub fn analysis_grid(
 }
 
 /// The integrand on a grid: per frequency, per point and axis (stride `3·np`), the PSD of
-/// displacement of the cabin and of the deck under it [m²/Hz].
+/// displacement of the cabin and of the deck under it [m²/Hz], and the frequency's weights.
 struct Samples {
     f: Vec<f64>,
     cabin: Vec<f64>,
     deck: Vec<f64>,
+    w: Vec<Weights>,
+}
+
+/// What turns a displacement PSD into the integrands at one frequency: ω², ω⁴ and the
+/// squared gains of Wm (as a velocity weighting), Wk and Wd.
+#[derive(Clone, Copy)]
+struct Weights {
+    w2: f64,
+    w4: f64,
+    wm2: f64,
+    wk2: f64,
+    wd2: f64,
+}
+
+impl Weights {
+    fn at(f: f64) -> Weights {
+        let w2 = (TWO_PI * f).powi(2);
+        Weights {
+            w2,
+            w4: w2 * w2,
+            wm2: wm_velocity_gain(f).powi(2),
+            wk2: weighting_for(2).gain(f).powi(2),
+            wd2: weighting_for(0).gain(f).powi(2),
+        }
+    }
+
+    /// The squared gain of axis `a`'s ISO 2631-1 weighting (Wk vertical, Wd horizontal).
+    fn w2631(&self, a: usize) -> f64 {
+        if a == 2 {
+            self.wk2
+        } else {
+            self.wd2
+        }
+    }
 }
 
 impl Samples {
-    fn at(cx: &Context, src: &BroadbandSource, f: f64, singular: &mut Vec<f64>) -> Vec<f64> {
-        let np = cx.tp.len();
-        let mut out = vec![0.0; 6 * np];
-        let Some((s, e)) = src.at(f) else { return out };
-        let Some(h) = h_at(cx.sys, f) else {
+    fn with_capacity(n: usize, np3: usize) -> Samples {
+        Samples {
+            f: Vec::with_capacity(n),
+            cabin: Vec::with_capacity(n * np3),
+            deck: Vec::with_capacity(n * np3),
+            w: Vec::with_capacity(n),
+        }
+    }
+
+    /// Evaluates the integrand at `f` and appends it (zeros where the input is undefined or
+    /// the dynamic stiffness singular).
+    fn push(&mut self, cx: &Context, src: &BroadbandSource, f: f64, singular: &mut Vec<f64>) {
+        self.f.push(f);
+        self.w.push(Weights::at(f));
+        let np3 = 3 * cx.tp.len();
+        let (c0, d0) = (self.cabin.len(), self.deck.len());
+        self.cabin.resize(c0 + np3, 0.0);
+        self.deck.resize(d0 + np3, 0.0);
+        let Some((s, e)) = src.at(f) else { return };
+        let Some(he) = cx.sys.transmit(f, &e) else {
             singular.push(f);
-            return out;
+            return;
         };
-        let he = h_times(&h, &e);
         for (p, tp) in cx.tp.iter().enumerate() {
             let x = apply(tp, &he);
             let u = apply(tp, &e);
             for a in 0..3 {
-                out[3 * p + a] = x[a].norm_sqr() * s;
-                out[3 * (np + p) + a] = u[a].norm_sqr() * s;
+                self.cabin[c0 + 3 * p + a] = x[a].norm_sqr() * s;
+                self.deck[d0 + 3 * p + a] = u[a].norm_sqr() * s;
             }
         }
-        out
     }
 
-    fn new(cx: &Context, src: &BroadbandSource, f: Vec<f64>, singular: &mut Vec<f64>) -> Samples {
-        let np3 = 3 * cx.tp.len();
-        let mut cabin = Vec::with_capacity(f.len() * np3);
-        let mut deck = Vec::with_capacity(f.len() * np3);
-        for &x in &f {
-            let v = Samples::at(cx, src, x, singular);
-            cabin.extend_from_slice(&v[..np3]);
-            deck.extend_from_slice(&v[np3..]);
+    fn new(cx: &Context, src: &BroadbandSource, f: &[f64], singular: &mut Vec<f64>) -> Samples {
+        let mut s = Samples::with_capacity(f.len(), 3 * cx.tp.len());
+        for &x in f {
+            s.push(cx, src, x, singular);
         }
-        Samples { f, cabin, deck }
+        s
     }
 
     /// Every interval halved: the midpoints evaluated, the old samples kept.
     fn halved(self, cx: &Context, src: &BroadbandSource, singular: &mut Vec<f64>) -> Samples {
         let np3 = 3 * cx.tp.len();
         let n = self.f.len();
-        let mut out = Samples {
-            f: Vec::with_capacity(2 * n),
-            cabin: Vec::with_capacity(2 * n * np3),
-            deck: Vec::with_capacity(2 * n * np3),
-        };
+        let mut out = Samples::with_capacity(2 * n, np3);
         for i in 0..n {
             if i > 0 {
-                let m = 0.5 * (self.f[i - 1] + self.f[i]);
-                let v = Samples::at(cx, src, m, singular);
-                out.f.push(m);
-                out.cabin.extend_from_slice(&v[..np3]);
-                out.deck.extend_from_slice(&v[np3..]);
+                out.push(cx, src, 0.5 * (self.f[i - 1] + self.f[i]), singular);
             }
             out.f.push(self.f[i]);
+            out.w.push(self.w[i]);
             out.cabin
                 .extend_from_slice(&self.cabin[i * np3..(i + 1) * np3]);
             out.deck
@@ -162,33 +202,57 @@ impl Samples {
         out
     }
 
-    /// The PSD of `which` at point-axis `k`, times `g(f)`, over the grid.
-    fn series(&self, which: &[f64], k: usize, np3: usize, g: impl Fn(f64) -> f64) -> Vec<f64> {
-        self.f
-            .iter()
-            .enumerate()
-            .map(|(i, f)| which[i * np3 + k] * g(*f))
-            .collect()
+    /// `∫ which[i, k] · g(weights_i) df` over `[lo, hi]` on the samples `idx` (ascending).
+    #[allow(clippy::too_many_arguments)]
+    fn integral_on(
+        &self,
+        idx: &[usize],
+        which: &[f64],
+        k: usize,
+        np3: usize,
+        g: impl Fn(&Weights) -> f64,
+        lo: f64,
+        hi: f64,
+    ) -> f64 {
+        let f: Vec<f64> = idx.iter().map(|i| self.f[*i]).collect();
+        band_integral(&f, |j| which[idx[j] * np3 + k] * g(&self.w[idx[j]]), lo, hi)
     }
 
-    /// Per point and axis: velocity rms over `range` and the ISO 6954 value [mm/s].
-    fn measures(&self, np3: usize, range: [f64; 2]) -> Vec<(f64, f64)> {
+    /// `∫ which[i, k] · g(weights_i) df` over `[lo, hi]` on every sample.
+    fn integral(
+        &self,
+        which: &[f64],
+        k: usize,
+        np3: usize,
+        g: impl Fn(&Weights) -> f64,
+        lo: f64,
+        hi: f64,
+    ) -> f64 {
+        band_integral(&self.f, |i| which[i * np3 + k] * g(&self.w[i]), lo, hi)
+    }
+
+    /// Per point and axis: velocity rms over `range` and the ISO 6954 value [mm/s], on the
+    /// samples `idx`.
+    fn measures(&self, idx: &[usize], np3: usize, range: [f64; 2]) -> Vec<(f64, f64)> {
+        let (lo, hi) = ISO6954_RANGE_HZ;
         (0..np3)
             .map(|k| {
-                let sv = self.series(&self.cabin, k, np3, |f| (TWO_PI * f).powi(2));
-                let wv: Vec<f64> = self
-                    .f
-                    .iter()
-                    .zip(&sv)
-                    .map(|(f, s)| wm_velocity_gain(*f).powi(2) * s)
-                    .collect();
-                (
-                    1e3 * band_rms(&self.f, &sv, range[0], range[1]),
-                    1e3 * band_rms(&self.f, &wv, ISO6954_RANGE_HZ.0, ISO6954_RANGE_HZ.1),
-                )
+                let v = self.integral_on(idx, &self.cabin, k, np3, |w| w.w2, range[0], range[1]);
+                let m = self.integral_on(idx, &self.cabin, k, np3, |w| w.w2 * w.wm2, lo, hi);
+                (1e3 * v.sqrt(), 1e3 * m.sqrt())
             })
             .collect()
     }
+}
+
+/// Every sample, and every other one (both ends kept): the grid and its coarsening.
+fn all_and_every_other(n: usize) -> (Vec<usize>, Vec<usize>) {
+    let all: Vec<usize> = (0..n).collect();
+    let mut half: Vec<usize> = (0..n).step_by(2).collect();
+    if n > 1 && half.last() != Some(&(n - 1)) {
+        half.push(n - 1);
+    }
+    (all, half)
 }
 
 /// Largest change between two sets of measures, relative to the largest of each measure.
@@ -219,15 +283,22 @@ pub(super) fn add(
     let np3 = 3 * cx.tp.len();
     let (grid, refined) = analysis_grid(base, range, cx.modes);
     let initial_points = grid.len();
-    let mut s = Samples::new(cx, src, grid, singular);
-    let mut before = s.measures(np3, range);
-    let (mut halvings, mut ch, mut after) = (0, f64::INFINITY, before.clone());
-    while halvings < MAX_HALVINGS && ch > CONVERGENCE_TOLERANCE {
+    let mut s = Samples::new(cx, src, &grid, singular);
+    // The trapezoid on the grid against the trapezoid on every other point of it: their
+    // difference is three times the grid's own error (Richardson), so a grid that agrees
+    // with its coarsening to 0.5 % is converged well within it. Where not, halve and repeat.
+    let mut halvings = 0;
+    let (after, before, ch) = loop {
+        let (all, half) = all_and_every_other(s.f.len());
+        let fine = s.measures(&all, np3, range);
+        let coarse = s.measures(&half, np3, range);
+        let ch = change(&fine, &coarse);
+        if ch <= CONVERGENCE_TOLERANCE || halvings == MAX_HALVINGS {
+            break (fine, coarse, ch);
+        }
         s = s.halved(cx, src, singular);
         halvings += 1;
-        before = std::mem::replace(&mut after, s.measures(np3, range));
-        ch = change(&after, &before);
-    }
+    };
     let top = |m: &[(f64, f64)]| m.iter().map(|x| x.0).fold(0.0, f64::max);
     let check = BroadbandGrid {
         input: label.to_string(),
@@ -248,42 +319,31 @@ pub(super) fn add(
 /// The rms values and comfort sums of the converged samples, into `acc`.
 fn accumulate(s: &Samples, label: &str, range: [f64; 2], acc: &mut [[PerAxis; 3]]) {
     let np3 = 3 * acc.len();
-    let rms = |v: &[f64]| band_rms(&s.f, v, range[0], range[1]);
     let overlaps = |r: (f64, f64)| range[1] >= r.0 && range[0] <= r.1;
+    let [lo, hi] = range;
     for (p, axes) in acc.iter_mut().enumerate() {
         for (a, x) in axes.iter_mut().enumerate() {
             let k = 3 * p + a;
-            let sx = s.series(&s.cabin, k, np3, |_| 1.0);
-            let sv = s.series(&s.cabin, k, np3, |f| (TWO_PI * f).powi(2));
-            let sa = s.series(&s.cabin, k, np3, |f| (TWO_PI * f).powi(4));
-            let sdv = s.series(&s.deck, k, np3, |f| (TWO_PI * f).powi(2));
+            let rms =
+                |which: &[f64], g: fn(&Weights) -> f64| s.integral(which, k, np3, g, lo, hi).sqrt();
             let c = &mut x.comfort;
             if overlaps(ISO6954_RANGE_HZ) {
-                let wv: Vec<f64> =
-                    s.f.iter()
-                        .zip(&sv)
-                        .map(|(f, v)| wm_velocity_gain(*f).powi(2) * v)
-                        .collect();
-                let (lo, hi) = ISO6954_RANGE_HZ;
-                c.v6954_sq += (1e3 * band_rms(&s.f, &wv, lo, hi)).powi(2);
+                let (l, h) = ISO6954_RANGE_HZ;
+                let v = s.integral(&s.cabin, k, np3, |w| w.w2 * w.wm2, l, h);
+                c.v6954_sq += 1e6 * v;
                 c.reached_6954 = true;
             }
             if overlaps(ISO2631_RANGE_HZ) {
-                let wa: Vec<f64> =
-                    s.f.iter()
-                        .zip(&sa)
-                        .map(|(f, v)| weighting_for(a).gain(*f).powi(2) * v)
-                        .collect();
-                let (lo, hi) = ISO2631_RANGE_HZ;
-                c.a2631_sq += band_rms(&s.f, &wa, lo, hi).powi(2);
+                let (l, h) = ISO2631_RANGE_HZ;
+                c.a2631_sq += s.integral(&s.cabin, k, np3, |w| w.w4 * w.w2631(a), l, h);
                 c.reached_2631 = true;
             }
             x.broadband.push(BroadbandResponse {
                 input: label.to_string(),
-                displacement_rms_mm: 1e3 * rms(&sx),
-                velocity_rms_mm_per_s: 1e3 * rms(&sv),
-                acceleration_rms_m_per_s2: rms(&sa),
-                deck_velocity_rms_mm_per_s: 1e3 * rms(&sdv),
+                displacement_rms_mm: 1e3 * rms(&s.cabin, |_| 1.0),
+                velocity_rms_mm_per_s: 1e3 * rms(&s.cabin, |w| w.w2),
+                acceleration_rms_m_per_s2: rms(&s.cabin, |w| w.w4),
+                deck_velocity_rms_mm_per_s: 1e3 * rms(&s.deck, |w| w.w2),
             });
         }
     }

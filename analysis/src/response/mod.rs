@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 use crate::cabin::Cabin;
 use crate::criteria::Weighting;
 use crate::dof::{point_transform, AXIS_NAMES};
-use crate::frf::{CMat3x6, CMat6, LinearSystem};
+use crate::frf::{CMat3x6, LinearSystem};
 use crate::spectra::{Band, Direction, Quantity, RaoTable, SeaState};
 use crate::{AnalysisError, Control};
 
@@ -259,16 +259,6 @@ pub struct PointResponse {
     pub iso2631_vector_sum_m_per_s2: f64,
     /// The largest ISO 6954 value over the three axes [mm/s].
     pub iso6954_max_mm_per_s: f64,
-}
-
-/// H at one frequency, or why there is none.
-fn h_at(sys: &LinearSystem, f: f64) -> Option<CMat6> {
-    sys.evaluate(f).map(|r| r.transmissibility)
-}
-
-/// `H e`: the cabin's CoG motion per unit input.
-fn h_times(h: &CMat6, e: &[Complex<f64>; 6]) -> [Complex<f64>; 6] {
-    std::array::from_fn(|i| (0..6).map(|j| h[(i, j)] * e[j]).sum())
 }
 
 /// `T_p q`: the translation at a point of a CoG motion `q`.

@@ -4,11 +4,11 @@
 use nalgebra::Complex;
 
 use super::{
-    apply, h_at, h_times, in_range, weighting_for, BandResponse, Context, Motion, PerAxis,
-    ToneLevel, BAND_SAMPLES, ISO2631_RANGE_HZ, ISO6954_RANGE_HZ,
+    apply, in_range, weighting_for, BandResponse, Context, Motion, PerAxis, ToneLevel,
+    BAND_SAMPLES, ISO2631_RANGE_HZ, ISO6954_RANGE_HZ,
 };
 use crate::criteria::wm_velocity_gain;
-use crate::numerics::peak::{refine_maximum, sample_points};
+use crate::numerics::peak::{refine_maximum, sample_points, sampled_maximum};
 use crate::spectra::{Band, Direction};
 
 /// One tonal input, borrowed from its `DeckInput::Tonal`.
@@ -56,7 +56,7 @@ impl Objective {
 
 /// `|[T_p H(f) e]_a|` for every point and axis, or `None` where H is singular.
 fn transmissibilities(cx: &Context, e: &[Complex<f64>; 6], f: f64) -> Option<Vec<[f64; 3]>> {
-    let he = h_times(&h_at(cx.sys, f)?, e);
+    let he = cx.sys.transmit(f, e)?;
     Some(
         cx.tp
             .iter()
@@ -73,7 +73,7 @@ fn transmissibility(
     a: usize,
     f: f64,
 ) -> Option<f64> {
-    let he = h_times(&h_at(cx.sys, f)?, e);
+    let he = cx.sys.transmit(f, e)?;
     Some(apply(&cx.tp[p], &he)[a].norm())
 }
 
@@ -108,10 +108,23 @@ pub(super) fn add(cx: &Context, tone: Tone, acc: &mut [[PerAxis; 3]], singular: 
     if let Some(l) = level {
         objectives.extend([Objective::Iso6954(l), Objective::Iso2631(l)]);
     }
+    // The band's largest response in any point and axis: an axis whose response is below
+    // 1e-9 of it carries rounding only (a decoupled direction) and is not searched.
+    let scale = samples
+        .iter()
+        .flatten()
+        .flat_map(|t| t.iter().flatten().copied())
+        .fold(0.0, f64::max);
     for (p, axes) in acc.iter_mut().enumerate() {
         for (a, x) in axes.iter_mut().enumerate() {
             // [transmissibility, ISO 6954, ISO 2631] maxima, located.
             let mut best = [(0.0, band.min_hz); 3];
+            let here = samples
+                .iter()
+                .flatten()
+                .map(|t| t[p][a])
+                .fold(0.0, f64::max);
+            let search = here >= 1e-9 * scale;
             for (j, obj) in objectives.iter().enumerate() {
                 let v: Vec<Option<f64>> = samples
                     .iter()
@@ -119,7 +132,12 @@ pub(super) fn add(cx: &Context, tone: Tone, acc: &mut [[PerAxis; 3]], singular: 
                     .map(|(s, &f)| s.as_ref().map(|t| obj.of(t[p][a], f, a)))
                     .collect();
                 let g = |f: f64| transmissibility(cx, &e, p, a, f).map(|t| obj.of(t, f, a));
-                if let Some(m) = refine_maximum(&fs, &v, g) {
+                let m = if search {
+                    refine_maximum(&fs, &v, g)
+                } else {
+                    sampled_maximum(&fs, &v)
+                };
+                if let Some(m) = m {
                     best[j] = (m.value, m.at_hz);
                 }
             }

@@ -62,11 +62,30 @@ pub fn moments(f_hz: &[f64], psd: &[f64], min_hz: f64, max_hz: f64) -> Moments {
 
 /// rms over `[min_hz, max_hz]`: `√∫ S df` (trapezoid, band edges interpolated).
 pub fn band_rms(f_hz: &[f64], psd: &[f64], min_hz: f64, max_hz: f64) -> f64 {
+    band_integral(
+        &f_hz[..f_hz.len().min(psd.len())],
+        |i| psd[i],
+        min_hz,
+        max_hz,
+    )
+    .sqrt()
+}
+
+/// `∫ S df` over `[min_hz, max_hz]` of samples `s(i)` at `f_hz[i]` (trapezoid, band edges
+/// interpolated): [`band_rms`] without the slice, so a caller can weight samples on the fly.
+pub fn band_integral(f_hz: &[f64], s: impl Fn(usize) -> f64, min_hz: f64, max_hz: f64) -> f64 {
     let mut m0 = 0.0;
-    for_each_segment(f_hz, psd, min_hz, max_hz, |f0, s0, f1, s1| {
-        m0 += 0.5 * (f1 - f0) * (s0 + s1)
-    });
-    m0.sqrt()
+    let lerp = |f0: f64, s0: f64, f1: f64, s1: f64, x: f64| s0 + (s1 - s0) * (x - f0) / (f1 - f0);
+    for i in 1..f_hz.len() {
+        let (f0, f1) = (f_hz[i - 1], f_hz[i]);
+        if f1 <= min_hz || f0 >= max_hz || f1 <= f0 {
+            continue;
+        }
+        let (a, b) = (f0.max(min_hz), f1.min(max_hz));
+        let (s0, s1) = (s(i - 1), s(i));
+        m0 += 0.5 * (b - a) * (lerp(f0, s0, f1, s1, a) + lerp(f0, s0, f1, s1, b));
+    }
+    m0
 }
 
 /// Calls `seg(f0, s0, f1, s1)` for each trapezoid of the samples inside the band, the first

@@ -433,3 +433,40 @@ fn payload_variation_moves_a_short_barred_nsm_design_out_of_its_window() {
     let example = check(nsm_design(0.2, json!({})));
     assert_eq!(example.robustness.as_ref().unwrap().failed_samples, 0);
 }
+
+#[test]
+fn a_coarse_user_grid_is_halved_until_the_integral_converges() {
+    // The same cabin under a two-sample PSD (1 and 80 Hz, log-log between) on a user grid
+    // of 12 points: the first grid and its coarsening disagree, so the intervals are halved
+    // until they agree to 0.5 %; the result matches the 0.001 Hz trapezoid to 0.5 %.
+    let (zeta, f_z) = (0.02, 5.5);
+    let (f, s) = (vec![1.0, 80.0], vec![0.4, 0.01]);
+    let m = json!({"name": "deck z, two samples", "kind": "measured", "quantity": "velocity", "metric": "psd",
+        "unit": "(mm/s)^2/Hz", "direction": "z", "frequency_hz": f, "value": s});
+    let grid = json!({"start": 1.0, "stop": 80.0, "points": 12, "spacing": "log"});
+    let input = json!({"cabin": cabin(1.5, f_z, zeta), "spectra": [{"spectrum": m}], "frequencies_hz": grid});
+    let r = match run(Kind::Response, &input, &NoControl).unwrap().result {
+        KindResult::Response(x) => x,
+        other => panic!("{other:?}"),
+    };
+    let g = &r.broadband_grids[0];
+    assert!(g.halvings >= 1 && g.converged, "{g:?}");
+    assert!(g.points > g.initial_points);
+    let got = r.points[0].axes[2].iso6954_velocity_mm_per_s.value;
+    let h = |x: f64| {
+        let t = sdof_transmissibility(x / f_z, zeta).norm();
+        t * t * loglog(&f, &s, x) * wm_velocity_gain(x).powi(2)
+    };
+    let want = (0..79_000)
+        .map(|i| {
+            let (a, b) = (1.0 + i as f64 * 0.001, 1.0 + (i + 1) as f64 * 0.001);
+            0.5 * (b - a) * (h(a) + h(b))
+        })
+        .sum::<f64>()
+        .sqrt();
+    assert!((got / want - 1.0).abs() < 0.005, "{got} vs {want}");
+    println!(
+        "VALIDATION E5b 12-point grid: {} → {} points after {} halvings, change {:.3} %; ISO 6954 {got:.4} against {want:.4} mm/s",
+        g.initial_points, g.points, g.halvings, g.change_percent
+    );
+}

@@ -967,3 +967,37 @@ fn every_cabin_kind_rejects_a_mechanism_in_validate() {
         );
     }
 }
+
+/// `transmit` and `translation_columns` (one solve with one or three right-hand sides) equal
+/// the columns of `evaluate`'s H (the Gauss–Jordan inverse) on an off-centre cabin with
+/// viscous and hysteretic mounts.
+#[test]
+fn one_solve_equals_the_columns_of_h() {
+    let cabin = Cabin::from_json(
+        &json!({"mass_kg": 4000.0, "cog_m": [0.1, -0.2, 0.9], "box_m": [3.0, 2.5, 2.4],
+            "mounts": [
+                {"name": "a", "position_m": [1.2, 1.0, 0.0], "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05},
+                {"name": "b", "position_m": [1.2, -1.0, 0.0], "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05},
+                {"name": "c", "position_m": [-1.2, 1.0, 0.0], "stiffness_n_per_m": [4e5, 4e5, 1e6], "loss_factor": 0.1},
+                {"name": "d", "position_m": [-1.2, -1.0, 0.0], "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05}]}),
+        "",
+    )
+    .unwrap();
+    let sys = LinearSystem::new(&cabin).unwrap();
+    let e = [0.3, -0.2, 1.0, 0.01, 0.02, -0.03].map(|x| Complex::new(x, 0.1 * x));
+    for f in [0.3, 2.0, 3.7, 8.0, 40.0] {
+        let h = sys.evaluate(f).unwrap().transmissibility;
+        let x = sys.transmit(f, &e).unwrap();
+        let c = sys.translation_columns(f).unwrap();
+        for i in 0..6 {
+            let want: Complex<f64> = (0..6).map(|j| h[(i, j)] * e[j]).sum();
+            assert!(
+                (x[i] - want).norm() < 1e-12 * (1.0 + want.norm()),
+                "{f} {i}"
+            );
+            for (a, col) in c.iter().enumerate() {
+                assert!((col[i] - h[(i, a)]).norm() < 1e-12 * (1.0 + h[(i, a)].norm()));
+            }
+        }
+    }
+}

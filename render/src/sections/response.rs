@@ -115,7 +115,7 @@ fn coverage_and_grids(out: &mut String, r: &ResponseResult) {
                 "Initial points",
                 "Final points",
                 "Velocity rms, final grid [mm/s]",
-                "Before the last halving [mm/s]",
+                "On every other point [mm/s]",
                 "Change",
                 "Converged (≤ 0.5 %)",
             ],

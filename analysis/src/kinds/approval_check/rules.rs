@@ -178,13 +178,14 @@ pub(super) fn band_transmissibility(
     b: &Band,
 ) -> Option<Maximum> {
     let g = |f: f64| {
-        let h = sys.evaluate(f)?.transmissibility;
+        // Column a of H: the response to a base translation in a.
+        let h = sys.translation_columns(f)?;
         let mut t: f64 = 0.0;
-        for a in 0..3 {
-            t = t.max(h[(a, a)].norm());
+        for (a, col) in h.iter().enumerate() {
+            t = t.max(col[a].norm());
             for p in cabin.points() {
                 let row: nalgebra::Complex<f64> =
-                    (0..6).map(|j| h[(j, a)] * p.transform[(a, j)]).sum();
+                    (0..6).map(|j| col[j] * p.transform[(a, j)]).sum();
                 t = t.max(row.norm());
             }
         }

@@ -599,7 +599,7 @@ pub fn response_warnings(r: &ResponseResult) -> Vec<String> {
     }
     for g in r.broadband_grids.iter().filter(|g| !g.converged) {
         w.push(format!(
-            "{}: the rms did not converge to 0.5 % after {} halvings of the grid ({} points): {:.3} against {:.3} mm/s ({:.2} % apart)",
+            "{}: the rms did not converge to 0.5 % after {} halvings of the grid ({} points): {:.3} mm/s on the grid against {:.3} on every other point of it ({:.2} % apart)",
             g.input, g.halvings, g.points, g.velocity_rms_mm_per_s, g.velocity_rms_coarser_mm_per_s, g.change_percent
         ));
     }
