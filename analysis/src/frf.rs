@@ -151,48 +151,9 @@ impl LinearSystem {
     }
 
     /// `A(Ω) = K* + iΩC − Ω²M` and `B(Ω) = K* + iΩC` at `f_hz` (thesis eq. 26 in 6 DOF:
-    /// `H = A⁻¹B`).
+    /// `H = A⁻¹B`), and whether a mount table was extrapolated there.
     #[inline]
-    fn a_and_b(&self, f_hz: f64) -> (CMat6, CMat6) {
-        let omega = TWO_PI * f_hz;
-        let (k, _) = self.complex_stiffness(f_hz);
-        let mut a = k;
-        let mut b = k;
-        let w2 = omega * omega;
-        for idx in 0..36 {
-            let ic = Complex::new(0.0, omega * self.damping[idx]);
-            a[idx] += ic - Complex::new(w2 * self.mass[idx], 0.0);
-            b[idx] += ic;
-        }
-        (a, b)
-    }
-
-    /// `H(f) e`: the CoG motion per unit base motion `e`, by one solve of `A x = B e` (a
-    /// fraction of the work of the whole H, which the response does not need). `None` where
-    /// `A` is singular or the result is not finite.
-    #[inline]
-    pub fn transmit(&self, f_hz: f64, e: &[Complex<f64>; 6]) -> Option<[Complex<f64>; 6]> {
-        let (a, b) = self.a_and_b(f_hz);
-        let be: [Complex<f64>; 6] = std::array::from_fn(|i| (0..6).map(|j| b[(i, j)] * e[j]).sum());
-        let [x] = solve_columns(&a, [be])?;
-        Some(x)
-    }
-
-    /// The first three columns of H (base translations x, y, z), by one solve with three
-    /// right-hand sides: what the isolation rule reads.
-    #[inline]
-    pub fn translation_columns(&self, f_hz: f64) -> Option<[[Complex<f64>; 6]; 3]> {
-        let (a, b) = self.a_and_b(f_hz);
-        solve_columns(
-            &a,
-            std::array::from_fn(|c| std::array::from_fn(|i| b[(i, c)])),
-        )
-    }
-
-    /// H and G at `f_hz`; `None` where `A(Ω)` is singular (an undamped system exactly at a
-    /// natural frequency) or the result is not finite.
-    #[inline]
-    pub fn evaluate(&self, f_hz: f64) -> Option<Frf> {
+    fn a_and_b(&self, f_hz: f64) -> (CMat6, CMat6, bool) {
         let omega = TWO_PI * f_hz;
         let (k, extrapolated) = self.complex_stiffness(f_hz);
         let mut a = k;
@@ -203,6 +164,36 @@ impl LinearSystem {
             a[idx] += ic - Complex::new(w2 * self.mass[idx], 0.0);
             b[idx] += ic;
         }
+        (a, b, extrapolated)
+    }
+
+    /// `H(f) e`: the CoG motion per unit base motion `e`, by one solve of `A x = B e` (a
+    /// fraction of the work of the whole H, which the response does not need). `None` where
+    /// `A` is singular or the result is not finite.
+    #[inline]
+    pub fn transmit(&self, f_hz: f64, e: &[Complex<f64>; 6]) -> Option<[Complex<f64>; 6]> {
+        let (a, b, _) = self.a_and_b(f_hz);
+        let be: [Complex<f64>; 6] = std::array::from_fn(|i| (0..6).map(|j| b[(i, j)] * e[j]).sum());
+        let [x] = solve_columns(&a, [be])?;
+        Some(x)
+    }
+
+    /// The first three columns of H (base translations x, y, z), by one solve with three
+    /// right-hand sides: what the isolation rule reads.
+    #[inline]
+    pub fn translation_columns(&self, f_hz: f64) -> Option<[[Complex<f64>; 6]; 3]> {
+        let (a, b, _) = self.a_and_b(f_hz);
+        solve_columns(
+            &a,
+            std::array::from_fn(|c| std::array::from_fn(|i| b[(i, c)])),
+        )
+    }
+
+    /// H and G at `f_hz`; `None` where `A(Ω)` is singular (an undamped system exactly at a
+    /// natural frequency) or the result is not finite.
+    #[inline]
+    pub fn evaluate(&self, f_hz: f64) -> Option<Frf> {
+        let (a, b, extrapolated) = self.a_and_b(f_hz);
         let (g, h) = solve_g_h(&a, &b)?;
         if g.iter()
             .chain(h.iter())
