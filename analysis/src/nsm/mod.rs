@@ -260,6 +260,19 @@ impl Restoring for Mechanism {
     }
 }
 
+/// The mechanism of a mount's NSM as the cabin states it (always the spring-preloaded
+/// variant: thesis eq. 69).
+impl From<&crate::cabin::NsmParams> for Mechanism {
+    fn from(n: &crate::cabin::NsmParams) -> Mechanism {
+        Mechanism::SpringPreloaded(SpringPreloadedNsm {
+            main_stiffness_n_per_m: n.main_stiffness_n_per_m,
+            secondary_stiffness_n_per_m: n.secondary_stiffness_n_per_m,
+            bar_length_m: n.bar_length_m,
+            preload_compression_m: n.preload_compression_m,
+        })
+    }
+}
+
 /// Static equilibrium of `mech` under an extra vertical load `dw_n` [N] (positive: a heavier
 /// payload, the mount moves down), on the stable branch that starts at z = 0, with the
 /// tangent stiffness there: `F(z) = −ΔW`, `F` the total force (thesis eq. 69; k(0) eq. 72).

@@ -9,7 +9,7 @@ use super::rules::{isolation, modes, resonance, statics, CheckBand};
 use super::{Robustness, RuleFailures, Rules, Severity};
 use crate::cabin::Cabin;
 use crate::frf::LinearSystem;
-use crate::nsm::{equilibrium_under_load, Mechanism, SpringPreloadedNsm};
+use crate::nsm::{equilibrium_under_load, Mechanism};
 use crate::{AnalysisError, Control};
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a documented generator whose stream never changes
@@ -64,12 +64,7 @@ fn nsm_mounts(cabin: &Cabin, r: &Rules) -> Result<Vec<Option<NsmMount>>, Analysi
         .zip(&ms)
         .map(|(m, s)| {
             m.nsm.map(|n| {
-                let mech = Mechanism::SpringPreloaded(SpringPreloadedNsm {
-                    main_stiffness_n_per_m: n.main_stiffness_n_per_m,
-                    secondary_stiffness_n_per_m: n.secondary_stiffness_n_per_m,
-                    bar_length_m: n.bar_length_m,
-                    preload_compression_m: n.preload_compression_m,
-                });
+                let mech = Mechanism::from(&n);
                 (
                     mech,
                     s.static_load_n[2],

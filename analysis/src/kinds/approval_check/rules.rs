@@ -7,7 +7,7 @@ use crate::dof::DOF_NAMES;
 use crate::error::InputError;
 use crate::frf::LinearSystem;
 use crate::kinds::response::{band_label, hz_ranges, ExcitationInput, ResponseResult};
-use crate::nsm::{Mechanism, SpringPreloadedNsm};
+use crate::nsm::Mechanism;
 use crate::numerics::peak::{maximise, Maximum};
 use crate::response::{Assessment, DeckInput};
 use crate::spectra::{Band, Origin};
@@ -318,12 +318,7 @@ pub(super) fn statics(
     }
     for (m, s) in cabin.mounts().iter().zip(&ms) {
         let Some(n) = m.nsm else { continue };
-        let mech = Mechanism::SpringPreloaded(SpringPreloadedNsm {
-            main_stiffness_n_per_m: n.main_stiffness_n_per_m,
-            secondary_stiffness_n_per_m: n.secondary_stiffness_n_per_m,
-            bar_length_m: n.bar_length_m,
-            preload_compression_m: n.preload_compression_m,
-        });
+        let mech = Mechanism::from(&n);
         let mass = s.static_load_n[2] / STANDARD_GRAVITY_M_PER_S2;
         let stroke = r.nsm_stroke_ratio * n.bar_length_m;
         let (sz, _) = crate::nsm::sizing::evaluate(&mech, mass, stroke, None);
