@@ -202,25 +202,11 @@ impl Samples {
         out
     }
 
-    /// `∫ which[i, k] · g(weights_i) df` over `[lo, hi]` on the samples `idx` (ascending).
+    /// `∫ which[i, k] · g(weights_i) df` over `[lo, hi]` on the samples of `on`.
     #[allow(clippy::too_many_arguments)]
-    fn integral_on(
-        &self,
-        idx: &[usize],
-        which: &[f64],
-        k: usize,
-        np3: usize,
-        g: impl Fn(&Weights) -> f64,
-        lo: f64,
-        hi: f64,
-    ) -> f64 {
-        let f: Vec<f64> = idx.iter().map(|i| self.f[*i]).collect();
-        band_integral(&f, |j| which[idx[j] * np3 + k] * g(&self.w[idx[j]]), lo, hi)
-    }
-
-    /// `∫ which[i, k] · g(weights_i) df` over `[lo, hi]` on every sample.
     fn integral(
         &self,
+        on: &Subgrid,
         which: &[f64],
         k: usize,
         np3: usize,
@@ -228,31 +214,51 @@ impl Samples {
         lo: f64,
         hi: f64,
     ) -> f64 {
-        band_integral(&self.f, |i| which[i * np3 + k] * g(&self.w[i]), lo, hi)
+        let idx = &on.idx;
+        band_integral(
+            &on.f,
+            |j| which[idx[j] * np3 + k] * g(&self.w[idx[j]]),
+            lo,
+            hi,
+        )
     }
 
     /// Per point and axis: velocity rms over `range` and the ISO 6954 value [mm/s], on the
-    /// samples `idx`.
-    fn measures(&self, idx: &[usize], np3: usize, range: [f64; 2]) -> Vec<(f64, f64)> {
+    /// samples of `on`.
+    fn measures(&self, on: &Subgrid, np3: usize, range: [f64; 2]) -> Vec<(f64, f64)> {
         let (lo, hi) = ISO6954_RANGE_HZ;
         (0..np3)
             .map(|k| {
-                let v = self.integral_on(idx, &self.cabin, k, np3, |w| w.w2, range[0], range[1]);
-                let m = self.integral_on(idx, &self.cabin, k, np3, |w| w.w2 * w.wm2, lo, hi);
+                let v = self.integral(on, &self.cabin, k, np3, |w| w.w2, range[0], range[1]);
+                let m = self.integral(on, &self.cabin, k, np3, |w| w.w2 * w.wm2, lo, hi);
                 (1e3 * v.sqrt(), 1e3 * m.sqrt())
             })
             .collect()
     }
+
+    /// Every sample, and every other one (both ends kept): the grid and its coarsening.
+    fn all_and_every_other(&self) -> (Subgrid, Subgrid) {
+        let n = self.f.len();
+        let mut half: Vec<usize> = (0..n).step_by(2).collect();
+        if n > 1 && half.last() != Some(&(n - 1)) {
+            half.push(n - 1);
+        }
+        (self.subgrid((0..n).collect()), self.subgrid(half))
+    }
+
+    fn subgrid(&self, idx: Vec<usize>) -> Subgrid {
+        Subgrid {
+            f: idx.iter().map(|i| self.f[*i]).collect(),
+            idx,
+        }
+    }
 }
 
-/// Every sample, and every other one (both ends kept): the grid and its coarsening.
-fn all_and_every_other(n: usize) -> (Vec<usize>, Vec<usize>) {
-    let all: Vec<usize> = (0..n).collect();
-    let mut half: Vec<usize> = (0..n).step_by(2).collect();
-    if n > 1 && half.last() != Some(&(n - 1)) {
-        half.push(n - 1);
-    }
-    (all, half)
+/// Some of the samples (ascending indices) with their frequencies, built once per check so
+/// that each integral over them reads them without copying.
+struct Subgrid {
+    f: Vec<f64>,
+    idx: Vec<usize>,
 }
 
 /// Largest change between two sets of measures, relative to the largest of each measure.
@@ -289,7 +295,7 @@ pub(super) fn add(
     // with its coarsening to 0.5 % is converged well within it. Where not, halve and repeat.
     let mut halvings = 0;
     let (after, before, ch) = loop {
-        let (all, half) = all_and_every_other(s.f.len());
+        let (all, half) = s.all_and_every_other();
         let fine = s.measures(&all, np3, range);
         let coarse = s.measures(&half, np3, range);
         let ch = change(&fine, &coarse);
@@ -321,21 +327,23 @@ fn accumulate(s: &Samples, label: &str, range: [f64; 2], acc: &mut [[PerAxis; 3]
     let np3 = 3 * acc.len();
     let overlaps = |r: (f64, f64)| range[1] >= r.0 && range[0] <= r.1;
     let [lo, hi] = range;
+    let all = s.subgrid((0..s.f.len()).collect());
     for (p, axes) in acc.iter_mut().enumerate() {
         for (a, x) in axes.iter_mut().enumerate() {
             let k = 3 * p + a;
-            let rms =
-                |which: &[f64], g: fn(&Weights) -> f64| s.integral(which, k, np3, g, lo, hi).sqrt();
+            let rms = |which: &[f64], g: fn(&Weights) -> f64| {
+                s.integral(&all, which, k, np3, g, lo, hi).sqrt()
+            };
             let c = &mut x.comfort;
             if overlaps(ISO6954_RANGE_HZ) {
                 let (l, h) = ISO6954_RANGE_HZ;
-                let v = s.integral(&s.cabin, k, np3, |w| w.w2 * w.wm2, l, h);
+                let v = s.integral(&all, &s.cabin, k, np3, |w| w.w2 * w.wm2, l, h);
                 c.v6954_sq += 1e6 * v;
                 c.reached_6954 = true;
             }
             if overlaps(ISO2631_RANGE_HZ) {
                 let (l, h) = ISO2631_RANGE_HZ;
-                c.a2631_sq += s.integral(&s.cabin, k, np3, |w| w.w4 * w.w2631(a), l, h);
+                c.a2631_sq += s.integral(&all, &s.cabin, k, np3, |w| w.w4 * w.w2631(a), l, h);
                 c.reached_2631 = true;
             }
             x.broadband.push(BroadbandResponse {
