@@ -29,7 +29,9 @@
 //!   cannot be turned off), and a worker sends several such statements per job.
 
 use std::future::Future;
+use std::pin::Pin;
 use std::str::FromStr;
+use std::sync::LazyLock;
 use std::time::Duration;
 
 use sqlx::pool::PoolConnection;
@@ -37,6 +39,8 @@ use sqlx::postgres::{PgConnectOptions, PgConnection, PgPool, PgPoolOptions, Post
 use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
 };
+use sqlx::error::BoxDynError;
+use sqlx::migrate::{Migration, MigrationSource, MigrationType, Migrator};
 use sqlx::{ConnectOptions, Connection, Sqlite, Transaction};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -45,10 +49,64 @@ use tokio::sync::{Mutex as AsyncMutex, Notify, OwnedMutexGuard};
 use crate::error::{retry_busy, Result};
 
 /// Migrations of `migrations/` (SQLite), applied by [`Store::open`].
-pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations");
+pub static MIGRATOR: LazyLock<Migrator> = LazyLock::new(|| embedded_migrator(embedded::SQLITE));
 
 /// Migrations of `migrations/postgres/`, applied by [`Store::open`] on a PostgreSQL URL.
-pub static PG_MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations/postgres");
+pub static PG_MIGRATOR: LazyLock<Migrator> = LazyLock::new(|| embedded_migrator(embedded::POSTGRES));
+
+mod embedded {
+    // `(file name, SQL)` of each migration folder, written by build.rs.
+    include!(concat!(env!("OUT_DIR"), "/migrations.rs"));
+}
+
+/// Migration files compiled into the binary, as sqlx's folder resolver reads a folder
+/// (`<version>_<description>.sql`, `-- no-transaction` first line), so the versions and
+/// checksums are those `sqlx::migrate!` recorded in existing databases.
+#[derive(Debug)]
+struct Embedded(&'static [(&'static str, &'static str)]);
+
+impl<'s> MigrationSource<'s> for Embedded {
+    fn resolve(
+        self,
+    ) -> Pin<Box<dyn Future<Output = std::result::Result<Vec<Migration>, BoxDynError>> + Send + 's>>
+    {
+        let parsed = self.0.iter().map(|&(name, sql)| {
+            let (version, rest) = name
+                .split_once('_')
+                .ok_or_else(|| format!("migration `{name}`: no `<version>_` prefix"))?;
+            let version: i64 = version
+                .parse()
+                .map_err(|_| format!("migration `{name}`: the version is not an integer"))?;
+            let kind = MigrationType::from_filename(rest);
+            let description = rest.trim_end_matches(kind.suffix()).replace('_', " ");
+            let no_tx = sql.starts_with("-- no-transaction");
+            Ok(Migration::new(
+                version,
+                description.into(),
+                kind,
+                sql.into(),
+                no_tx,
+            ))
+        });
+        let out: std::result::Result<Vec<Migration>, BoxDynError> = parsed.collect();
+        let out = out.map(|mut v| {
+            v.sort_by_key(|m| m.version);
+            v
+        });
+        Box::pin(std::future::ready(out))
+    }
+}
+
+/// A `Migrator` over embedded files (sorted by version, as sqlx sorts a folder).
+fn embedded_migrator(files: &'static [(&'static str, &'static str)]) -> Migrator {
+    // `Migrator::new` is async only for folder sources; this source's future is ready at once.
+    let mut fut = std::pin::pin!(Migrator::new(Embedded(files)));
+    let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+    match fut.as_mut().poll(&mut cx) {
+        std::task::Poll::Ready(m) => m.expect("the embedded migrations are well named"),
+        std::task::Poll::Pending => unreachable!("an embedded source resolves at once"),
+    }
+}
 
 /// Options of [`Store::open_with`].
 #[derive(Debug, Clone)]

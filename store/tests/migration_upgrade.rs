@@ -95,3 +95,27 @@ async fn first_schema_upgrades_with_rows_and_references_intact() {
     assert!(broken.is_empty(), "dangling references: {broken:?}");
     conn.close().await.unwrap();
 }
+
+/// The embedded migrations (build.rs) are what sqlx's folder resolver makes of the folders,
+/// the resolver `sqlx::migrate!` used when it recorded the checksums of existing databases: a
+/// difference would make every existing database refuse to open ("migration was modified").
+#[tokio::test]
+async fn embedded_migrations_are_what_sqlx_reads_from_the_folders() {
+    use store::PG_MIGRATOR;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../migrations");
+    for (embedded, dir) in [(&*MIGRATOR, root.clone()), (&*PG_MIGRATOR, root.join("postgres"))] {
+        let folder = sqlx::migrate::Migrator::new(dir.as_path()).await.unwrap();
+        let facts = |m: &sqlx::migrate::Migrator| -> Vec<String> {
+            m.iter()
+                .map(|m| {
+                    format!(
+                        "{} {:?} {:?} {} {:02x?}",
+                        m.version, m.description, m.migration_type, m.no_tx, m.checksum
+                    )
+                })
+                .collect()
+        };
+        assert!(folder.iter().count() >= 4, "{}", dir.display());
+        assert_eq!(facts(embedded), facts(&folder), "{}", dir.display());
+    }
+}
