@@ -212,6 +212,16 @@ pub enum Scope {
 }
 
 impl Scope {
+    /// What the owner of a record sees: the yard everything, a supplier its own and what is
+    /// shared with it.
+    pub fn of_owner(owner: OrgId) -> Scope {
+        if owner == YARD {
+            Scope::Yard
+        } else {
+            Scope::Supplier(owner)
+        }
+    }
+
     /// The statements' scope parameter: NULL for the yard (no filter), else the supplier.
     pub(crate) fn org_filter(self) -> Option<OrgId> {
         match self {

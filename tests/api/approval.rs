@@ -113,7 +113,7 @@ async fn bad_references_are_422_and_store_nothing() {
         ),
         (
             json!({"cabin": cabin(3000.0), "vessel_id": EXAMPLE_VESSEL, "vessel_revision": 9, "use": "passenger"}),
-            "/input/vessel_id",
+            "/input/vessel_revision",
         ),
         (
             json!({"cabin": cabin(3000.0), "vessel_id": EXAMPLE_VESSEL, "use": "galley"}),

@@ -8,6 +8,7 @@ mod contract;
 mod excitation;
 mod openapi;
 mod queue;
+mod references;
 mod report_html;
 mod resources;
 mod scale;

@@ -1,6 +1,5 @@
-//! Jobs: references resolved in the caller's scope, validation, enqueue, reads and reports.
-
-use analysis::spectra::sea_state_ref;
+//! Jobs: references resolved in the caller's scope (`references.rs`), validation, enqueue,
+//! reads and reports.
 
 use super::*;
 
@@ -10,6 +9,33 @@ pub struct JobPolicy {
     pub max_attempts: i64,
     /// Complete a job at once with the stored report of an identical input.
     pub reuse_reports: bool,
+    /// The most urgent priority a supplier may ask for (and its default).
+    pub supplier_min_priority: i64,
+}
+
+/// The range of `priority` (lower runs first), for every role.
+pub const PRIORITY_MIN: i64 = -1000;
+pub const PRIORITY_MAX: i64 = 1000;
+
+/// The job's priority: within the range, and for a supplier no more urgent than its cap —
+/// the order of the queue is the yard's to set.
+fn priority(who: &Author, policy: JobPolicy, asked: Option<i64>) -> AppResult<i64> {
+    let supplier = who.role == store::Role::Supplier;
+    let floor = if supplier { policy.supplier_min_priority } else { PRIORITY_MIN };
+    let p = asked.unwrap_or(if supplier { floor.max(0) } else { 0 });
+    if !(PRIORITY_MIN..=PRIORITY_MAX).contains(&p) {
+        return Err(invalid(
+            "/priority",
+            format!("must be within {PRIORITY_MIN} … {PRIORITY_MAX} (lower runs first); got {p}"),
+        ));
+    }
+    if p < floor {
+        return Err(invalid(
+            "/priority",
+            format!("a supplier's job may not be more urgent than priority {floor} (lower runs first; the yard sets the order of the queue); got {p}"),
+        ));
+    }
+    Ok(p)
 }
 
 /// A submitted job and whether it was new or found by its idempotency key.
@@ -40,182 +66,6 @@ pub(super) fn prefix_input(e: analysis::InputError) -> analysis::InputError {
     }
 }
 
-/// Takes a stored-spec reference `{name}_id` (+ `{name}_revision`) out of a job input:
-/// `None` without an id (then a revision alone is refused). The id must be a string, the
-/// inline `{name}` absent, the revision an integer ≥ 1; each error names its field.
-pub(super) fn take_reference(
-    input: &mut serde_json::Map<String, serde_json::Value>,
-    name: &str,
-) -> AppResult<Option<(String, Option<i64>)>> {
-    let (id_key, rev_key) = (format!("{name}_id"), format!("{name}_revision"));
-    let Some(id) = input.remove(&id_key) else {
-        if input.contains_key(&rev_key) {
-            return Err(invalid(
-                &format!("/input/{rev_key}"),
-                format!("{rev_key} needs {id_key}"),
-            ));
-        }
-        return Ok(None);
-    };
-    let Some(id) = id.as_str().map(str::to_string) else {
-        return Err(invalid(
-            &format!("/input/{id_key}"),
-            format!("must be a string (the id of a stored {name})"),
-        ));
-    };
-    if input.contains_key(name) {
-        return Err(invalid(
-            &format!("/input/{name}"),
-            format!("give either `{name}` or `{id_key}`, not both"),
-        ));
-    }
-    let rev = match input.remove(&rev_key) {
-        None | Some(serde_json::Value::Null) => None,
-        Some(v) => match v.as_i64() {
-            Some(n) if n >= 1 => Some(n),
-            _ => {
-                return Err(invalid(
-                    &format!("/input/{rev_key}"),
-                    "must be an integer ≥ 1",
-                ))
-            }
-        },
-    };
-    Ok(Some((id, rev)))
-}
-
-/// Replaces `cabin_id` (+ `cabin_revision`) by the stored spec; returns the reference used,
-/// so the job records which revision it ran on while the worker sees only the inline input.
-pub(super) async fn resolve_cabin(
-    store: &Store,
-    scope: Scope,
-    input: &mut serde_json::Map<String, serde_json::Value>,
-) -> AppResult<Option<(SpecId, i64)>> {
-    let Some((id, rev)) = take_reference(input, "cabin")? else {
-        return Ok(None);
-    };
-    // A missing reference is a broken input field (422), not a missing resource (404).
-    let no_cabin = || invalid("/input/cabin_id", format!("no cabin with id `{id}`"));
-    let sid = SpecId::parse(&id).ok_or_else(no_cabin)?;
-    let rec = match store.get_spec(Collection::Cabin, sid, rev, scope).await? {
-        Some(r) => r,
-        None => {
-            return Err(match rev {
-                Some(n)
-                    if store
-                        .get_spec(Collection::Cabin, sid, None, scope)
-                        .await?
-                        .is_some() =>
-                {
-                    invalid(
-                        "/input/cabin_revision",
-                        format!("cabin `{id}` has no revision {n}"),
-                    )
-                }
-                _ => no_cabin(),
-            })
-        }
-    };
-    if rec.archived_at.is_some() {
-        return Err(invalid(
-            "/input/cabin_id",
-            format!("cabin `{id}` is archived"),
-        ));
-    }
-    input.insert("cabin".into(), rec.body);
-    Ok(Some((rec.id, rec.revision)))
-}
-
-/// Replaces `vessel_id` (+ `vessel_revision`) by the stored vessel, read in the caller's
-/// `scope`.
-pub(super) async fn resolve_vessel(
-    store: &Store,
-    scope: Scope,
-    input: &mut serde_json::Map<String, serde_json::Value>,
-) -> AppResult<()> {
-    if let Some((id, rev)) = take_reference(input, "vessel")? {
-        let rec = match get_spec(store, scope, Collection::Vessel, &id, rev).await {
-            Ok(r) => r,
-            Err(AppError::NotFound(m)) => return Err(invalid("/input/vessel_id", m)),
-            Err(e) => return Err(e),
-        };
-        input.insert("vessel".into(), rec.body);
-    }
-    Ok(())
-}
-
-/// Replaces the input's `spectrum_ids` and the (resolved) vessel's `spectrum_ids` by their
-/// stored bodies at their latest revisions (a vessel response with its pinned sea state
-/// inline), appended to `spectra`, so the worker sees only inline input.
-///
-/// The input's own `spectrum_ids` are read in the caller's `scope`; the spectra a visible
-/// vessel names come with it (sharing a vessel shares its excitation).
-pub(super) async fn resolve_spectra(
-    store: &Store,
-    scope: Scope,
-    input: &mut serde_json::Map<String, serde_json::Value>,
-) -> AppResult<()> {
-    // (pointer, id, the scope it is read in)
-    let mut ids: Vec<(String, String, Scope)> = Vec::new();
-    if let Some(v) = input.remove("spectrum_ids") {
-        let Some(list) = v.as_array() else {
-            return Err(invalid(
-                "/input/spectrum_ids",
-                "must be an array of spectrum ids",
-            ));
-        };
-        for (i, x) in list.iter().enumerate() {
-            let Some(x) = x.as_str() else {
-                return Err(invalid(
-                    &format!("/input/spectrum_ids/{i}"),
-                    "must be a string",
-                ));
-            };
-            ids.push((format!("/input/spectrum_ids/{i}"), x.to_string(), scope));
-        }
-    }
-    if let Some(list) = input
-        .get("vessel")
-        .and_then(|v| v.get("spectrum_ids"))
-        .and_then(|v| v.as_array())
-    {
-        for (i, x) in list.iter().enumerate() {
-            ids.push((
-                format!("/input/vessel/spectrum_ids/{i}"),
-                x.as_str().unwrap_or_default().to_string(),
-                Scope::Yard,
-            ));
-        }
-    }
-    if ids.is_empty() {
-        return Ok(());
-    }
-    let mut spectra = match input.remove("spectra") {
-        None => Vec::new(),
-        Some(serde_json::Value::Array(a)) => a,
-        Some(_) => return Err(invalid("/input/spectra", "must be an array")),
-    };
-    for (pointer, id, scope) in ids {
-        let rec = match get_spec(store, scope, Collection::Spectrum, &id, None).await {
-            Ok(r) => r,
-            Err(AppError::NotFound(m)) => return Err(invalid(&pointer, m)),
-            Err(e) => return Err(e),
-        };
-        let mut body = rec.body;
-        if let Some(r) = sea_state_ref(&body).map_err(|e| AppError::Conflict(e.to_string()))? {
-            let (sea, _) = resolve_sea_state(store, &r.id, r.revision).await?;
-            if let Some(o) = body.as_object_mut() {
-                o.remove("sea_state_id");
-                o.remove("sea_state_revision");
-                o.insert("sea_state".into(), sea);
-            }
-        }
-        spectra.push(serde_json::json!({"id": rec.id.to_string(), "revision": rec.revision, "spectrum": body}));
-    }
-    input.insert("spectra".into(), serde_json::Value::Array(spectra));
-    Ok(())
-}
-
 /// Validates and enqueues a job. A bad request or input is an [`AppError::Invalid`] and
 /// leaves no row. With an idempotency key the same request again returns the first job; the
 /// same key with a different request is a conflict.
@@ -230,20 +80,22 @@ pub async fn submit_job(
     let serde_json::Value::Object(mut input) = req.input else {
         return Err(invalid("/input", "must be an object"));
     };
-    let priority = req.priority.unwrap_or(0);
+    let priority = priority(who, policy, req.priority)?;
     // The request as sent (a cabin reference, not its resolution) is what a key replays.
     let request_hash = analysis::report::input_hash(
         kind.as_str(),
         &serde_json::json!({"input": input, "priority": priority}),
     );
     // Each stored thing the kind may reference; a vessel before the spectra it names.
-    let mut cabin = None;
+    // Every reference goes through one resolver in the caller's scope (`references.rs`).
+    let caller = Resolver::new(store, who.scope());
+    let (mut cabin, mut vessel) = (None, caller);
     let order = [Reference::Cabin, Reference::Vessel, Reference::Spectra];
     for r in order.iter().filter(|r| kind.references().contains(r)) {
         match r {
-            Reference::Cabin => cabin = resolve_cabin(store, who.scope(), &mut input).await?,
-            Reference::Vessel => resolve_vessel(store, who.scope(), &mut input).await?,
-            Reference::Spectra => resolve_spectra(store, who.scope(), &mut input).await?,
+            Reference::Cabin => cabin = resolve_cabin(caller, &mut input).await?,
+            Reference::Vessel => vessel = resolve_vessel(caller, &mut input).await?,
+            Reference::Spectra => resolve_spectra(caller, vessel, &mut input).await?,
         }
     }
     let input = serde_json::Value::Object(input);

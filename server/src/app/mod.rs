@@ -17,12 +17,14 @@ use store::Author;
 
 mod excitation;
 mod jobs;
+mod references;
 mod specs;
 mod spectra;
 pub use excitation::*;
 pub use jobs::*;
 pub use specs::*;
 pub use spectra::*;
+use references::*;
 
 /// Failures of an application operation; [`crate::error::ApiError`] maps them to statuses.
 #[derive(Debug, thiserror::Error)]

@@ -14,7 +14,10 @@ pub(super) fn spec_id(collection: Collection, id: &str) -> AppResult<SpecId> {
 /// The full validation of a spec body (every broken rule, by pointer): nothing invalid is stored.
 pub(super) fn validate_spec(collection: Collection, body: &serde_json::Value) -> AppResult<()> {
     match collection {
-        Collection::Cabin => analysis::cabin::Cabin::from_json(body, "").map(|_| ())?,
+        Collection::Cabin => {
+            let cabin = analysis::cabin::Cabin::from_json(body, "")?;
+            analysis::modal::check_storable(&cabin, "")?
+        }
         Collection::Vessel => analysis::vessel::Vessel::from_json(body, "").map(|_| ())?,
         // Provenance and kind together; a `sea_state_id` must have been resolved first
         // ([`create_spectrum`]), so one left here is refused at its pointer.
@@ -33,7 +36,7 @@ pub async fn create_spec(
     body: serde_json::Value,
 ) -> AppResult<SpecRecord> {
     validate_spec(collection, &body)?;
-    check_vessel_references(store, collection, &body).await?;
+    check_vessel_references(Resolver::new(store, who.scope()), collection, &body).await?;
     Ok(store
         .create_spec(collection, &body, who.organisation_id, who)
         .await?)
@@ -94,7 +97,7 @@ pub async fn revise_spec(
     body: serde_json::Value,
 ) -> AppResult<SpecRecord> {
     validate_spec(collection, &body)?;
-    check_vessel_references(store, collection, &body).await?;
+    check_vessel_references(Resolver::new(store, who.scope()), collection, &body).await?;
     match store
         .revise_spec(
             collection,

@@ -2,74 +2,22 @@
 
 use super::*;
 use analysis::spectra::{
-    kind_fields, sea_state_ref, Moments, Quantity, SampleError, SampledSpectrum, Spectrum,
+    sea_state_ref, Moments, Quantity, SampleError, SampledSpectrum, Spectrum,
     SpectrumEntry,
 };
-
-/// Resolves the stored sea state a vessel response names: `(its kind fields, the revision
-/// used)`. Every failure is the referring field's (422), not a missing resource (404).
-pub(super) async fn resolve_sea_state(
-    store: &Store,
-    id: &str,
-    revision: Option<i64>,
-) -> AppResult<(serde_json::Value, i64)> {
-    let missing = || {
-        invalid(
-            "/sea_state_id",
-            format!("no sea-state spectrum with id `{id}`"),
-        )
-    };
-    let sid = SpecId::parse(id).ok_or_else(missing)?;
-    // The sea state behind a spectrum the caller may read comes with it.
-    let rec = match store
-        .get_spec(Collection::Spectrum, sid, revision, Scope::Yard)
-        .await?
-    {
-        Some(r) => r,
-        None => {
-            return Err(match revision {
-                Some(n)
-                    if store
-                        .get_spec(Collection::Spectrum, sid, None, Scope::Yard)
-                        .await?
-                        .is_some() =>
-                {
-                    invalid(
-                        "/sea_state_revision",
-                        format!("spectrum `{id}` has no revision {n}"),
-                    )
-                }
-                _ => missing(),
-            })
-        }
-    };
-    let kind = rec.body.get("kind").and_then(|k| k.as_str()).unwrap_or("");
-    if !matches!(kind, "jonswap" | "pierson_moskowitz") {
-        return Err(invalid(
-            "/sea_state_id",
-            format!("spectrum `{id}` is a `{kind}` spectrum, not a sea state (jonswap or pierson_moskowitz)"),
-        ));
-    }
-    Ok((kind_fields(&rec.body), rec.revision))
-}
 
 /// Checks a spectrum body against the store and returns what is stored: `vessel_id` must
 /// name a stored vessel, a `sea_state_id` a stored sea state, whose revision is pinned into
 /// the body so that the spectrum means the same thing when a later revision of the sea state
-/// appears. The whole body is then validated; nothing is written here.
+/// appears. The whole body is then validated; nothing is written here. The references are
+/// read in the writer's scope.
 pub(super) async fn prepare_spectrum(
-    store: &Store,
+    writer: Resolver<'_>,
     mut body: serde_json::Value,
 ) -> AppResult<serde_json::Value> {
     let mut errs = analysis::error::Errors::default();
     if let Some(v) = body.get("vessel_id").and_then(|v| v.as_str()) {
-        let found = match SpecId::parse(v) {
-            Some(sid) => store
-                .get_spec(Collection::Vessel, sid, None, Scope::Yard)
-                .await?
-                .is_some(),
-            None => false,
-        };
+        let found = writer.exists(Collection::Vessel, v).await?;
         errs.rule("/vessel_id", found, format!("no vessel with id `{v}`"));
     }
     let mut resolved = None;
@@ -80,7 +28,7 @@ pub(super) async fn prepare_spectrum(
             errs.0.extend(e.errors)
         }
         Ok(None) => {}
-        Ok(Some(r)) => match resolve_sea_state(store, &r.id, r.revision).await {
+        Ok(Some(r)) => match writer.sea_state("", &r.id, r.revision).await {
             Ok((sea, rev)) => {
                 body["sea_state_revision"] = rev.into();
                 resolved = Some(sea);
@@ -112,7 +60,7 @@ pub async fn create_spectrum(
     who: &Author,
     body: serde_json::Value,
 ) -> AppResult<SpecRecord> {
-    let body = prepare_spectrum(store, body).await?;
+    let body = prepare_spectrum(Resolver::new(store, who.scope()), body).await?;
     Ok(store
         .create_spec(Collection::Spectrum, &body, who.organisation_id, who)
         .await?)
@@ -126,7 +74,7 @@ pub async fn revise_spectrum(
     id: &str,
     body: serde_json::Value,
 ) -> AppResult<SpecRecord> {
-    let body = prepare_spectrum(store, body).await?;
+    let body = prepare_spectrum(Resolver::new(store, who.scope()), body).await?;
     match store
         .revise_spec(
             Collection::Spectrum,
@@ -198,8 +146,11 @@ pub(super) async fn load_spectrum_record(
     };
     let resolved = match sea_state_ref(&rec.body).map_err(|e| corrupt(e.to_string()))? {
         None => None,
+        // The sea state a stored spectrum names is read as its owner reads it.
         Some(r) => Some(
-            resolve_sea_state(store, &r.id, r.revision)
+            Resolver::new(store, scope)
+                .of_owner(&rec)
+                .sea_state("", &r.id, r.revision)
                 .await
                 .map_err(|e| corrupt(e.to_string()))?
                 .0,
