@@ -21,14 +21,21 @@ fn list(dir: &Path) -> String {
     for p in files {
         let name = p.file_name().unwrap().to_string_lossy().into_owned();
         let abs = p.canonicalize().expect("a migration file's path");
-        writeln!(out, "    ({name:?}, include_str!({:?})),", abs.display().to_string()).unwrap();
+        writeln!(
+            out,
+            "    ({name:?}, include_str!({:?})),",
+            abs.display().to_string()
+        )
+        .unwrap();
     }
     out.push(']');
     out
 }
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("migrations");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("migrations");
     println!("cargo:rerun-if-changed={}", root.display());
     println!("cargo:rerun-if-changed={}", root.join("postgres").display());
     let code = format!(

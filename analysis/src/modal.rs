@@ -6,7 +6,7 @@
 //! (`Φᵀ M Φ = I`). nalgebra has no generalized symmetric solver, hence the reduction; the
 //! eigenvalues come unsorted and are sorted here.
 
-use nalgebra::{Cholesky, SymmetricEigen, LU};
+use nalgebra::{Cholesky, LU};
 use serde::{Deserialize, Serialize};
 
 use crate::cabin::Cabin;
@@ -37,6 +37,9 @@ pub enum ModalTrouble {
     Mechanism(Vec<&'static str>),
     /// K has negative eigenvalues: statically unstable (e.g. an NSM with k(0) < 0) in these DOFs.
     Unstable(Vec<&'static str>),
+    /// The eigen-solver did not converge within its iteration cap (matrices far outside the
+    /// parsers' bounds, or not finite).
+    NoConvergence,
 }
 
 /// Solves `K φ = ω² M φ` for symmetric `M` (positive definite) and `K` (thesis eq. 52–53).
@@ -51,7 +54,7 @@ pub fn solve(m: &Mat6, k: &Mat6) -> Result<ModalSolution, ModalTrouble> {
         .solve_lower_triangular(&y.transpose())
         .expect("L has a positive diagonal");
     let a = (a_t + a_t.transpose()) * 0.5; // remove rounding asymmetry
-    let eig = SymmetricEigen::new(a);
+    let eig = crate::numerics::eigen::symmetric_eigen(a).ok_or(ModalTrouble::NoConvergence)?;
     let mut order = [0usize, 1, 2, 3, 4, 5];
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
     let lt = l.transpose();
@@ -183,6 +186,17 @@ pub fn solve_cabin(cabin: &Cabin, pointer: &str) -> Result<ModalSolution, InputE
     solve_matrices(&cabin.mass_matrix(), &cabin.stiffness_matrix(), pointer)
 }
 
+/// What a stored cabin must satisfy beyond its parser: its mounts restrain all six DOFs, so
+/// a cabin no analysis can run is refused when it is saved, not first when a job runs. A
+/// cabin with NSM mounts is exempt: at k(0) ≈ 0 (quasi-zero stiffness, what an NSM aims at)
+/// its linearisation may be singular by design, and the nonlinear kinds take it.
+pub fn check_storable(cabin: &Cabin, pointer: &str) -> Result<(), InputError> {
+    if cabin.mounts().iter().any(|m| m.nsm.is_some()) {
+        return Ok(());
+    }
+    solve_cabin(cabin, pointer).map(|_| ())
+}
+
 /// [`solve`] with its trouble turned into an input error naming the DOFs (see [`solve_cabin`]).
 fn solve_matrices(m: &Mat6, k: &Mat6, pointer: &str) -> Result<ModalSolution, InputError> {
     solve(m, k).map_err(|t| match t {
@@ -201,6 +215,13 @@ fn solve_matrices(m: &Mat6, k: &Mat6, pointer: &str) -> Result<ModalSolution, In
             format!(
                 "the cabin is statically unstable in {}: the stiffness matrix has a negative eigenvalue (an NSM with k(0) = k1 − 2P/L < 0 snaps through)",
                 dofs.join(", ")
+            ),
+        ),
+        ModalTrouble::NoConvergence => InputError::new(
+            format!("{pointer}/mounts"),
+            format!(
+                "the eigen-solver did not converge within {} iterations: the mass and stiffness matrices are too badly scaled to solve (check the units of the stiffnesses and the inertia)",
+                crate::numerics::eigen::MAX_ITERATIONS
             ),
         ),
     })
@@ -330,8 +351,10 @@ pub fn damping_ratios(m: &Mat6, k: &Mat6, c: &Mat6, shapes: &Mat6) -> [Option<f6
     a.fixed_view_mut::<6, 6>(0, 6).copy_from(&Mat6::identity());
     a.fixed_view_mut::<6, 6>(6, 0).copy_from(&(-(minv * k)));
     a.fixed_view_mut::<6, 6>(6, 6).copy_from(&(-(minv * c)));
-    let lambdas: Vec<Complex<f64>> = a
-        .complex_eigenvalues()
+    let Some(all) = crate::numerics::eigen::complex_eigenvalues(a) else {
+        return out;
+    };
+    let lambdas: Vec<Complex<f64>> = all
         .iter()
         .copied()
         .filter(|l| l.im > 1e-9 * l.norm() && l.re.is_finite() && l.im.is_finite())
@@ -344,7 +367,9 @@ pub fn damping_ratios(m: &Mat6, k: &Mat6, c: &Mat6, shapes: &Mat6) -> [Option<f6
                 + Complex::new(c[(i, j)], 0.0) * l
                 + Complex::new(k[(i, j)], 0.0)
         });
-        let svd = q.svd(false, true);
+        let Some(svd) = crate::numerics::eigen::svd(q, false, true) else {
+            continue;
+        };
         let Some(vt) = svd.v_t else { continue };
         let (imin, _) =
             svd.singular_values

@@ -49,15 +49,19 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
             }));
         }
         let bytes = read_limited(req).await?;
-        let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
-            ApiError::bad_request(
+        let value = crate::strict_json::from_slice(&bytes).map_err(|e| match e {
+            crate::strict_json::StrictError::Duplicate { pointer, key } => ApiError::bad_request(
+                &pointer,
+                format!("duplicate key `{key}`: each key may appear once in an object"),
+            ),
+            crate::strict_json::StrictError::Syntax(e) => ApiError::bad_request(
                 "",
                 format!(
                     "malformed JSON at line {} column {}: {e}",
                     e.line(),
                     e.column()
                 ),
-            )
+            ),
         })?;
         Ok(JsonBody(value))
     }

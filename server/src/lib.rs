@@ -25,6 +25,7 @@ pub mod error;
 pub mod extract;
 pub mod spectrum_cache;
 pub mod state;
+mod strict_json;
 pub mod views;
 pub mod web;
 
@@ -56,6 +57,11 @@ pub struct Config {
     /// Complete a job at once with the stored report of an identical input (same input hash).
     #[arg(long, env = "DECKVIB_REUSE_REPORTS", default_value_t = true, action = clap::ArgAction::Set)]
     pub reuse_reports: bool,
+    /// The most urgent priority a supplier's job may ask for (lower runs first; the yard may
+    /// use the whole range, -1000 … 1000). A supplier's job without a priority gets this one.
+    #[arg(long, env = "DECKVIB_SUPPLIER_MIN_PRIORITY", default_value_t = 0,
+          value_parser = clap::value_parser!(i64).range(app::PRIORITY_MIN..=app::PRIORITY_MAX))]
+    pub supplier_min_priority: i64,
     #[command(flatten)]
     pub queue: worker::QueueArgs,
 }
@@ -239,6 +245,7 @@ impl Application {
             cfg: Arc::new(ApiConfig {
                 max_attempts: config.max_attempts.max(1),
                 reuse_reports: config.reuse_reports,
+                supplier_min_priority: config.supplier_min_priority,
                 body_limit_bytes: config.body_limit_bytes,
                 workers,
             }),

@@ -13,6 +13,7 @@ use crate::{app, auth, spectrum_cache};
 pub struct ApiConfig {
     pub max_attempts: i64,
     pub reuse_reports: bool,
+    pub supplier_min_priority: i64,
     pub body_limit_bytes: usize,
     pub workers: usize,
 }
@@ -23,6 +24,7 @@ impl ApiConfig {
         app::JobPolicy {
             max_attempts: self.max_attempts,
             reuse_reports: self.reuse_reports,
+            supplier_min_priority: self.supplier_min_priority,
         }
     }
 }

@@ -310,7 +310,7 @@ pub use store::JobStatus;
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"kind": "modal", "input": {"cabin_id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11"}}))]
 pub struct JobRequest {
-    /// Analysis kind (`response` and `approval_check` are not available yet: 422).
+    /// Analysis kind.
     #[schema(value_type = analysis::Kind)]
     pub kind: String,
     /// The kind's input. Modal: `{"cabin": {…}}`; transmissibility: `{"cabin": {…},
@@ -319,8 +319,10 @@ pub struct JobRequest {
     /// the server resolves it before enqueuing and records the revision in the job.
     #[schema(value_type = Object, example = json!({"cabin_id": "01937c1e-8f2a-7cc1-9a53-2f0d8e0e4b11", "cabin_revision": 1}))]
     pub input: serde_json::Value,
-    /// Lower runs first (default 0).
+    /// Lower runs first (default 0), within -1000 … 1000. A supplier's job may not be more
+    /// urgent than the server's `--supplier-min-priority` (default 0, also its default).
     #[serde(default)]
+    #[schema(minimum = -1000, maximum = 1000)]
     pub priority: Option<i64>,
 }
 

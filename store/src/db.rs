@@ -34,13 +34,13 @@ use std::str::FromStr;
 use std::sync::LazyLock;
 use std::time::Duration;
 
+use sqlx::error::BoxDynError;
+use sqlx::migrate::{Migration, MigrationSource, MigrationType, Migrator};
 use sqlx::pool::PoolConnection;
 use sqlx::postgres::{PgConnectOptions, PgConnection, PgPool, PgPoolOptions, Postgres};
 use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
 };
-use sqlx::error::BoxDynError;
-use sqlx::migrate::{Migration, MigrationSource, MigrationType, Migrator};
 use sqlx::{ConnectOptions, Connection, Sqlite, Transaction};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -52,7 +52,8 @@ use crate::error::{retry_busy, Result};
 pub static MIGRATOR: LazyLock<Migrator> = LazyLock::new(|| embedded_migrator(embedded::SQLITE));
 
 /// Migrations of `migrations/postgres/`, applied by [`Store::open`] on a PostgreSQL URL.
-pub static PG_MIGRATOR: LazyLock<Migrator> = LazyLock::new(|| embedded_migrator(embedded::POSTGRES));
+pub static PG_MIGRATOR: LazyLock<Migrator> =
+    LazyLock::new(|| embedded_migrator(embedded::POSTGRES));
 
 mod embedded {
     // `(file name, SQL)` of each migration folder, written by build.rs.

@@ -103,7 +103,10 @@ async fn first_schema_upgrades_with_rows_and_references_intact() {
 async fn embedded_migrations_are_what_sqlx_reads_from_the_folders() {
     use store::PG_MIGRATOR;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../migrations");
-    for (embedded, dir) in [(&*MIGRATOR, root.clone()), (&*PG_MIGRATOR, root.join("postgres"))] {
+    for (embedded, dir) in [
+        (&*MIGRATOR, root.clone()),
+        (&*PG_MIGRATOR, root.join("postgres")),
+    ] {
         let folder = sqlx::migrate::Migrator::new(dir.as_path()).await.unwrap();
         let facts = |m: &sqlx::migrate::Migrator| -> Vec<String> {
             m.iter()

@@ -449,3 +449,102 @@ async fn limits_name_their_cap() {
     assert!(detail(&p).contains("10000 Hz"), "{p}");
     app.stop().await;
 }
+
+/// A body with a key twice means two things (serde keeps the last, other readers the first):
+/// a 400 naming the key and the object, and nothing stored or run.
+#[tokio::test]
+async fn duplicate_keys_are_refused_naming_the_key() {
+    let app = TestApp::spawn(1).await;
+    let cabin_text = cabin(3000.0).to_string();
+    let doubled = cabin_text.replacen("{", r#"{"mass_kg": -5, "#, 1);
+    for (path, body, pointer) in [
+        ("/api/v1/cabins", doubled.clone(), ""),
+        (
+            "/api/v1/jobs",
+            r#"{"kind": "modal", "kind": "nsm_sizing", "input": {}}"#.to_string(),
+            "",
+        ),
+        (
+            "/api/v1/jobs",
+            format!(r#"{{"kind": "modal", "input": {{"cabin": {doubled}}}}}"#),
+            "/input/cabin",
+        ),
+    ] {
+        let res = app
+            .client
+            .post(app.url(path))
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(res.status(), 400, "{path}");
+        let p: Value = res.json().await.unwrap();
+        assert_eq!(p["pointer"], pointer, "{p}");
+        assert!(
+            p["detail"].as_str().unwrap().contains("duplicate key"),
+            "{p}"
+        );
+    }
+    assert_eq!(
+        app.get_json("/api/v1/cabins").await["items"]
+            .as_array()
+            .unwrap()
+            .len(),
+        0
+    );
+    assert_eq!(
+        app.get_json("/api/v1/jobs").await["items"]
+            .as_array()
+            .unwrap()
+            .len(),
+        0
+    );
+    app.stop().await;
+}
+
+/// The order of the queue is the yard's: a supplier may not ask for a more urgent priority
+/// than the configured cap (default 0), and every role stays within -1000 … 1000.
+#[tokio::test]
+async fn priority_is_capped_for_suppliers_and_bounded_for_everyone() {
+    let (app, k) = TestApp::spawn_keyed(0).await;
+    let job = |p: Option<i64>| {
+        let mut j = json!({"kind": "modal", "input": {"cabin": cabin(3000.0)}});
+        if let Some(p) = p {
+            j["priority"] = json!(p);
+        }
+        j
+    };
+    for (key, p, status) in [
+        (&k.supplier_a, Some(-1), 422),
+        (&k.supplier_a, Some(0), 202),
+        (&k.supplier_a, None, 202),
+        (&k.supplier_a, Some(5), 202),
+        (&k.engineer, Some(-1000), 202),
+        (&k.engineer, Some(-1001), 422),
+        (&k.admin, Some(1001), 422),
+        (&k.supplier_b, Some(1001), 422),
+    ] {
+        let res = app.as_key("POST", "/api/v1/jobs", key, Some(&job(p))).await;
+        let got = res.status().as_u16();
+        let body: Value = res.json().await.unwrap();
+        assert_eq!(got, status, "{p:?}: {body}");
+        if status == 422 {
+            assert_eq!(body["errors"][0]["pointer"], "/priority", "{body}");
+        } else {
+            assert_eq!(body["priority"], p.unwrap_or(0), "{body}");
+        }
+    }
+    let res = app
+        .as_key("POST", "/api/v1/jobs", &k.supplier_a, Some(&job(Some(-1))))
+        .await;
+    let body: Value = res.json().await.unwrap();
+    assert!(
+        body["errors"][0]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("priority 0"),
+        "{body}"
+    );
+    app.stop().await;
+}

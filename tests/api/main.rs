@@ -4,6 +4,7 @@
 mod access;
 mod approval;
 mod bad_inputs;
+mod budgets;
 mod contract;
 mod excitation;
 mod openapi;

@@ -263,10 +263,8 @@ async fn every_reference_is_resolved_in_the_callers_scope_and_nothing_leaks() {
                     // Not the caller's: the very answer of an id that does not exist.
                     assert_eq!(status, 422, "{case}: {text}");
                     let got: Value = serde_json::from_str(&text).unwrap();
-                    let expected: Value = serde_json::from_str(
-                        &nowhere.to_string().replace(NOWHERE, &t.id),
-                    )
-                    .unwrap();
+                    let expected: Value =
+                        serde_json::from_str(&nowhere.to_string().replace(NOWHERE, &t.id)).unwrap();
                     assert_eq!(got, expected, "{case}");
                     continue;
                 }
@@ -285,7 +283,11 @@ async fn every_reference_is_resolved_in_the_callers_scope_and_nothing_leaks() {
                     for mark in &other.marks {
                         assert!(!texts.contains(mark), "{case}: the answers show `{mark}`");
                     }
-                    assert!(!texts.contains(&other.id), "{case}: the answers show {}", other.id);
+                    assert!(
+                        !texts.contains(&other.id),
+                        "{case}: the answers show {}",
+                        other.id
+                    );
                 }
             }
         }

@@ -787,7 +787,8 @@ export interface components {
             kind: "approval_check";
             /**
              * Format: int64
-             * @description Lower runs first (default 0).
+             * @description Lower runs first (default 0), within -1000 … 1000. A supplier's job may not be more
+             *     urgent than the server's `--supplier-min-priority` (default 0, also its default).
              */
             priority?: number | null;
         };
@@ -2243,7 +2244,8 @@ export interface components {
             kind: "modal";
             /**
              * Format: int64
-             * @description Lower runs first (default 0).
+             * @description Lower runs first (default 0), within -1000 … 1000. A supplier's job may not be more
+             *     urgent than the server's `--supplier-min-priority` (default 0, also its default).
              */
             priority?: number | null;
         };
@@ -2576,7 +2578,8 @@ export interface components {
             kind: "nonlinear_transmissibility";
             /**
              * Format: int64
-             * @description Lower runs first (default 0).
+             * @description Lower runs first (default 0), within -1000 … 1000. A supplier's job may not be more
+             *     urgent than the server's `--supplier-min-priority` (default 0, also its default).
              */
             priority?: number | null;
         };
@@ -2831,7 +2834,8 @@ export interface components {
             kind: "nsm_sizing";
             /**
              * Format: int64
-             * @description Lower runs first (default 0).
+             * @description Lower runs first (default 0), within -1000 … 1000. A supplier's job may not be more
+             *     urgent than the server's `--supplier-min-priority` (default 0, also its default).
              */
             priority?: number | null;
         };
@@ -3209,7 +3213,8 @@ export interface components {
             kind: "response";
             /**
              * Format: int64
-             * @description Lower runs first (default 0).
+             * @description Lower runs first (default 0), within -1000 … 1000. A supplier's job may not be more
+             *     urgent than the server's `--supplier-min-priority` (default 0, also its default).
              */
             priority?: number | null;
         };
@@ -3967,7 +3972,8 @@ export interface components {
             kind: "transmissibility";
             /**
              * Format: int64
-             * @description Lower runs first (default 0).
+             * @description Lower runs first (default 0), within -1000 … 1000. A supplier's job may not be more
+             *     urgent than the server's `--supplier-min-priority` (default 0, also its default).
              */
             priority?: number | null;
         };

@@ -91,12 +91,20 @@ pub(super) fn validate_table(
         );
     }
     for (i, k) in t.stiffness_n_per_m.iter().enumerate() {
-        check_nonneg3(
-            errs,
-            &format!("{pointer}/stiffness_n_per_m/{i}"),
-            k,
-            "stiffness",
-        );
+        let kp = format!("{pointer}/stiffness_n_per_m/{i}");
+        check_nonneg3(errs, &kp, k, "stiffness");
+        for (j, x) in k.iter().enumerate() {
+            if x.is_finite() {
+                super::bounds::at_most(
+                    errs,
+                    &format!("{kp}/{j}"),
+                    *x,
+                    super::bounds::STIFFNESS_N_PER_M,
+                    "N/m",
+                    "stiffness",
+                );
+            }
+        }
     }
     if let Some(l) = &t.loss_factor {
         if constant_loss.is_some() {

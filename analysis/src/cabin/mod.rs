@@ -18,6 +18,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::dof::DOF_NAMES;
 
+pub mod bounds;
 mod dynamic;
 mod matrices;
 mod mounts;

@@ -1,8 +1,9 @@
 //! The parser of a cabin: `CabinSpec` → validated [`Cabin`], every rule checked once and
 //! every error named by its JSON pointer, in the order of the spec's fields.
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
+use super::bounds::{self, at_most};
 use super::dynamic::validate_table;
 use super::{
     Cabin, CabinSpec, InertiaConvention, InertiaSpec, Mount, MountSpec, MountStiffness, NamedPoint,
@@ -24,10 +25,12 @@ fn check_name(errs: &mut Errors, pointer: &str, name: &str, seen: &mut Vec<Strin
     }
 }
 
+/// A position [m]: finite and within [`bounds::LENGTH_M`].
 fn check_vec3(errs: &mut Errors, pointer: &str, v: &[f64; 3]) -> bool {
     let mut ok = true;
     for (i, x) in v.iter().enumerate() {
-        ok &= errs.finite(&format!("{pointer}/{i}"), *x);
+        let p = format!("{pointer}/{i}");
+        ok &= errs.finite(&p, *x) && at_most(errs, &p, *x, bounds::LENGTH_M, "m", "a coordinate");
     }
     ok
 }
@@ -37,6 +40,23 @@ pub(super) fn check_nonneg3(errs: &mut Errors, pointer: &str, v: &[f64; 3], what
         let p = format!("{pointer}/{i}");
         if errs.finite(&p, *x) {
             errs.rule(&p, *x >= 0.0, format!("{what} must be ≥ 0"));
+        }
+    }
+}
+
+/// [`check_nonneg3`] and at most `max` [`unit`] per axis.
+fn check_bounded3(
+    errs: &mut Errors,
+    pointer: &str,
+    v: &[f64; 3],
+    what: &str,
+    max: f64,
+    unit: &str,
+) {
+    check_nonneg3(errs, pointer, v, what);
+    for (i, x) in v.iter().enumerate() {
+        if x.is_finite() {
+            at_most(errs, &format!("{pointer}/{i}"), *x, max, unit, what);
         }
     }
 }
@@ -54,8 +74,15 @@ impl Cabin {
         let mut errs = Errors::default();
         let p = |s: &str| format!("{base}/{s}");
 
-        if errs.finite(&p("mass_kg"), spec.mass_kg) {
-            errs.rule(&p("mass_kg"), spec.mass_kg > 0.0, "mass must be > 0");
+        if errs.finite(&p("mass_kg"), spec.mass_kg)
+            && errs.rule(&p("mass_kg"), spec.mass_kg > 0.0, "mass must be > 0")
+        {
+            let (lo, hi) = bounds::MASS_KG;
+            errs.rule(
+                &p("mass_kg"),
+                (lo..=hi).contains(&spec.mass_kg),
+                format!("mass must be within {lo} … {hi:e} kg (got {:e} kg): outside it the matrices are too badly scaled to solve", spec.mass_kg),
+            );
         }
         let cog_ok = check_vec3(&mut errs, &p("cog_m"), &spec.cog_m);
 
@@ -123,7 +150,9 @@ fn resolve_inertia(errs: &mut Errors, spec: &CabinSpec, base: &str) -> Option<Ma
             let mut ok = true;
             for (i, x) in b.iter().enumerate() {
                 let q = format!("{}/{i}", p("box_m"));
-                ok &= errs.finite(&q, *x) && errs.rule(&q, *x > 0.0, "box dimension must be > 0");
+                ok &= errs.finite(&q, *x)
+                    && errs.rule(&q, *x > 0.0, "box dimension must be > 0")
+                    && at_most(errs, &q, *x, bounds::LENGTH_M, "m", "a box dimension");
             }
             if spec.inertia_convention != InertiaConvention::Tensor {
                 errs.push(
@@ -131,7 +160,7 @@ fn resolve_inertia(errs: &mut Errors, spec: &CabinSpec, base: &str) -> Option<Ma
                     "applies to inertia_kg_m2 only, not to box_m",
                 );
             }
-            (ok && spec.mass_kg > 0.0).then(|| {
+            (ok && spec.mass_kg > 0.0 && spec.mass_kg.is_finite()).then(|| {
                 // Uniform box about its centre (thesis §4.3 models the OC as a rigid block).
                 let m = spec.mass_kg / 12.0;
                 Matrix3::from_diagonal(&Vector3::new(
@@ -243,7 +272,14 @@ fn mount_stiffness(errs: &mut Errors, ms: &MountSpec, mp: &str) -> (Option<Mount
             (None, false)
         }
         (Some(k), None) => {
-            check_nonneg3(errs, &format!("{mp}/stiffness_n_per_m"), k, "stiffness");
+            check_bounded3(
+                errs,
+                &format!("{mp}/stiffness_n_per_m"),
+                k,
+                "stiffness",
+                bounds::STIFFNESS_N_PER_M,
+                "N/m",
+            );
             (Some(MountStiffness::Constant(*k)), false)
         }
         (None, Some(t)) => {
@@ -275,13 +311,55 @@ fn check_loss_factor_and_nsm(errs: &mut Errors, ms: &MountSpec, mp: &str) {
     if let Some(nsm) = &ms.nsm {
         let np = format!("{mp}/nsm");
         let q = |name: &str| format!("{np}/{name}");
-        errs.positive(&q("main_stiffness_n_per_m"), nsm.main_stiffness_n_per_m);
-        errs.non_negative(
+        let k = bounds::STIFFNESS_N_PER_M;
+        let l = bounds::LENGTH_M;
+        let ok = errs.positive(&q("main_stiffness_n_per_m"), nsm.main_stiffness_n_per_m);
+        if ok {
+            at_most(
+                errs,
+                &q("main_stiffness_n_per_m"),
+                nsm.main_stiffness_n_per_m,
+                k,
+                "N/m",
+                "a spring stiffness",
+            );
+        }
+        let ok = errs.non_negative(
             &q("secondary_stiffness_n_per_m"),
             nsm.secondary_stiffness_n_per_m,
         );
-        errs.positive(&q("bar_length_m"), nsm.bar_length_m);
-        errs.non_negative(&q("preload_compression_m"), nsm.preload_compression_m);
+        if ok {
+            at_most(
+                errs,
+                &q("secondary_stiffness_n_per_m"),
+                nsm.secondary_stiffness_n_per_m,
+                k,
+                "N/m",
+                "a spring stiffness",
+            );
+        }
+        let ok = errs.positive(&q("bar_length_m"), nsm.bar_length_m);
+        if ok {
+            at_most(
+                errs,
+                &q("bar_length_m"),
+                nsm.bar_length_m,
+                l,
+                "m",
+                "a bar length",
+            );
+        }
+        let ok = errs.non_negative(&q("preload_compression_m"), nsm.preload_compression_m);
+        if ok {
+            at_most(
+                errs,
+                &q("preload_compression_m"),
+                nsm.preload_compression_m,
+                l,
+                "m",
+                "a preload compression",
+            );
+        }
     }
 }
 
@@ -298,7 +376,14 @@ fn mount_damping(errs: &mut Errors, ms: &MountSpec, mp: &str) -> [f64; 3] {
             [0.0; 3]
         }
         (Some(c), None) => {
-            check_nonneg3(errs, &format!("{mp}/damping_n_s_per_m"), c, "damping");
+            check_bounded3(
+                errs,
+                &format!("{mp}/damping_n_s_per_m"),
+                c,
+                "damping",
+                bounds::DAMPING_N_S_PER_M,
+                "N·s/m",
+            );
             *c
         }
         (None, Some(z)) => {
@@ -370,7 +455,16 @@ fn validate_inertia(
     ];
     let mut ok = true;
     for (name, v) in vals {
-        ok &= errs.finite(&format!("{pointer}/{name}"), v);
+        let p = format!("{pointer}/{name}");
+        ok &= errs.finite(&p, v)
+            && at_most(
+                errs,
+                &p,
+                v,
+                bounds::INERTIA_KG_M2,
+                "kg·m²",
+                "an inertia entry",
+            );
     }
     for (name, v) in &vals[..3] {
         if v.is_finite() {
@@ -399,7 +493,13 @@ fn validate_inertia(
         s * i.iyz,
         i.izz,
     );
-    let eig = SymmetricEigen::new(j);
+    let Some(eig) = crate::numerics::eigen::symmetric_eigen(j) else {
+        errs.push(
+            pointer,
+            "the inertia tensor could not be diagonalised (its entries are not finite or far too large)",
+        );
+        return None;
+    };
     let mut p = [eig.eigenvalues[0], eig.eigenvalues[1], eig.eigenvalues[2]];
     p.sort_by(f64::total_cmp);
     let scale = p[2].abs().max(f64::MIN_POSITIVE);

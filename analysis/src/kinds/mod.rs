@@ -101,6 +101,11 @@ pub trait AnalysisKind {
     type Result: From<Self::Output> + Serialize + DeserializeOwned + Schema + Clone + PartialEq;
     /// The stored things the request may reference by id (resolved by the service).
     const REFERENCES: &'static [Reference];
+    /// The default wall-clock budget of one job of this kind [s] (a worker may set its own):
+    /// past it the analysis stops at its next checkpoint and the job fails as
+    /// `budget-exceeded`. About a hundred times what the largest example of the kind takes
+    /// in the dev profile, so it stops runaway inputs, never honest ones.
+    const DEFAULT_BUDGET_S: u64 = 600;
     /// Validates the request; every error names its JSON pointer (relative to the input).
     fn parse(request: Self::Request) -> Result<Self::Input, InputError>;
     /// Computes the numbers. Pure and deterministic; reports progress and honours
@@ -155,6 +160,13 @@ macro_rules! define_kinds {
             pub fn references(self) -> &'static [Reference] {
                 match self {
                     $( Kind::$variant => <$k as AnalysisKind>::REFERENCES, )*
+                }
+            }
+
+            /// The default wall-clock budget of one job of this kind [s].
+            pub fn default_budget_s(self) -> u64 {
+                match self {
+                    $( Kind::$variant => <$k as AnalysisKind>::DEFAULT_BUDGET_S, )*
                 }
             }
         }

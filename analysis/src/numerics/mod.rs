@@ -1,6 +1,7 @@
 //! Numerical methods that know nothing of cabins or isolators: a leaf of the module graph, so
 //! every solver above it can share them.
 pub mod dopri5;
+pub mod eigen;
 pub mod monodromy;
 pub mod peak;
 

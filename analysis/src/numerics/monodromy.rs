@@ -86,7 +86,8 @@ pub fn rk4_dynamic(nd: usize, keff: &[f64], minv_c: &[f64], h: f64, steps: usize
 }
 
 /// The Floquet multiplier of largest modulus of a monodromy matrix (row-major `ns×ns`) as
-/// `(|μ|, re, |im|)`; `None` when an entry or an eigenvalue is not finite.
+/// `(|μ|, re, |im|)`; `None` when an entry or an eigenvalue is not finite, or the eigen-solver
+/// does not converge within its cap.
 pub fn critical_multiplier(phi: &[f64], ns: usize) -> Option<(f64, f64, f64)> {
     if phi.len() != ns * ns || !phi.iter().all(|v| v.is_finite()) {
         return None;
@@ -104,7 +105,7 @@ pub fn critical_multiplier(phi: &[f64], ns: usize) -> Option<(f64, f64, f64)> {
         }
     } else {
         let m = DMatrix::from_row_slice(ns, ns, phi);
-        let z = m.complex_eigenvalues().iter().copied().fold(
+        let z = super::eigen::complex_eigenvalues(m)?.iter().copied().fold(
             nalgebra::Complex::new(0.0, 0.0),
             |acc, z| if z.norm() > acc.norm() { z } else { acc },
         );

@@ -675,3 +675,42 @@ fn six_dof_small_amplitude_matches_linear_frf_of_a_coupled_cabin() {
     println!("6 DOF coupled cabin vs linear FRF: worst relative deviation {worst:.2e}");
     assert!(worst < 5e-3, "{worst}");
 }
+
+/// A stop request (cancel, budget) is honoured inside a frequency point, not only between
+/// points: a one-point sweep whose control says "stop" from its second poll on — after the
+/// sweep's own check before the point — comes back `Cancelled`, and polls it many times
+/// during the integration (every 256 steps).
+#[test]
+fn a_stop_request_ends_a_sweep_inside_its_only_point() {
+    struct StopAfterFirst(std::sync::atomic::AtomicUsize);
+    impl Control for StopAfterFirst {
+        fn is_cancelled(&self) -> bool {
+            self.0.fetch_add(1, Ordering::SeqCst) >= 1
+        }
+    }
+    let osc = oscillator_with_damping_ratio(1000.0, Arc::new(nsm_1hz()), 0.03, 0.285);
+    let ctl = StopAfterFirst(std::sync::atomic::AtomicUsize::new(0));
+    let r = sweep_1dof(
+        &osc,
+        0.005,
+        &[0.9],
+        SweepDirection::Up,
+        &TimeDomainOptions::default(),
+        &ctl,
+    );
+    assert!(matches!(r, Err(AnalysisError::Cancelled)), "{r:?}");
+    // Polled before the point (1), inside it (2: the point is cut at that checkpoint) and by
+    // the sweep after it (3); a sweep that polled only between points would stop at 2.
+    assert_eq!(ctl.0.load(Ordering::SeqCst), 3);
+    // Without a stop the same point converges: the cut was the stop's doing.
+    let ok = sweep_1dof(
+        &osc,
+        0.005,
+        &[0.9],
+        SweepDirection::Up,
+        &TimeDomainOptions::default(),
+        &NoControl,
+    )
+    .unwrap();
+    assert!(ok[0].converged(), "{ok:?}");
+}

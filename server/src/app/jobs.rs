@@ -21,7 +21,11 @@ pub const PRIORITY_MAX: i64 = 1000;
 /// the order of the queue is the yard's to set.
 fn priority(who: &Author, policy: JobPolicy, asked: Option<i64>) -> AppResult<i64> {
     let supplier = who.role == store::Role::Supplier;
-    let floor = if supplier { policy.supplier_min_priority } else { PRIORITY_MIN };
+    let floor = if supplier {
+        policy.supplier_min_priority
+    } else {
+        PRIORITY_MIN
+    };
     let p = asked.unwrap_or(if supplier { floor.max(0) } else { 0 });
     if !(PRIORITY_MIN..=PRIORITY_MAX).contains(&p) {
         return Err(invalid(

@@ -22,9 +22,9 @@ mod specs;
 mod spectra;
 pub use excitation::*;
 pub use jobs::*;
+use references::*;
 pub use specs::*;
 pub use spectra::*;
-use references::*;
 
 /// Failures of an application operation; [`crate::error::ApiError`] maps them to statuses.
 #[derive(Debug, thiserror::Error)]

@@ -2,8 +2,7 @@
 
 use super::*;
 use analysis::spectra::{
-    sea_state_ref, Moments, Quantity, SampleError, SampledSpectrum, Spectrum,
-    SpectrumEntry,
+    sea_state_ref, Moments, Quantity, SampleError, SampledSpectrum, Spectrum, SpectrumEntry,
 };
 
 /// Checks a spectrum body against the store and returns what is stored: `vessel_id` must

@@ -7,7 +7,7 @@ use std::time::Duration;
 use store::{Lease, Store};
 use tokio::sync::{watch, Notify};
 
-use super::{InFlightMap, JobControl, PoolConfig, STOP_CANCEL, STOP_LOST, STOP_NONE};
+use super::{InFlightMap, JobControl, PoolConfig, STOP_BUDGET, STOP_CANCEL, STOP_LOST, STOP_NONE};
 
 /// PostgreSQL: a LISTEN connection wakes the claimer when a job is enqueued or released
 /// anywhere (another server, another machine); polling stays the fallback.
@@ -81,7 +81,13 @@ pub(super) async fn heartbeat(
             .unwrap()
             .iter()
             .filter(|(_, f)| f.started.elapsed() >= tick)
-            .map(|(l, f)| (l.clone(), f.ctl.clone()))
+            .map(|(l, f)| {
+                if f.started.elapsed() > f.budget && f.ctl.stop_reason() == STOP_NONE {
+                    tracing::warn!(job = %l.job_id, budget_s = f.budget.as_secs_f64(), "past its budget; stopping the analysis");
+                    f.ctl.stop_with(STOP_BUDGET);
+                }
+                (l.clone(), f.ctl.clone())
+            })
             .collect();
         for (lease, ctl) in due {
             match store

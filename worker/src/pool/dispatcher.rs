@@ -19,6 +19,7 @@ pub(super) struct Dispatcher {
     pub(super) analysis_pool: Arc<rayon::ThreadPool>,
     pub(super) inflight: InFlightMap,
     pub(super) done: mpsc::UnboundedSender<ToCommit>,
+    pub(super) budgets: crate::config::Budgets,
 }
 
 impl Dispatcher {
@@ -43,11 +44,17 @@ impl Dispatcher {
         slots_now: &mut Vec<OwnedSemaphorePermit>,
     ) {
         let ctl = Arc::new(JobControl::default());
+        // A kind this build does not know fails in `execute`; its budget does not matter.
+        let budget = analysis::Kind::parse(job.kind.as_str())
+            .map(|k| self.budgets.of(k))
+            .unwrap_or(std::time::Duration::from_secs(600));
+        ctl.set_budget(budget);
         self.inflight.lock().unwrap().insert(
             job.lease.clone(),
             InFlight {
                 ctl: ctl.clone(),
                 started: Instant::now(),
+                budget,
             },
         );
         tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = %job.kind, "claimed");

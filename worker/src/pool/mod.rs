@@ -56,6 +56,8 @@ pub struct PoolConfig {
     pub rescue_interval: Duration,
     pub retry: RescueSettings,
     pub shutdown_grace: Duration,
+    /// Wall-clock budget of one analysis, per kind.
+    pub budgets: crate::config::Budgets,
 }
 
 impl PoolConfig {
@@ -70,6 +72,7 @@ impl PoolConfig {
             rescue_interval: Duration::from_secs(1),
             retry: RescueSettings::default(),
             shutdown_grace: Duration::from_secs(20),
+            budgets: crate::config::Budgets::default(),
         }
     }
 }
@@ -78,6 +81,7 @@ const STOP_NONE: u8 = 0;
 const STOP_CANCEL: u8 = 1;
 const STOP_LOST: u8 = 2;
 const STOP_SHUTDOWN: u8 = 3;
+const STOP_BUDGET: u8 = 4;
 
 /// [`analysis::Control`] over atomics: the analysis thread writes progress and reads the stop
 /// flag; the heartbeat task reads progress and sets the flag.
@@ -86,6 +90,8 @@ pub struct JobControl {
     progress_bits: AtomicU64,
     stop: AtomicU8,
     cancelled: AtomicBool,
+    /// The budget the heartbeat held it to, in whole seconds (for the failure's message).
+    budget_s: AtomicU64,
 }
 
 impl JobControl {
@@ -103,6 +109,14 @@ impl JobControl {
 
     fn stop_reason(&self) -> u8 {
         self.stop.load(Ordering::SeqCst)
+    }
+
+    fn set_budget(&self, budget: Duration) {
+        self.budget_s.store(budget.as_secs(), Ordering::Relaxed);
+    }
+
+    fn budget_s(&self) -> u64 {
+        self.budget_s.load(Ordering::Relaxed)
     }
 }
 
@@ -122,6 +136,8 @@ impl analysis::Control for JobControl {
 struct InFlight {
     ctl: Arc<JobControl>,
     started: Instant,
+    /// Past this the heartbeat stops the analysis ([`STOP_BUDGET`]).
+    budget: Duration,
 }
 
 type InFlightMap = Arc<Mutex<HashMap<Lease, InFlight>>>;
@@ -162,6 +178,16 @@ pub fn execute(job: &Claimed, ctl: &JobControl) -> Outcome {
         },
         Err(analysis::AnalysisError::Cancelled) => match ctl.stop_reason() {
             STOP_SHUTDOWN | STOP_LOST => Outcome::Released { lease },
+            // A runaway input would exceed its budget on every attempt: no retry.
+            STOP_BUDGET => Outcome::Failed {
+                lease,
+                error: format!(
+                    "budget-exceeded: the {} analysis ran past its budget of {} s and was stopped (the worker's --job-budgets sets it)",
+                    kind.as_str(),
+                    ctl.budget_s()
+                ),
+                retryable: false,
+            },
             _ => Outcome::Cancelled { lease },
         },
     }
@@ -224,6 +250,7 @@ pub async fn run_pool(
         analysis_pool: analysis_pool.clone(),
         inflight: inflight.clone(),
         done: done_tx,
+        budgets: cfg.budgets.clone(),
     };
     let mut claim_latency = claim_loop(
         &store,

@@ -34,6 +34,8 @@ impl AnalysisKind for ModalKind {
     type Output = ModalResult;
     type Result = ModalResult;
     const REFERENCES: &'static [Reference] = &[Reference::Cabin];
+    /// Microseconds of work: a minute is a runaway.
+    const DEFAULT_BUDGET_S: u64 = 60;
 
     /// Parses `{"cabin": {...}}`. A mechanism or a statically unstable cabin has no six
     /// modes, so it is rejected here (naming the free DOFs) rather than failing as a job.

@@ -44,6 +44,8 @@ impl AnalysisKind for NonlinearTransmissibilityKind {
     type Output = NonlinearTransmissibilityResult;
     type Result = NonlinearTransmissibilityResult;
     const REFERENCES: &'static [Reference] = &[Reference::Cabin];
+    /// A 6-DOF time-domain sweep of a few hundred points takes minutes: an hour.
+    const DEFAULT_BUDGET_S: u64 = 3600;
 
     fn parse(
         request: NonlinearTransmissibilityRequest,

@@ -277,7 +277,7 @@ pub fn periodic_response_1dof(
     let sys = One::new(osc);
     let w = TWO_PI * frequency_hz;
     let x0 = start.unwrap_or_else(|| linear_start_1dof(osc, sys.k0, base_amplitude_m, w));
-    let s = steady_state(&sys, base_amplitude_m, w, x0, opts, true);
+    let s = steady_state(&sys, base_amplitude_m, w, x0, opts, true, &crate::NoControl);
     PeriodicResponse1 {
         outcome: s.outcome,
         period_s: TWO_PI / w,

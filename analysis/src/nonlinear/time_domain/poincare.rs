@@ -3,9 +3,6 @@
 
 use super::{BaseExcited, Dense, TWO_PI};
 
-/// Schur iterations allowed for the extrapolation's multipliers (a k ≤ 6 companion matrix
-/// converges in tens when it converges at all).
-const SCHUR_MAX_ITERATIONS: usize = 1_000;
 /// Largest modulus of a fitted Poincaré multiplier for which an extrapolation is taken: the
 /// fitted fixed point must be attracting, so a jump can never land on an unstable orbit.
 const MAX_EXTRAPOLATION_MULTIPLIER: f64 = 0.995;
@@ -27,7 +24,7 @@ pub(super) fn mpe<const N: usize>(xs: &[[f64; N]], scale: &[f64; N]) -> Option<[
     let u = |i: usize, r: usize| (xs[i + 1][r] - xs[i][r]) / scale[r];
     let um = DMatrix::<f64>::from_fn(N, k, |r, c| u(c, r));
     let rhs = DVector::<f64>::from_fn(N, |r, _| -u(k, r));
-    let svd = um.svd(true, true);
+    let svd = crate::numerics::eigen::svd(um, true, true)?;
     let smax = svd.singular_values.iter().cloned().fold(0.0, f64::max);
     if smax.is_nan() || smax <= 0.0 {
         return None;
@@ -44,11 +41,10 @@ pub(super) fn mpe<const N: usize>(xs: &[[f64; N]], scale: &[f64; N]) -> Option<[
     if !c.iter().all(|x| x.is_finite()) {
         return None;
     }
-    // A bounded Schur iteration: nalgebra's `complex_eigenvalues()` iterates without limit
-    // (max_niter = 0), and on some companion matrices it never converges (a 6-DOF sweep hung
-    // there). No convergence means no extrapolation: the period map is integrated instead.
-    let radius = nalgebra::linalg::Schur::try_new(comp, f64::EPSILON, SCHUR_MAX_ITERATIONS)?
-        .complex_eigenvalues()
+    // A bounded Schur iteration: on some companion matrices it never converges (a 6-DOF sweep
+    // hung there before it was bounded). No convergence means no extrapolation: the period
+    // map is integrated instead.
+    let radius = crate::numerics::eigen::complex_eigenvalues(comp)?
         .iter()
         .fold(0.0f64, |m, l| m.max(l.norm()));
     if radius.is_nan() || radius >= MAX_EXTRAPOLATION_MULTIPLIER {

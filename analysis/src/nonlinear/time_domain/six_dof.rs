@@ -42,10 +42,10 @@ impl<'a> Six<'a> {
         a.fixed_view_mut::<6, 6>(6, 0).copy_from(&(-(minv * k0)));
         a.fixed_view_mut::<6, 6>(6, 6)
             .copy_from(&(-(minv * cabin.damping)));
-        let sigma = a
-            .complex_eigenvalues()
-            .iter()
-            .fold(f64::INFINITY, |m, l| m.min(-l.re))
+        // Without convergence, no decay is known: σ = 0 (the settling estimate then relies on
+        // the frequency alone).
+        let sigma = crate::numerics::eigen::complex_eigenvalues(a)
+            .map_or(0.0, |l| l.iter().fold(f64::INFINITY, |m, l| m.min(-l.re)))
             .max(0.0);
         let omega_ref = crate::modal::solve(&cabin.mass, &k0)
             .map(|s| s.eigenvalues[0].max(0.0).sqrt())

@@ -9,6 +9,7 @@ use super::poincare::{floquet, mpe};
 use super::scan::{scan_step, wave_diff};
 use super::{Dense, Dopri5, StepFailure, TimeDomainOptions, TWO_PI};
 use crate::nonlinear::model::PointOutcome;
+use crate::Control;
 
 /// What the steady-state driver needs to know of a model with `N` states, `D` displacements
 /// (the first `D` states; the next `D` are their velocities).
@@ -160,6 +161,7 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
     x0: [f64; N],
     opts: &TimeDomainOptions,
     with_stroke_limit: bool,
+    ctl: &dyn Control,
 ) -> Steady<N> {
     let plan = Plan::new(sys, w, opts);
     let f = |t: f64, x: &[f64; N]| sys.rhs(a, w, t, x);
@@ -183,12 +185,19 @@ pub(crate) fn steady_state<const N: usize, S: BaseExcited<N>>(
         jumps: 0,
         steps_before: 0,
         plan,
+        ctl,
+        cancelled: false,
     };
     let mut finished = false;
     for n in 0..run.plan.max_periods {
         let t1 = (n + 1) as f64 * run.plan.period;
         let pmax = match run.integrate_period(n) {
             Ok(pmax) => pmax,
+            // Stopped (cancel, budget): the caller sees `ctl` and discards the point.
+            Err(_) if run.cancelled => {
+                out.periods = n;
+                return out;
+            }
             Err(exceeded) => {
                 out.outcome = PointOutcome::StrokeExceeded;
                 if let Some(stroke) = exceeded {
@@ -358,7 +367,15 @@ struct PointRun<'s, const N: usize, S: BaseExcited<N>> {
     jumps: usize,
     /// Steps accepted by the integrators replaced at a jump.
     steps_before: u64,
+    /// Polled every [`STEPS_PER_CHECKPOINT`] steps: a stop request ends the point there.
+    ctl: &'s dyn Control,
+    cancelled: bool,
 }
+
+/// Integration steps between two polls of the stop flag (a power of two): ~0.1 ms of a 6-DOF step each, so a
+/// cancel or a budget stops a point within milliseconds, and the poll (an atomic load) costs
+/// nothing measurable.
+const STEPS_PER_CHECKPOINT: u64 = 256;
 
 impl<const N: usize, S: BaseExcited<N>> PointRun<'_, N, S> {
     /// Integrates period `n` step by step: every accepted step's extrema into the period's
@@ -384,6 +401,10 @@ impl<const N: usize, S: BaseExcited<N>> PointRun<'_, N, S> {
             }
         };
         while k <= ns {
+            if self.rk.accepted & (STEPS_PER_CHECKPOINT - 1) == 0 && self.ctl.is_cancelled() {
+                self.cancelled = true;
+                return Err(None);
+            }
             let x_start = self.rk.x;
             let dense = match self.rk.step(&f, t1) {
                 Ok(d) => d,

@@ -97,6 +97,7 @@ fn substepped<const N: usize, S: Swept<N>>(
     slope_from: Option<f64>,
     w_to: f64,
     opts: &TimeDomainOptions,
+    ctl: &dyn Control,
 ) -> (Steady<N>, Option<f64>) {
     let base = sys.base_unit();
     let dofs = sys.dofs();
@@ -131,8 +132,12 @@ fn substepped<const N: usize, S: Swept<N>>(
             carry_over(&x, dofs, &base, a, lw.exp(), w_try),
             if last { opts } else { &trial },
             true,
+            ctl,
         );
         solves += 1;
+        if ctl.is_cancelled() {
+            return (s, None); // the sweep sees the stop and discards it
+        }
         let size_new = response_size(sys, a, &s);
         // Smooth: the response changed little, or as the secant of the last accepted step
         // predicts (a steep flank of the same branch); a branch switch fails both.
@@ -211,7 +216,7 @@ pub(super) fn sweep<const N: usize, S: Swept<N>>(
                     && opts.substeps
                     && (w / w_old).ln().abs() > 2.0 * MIN_SUBSTEP_LN_F =>
             {
-                let (s, k) = substepped(sys, a, x, w_old, size, slope, w, opts);
+                let (s, k) = substepped(sys, a, x, w_old, size, slope, w, opts, ctl);
                 slope = k;
                 s
             }
@@ -222,9 +227,14 @@ pub(super) fn sweep<const N: usize, S: Swept<N>>(
                 carry_over(&x, sys.dofs(), &base, a, w_old, w),
                 opts,
                 true,
+                ctl,
             ),
-            None => steady_state(sys, a, w, sys.linear_start(a, w), opts, true),
+            None => steady_state(sys, a, w, sys.linear_start(a, w), opts, true, ctl),
         };
+        // A point cut short by a stop request is no result.
+        if ctl.is_cancelled() {
+            return Err(AnalysisError::Cancelled);
+        }
         if s.outcome != PointOutcome::Converged {
             slope = None;
         }
