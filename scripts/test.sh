@@ -155,11 +155,16 @@ trap 'rm -f "$log" "$pglog" "$browserlog" "$artifacts" "$timings" "$installlog";
 PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$server_bin" -- \
     "$venv/bin/python" tests/client/smoke.py 2>&1 | tee -a "$log"
 # No workers here: the jobs schemathesis submits stay queued (their reports answer 409), so
-# its random inputs cost no analysis time; the smoke test above ran real jobs.
-"$venv/bin/python" tests/client/serve.py --workers 0 "$server_bin" -- sh -c \
-    'exec "$0" --config-file tests/client/schemathesis.toml run --checks all --exclude-checks use_after_free --seed 1 \
-        --max-examples 20 --workers 1 -H "Authorization: Bearer $DECKVIB_API_KEY" "$DECKVIB_URL/openapi.json"' \
-    "$venv/bin/schemathesis" 2>&1 | tee -a "$log"
+# its random inputs cost no analysis time; the smoke test above ran real jobs. Once under an
+# admin key and once under a supplier's: the contract is the same for every role (a route a
+# role may not use answers its documented 403).
+for role in admin supplier; do
+    echo "---- schemathesis as $role ----" | tee -a "$log"
+    "$venv/bin/python" tests/client/serve.py --workers 0 --role "$role" "$server_bin" -- sh -c \
+        'exec "$0" --config-file tests/client/schemathesis.toml run --checks all --exclude-checks use_after_free --seed 1 \
+            --max-examples 20 --workers 1 -H "Authorization: Bearer $DECKVIB_API_KEY" "$DECKVIB_URL/openapi.json"' \
+        "$venv/bin/schemathesis" 2>&1 | tee -a "$log"
+done
 section "contract: generated client and schemathesis"
 
 # ---- the web forms in a real browser (headless Chromium, Debian's package; playwright-core) --

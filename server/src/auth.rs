@@ -169,14 +169,18 @@ impl Auth {
             return Ok(None);
         };
         let unauthorized = || ApiError::Unauthorized("the API key is not valid".into());
+        // Strict: the scheme (case-insensitive, RFC 9110 §11.1), one space, the key, nothing
+        // else — so no two readers of the header can take a different key from it.
         let token = value
             .to_str()
             .ok()
-            .and_then(|v| v.strip_prefix("Bearer "))
+            .and_then(|v| {
+                let (scheme, token) = v.split_at_checked(7)?;
+                scheme.eq_ignore_ascii_case("bearer ").then_some(token)
+            })
             .ok_or_else(|| {
                 ApiError::Unauthorized("the Authorization header must be `Bearer <API key>`".into())
-            })?
-            .trim();
+            })?;
         let (id, secret) = parse_token(token).ok_or_else(unauthorized)?;
         let Some((rec, digest)) = store.key_secret(id).await? else {
             return Err(unauthorized());

@@ -78,6 +78,9 @@ pub enum ApiError {
     UnsupportedMediaType(String),
     #[error("{0}")]
     MethodNotAllowed(String),
+    /// Too many or too large request headers (431).
+    #[error("{0}")]
+    HeadersTooLarge(String),
     /// Anything we did not expect: logged with its cause, shown as a generic 500.
     #[error("internal error: {0:#}")]
     Internal(anyhow::Error),
@@ -134,6 +137,7 @@ impl ApiError {
             ApiError::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             ApiError::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
+            ApiError::HeadersTooLarge(_) => StatusCode::REQUEST_HEADER_FIELDS_TOO_LARGE,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
     }
@@ -153,6 +157,10 @@ impl ApiError {
                 ("unsupported-media-type", "Unsupported media type")
             }
             ApiError::MethodNotAllowed(_) => ("method-not-allowed", "Method not allowed"),
+            ApiError::HeadersTooLarge(_) => (
+                "request-header-fields-too-large",
+                "Request header fields too large",
+            ),
             ApiError::Internal(_) => ("internal", "Internal server error"),
         };
         let (detail, pointer, errors) = match self {

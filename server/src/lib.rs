@@ -23,6 +23,7 @@ pub mod cli;
 pub mod contract;
 pub mod error;
 pub mod extract;
+pub mod serve;
 pub mod spectrum_cache;
 pub mod state;
 mod strict_json;
@@ -217,6 +218,7 @@ pub fn router(state: AppState) -> Router {
         .layer(axum::middleware::map_response(
             error::problem_for_bare_errors,
         ))
+        .layer(axum::middleware::from_fn(serve::header_limits))
         .layer(tower_http::compression::CompressionLayer::new())
 }
 
@@ -286,7 +288,7 @@ impl Application {
         });
         tracing::info!(addr = %self.listener.local_addr()?, "deckvib-server listening");
         let mut http_stop = stop_tx.subscribe();
-        let serve = axum::serve(self.listener, self.router).with_graceful_shutdown(async move {
+        let serve = serve::serve(self.listener, self.router, async move {
             let _ = http_stop.wait_for(|s| *s).await;
         });
         let trigger = tokio::spawn(async move {

@@ -568,6 +568,28 @@ async fn revoked_keys_fail_at_once_and_used_keys_record_their_last_use() {
         .await
         .unwrap();
     assert_eq!(basic.status(), 401);
+    // Strict parsing: one scheme (any case), one space, the key, nothing else.
+    let header = |h: String| {
+        let app = &app;
+        async move {
+            app.client
+                .get(app.url("/api/v1/me"))
+                .header("authorization", h)
+                .send()
+                .await
+                .unwrap()
+                .status()
+        }
+    };
+    assert_eq!(header(format!("bearer {}", k.admin)).await, 200);
+    for bad in [
+        format!("Bearer  {}", k.admin),
+        format!("Bearer\t{}", k.admin),
+        format!("Bearer {}, Basic YWRtaW46YWRtaW4=", k.admin),
+        format!("Bearer{}", k.admin),
+    ] {
+        assert_eq!(header(bad.clone()).await, 401, "{bad:?}");
+    }
     app.stop().await;
 }
 

@@ -100,7 +100,7 @@ async fn a_job_past_its_budget_fails_once_and_frees_its_slot() {
         c.workers = Some(1);
         c.queue.heartbeat_ms = 100;
         c.queue.job_budgets =
-            worker::config::Budgets::parse("nonlinear_transmissibility=1").unwrap();
+            worker::budgets::Budgets::parse("nonlinear_transmissibility=1").unwrap();
     })
     .await;
     let long = app

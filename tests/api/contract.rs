@@ -94,6 +94,37 @@ async fn errors_outside_the_api_are_problem_json_too() {
     problem(res, 405).await;
     let res = app.client.delete(app.url("/")).send().await.unwrap();
     problem(res, 405).await;
+    // Too many headers, or too large ones: the service's 431, not hyper's bare one.
+    let mut many = app.client.get(app.url("/health"));
+    for i in 0..150 {
+        many = many.header(format!("x-extra-{i}"), "1");
+    }
+    let res = many.send().await.unwrap();
+    let p = problem(res, 431).await;
+    assert!(p["detail"].as_str().unwrap().contains("at most 100"), "{p}");
+    let res = app
+        .client
+        .get(app.url("/health"))
+        .header("x-large", "x".repeat(40_000))
+        .send()
+        .await
+        .unwrap();
+    problem(res, 431).await;
+    // A body past the limit is the service's 413 on every body-taking route.
+    let big = "x".repeat(3 * 1024 * 1024);
+    for path in ["/api/v1/cabins", "/api/v1/spectra"] {
+        let res = app
+            .client
+            .post(app.url(path))
+            .header("content-type", "text/csv")
+            .body(big.clone())
+            .send()
+            .await
+            .unwrap();
+        let status = res.status().as_u16();
+        assert!(status == 413 || status == 415, "{path}: {status}");
+        problem(res, status).await;
+    }
     app.stop().await;
 }
 

@@ -243,3 +243,152 @@ async fn a_prefetched_job_stays_queued_until_its_slot_frees() {
     assert_eq!(first_done["status"], "cancelled", "{first_done}");
     app.stop().await;
 }
+
+/// The soak of docs/design.md ("A budget per job"): poison mixed into 1,000 ordinary jobs on
+/// two worker processes (both backends: the PostgreSQL pass runs this binary again). Every
+/// ordinary job succeeds exactly once; every runaway one fails once as `budget-exceeded`;
+/// every absurd request is a 422 and never a job; afterwards no slot is busy (a new job runs
+/// at once on each worker).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn poison_inputs_among_a_thousand_jobs_end_and_leave_every_slot_free() {
+    const ORDINARY: usize = 1000;
+    const RUNAWAY: usize = 10;
+    const ABSURD: usize = 20;
+    let app = TestApp::spawn(0).await;
+    let args = [
+        "--prefetch",
+        "8",
+        "--heartbeat-ms",
+        "100",
+        "--job-budgets",
+        "nonlinear_transmissibility=0.5",
+    ];
+    let _w1 = WorkerProcess::spawn(&app.db_url, "soak-1", 2, &args);
+    let _w2 = WorkerProcess::spawn(&app.db_url, "soak-2", 2, &args);
+    let started = Instant::now();
+    let mut ordinary = HashSet::new();
+    let mut runaway = HashSet::new();
+    let mut refused = 0;
+    for i in 0..ORDINARY + RUNAWAY + ABSURD {
+        let (body, kind) = if i % 100 == 50 && runaway.len() < RUNAWAY {
+            (long_analysis(4000.0 + i as f64), "runaway")
+        } else if i % 50 == 7 && refused < ABSURD {
+            let mut c = cabin(3000.0);
+            c["mounts"][i % 4]["stiffness_n_per_m"][i % 3] = json!(1e300);
+            (json!({"kind": "modal", "input": {"cabin": c}}), "absurd")
+        } else if ordinary.len() < ORDINARY {
+            let c = cabin(3000.0 + i as f64);
+            (json!({"kind": "modal", "input": {"cabin": c}}), "ordinary")
+        } else if runaway.len() < RUNAWAY {
+            (long_analysis(4000.0 + i as f64), "runaway")
+        } else {
+            let mut c = cabin(3000.0);
+            c["mass_kg"] = json!(1e300);
+            (json!({"kind": "modal", "input": {"cabin": c}}), "absurd")
+        };
+        let res = app.post("/api/v1/jobs", &body).await;
+        let status = res.status().as_u16();
+        let v: Value = res.json().await.unwrap();
+        if kind == "absurd" {
+            assert_eq!(status, 422, "{v}");
+            refused += 1;
+            continue;
+        }
+        assert_eq!(status, 202, "{v}");
+        let id = v["id"].as_str().unwrap().to_string();
+        if kind == "ordinary" {
+            ordinary.insert(id);
+        } else {
+            runaway.insert(id);
+        }
+    }
+    assert_eq!(
+        (ordinary.len(), runaway.len(), refused),
+        (ORDINARY, RUNAWAY, ABSURD)
+    );
+    let all = ORDINARY + RUNAWAY;
+    let jobs = loop {
+        let jobs = app
+            .store
+            .list_jobs(&store::JobFilter {
+                limit: 10_000,
+                ..Default::default()
+            })
+            .await
+            .unwrap();
+        let open = jobs
+            .iter()
+            .filter(|j| {
+                matches!(
+                    j.status,
+                    store::JobStatus::Queued | store::JobStatus::Running
+                )
+            })
+            .count();
+        if jobs.len() == all && open == 0 {
+            break jobs;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(180),
+            "{open} still open"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    let took = started.elapsed();
+    for j in &jobs {
+        let id = j.id.to_string();
+        if ordinary.contains(&id) {
+            assert_eq!(
+                (j.status, j.attempt),
+                (store::JobStatus::Succeeded, 1),
+                "{j:?}"
+            );
+        } else {
+            assert_eq!(
+                (j.status, j.attempt),
+                (store::JobStatus::Failed, 1),
+                "{j:?}"
+            );
+            let e = j.error.as_deref().unwrap_or("");
+            assert!(e.starts_with("budget-exceeded"), "{j:?}");
+        }
+    }
+    let per_job = app.store.completions().await.unwrap();
+    let reported: Vec<_> = per_job.iter().filter(|(_, _, r)| *r > 0).collect();
+    assert_eq!(
+        reported.len(),
+        ORDINARY,
+        "a report for every ordinary job, none for poison"
+    );
+    for (id, completions, reports) in &per_job {
+        let expected = if ordinary.contains(&id.to_string()) {
+            (1, 1)
+        } else {
+            (0, 0)
+        };
+        assert_eq!((*completions, *reports), expected, "job {id}");
+    }
+    // No slot stays busy: four new jobs (one per slot) run at once.
+    let after = Instant::now();
+    let mut fresh = Vec::new();
+    for i in 0..4 {
+        let v = app
+            .post_ok(
+                "/api/v1/jobs",
+                &json!({"kind": "modal", "input": {"cabin": cabin(9000.0 + i as f64)}}),
+                202,
+            )
+            .await;
+        fresh.push(v["id"].as_str().unwrap().to_string());
+    }
+    for id in &fresh {
+        let done = app.wait_job(id, Duration::from_secs(10)).await;
+        assert_eq!(done["status"], "succeeded", "{done}");
+    }
+    eprintln!(
+        "soak ({}): {ORDINARY} ordinary + {RUNAWAY} runaway jobs and {ABSURD} absurd requests in {took:?}; four new jobs done {:?} later",
+        if app.is_postgres() { "PostgreSQL" } else { "SQLite" },
+        after.elapsed()
+    );
+    app.stop().await;
+}

@@ -26,6 +26,16 @@ async fn html_of(app: &TestApp, id: &str) -> String {
     assert_eq!(res.status(), 200);
     let ct = res.headers()["content-type"].to_str().unwrap().to_string();
     assert!(ct.starts_with("text/html"), "{ct}");
+    // No script may run and nothing may load from elsewhere, whatever the page holds.
+    let csp = res.headers()["content-security-policy"]
+        .to_str()
+        .unwrap()
+        .to_string();
+    assert!(csp.starts_with("default-src 'none';"), "{csp}");
+    assert!(
+        !csp.contains("script-src") && !csp.contains("http"),
+        "{csp}"
+    );
     res.text().await.unwrap()
 }
 

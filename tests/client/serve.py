@@ -1,10 +1,11 @@
 """Runs a command against a freshly started deckvib-server, then stops the server.
 
-    python serve.py [--workers N] SERVER_BINARY -- COMMAND...
+    python serve.py [--workers N] [--role supplier] SERVER_BINARY -- COMMAND...
 
 The server gets a free port on 127.0.0.1 and a temporary SQLite database (migrated, with the
 default catalogue) holding one admin key, made with `SERVER_BINARY keys create` before the
-server starts (so the server requires keys); COMMAND runs with DECKVIB_URL set to the server's
+server starts (so the server requires keys) — with `--role supplier` instead a supplier key
+of a new organisation, besides an admin key that keeps the server keyed; COMMAND runs with DECKVIB_URL set to the server's
 base URL and DECKVIB_API_KEY to the key. The exit code
 is COMMAND's (or 1 when the server does not come up); the server's log goes to stderr when
 the command fails.
@@ -29,8 +30,13 @@ def free_port() -> int:
 def main() -> int:
     args = sys.argv[1:]
     workers = "1"
-    if args[:1] == ["--workers"]:
-        workers, args = args[1], args[2:]
+    role = "admin"
+    while args[:1] in (["--workers"], ["--role"]):
+        if args[0] == "--workers":
+            workers = args[1]
+        else:
+            role = args[1]
+        args = args[2:]
     split = args.index("--")
     server, command = args[0], args[split + 1 :]
     with tempfile.TemporaryDirectory() as tmp:
@@ -43,15 +49,23 @@ def main() -> int:
             DECKVIB_WORKERS=workers,
             DECKVIB_LOG=os.environ.get("DECKVIB_LOG", "warn"),
         )
-        made = subprocess.run(
-            [server, "keys", "create", "--role", "admin", "--name", "contract tests"],
-            env=env, capture_output=True, text=True,
-        )
-        if made.returncode != 0:
-            sys.stderr.write(made.stderr)
-            print("serve.py: could not create the admin key", file=sys.stderr)
+        def admin(*argv: str) -> str | None:
+            made = subprocess.run([server, *argv], env=env, capture_output=True, text=True)
+            if made.returncode != 0:
+                sys.stderr.write(made.stderr)
+                print(f"serve.py: `{' '.join(argv)}` failed", file=sys.stderr)
+                return None
+            return made.stdout.strip()
+
+        key = admin("keys", "create", "--role", "admin", "--name", "contract tests")
+        if key is None:
             return 1
-        key = made.stdout.strip()
+        if role == "supplier":
+            org = admin("organisations", "create", "--name", "contract supplier")
+            key = org and admin("keys", "create", "--role", "supplier", "--name",
+                                "contract supplier", "--organisation", org.split()[0])
+            if key is None:
+                return 1
         log = open(os.path.join(tmp, "server.log"), "w+")
         proc = subprocess.Popen([server], env=env, stdout=log, stderr=subprocess.STDOUT)
         try:

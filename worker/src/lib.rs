@@ -3,6 +3,7 @@
 //! binary runs [`run`]; the server runs the same pool in-process.
 
 pub mod analyze;
+pub mod budgets;
 pub mod check;
 pub mod config;
 pub mod pool;

@@ -4,6 +4,11 @@
 
 use axum::extract::{Path, State};
 use axum::http::header;
+
+/// The printout needs no script and no remote resource (its style is inline, its drawings are
+/// inline SVG): forbid both, so a user string that slipped past escaping could not run or
+/// call out.
+const REPORT_CSP: &str = "default-src 'none'; style-src 'unsafe-inline'; img-src data:; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
 use axum::response::{IntoResponse, Response};
 use utoipa_axum::{router::OpenApiRouter, routes};
 
@@ -55,5 +60,12 @@ pub async fn get_report_html(
     .await
     .map_err(|e| ApiError::Internal(e.into()))?
     .map_err(|e| ApiError::Internal(anyhow::anyhow!(e)))?;
-    Ok(([(header::CONTENT_TYPE, "text/html; charset=utf-8")], html).into_response())
+    Ok((
+        [
+            (header::CONTENT_TYPE, "text/html; charset=utf-8"),
+            (header::CONTENT_SECURITY_POLICY, REPORT_CSP),
+        ],
+        html,
+    )
+        .into_response())
 }

@@ -19,7 +19,7 @@ pub(super) struct Dispatcher {
     pub(super) analysis_pool: Arc<rayon::ThreadPool>,
     pub(super) inflight: InFlightMap,
     pub(super) done: mpsc::UnboundedSender<ToCommit>,
-    pub(super) budgets: crate::config::Budgets,
+    pub(super) budgets: crate::budgets::Budgets,
 }
 
 impl Dispatcher {

@@ -57,7 +57,7 @@ pub struct PoolConfig {
     pub retry: RescueSettings,
     pub shutdown_grace: Duration,
     /// Wall-clock budget of one analysis, per kind.
-    pub budgets: crate::config::Budgets,
+    pub budgets: crate::budgets::Budgets,
 }
 
 impl PoolConfig {
@@ -72,7 +72,7 @@ impl PoolConfig {
             rescue_interval: Duration::from_secs(1),
             retry: RescueSettings::default(),
             shutdown_grace: Duration::from_secs(20),
-            budgets: crate::config::Budgets::default(),
+            budgets: crate::budgets::Budgets::default(),
         }
     }
 }
