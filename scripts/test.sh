@@ -160,8 +160,10 @@ PYTHONPATH="$client_dir" "$venv/bin/python" tests/client/serve.py --workers 2 "$
 # role may not use answers its documented 403).
 for role in admin supplier; do
     echo "---- schemathesis as $role ----" | tee -a "$log"
-    "$venv/bin/python" tests/client/serve.py --workers 0 --role "$role" "$server_bin" -- sh -c \
-        'exec "$0" --config-file tests/client/schemathesis.toml run --checks all --exclude-checks use_after_free --seed 1 \
+    if [ "$role" = supplier ]; then config=tests/client/schemathesis-supplier.toml
+    else config=tests/client/schemathesis.toml; fi
+    SCHEMATHESIS_CONFIG="$config" "$venv/bin/python" tests/client/serve.py --workers 0 --role "$role" "$server_bin" -- sh -c \
+        'exec "$0" --config-file "$SCHEMATHESIS_CONFIG" run --checks all --exclude-checks use_after_free --seed 1 \
             --max-examples 20 --workers 1 -H "Authorization: Bearer $DECKVIB_API_KEY" "$DECKVIB_URL/openapi.json"' \
         "$venv/bin/schemathesis" 2>&1 | tee -a "$log"
 done

@@ -37,6 +37,7 @@ pub fn finish(mut doc: Value) -> Value {
         typed_jobs(schemas);
         tuples_in(schemas);
         grid_bounds(schemas);
+        cabin_bounds(schemas);
         flatten_all_of(schemas);
         for v in schemas.values_mut() {
             untagged_any_of(v);
@@ -382,6 +383,104 @@ pub fn grid_bounds(schemas: &mut Map<String, Value>) {
     list["maxItems"] = json!(analysis::grid::MAX_POINTS);
     list["items"]["minimum"] = json!(0.0);
     list["items"]["maximum"] = json!(analysis::grid::MAX_FREQUENCY_HZ);
+}
+
+/// The physical bounds of a cabin's numbers (`analysis::cabin::bounds`) and the non-empty
+/// names, written into the schemas the cabin parser reads, so a schema-valid cabin is within
+/// every bound a single field can state (the cross-field rules stay 422s). utoipa cannot put
+/// bounds on a tuple's items or take them from constants, hence this pass.
+pub fn cabin_bounds(schemas: &mut Map<String, Value>) {
+    use analysis::cabin::bounds;
+    let len = bounds::LENGTH_M;
+    let k = bounds::STIFFNESS_N_PER_M;
+    // (schema, property, items' minimum (None: -max), maximum, exclusive minimum)
+    let items: [(&str, &str, Option<f64>, f64, bool); 6] = [
+        ("CabinSpec", "cog_m", None, len, false),
+        ("CabinSpec", "box_m", Some(0.0), len, true),
+        ("MountSpec", "position_m", None, len, false),
+        ("MountSpec", "stiffness_n_per_m", Some(0.0), k, false),
+        (
+            "MountSpec",
+            "damping_n_s_per_m",
+            Some(0.0),
+            bounds::DAMPING_N_S_PER_M,
+            false,
+        ),
+        ("PointSpec", "position_m", None, len, false),
+    ];
+    for (schema, prop, min, max, exclusive) in items {
+        if let Some(p) = schemas
+            .get_mut(schema)
+            .and_then(|s| s.pointer_mut(&format!("/properties/{prop}/items")))
+        {
+            let lo = min.unwrap_or(-max);
+            if exclusive {
+                p["exclusiveMinimum"] = json!(lo);
+            } else {
+                p["minimum"] = json!(lo);
+            }
+            p["maximum"] = json!(max);
+        }
+    }
+    let (m_lo, m_hi) = bounds::MASS_KG;
+    if let Some(m) = schemas
+        .get_mut("CabinSpec")
+        .and_then(|s| s.pointer_mut("/properties/mass_kg"))
+    {
+        if let Some(o) = m.as_object_mut() {
+            o.remove("exclusiveMinimum");
+        }
+        m["minimum"] = json!(m_lo);
+        m["maximum"] = json!(m_hi);
+    }
+    // (schema, property, exclusive minimum 0 (else minimum 0), maximum)
+    let scalars: [(&str, &str, bool, f64); 4] = [
+        ("NsmParams", "main_stiffness_n_per_m", true, k),
+        ("NsmParams", "secondary_stiffness_n_per_m", false, k),
+        ("NsmParams", "bar_length_m", true, len),
+        ("NsmParams", "preload_compression_m", false, len),
+    ];
+    for (schema, prop, exclusive, max) in scalars {
+        if let Some(p) = schemas
+            .get_mut(schema)
+            .and_then(|s| s.pointer_mut(&format!("/properties/{prop}")))
+        {
+            p[if exclusive {
+                "exclusiveMinimum"
+            } else {
+                "minimum"
+            }] = json!(0.0);
+            p["maximum"] = json!(max);
+        }
+    }
+    for prop in ["ixx", "iyy", "izz"] {
+        if let Some(p) = schemas
+            .get_mut("InertiaSpec")
+            .and_then(|s| s.pointer_mut(&format!("/properties/{prop}")))
+        {
+            p["exclusiveMinimum"] = json!(0.0);
+            p["maximum"] = json!(bounds::INERTIA_KG_M2);
+        }
+    }
+    for prop in ["ixy", "ixz", "iyz"] {
+        if let Some(p) = schemas
+            .get_mut("InertiaSpec")
+            .and_then(|s| s.pointer_mut(&format!("/properties/{prop}")))
+        {
+            p["minimum"] = json!(-bounds::INERTIA_KG_M2);
+            p["maximum"] = json!(bounds::INERTIA_KG_M2);
+        }
+    }
+    // Names the parsers refuse when empty (or blank: the pattern needs one non-space).
+    for schema in ["MountSpec", "PointSpec", "VesselSpec", "SourceSpec"] {
+        if let Some(p) = schemas
+            .get_mut(schema)
+            .and_then(|s| s.pointer_mut("/properties/name"))
+        {
+            p["minLength"] = json!(1);
+            p["pattern"] = json!(r"\S");
+        }
+    }
 }
 
 /// `allOf` of objects (inline or references to components) → one object with every

@@ -102,7 +102,8 @@ pub use state::{ApiConfig, AppState, FinishedJobs};
     ),
     components(schemas(
         Problem,
-        analysis::FieldError
+        analysis::FieldError,
+        views::DofName
     ))
 )]
 struct ApiDoc;

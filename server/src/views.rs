@@ -449,3 +449,16 @@ pub struct SpectrumStatistics {
     /// measured spectrum's own samples inside the band.
     pub points: usize,
 }
+
+/// A DOF by name, in DOF order (a query parameter's values; the schema only).
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+#[allow(dead_code)] // documents `dof`; the handler reads the name itself to name a bad one
+pub enum DofName {
+    Surge,
+    Sway,
+    Heave,
+    Roll,
+    Pitch,
+    Yaw,
+}

@@ -162,5 +162,6 @@ async fn a_cancel_stops_a_running_analysis_within_a_second() {
     }
     assert_eq!(done["status"], "cancelled", "{done}");
     assert!(took < Duration::from_secs(1), "cancelled after {took:?}");
+    eprintln!("cancel: the running analysis was cancelled {took:?} after the request");
     app.stop().await;
 }

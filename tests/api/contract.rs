@@ -110,20 +110,21 @@ async fn errors_outside_the_api_are_problem_json_too() {
         .await
         .unwrap();
     problem(res, 431).await;
-    // A body past the limit is the service's 413 on every body-taking route.
+    // A body past the limit (2 MiB) is the service's 413, JSON or CSV.
     let big = "x".repeat(3 * 1024 * 1024);
-    for path in ["/api/v1/cabins", "/api/v1/spectra"] {
+    for (path, ct) in [
+        ("/api/v1/cabins", "application/json"),
+        ("/api/v1/spectra", "text/csv"),
+    ] {
         let res = app
             .client
             .post(app.url(path))
-            .header("content-type", "text/csv")
+            .header("content-type", ct)
             .body(big.clone())
             .send()
             .await
             .unwrap();
-        let status = res.status().as_u16();
-        assert!(status == 413 || status == 415, "{path}: {status}");
-        problem(res, status).await;
+        problem(res, 413).await;
     }
     app.stop().await;
 }
@@ -374,11 +375,62 @@ fn bounds_and_formats_are_in_the_schema() {
         assert_eq!(f["minItems"], 3, "{schema}.{field}: {f}");
         assert_eq!(f["maxItems"], 3, "{schema}.{field}: {f}");
     }
+    // The physical bounds of the parser (analysis::cabin::bounds), where one field states them.
+    let mass = &s["CabinSpec"]["properties"]["mass_kg"];
     assert_eq!(
-        s["CabinSpec"]["properties"]["mass_kg"]["exclusiveMinimum"],
+        (&mass["minimum"], &mass["maximum"]),
+        (&json!(1.0), &json!(1e7)),
+        "{mass}"
+    );
+    let k = &s["MountSpec"]["properties"]["stiffness_n_per_m"]["items"];
+    assert_eq!(
+        (&k["minimum"], &k["maximum"]),
+        (&json!(0.0), &json!(1e12)),
+        "{k}"
+    );
+    assert_eq!(
+        s["CabinSpec"]["properties"]["box_m"]["items"]["exclusiveMinimum"],
         0.0
     );
+    assert_eq!(
+        s["MountSpec"]["properties"]["position_m"]["items"]["minimum"],
+        -1e3
+    );
+    assert_eq!(
+        s["NsmParams"]["properties"]["bar_length_m"]["exclusiveMinimum"],
+        0.0
+    );
+    assert_eq!(s["InertiaSpec"]["properties"]["ixx"]["maximum"], 1e11);
+    for schema in ["MountSpec", "PointSpec", "VesselSpec", "SourceSpec"] {
+        assert_eq!(s[schema]["properties"]["name"]["minLength"], 1, "{schema}");
+    }
     assert_eq!(s["Cutter"]["properties"]["blades"]["minimum"], 1);
+    // Query parameters with a closed set of values are enums; revisions start at 1.
+    let samples = doc["paths"]["/api/v1/spectra/{id}/samples"]["get"]["parameters"]
+        .as_array()
+        .unwrap();
+    let param = |n: &str| samples.iter().find(|p| p["name"] == n).unwrap()["schema"].clone();
+    for (n, schema) in [
+        ("spacing", "Spacing"),
+        ("quantity", "Quantity"),
+        ("dof", "DofName"),
+    ] {
+        let p = param(n);
+        let r = p["$ref"]
+            .as_str()
+            .or(p["oneOf"][1]["$ref"].as_str())
+            .unwrap_or_default()
+            .to_string();
+        assert!(r.ends_with(schema), "{n}: {p}");
+    }
+    assert_eq!(param("revision")["minimum"], 1);
+    // Descriptions are prose, not rustdoc: no intra-doc link survives into the document.
+    let text = doc.to_string();
+    let links: Vec<&str> = text
+        .match_indices("[`")
+        .map(|(i, _)| &text[i..(i + 40).min(text.len())])
+        .collect();
+    assert!(links.is_empty(), "rustdoc links in descriptions: {links:?}");
     for list in ["/api/v1/cabins", "/api/v1/jobs", "/api/v1/spectra"] {
         let params = doc["paths"][list]["get"]["parameters"].as_array().unwrap();
         let limit = params.iter().find(|p| p["name"] == "limit").unwrap();

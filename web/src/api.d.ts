@@ -1124,7 +1124,7 @@ export interface components {
         BifurcationKind: "branch_point" | "period_doubling" | "neimark_sacker";
         /**
          * @description A stability change of a curve that is not a fold (see
-         *     [`continuation::Bifurcation`]): where a Floquet multiplier leaves the unit circle.
+         *     `Bifurcation` of the continuation): where a Floquet multiplier leaves the unit circle.
          *     Continuation: interpolated between the two bracketing points of its curve. Time domain:
          *     between two neighbouring period-1 points of a sweep whose `stable` differ, at the
          *     frequency where |μ| = 1 by linear interpolation.
@@ -1452,7 +1452,7 @@ export interface components {
             /** @default 12 */
             max_newton_iterations: number;
             /**
-             * @description Accepted points per curve before [`CurveOutcome::MaxPoints`].
+             * @description Accepted points per curve before the curve ends as `max_points`.
              * @default 2000
              */
             max_points: number;
@@ -1463,7 +1463,7 @@ export interface components {
             max_step: number;
             /**
              * Format: double
-             * @description Below this step the branch is given up ([`CurveOutcome::NoConvergence`]).
+             * @description Below this step the branch is given up (the curve ends as `no_convergence`).
              * @default 1e-7
              */
             min_step: number;
@@ -1836,6 +1836,11 @@ export interface components {
          * @enum {string}
          */
         Direction: "x" | "y" | "z" | "roll" | "pitch" | "yaw";
+        /**
+         * @description A DOF by name, in DOF order (a query parameter's values; the schema only).
+         * @enum {string}
+         */
+        DofName: "surge" | "sway" | "heave" | "roll" | "pitch" | "yaw";
         /** @description One DOF's table: `amplitude[heading][frequency]`, `phase_deg[heading][frequency]`. */
         DofRaoSpec: {
             amplitude: number[][];
@@ -6025,14 +6030,14 @@ export interface operations {
                 /** @description Number of frequencies of a range (≥ 2, or 1 when start = stop; at most 20,000). */
                 points?: number;
                 /** @description `log` (default; needs start > 0) or `lin`. */
-                spacing?: string;
+                spacing?: components["schemas"]["Spacing"];
                 /**
                  * @description `displacement`, `velocity` or `acceleration` (default: the spectrum's own; wave
                  *     elevation for a sea state).
                  */
-                quantity?: string;
+                quantity?: components["schemas"]["Quantity"];
                 /** @description DOF of a vessel response: surge, sway, heave, roll, pitch or yaw (required there). */
-                dof?: string;
+                dof?: components["schemas"]["DofName"];
                 /** @description Revision (default the latest). */
                 revision?: number;
             };
@@ -6280,9 +6285,9 @@ export interface operations {
                 /** @description Upper edge [Hz] (default: 2 for a sea state, the last RAO frequency, the last sample). */
                 max_hz?: number;
                 /** @description `displacement`, `velocity` or `acceleration` (default: the spectrum's own). */
-                quantity?: string;
+                quantity?: components["schemas"]["Quantity"];
                 /** @description DOF of a vessel response (required there). */
-                dof?: string;
+                dof?: components["schemas"]["DofName"];
                 /** @description Revision (default the latest). */
                 revision?: number;
             };

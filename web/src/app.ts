@@ -721,10 +721,10 @@ async function spectrumPage(id: string): Promise<void> {
   if (!r.ok) return page("Spectrum", failed(r));
   const sp = r.data;
   const isVessel = sp.spec.kind === "vessel_response";
-  const dof = isVessel ? "heave" : undefined;
+  const dof = isVessel ? ("heave" as const) : undefined;
   const query = sp.spec.kind === "measured"
     ? { frequency_hz: (sp.spec.frequency_hz || []).join(","), dof }
-    : { start: 0.02, stop: 1, points: 400, spacing: "log", dof };
+    : { start: 0.02, stop: 1, points: 400, spacing: "log" as const, dof };
   const samples = await call(client.GET("/api/v1/spectra/{id}/samples", { params: { path: { id: sp.id }, query } }));
   const stats = sp.spec.kind === "measured" && sp.spec.metric !== "psd" ? null
     : await call(client.GET("/api/v1/spectra/{id}/statistics", { params: { path: { id: sp.id }, query: { dof } } }));

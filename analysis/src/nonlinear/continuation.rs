@@ -66,7 +66,7 @@ pub struct ContinuationOptions {
     pub time_samples: usize,
     /// First arclength step (scaled units: x/A and ln f).
     pub initial_step: f64,
-    /// Below this step the branch is given up ([`CurveOutcome::NoConvergence`]).
+    /// Below this step the branch is given up (the curve ends as `no_convergence`).
     pub min_step: f64,
     pub max_step: f64,
     /// Largest advance of ln f per step (0.04 ≈ 100 points over 0.2–10 Hz away from peaks).
@@ -77,7 +77,7 @@ pub struct ContinuationOptions {
     /// Newton converged when the max-norm step ≤ tol·(1 + ‖u‖∞) in scaled units.
     pub newton_tolerance: f64,
     pub max_newton_iterations: usize,
-    /// Accepted points per curve before [`CurveOutcome::MaxPoints`].
+    /// Accepted points per curve before the curve ends as `max_points`.
     pub max_points: usize,
     /// Samples per period for peaks (response, stroke) and the fine-grid domain check.
     pub peak_samples: usize,

@@ -21,10 +21,10 @@ const MAX_MARGIN: f64 = 0.9;
 #[into_params(parameter_in = Query)]
 pub struct ExcitationParams {
     /// Relative margin kept off every band, 0–0.9 (default 0.2 = ±20 %).
-    #[param(value_type = Option<f64>, example = 0.2)]
+    #[param(value_type = Option<f64>, example = 0.2, minimum = 0, maximum = 0.9)]
     pub margin: Option<String>,
     /// Vessel revision (default the latest).
-    #[param(value_type = Option<i64>, example = 1)]
+    #[param(value_type = Option<i64>, example = 1, minimum = 1)]
     pub revision: Option<String>,
 }
 

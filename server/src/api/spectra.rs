@@ -427,14 +427,17 @@ pub struct SamplesParams {
     #[param(value_type = Option<i64>)]
     pub points: Option<String>,
     /// `log` (default; needs start > 0) or `lin`.
+    #[param(value_type = Option<analysis::grid::Spacing>)]
     pub spacing: Option<String>,
     /// `displacement`, `velocity` or `acceleration` (default: the spectrum's own; wave
     /// elevation for a sea state).
+    #[param(value_type = Option<analysis::spectra::Quantity>)]
     pub quantity: Option<String>,
     /// DOF of a vessel response: surge, sway, heave, roll, pitch or yaw (required there).
+    #[param(value_type = Option<crate::views::DofName>)]
     pub dof: Option<String>,
     /// Revision (default the latest).
-    #[param(value_type = Option<i64>)]
+    #[param(value_type = Option<i64>, minimum = 1)]
     pub revision: Option<String>,
 }
 
@@ -451,11 +454,13 @@ pub struct StatisticsParams {
     #[param(value_type = Option<f64>)]
     pub max_hz: Option<String>,
     /// `displacement`, `velocity` or `acceleration` (default: the spectrum's own).
+    #[param(value_type = Option<analysis::spectra::Quantity>)]
     pub quantity: Option<String>,
     /// DOF of a vessel response (required there).
+    #[param(value_type = Option<crate::views::DofName>)]
     pub dof: Option<String>,
     /// Revision (default the latest).
-    #[param(value_type = Option<i64>)]
+    #[param(value_type = Option<i64>, minimum = 1)]
     pub revision: Option<String>,
 }
 

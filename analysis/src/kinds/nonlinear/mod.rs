@@ -178,7 +178,7 @@ pub struct FoldReport {
 }
 
 /// A stability change of a curve that is not a fold (see
-/// [`continuation::Bifurcation`]): where a Floquet multiplier leaves the unit circle.
+/// `Bifurcation` of the continuation): where a Floquet multiplier leaves the unit circle.
 /// Continuation: interpolated between the two bracketing points of its curve. Time domain:
 /// between two neighbouring period-1 points of a sweep whose `stable` differ, at the
 /// frequency where |μ| = 1 by linear interpolation.
