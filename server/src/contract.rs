@@ -37,8 +37,11 @@ pub fn finish(mut doc: Value) -> Value {
         typed_jobs(schemas);
         tuples_in(schemas);
         grid_bounds(schemas);
-        cabin_bounds(schemas);
         flatten_all_of(schemas);
+        cabin_bounds(schemas);
+        for v in schemas.values_mut() {
+            nullable_descriptions(v);
+        }
         for v in schemas.values_mut() {
             untagged_any_of(v);
         }
@@ -471,8 +474,20 @@ pub fn cabin_bounds(schemas: &mut Map<String, Value>) {
             p["maximum"] = json!(bounds::INERTIA_KG_M2);
         }
     }
+    if let Some(items) = schemas
+        .get_mut("VesselSpec")
+        .and_then(|s| s.pointer_mut("/properties/spectrum_ids/items"))
+    {
+        items["format"] = json!("uuid");
+    }
     // Names the parsers refuse when empty (or blank: the pattern needs one non-space).
-    for schema in ["MountSpec", "PointSpec", "VesselSpec", "SourceSpec"] {
+    for schema in [
+        "MountSpec",
+        "PointSpec",
+        "VesselSpec",
+        "SourceSpec",
+        "SpectrumSpec",
+    ] {
         if let Some(p) = schemas
             .get_mut(schema)
             .and_then(|s| s.pointer_mut("/properties/name"))
@@ -480,6 +495,36 @@ pub fn cabin_bounds(schemas: &mut Map<String, Value>) {
             p["minLength"] = json!(1);
             p["pattern"] = json!(r"\S");
         }
+    }
+}
+
+/// A nullable reference (`oneOf: [{type: null}, {$ref, description}]`, utoipa's form of an
+/// `Option<T>` field) keeps its description at the property, where readers and generators
+/// look (openapi-python-client drops a description beside a `$ref` inside `oneOf`).
+pub fn nullable_descriptions(v: &mut Value) {
+    match v {
+        Value::Object(o) => {
+            if !o.contains_key("description") {
+                let moved = o
+                    .get_mut("oneOf")
+                    .and_then(Value::as_array_mut)
+                    .and_then(|m| {
+                        let nullable = m.iter().any(|x| x.get("type") == Some(&json!("null")));
+                        let inner = m
+                            .iter_mut()
+                            .find(|x| x.get("$ref").is_some() && x.get("description").is_some())?;
+                        nullable.then(|| inner.as_object_mut()?.remove("description"))?
+                    });
+                if let Some(d) = moved {
+                    o.insert("description".into(), d);
+                }
+            }
+            for x in o.values_mut() {
+                nullable_descriptions(x);
+            }
+        }
+        Value::Array(a) => a.iter_mut().for_each(nullable_descriptions),
+        _ => {}
     }
 }
 

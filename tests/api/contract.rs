@@ -401,9 +401,32 @@ fn bounds_and_formats_are_in_the_schema() {
         0.0
     );
     assert_eq!(s["InertiaSpec"]["properties"]["ixx"]["maximum"], 1e11);
-    for schema in ["MountSpec", "PointSpec", "VesselSpec", "SourceSpec"] {
+    for schema in [
+        "MountSpec",
+        "PointSpec",
+        "VesselSpec",
+        "SourceSpec",
+        "SpectrumSpec",
+    ] {
         assert_eq!(s[schema]["properties"]["name"]["minLength"], 1, "{schema}");
     }
+    assert_eq!(
+        s["VesselSpec"]["properties"]["spectrum_ids"]["items"]["format"],
+        "uuid"
+    );
+    // An inline sea state is a named schema, and nullable references keep their descriptions.
+    let sea = &s["SpectrumSpec"]["properties"]["sea_state"];
+    assert!(
+        sea.to_string()
+            .contains("#/components/schemas/SeaStateSpec"),
+        "{sea}"
+    );
+    assert!(s["SeaStateSpec"]["properties"]["hs_m"].is_object());
+    let inertia = &s["CabinSpec"]["properties"]["inertia_kg_m2"];
+    assert!(
+        inertia["description"].as_str().unwrap().contains("box_m"),
+        "{inertia}"
+    );
     assert_eq!(s["Cutter"]["properties"]["blades"]["minimum"], 1);
     // Query parameters with a closed set of values are enums; revisions start at 1.
     let samples = doc["paths"]["/api/v1/spectra/{id}/samples"]["get"]["parameters"]

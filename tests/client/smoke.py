@@ -102,6 +102,18 @@ def main() -> None:
     again = get_cabin.sync(client=client, id=stored.id)
     check(isinstance(again, CabinResource) and again.spec.mass_kg == 4000.0, "cabin reads back")
 
+    # A measured spectrum through the generated client: the JSON form of a CSV upload (the
+    # client does not send text/csv bodies; docs of POST /api/v1/spectra).
+    from deckvib_client.api.spectra import create_spectrum
+    measured = models.SpectrumSpec.from_dict({
+        "name": "smoke: cabin floor, cutting", "kind": "measured", "quantity": "velocity",
+        "metric": "rms", "unit": "mm/s", "direction": "z", "measurement_point": "floor centre",
+        "frequency_hz": [4.0, 8.0, 12.5], "value": [0.8, 1.6, 0.9],
+    })
+    sp = create_spectrum.sync(client=client, body=measured)
+    check(isinstance(sp, models.SpectrumResource) and sp.revision == 1,
+          "a measured spectrum stored through the generated client (JSON)")
+
     # modal, by reference to the stored cabin
     modal = run(client, ModalJobRequest(kind="modal", input_=ModalRequest(cabin_id=stored.id)), ModalReport, "modal")
     freqs = [m.frequency_hz for m in modal.result.modes]

@@ -370,6 +370,10 @@ export interface paths {
          *     bad file is a 422 whose `errors[]` name each bad cell by `line`, `column` and
          *     `column_name`; nothing is stored.
          *
+         *     From a generated client (which may not send `text/csv` bodies): send the same measurement
+         *     as JSON — `kind: "measured"`, the metadata as fields and the file's columns as
+         *     `frequency_hz[]` and `value[]` — which is stored exactly as the CSV upload would be.
+         *
          *     Roles: admin, engineer.
          */
         post: operations["create_spectrum"];
@@ -1082,6 +1086,7 @@ export interface components {
              *     natural frequency up). Never empty.
              */
             rules: string[];
+            /** @description The worst finding on this band: `error`, `warning`, or none (it passes). */
             severity?: null | components["schemas"]["Severity"];
             /**
              * Format: double
@@ -1094,9 +1099,11 @@ export interface components {
         /** @description A tonal band at one point and axis. */
         BandResponse: {
             band: components["schemas"]["Band"];
+            /** @description The deck level in this axis (null when the level is in another axis or unknown). */
             deck?: null | components["schemas"]["Motion"];
             input: string;
             response_centre?: null | components["schemas"]["Motion"];
+            /** @description The response at the worst frequency and at the centre (null without a deck level). */
             response_max?: null | components["schemas"]["Motion"];
             /**
              * Format: double
@@ -1370,6 +1377,7 @@ export interface components {
             cog_m: number[];
             description?: string | null;
             inertia_convention?: components["schemas"]["InertiaConvention"];
+            /** @description Inertia about the CoG; or give `box_m` for a uniform box. */
             inertia_kg_m2?: null | components["schemas"]["InertiaSpec"];
             /** Format: double */
             mass_kg: number;
@@ -1556,10 +1564,15 @@ export interface components {
         Curve: {
             /** Format: double */
             base_amplitude_m: number;
+            /** @description How a continuation curve ended (`null` for time-domain sweeps). */
             continuation_outcome?: null | components["schemas"]["CurveOutcome"];
             method: components["schemas"]["Method"];
             /** @description Time domain: ascending frequency. Continuation: arclength order. */
             points: components["schemas"]["CurvePoint"][];
+            /**
+             * @description Sweep direction (time domain); `null` for a continuation curve, which holds both
+             *     stable branches and the unstable one between the folds.
+             */
             sweep?: null | components["schemas"]["SweepDirection"];
         };
         /** @description One swept curve of the cabin. */
@@ -2071,6 +2084,7 @@ export interface components {
              * @description Damping ratio at k(0): `c = 2ζ√(m k(0))` (default 0.03, thesis eq. 79).
              */
             damping_ratio?: number | null;
+            /** @description Optional end stops; they replace the stroke cut-off. */
             end_stop?: null | components["schemas"]["EndStopSpec"];
             /** Format: double */
             main_stiffness_n_per_m: number;
@@ -2519,9 +2533,12 @@ export interface components {
              * @description Viscous damping as a ratio: `c = 2ζ√(k·m/N)` per axis, N = number of mounts.
              */
             damping_ratio?: number | null;
+            /** @description Frequency-dependent stiffness and loss factor (ISO 10846); replaces `stiffness_n_per_m`. */
             dynamic_stiffness?: null | components["schemas"]["DynamicStiffnessSpec"];
+            /** @description Hysteretic loss factor η (rubber): stiffness `k(1 + iη)`; scalar or per axis. */
             loss_factor?: null | components["schemas"]["PerAxis"];
             name: string;
+            /** @description A negative stiffness mechanism as the vertical element, in parallel with `stiffness_n_per_m[2]`. */
             nsm?: null | components["schemas"]["NsmParams"];
             /** @description Position of the mount's elastic centre in deck axes [m]. */
             position_m: number[];
@@ -2638,7 +2655,9 @@ export interface components {
         NonlinearTransmissibilityRequest: {
             /** @description Base amplitudes A [m] (default 0.005, 0.010, 0.025). */
             base_amplitudes_m?: number[] | null;
+            /** @description 6 DOF: base excitation direction (default heave). */
             base_direction?: null | components["schemas"]["BaseDirection"];
+            /** @description A cabin spec whose mounts carry `nsm` elements. */
             cabin?: null | components["schemas"]["CabinSpec"];
             /**
              * Format: uuid
@@ -2650,7 +2669,9 @@ export interface components {
              * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
              */
             cabin_revision?: number;
+            /** @description Options of the continuation method (all optional). */
             continuation?: null | components["schemas"]["ContinuationOptions"];
+            /** @description 6 DOF: end stops at every NSM mount. */
             end_stop?: null | components["schemas"]["EndStopSpec"];
             /** @description Frequencies [Hz]: a list or `{start, stop, points, spacing}`. */
             frequencies_hz: components["schemas"]["GridSpec"];
@@ -2760,6 +2781,7 @@ export interface components {
              * @description Smallest k2 for which the NSM force reverses within the stroke (thesis §4.1.4) [N/m].
              */
             min_secondary_stiffness_for_reversal_n_per_m?: number | null;
+            /** @description The mount element to paste into a cabin spec (`"nsm": {...}`), spring-preloaded variant. */
             nsm?: null | components["schemas"]["NsmParams"];
             /**
              * Format: double
@@ -2888,6 +2910,7 @@ export interface components {
              * @description Bar length L [m]; or `max_deflection_ratio`.
              */
             bar_length_m?: number | null;
+            /** @description A cabin spec: each mount is sized from its vertical static load. */
             cabin?: null | components["schemas"]["CabinSpec"];
             /**
              * Format: uuid
@@ -3123,6 +3146,7 @@ export interface components {
             detail: string;
             /** @description Every offending field. */
             errors?: components["schemas"]["ProblemField"][];
+            /** @description `report-not-ready`: the status of the job that has no report (yet). */
             job_status?: null | components["schemas"]["JobStatus"];
             /** @description JSON pointer to the (first) offending field, when there is one. */
             pointer?: string | null;
@@ -3420,6 +3444,7 @@ export interface components {
              * @description Revision of `cabin_id` (default the latest); only with `cabin_id`.
              */
             cabin_revision?: number;
+            /** @description Grid of the broadband responses [Hz] (default 2,000 log-spaced points 0.02–100 Hz). */
             frequencies_hz?: null | components["schemas"]["GridSpec"];
             /** @description Spectra given inline. */
             spectra?: components["schemas"]["InlineSpectrum"][];
@@ -3624,6 +3649,54 @@ export interface components {
             value: (number | null)[];
         };
         /**
+         * @description A spectrum as submitted: flat, `name`, `kind`, the kind's fields and the provenance.
+         *
+         *     - `jonswap`: `hs_m`, `tp_s`, optional `gamma` (DNV-RP-C205 rule when omitted), `sigma_a`,
+         *       `sigma_b`, `normalisation` (`dnv` or `integral`).
+         *     - `pierson_moskowitz`: `hs_m`, `tp_s`.
+         *     - `vessel_response`: `sea_state` (an inline jonswap or pierson_moskowitz body with its
+         *       `kind`) or `sea_state_id` (+ optional `sea_state_revision`: the server pins the revision
+         *       it used), `rao`, `heading_deg`, and `position_m` (required: where on board).
+         *     - `measured`: `quantity`, `metric`, `unit` (as given, e.g. `mm/s`; converted to SI on input),
+         *       `direction`, optional `measurement_point`, `frequency_hz[]` (> 0, ascending) and `value[]`
+         *       (≥ 0). Also accepted as `text/csv` with the metadata in the query string.
+         *     The kind of an inline sea state.
+         * @enum {string}
+         */
+        SeaStateKind: "jonswap" | "pierson_moskowitz";
+        /**
+         * @description An inline sea state (a vessel response's `sea_state`): the fields of a `jonswap` or
+         *     `pierson_moskowitz` spectrum with its `kind`, without name or provenance.
+         * @example {
+         *       "hs_m": 2,
+         *       "kind": "jonswap",
+         *       "tp_s": 8
+         *     }
+         */
+        SeaStateSpec: {
+            /**
+             * Format: double
+             * @description Peak enhancement ≥ 1 (jonswap; DNV-RP-C205's rule when omitted).
+             */
+            gamma?: number | null;
+            /**
+             * Format: double
+             * @description Significant wave height [m], > 0.
+             */
+            hs_m: number;
+            kind: components["schemas"]["SeaStateKind"];
+            normalisation?: null | components["schemas"]["Normalisation"];
+            /** Format: double */
+            sigma_a?: number | null;
+            /** Format: double */
+            sigma_b?: number | null;
+            /**
+             * Format: double
+             * @description Peak period [s], > 0.
+             */
+            tp_s: number;
+        };
+        /**
          * @description How serious a finding is: an error fails the design.
          * @enum {string}
          */
@@ -3639,6 +3712,7 @@ export interface components {
          *     from stated shaft `orders` (engines, motors), or both.
          */
         SourceSpec: {
+            /** @description The excitation level on deck, where known. */
             amplitude?: null | components["schemas"]["Amplitude"];
             /**
              * Format: int32
@@ -3787,17 +3861,6 @@ export interface components {
             updated_at: string;
         };
         /**
-         * @description A spectrum as submitted: flat, `name`, `kind`, the kind's fields and the provenance.
-         *
-         *     - `jonswap`: `hs_m`, `tp_s`, optional `gamma` (DNV-RP-C205 rule when omitted), `sigma_a`,
-         *       `sigma_b`, `normalisation` (`dnv` or `integral`).
-         *     - `pierson_moskowitz`: `hs_m`, `tp_s`.
-         *     - `vessel_response`: `sea_state` (an inline jonswap or pierson_moskowitz body with its
-         *       `kind`) or `sea_state_id` (+ optional `sea_state_revision`: the server pins the revision
-         *       it used), `rao`, `heading_deg`, and `position_m` (required: where on board).
-         *     - `measured`: `quantity`, `metric`, `unit` (as given, e.g. `mm/s`; converted to SI on input),
-         *       `direction`, optional `measurement_point`, `frequency_hz[]` (> 0, ascending) and `value[]`
-         *       (≥ 0). Also accepted as `text/csv` with the metadata in the query string.
          * @example {
          *       "gamma": 3.3,
          *       "hs_m": 2.5,
@@ -3845,10 +3908,11 @@ export interface components {
             notes?: string | null;
             /** @description Location on board [m], deck axes (x forward, y port, z up). */
             position_m?: number[] | null;
+            /** @description Measured quantity. */
             quantity?: null | components["schemas"]["Quantity"];
             rao?: null | components["schemas"]["RaoSpec"];
             /** @description Inline sea state of a vessel response (`{"kind": "jonswap", …}`). */
-            sea_state?: Record<string, never> | null;
+            sea_state?: null | components["schemas"]["SeaStateSpec"];
             /**
              * Format: uuid
              * @description Id of a stored jonswap or pierson_moskowitz spectrum (vessel_response).
@@ -4273,6 +4337,11 @@ export interface components {
              * @description Moulded beam [m].
              */
             beam_m: number;
+            /**
+             * @description The cutter of a cutter suction dredger: the source of the blade-passing excitation.
+             *     The older form of a `cutter` source (read as one named `cutter`); give the cutter
+             *     either here or in `sources`, not both.
+             */
             cutter?: null | components["schemas"]["Cutter"];
             /**
              * Format: double

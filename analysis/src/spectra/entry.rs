@@ -359,6 +359,31 @@ mod schema {
     /// - `measured`: `quantity`, `metric`, `unit` (as given, e.g. `mm/s`; converted to SI on input),
     ///   `direction`, optional `measurement_point`, `frequency_hz[]` (> 0, ascending) and `value[]`
     ///   (≥ 0). Also accepted as `text/csv` with the metadata in the query string.
+    /// The kind of an inline sea state.
+    #[derive(Debug, Serialize, utoipa::ToSchema)]
+    #[serde(rename_all = "snake_case")]
+    pub enum SeaStateKind {
+        Jonswap,
+        PiersonMoskowitz,
+    }
+
+    /// An inline sea state (a vessel response's `sea_state`): the fields of a `jonswap` or
+    /// `pierson_moskowitz` spectrum with its `kind`, without name or provenance.
+    #[derive(Debug, Serialize, utoipa::ToSchema)]
+    #[schema(example = json!({"kind": "jonswap", "hs_m": 2.0, "tp_s": 8.0}))]
+    pub struct SeaStateSpec {
+        pub kind: SeaStateKind,
+        /// Significant wave height [m], > 0.
+        pub hs_m: f64,
+        /// Peak period [s], > 0.
+        pub tp_s: f64,
+        /// Peak enhancement ≥ 1 (jonswap; DNV-RP-C205's rule when omitted).
+        pub gamma: Option<f64>,
+        pub sigma_a: Option<f64>,
+        pub sigma_b: Option<f64>,
+        pub normalisation: Option<crate::spectra::Normalisation>,
+    }
+
     #[derive(Debug, Serialize, utoipa::ToSchema)]
     #[schema(example = json!({"name": "North Sea design sea", "kind": "jonswap", "hs_m": 2.5, "tp_s": 8.0,
         "gamma": 3.3, "source": "DNV-RP-C205 §3.5.5", "typical": true}))]
@@ -376,8 +401,7 @@ mod schema {
         pub sigma_b: Option<f64>,
         pub normalisation: Option<crate::spectra::Normalisation>,
         /// Inline sea state of a vessel response (`{"kind": "jonswap", …}`).
-        #[schema(value_type = Option<Object>)]
-        pub sea_state: Option<serde_json::Value>,
+        pub sea_state: Option<SeaStateSpec>,
         /// Id of a stored jonswap or pierson_moskowitz spectrum (vessel_response).
         #[schema(format = "uuid")]
         pub sea_state_id: Option<String>,
@@ -402,7 +426,7 @@ mod schema {
     }
 }
 #[cfg(feature = "openapi")]
-pub use schema::{SpectrumKind, SpectrumSpec};
+pub use schema::{SeaStateKind, SeaStateSpec, SpectrumKind, SpectrumSpec};
 
 #[cfg(test)]
 mod tests {

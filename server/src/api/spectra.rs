@@ -234,6 +234,10 @@ fn csv_pointers(e: AppError) -> AppError {
 /// equivalent JSON `measured` body (values in the original unit, `csv_lines` = rows read). A
 /// bad file is a 422 whose `errors[]` name each bad cell by `line`, `column` and
 /// `column_name`; nothing is stored.
+///
+/// From a generated client (which may not send `text/csv` bodies): send the same measurement
+/// as JSON — `kind: "measured"`, the metadata as fields and the file's columns as
+/// `frequency_hz[]` and `value[]` — which is stored exactly as the CSV upload would be.
 #[utoipa::path(post, path = "/spectra", tag = "spectra", params(CsvUploadParams),
     request_body(description = "A spectrum as JSON, or a measured spectrum as CSV with its metadata in the query string",
         content(
