@@ -3649,18 +3649,7 @@ export interface components {
             value: (number | null)[];
         };
         /**
-         * @description A spectrum as submitted: flat, `name`, `kind`, the kind's fields and the provenance.
-         *
-         *     - `jonswap`: `hs_m`, `tp_s`, optional `gamma` (DNV-RP-C205 rule when omitted), `sigma_a`,
-         *       `sigma_b`, `normalisation` (`dnv` or `integral`).
-         *     - `pierson_moskowitz`: `hs_m`, `tp_s`.
-         *     - `vessel_response`: `sea_state` (an inline jonswap or pierson_moskowitz body with its
-         *       `kind`) or `sea_state_id` (+ optional `sea_state_revision`: the server pins the revision
-         *       it used), `rao`, `heading_deg`, and `position_m` (required: where on board).
-         *     - `measured`: `quantity`, `metric`, `unit` (as given, e.g. `mm/s`; converted to SI on input),
-         *       `direction`, optional `measurement_point`, `frequency_hz[]` (> 0, ascending) and `value[]`
-         *       (≥ 0). Also accepted as `text/csv` with the metadata in the query string.
-         *     The kind of an inline sea state.
+         * @description The kind of an inline sea state.
          * @enum {string}
          */
         SeaStateKind: "jonswap" | "pierson_moskowitz";
@@ -3861,6 +3850,17 @@ export interface components {
             updated_at: string;
         };
         /**
+         * @description A spectrum as submitted: flat, `name`, `kind`, the kind's fields and the provenance.
+         *
+         *     - `jonswap`: `hs_m`, `tp_s`, optional `gamma` (DNV-RP-C205 rule when omitted), `sigma_a`,
+         *       `sigma_b`, `normalisation` (`dnv` or `integral`).
+         *     - `pierson_moskowitz`: `hs_m`, `tp_s`.
+         *     - `vessel_response`: `sea_state` (an inline jonswap or pierson_moskowitz body with its
+         *       `kind`) or `sea_state_id` (+ optional `sea_state_revision`: the server pins the revision
+         *       it used), `rao`, `heading_deg`, and `position_m` (required: where on board).
+         *     - `measured`: `quantity`, `metric`, `unit` (as given, e.g. `mm/s`; converted to SI on input),
+         *       `direction`, optional `measurement_point`, `frequency_hz[]` (> 0, ascending) and `value[]`
+         *       (≥ 0). Also accepted as `text/csv` with the metadata in the query string.
          * @example {
          *       "gamma": 3.3,
          *       "hs_m": 2.5,

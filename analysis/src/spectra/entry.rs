@@ -348,17 +348,6 @@ mod schema {
         Measured,
     }
 
-    /// A spectrum as submitted: flat, `name`, `kind`, the kind's fields and the provenance.
-    ///
-    /// - `jonswap`: `hs_m`, `tp_s`, optional `gamma` (DNV-RP-C205 rule when omitted), `sigma_a`,
-    ///   `sigma_b`, `normalisation` (`dnv` or `integral`).
-    /// - `pierson_moskowitz`: `hs_m`, `tp_s`.
-    /// - `vessel_response`: `sea_state` (an inline jonswap or pierson_moskowitz body with its
-    ///   `kind`) or `sea_state_id` (+ optional `sea_state_revision`: the server pins the revision
-    ///   it used), `rao`, `heading_deg`, and `position_m` (required: where on board).
-    /// - `measured`: `quantity`, `metric`, `unit` (as given, e.g. `mm/s`; converted to SI on input),
-    ///   `direction`, optional `measurement_point`, `frequency_hz[]` (> 0, ascending) and `value[]`
-    ///   (≥ 0). Also accepted as `text/csv` with the metadata in the query string.
     /// The kind of an inline sea state.
     #[derive(Debug, Serialize, utoipa::ToSchema)]
     #[serde(rename_all = "snake_case")]
@@ -384,6 +373,17 @@ mod schema {
         pub normalisation: Option<crate::spectra::Normalisation>,
     }
 
+    /// A spectrum as submitted: flat, `name`, `kind`, the kind's fields and the provenance.
+    ///
+    /// - `jonswap`: `hs_m`, `tp_s`, optional `gamma` (DNV-RP-C205 rule when omitted), `sigma_a`,
+    ///   `sigma_b`, `normalisation` (`dnv` or `integral`).
+    /// - `pierson_moskowitz`: `hs_m`, `tp_s`.
+    /// - `vessel_response`: `sea_state` (an inline jonswap or pierson_moskowitz body with its
+    ///   `kind`) or `sea_state_id` (+ optional `sea_state_revision`: the server pins the revision
+    ///   it used), `rao`, `heading_deg`, and `position_m` (required: where on board).
+    /// - `measured`: `quantity`, `metric`, `unit` (as given, e.g. `mm/s`; converted to SI on input),
+    ///   `direction`, optional `measurement_point`, `frequency_hz[]` (> 0, ascending) and `value[]`
+    ///   (≥ 0). Also accepted as `text/csv` with the metadata in the query string.
     #[derive(Debug, Serialize, utoipa::ToSchema)]
     #[schema(example = json!({"name": "North Sea design sea", "kind": "jonswap", "hs_m": 2.5, "tp_s": 8.0,
         "gamma": 3.3, "source": "DNV-RP-C205 §3.5.5", "typical": true}))]
