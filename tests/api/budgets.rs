@@ -130,6 +130,7 @@ async fn a_job_past_its_budget_fails_once_and_frees_its_slot() {
         done["status"], "succeeded",
         "the slot is free again: {done}"
     );
+    eprintln!("budget: the 1 s job failed {took:?} after it was queued; the next one then ran");
     app.stop().await;
 }
 
