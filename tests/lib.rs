@@ -163,6 +163,14 @@ impl TestApp {
         }
     }
 
+    /// How many items the first page of a list (`GET path`, as the yard) holds: what a test
+    /// of "nothing stored" counts.
+    pub async fn count(&self, path: &str) -> usize {
+        self.get_json(path).await["items"]
+            .as_array()
+            .map_or(0, Vec::len)
+    }
+
     /// Whether this test runs on PostgreSQL (see the module docs).
     pub fn is_postgres(&self) -> bool {
         self.db.is_postgres()

@@ -263,6 +263,8 @@ pub const ROUTES: &[(&str, &str, &[Role])] = &[
     // spectra: as vessels
     ("GET", "/api/v1/spectra", ALL),
     ("POST", "/api/v1/spectra", YARD),
+    ("POST", "/api/v1/spectra/csv", YARD),
+    ("PUT", "/api/v1/spectra/{id}/csv", YARD),
     ("GET", "/api/v1/spectra/{id}", ALL),
     ("PUT", "/api/v1/spectra/{id}", YARD),
     ("DELETE", "/api/v1/spectra/{id}", YARD),

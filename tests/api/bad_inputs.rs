@@ -486,20 +486,8 @@ async fn duplicate_keys_are_refused_naming_the_key() {
             "{p}"
         );
     }
-    assert_eq!(
-        app.get_json("/api/v1/cabins").await["items"]
-            .as_array()
-            .unwrap()
-            .len(),
-        0
-    );
-    assert_eq!(
-        app.get_json("/api/v1/jobs").await["items"]
-            .as_array()
-            .unwrap()
-            .len(),
-        0
-    );
+    assert_eq!(app.count("/api/v1/cabins").await, 0);
+    assert_eq!(app.count("/api/v1/jobs").await, 0);
     app.stop().await;
 }
 

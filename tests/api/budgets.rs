@@ -57,20 +57,8 @@ async fn absurd_numbers_and_mechanisms_are_refused_before_anything_runs() {
         "{p}"
     );
     // Nothing was stored, nothing enqueued.
-    assert_eq!(
-        app.get_json("/api/v1/cabins").await["items"]
-            .as_array()
-            .unwrap()
-            .len(),
-        0
-    );
-    assert_eq!(
-        app.get_json("/api/v1/jobs").await["items"]
-            .as_array()
-            .unwrap()
-            .len(),
-        0
-    );
+    assert_eq!(app.count("/api/v1/cabins").await, 0);
+    assert_eq!(app.count("/api/v1/jobs").await, 0);
     app.stop().await;
 }
 

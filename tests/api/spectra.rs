@@ -706,3 +706,86 @@ async fn vessel_response_on_a_stored_sea_state_pins_its_revision() {
     assert_eq!(ids(&app).await, before);
     app.stop().await;
 }
+
+/// The CSV-only routes (`POST /spectra/csv`, `PUT /spectra/{id}/csv`) store what the CSV
+/// upload of `POST /spectra` stores, refuse JSON with a 415 naming the JSON route, and
+/// declare the metadata a CSV needs as required parameters in the contract.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_csv_routes_store_the_same_and_declare_their_required_metadata() {
+    let app = TestApp::spawn(0).await;
+    let query = "name=Cabin%20floor&quantity=velocity&metric=rms&unit=mm/s&direction=z";
+    let send = |method: reqwest::Method, path: String, ct: &'static str, body: String| {
+        let app = &app;
+        async move {
+            let res = app
+                .client
+                .request(method, app.url(&path))
+                .header("content-type", ct)
+                .body(body)
+                .send()
+                .await
+                .unwrap();
+            let status = res.status().as_u16();
+            (status, res.json::<Value>().await.unwrap())
+        }
+    };
+    let (status, a) = send(
+        reqwest::Method::POST,
+        format!("/api/v1/spectra/csv?{query}"),
+        "text/csv",
+        HANDHELD_EXPORT.into(),
+    )
+    .await;
+    assert_eq!(status, 201, "{a}");
+    let (status, b) = post_csv(&app, query, HANDHELD_EXPORT).await;
+    assert_eq!(status, 201, "{b}");
+    assert_eq!(a["spec"], b["spec"], "the same stored body either way");
+    let id = a["id"].as_str().unwrap();
+    let (status, r) = send(
+        reqwest::Method::PUT,
+        format!("/api/v1/spectra/{id}/csv?{query}"),
+        "text/csv",
+        "f,value\n5,1\n".into(),
+    )
+    .await;
+    assert_eq!((status, r["revision"].as_i64()), (200, Some(2)), "{r}");
+    // Missing metadata is named; a JSON body is sent elsewhere.
+    let (status, p) = send(
+        reqwest::Method::POST,
+        "/api/v1/spectra/csv?quantity=velocity&metric=rms&unit=mm/s&direction=z".into(),
+        "text/csv",
+        HANDHELD_EXPORT.into(),
+    )
+    .await;
+    assert_eq!(status, 422, "{p}");
+    assert!(pointers(&p).contains(&"/query/name".to_string()), "{p}");
+    let (status, p) = send(
+        reqwest::Method::POST,
+        "/api/v1/spectra/csv".into(),
+        "application/json",
+        measured().to_string(),
+    )
+    .await;
+    assert_eq!(status, 415, "{p}");
+    assert!(
+        p["detail"].as_str().unwrap().contains("/api/v1/spectra"),
+        "{p}"
+    );
+    // The contract requires what a CSV upload needs.
+    let doc = app.get_json("/openapi.json").await;
+    for (path, method) in [
+        ("/api/v1/spectra/csv", "post"),
+        ("/api/v1/spectra/{id}/csv", "put"),
+    ] {
+        let params = doc["paths"][path][method]["parameters"].as_array().unwrap();
+        for name in ["name", "quantity", "metric", "unit", "direction"] {
+            let p = params.iter().find(|p| p["name"] == name).unwrap();
+            assert_eq!(p["required"], true, "{method} {path} {name}");
+        }
+        assert_eq!(
+            params.iter().find(|p| p["name"] == "notes").unwrap()["required"],
+            false
+        );
+    }
+    app.stop().await;
+}

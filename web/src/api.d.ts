@@ -383,6 +383,31 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/spectra/csv": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Store a new measured spectrum from a CSV file (revision 1): the CSV upload of
+         *     `POST /spectra`, with its required metadata declared required.
+         * @description The file and its metadata as for `POST /spectra` with `Content-Type: text/csv`; stored as
+         *     the equivalent JSON `measured` body. A bad file is a 422 naming each bad cell by `line`,
+         *     `column` and `column_name`; nothing is stored.
+         *
+         *     Roles: admin, engineer.
+         */
+        post: operations["create_spectrum_csv"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/spectra/{id}": {
         parameters: {
             query?: never;
@@ -406,6 +431,27 @@ export interface paths {
          * @description Roles: admin, engineer.
          */
         delete: operations["delete_spectrum"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/spectra/{id}/csv": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        /**
+         * Replace a spectrum by a measured spectrum from a CSV file: a new immutable revision, as
+         *     `PUT /spectra/{id}` with `Content-Type: text/csv`, its required metadata declared required.
+         * @description Roles: admin, engineer.
+         */
+        put: operations["put_spectrum_csv"];
+        post?: never;
+        delete?: never;
         options?: never;
         head?: never;
         patch?: never;
@@ -5759,6 +5805,137 @@ export interface operations {
             };
         };
     };
+    create_spectrum_csv: {
+        parameters: {
+            query: {
+                /**
+                 * @description Name of the spectrum, non-empty.
+                 * @example cutter 30 rpm, wheelhouse floor
+                 */
+                name: string;
+                /** @description Measured quantity. */
+                quantity: components["schemas"]["Quantity"];
+                /** @description `amplitude`, `rms` or `psd`. */
+                metric: components["schemas"]["Metric"];
+                /**
+                 * @description Unit of the values as measured, e.g. `mm/s`.
+                 * @example mm/s
+                 */
+                unit: string;
+                /** @description Deck axis of the measurement. */
+                direction: components["schemas"]["Direction"];
+                /** @description Where the meter stood, in words. */
+                measurement_point?: string;
+                /** @description The vessel measured on: a stored vessel's id. */
+                vessel_id?: string;
+                /**
+                 * @description Location on board [m], deck axes: three numbers `x,y,z`.
+                 * @example 12.5,0,6.2
+                 */
+                position_m?: string;
+                /** @description Cutter speed during the measurement [rpm] (condition). */
+                cutter_rpm?: number;
+                /** @description Soil being cut (condition). */
+                soil?: string;
+                /** @description Draught during the measurement [m] (condition). */
+                draught_m?: number;
+                /** @description Notes on the operating condition. */
+                condition_notes?: string;
+                /** @description Date of the measurement, `YYYY-MM-DD`. */
+                date?: string;
+                /** @description Where the data come from (report, meter, file). */
+                source?: string;
+                /** @description Who measured. */
+                author?: string;
+                /** @description Free notes. */
+                notes?: string;
+                /** @description Whether the spectrum is typical of the vessel type (`true` or `false`). */
+                typical?: boolean;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** @description A measured spectrum as CSV (header row; frequency and value columns) */
+        requestBody: {
+            content: {
+                /**
+                 * @example Frequency [Hz];Value
+                 *     4,0;0,8
+                 *     8,0;1,6
+                 *     12,5;0,9
+                 */
+                "text/csv": string;
+            };
+        };
+        responses: {
+            /** @description Stored */
+            201: {
+                headers: {
+                    /** @description URL of the new spectrum */
+                    Location?: string;
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SpectrumResource"];
+                };
+            };
+            /** @description A malformed query parameter (e.g. `typical` neither true nor false) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No valid API key (a revoked or unknown key, or none where keys are required) */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The key's role is not admin or engineer */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Body too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not CSV */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid metadata (`Problem`), or a bad CSV file (`CsvProblem`, by line and column) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["UploadProblem"];
+                };
+            };
+        };
+    };
     get_spectrum: {
         parameters: {
             query?: never;
@@ -5995,6 +6172,156 @@ export interface operations {
                 };
                 content: {
                     "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    put_spectrum_csv: {
+        parameters: {
+            query: {
+                /**
+                 * @description Name of the spectrum, non-empty.
+                 * @example cutter 30 rpm, wheelhouse floor
+                 */
+                name: string;
+                /** @description Measured quantity. */
+                quantity: components["schemas"]["Quantity"];
+                /** @description `amplitude`, `rms` or `psd`. */
+                metric: components["schemas"]["Metric"];
+                /**
+                 * @description Unit of the values as measured, e.g. `mm/s`.
+                 * @example mm/s
+                 */
+                unit: string;
+                /** @description Deck axis of the measurement. */
+                direction: components["schemas"]["Direction"];
+                /** @description Where the meter stood, in words. */
+                measurement_point?: string;
+                /** @description The vessel measured on: a stored vessel's id. */
+                vessel_id?: string;
+                /**
+                 * @description Location on board [m], deck axes: three numbers `x,y,z`.
+                 * @example 12.5,0,6.2
+                 */
+                position_m?: string;
+                /** @description Cutter speed during the measurement [rpm] (condition). */
+                cutter_rpm?: number;
+                /** @description Soil being cut (condition). */
+                soil?: string;
+                /** @description Draught during the measurement [m] (condition). */
+                draught_m?: number;
+                /** @description Notes on the operating condition. */
+                condition_notes?: string;
+                /** @description Date of the measurement, `YYYY-MM-DD`. */
+                date?: string;
+                /** @description Where the data come from (report, meter, file). */
+                source?: string;
+                /** @description Who measured. */
+                author?: string;
+                /** @description Free notes. */
+                notes?: string;
+                /** @description Whether the spectrum is typical of the vessel type (`true` or `false`). */
+                typical?: boolean;
+            };
+            header?: never;
+            path: {
+                /** @description Spectrum id */
+                id: string;
+            };
+            cookie?: never;
+        };
+        /** @description A measured spectrum as CSV (header row; frequency and value columns) */
+        requestBody: {
+            content: {
+                /**
+                 * @example Frequency [Hz];Value
+                 *     4,0;0,8
+                 *     8,0;1,6
+                 *     12,5;0,9
+                 */
+                "text/csv": string;
+            };
+        };
+        responses: {
+            /** @description The new revision */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SpectrumResource"];
+                };
+            };
+            /** @description A malformed query parameter (e.g. `typical` neither true nor false) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No valid API key (a revoked or unknown key, or none where keys are required) */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The key's role is not admin or engineer */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such spectrum */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The spectrum is archived */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Body too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not CSV */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid metadata (`Problem`), or a bad CSV file (`CsvProblem`, by line and column) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["UploadProblem"];
                 };
             };
         };

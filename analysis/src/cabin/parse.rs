@@ -311,54 +311,52 @@ fn check_loss_factor_and_nsm(errs: &mut Errors, ms: &MountSpec, mp: &str) {
     if let Some(nsm) = &ms.nsm {
         let np = format!("{mp}/nsm");
         let q = |name: &str| format!("{np}/{name}");
-        let k = bounds::STIFFNESS_N_PER_M;
-        let l = bounds::LENGTH_M;
-        let ok = errs.positive(&q("main_stiffness_n_per_m"), nsm.main_stiffness_n_per_m);
-        if ok {
-            at_most(
-                errs,
-                &q("main_stiffness_n_per_m"),
+        // (field, value, > 0 (else ≥ 0), bound, unit, what it is)
+        let (k, l) = (bounds::STIFFNESS_N_PER_M, bounds::LENGTH_M);
+        let fields = [
+            (
+                "main_stiffness_n_per_m",
                 nsm.main_stiffness_n_per_m,
+                true,
                 k,
                 "N/m",
                 "a spring stiffness",
-            );
-        }
-        let ok = errs.non_negative(
-            &q("secondary_stiffness_n_per_m"),
-            nsm.secondary_stiffness_n_per_m,
-        );
-        if ok {
-            at_most(
-                errs,
-                &q("secondary_stiffness_n_per_m"),
+            ),
+            (
+                "secondary_stiffness_n_per_m",
                 nsm.secondary_stiffness_n_per_m,
+                false,
                 k,
                 "N/m",
                 "a spring stiffness",
-            );
-        }
-        let ok = errs.positive(&q("bar_length_m"), nsm.bar_length_m);
-        if ok {
-            at_most(
-                errs,
-                &q("bar_length_m"),
+            ),
+            (
+                "bar_length_m",
                 nsm.bar_length_m,
+                true,
                 l,
                 "m",
                 "a bar length",
-            );
-        }
-        let ok = errs.non_negative(&q("preload_compression_m"), nsm.preload_compression_m);
-        if ok {
-            at_most(
-                errs,
-                &q("preload_compression_m"),
+            ),
+            (
+                "preload_compression_m",
                 nsm.preload_compression_m,
+                false,
                 l,
                 "m",
                 "a preload compression",
-            );
+            ),
+        ];
+        for (name, v, positive, max, unit, what) in fields {
+            let p = q(name);
+            let ok = if positive {
+                errs.positive(&p, v)
+            } else {
+                errs.non_negative(&p, v)
+            };
+            if ok {
+                at_most(errs, &p, v, max, unit, what);
+            }
         }
     }
 }

@@ -123,6 +123,72 @@ const CSV_TEXT_PARAMS: [&str; 10] = [
     "author",
 ];
 
+/// The metadata of `POST /spectra/csv` and `PUT /spectra/{id}/csv`: those of
+/// [`CsvUploadParams`], with the ones a CSV upload needs declared required (a shared
+/// JSON-or-CSV operation cannot require them: a JSON body takes none).
+#[derive(IntoParams)]
+#[into_params(parameter_in = Query)]
+#[allow(dead_code)] // read through `csv_body`; this type only documents the parameters
+struct CsvOnlyParams {
+    /// Name of the spectrum, non-empty.
+    #[param(example = "cutter 30 rpm, wheelhouse floor", min_length = 1)]
+    name: String,
+    /// Measured quantity.
+    #[param(value_type = analysis::spectra::Quantity)]
+    quantity: String,
+    /// `amplitude`, `rms` or `psd`.
+    #[param(value_type = analysis::spectra::Metric)]
+    metric: String,
+    /// Unit of the values as measured, e.g. `mm/s`.
+    #[param(example = "mm/s", min_length = 1)]
+    unit: String,
+    /// Deck axis of the measurement.
+    #[param(value_type = analysis::spectra::Direction)]
+    direction: String,
+    /// Where the meter stood, in words.
+    measurement_point: Option<String>,
+    /// The vessel measured on: a stored vessel's id.
+    #[param(value_type = Option<String>, format = "uuid")]
+    vessel_id: Option<String>,
+    /// Location on board [m], deck axes: three numbers `x,y,z`.
+    #[param(example = "12.5,0,6.2", pattern = r"^[^,]+,[^,]+,[^,]+$")]
+    position_m: Option<String>,
+    /// Cutter speed during the measurement [rpm] (condition).
+    #[param(value_type = Option<f64>)]
+    cutter_rpm: Option<String>,
+    /// Soil being cut (condition).
+    soil: Option<String>,
+    /// Draught during the measurement [m] (condition).
+    #[param(value_type = Option<f64>)]
+    draught_m: Option<String>,
+    /// Notes on the operating condition.
+    condition_notes: Option<String>,
+    /// Date of the measurement, `YYYY-MM-DD`.
+    date: Option<String>,
+    /// Where the data come from (report, meter, file).
+    source: Option<String>,
+    /// Who measured.
+    author: Option<String>,
+    /// Free notes.
+    notes: Option<String>,
+    /// Whether the spectrum is typical of the vessel type (`true` or `false`).
+    #[param(value_type = Option<bool>)]
+    typical: Option<String>,
+}
+
+/// The CSV of a CSV-only route; a JSON body there is a 415 naming the JSON route.
+fn csv_only(
+    upload: SpectrumUpload,
+    json_route: &str,
+) -> Result<(String, Vec<(String, String)>), UploadError> {
+    match upload {
+        SpectrumUpload::Csv { text, query } => Ok((text, query)),
+        SpectrumUpload::Json(_) => Err(UploadError::Api(ApiError::UnsupportedMediaType(format!(
+            "this route takes a CSV file (Content-Type: text/csv); send a JSON spectrum to {json_route}"
+        )))),
+    }
+}
+
 /// The stored JSON body of a CSV upload: a `measured` spectrum with the metadata of the
 /// query string, the values as given in their original unit, and `csv_lines` recording that
 /// it came from a file. A bad CSV is reported first, cell by cell.
@@ -273,6 +339,72 @@ pub async fn create_spectrum(
         [(header::LOCATION, format!("/api/v1/spectra/{id}"))],
         Json(SpectrumResource::from(r)),
     ))
+}
+
+/// Store a new measured spectrum from a CSV file (revision 1): the CSV upload of
+/// `POST /spectra`, with its required metadata declared required.
+///
+/// The file and its metadata as for `POST /spectra` with `Content-Type: text/csv`; stored as
+/// the equivalent JSON `measured` body. A bad file is a 422 naming each bad cell by `line`,
+/// `column` and `column_name`; nothing is stored.
+#[utoipa::path(post, path = "/spectra/csv", tag = "spectra", params(CsvOnlyParams),
+    request_body(description = "A measured spectrum as CSV (header row; frequency and value columns)",
+        content((String = "text/csv", example = json!(CSV_EXAMPLE)))),
+    responses(
+        (status = 201, description = "Stored", body = SpectrumResource,
+            headers(("Location" = String, description = "URL of the new spectrum"))),
+        (status = 400, description = "A malformed query parameter (e.g. `typical` neither true nor false)", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Not CSV", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid metadata (`Problem`), or a bad CSV file (`CsvProblem`, by line and column)",
+            body = UploadProblem, content_type = "application/problem+json"),
+    ))]
+pub async fn create_spectrum_csv(
+    State(st): State<AppState>,
+    Extension(who): Extension<Author>,
+    upload: SpectrumUpload,
+) -> Result<impl IntoResponse, UploadError> {
+    let (text, query) = csv_only(upload, "/api/v1/spectra")?;
+    let body = csv_body(&text, &query)?;
+    let r = app::create_spectrum(&st.store, &who, body)
+        .await
+        .map_err(csv_pointers)?;
+    let id = r.id.to_string();
+    Ok((
+        StatusCode::CREATED,
+        [(header::LOCATION, format!("/api/v1/spectra/{id}"))],
+        Json(SpectrumResource::from(r)),
+    ))
+}
+
+/// Replace a spectrum by a measured spectrum from a CSV file: a new immutable revision, as
+/// `PUT /spectra/{id}` with `Content-Type: text/csv`, its required metadata declared required.
+#[utoipa::path(put, path = "/spectra/{id}/csv", tag = "spectra",
+    params(("id" = String, Path, description = "Spectrum id", format = "uuid"), CsvOnlyParams),
+    request_body(description = "A measured spectrum as CSV (header row; frequency and value columns)",
+        content((String = "text/csv", example = json!(CSV_EXAMPLE)))),
+    responses(
+        (status = 200, description = "The new revision", body = SpectrumResource),
+        (status = 400, description = "A malformed query parameter (e.g. `typical` neither true nor false)", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such spectrum", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The spectrum is archived", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Not CSV", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid metadata (`Problem`), or a bad CSV file (`CsvProblem`, by line and column)",
+            body = UploadProblem, content_type = "application/problem+json"),
+    ))]
+pub async fn put_spectrum_csv(
+    State(st): State<AppState>,
+    Extension(who): Extension<Author>,
+    Path(id): Path<String>,
+    upload: SpectrumUpload,
+) -> Result<Json<SpectrumResource>, UploadError> {
+    let (text, query) = csv_only(upload, &format!("/api/v1/spectra/{id}"))?;
+    let body = csv_body(&text, &query)?;
+    let r = app::revise_spectrum(&st.store, &who, &st.spectra, &id, body)
+        .await
+        .map_err(csv_pointers)?;
+    Ok(Json(r.into()))
 }
 
 /// List spectra (latest revisions), oldest first, with cursor pagination.
@@ -745,6 +877,8 @@ pub async fn spectrum_statistics(
 pub(crate) fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
         .routes(routes!(create_spectrum, list_spectra))
+        .routes(routes!(create_spectrum_csv))
+        .routes(routes!(put_spectrum_csv))
         .routes(routes!(get_spectrum, put_spectrum, delete_spectrum))
         .routes(routes!(list_spectrum_revisions))
         .routes(routes!(get_spectrum_revision))
