@@ -43,47 +43,24 @@ impl<'a> Resolver<'a> {
         id: &str,
         revision: Option<i64>,
     ) -> AppResult<SpecRecord> {
-        let missing = || {
-            invalid(
+        match find_spec(self.store, self.scope, collection, id, revision).await? {
+            Ok(r) => Ok(r),
+            Err(Missing::Revision(n)) => Err(invalid(
+                rev_pointer,
+                format!("{} `{id}` has no revision {n}", collection.as_str()),
+            )),
+            Err(Missing::Spec) => Err(invalid(
                 pointer,
                 format!("no {} with id `{id}`", collection.as_str()),
-            )
-        };
-        let sid = SpecId::parse(id).ok_or_else(missing)?;
-        if let Some(r) = self
-            .store
-            .get_spec(collection, sid, revision, self.scope)
-            .await?
-        {
-            return Ok(r);
+            )),
         }
-        Err(match revision {
-            Some(n)
-                if self
-                    .store
-                    .get_spec(collection, sid, None, self.scope)
-                    .await?
-                    .is_some() =>
-            {
-                invalid(
-                    rev_pointer,
-                    format!("{} `{id}` has no revision {n}", collection.as_str()),
-                )
-            }
-            _ => missing(),
-        })
     }
 
     /// Whether `id` names a spec of `collection` visible in this scope.
     pub(super) async fn exists(&self, collection: Collection, id: &str) -> AppResult<bool> {
-        Ok(match SpecId::parse(id) {
-            Some(sid) => self
-                .store
-                .get_spec(collection, sid, None, self.scope)
-                .await?
-                .is_some(),
-            None => false,
-        })
+        Ok(find_spec(self.store, self.scope, collection, id, None)
+            .await?
+            .is_ok())
     }
 
     /// The stored sea state a vessel response names: `(its kind fields, the revision used)`,

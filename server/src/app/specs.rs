@@ -42,6 +42,42 @@ pub async fn create_spec(
         .await?)
 }
 
+/// Why [`find_spec`] found nothing.
+pub(super) enum Missing {
+    /// No spec with this id in the scope (outside it is the same as nowhere).
+    Spec,
+    /// The spec is visible, but has no such revision.
+    Revision(i64),
+}
+
+/// A spec at `revision` (None = latest) in `scope`, or what is missing: the spec, or only the
+/// revision of a visible spec. An id the store cannot have made is a missing spec.
+pub(super) async fn find_spec(
+    store: &Store,
+    scope: Scope,
+    collection: Collection,
+    id: &str,
+    revision: Option<i64>,
+) -> AppResult<Result<SpecRecord, Missing>> {
+    let Some(sid) = SpecId::parse(id) else {
+        return Ok(Err(Missing::Spec));
+    };
+    if let Some(r) = store.get_spec(collection, sid, revision, scope).await? {
+        return Ok(Ok(r));
+    }
+    Ok(Err(match revision {
+        Some(n)
+            if store
+                .get_spec(collection, sid, None, scope)
+                .await?
+                .is_some() =>
+        {
+            Missing::Revision(n)
+        }
+        _ => Missing::Spec,
+    }))
+}
+
 /// A spec at `revision` (None = latest); the error tells a missing spec from a missing revision.
 /// A spec outside `scope` is not found, exactly as one that does not exist.
 pub async fn get_spec(
@@ -51,23 +87,13 @@ pub async fn get_spec(
     id: &str,
     revision: Option<i64>,
 ) -> AppResult<SpecRecord> {
-    let sid = spec_id(collection, id)?;
-    match store.get_spec(collection, sid, revision, scope).await? {
-        Some(r) => Ok(r),
-        None => match revision {
-            Some(n)
-                if store
-                    .get_spec(collection, sid, None, scope)
-                    .await?
-                    .is_some() =>
-            {
-                Err(AppError::NotFound(format!(
-                    "{} `{id}` has no revision {n}",
-                    collection.as_str()
-                )))
-            }
-            _ => Err(spec_not_found(collection, id)),
-        },
+    match find_spec(store, scope, collection, id, revision).await? {
+        Ok(r) => Ok(r),
+        Err(Missing::Revision(n)) => Err(AppError::NotFound(format!(
+            "{} `{id}` has no revision {n}",
+            collection.as_str()
+        ))),
+        Err(Missing::Spec) => Err(spec_not_found(collection, id)),
     }
 }
 
