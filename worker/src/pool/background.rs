@@ -82,8 +82,8 @@ pub(super) async fn heartbeat(
             .iter()
             .filter(|(_, f)| f.started.elapsed() >= tick)
             .map(|(l, f)| {
-                if f.started.elapsed() > f.budget && f.ctl.stop_reason() == STOP_NONE {
-                    tracing::warn!(job = %l.job_id, budget_s = f.budget.as_secs_f64(), "past its budget; stopping the analysis");
+                if f.started.elapsed() > f.ctl.budget && f.ctl.stop_reason() == STOP_NONE {
+                    tracing::warn!(job = %l.job_id, budget_s = f.ctl.budget.as_secs_f64(), "past its budget; stopping the analysis");
                     f.ctl.stop_with(STOP_BUDGET);
                 }
                 (l.clone(), f.ctl.clone())

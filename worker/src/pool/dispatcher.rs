@@ -43,18 +43,16 @@ impl Dispatcher {
         permit: OwnedSemaphorePermit,
         slots_now: &mut Vec<OwnedSemaphorePermit>,
     ) {
-        let ctl = Arc::new(JobControl::default());
         // A kind this build does not know fails in `execute`; its budget does not matter.
         let budget = analysis::Kind::parse(job.kind.as_str())
             .map(|k| self.budgets.of(k))
             .unwrap_or(std::time::Duration::from_secs(600));
-        ctl.set_budget(budget);
+        let ctl = Arc::new(JobControl::new(budget));
         self.inflight.lock().unwrap().insert(
             job.lease.clone(),
             InFlight {
                 ctl: ctl.clone(),
                 started: Instant::now(),
-                budget,
             },
         );
         tracing::debug!(job = %job.lease.job_id, attempt = job.lease.attempt, kind = %job.kind, "claimed");

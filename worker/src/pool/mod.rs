@@ -85,16 +85,27 @@ const STOP_BUDGET: u8 = 4;
 
 /// [`analysis::Control`] over atomics: the analysis thread writes progress and reads the stop
 /// flag; the heartbeat task reads progress and sets the flag.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct JobControl {
     progress_bits: AtomicU64,
     stop: AtomicU8,
     cancelled: AtomicBool,
-    /// The budget the heartbeat held it to, in whole seconds (for the failure's message).
-    budget_s: AtomicU64,
+    /// Past this wall-clock time from its start the heartbeat stops the analysis
+    /// ([`STOP_BUDGET`]); the failure's message names it.
+    budget: Duration,
 }
 
 impl JobControl {
+    /// The control of one analysis held to `budget`.
+    pub fn new(budget: Duration) -> Self {
+        JobControl {
+            progress_bits: AtomicU64::new(0),
+            stop: AtomicU8::new(STOP_NONE),
+            cancelled: AtomicBool::new(false),
+            budget,
+        }
+    }
+
     pub fn progress_value(&self) -> f64 {
         f64::from_bits(self.progress_bits.load(Ordering::Relaxed))
     }
@@ -109,14 +120,6 @@ impl JobControl {
 
     fn stop_reason(&self) -> u8 {
         self.stop.load(Ordering::SeqCst)
-    }
-
-    fn set_budget(&self, budget: Duration) {
-        self.budget_s.store(budget.as_secs(), Ordering::Relaxed);
-    }
-
-    fn budget_s(&self) -> u64 {
-        self.budget_s.load(Ordering::Relaxed)
     }
 }
 
@@ -136,8 +139,6 @@ impl analysis::Control for JobControl {
 struct InFlight {
     ctl: Arc<JobControl>,
     started: Instant,
-    /// Past this the heartbeat stops the analysis ([`STOP_BUDGET`]).
-    budget: Duration,
 }
 
 type InFlightMap = Arc<Mutex<HashMap<Lease, InFlight>>>;
@@ -184,7 +185,7 @@ pub fn execute(job: &Claimed, ctl: &JobControl) -> Outcome {
                 error: format!(
                     "budget-exceeded: the {} analysis ran past its budget of {} s and was stopped (the worker's --job-budgets sets it)",
                     kind.as_str(),
-                    ctl.budget_s()
+                    ctl.budget.as_secs_f64()
                 ),
                 retryable: false,
             },
