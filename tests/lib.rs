@@ -171,6 +171,17 @@ impl TestApp {
             .map_or(0, Vec::len)
     }
 
+    /// Every job of the database, as the yard sees them (the queue tests' census).
+    pub async fn all_jobs(&self) -> Vec<store::JobRecord> {
+        self.store
+            .list_jobs(&store::JobFilter {
+                limit: 10_000,
+                ..Default::default()
+            })
+            .await
+            .expect("jobs list")
+    }
+
     /// Whether this test runs on PostgreSQL (see the module docs).
     pub fn is_postgres(&self) -> bool {
         self.db.is_postgres()

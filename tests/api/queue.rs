@@ -106,14 +106,7 @@ async fn thousand_jobs_from_fifty_clients_on_two_worker_processes() {
         started.elapsed()
     );
 
-    let jobs = app
-        .store
-        .list_jobs(&store::JobFilter {
-            limit: 10_000,
-            ..Default::default()
-        })
-        .await
-        .unwrap();
+    let jobs = app.all_jobs().await;
     assert_eq!(jobs.len(), ids.len());
     let mut workers = HashSet::new();
     for j in &jobs {
@@ -308,14 +301,7 @@ async fn poison_inputs_among_a_thousand_jobs_end_and_leave_every_slot_free() {
     );
     let all = ORDINARY + RUNAWAY;
     let jobs = loop {
-        let jobs = app
-            .store
-            .list_jobs(&store::JobFilter {
-                limit: 10_000,
-                ..Default::default()
-            })
-            .await
-            .unwrap();
+        let jobs = app.all_jobs().await;
         let open = jobs
             .iter()
             .filter(|j| {
