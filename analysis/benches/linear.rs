@@ -38,6 +38,23 @@ fn benches(c: &mut Criterion) {
         let k = cab.stiffness_matrix();
         b.iter(|| modal::solve(black_box(&m), black_box(&k)).unwrap())
     });
+    {
+        let (m, k, cm) = (cab.mass_matrix(), cab.stiffness_matrix(), cab.damping_matrix());
+        let sol = modal::solve(&m, &k).unwrap();
+        c.bench_function("modal/damping_projection_4_mounts", |b| {
+            b.iter(|| modal::damping::project(black_box(&cm), &sol.shapes, &sol.eigenvalues))
+        });
+        let d = modal::damping::project(&cm, &sol.shapes, &sol.eigenvalues).modal_damping;
+        c.bench_function("modal/damping_newton_4_mounts", |b| {
+            b.iter(|| modal::damping::newton_ratios(black_box(&d), &sol.eigenvalues))
+        });
+        c.bench_function("modal/damping_state_space_eigenvalues_4_mounts", |b| {
+            b.iter(|| modal::damping_ratios(&m, &k, black_box(&cm), &sol.shapes))
+        });
+        c.bench_function("modal/statics_4_mounts", |b| {
+            b.iter(|| modal::statics_with_cog(black_box(&cab)).unwrap())
+        });
+    }
     c.bench_function("modal/full_result_4_mounts", |b| {
         b.iter(|| modal::analyse(black_box(&cab)).unwrap())
     });

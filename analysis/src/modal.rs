@@ -14,6 +14,9 @@ use crate::dof::{Mat6, Vec6, DOF_NAMES};
 use crate::error::InputError;
 use crate::STANDARD_GRAVITY_M_PER_S2;
 
+pub mod damping;
+pub use damping::{DampingMethod, ModalDamping};
+
 /// Relative size below which an eigenvalue of `L⁻¹ K L⁻ᵀ` counts as zero (a mechanism).
 /// Rounding of a well-posed 6×6 problem is ~1e-15 of the largest; 1e-10 leaves margin while
 /// any real mount (ω ≥ 1e-5 · ω_max) is still seen as stiffness.
@@ -142,11 +145,13 @@ pub struct Mode {
     /// Effective modal mass per direction, % of the total mass (translations) or of the
     /// inertia about the CoG axis (rotations); each column sums to 100 over the modes.
     pub effective_mass_percent: [f64; 6],
-    /// Damping ratio ζ of the mode from the damped eigenproblem of the state-space form
-    /// (viscous mount damping and cabin modal damping; exact for non-proportional damping):
-    /// the eigenvalue `λ = −ζωₙ ± iωₙ√(1 − ζ²)` whose shape best matches this mode,
-    /// `ζ = −Re λ / |λ|`. `null` when that mode is overdamped (real eigenvalues). Hysteretic
-    /// loss factors are not viscous and are not included (they add ≈ η/2 at resonance).
+    /// Damping ratio ζ of the mode (viscous mount damping and cabin modal damping), by the
+    /// method `damping.method` names: the modal projection `φᵀCφ / (2ωₙ)` where the damping is
+    /// near enough proportional (within 1e-4 of the damped eigenproblem, by 5× its
+    /// second-order error estimate), else from the damped eigenproblem: the eigenvalue
+    /// `λ = −ζωₙ ± iωₙ√(1 − ζ²)` whose shape best matches this mode, `ζ = −Re λ / |λ|`.
+    /// `null` when that mode is overdamped (real eigenvalues). Hysteretic loss factors are not
+    /// viscous and are not included (they add ≈ η/2 at resonance).
     pub damping_ratio: Option<f64>,
 }
 
@@ -179,6 +184,9 @@ pub struct ModalResult {
     pub mass_matrix: [[f64; 6]; 6],
     /// `K` at the reference frequency (N/m, N/rad, N·m/rad).
     pub stiffness_matrix: [[f64; 6]; 6],
+    /// How the modes' damping ratios were computed, and how far the damping is from
+    /// proportional.
+    pub damping: ModalDamping,
 }
 
 /// Solves the cabin's modal problem, mapping trouble to an input error that names the DOFs.
@@ -295,7 +303,7 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
             effective_mass_percent: chop(eff),
         });
     }
-    let zetas = damping_ratios(&m, &k, &viscous_damping(cabin, &sol), &sol.shapes);
+    let (zetas, damping) = mode_damping(&m, &k, &viscous_damping(cabin, &sol), &sol);
     for (md, z) in modes.iter_mut().zip(zetas) {
         md.damping_ratio = z;
     }
@@ -310,7 +318,34 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
         static_displacement_cog: q.into(),
         mass_matrix: std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])),
         stiffness_matrix: std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])),
+        damping,
     })
+}
+
+/// The modes' damping ratios: the projection where its error estimate is within
+/// [`damping::PROJECTION_TOLERANCE`], the damped eigenproblem otherwise — by Newton per mode,
+/// or by the 12×12 eigenvalues where Newton does not settle (see [`damping`]).
+pub fn mode_damping(
+    m: &Mat6,
+    k: &Mat6,
+    c: &Mat6,
+    sol: &ModalSolution,
+) -> ([Option<f64>; 6], ModalDamping) {
+    let p = damping::project(c, &sol.shapes, &sol.eigenvalues);
+    let (ratios, method) = if damping::projection_suffices(&p) {
+        (p.ratios.map(Some), DampingMethod::ModalProjection)
+    } else {
+        let ratios = damping::newton_ratios(&p.modal_damping, &sol.eigenvalues)
+            .map(|z| z.map(Some))
+            .unwrap_or_else(|| damping_ratios(m, k, c, &sol.shapes));
+        (ratios, DampingMethod::DampedEigenproblem)
+    };
+    let assessment = ModalDamping {
+        method,
+        non_proportionality: p.non_proportionality,
+        projection_error_estimate: p.error_estimate,
+    };
+    (ratios, assessment)
 }
 
 /// Engine builders' practice: static compressions under one machine may differ by ≤ 2 mm

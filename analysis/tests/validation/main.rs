@@ -6,6 +6,7 @@ mod approval_check;
 mod approval_edges;
 mod kinds;
 mod linear;
+mod modal_damping;
 mod nonlinear_continuation;
 mod nonlinear_cross;
 mod nonlinear_fidelity;
