@@ -9,12 +9,22 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use serde_json::json;
 
 fn cabin() -> Cabin {
+    cabin_with(json!({"damping_ratio": 0.05, "loss_factor": 0.05}))
+}
+
+/// The bench cabin with the mount damping fields `damping` (hysteretic + viscous in `cabin`;
+/// viscous only for the superposition benches).
+fn cabin_with(damping: serde_json::Value) -> Cabin {
     let mounts: Vec<_> = [(1.2, 1.0), (1.2, -1.0), (-1.2, 1.0), (-1.2, -1.0)]
         .iter()
         .enumerate()
         .map(|(i, (x, y))| {
-            json!({"name": format!("m{i}"), "position_m": [x, y, 0.0],
-                   "stiffness_n_per_m": [4e5, 4e5, 1e6], "damping_ratio": 0.05, "loss_factor": 0.05})
+            let mut m = json!({"name": format!("m{i}"), "position_m": [x, y, 0.0],
+                               "stiffness_n_per_m": [4e5, 4e5, 1e6]});
+            for (k, v) in damping.as_object().unwrap() {
+                m[k] = v.clone();
+            }
+            m
         })
         .collect();
     let v = json!({"mass_kg": 4000.0, "cog_m": [0.1, 0.0, 1.2],
@@ -39,7 +49,11 @@ fn benches(c: &mut Criterion) {
         b.iter(|| modal::solve(black_box(&m), black_box(&k)).unwrap())
     });
     {
-        let (m, k, cm) = (cab.mass_matrix(), cab.stiffness_matrix(), cab.damping_matrix());
+        let (m, k, cm) = (
+            cab.mass_matrix(),
+            cab.stiffness_matrix(),
+            cab.damping_matrix(),
+        );
         let sol = modal::solve(&m, &k).unwrap();
         c.bench_function("modal/damping_projection_4_mounts", |b| {
             b.iter(|| modal::damping::project(black_box(&cm), &sol.shapes, &sol.eigenvalues))
@@ -66,6 +80,37 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             sys.sweep(black_box(&freqs), &mut out, &NoControl).unwrap();
             black_box(&out);
+        })
+    });
+    // A frequency-independent viscous model: modal superposition, and the direct solve on it.
+    let viscous_cabin = cabin_with(json!({"damping_ratio": 0.05}));
+    let viscous = LinearSystem::new(&viscous_cabin).unwrap();
+    assert_eq!(
+        viscous.method(),
+        analysis::frf::FrfMethod::ModalSuperposition
+    );
+    c.bench_function("frf/h_and_g_1000_freqs_viscous_superposition", |b| {
+        b.iter(|| {
+            viscous
+                .sweep(black_box(&freqs), &mut out, &NoControl)
+                .unwrap();
+            black_box(&out);
+        })
+    });
+    c.bench_function("frf/h_and_g_1000_freqs_viscous_direct", |b| {
+        b.iter(|| {
+            out.clear();
+            out.extend(
+                black_box(&freqs)
+                    .iter()
+                    .map(|&f| viscous.evaluate_direct(f)),
+            );
+            black_box(&out);
+        })
+    });
+    c.bench_function("frf/superposition_setup_4_mounts", |b| {
+        b.iter(|| {
+            LinearSystem::new(black_box(&cabin_with(json!({"damping_ratio": 0.05})))).unwrap()
         })
     });
     // Baseline for the hand-written elimination: nalgebra's LU inverse and G·B, same arithmetic.

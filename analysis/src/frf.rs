@@ -10,7 +10,9 @@
 //!   cabin motion; `H_ij` = response in DOF i per unit base motion in DOF j);
 //! - a point at `r`: `u = T H q_b`, `T = [I₃, −skew(r)]`.
 //!
-//! Hot path: fixed-size `SMatrix` everywhere, one LU per frequency, no allocation per point.
+//! Hot path: fixed-size `SMatrix` everywhere, no allocation per point; per frequency either a
+//! sum over the six pole pairs of the state-space form (frequency-independent viscous models,
+//! [`superposition`]) or one Gauss–Jordan elimination (hysteretic and tabulated mounts).
 
 use nalgebra::{Complex, SMatrix};
 use serde::{Deserialize, Serialize};
@@ -26,6 +28,25 @@ pub type CMat6 = SMatrix<Complex<f64>, 6, 6>;
 pub type CMat3x6 = SMatrix<Complex<f64>, 3, 6>;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
+
+pub mod superposition;
+use superposition::Superposition;
+
+/// How H and G were evaluated over the frequencies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum FrfMethod {
+    /// Modal superposition of the state-space form: the model is frequency-independent and
+    /// viscous (real K, viscous C), so the first-order system was diagonalised once and H and G
+    /// are sums over its six pole pairs at each frequency (within 1e-11 of the direct solve,
+    /// checked at the resonances and beyond both ends for each cabin).
+    ModalSuperposition,
+    /// One solve of `A(Ω) X = [B(Ω) | I]` per frequency: hysteretic loss factors, `k′(f)`/`η(f)`
+    /// tables, an undamped or overdamped mode, or an eigenvector basis too ill-conditioned for
+    /// the superposition to be as accurate.
+    DirectSolve,
+}
 
 /// SDOF base-excitation transmissibility `X/X_b = (1 + 2iζr) / (1 − r² + 2iζr)`, `r = Ω/ωₙ`
 /// (thesis eq. 26 written for `e^{+iΩt}`: the thesis' `−i` belongs to the other convention;
@@ -72,6 +93,8 @@ pub struct LinearSystem {
     /// factor, NSM `k(0)`).
     constant_stiffness: CMat6,
     dynamic: Vec<DynamicMount>,
+    /// The pole–residue form, where the model allows it exactly (see [`FrfMethod`]).
+    superposition: Option<Superposition>,
 }
 
 /// Transfer matrices at one frequency.
@@ -123,12 +146,32 @@ impl LinearSystem {
                 constant_stiffness += proj[2].map(|x| Complex::new(k0 * x, 0.0));
             }
         }
+        let superposition = (dynamic.is_empty() && constant_stiffness.iter().all(|k| k.im == 0.0))
+            .then(|| Superposition::new(&mass, &damping, &constant_stiffness.map(|k| k.re)))
+            .flatten();
         Ok(LinearSystem {
             mass,
             damping,
             constant_stiffness,
             dynamic,
+            superposition,
         })
+    }
+
+    /// How [`LinearSystem::evaluate`] computes H and G for this cabin.
+    pub fn method(&self) -> FrfMethod {
+        match self.superposition {
+            Some(_) => FrfMethod::ModalSuperposition,
+            None => FrfMethod::DirectSolve,
+        }
+    }
+
+    /// H and G at `f_hz` by the direct solve, whatever [`LinearSystem::method`] says: the
+    /// reference the superposition is tested against.
+    pub fn evaluate_direct(&self, f_hz: f64) -> Option<Frf> {
+        let (a, b, extrapolated) = self.a_and_b(f_hz);
+        let (g, h) = solve_g_h(&a, &b)?;
+        finite_frf(g, h, extrapolated)
     }
 
     /// `K*(f)`: constant part plus the tables at `f` (linear in log f).
@@ -189,23 +232,16 @@ impl LinearSystem {
         )
     }
 
-    /// H and G at `f_hz`; `None` where `A(Ω)` is singular (an undamped system exactly at a
-    /// natural frequency) or the result is not finite.
+    /// H and G at `f_hz` by [`LinearSystem::method`]; `None` where `A(Ω)` is singular (an
+    /// undamped system exactly at a natural frequency) or the result is not finite.
     #[inline]
     pub fn evaluate(&self, f_hz: f64) -> Option<Frf> {
-        let (a, b, extrapolated) = self.a_and_b(f_hz);
-        let (g, h) = solve_g_h(&a, &b)?;
-        if g.iter()
-            .chain(h.iter())
-            .all(|z| z.re.is_finite() && z.im.is_finite())
-        {
-            Some(Frf {
-                transmissibility: h,
-                compliance: g,
-                extrapolated,
-            })
-        } else {
-            None
+        match &self.superposition {
+            Some(s) => {
+                let (g, h) = s.at(TWO_PI * f_hz);
+                finite_frf(g, h, false)
+            }
+            None => self.evaluate_direct(f_hz),
         }
     }
 
@@ -229,6 +265,18 @@ impl LinearSystem {
         }
         Ok(())
     }
+}
+
+#[inline]
+fn finite_frf(g: CMat6, h: CMat6, extrapolated: bool) -> Option<Frf> {
+    // One test on the sum instead of 144: a NaN or an infinity anywhere makes it non-finite
+    // (so does an overflow of finite entries, which is as unusable).
+    let sum: f64 = g.iter().chain(h.iter()).map(|z| z.re + z.im).sum();
+    sum.is_finite().then_some(Frf {
+        transmissibility: h,
+        compliance: g,
+        extrapolated,
+    })
 }
 
 /// `A⁻¹ [b₀ … b_R]` by Gaussian elimination with partial pivoting on the stack; `None` if a
@@ -407,6 +455,9 @@ pub struct TransmissibilityResult {
     pub peaks: Vec<DiagonalPeak>,
     /// Frequencies at which the dynamic stiffness matrix is singular (undamped resonance).
     pub singular_frequencies_hz: Vec<f64>,
+    /// How H and G were evaluated: modal superposition for a frequency-independent viscous
+    /// model, the direct solve otherwise.
+    pub method: FrfMethod,
 }
 
 fn mag_phase<const R: usize>(m: &SMatrix<Complex<f64>, R, 6>) -> ([[f64; 6]; R], [[f64; 6]; R]) {
@@ -514,6 +565,7 @@ pub fn analyse(
             points,
             peaks,
             singular_frequencies_hz: singular,
+            method: sys.method(),
         },
         extrapolated,
     ))

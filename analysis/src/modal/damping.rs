@@ -166,8 +166,17 @@ const NEWTON_MAX_ITERATIONS: usize = 30;
 /// leaving ~1e-14 by quadratic convergence) to an underdamped eigenvalue whose shape is dominated by its own mode (`|x_s| ≤ 1`) and the
 /// six eigenvalues are distinct. `d` is `ΦᵀCΦ` ([`Projection::modal_damping`]).
 pub fn newton_ratios(d: &Mat6, eigenvalues: &[f64; 6]) -> Option<[f64; 6]> {
+    newton_modes(d, eigenvalues).map(|m| m.map(|(l, _)| -l.re / l.norm()))
+}
+
+/// The damped eigenpairs `(λᵣ, xᵣ)` (Im λ > 0, `xᵣ` in modal coordinates with `x_r = 1`) that
+/// [`newton_ratios`] finds, or `None` where it falls back.
+pub fn newton_modes(
+    d: &Mat6,
+    eigenvalues: &[f64; 6],
+) -> Option<[(Complex<f64>, [Complex<f64>; 6]); 6]> {
     let rows: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| d[(i, j)]));
-    let mut found = [Complex::new(0.0, 0.0); 6];
+    let mut found = [(Complex::new(0.0, 0.0), [Complex::new(0.0, 0.0); 6]); 6];
     for r in 0..6 {
         let w = eigenvalues[r].max(0.0).sqrt();
         let z = d[(r, r)] / (2.0 * w);
@@ -206,16 +215,16 @@ pub fn newton_ratios(d: &Mat6, eigenvalues: &[f64; 6]) -> Option<[f64; 6]> {
         if !converged || !own || !(lambda.im > 0.0) {
             return None;
         }
-        found[r] = lambda;
+        found[r] = (lambda, x);
     }
     for r in 0..6 {
         for s in 0..r {
-            if (found[r] - found[s]).norm() <= 1e-8 * found[r].norm() {
+            if (found[r].0 - found[s].0).norm() <= 1e-8 * found[r].0.norm() {
                 return None;
             }
         }
     }
-    Some(found.map(|l| -l.re / l.norm()))
+    Some(found)
 }
 
 /// One Newton step for mode `r`: solves `J δ = −Q(λ) x`, where `J` is `Q(λ) = λ² I + λ D + Ω²`

@@ -4,6 +4,7 @@
 
 mod approval_check;
 mod approval_edges;
+mod frf_superposition;
 mod kinds;
 mod linear;
 mod modal_damping;

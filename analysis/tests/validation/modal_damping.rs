@@ -6,6 +6,8 @@ use analysis::cabin::Cabin;
 use analysis::modal::{self, damping, DampingMethod};
 use serde_json::{json, Value};
 
+use crate::support::random_cabins;
+
 fn cabin(v: &Value) -> Cabin {
     Cabin::from_json(v, "/cabin").expect("valid cabin")
 }
@@ -41,39 +43,6 @@ fn both(c: &Cabin) -> ([f64; 6], [f64; 6], damping::Projection, DampingMethod) {
     (p.ratios, exact, p, d.method)
 }
 
-/// A deterministic spread of cabins: mass, CoG height, inertia, mount layout, per-axis
-/// stiffness and per-axis dashpots drawn from a fixed linear congruential sequence.
-fn random_cabins(n: usize) -> Vec<Cabin> {
-    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
-    let mut next = move || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| {
-            let mass = 1000.0 + 9000.0 * next();
-            let (a, b) = (0.6 + 1.5 * next(), 0.5 + 1.2 * next());
-            let mounts: Vec<Value> = [(a, b), (a, -b), (-a, b), (-a, -b)]
-                .iter()
-                .enumerate()
-                .map(|(i, (x, y))| {
-                    let k: Vec<f64> = (0..3).map(|_| 1e5 + 2e6 * next()).collect();
-                    let c: Vec<f64> = (0..3).map(|_| 100.0 + 8000.0 * next().powi(2)).collect();
-                    json!({"name": format!("m{i}"), "position_m": [x, y, -0.3 * next()],
-                           "stiffness_n_per_m": k, "damping_n_s_per_m": c})
-                })
-                .collect();
-            cabin(&json!({"mass_kg": mass, "cog_m": [0.2 * next() - 0.1, 0.0, 0.5 + next()],
-                          "inertia_kg_m2": {"ixx": mass * (1.0 + next()), "iyy": mass * (1.0 + next()),
-                                            "izz": mass * (1.0 + next())},
-                          "mounts": mounts}))
-        })
-        .collect()
-}
-
-
 fn max_diff(a: &[f64; 6], b: &[f64; 6]) -> f64 {
     (0..6).map(|r| (a[r] - b[r]).abs()).fold(0.0, f64::max)
 }
@@ -100,7 +69,11 @@ fn proportional_damping_is_projected_exactly() {
     let r = modal::analyse(&cabin(&v)).unwrap();
     assert_eq!(r.damping.method, DampingMethod::ModalProjection);
     for m in &r.modes {
-        assert!((m.damping_ratio.unwrap() - 0.04).abs() < 1e-12, "{:?}", m.damping_ratio);
+        assert!(
+            (m.damping_ratio.unwrap() - 0.04).abs() < 1e-12,
+            "{:?}",
+            m.damping_ratio
+        );
     }
 }
 
@@ -117,7 +90,10 @@ fn projection_is_taken_only_within_its_tolerance() {
         let est = a.error_estimate.expect("underdamped cabins");
         if a.mixing <= damping::MIXING_LIMIT && est > 1e-12 {
             worst_ratio = worst_ratio.max(err / est);
-            assert!(err <= damping::ESTIMATE_SAFETY * est, "error {err:e} against estimate {est:e}");
+            assert!(
+                err <= damping::ESTIMATE_SAFETY * est,
+                "error {err:e} against estimate {est:e}"
+            );
         }
         if method == DampingMethod::ModalProjection {
             taken += 1;
@@ -126,7 +102,10 @@ fn projection_is_taken_only_within_its_tolerance() {
         }
     }
     println!("VALIDATION modal damping: projection taken for {taken} of 400 random cabins, worst error there {worst_taken:.3e}; worst error/estimate {worst_ratio:.2}");
-    assert!(taken >= 10, "the random set exercises the projection ({taken})");
+    assert!(
+        taken >= 10,
+        "the random set exercises the projection ({taken})"
+    );
 }
 
 /// Newton's method per mode solves the same damped eigenproblem as the 12×12 state-space
@@ -157,7 +136,11 @@ fn the_method_follows_the_damping() {
     let (p, exact, a, method) = both(&mild);
     assert_eq!(method, DampingMethod::ModalProjection);
     let err = max_diff(&p, &exact);
-    println!("VALIDATION modal damping: bench cabin kappa {:.3} estimate {:.3e} error {err:.3e}", a.non_proportionality, a.error_estimate.unwrap());
+    println!(
+        "VALIDATION modal damping: bench cabin kappa {:.3} estimate {:.3e} error {err:.3e}",
+        a.non_proportionality,
+        a.error_estimate.unwrap()
+    );
     assert!(err <= damping::PROJECTION_TOLERANCE);
     let r = modal::analyse(&mild).unwrap();
     assert_eq!(r.damping.method, DampingMethod::ModalProjection);
@@ -166,10 +149,17 @@ fn the_method_follows_the_damping() {
     let strong = bench_cabin(json!({"damping_n_s_per_m": [20000.0, 800.0, 2000.0]}));
     let (p, exact, _, method) = both(&strong);
     assert_eq!(method, DampingMethod::DampedEigenproblem);
-    assert!(max_diff(&p, &exact) > 1e-2, "the projection would have been wrong");
+    assert!(
+        max_diff(&p, &exact) > 1e-2,
+        "the projection would have been wrong"
+    );
     let r = modal::analyse(&strong).unwrap();
     let got: [f64; 6] = std::array::from_fn(|i| r.modes[i].damping_ratio.unwrap());
-    assert!(max_diff(&got, &exact) < 1e-10, "{:e}", max_diff(&got, &exact));
+    assert!(
+        max_diff(&got, &exact) < 1e-10,
+        "{:e}",
+        max_diff(&got, &exact)
+    );
 }
 
 /// An overdamped mode has no projection estimate and no Newton start: the 12×12 eigenvalues

@@ -7,6 +7,7 @@
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
+use analysis::cabin::Cabin;
 use analysis::dof::{point_transform, Mat6, Vec6};
 use analysis::nonlinear::model::{Cabin6, VerticalElement};
 use analysis::nsm::SpringPreloadedNsm;
@@ -171,4 +172,36 @@ pub fn box_cabin() -> BoxCabin {
         },
         k_total,
     }
+}
+
+/// A deterministic spread of cabins: mass, CoG height, inertia, mount layout, per-axis
+/// stiffness and per-axis dashpots drawn from a fixed linear congruential sequence.
+pub fn random_cabins(n: usize) -> Vec<Cabin> {
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| {
+            let mass = 1000.0 + 9000.0 * next();
+            let (a, b) = (0.6 + 1.5 * next(), 0.5 + 1.2 * next());
+            let mounts: Vec<Value> = [(a, b), (a, -b), (-a, b), (-a, -b)]
+                .iter()
+                .enumerate()
+                .map(|(i, (x, y))| {
+                    let k: Vec<f64> = (0..3).map(|_| 1e5 + 2e6 * next()).collect();
+                    let c: Vec<f64> = (0..3).map(|_| 100.0 + 8000.0 * next().powi(2)).collect();
+                    json!({"name": format!("m{i}"), "position_m": [x, y, -0.3 * next()],
+                           "stiffness_n_per_m": k, "damping_n_s_per_m": c})
+                })
+                .collect();
+            Cabin::from_json(&json!({"mass_kg": mass, "cog_m": [0.2 * next() - 0.1, 0.0, 0.5 + next()],
+                          "inertia_kg_m2": {"ixx": mass * (1.0 + next()), "iyy": mass * (1.0 + next()),
+                                            "izz": mass * (1.0 + next())},
+                          "mounts": mounts}), "/cabin").expect("valid cabin")
+        })
+        .collect()
 }

@@ -7,7 +7,7 @@ use analysis::dof::DOF_NAMES;
 use super::{figure, table, v3, Section};
 use crate::fmt::{esc, opt, sig};
 use crate::plots::{self};
-use analysis::modal::ModalResult;
+use analysis::modal::{DampingMethod, ModalDamping, ModalResult};
 
 impl Section for ModalResult {
     fn section(&self, out: &mut String) {
@@ -38,6 +38,7 @@ fn modal(out: &mut String, r: &ModalResult) {
         })
         .collect();
     table(out, "Modes (kinetic energy per DOF)", &head, &rows, &[3]);
+    let _ = write!(out, "<p>{}</p>", damping_note(&r.damping));
     let head: Vec<String> = std::iter::once("Mode".to_string())
         .chain(DOF_NAMES.iter().map(|d| format!("{d} [%]")))
         .collect();
@@ -103,4 +104,18 @@ fn modal(out: &mut String, r: &ModalResult) {
             sig(f, 4)
         ))
     );
+}
+
+/// One sentence on how ζ was computed, so a reader redoing it knows which method to compare.
+pub fn damping_note(d: &ModalDamping) -> String {
+    let coupling = sig(d.non_proportionality, 3);
+    match d.method {
+        DampingMethod::ModalProjection => format!(
+            "Damping ratios ζ by modal projection φᵀCφ/(2ω): the damping is near proportional (coupling {coupling}; estimated error {}).",
+            d.projection_error_estimate.map_or("—".into(), |e| sig(e, 2))
+        ),
+        DampingMethod::DampedEigenproblem => format!(
+            "Damping ratios ζ from the damped eigenproblem: the damping is too far from proportional for the modal projection (coupling {coupling})."
+        ),
+    }
 }

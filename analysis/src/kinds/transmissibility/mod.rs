@@ -104,6 +104,8 @@ impl AnalysisKind for TransmissibilityKind {
                         put(&mut c, &r.peaks);
                         c.extend_from_slice(b",\"singular_frequencies_hz\":");
                         put(&mut c, &r.singular_frequencies_hz);
+                        c.extend_from_slice(b",\"method\":");
+                        put(&mut c, &r.method);
                         c.push(b'}');
                         c
                     },
