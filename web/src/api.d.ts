@@ -1873,6 +1873,11 @@ export interface components {
              */
             rpm_min: number;
         };
+        /**
+         * @description How the modes' damping ratios were computed.
+         * @enum {string}
+         */
+        DampingMethod: "modal_projection" | "damped_eigenproblem";
         /** @description Resonance peak of a diagonal transmissibility on the grid. */
         DiagonalPeak: {
             dof: string;
@@ -2011,6 +2016,11 @@ export interface components {
             response_amplitude_m: number;
             sweep?: null | components["schemas"]["SweepDirection"];
         };
+        /**
+         * @description How H and G were evaluated over the frequencies.
+         * @enum {string}
+         */
+        FrfMethod: "modal_superposition" | "direct_solve";
         /** @description A grid as submitted. */
         GridSpec: number[] | components["schemas"]["RangeSpec"];
         /**
@@ -2296,6 +2306,24 @@ export interface components {
          * @enum {string}
          */
         Metric: "amplitude" | "rms" | "psd";
+        /** @description The damping ratios' method and how far the damping is from proportional. */
+        ModalDamping: {
+            method: components["schemas"]["DampingMethod"];
+            /**
+             * Format: double
+             * @description Coupling of the modes by the viscous damping, `max_{r≠s} |D_rs| / √(D_rr D_ss)` with
+             *     `D = ΦᵀCΦ`: 0 for proportional damping, at most 1.
+             */
+            non_proportionality: number;
+            /**
+             * Format: double
+             * @description Second-order estimate of the largest error of a projected ratio (absolute, in ζ: the
+             *     change of `−Re λ / |λ|` when `λᵣ` moves by `Δλᵣ`); null where it cannot be formed (a
+             *     mode critically or over-damped in projection). The projection is used where 5× it is
+             *     at most 1e-4 (the mode table's last digit) and the modes barely mix.
+             */
+            projection_error_estimate?: number | null;
+        };
         /**
          * ModalJobRequest
          * @description A `modal` job.
@@ -2445,6 +2473,11 @@ export interface components {
         };
         /** @description The `modal` kind's result. */
         ModalResult: {
+            /**
+             * @description How the modes' damping ratios were computed, and how far the damping is from
+             *     proportional.
+             */
+            damping: components["schemas"]["ModalDamping"];
             /** @description `M` about the CoG (kg, kg·m²), rows in DOF order — for review by hand. */
             mass_matrix: number[][];
             /** @description Six modes, ascending frequency. */
@@ -2466,11 +2499,13 @@ export interface components {
         Mode: {
             /**
              * Format: double
-             * @description Damping ratio ζ of the mode from the damped eigenproblem of the state-space form
-             *     (viscous mount damping and cabin modal damping; exact for non-proportional damping):
-             *     the eigenvalue `λ = −ζωₙ ± iωₙ√(1 − ζ²)` whose shape best matches this mode,
-             *     `ζ = −Re λ / |λ|`. `null` when that mode is overdamped (real eigenvalues). Hysteretic
-             *     loss factors are not viscous and are not included (they add ≈ η/2 at resonance).
+             * @description Damping ratio ζ of the mode (viscous mount damping and cabin modal damping), by the
+             *     method `damping.method` names: the modal projection `φᵀCφ / (2ωₙ)` where the damping is
+             *     near enough proportional (within 1e-4 of the damped eigenproblem, by 5× its
+             *     second-order error estimate), else from the damped eigenproblem: the eigenvalue
+             *     `λ = −ζωₙ ± iωₙ√(1 − ζ²)` whose shape best matches this mode, `ζ = −Re λ / |λ|`.
+             *     `null` when that mode is overdamped (real eigenvalues). Hysteretic loss factors are not
+             *     viscous and are not included (they add ≈ η/2 at resonance).
              */
             damping_ratio?: number | null;
             /** @description The DOF holding the largest share of the mode's kinetic energy. */
@@ -4233,6 +4268,11 @@ export interface components {
             /** @description `G = (K* − Ω²M + iΩC)⁻¹`: m/N, m/(N·m), rad/N, rad/(N·m) by block. */
             compliance: components["schemas"]["MatrixSeries"];
             frequencies_hz: number[];
+            /**
+             * @description How H and G were evaluated: modal superposition for a frequency-independent viscous
+             *     model, the direct solve otherwise.
+             */
+            method: components["schemas"]["FrfMethod"];
             peaks: components["schemas"]["DiagonalPeak"][];
             points: components["schemas"]["PointSeries"][];
             /** @description Frequencies at which the dynamic stiffness matrix is singular (undamped resonance). */

@@ -169,6 +169,8 @@ impl Superposition {
                 h_im[idx] += c * hq[idx] + e * hp[idx];
             }
         }
+        chop(&mut g_re, &mut g_im);
+        chop(&mut h_re, &mut h_im);
         let mut g = CMat6::zeros();
         for (u, (i, j)) in UPPER.iter().enumerate() {
             g[(*i, *j)] = Complex::new(g_re[u], g_im[u]);
@@ -178,6 +180,28 @@ impl Superposition {
         (g, h)
     }
 }
+
+/// Sets the parts below [`CHOP_BELOW`] of the matrix's largest part to exactly 0. Where the
+/// cabin's symmetry decouples two DOFs the direct solve returns the exact zero, while the sum
+/// over the pole pairs leaves rounding residue (~1e-17 of the largest entry) whose phase is
+/// noise; a report should show the zero the physics has. The change is far inside the
+/// method's stated 1e-11.
+#[inline]
+fn chop<const N: usize>(re: &mut [f64; N], im: &mut [f64; N]) {
+    let max = re
+        .iter()
+        .chain(im.iter())
+        .fold(0.0_f64, |a, x| a.max(x.abs()));
+    let floor = CHOP_BELOW * max;
+    for x in re.iter_mut().chain(im.iter_mut()) {
+        if x.abs() < floor {
+            *x = 0.0;
+        }
+    }
+}
+
+/// Relative size under which a part of a superposed entry is rounding residue (see [`chop`]).
+const CHOP_BELOW: f64 = 1e-13;
 
 /// `max |x − y| / max |y|` over the entries.
 fn normwise(x: &CMat6, y: &CMat6) -> f64 {
