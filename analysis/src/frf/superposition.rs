@@ -80,7 +80,7 @@ impl Superposition {
         };
         for (pair, (l, x)) in modes.iter().enumerate() {
             let l = *l;
-            if !(l.re < 0.0) {
+            if l.re.is_nan() || l.re >= 0.0 {
                 return None;
             }
             // nₖ = xᵀ(2λ I + D)x; the residue of G is a aᵀ / nₖ with a = Φ x.
@@ -106,9 +106,9 @@ impl Superposition {
                 out.g_p[pair][u] = 2.0 * r.re;
                 out.g_q[pair][u] = 2.0 * (r * lc).re;
             }
-            for i in 0..6 {
-                for j in 0..6 {
-                    let s = ak[i] * ck[j];
+            for (i, a) in ak.iter().enumerate() {
+                for (j, c) in ck.iter().enumerate() {
+                    let s = a * c;
                     out.h_p[pair][6 * i + j] = 2.0 * s.re;
                     out.h_q[pair][6 * i + j] = 2.0 * (s * lc).re;
                 }

@@ -116,7 +116,7 @@ pub fn project(c: &Mat6, shapes: &Mat6, eigenvalues: &[f64; 6]) -> Projection {
     let mut worst = 0.0_f64;
     let mut mixing = 0.0_f64;
     for r in 0..6 {
-        if !(ratios[r] < 1.0) {
+        if ratios[r].is_nan() || ratios[r] >= 1.0 {
             return Projection {
                 modal_damping: d,
                 ratios,
@@ -169,18 +169,18 @@ pub fn newton_ratios(d: &Mat6, eigenvalues: &[f64; 6]) -> Option<[f64; 6]> {
     newton_modes(d, eigenvalues).map(|m| m.map(|(l, _)| -l.re / l.norm()))
 }
 
+/// A damped eigenpair `(λ, x)` of `(λ²I + λD + Ω²)x = 0`, x in modal coordinates.
+pub type DampedMode = (Complex<f64>, [Complex<f64>; 6]);
+
 /// The damped eigenpairs `(λᵣ, xᵣ)` (Im λ > 0, `xᵣ` in modal coordinates with `x_r = 1`) that
 /// [`newton_ratios`] finds, or `None` where it falls back.
-pub fn newton_modes(
-    d: &Mat6,
-    eigenvalues: &[f64; 6],
-) -> Option<[(Complex<f64>, [Complex<f64>; 6]); 6]> {
+pub fn newton_modes(d: &Mat6, eigenvalues: &[f64; 6]) -> Option<[DampedMode; 6]> {
     let rows: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| d[(i, j)]));
-    let mut found = [(Complex::new(0.0, 0.0), [Complex::new(0.0, 0.0); 6]); 6];
+    let mut found: [DampedMode; 6] = [(Complex::new(0.0, 0.0), [Complex::new(0.0, 0.0); 6]); 6];
     for r in 0..6 {
         let w = eigenvalues[r].max(0.0).sqrt();
         let z = d[(r, r)] / (2.0 * w);
-        if !(z < 1.0) {
+        if z.is_nan() || z >= 1.0 {
             return None;
         }
         // Start from the perturbation solution (module doc): first-order shape, second-order
@@ -212,7 +212,7 @@ pub fn newton_modes(
             }
         }
         let own = x.iter().all(|v| v.norm() <= 1.0 + 1e-12);
-        if !converged || !own || !(lambda.im > 0.0) {
+        if !converged || !own || lambda.im.is_nan() || lambda.im <= 0.0 {
             return None;
         }
         found[r] = (lambda, x);
