@@ -8,7 +8,9 @@
 //!    + report commit);
 //! 3. latency of `GET /api/v1/jobs/{id}` with `--connections` concurrent connections
 //!    (`--requests` in all): p50, p99, max;
-//! 4. RSS after the load, and again idle.
+//! 4. with `--round-trips N`, the latency of one job alone: N sequential POST → report
+//!    readable round trips of distinct modal jobs from one client (p50, p90, p99, max);
+//! 5. RSS after the load, and again idle.
 //!
 //! Run: `cargo build --release -p deckvib-server -p deckvib-bench && target/release/deckvib-bench`
 //! (the server is a separate process so that its RSS is its own; it is found next to this
@@ -28,6 +30,7 @@ use clap::Parser;
 use deckvib_tests::cabin;
 
 mod profile;
+mod round_trip;
 use serde_json::{json, Value};
 
 #[derive(Parser)]
@@ -69,6 +72,10 @@ struct Args {
     /// `--db-connections` of each worker process (default: its default).
     #[arg(long)]
     worker_connections: Option<u32>,
+    /// Sequential round trips after the other runs: one client POSTs a distinct modal job and
+    /// polls its report until it is readable, N times (0: none).
+    #[arg(long, default_value_t = 0)]
+    round_trips: usize,
 }
 
 /// A worker process and the file its log goes to.
@@ -208,8 +215,12 @@ async fn main() -> anyhow::Result<()> {
     };
     let jobs = job_run(&args, &client, &base, pid, &workers, probe.as_mut()).await?;
     let mut gets = get_run(&args, &client, &base, &jobs.ids).await?;
-    let claims = stop_workers(workers);
     let lat_elapsed = gets.started.elapsed();
+    let trips = match args.round_trips {
+        0 => None,
+        n => Some(round_trip::run(&client, &base, n).await?),
+    };
+    let claims = stop_workers(workers);
     gets.lat.sort();
     let rss_after_gets = rss_kib(pid);
     tokio::time::sleep(Duration::from_secs(2)).await;
@@ -219,6 +230,9 @@ async fn main() -> anyhow::Result<()> {
     let _ = std::fs::remove_dir_all(&dir);
 
     print_runs(&args, backend, &jobs, &gets.lat, lat_elapsed, &claims);
+    if let Some(trips) = &trips {
+        print_round_trips(&args, backend, trips);
+    }
     print_cost(&args, &jobs);
     print_rss(&Rss {
         idle: rss_idle,
@@ -570,14 +584,7 @@ fn print_runs(
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     println!("| measurement | figure |");
     println!("| --- | --- |");
-    let runners = if args.worker_processes > 0 {
-        format!(
-            "{} worker processes × {} slot(s)",
-            args.worker_processes, args.worker_slots
-        )
-    } else {
-        "in-process pool".to_string()
-    };
+    let runners = runners(args);
     println!(
         "| modal jobs end to end ({} jobs, {} clients, {backend}, {runners}) | **{:.0} jobs/s** (all posted in {:.2} s, all succeeded after {:.2} s) |",
         args.jobs,
@@ -604,6 +611,36 @@ fn print_runs(
             *p99 as f64 / 1e3,
             *max as f64 / 1e3
         );
+    }
+}
+
+/// The round-trip row: p50, p90, p99 and max of POST → report readable, and the POST's part.
+fn print_round_trips(args: &Args, backend: &str, trips: &round_trip::RoundTrips) {
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    let (t, p) = (&trips.total, &trips.post);
+    println!(
+        "| round trip POST modal job → report readable ({} sequential jobs, 1 client, {backend}, {}) | p50 **{:.2} ms**, p90 **{:.2} ms**, p99 **{:.2} ms**, max {:.2} ms (the POST's answer: p50 {:.2} ms, p99 {:.2} ms; {:.1} report GETs per trip) |",
+        t.len(),
+        runners(args),
+        ms(percentile(t, 0.50)),
+        ms(percentile(t, 0.90)),
+        ms(percentile(t, 0.99)),
+        ms(*t.last().unwrap_or(&Duration::ZERO)),
+        ms(percentile(p, 0.50)),
+        ms(percentile(p, 0.99)),
+        trips.polls as f64 / t.len().max(1) as f64
+    );
+}
+
+/// Who runs the analyses, as the rows name it.
+fn runners(args: &Args) -> String {
+    if args.worker_processes > 0 {
+        format!(
+            "{} worker processes × {} slot(s)",
+            args.worker_processes, args.worker_slots
+        )
+    } else {
+        "in-process pool".to_string()
     }
 }
 
