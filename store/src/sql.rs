@@ -17,6 +17,10 @@
 //! - `queue_fail`, `queue_rescue`: the retry backoff, `MIN`, `<<` and `ABS(RANDOM()) % n` on
 //!   SQLite (64-bit integer `RANDOM()`), `LEAST`, `2::bigint ^` and `floor(random() * n)` on
 //!   PostgreSQL (`random()` is a float in [0, 1));
+//! - `queue_rescue_prefetched` (and `queue_claim`): `INDEXED BY` the partial index on
+//!   SQLite, whose planner (no statistics) would otherwise scan every queued row through
+//!   `jobs_status` under the write lock; PostgreSQL plans from its statistics and has no such
+//!   clause;
 //! - `queue_heartbeat`: the monotonic progress, scalar `MAX(a, b)` on SQLite, `GREATEST` on
 //!   PostgreSQL (neither has the other's).
 //!
@@ -101,8 +105,8 @@ macro_rules! statements {
                 job_find_report_by_hash, job_get, job_insert, job_list, key_count_active, key_get,
                 key_insert, key_list, key_revoke, key_secret, key_touch, organisation_get,
                 organisation_insert, organisation_list, queue_cancelled, queue_release,
-                queue_report_insert, queue_rescue_prefetched, queue_succeed, report_get,
-                report_with_input_get, share_delete, share_insert, share_list, spec_archive,
+                queue_report_insert, queue_succeed, report_get, report_with_input_get,
+                share_delete, share_insert, share_list, spec_archive,
                 spec_bump_revision, spec_get, spec_insert, spec_list, spec_revision_insert,
                 spec_revision_list, spec_state
             ],
@@ -122,14 +126,20 @@ macro_rules! statements {
 
 pub(crate) static SQLITE: Sql = statements!(
     "sqlite",
-    own: [queue_claim, queue_fail, queue_heartbeat, queue_rescue, queue_start],
+    own: [
+        queue_claim, queue_fail, queue_heartbeat, queue_rescue, queue_rescue_prefetched,
+        queue_start
+    ],
     queue_notify: None,
     job_enqueue: None,
     queue_succeed_many: None,
 );
 pub(crate) static POSTGRES: Sql = statements!(
     "postgres",
-    own: [queue_claim, queue_fail, queue_heartbeat, queue_rescue, queue_start],
+    own: [
+        queue_claim, queue_fail, queue_heartbeat, queue_rescue, queue_rescue_prefetched,
+        queue_start
+    ],
     queue_notify: Some(include_str!("../sql/postgres/queue_notify.sql")),
     job_enqueue: Some(include_str!("../sql/postgres/job_enqueue.sql")),
     queue_succeed_many: Some(include_str!("../sql/postgres/queue_succeed_many.sql")),
