@@ -5,8 +5,9 @@
 #      report; render: report_html), medians with their 95 % intervals;
 #   2. the numpy/scipy reference beside the linear benches (scripts/bench_reference.py, in a
 #      venv under target/), as ratios that survive a change of machine;
-#   3. the end-to-end service bench (deckvib-bench: modal jobs per second, a modal job's
-#      round trip, GET latency; SQLite, and PostgreSQL when one answers on 127.0.0.1:5432).
+#   3. the end-to-end service bench (deckvib-bench: modal jobs per second and GET latency with
+#      2 worker processes, a modal job's round trip on the in-process pool; SQLite, and
+#      PostgreSQL when one answers on 127.0.0.1:5432).
 #
 #   bash scripts/bench.sh            # everything, criterion's default 5 s per bench
 #   bash scripts/bench.sh --quick    # 1 s warm-up, 2 s measurement per bench
@@ -66,6 +67,9 @@ if [[ -z "${BENCH_SKIP_SERVICE:-}" ]]; then
     echo
     echo "### SQLite (5,000 modal jobs, 64 clients, 2 worker processes; then GET latency)"
     "$target/release/deckvib-bench" --worker-processes 2
+    echo
+    echo "### SQLite, in-process pool: 300 sequential round trips (POST -> report readable)"
+    "$target/release/deckvib-bench" --jobs 500 --requests 0 --round-trips 300
     if (exec 3<>/dev/tcp/127.0.0.1/5432) 2>/dev/null; then
         echo
         echo "### PostgreSQL (the same, prefetch 16, 32 server connections)"

@@ -146,8 +146,29 @@ impl Superposition {
     }
 
     /// `(G, H)` at the angular frequency `omega` [rad/s]: the sum over the six pole pairs.
+    ///
+    /// On x86-64 with AVX2 the same code is compiled a second time for it and chosen at run
+    /// time (the default target has SSE2 only, two lanes): the entry loops run four lanes
+    /// wide. No FMA is enabled, so every operation and its order are the same and the two
+    /// builds give the same bits (reports are byte-identical across machines).
     #[inline]
     pub fn at(&self, omega: f64) -> (CMat6, CMat6) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 was detected on this CPU just now.
+            return unsafe { self.at_avx2(omega) };
+        }
+        self.at_portable(omega)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn at_avx2(&self, omega: f64) -> (CMat6, CMat6) {
+        self.at_portable(omega)
+    }
+
+    #[inline(always)]
+    fn at_portable(&self, omega: f64) -> (CMat6, CMat6) {
         let mut g_re = [0.0_f64; 21];
         let mut g_im = [0.0_f64; 21];
         let mut h_re = [0.0_f64; 36];
