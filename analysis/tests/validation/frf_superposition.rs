@@ -8,30 +8,7 @@ use analysis::frf::{FrfMethod, LinearSystem};
 use nalgebra::Complex;
 use serde_json::{json, Value};
 
-use crate::support::random_cabins;
-
-/// The cabin of `analysis/benches/linear.rs` with the mount fields `extra`.
-fn bench_cabin(extra: Value) -> Cabin {
-    let mounts: Vec<Value> = [(1.2, 1.0), (1.2, -1.0), (-1.2, 1.0), (-1.2, -1.0)]
-        .iter()
-        .enumerate()
-        .map(|(i, (x, y))| {
-            let mut m = json!({"name": format!("m{i}"), "position_m": [x, y, 0.0],
-                               "stiffness_n_per_m": [4e5, 4e5, 1e6]});
-            for (k, v) in extra.as_object().unwrap() {
-                m[k] = v.clone();
-            }
-            m
-        })
-        .collect();
-    Cabin::from_json(
-        &json!({"mass_kg": 4000.0, "cog_m": [0.1, 0.0, 1.2],
-                "inertia_kg_m2": {"ixx": 4000.0, "iyy": 4900.0, "izz": 5100.0, "ixy": 50.0, "ixz": -120.0},
-                "mounts": mounts}),
-        "/cabin",
-    )
-    .expect("valid cabin")
-}
+use crate::support::{bench_cabin, random_cabins};
 
 /// `max |x − y| / max |y|` over the 36 entries.
 fn normwise(x: &[Complex<f64>], y: &[Complex<f64>]) -> f64 {

@@ -6,29 +6,10 @@ use analysis::cabin::Cabin;
 use analysis::modal::{self, damping, DampingMethod};
 use serde_json::{json, Value};
 
-use crate::support::random_cabins;
+use crate::support::{bench_cabin, random_cabins};
 
 fn cabin(v: &Value) -> Cabin {
     Cabin::from_json(v, "/cabin").expect("valid cabin")
-}
-
-/// The 4-mount cabin of `analysis/benches/linear.rs` with the mount fields `extra`.
-fn bench_cabin(extra: Value) -> Cabin {
-    let mounts: Vec<_> = [(1.2, 1.0), (1.2, -1.0), (-1.2, 1.0), (-1.2, -1.0)]
-        .iter()
-        .enumerate()
-        .map(|(i, (x, y))| {
-            let mut m = json!({"name": format!("m{i}"), "position_m": [x, y, 0.0],
-                               "stiffness_n_per_m": [4e5, 4e5, 1e6]});
-            for (k, v) in extra.as_object().unwrap() {
-                m[k] = v.clone();
-            }
-            m
-        })
-        .collect();
-    cabin(&json!({"mass_kg": 4000.0, "cog_m": [0.1, 0.0, 1.2],
-                  "inertia_kg_m2": {"ixx": 4000.0, "iyy": 4900.0, "izz": 5100.0, "ixy": 50.0, "ixz": -120.0},
-                  "mounts": mounts}))
 }
 
 /// ζ of every mode by both methods, and the projection's assessment.
