@@ -58,7 +58,7 @@ fn benches(c: &mut Criterion) {
         c.bench_function("modal/damping_projection_4_mounts", |b| {
             b.iter(|| modal::damping::project(black_box(&cm), &sol.shapes, &sol.eigenvalues))
         });
-        let d = modal::damping::project(&cm, &sol.shapes, &sol.eigenvalues).modal_damping;
+        let d = modal::damping::modal_damping(&cm, &sol.shapes);
         c.bench_function("modal/damping_newton_4_mounts", |b| {
             b.iter(|| modal::damping::newton_ratios(black_box(&d), &sol.eigenvalues))
         });

@@ -68,7 +68,7 @@ impl Superposition {
     pub fn new(mass: &Mat6, damping: &Mat6, stiffness: &Mat6) -> Option<Superposition> {
         let sol = crate::modal::solve(mass, stiffness).ok()?;
         let phi = sol.shapes;
-        let d = crate::modal::damping::project(damping, &phi, &sol.eigenvalues).modal_damping;
+        let d = crate::modal::damping::modal_damping(damping, &phi);
         let modes = crate::modal::damping::newton_modes(&d, &sol.eigenvalues)?;
         let mut out = Superposition {
             abs2: [0.0; 6],
@@ -83,17 +83,15 @@ impl Superposition {
             if l.re.is_nan() || l.re >= 0.0 {
                 return None;
             }
-            // nₖ = xᵀ(2λ I + D)x; the residue of G is a aᵀ / nₖ with a = Φ x.
+            // nₖ = xᵀ(2λ I + D)x; the residue of G is b bᵀ / nₖ = a bᵀ with b = Φ x, a = b / nₖ.
             let n: Complex<f64> = (0..6)
                 .map(|i| {
                     x[i] * (x[i] * l * 2.0 + (0..6).map(|j| x[j] * d[(i, j)]).sum::<Complex<f64>>())
                 })
                 .sum();
-            let ak: [Complex<f64>; 6] = std::array::from_fn(|i| {
-                (0..6).map(|j| x[j] * phi[(i, j)]).sum::<Complex<f64>>() / n
-            });
             let bk: [Complex<f64>; 6] =
                 std::array::from_fn(|i| (0..6).map(|j| x[j] * phi[(i, j)]).sum());
+            let ak: [Complex<f64>; 6] = bk.map(|b| b / n);
             // c = (K + λC) b (both symmetric), so the residue of H is a cᵀ.
             let ck: [Complex<f64>; 6] = std::array::from_fn(|i| {
                 (0..6)

@@ -82,9 +82,9 @@ pub struct Projection {
     pub mixing: f64,
 }
 
-/// `ζᵣ = D_rr / (2ωᵣ)` and the second-order error estimate of the module doc.
-pub fn project(c: &Mat6, shapes: &Mat6, eigenvalues: &[f64; 6]) -> Projection {
-    // ΦᵀCΦ through CΦ once: symmetric, so the lower triangle is mirrored.
+/// `D = ΦᵀCΦ`, the viscous damping in mass-normalised modal coordinates (`shapes` = Φ).
+pub fn modal_damping(c: &Mat6, shapes: &Mat6) -> Mat6 {
+    // Through CΦ once: D is symmetric, so the lower triangle is mirrored.
     let cphi = c * shapes;
     let mut d = Mat6::zeros();
     for i in 0..6 {
@@ -94,6 +94,12 @@ pub fn project(c: &Mat6, shapes: &Mat6, eigenvalues: &[f64; 6]) -> Projection {
             d[(j, i)] = v;
         }
     }
+    d
+}
+
+/// `ζᵣ = D_rr / (2ωᵣ)` and the second-order error estimate of the module doc.
+pub fn project(c: &Mat6, shapes: &Mat6, eigenvalues: &[f64; 6]) -> Projection {
+    let d = modal_damping(c, shapes);
     let omega: [f64; 6] = eigenvalues.map(|l| l.max(0.0).sqrt());
     let ratios: [f64; 6] = std::array::from_fn(|r| {
         if omega[r] > 0.0 {

@@ -100,7 +100,7 @@ fn newton_per_mode_matches_the_state_space_eigenvalues() {
         let sol = modal::solve(&m, &k).unwrap();
         let cm = c.damping_matrix();
         let exact = modal::damping_ratios(&m, &k, &cm, &sol.shapes).map(|z| z.unwrap());
-        let d = damping::project(&cm, &sol.shapes, &sol.eigenvalues).modal_damping;
+        let d = damping::modal_damping(&cm, &sol.shapes);
         let z = damping::newton_ratios(&d, &sol.eigenvalues).expect("Newton settles");
         worst = worst.max(max_diff(&z, &exact));
     }
