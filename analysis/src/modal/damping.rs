@@ -234,10 +234,9 @@ pub fn newton_modes(d: &Mat6, eigenvalues: &[f64; 6]) -> Option<[DampedMode; 6]>
 }
 
 /// One Newton step for mode `r`: solves `J δ = −Q(λ) x`, where `J` is `Q(λ) = λ² I + λ D + Ω²`
-/// with column r replaced by `Q′(λ) x = (2λ I + D) x` (`x_r = 1` fixed, `δ_r` the step of λ).
-/// Hand-written on split real and imaginary planes (as `frf::solve_g_h`): it runs a few times
-/// per mode on every modal analysis, and nalgebra's complex LU is 3× slower at this size.
-/// `None` on an exactly zero pivot.
+/// with column r replaced by `Q′(λ) x = (2λ I + D) x` (`x_r = 1` fixed, `δ_r` the step of λ),
+/// by the FRF's pivoted elimination ([`crate::frf::solve_columns`]). `None` on an exactly zero
+/// pivot or a non-finite step.
 #[inline]
 fn newton_step(
     d: &[[f64; 6]; 6],
@@ -246,88 +245,15 @@ fn newton_step(
     lambda: Complex<f64>,
     x: &[Complex<f64>; 6],
 ) -> Option<[Complex<f64>; 6]> {
-    let (lr, li) = (lambda.re, lambda.im);
-    let (l2r, l2i) = (lr * lr - li * li, 2.0 * lr * li);
-    let mut are = [[0.0_f64; 6]; 6];
-    let mut aim = [[0.0_f64; 6]; 6];
+    let mut q = crate::frf::CMat6::from_fn(|i, j| lambda * d[i][j]);
     for i in 0..6 {
-        for j in 0..6 {
-            are[i][j] = lr * d[i][j];
-            aim[i][j] = li * d[i][j];
-        }
-        are[i][i] += l2r + eigenvalues[i];
-        aim[i][i] += l2i;
+        q[(i, i)] += lambda * lambda + eigenvalues[i];
     }
-    let mut bre = [0.0_f64; 6];
-    let mut bim = [0.0_f64; 6];
-    let mut cre = [0.0_f64; 6];
-    let mut cim = [0.0_f64; 6];
+    let f: [Complex<f64>; 6] =
+        std::array::from_fn(|i| -(0..6).map(|j| q[(i, j)] * x[j]).sum::<Complex<f64>>());
     for i in 0..6 {
-        let (mut fr, mut fi, mut dr, mut di) = (0.0, 0.0, 0.0, 0.0);
-        for j in 0..6 {
-            let (xr, xi) = (x[j].re, x[j].im);
-            fr += are[i][j] * xr - aim[i][j] * xi;
-            fi += are[i][j] * xi + aim[i][j] * xr;
-            dr += d[i][j] * xr;
-            di += d[i][j] * xi;
-        }
-        bre[i] = -fr;
-        bim[i] = -fi;
-        // (2λ x + D x)_i
-        cre[i] = 2.0 * (lr * x[i].re - li * x[i].im) + dr;
-        cim[i] = 2.0 * (lr * x[i].im + li * x[i].re) + di;
+        q[(i, r)] = lambda * 2.0 * x[i] + (0..6).map(|j| x[j] * d[i][j]).sum::<Complex<f64>>();
     }
-    for i in 0..6 {
-        are[i][r] = cre[i];
-        aim[i][r] = cim[i];
-    }
-    for k in 0..6 {
-        let mut p = k;
-        let mut best = are[k][k].abs() + aim[k][k].abs();
-        for i in (k + 1)..6 {
-            let v = are[i][k].abs() + aim[i][k].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best == 0.0 {
-            return None;
-        }
-        are.swap(k, p);
-        aim.swap(k, p);
-        bre.swap(k, p);
-        bim.swap(k, p);
-        let (pr, pi) = (are[k][k], aim[k][k]);
-        let den = pr * pr + pi * pi;
-        let (vr, vi) = (pr / den, -pi / den);
-        for i in (k + 1)..6 {
-            let (ar, ai) = (are[i][k], aim[i][k]);
-            let (fr, fi) = (ar * vr - ai * vi, ar * vi + ai * vr);
-            for j in k..6 {
-                let (tr, ti) = (are[k][j], aim[k][j]);
-                are[i][j] -= fr * tr - fi * ti;
-                aim[i][j] -= fr * ti + fi * tr;
-            }
-            let (tr, ti) = (bre[k], bim[k]);
-            bre[i] -= fr * tr - fi * ti;
-            bim[i] -= fr * ti + fi * tr;
-        }
-    }
-    let mut out = [Complex::new(0.0, 0.0); 6];
-    for i in (0..6).rev() {
-        let (mut sr, mut si) = (bre[i], bim[i]);
-        for j in (i + 1)..6 {
-            let (ar, ai) = (are[i][j], aim[i][j]);
-            let (xr, xi) = (out[j].re, out[j].im);
-            sr -= ar * xr - ai * xi;
-            si -= ar * xi + ai * xr;
-        }
-        let (pr, pi) = (are[i][i], aim[i][i]);
-        let den = pr * pr + pi * pi;
-        out[i] = Complex::new((sr * pr + si * pi) / den, (si * pr - sr * pi) / den);
-    }
-    out.iter()
-        .all(|z| z.re.is_finite() && z.im.is_finite())
-        .then_some(out)
+    let [step] = crate::frf::solve_columns(&q, [f])?;
+    Some(step)
 }
