@@ -235,7 +235,7 @@ pub fn newton_modes(d: &Mat6, eigenvalues: &[f64; 6]) -> Option<[DampedMode; 6]>
 
 /// One Newton step for mode `r`: solves `J δ = −Q(λ) x`, where `J` is `Q(λ) = λ² I + λ D + Ω²`
 /// with column r replaced by `Q′(λ) x = (2λ I + D) x` (`x_r = 1` fixed, `δ_r` the step of λ),
-/// by the FRF's pivoted elimination ([`crate::frf::solve_columns`]). `None` on an exactly zero
+/// by the FRF's pivoted elimination ([`crate::numerics::complex_solve::solve_columns`]). `None` on an exactly zero
 /// pivot or a non-finite step.
 #[inline]
 fn newton_step(
@@ -245,7 +245,7 @@ fn newton_step(
     lambda: Complex<f64>,
     x: &[Complex<f64>; 6],
 ) -> Option<[Complex<f64>; 6]> {
-    let mut q = crate::frf::CMat6::from_fn(|i, j| lambda * d[i][j]);
+    let mut q = crate::numerics::complex_solve::CMat6::from_fn(|i, j| lambda * d[i][j]);
     for i in 0..6 {
         q[(i, i)] += lambda * lambda + eigenvalues[i];
     }
@@ -254,6 +254,6 @@ fn newton_step(
     for i in 0..6 {
         q[(i, r)] = lambda * 2.0 * x[i] + (0..6).map(|j| x[j] * d[i][j]).sum::<Complex<f64>>();
     }
-    let [step] = crate::frf::solve_columns(&q, [f])?;
+    let [step] = crate::numerics::complex_solve::solve_columns(&q, [f])?;
     Some(step)
 }
