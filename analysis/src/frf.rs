@@ -236,12 +236,32 @@ impl LinearSystem {
     /// undamped system exactly at a natural frequency) or the result is not finite.
     #[inline]
     pub fn evaluate(&self, f_hz: f64) -> Option<Frf> {
+        let mut slot = None;
+        self.evaluate_into(f_hz, &mut slot);
+        slot
+    }
+
+    /// [`LinearSystem::evaluate`] written into `slot`: the superposition fills the matrices
+    /// in place instead of moving 1.2 kB per frequency.
+    #[inline]
+    fn evaluate_into(&self, f_hz: f64, slot: &mut Option<Frf>) {
         match &self.superposition {
             Some(s) => {
-                let (g, h) = s.at(TWO_PI * f_hz);
-                finite_frf(g, h, false)
+                let frf = slot.get_or_insert_with(|| Frf {
+                    transmissibility: CMat6::zeros(),
+                    compliance: CMat6::zeros(),
+                    extrapolated: false,
+                });
+                frf.extrapolated = false;
+                if !s.at_into(
+                    TWO_PI * f_hz,
+                    &mut frf.compliance,
+                    &mut frf.transmissibility,
+                ) {
+                    *slot = None;
+                }
             }
-            None => self.evaluate_direct(f_hz),
+            None => *slot = self.evaluate_direct(f_hz),
         }
     }
 
@@ -260,7 +280,9 @@ impl LinearSystem {
             if ctl.is_cancelled() {
                 return Err(AnalysisError::Cancelled);
             }
-            out.push(self.evaluate(f));
+            out.push(None);
+            let slot = out.last_mut().expect("pushed just now");
+            self.evaluate_into(f, slot);
             ctl.progress((i + 1) as f64 / n);
         }
         Ok(())

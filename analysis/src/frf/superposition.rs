@@ -46,6 +46,23 @@ const UPPER: [(usize, usize); 21] = {
 /// Largest normwise difference from the direct solve at the check frequencies.
 const CHECK_TOLERANCE: f64 = 1e-11;
 
+/// Entries of one frequency's sum: G's upper triangle (21, row by row), then H (36, in
+/// nalgebra's column-major storage order, so it is written out without a permutation).
+const ENTRIES: usize = 21 + 36;
+
+/// For each entry of G in column-major storage order, its place in the upper triangle.
+const G_FROM_UPPER: [usize; 36] = {
+    let mut out = [0; 36];
+    let mut u = 0;
+    while u < 21 {
+        let (i, j) = UPPER[u];
+        out[6 * j + i] = u;
+        out[6 * i + j] = u;
+        u += 1;
+    }
+    out
+};
+
 /// The pole–residue form of H and G, one set of pair coefficients per conjugate pole pair.
 #[derive(Debug, Clone)]
 pub struct Superposition {
@@ -53,13 +70,10 @@ pub struct Superposition {
     abs2: [f64; 6],
     /// `2 Re λ` of each pair.
     two_re: [f64; 6],
-    /// `P` and `Q` of G per pair, the upper triangle row by row (G is symmetric: M, C and K
-    /// are, so each residue `Rₖ` is).
-    g_p: [[f64; 21]; 6],
-    g_q: [[f64; 21]; 6],
-    /// `P` and `Q` of H per pair.
-    h_p: [[f64; 36]; 6],
-    h_q: [[f64; 36]; 6],
+    /// `P` and `Q` per pair and entry ([`ENTRIES`]: G's upper triangle, G being symmetric as
+    /// M, C and K are, then H).
+    p: [[f64; ENTRIES]; 6],
+    q: [[f64; ENTRIES]; 6],
 }
 
 impl Superposition {
@@ -73,10 +87,8 @@ impl Superposition {
         let mut out = Superposition {
             abs2: [0.0; 6],
             two_re: [0.0; 6],
-            g_p: [[0.0; 21]; 6],
-            g_q: [[0.0; 21]; 6],
-            h_p: [[0.0; 36]; 6],
-            h_q: [[0.0; 36]; 6],
+            p: [[0.0; ENTRIES]; 6],
+            q: [[0.0; ENTRIES]; 6],
         };
         for (pair, (l, x)) in modes.iter().enumerate() {
             let l = *l;
@@ -101,14 +113,14 @@ impl Superposition {
             let lc = l.conj();
             for (u, (i, j)) in UPPER.iter().enumerate() {
                 let r = ak[*i] * bk[*j];
-                out.g_p[pair][u] = 2.0 * r.re;
-                out.g_q[pair][u] = 2.0 * (r * lc).re;
+                out.p[pair][u] = 2.0 * r.re;
+                out.q[pair][u] = 2.0 * (r * lc).re;
             }
             for (i, a) in ak.iter().enumerate() {
                 for (j, c) in ck.iter().enumerate() {
                     let s = a * c;
-                    out.h_p[pair][6 * i + j] = 2.0 * s.re;
-                    out.h_q[pair][6 * i + j] = 2.0 * (s * lc).re;
+                    out.p[pair][21 + 6 * j + i] = 2.0 * s.re;
+                    out.q[pair][21 + 6 * j + i] = 2.0 * (s * lc).re;
                 }
             }
             out.abs2[pair] = l.norm_sqr();
@@ -138,66 +150,104 @@ impl Superposition {
                 let Some((g, h)) = solve_g_h(&a, &b) else {
                     return false;
                 };
-                let (gs, hs) = self.at(omega);
+                let Some((gs, hs)) = self.at(omega) else {
+                    return false;
+                };
                 normwise(&gs, &g) <= CHECK_TOLERANCE && normwise(&hs, &h) <= CHECK_TOLERANCE
             })
     }
 
-    /// `(G, H)` at the angular frequency `omega` [rad/s]: the sum over the six pole pairs.
+    /// `(G, H)` at the angular frequency `omega` [rad/s]: the sum over the six pole pairs
+    /// (see [`Superposition::at_into`]); `None` where an entry is not finite.
+    pub fn at(&self, omega: f64) -> Option<(CMat6, CMat6)> {
+        let (mut g, mut h) = (CMat6::zeros(), CMat6::zeros());
+        self.at_into(omega, &mut g, &mut h).then_some((g, h))
+    }
+
+    /// Writes G and H at `omega` [rad/s] into `g` and `h` (every entry), and says whether
+    /// all of them are finite. Writing in place spares the sweep two 576-byte copies per
+    /// frequency.
     ///
     /// On x86-64 with AVX2 the same code is compiled a second time for it and chosen at run
     /// time (the default target has SSE2 only, two lanes): the entry loops run four lanes
     /// wide. No FMA is enabled, so every operation and its order are the same and the two
     /// builds give the same bits (reports are byte-identical across machines).
     #[inline]
-    pub fn at(&self, omega: f64) -> (CMat6, CMat6) {
+    pub fn at_into(&self, omega: f64, g: &mut CMat6, h: &mut CMat6) -> bool {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: AVX2 was detected on this CPU just now.
-            return unsafe { self.at_avx2(omega) };
+            return unsafe { self.at_avx2(omega, g, h) };
         }
-        self.at_portable(omega)
+        self.at_portable(omega, g, h)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn at_avx2(&self, omega: f64) -> (CMat6, CMat6) {
-        self.at_portable(omega)
+    unsafe fn at_avx2(&self, omega: f64, g: &mut CMat6, h: &mut CMat6) -> bool {
+        self.at_portable(omega, g, h)
     }
 
+    /// Entry by entry, the six pairs summed in order in registers (the sum of each entry is
+    /// the same operations in the same order as pair by pair over stored planes, so the same
+    /// bits, but each entry is loaded and stored once instead of six times), four entries a
+    /// lane-width apart.
     #[inline(always)]
-    fn at_portable(&self, omega: f64) -> (CMat6, CMat6) {
-        let mut g_re = [0.0_f64; 21];
-        let mut g_im = [0.0_f64; 21];
-        let mut h_re = [0.0_f64; 36];
-        let mut h_im = [0.0_f64; 36];
+    fn at_portable(&self, omega: f64, g: &mut CMat6, h: &mut CMat6) -> bool {
+        let (mut a, mut b, mut c, mut e) = ([0.0_f64; 6], [0.0_f64; 6], [0.0_f64; 6], [0.0_f64; 6]);
         for p in 0..6 {
             // 1 / ((|λ|² − Ω²) − iΩ·2Re λ) = dr + i di
             let (den_re, den_im) = (self.abs2[p] - omega * omega, -omega * self.two_re[p]);
             let n = den_re * den_re + den_im * den_im;
             let (dr, di) = (den_re / n, -den_im / n);
             // (−Q + iΩP)(dr + i di): re = −Q dr − ΩP di, im = −Q di + ΩP dr.
-            let (a, b, c, e) = (-dr, -omega * di, -di, omega * dr);
-            let (gp, gq, hp, hq) = (&self.g_p[p], &self.g_q[p], &self.h_p[p], &self.h_q[p]);
-            for u in 0..21 {
-                g_re[u] += a * gq[u] + b * gp[u];
-                g_im[u] += c * gq[u] + e * gp[u];
-            }
-            for idx in 0..36 {
-                h_re[idx] += a * hq[idx] + b * hp[idx];
-                h_im[idx] += c * hq[idx] + e * hp[idx];
-            }
+            (a[p], b[p], c[p], e[p]) = (-dr, -omega * di, -di, omega * dr);
         }
-        chop(&mut g_re, &mut g_im);
-        chop(&mut h_re, &mut h_im);
-        let mut g = CMat6::zeros();
-        for (u, (i, j)) in UPPER.iter().enumerate() {
-            g[(*i, *j)] = Complex::new(g_re[u], g_im[u]);
-            g[(*j, *i)] = g[(*i, *j)];
+        let mut re = [0.0_f64; ENTRIES];
+        let mut im = [0.0_f64; ENTRIES];
+        for u in 0..ENTRIES {
+            let (mut r, mut i) = (0.0_f64, 0.0_f64);
+            for p in 0..6 {
+                let (q, pp) = (self.q[p][u], self.p[p][u]);
+                r += a[p] * q + b[p] * pp;
+                i += c[p] * q + e[p] * pp;
+            }
+            re[u] = r;
+            im[u] = i;
         }
-        let h = CMat6::from_fn(|i, j| Complex::new(h_re[6 * i + j], h_im[6 * i + j]));
-        (g, h)
+        let finite = all_finite(&re) && all_finite(&im);
+        let (g_re, h_re) = re.split_at_mut(21);
+        let (g_im, h_im) = im.split_at_mut(21);
+        chop(g_re, g_im);
+        chop(h_re, h_im);
+        for (z, &u) in g.as_mut_slice().iter_mut().zip(G_FROM_UPPER.iter()) {
+            *z = Complex::new(g_re[u], g_im[u]);
+        }
+        for (z, (r, i)) in h
+            .as_mut_slice()
+            .iter_mut()
+            .zip(h_re.iter().zip(h_im.iter()))
+        {
+            *z = Complex::new(*r, *i);
+        }
+        finite
     }
+}
+
+/// Whether every value is finite: `x · 0` is 0 for a finite `x` and NaN otherwise, summed in
+/// four independent lanes (the order does not matter: any NaN makes the sum NaN), so the
+/// test vectorises instead of being one chain of dependent additions.
+#[inline(always)]
+fn all_finite(xs: &[f64]) -> bool {
+    let mut lanes = [0.0_f64; 4];
+    let mut chunks = xs.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            lanes[k] += c[k] * 0.0;
+        }
+    }
+    let rest: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
+    lanes.iter().sum::<f64>() + rest == 0.0
 }
 
 /// Sets the parts below [`CHOP_BELOW`] of the matrix's largest part to exactly 0. Where the
@@ -206,16 +256,22 @@ impl Superposition {
 /// noise; a report should show the zero the physics has. The change is far inside the
 /// method's stated 1e-11.
 #[inline]
-fn chop<const N: usize>(re: &mut [f64; N], im: &mut [f64; N]) {
-    let max = re
-        .iter()
-        .chain(im.iter())
-        .fold(0.0_f64, |a, x| a.max(x.abs()));
+fn chop(re: &mut [f64], im: &mut [f64]) {
+    // Written as selects over each slice (no early exit, no chained iterators) so they
+    // vectorise; `max` of finite values, and a NaN anywhere is caught after by `finite_frf`.
+    let mut max = 0.0_f64;
+    for x in re.iter() {
+        max = if x.abs() > max { x.abs() } else { max };
+    }
+    for x in im.iter() {
+        max = if x.abs() > max { x.abs() } else { max };
+    }
     let floor = CHOP_BELOW * max;
-    for x in re.iter_mut().chain(im.iter_mut()) {
-        if x.abs() < floor {
-            *x = 0.0;
-        }
+    for x in re.iter_mut() {
+        *x = if x.abs() < floor { 0.0 } else { *x };
+    }
+    for x in im.iter_mut() {
+        *x = if x.abs() < floor { 0.0 } else { *x };
     }
 }
 
@@ -230,4 +286,59 @@ fn normwise(x: &CMat6, y: &CMat6) -> f64 {
         .zip(y.iter())
         .fold(0.0_f64, |a, (p, q)| a.max((p - q).norm()));
     diff / scale
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A coupled model the superposition takes: M with a rotational block, K = AAᵀ + diag,
+    /// C = 0.02 K plus a non-proportional dashpot.
+    fn model() -> (Mat6, Mat6, Mat6) {
+        let mut m = Mat6::from_diagonal(&nalgebra::Vector6::new(
+            4000.0, 4000.0, 4000.0, 2500.0, 3100.0, 3600.0,
+        ));
+        m[(3, 4)] = 120.0;
+        m[(4, 3)] = 120.0;
+        let a = Mat6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 * 1.0e2 - 150.0);
+        let k = a * a.transpose() + Mat6::from_diagonal_element(2.0e5);
+        let mut c = k * 0.02;
+        c[(0, 0)] += 800.0;
+        c[(2, 4)] += 300.0;
+        c[(4, 2)] += 300.0;
+        (m, c, k)
+    }
+
+    #[test]
+    fn every_build_of_the_sum_gives_the_same_bits() {
+        let (m, c, k) = model();
+        let s = Superposition::new(&m, &c, &k).expect("underdamped, viscous: superposed");
+        for n in 0..400 {
+            let omega = 0.05 * 1.03_f64.powi(n);
+            let (mut g, mut h) = (CMat6::zeros(), CMat6::zeros());
+            let (mut gp, mut hp) = (CMat6::zeros(), CMat6::zeros());
+            assert!(s.at_into(omega, &mut g, &mut h));
+            assert!(s.at_portable(omega, &mut gp, &mut hp));
+            let bits = |x: &CMat6| {
+                x.iter()
+                    .flat_map(|z| [z.re.to_bits(), z.im.to_bits()])
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&g), bits(&gp), "G at {omega} rad/s");
+            assert_eq!(bits(&h), bits(&hp), "H at {omega} rad/s");
+            assert_eq!(g, g.transpose(), "G is symmetric");
+        }
+    }
+
+    #[test]
+    fn a_non_finite_entry_is_no_result() {
+        assert!(all_finite(&[1.0, -2.0, 0.0, 3.0, 1e300, 5.0, 7.0]));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for at in 0..7 {
+                let mut xs = [1.0, -2.0, 0.0, 3.0, 1e300, 5.0, 7.0];
+                xs[at] = bad;
+                assert!(!all_finite(&xs), "{bad} at {at}");
+            }
+        }
+    }
 }
