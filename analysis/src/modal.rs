@@ -243,7 +243,11 @@ pub fn statics(cabin: &Cabin) -> Result<Vec<MountStatic>, InputError> {
 /// Static equilibrium under gravity (statically indeterminate: `K_s q = W`, `W = −m g e_z`
 /// at the CoG; thesis eq. 40–43 for one mount). Returns the CoG displacement and the mounts.
 pub fn statics_with_cog(cabin: &Cabin) -> Result<(Vec6, Vec<MountStatic>), InputError> {
-    let ks = cabin.static_stiffness_matrix();
+    statics_from(cabin, cabin.static_stiffness_matrix())
+}
+
+/// [`statics_with_cog`] with the static stiffness matrix `ks` already assembled.
+fn statics_from(cabin: &Cabin, ks: Mat6) -> Result<(Vec6, Vec<MountStatic>), InputError> {
     let mut w = Vec6::zeros();
     w[2] = -cabin.mass_kg() * STANDARD_GRAVITY_M_PER_S2;
     let q = LU::new(ks)
@@ -307,7 +311,14 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
     for (md, z) in modes.iter_mut().zip(zetas) {
         md.damping_ratio = z;
     }
-    let (q, mounts) = statics_with_cog(cabin)?;
+    // Without an NSM the static stiffness is K itself (the same springs at the same
+    // frequency: `Mount::static_stiffness` differs only by the mechanism).
+    let ks = if cabin.mounts().iter().any(|m| m.nsm.is_some()) {
+        cabin.static_stiffness_matrix()
+    } else {
+        k
+    };
+    let (q, mounts) = statics_from(cabin, ks)?;
     Ok(ModalResult {
         modes,
         mounts,

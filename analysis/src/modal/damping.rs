@@ -120,7 +120,7 @@ pub fn project(c: &Mat6, shapes: &Mat6, eigenvalues: &[f64; 6]) -> Projection {
         }
     }
     let mut worst = 0.0_f64;
-    let mut mixing = 0.0_f64;
+    let mut mixing_sq = 0.0_f64;
     for r in 0..6 {
         if ratios[r].is_nan() || ratios[r] >= 1.0 {
             return Projection {
@@ -139,7 +139,9 @@ pub fn project(c: &Mat6, shapes: &Mat6, eigenvalues: &[f64; 6]) -> Projection {
         for s in (0..6).filter(|&s| s != r && d[(r, s)] != 0.0) {
             let ps = lambda * lambda + lambda * d[(s, s)] + eigenvalues[s];
             sum += d[(r, s)] * d[(r, s)] / ps;
-            mixing = mixing.max((lambda * d[(r, s)] / ps).norm());
+            // Compared on squares (one square root at the end, no `hypot` per pair: the
+            // mixing is only held against its limit, never printed).
+            mixing_sq = mixing_sq.max((lambda * d[(r, s)] / ps).norm_sqr());
         }
         let moved = lambda + lambda * lambda * sum / dp;
         worst = worst.max((-moved.re / moved.norm() - z).abs());
@@ -149,7 +151,7 @@ pub fn project(c: &Mat6, shapes: &Mat6, eigenvalues: &[f64; 6]) -> Projection {
         ratios,
         non_proportionality,
         error_estimate: worst.is_finite().then_some(worst),
-        mixing,
+        mixing: mixing_sq.sqrt(),
     }
 }
 
