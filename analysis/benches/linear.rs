@@ -72,6 +72,13 @@ fn benches(c: &mut Criterion) {
     c.bench_function("modal/full_result_4_mounts", |b| {
         b.iter(|| modal::analyse(black_box(&cab)).unwrap())
     });
+    // What a modal job's worker does with its input: parse, analyse, present, write the JSON.
+    let modal_input = json!({"cabin": cabin_spec()});
+    c.bench_function("modal/report_json_4_mounts", |b| {
+        b.iter(|| {
+            analysis::run_json(analysis::Kind::Modal, black_box(&modal_input), &NoControl).unwrap()
+        })
+    });
 
     let freqs = grid(1000);
     let sys = LinearSystem::new(&cab).unwrap();

@@ -77,15 +77,17 @@ pub fn present_to_json<K: Registered>(
     parsed: &K::Input,
     output: &K::Output,
 ) -> ReportJson {
-    let ((input_hash, (head, tail)), result) = rayon::join(
-        || {
-            let p = K::present(parsed, output);
-            let input_hash = crate::report::input_hash(K::KIND.as_str(), raw_input);
-            let parts = head_and_tail(K::KIND, &input_hash, &p);
-            (input_hash, parts)
-        },
-        || K::result_json(output),
-    );
+    let present = || {
+        let p = K::present(parsed, output);
+        let input_hash = crate::report::input_hash(K::KIND.as_str(), raw_input);
+        let parts = head_and_tail(K::KIND, &input_hash, &p);
+        (input_hash, parts)
+    };
+    let ((input_hash, (head, tail)), result) = if K::PRESENT_IN_PARALLEL {
+        rayon::join(present, || K::result_json(output))
+    } else {
+        (present(), K::result_json(output))
+    };
     let mut json = head;
     json.reserve_exact(result.len() + tail.len());
     json.extend_from_slice(&result);

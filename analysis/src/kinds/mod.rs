@@ -106,6 +106,12 @@ pub trait AnalysisKind {
     /// `budget-exceeded`. About a hundred times what the largest example of the kind takes
     /// in the dev profile, so it stops runaway inputs, never honest ones.
     const DEFAULT_BUDGET_S: u64 = 600;
+    /// Whether the report's writer presents and writes `result` on two rayon threads
+    /// ([`crate::run::present_to_json`]). Worth it where either half takes milliseconds; a
+    /// kind whose whole report is written in microseconds sets it `false`, since handing the
+    /// half to another thread (waking it, and the caller waiting for it) costs more than
+    /// the half itself.
+    const PRESENT_IN_PARALLEL: bool = true;
     /// Validates the request; every error names its JSON pointer (relative to the input).
     fn parse(request: Self::Request) -> Result<Self::Input, InputError>;
     /// Computes the numbers. Pure and deterministic; reports progress and honours

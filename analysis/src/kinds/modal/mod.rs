@@ -36,6 +36,7 @@ impl AnalysisKind for ModalKind {
     const REFERENCES: &'static [Reference] = &[Reference::Cabin];
     /// Microseconds of work: a minute is a runaway.
     const DEFAULT_BUDGET_S: u64 = 60;
+    const PRESENT_IN_PARALLEL: bool = false;
 
     /// Parses `{"cabin": {...}}`. A mechanism or a statically unstable cabin has no six
     /// modes, so it is rejected here (naming the free DOFs) rather than failing as a job.
@@ -202,16 +203,17 @@ fn mode_label(m: &Mode) -> String {
 /// Kinetic-energy distribution of each mode (the decoupling measure): one bar chart per mode,
 /// bars in DOF order; the share axis is the whole 0–100 % (a share's own range).
 pub fn modal_energy(modes: &[Mode]) -> Plot {
+    // Each mode's label once (formatting its frequency is most of the cost of a bar).
+    let order: Vec<String> = modes.iter().map(mode_label).collect();
     let mut values = Vec::with_capacity(36);
-    for m in modes {
+    for (m, label) in modes.iter().zip(&order) {
         for (j, name) in DOF_NAMES.iter().enumerate() {
             values.push(json!({
-                "mode": mode_label(m), "dof": name,
+                "mode": label, "dof": name,
                 "kinetic_energy_percent": m.kinetic_energy_percent[j]
             }));
         }
     }
-    let order: Vec<String> = modes.iter().map(mode_label).collect();
     Plot {
         name: "modal_kinetic_energy".into(),
         title: "Kinetic-energy distribution per mode".into(),
