@@ -73,7 +73,7 @@ struct Args {
     #[arg(long)]
     worker_connections: Option<u32>,
     /// Sequential round trips after the other runs: one client POSTs a distinct modal job and
-    /// polls its report until it is readable, N times (0: none).
+    /// asks for its report with `wait_ms` until it is readable, N times (0: none).
     #[arg(long, default_value_t = 0)]
     round_trips: usize,
 }

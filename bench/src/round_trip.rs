@@ -1,8 +1,9 @@
 //! The round-trip run (`--round-trips N`): one client, one job at a time. Each round trip
-//! POSTs a distinct modal job and polls `GET /api/v1/jobs/{id}/report` back to back (no sleep
-//! between polls: a GET on loopback is ~0.1 ms, finer than tokio's 1 ms timer) until it
-//! answers 200 with the report; the time from sending the POST to the report's last byte is
-//! one round trip. The POST's own answer time is kept too, to tell the enqueue from the rest.
+//! POSTs a distinct modal job and asks for `GET /api/v1/jobs/{id}/report?wait_ms=10000`, the
+//! way a client follows a job (the server answers as the job is committed), again on a 409
+//! until it answers 200 with the report; the time from sending the POST to the report's last
+//! byte is one round trip. The POST's own answer time is kept too, to tell the enqueue from
+//! the rest, and the GETs, to show the wait answered in one.
 
 use std::time::{Duration, Instant};
 
@@ -37,7 +38,7 @@ pub async fn run(client: &reqwest::Client, base: &str, n: usize) -> anyhow::Resu
         let job: Value = res.json().await?;
         post.push(t0.elapsed());
         let id = job["id"].as_str().unwrap_or_default();
-        let url = reqwest::Url::parse(&format!("{base}/api/v1/jobs/{id}/report"))?;
+        let url = reqwest::Url::parse(&format!("{base}/api/v1/jobs/{id}/report?wait_ms=10000"))?;
         loop {
             polls += 1;
             let res = client.get(url.clone()).send().await?;

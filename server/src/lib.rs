@@ -230,6 +230,8 @@ pub struct Application {
     store: store::Store,
     pool: Option<(worker::PoolConfig, Arc<Notify>)>,
     port: u16,
+    /// Turns true when the server starts to stop: requests waiting for a job answer at once.
+    stopping: watch::Sender<bool>,
 }
 
 impl Application {
@@ -242,9 +244,11 @@ impl Application {
             .workers
             .unwrap_or_else(worker::config::default_workers);
         let notify = Arc::new(Notify::new());
+        let (stopping, stopping_rx) = watch::channel(false);
         let state = AppState {
             store: store.clone(),
             notify: notify.clone(),
+            stopping: stopping_rx,
             cfg: Arc::new(ApiConfig {
                 max_attempts: config.max_attempts.max(1),
                 reuse_reports: config.reuse_reports,
@@ -265,6 +269,7 @@ impl Application {
             store,
             pool,
             port,
+            stopping,
         })
     }
 
@@ -292,8 +297,10 @@ impl Application {
         let serve = serve::serve(self.listener, self.router, async move {
             let _ = http_stop.wait_for(|s| *s).await;
         });
+        let stopping = self.stopping;
         let trigger = tokio::spawn(async move {
             shutdown.await;
+            let _ = stopping.send(true);
             let _ = stop_tx.send(true);
         });
         serve.await?;

@@ -35,6 +35,9 @@ pub struct AppState {
     pub store: store::Store,
     /// Wakes the in-process pool on enqueue.
     pub notify: Arc<Notify>,
+    /// True once the server is stopping (see `Application::run_until`): a report request
+    /// waiting for its job answers at once instead of holding the drain up.
+    pub stopping: tokio::sync::watch::Receiver<bool>,
     pub cfg: Arc<ApiConfig>,
     /// Serialised views of jobs in a terminal state. A terminal job row never changes again
     /// (no statement moves a job out of succeeded/failed/cancelled), so this cache is exact

@@ -286,6 +286,9 @@ impl Drop for QueueConnection {
 #[derive(Clone, Debug)]
 pub struct Store {
     pub(crate) pools: Pools,
+    /// Woken (every waiter) after a write of this process that finished jobs: what a
+    /// report request that waits for its job listens to ([`Store::finished_jobs`]).
+    pub(crate) finished: Arc<Notify>,
 }
 
 /// Milliseconds since the Unix epoch.
@@ -412,7 +415,15 @@ impl Store {
         let kept = Arc::new(KeptConnections::for_pool(opts.connections.max(2)));
         Ok(Store {
             pools: Pools::Postgres { pool, wake, kept },
+            finished: Arc::new(Notify::new()),
         })
+    }
+
+    /// Notified after every write of this process (this `Store` and its clones) that moved a
+    /// job to a final state: an in-process pool's completions and cancels. Jobs finished by
+    /// other processes are not heard of here; a waiter re-reads on a timer as well.
+    pub fn finished_jobs(&self) -> &Notify {
+        &self.finished
     }
 
     /// Tells idle workers that a job is due (after the transaction that made it due has
@@ -475,6 +486,7 @@ impl Store {
         .await?;
         Ok(Store {
             pools: Pools::Sqlite { writer, reader },
+            finished: Arc::new(Notify::new()),
         })
     }
 

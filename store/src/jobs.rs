@@ -240,7 +240,11 @@ impl Store {
             row.as_ref().map(job_from_row).transpose()?
         });
         match rec {
-            Some(rec) => Ok(CancelOutcome::Accepted(rec)),
+            Some(rec) => {
+                // A queued job is cancelled now: whoever waits for it hears so.
+                self.finished.notify_waiters();
+                Ok(CancelOutcome::Accepted(rec))
+            }
             None => match self.job_on(true, id, scope).await? {
                 Some(rec) => Ok(CancelOutcome::AlreadyFinished(rec)),
                 None => Err(StoreError::NotFound),

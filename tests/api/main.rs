@@ -11,6 +11,7 @@ mod openapi;
 mod queue;
 mod references;
 mod report_html;
+mod report_wait;
 mod resources;
 mod scale;
 mod spectra;

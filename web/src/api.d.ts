@@ -182,7 +182,8 @@ export interface paths {
          * The report of a succeeded job: `{kind, input_hash, summary, result, plots, warnings}`.
          * @description The report is discriminated on `kind`, and `result` is that kind's result (`ModalReport`
          *     has a `ModalResult`, …). A job that exists but has not succeeded (yet) is a 409
-         *     `report-not-ready` whose `job_status` says where it is; an unknown id is a 404.
+         *     `report-not-ready` whose `job_status` says where it is (after `wait_ms`, if given); an
+         *     unknown id is a 404.
          *
          *     Roles: admin, engineer, supplier.
          */
@@ -5134,7 +5135,16 @@ export interface operations {
     };
     get_report: {
         parameters: {
-            query?: never;
+            query?: {
+                /**
+                 * @description While the job is queued or running, wait up to this many milliseconds (0–30,000;
+                 *     default 0, answer at once) for it to finish before answering: a client follows a job
+                 *     with one request instead of polling. With the server's in-process workers the answer
+                 *     goes out as the job is committed; jobs run by worker processes are seen within 0.1 s.
+                 * @example 10000
+                 */
+                wait_ms?: number;
+            };
             header?: never;
             path: {
                 /** @description Job id */
@@ -5151,6 +5161,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Report"];
+                };
+            };
+            /** @description Bad query parameter */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
                 };
             };
             /** @description No valid API key (a revoked or unknown key, or none where keys are required) */

@@ -214,15 +214,30 @@ pub async fn cancel_job(
     Ok((StatusCode::ACCEPTED, Json(j.into())))
 }
 
+/// Query of `GET /jobs/{id}/report`.
+#[derive(Debug, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct ReportParams {
+    /// While the job is queued or running, wait up to this many milliseconds (0–30,000;
+    /// default 0, answer at once) for it to finish before answering: a client follows a job
+    /// with one request instead of polling. With the server's in-process workers the answer
+    /// goes out as the job is committed; jobs run by worker processes are seen within 0.1 s.
+    #[param(value_type = Option<i64>, example = 10000, minimum = 0, maximum = 30000)]
+    pub wait_ms: Option<String>,
+}
+
 /// The report of a succeeded job: `{kind, input_hash, summary, result, plots, warnings}`.
 ///
 /// The report is discriminated on `kind`, and `result` is that kind's result (`ModalReport`
 /// has a `ModalResult`, …). A job that exists but has not succeeded (yet) is a 409
-/// `report-not-ready` whose `job_status` says where it is; an unknown id is a 404.
+/// `report-not-ready` whose `job_status` says where it is (after `wait_ms`, if given); an
+/// unknown id is a 404.
 #[utoipa::path(get, path = "/jobs/{id}/report", tag = "jobs",
-    params(("id" = String, Path, description = "Job id", format = "uuid")),
+    params(("id" = String, Path, description = "Job id", format = "uuid"), ReportParams),
     responses(
         (status = 200, description = "The report", body = analysis::Report),
+        (status = 400, description = "Bad query parameter", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has no report: it has not succeeded (yet); `job_status` says its status", body = Problem, content_type = "application/problem+json"),
     ))]
@@ -230,7 +245,11 @@ pub async fn get_report(
     State(st): State<AppState>,
     Extension(who): Extension<Author>,
     Path(id): Path<String>,
+    Query(p): Query<ReportParams>,
 ) -> ApiResult<Response> {
-    let body = app::get_report(&st.store, who.scope(), &id).await?;
+    let wait_ms = int_param("wait_ms", p.wait_ms.as_deref(), 0, 0, 30_000)?;
+    let wait = std::time::Duration::from_millis(wait_ms as u64);
+    let body =
+        app::get_report_waiting(&st.store, who.scope(), &id, wait, st.stopping.clone()).await?;
     Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response())
 }

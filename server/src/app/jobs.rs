@@ -179,11 +179,69 @@ pub async fn cancel_job(store: &Store, scope: Scope, id: &str) -> AppResult<JobR
 /// The report JSON text of a succeeded job; until then "not ready" with the job's status (an
 /// unknown id is not found).
 pub async fn get_report(store: &Store, scope: Scope, id: &str) -> AppResult<String> {
+    let (_never, stopping) = tokio::sync::watch::channel(false);
+    get_report_waiting(store, scope, id, std::time::Duration::ZERO, stopping).await
+}
+
+/// How often a waiting report request re-reads its job besides being woken: jobs finished
+/// by worker processes (not this process's pool) are heard of only this way.
+pub const REPORT_WAIT_RECHECK: std::time::Duration = std::time::Duration::from_millis(100);
+
+/// [`get_report`], but while the job is still queued or running, waits up to `wait` for it to
+/// finish: woken as this process's pool commits a job (or a cancel), and re-reading every
+/// [`REPORT_WAIT_RECHECK`] for jobs other processes run. Past `wait`, once the job is final
+/// without a report, or once `stopping` turns true, the same answer as without waiting.
+pub async fn get_report_waiting(
+    store: &Store,
+    scope: Scope,
+    id: &str,
+    wait: std::time::Duration,
+    mut stopping: tokio::sync::watch::Receiver<bool>,
+) -> AppResult<String> {
     let jid = job_id(id)?;
-    if let Some(body) = store.get_report(jid, scope).await? {
-        return Ok(body);
+    let deadline = tokio::time::Instant::now() + wait;
+    let mut reread = false;
+    loop {
+        // Listening before reading, so a commit between the read and the wait still wakes.
+        let finished = store.finished_jobs().notified();
+        tokio::pin!(finished);
+        finished.as_mut().enable();
+        if let Some(body) = store.get_report(jid, scope).await? {
+            return Ok(body);
+        }
+        let why = no_report(store, scope, jid, id).await;
+        // Succeeded between the two reads: its report is there now (read once more).
+        if !reread
+            && matches!(
+                why,
+                AppError::ReportNotReady {
+                    status: store::JobStatus::Succeeded,
+                    ..
+                }
+            )
+        {
+            reread = true;
+            continue;
+        }
+        let pending = matches!(
+            why,
+            AppError::ReportNotReady {
+                status: store::JobStatus::Queued | store::JobStatus::Running,
+                ..
+            }
+        );
+        let now = tokio::time::Instant::now();
+        if !pending || now >= deadline || *stopping.borrow() {
+            return Err(why);
+        }
+        let until = deadline.min(now + REPORT_WAIT_RECHECK);
+        tokio::select! {
+            _ = &mut finished => {}
+            _ = tokio::time::sleep_until(until) => {}
+            // Stopping, or no one left to say so (the server is gone): answer now.
+            _ = stopping.changed() => return Err(why),
+        }
     }
-    Err(no_report(store, scope, jid, id).await)
 }
 
 /// Why a job has no report: it does not exist (404), or it has not succeeded yet (409

@@ -35,6 +35,9 @@ impl Store {
         let committed = self
             .commit_once(starts, start_lease_ms, outcomes, retry)
             .await?;
+        if committed.finished.iter().any(|ok| *ok) {
+            self.finished.notify_waiters();
+        }
         // A released job is due at once: wake the listening workers.
         if outcomes
             .iter()
