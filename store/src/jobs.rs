@@ -1,8 +1,8 @@
 //! The job repository (API side): enqueue with idempotency and report reuse, read, list,
 //! cancel, and the stored report. The worker side is [`crate::queue`].
 
+use crate::db::now_ms;
 use crate::db::on_pool;
-use crate::db::{now_ms, WritePool};
 use crate::error::{is_unique_violation, retry_busy, Result, StoreError};
 use crate::records::{
     job_from_row, CancelOutcome, Enqueued, JobFilter, JobId, JobRecord, JobStatus, NewJob, Scope,
@@ -49,79 +49,23 @@ impl Store {
             let attempt: Attempt = on_pool!(self, writer, |pool, sql| {
                 retry_busy(|| async {
                     let now = now_ms();
-                    if let Some(statement) = sql.job_enqueue {
-                        // PostgreSQL: no transaction. The key lookup and the insert need not be
-                        // atomic: the unique key turns a race into a unique violation, and the
-                        // caller's next round finds the other request's job.
-                        if let Some((key, request_hash)) = idempotency {
-                            let existing = sqlx::query(sql.job_by_idempotency_key)
-                                .bind(key)
-                                .fetch_optional(pool)
-                                .await?;
-                            if let Some(row) = existing {
-                                return replay(&row, request_hash).map(Some);
-                            }
-                        }
-                        let row = sqlx::query(statement)
-                            .bind(JobId::new())
-                            .bind(job.kind.as_str())
-                            .bind(&input)
-                            .bind(&job.input_hash)
-                            .bind(job.cabin_id)
-                            .bind(job.cabin_revision)
-                            .bind(job.priority)
-                            .bind(job.max_attempts)
-                            .bind(idempotency.as_ref().map(|(k, _)| k.as_str()))
-                            .bind(idempotency.as_ref().map(|(_, h)| *h))
-                            .bind(now)
-                            .bind(job.reuse_report)
-                            .bind(job.organisation_id)
-                            .fetch_one(pool)
-                            .await;
-                        return match row {
-                            Err(e) if is_unique_violation(&e) => {
-                                if job.idempotency.is_some() {
-                                    Ok(None)
-                                } else {
-                                    Err(StoreError::Conflict(
-                                        "idempotency key already in use".into(),
-                                    ))
-                                }
-                            }
-                            other => Ok(Some((job_from_row(&other?)?, Enqueued::Created))),
-                        };
-                    }
-                    let mut tx = pool.begin_write().await?;
+                    // One statement, no transaction (both backends: `job_enqueue`). The key
+                    // lookup and the insert need not be atomic: the unique key turns a race
+                    // into a unique violation, and the caller's next round finds the other
+                    // request's job.
                     if let Some((key, request_hash)) = idempotency {
                         let existing = sqlx::query(sql.job_by_idempotency_key)
                             .bind(key)
-                            .fetch_optional(&mut *tx)
+                            .fetch_optional(pool)
                             .await?;
                         if let Some(row) = existing {
-                            tx.rollback().await?;
                             return replay(&row, request_hash).map(Some);
                         }
                     }
-                    let reuse: Option<JobId> = if job.reuse_report {
-                        sqlx::query_scalar(sql.job_find_report_by_hash)
-                            .bind(&job.input_hash)
-                            .bind(job.kind.as_str())
-                            .bind(job.organisation_id)
-                            .fetch_optional(&mut *tx)
-                            .await?
-                    } else {
-                        None
-                    };
-                    let status = if reuse.is_some() {
-                        "succeeded"
-                    } else {
-                        "queued"
-                    };
-                    let row = sqlx::query(sql.job_insert)
+                    let row = sqlx::query(sql.job_enqueue)
                         .bind(JobId::new())
                         .bind(job.kind.as_str())
                         .bind(&input)
-                        .bind(status)
                         .bind(&job.input_hash)
                         .bind(job.cabin_id)
                         .bind(job.cabin_revision)
@@ -130,35 +74,22 @@ impl Store {
                         .bind(idempotency.as_ref().map(|(k, _)| k.as_str()))
                         .bind(idempotency.as_ref().map(|(_, h)| *h))
                         .bind(now)
-                        .bind(reuse)
+                        .bind(job.reuse_report)
                         .bind(job.organisation_id)
-                        .fetch_one(&mut *tx)
+                        .fetch_one(pool)
                         .await;
-                    let row = match row {
+                    match row {
                         Err(e) if is_unique_violation(&e) => {
                             if job.idempotency.is_some() {
-                                return Ok(None);
+                                Ok(None)
+                            } else {
+                                Err(StoreError::Conflict(
+                                    "idempotency key already in use".into(),
+                                ))
                             }
-                            return Err(StoreError::Conflict(
-                                "idempotency key already in use".into(),
-                            ));
                         }
-                        other => other?,
-                    };
-                    let rec = job_from_row(&row)?;
-                    if let Some(src) = reuse {
-                        sqlx::query(sql.event_insert)
-                            .bind(rec.id)
-                            .bind(0i64)
-                            .bind("reused")
-                            .bind(None::<String>)
-                            .bind(format!("report of job {src}"))
-                            .bind(now)
-                            .execute(&mut *tx)
-                            .await?;
+                        other => Ok(Some((job_from_row(&other?)?, Enqueued::Created))),
                     }
-                    tx.commit().await?;
-                    Ok(Some((rec, Enqueued::Created)))
                 })
                 .await?
             });

@@ -22,12 +22,14 @@
 //!   `jobs_status` under the write lock; PostgreSQL plans from its statistics and has no such
 //!   clause;
 //! - `queue_heartbeat`: the monotonic progress, scalar `MAX(a, b)` on SQLite, `GREATEST` on
-//!   PostgreSQL (neither has the other's).
+//!   PostgreSQL (neither has the other's);
+//! - `job_enqueue`: the enqueue as one statement, its `reused` event in a data-modifying CTE
+//!   on PostgreSQL and from the trigger `jobs_reused_event` on SQLite (which has no such
+//!   CTEs). One statement, not a transaction of four: each statement is a round trip through
+//!   sqlx's SQLite thread (~75 µs on the 2-core machine), so this was most of an enqueue;
 //!
-//! and four exist on PostgreSQL only (`store/sql/postgres/`), for what SQLite does otherwise:
+//! and three exist on PostgreSQL only (`store/sql/postgres/`), for what SQLite does otherwise:
 //!
-//! - `job_enqueue`: the enqueue as one statement of data-modifying CTEs (SQLite has none; it
-//!   runs `job_insert` in a transaction on its in-process writer, where round trips are free);
 //! - `queue_succeed_many`: a batch of completions and starts in one statement over `unnest`ed
 //!   arrays (SQLite has no arrays; it runs `queue_succeed` per job in the batch's transaction);
 //! - `queue_notify`: `pg_notify` (SQLite wakes workers with an in-process `Notify` and polling);
@@ -44,9 +46,10 @@ pub(crate) struct Sql {
     pub event_insert: &'static str,
     pub job_by_idempotency_key: &'static str,
     pub job_cancel: &'static str,
-    pub job_find_report_by_hash: &'static str,
     pub job_get: &'static str,
-    pub job_insert: &'static str,
+    /// An enqueue without an idempotency key's replay as one statement: the reuse lookup,
+    /// the insert and a reused report's event (a CTE on PostgreSQL, a trigger on SQLite).
+    pub job_enqueue: &'static str,
     pub job_list: &'static str,
     pub key_count_active: &'static str,
     pub key_get: &'static str,
@@ -84,11 +87,6 @@ pub(crate) struct Sql {
     /// Wakes listening workers (PostgreSQL's `NOTIFY`, sent by the store's notifier task after
     /// the enqueue committed); SQLite has none (in-process `Notify` and polling).
     pub queue_notify: Option<&'static str>,
-    /// An enqueue without an idempotency key as one statement (lookup, insert, event in
-    /// CTEs: one round trip and no BEGIN/COMMIT), where the backend has data-modifying CTEs
-    /// (PostgreSQL). SQLite runs the transaction of job_insert.sql on its in-process writer,
-    /// where round trips cost nothing.
-    pub job_enqueue: Option<&'static str>,
     /// A batch of completions as one statement over arrays (PostgreSQL); SQLite runs
     /// queue_succeed.sql per job in the batch's transaction.
     pub queue_succeed_many: Option<&'static str>,
@@ -102,7 +100,7 @@ macro_rules! statements {
         statements!(@build $dir,
             shared: [
                 diag_completions, diag_counts, event_insert, job_by_idempotency_key, job_cancel,
-                job_find_report_by_hash, job_get, job_insert, job_list, key_count_active, key_get,
+                job_get, job_list, key_count_active, key_get,
                 key_insert, key_list, key_revoke, key_secret, key_touch, organisation_get,
                 organisation_insert, organisation_list, queue_cancelled, queue_release,
                 queue_report_insert, queue_succeed, report_get, report_with_input_get,
@@ -127,21 +125,19 @@ macro_rules! statements {
 pub(crate) static SQLITE: Sql = statements!(
     "sqlite",
     own: [
-        queue_claim, queue_fail, queue_heartbeat, queue_rescue, queue_rescue_prefetched,
-        queue_start
+        job_enqueue, queue_claim, queue_fail, queue_heartbeat, queue_rescue,
+        queue_rescue_prefetched, queue_start
     ],
     queue_notify: None,
-    job_enqueue: None,
     queue_succeed_many: None,
 );
 pub(crate) static POSTGRES: Sql = statements!(
     "postgres",
     own: [
-        queue_claim, queue_fail, queue_heartbeat, queue_rescue, queue_rescue_prefetched,
-        queue_start
+        job_enqueue, queue_claim, queue_fail, queue_heartbeat, queue_rescue,
+        queue_rescue_prefetched, queue_start
     ],
     queue_notify: Some(include_str!("../sql/postgres/queue_notify.sql")),
-    job_enqueue: Some(include_str!("../sql/postgres/job_enqueue.sql")),
     queue_succeed_many: Some(include_str!("../sql/postgres/queue_succeed_many.sql")),
 );
 

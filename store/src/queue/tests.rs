@@ -451,3 +451,46 @@ async fn a_short_job_is_started_and_completed_in_one_batch() {
     assert_eq!(again.finished, vec![false]);
     assert_eq!(s.counts().await.unwrap().reports, 2);
 }
+
+#[tokio::test]
+async fn an_enqueue_that_reuses_a_report_is_one_write_with_its_event() {
+    let (s, _d) = store().await;
+    let reusing = NewJob {
+        reuse_report: true,
+        ..job(1)
+    };
+    let (first, _) = s.enqueue(&reusing).await.unwrap();
+    assert_eq!(first.status, JobStatus::Queued, "nothing to reuse yet");
+    let c = s.claim("a", 1, 1, 60_000).await.unwrap();
+    assert_eq!(
+        s.finish(&[success(&c[0].lease)], FAST).await.unwrap(),
+        vec![true]
+    );
+    let before: Counts = s.counts().await.unwrap();
+    let (again, _) = s.enqueue(&reusing).await.unwrap();
+    assert_eq!(again.status, JobStatus::Succeeded);
+    assert_eq!(again.report_job_id, Some(first.id));
+    assert_eq!((again.progress, again.attempt), (1.0, 0));
+    assert!(again.started_at.is_some() && again.finished_at.is_some());
+    let after: Counts = s.counts().await.unwrap();
+    assert_eq!(after.jobs, before.jobs + 1);
+    assert_eq!(
+        after.job_events,
+        before.job_events + 1,
+        "the `reused` event"
+    );
+    // Without reuse, or from another organisation (whose own jobs it may not reuse), it is
+    // queued and no event is written.
+    let supplier = s.create_organisation("supplier").await.unwrap();
+    for other in [
+        job(1),
+        NewJob {
+            organisation_id: supplier.id,
+            ..reusing.clone()
+        },
+    ] {
+        let (j, _) = s.enqueue(&other).await.unwrap();
+        assert_eq!((j.status, j.report_job_id), (JobStatus::Queued, None));
+    }
+    assert_eq!(s.counts().await.unwrap().job_events, after.job_events);
+}
