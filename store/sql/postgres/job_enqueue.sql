@@ -3,8 +3,8 @@
 -- `queued`) and, for a reused report, its `reused` event. $1 id, $2 kind, $3 input,
 -- $4 input hash, $5 cabin id, $6 cabin revision, $7 priority, $8 max attempts,
 -- $9 idempotency key (organisation-qualified), $10 request hash, $11 now, $13 the submitting
--- organisation (a report is reused only from its own jobs, as job_find_report_by_hash.sql).
--- A duplicate idempotency key fails the insert with a unique violation, as job_insert.sql does.
+-- organisation (a report is reused only from its own jobs). A duplicate idempotency key fails
+-- the insert with a unique violation. SQLite runs the same in sqlite/job_enqueue.sql.
 WITH src AS (
     SELECT j.id
     FROM jobs j
