@@ -247,12 +247,11 @@ impl LinearSystem {
     fn evaluate_into(&self, f_hz: f64, slot: &mut Option<Frf>) {
         match &self.superposition {
             Some(s) => {
-                let frf = slot.get_or_insert_with(|| Frf {
+                let frf = slot.insert(Frf {
                     transmissibility: CMat6::zeros(),
                     compliance: CMat6::zeros(),
                     extrapolated: false,
                 });
-                frf.extrapolated = false;
                 if !s.at_into(
                     TWO_PI * f_hz,
                     &mut frf.compliance,

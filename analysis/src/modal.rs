@@ -199,7 +199,7 @@ pub fn solve_cabin(cabin: &Cabin, pointer: &str) -> Result<ModalSolution, InputE
 /// cabin with NSM mounts is exempt: at k(0) ≈ 0 (quasi-zero stiffness, what an NSM aims at)
 /// its linearisation may be singular by design, and the nonlinear kinds take it.
 pub fn check_storable(cabin: &Cabin, pointer: &str) -> Result<(), InputError> {
-    if cabin.mounts().iter().any(|m| m.nsm.is_some()) {
+    if cabin.has_nsm_mounts() {
         return Ok(());
     }
     solve_cabin(cabin, pointer).map(|_| ())
@@ -313,7 +313,7 @@ pub fn analyse(cabin: &Cabin) -> Result<ModalResult, InputError> {
     }
     // Without an NSM the static stiffness is K itself (the same springs at the same
     // frequency: `Mount::static_stiffness` differs only by the mechanism).
-    let ks = if cabin.mounts().iter().any(|m| m.nsm.is_some()) {
+    let ks = if cabin.has_nsm_mounts() {
         cabin.static_stiffness_matrix()
     } else {
         k

@@ -102,6 +102,11 @@ impl Cabin {
         c
     }
 
+    /// Whether any mount has a negative-stiffness mechanism.
+    pub fn has_nsm_mounts(&self) -> bool {
+        self.mounts.iter().any(|m| m.nsm.is_some())
+    }
+
     /// Whether any mount's stiffness depends on frequency.
     pub fn has_dynamic_mounts(&self) -> bool {
         self.mounts

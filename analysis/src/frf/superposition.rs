@@ -258,7 +258,7 @@ fn all_finite(xs: &[f64]) -> bool {
 #[inline]
 fn chop(re: &mut [f64], im: &mut [f64]) {
     // Written as selects over each slice (no early exit, no chained iterators) so they
-    // vectorise; `max` of finite values, and a NaN anywhere is caught after by `finite_frf`.
+    // vectorise; a NaN is skipped by the comparisons, and `all_finite` has already said so.
     let mut max = 0.0_f64;
     for x in re.iter() {
         max = if x.abs() > max { x.abs() } else { max };

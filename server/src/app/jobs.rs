@@ -176,19 +176,13 @@ pub async fn cancel_job(store: &Store, scope: Scope, id: &str) -> AppResult<JobR
     }
 }
 
-/// The report JSON text of a succeeded job; until then "not ready" with the job's status (an
-/// unknown id is not found).
-pub async fn get_report(store: &Store, scope: Scope, id: &str) -> AppResult<String> {
-    let (_never, stopping) = tokio::sync::watch::channel(false);
-    get_report_waiting(store, scope, id, std::time::Duration::ZERO, stopping).await
-}
-
 /// How often a waiting report request re-reads its job besides being woken: jobs finished
 /// by worker processes (not this process's pool) are heard of only this way.
 pub const REPORT_WAIT_RECHECK: std::time::Duration = std::time::Duration::from_millis(100);
 
-/// [`get_report`], but while the job is still queued or running, waits up to `wait` for it to
-/// finish: woken as this process's pool commits a job (or a cancel), and re-reading every
+/// The report JSON text of a succeeded job; until then "not ready" with the job's status (an
+/// unknown id is not found). While the job is still queued or running, waits up to `wait` for
+/// it to finish: woken as this process's pool commits a job (or a cancel), and re-reading every
 /// [`REPORT_WAIT_RECHECK`] for jobs other processes run. Past `wait`, once the job is final
 /// without a report, or once `stopping` turns true, the same answer as without waiting.
 pub async fn get_report_waiting(
@@ -258,7 +252,7 @@ pub(super) async fn no_report(store: &Store, scope: Scope, jid: JobId, id: &str)
 }
 
 /// What the printable report needs: the job, its resolved input and its report (both JSON
-/// text as stored). The same not-found answers as [`get_report`].
+/// text as stored). The same not-found answers as [`get_report_waiting`].
 pub async fn get_report_with_input(
     store: &Store,
     scope: Scope,

@@ -598,7 +598,7 @@ fn parse_cabin(
     ratio: f64,
     end_stop: Option<&EndStopSpec>,
 ) -> Option<Model> {
-    if !cabin.mounts().iter().any(|m| m.nsm.is_some()) {
+    if !cabin.has_nsm_mounts() {
         errs.push("/cabin/mounts", "no mount has an `nsm` element: the cabin is linear — use the transmissibility analysis");
         return None;
     }
