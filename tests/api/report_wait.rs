@@ -18,6 +18,16 @@ async fn modal_job(app: &TestApp, mass_kg: f64) -> String {
     job["id"].as_str().unwrap().to_string()
 }
 
+/// `GET …/report?wait_ms=30000` for job `id`, sent in the background: the test acts while it
+/// waits.
+fn wait_for_report(app: &TestApp, id: &str) -> tokio::task::JoinHandle<reqwest::Response> {
+    let (client, url) = (
+        app.client.clone(),
+        app.url(&format!("/api/v1/jobs/{id}/report?wait_ms=30000")),
+    );
+    tokio::spawn(async move { client.get(url).send().await.unwrap() })
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_in_process_pool_answers_a_waiting_request_with_the_report() {
     let app = TestApp::spawn(1).await;
@@ -38,12 +48,8 @@ async fn the_in_process_pool_answers_a_waiting_request_with_the_report() {
 async fn a_job_a_worker_process_runs_is_seen_by_the_waiting_request() {
     let app = TestApp::spawn(0).await;
     let id = modal_job(&app, 4100.0).await;
-    let (client, url) = (
-        app.client.clone(),
-        app.url(&format!("/api/v1/jobs/{id}/report?wait_ms=30000")),
-    );
     let started = Instant::now();
-    let waiting = tokio::spawn(async move { client.get(url).send().await.unwrap() });
+    let waiting = wait_for_report(&app, &id);
     tokio::time::sleep(Duration::from_millis(300)).await;
     assert!(!waiting.is_finished(), "no worker yet: still waiting");
     let _w = WorkerProcess::spawn(&app.db_url, "worker-w", 1, &[]);
@@ -71,11 +77,7 @@ async fn the_wait_ends_at_its_limit_or_at_a_cancel_with_the_status() {
     assert_eq!(p["job_status"], "queued");
 
     // A cancel while it waits ends the wait with the new status.
-    let (client, url) = (
-        app.client.clone(),
-        app.url(&format!("/api/v1/jobs/{id}/report?wait_ms=30000")),
-    );
-    let waiting = tokio::spawn(async move { client.get(url).send().await.unwrap() });
+    let waiting = wait_for_report(&app, &id);
     tokio::time::sleep(Duration::from_millis(200)).await;
     assert!(!waiting.is_finished());
     assert_eq!(
