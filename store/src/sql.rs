@@ -28,12 +28,17 @@
 //!   CTEs). One statement, not a transaction of four: each statement is a round trip through
 //!   sqlx's SQLite thread (~75 µs on the 2-core machine), so this was most of an enqueue;
 //!
-//! and three exist on PostgreSQL only (`store/sql/postgres/`), for what SQLite does otherwise:
+//! Three exist on PostgreSQL only (`store/sql/postgres/`), for what SQLite does otherwise:
 //!
 //! - `queue_succeed_many`: a batch of completions and starts in one statement over `unnest`ed
-//!   arrays (SQLite has no arrays; it runs `queue_succeed` per job in the batch's transaction);
+//!   arrays (SQLite has no arrays; it runs `queue_succeed_one` per job);
 //! - `queue_notify`: `pg_notify` (SQLite wakes workers with an in-process `Notify` and polling);
-//! - `diag_terminate`: `pg_terminate_backend`, the chaos test's lost connection (`diag.rs`).
+//! - `diag_terminate`: `pg_terminate_backend`, the chaos test's lost connection (`diag.rs`);
+//!
+//! and one on SQLite only (`store/sql/sqlite/`), for what PostgreSQL's batch does:
+//!
+//! - `queue_succeed_one`: one completion as one statement, the fenced insert of its report; the
+//!   trigger `reports_complete_job` completes the job and writes its event in that statement.
 //!
 //! The store's logic is written once and picks its statements from the backend's [`Sql`].
 
@@ -66,11 +71,9 @@ pub(crate) struct Sql {
     pub queue_fail: &'static str,
     pub queue_heartbeat: &'static str,
     pub queue_release: &'static str,
-    pub queue_report_insert: &'static str,
     pub queue_rescue: &'static str,
     pub queue_rescue_prefetched: &'static str,
     pub queue_start: &'static str,
-    pub queue_succeed: &'static str,
     pub report_get: &'static str,
     pub report_with_input_get: &'static str,
     pub share_delete: &'static str,
@@ -88,8 +91,11 @@ pub(crate) struct Sql {
     /// the enqueue committed); SQLite has none (in-process `Notify` and polling).
     pub queue_notify: Option<&'static str>,
     /// A batch of completions as one statement over arrays (PostgreSQL); SQLite runs
-    /// queue_succeed.sql per job in the batch's transaction.
+    /// `queue_succeed_one` per job instead.
     pub queue_succeed_many: Option<&'static str>,
+    /// One completion as one statement (SQLite: the fenced report insert and its trigger);
+    /// PostgreSQL completes every job through `queue_succeed_many`.
+    pub queue_succeed_one: Option<&'static str>,
 }
 
 /// One backend's [`Sql`]: the shared statements (`store/sql/<name>.sql`, listed here once),
@@ -103,7 +109,7 @@ macro_rules! statements {
                 job_get, job_list, key_count_active, key_get,
                 key_insert, key_list, key_revoke, key_secret, key_touch, organisation_get,
                 organisation_insert, organisation_list, queue_cancelled, queue_release,
-                queue_report_insert, queue_succeed, report_get, report_with_input_get,
+                report_get, report_with_input_get,
                 share_delete, share_insert, share_list, spec_archive,
                 spec_bump_revision, spec_get, spec_insert, spec_list, spec_revision_insert,
                 spec_revision_list, spec_state
@@ -130,6 +136,7 @@ pub(crate) static SQLITE: Sql = statements!(
     ],
     queue_notify: None,
     queue_succeed_many: None,
+    queue_succeed_one: Some(include_str!("../sql/sqlite/queue_succeed_one.sql")),
 );
 pub(crate) static POSTGRES: Sql = statements!(
     "postgres",
@@ -139,6 +146,7 @@ pub(crate) static POSTGRES: Sql = statements!(
     ],
     queue_notify: Some(include_str!("../sql/postgres/queue_notify.sql")),
     queue_succeed_many: Some(include_str!("../sql/postgres/queue_succeed_many.sql")),
+    queue_succeed_one: None,
 );
 
 #[cfg(test)]
@@ -157,8 +165,8 @@ mod tests {
     }
 
     /// A statement is either shared or has a file on each backend that runs it; the dialect
-    /// twins exist in pairs (PostgreSQL alone may have more: the statements SQLite does
-    /// otherwise).
+    /// twins exist in pairs, and only the statements the module doc names exist on one
+    /// backend alone.
     #[test]
     fn statement_files_are_shared_or_per_backend() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sql");
@@ -175,10 +183,14 @@ mod tests {
             "{:?}",
             shared.intersection(&postgres)
         );
-        assert!(
-            sqlite.is_subset(&postgres),
-            "{:?}",
-            sqlite.difference(&postgres)
+        // The statements one backend has for what the other does otherwise (module doc).
+        let only = |a: &BTreeSet<String>, b: &BTreeSet<String>| -> Vec<String> {
+            a.difference(b).cloned().collect()
+        };
+        assert_eq!(only(&sqlite, &postgres), ["queue_succeed_one"]);
+        assert_eq!(
+            only(&postgres, &sqlite),
+            ["diag_terminate", "queue_notify", "queue_succeed_many"]
         );
     }
 

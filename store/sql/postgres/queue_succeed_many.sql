@@ -3,7 +3,7 @@
 -- $5 report bodies, $11 start times: arrays of the same length, ids distinct; $6 = now) and
 -- the starts of prefetched jobs ($7 job ids, $8 workers, $9 attempts, $12 start times, ids
 -- distinct; leases renewed to $10).
--- Each completion is fenced exactly as queue_succeed.sql (lease holder, attempt, `running`);
+-- Each completion is fenced exactly as sqlite/queue_succeed_one.sql (lease holder, attempt, `running`);
 -- the report and the event are inserted for the completed rows only, in the same statement, so
 -- a report exists exactly once. Each start is fenced exactly as queue_start.sql. A completion
 -- with a start time ($11 not NULL) is a prefetched job whose start had not been written when

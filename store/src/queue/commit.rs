@@ -3,9 +3,42 @@
 
 use super::{Committed, Lease, Outcome, RescueSettings, Start};
 use crate::db::{now_ms, on_pool, Pools, WritePool};
-use crate::error::{retry_busy, Result};
+use crate::error::{retry_busy, Result, StoreError};
 use crate::records::JobId;
 use crate::Store;
+
+/// A prefetched job's start (queue_start.sql), fenced on its lease: true if it applied.
+macro_rules! start {
+    ($conn:expr, $sql:expr, $start:expr, $lease_until:expr) => {
+        sqlx::query($sql.queue_start)
+            .bind($start.lease.job_id)
+            .bind(&$start.lease.worker_id)
+            .bind($start.lease.attempt)
+            .bind($start.at_ms)
+            .bind($lease_until)
+            .execute($conn)
+            .await?
+            .rows_affected()
+            == 1
+    };
+}
+
+/// A completion in one statement (sqlite/queue_succeed_one.sql: the report, and by its
+/// trigger the job's state and event), fenced on its lease: true if it applied.
+macro_rules! succeed_one {
+    ($conn:expr, $statement:expr, $lease:expr, $input_hash:expr, $report:expr, $now:expr) => {
+        sqlx::query($statement)
+            .bind($lease.job_id)
+            .bind(&$lease.worker_id)
+            .bind($lease.attempt)
+            .bind($now)
+            .bind($input_hash)
+            .bind($report)
+            .fetch_optional($conn)
+            .await?
+            .is_some()
+    };
+}
 
 impl Store {
     /// Applies outcomes in one write transaction; each is fenced on its lease. Returns, per
@@ -192,8 +225,8 @@ impl Store {
         Ok(Committed { started, finished })
     }
 
-    /// Applies starts and outcomes in one write transaction, one fenced statement (and its
-    /// report and event) each.
+    /// Applies starts and outcomes in one write transaction, each fenced on its own lease
+    /// (with its report and event); a batch of one single-statement write without one.
     async fn commit_in_transaction(
         &self,
         starts: &[Start],
@@ -204,20 +237,38 @@ impl Store {
         on_pool!(self, writer, |pool, sql| {
             retry_busy(|| async {
                 let now = now_ms();
+                // One write of one statement (a start, or a completion on SQLite) needs no
+                // transaction: BEGIN and COMMIT would be two of its three round trips through
+                // sqlx's SQLite thread (~75 µs each on the 2-core machine).
+                match (starts, outcomes, sql.queue_succeed_one) {
+                    ([st], [], _) => {
+                        let ok = start!(pool, sql, st, now + start_lease_ms);
+                        return Ok(Committed {
+                            started: vec![ok],
+                            finished: Vec::new(),
+                        });
+                    }
+                    (
+                        [],
+                        [Outcome::Succeeded {
+                            lease,
+                            input_hash,
+                            report_json,
+                        }],
+                        Some(one),
+                    ) => {
+                        let ok = succeed_one!(pool, one, lease, input_hash, report_json, now);
+                        return Ok(Committed {
+                            started: Vec::new(),
+                            finished: vec![ok],
+                        });
+                    }
+                    _ => {}
+                }
                 let mut tx = pool.begin_write().await?;
                 let mut started = Vec::with_capacity(starts.len());
                 for st in starts {
-                    let l = &st.lease;
-                    let n = sqlx::query(sql.queue_start)
-                        .bind(l.job_id)
-                        .bind(&l.worker_id)
-                        .bind(l.attempt)
-                        .bind(st.at_ms)
-                        .bind(now + start_lease_ms)
-                        .execute(&mut *tx)
-                        .await?
-                        .rows_affected();
-                    started.push(n == 1);
+                    started.push(start!(&mut *tx, sql, st, now + start_lease_ms));
                 }
                 let mut applied = Vec::with_capacity(outcomes.len());
                 for o in outcomes {
@@ -228,18 +279,14 @@ impl Store {
                             report_json,
                             ..
                         } => {
-                            let ok = fenced_transition!(tx, sql.queue_succeed, l, now);
-                            if ok {
-                                sqlx::query(sql.queue_report_insert)
-                                    .bind(l.job_id)
-                                    .bind(input_hash)
-                                    .bind(report_json)
-                                    .bind(now)
-                                    .execute(&mut *tx)
-                                    .await?;
-                                event!(tx, sql, l, "succeeded", None::<&str>, now);
-                            }
-                            ok
+                            // PostgreSQL writes every completion with queue_succeed_many
+                            // (`commit_once`), so only SQLite's completions come here.
+                            let Some(one) = sql.queue_succeed_one else {
+                                return Err(StoreError::Corrupt(
+                                    "a PostgreSQL completion outside its batch statement".into(),
+                                ));
+                            };
+                            succeed_one!(&mut *tx, one, l, input_hash, report_json, now)
                         }
                         Outcome::Failed {
                             error, retryable, ..

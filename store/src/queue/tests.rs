@@ -49,25 +49,44 @@ async fn a_stale_lease_cannot_complete_and_the_report_exists_once() {
     assert_eq!(b[0].lease.attempt, 2);
     assert!(!s.heartbeat(&a[0].lease, 0.5, 60_000).await.unwrap().alive);
     assert!(s.heartbeat(&b[0].lease, 0.5, 60_000).await.unwrap().alive);
-    // a's late completion is fenced out; b's lands; a second b completion is a no-op.
+    // a's late completion is fenced out; b's lands with its report and its one `succeeded`
+    // event (one statement on SQLite, whose trigger writes the event); a second b completion
+    // (a retry after a lost answer) is a no-op. Each is a batch of one write, sent without a
+    // transaction on SQLite, and a batch of two is checked as well.
+    let before: Counts = s.counts().await.unwrap();
     assert_eq!(
         s.finish(&[success(&a[0].lease)], FAST).await.unwrap(),
         vec![false]
     );
     assert_eq!(
-        s.finish(&[success(&b[0].lease)], FAST).await.unwrap(),
-        vec![true]
+        s.counts().await.unwrap(),
+        before,
+        "fenced out: nothing written"
     );
     assert_eq!(
         s.finish(&[success(&b[0].lease)], FAST).await.unwrap(),
-        vec![false]
+        vec![true]
     );
+    let done: Counts = s.counts().await.unwrap();
+    assert_eq!(
+        (done.reports, done.job_events),
+        (before.reports + 1, before.job_events + 1)
+    );
+    assert_eq!(
+        s.finish(&[success(&b[0].lease), success(&a[0].lease)], FAST)
+            .await
+            .unwrap(),
+        vec![false, false]
+    );
+    assert_eq!(s.counts().await.unwrap(), done);
     let j = s
         .get_job(b[0].lease.job_id, crate::Scope::Yard)
         .await
         .unwrap()
         .unwrap();
     assert_eq!((j.status, j.attempt), (JobStatus::Succeeded, 2));
+    assert_eq!(j.progress, 1.0);
+    assert!(j.finished_at.is_some() && j.error.is_none());
     let c: Counts = s.counts().await.unwrap();
     assert_eq!(c.reports, 1);
 }
