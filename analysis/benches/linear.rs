@@ -139,9 +139,28 @@ fn benches(c: &mut Criterion) {
             acc
         })
     });
-    c.bench_function("frf/full_result_1000_freqs_2_points", |b| {
-        b.iter(|| analysis::frf::analyse(black_box(&cab), black_box(&freqs), &NoControl).unwrap())
-    });
+    // The default result (H and the points) and the full one (G too: its magnitudes and
+    // phases, 36,000 atan2 and hypot more).
+    for (name, outputs) in [
+        (
+            "frf/default_result_1000_freqs_2_points",
+            analysis::frf::FrfOutputs {
+                points: true,
+                compliance: false,
+            },
+        ),
+        (
+            "frf/full_result_1000_freqs_2_points",
+            analysis::frf::FrfOutputs::ALL,
+        ),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                analysis::frf::analyse(black_box(&cab), black_box(&freqs), outputs, &NoControl)
+                    .unwrap()
+            })
+        });
+    }
     let input = json!({"cabin": cabin_spec(), "frequencies_hz": {"start": 0.1, "stop": 100.0, "points": 1000}});
     c.bench_function("frf/report_json_1000_freqs", |b| {
         b.iter(|| {

@@ -1,5 +1,6 @@
 //! Presenting and serialising a report (target, docs/design.md: a transmissibility report
-//! for 1,000 frequencies and 2 named points is serialised in under 5 ms).
+//! for 1,000 frequencies and 2 named points is presented and written in under 5 ms), for the
+//! default report (H and the points) and the full one (the compliance G too).
 //! Run: `cargo bench -p deckvib-analysis --bench report`.
 //!
 //! The numbers (`result`) are computed once outside the loop; what is timed is what the
@@ -11,7 +12,7 @@ use analysis::kinds::transmissibility::TransmissibilityKind;
 use analysis::kinds::AnalysisKind;
 use analysis::{Kind, KindResult, NoControl, Report};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use serde_json::json;
+use serde_json::{json, Value};
 
 /// The linear bench's 4-mount cabin (damped, coupled: CoG above the mounts) with two points.
 fn input() -> serde_json::Value {
@@ -32,13 +33,21 @@ fn input() -> serde_json::Value {
 }
 
 fn benches(c: &mut Criterion) {
-    let raw = input();
-    let parsed = analysis::kinds::parse_input::<TransmissibilityKind>(&raw).unwrap();
+    // The default report (H and the named points) and the full one (the compliance G too).
+    let mut full = input();
+    full["outputs"] = serde_json::json!({"compliance": true});
+    for (variant, raw) in [("default", input()), ("full", full)] {
+        report_benches(c, variant, &raw);
+    }
+}
+
+fn report_benches(c: &mut Criterion, variant: &str, raw: &Value) {
+    let parsed = analysis::kinds::parse_input::<TransmissibilityKind>(raw).unwrap();
     let result = TransmissibilityKind::compute(&parsed, &NoControl).unwrap();
     let p = TransmissibilityKind::present(&parsed, &result);
     let mut report = Report {
         kind: Kind::Transmissibility,
-        input_hash: analysis::report::input_hash("transmissibility", &raw),
+        input_hash: analysis::report::input_hash("transmissibility", raw),
         summary: p.summary,
         result: KindResult::Transmissibility(result.clone()),
         plots: p.plots,
@@ -46,45 +55,38 @@ fn benches(c: &mut Criterion) {
     };
     let bytes = serde_json::to_vec(&report).unwrap().len();
     let plot_bytes = serde_json::to_vec(&report.plots).unwrap().len();
-    eprintln!("transmissibility report, 1,000 frequencies, 2 points: {bytes} bytes ({plot_bytes} of them plots)");
-    c.bench_function(
-        "report/transmissibility_1000_freqs_2_points_present_and_to_vec",
-        |b| {
-            b.iter(|| {
-                let p = TransmissibilityKind::present(black_box(&parsed), black_box(&result));
-                report.summary = p.summary;
-                report.plots = p.plots;
-                report.warnings = p.warnings;
-                black_box(serde_json::to_vec(&report).unwrap())
-            })
-        },
-    );
+    eprintln!("{variant} transmissibility report, 1,000 frequencies, 2 points: {bytes} bytes ({plot_bytes} of them plots)");
+    let name = |what: &str| format!("report/transmissibility_1000_freqs_2_points_{variant}_{what}");
+    c.bench_function(&name("present_and_to_vec"), |b| {
+        b.iter(|| {
+            let p = TransmissibilityKind::present(black_box(&parsed), black_box(&result));
+            report.summary = p.summary;
+            report.plots = p.plots;
+            report.warnings = p.warnings;
+            black_box(serde_json::to_vec(&report).unwrap())
+        })
+    });
     // What the worker does: `present_to_json` (the same bytes; `result` written on a second
     // rayon thread while the plots are built). Checked here to be the same text as above.
     assert_eq!(
-        analysis::present_to_json::<TransmissibilityKind>(&raw, &parsed, &result).json,
+        analysis::present_to_json::<TransmissibilityKind>(raw, &parsed, &result).json,
         serde_json::to_string(&report).unwrap()
     );
-    c.bench_function(
-        "report/transmissibility_1000_freqs_2_points_present_to_json",
-        |b| {
-            b.iter(|| {
-                analysis::present_to_json::<TransmissibilityKind>(
-                    black_box(&raw),
-                    black_box(&parsed),
-                    black_box(&result),
-                )
-            })
-        },
-    );
-    c.bench_function(
-        "report/transmissibility_1000_freqs_2_points_present_only",
-        |b| b.iter(|| TransmissibilityKind::present(black_box(&parsed), black_box(&result))),
-    );
-    c.bench_function(
-        "report/transmissibility_1000_freqs_2_points_result_to_vec_only",
-        |b| b.iter(|| serde_json::to_vec(black_box(&report.result)).unwrap()),
-    );
+    c.bench_function(&name("present_to_json"), |b| {
+        b.iter(|| {
+            analysis::present_to_json::<TransmissibilityKind>(
+                black_box(raw),
+                black_box(&parsed),
+                black_box(&result),
+            )
+        })
+    });
+    c.bench_function(&name("present_only"), |b| {
+        b.iter(|| TransmissibilityKind::present(black_box(&parsed), black_box(&result)))
+    });
+    c.bench_function(&name("result_to_vec_only"), |b| {
+        b.iter(|| serde_json::to_vec(black_box(&report.result)).unwrap())
+    });
 }
 
 criterion_group!(report, benches);

@@ -340,8 +340,9 @@ pub struct TransmissibilityResult {
     pub frequencies_hz: Vec<f64>,
     /// `H = (K* − Ω²M + iΩC)⁻¹ (K* + iΩC)`, dimensionless (rotations: rad/rad; cross terms m/rad, rad/m).
     pub transmissibility: MatrixSeries,
-    /// `G = (K* − Ω²M + iΩC)⁻¹`: m/N, m/(N·m), rad/N, rad/(N·m) by block.
-    pub compliance: MatrixSeries,
+    /// `G = (K* − Ω²M + iΩC)⁻¹`: m/N, m/(N·m), rad/N, rad/(N·m) by block; null unless the
+    /// input asked for it (`outputs.compliance`).
+    pub compliance: Option<MatrixSeries>,
     pub points: Vec<PointSeries>,
     pub peaks: Vec<DiagonalPeak>,
     /// Frequencies at which the dynamic stiffness matrix is singular (undamped resonance).
@@ -365,10 +366,29 @@ fn mag_phase<const R: usize>(m: &SMatrix<Complex<f64>, R, 6>) -> ([[f64; 6]; R],
     (mag, ph)
 }
 
-/// Computes the whole result for a cabin on a grid.
+/// What a transmissibility result holds beside H (which it always holds: its peaks, summary
+/// and plots are drawn from it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrfOutputs {
+    /// The named points' translations.
+    pub points: bool,
+    /// The compliance G.
+    pub compliance: bool,
+}
+
+impl FrfOutputs {
+    /// Everything: H, G and the points.
+    pub const ALL: FrfOutputs = FrfOutputs {
+        points: true,
+        compliance: true,
+    };
+}
+
+/// Computes the result for a cabin on a grid: H, and G and the points where `outputs` asks.
 pub fn analyse(
     cabin: &Cabin,
     freqs_hz: &[f64],
+    outputs: FrfOutputs,
     ctl: &dyn Control,
 ) -> Result<(TransmissibilityResult, bool), AnalysisError> {
     let sys = LinearSystem::new(cabin)?;
@@ -379,10 +399,10 @@ pub fn analyse(
         magnitude: Vec::with_capacity(n),
         phase_deg: Vec::with_capacity(n),
     };
-    let mut g = h.clone();
-    let transforms: Vec<Mat3x6> = cabin.points().iter().map(|p| p.transform).collect();
-    let mut points: Vec<PointSeries> = cabin
-        .points()
+    let mut g = outputs.compliance.then(|| h.clone());
+    let named = if outputs.points { cabin.points() } else { &[] };
+    let transforms: Vec<Mat3x6> = named.iter().map(|p| p.transform).collect();
+    let mut points: Vec<PointSeries> = named
         .iter()
         .map(|p| PointSeries {
             name: p.name.clone(),
@@ -400,9 +420,11 @@ pub fn analyse(
                 let (m, p) = mag_phase(&frf.transmissibility);
                 h.magnitude.push(Some(m));
                 h.phase_deg.push(Some(p));
-                let (m, p) = mag_phase(&frf.compliance);
-                g.magnitude.push(Some(m));
-                g.phase_deg.push(Some(p));
+                if let Some(g) = &mut g {
+                    let (m, p) = mag_phase(&frf.compliance);
+                    g.magnitude.push(Some(m));
+                    g.phase_deg.push(Some(p));
+                }
                 for (pt, t) in points.iter_mut().zip(&transforms) {
                     let u: CMat3x6 = t.map(|x| Complex::new(x, 0.0)) * frf.transmissibility;
                     let (m, p) = mag_phase(&u);
@@ -414,8 +436,10 @@ pub fn analyse(
                 singular.push(freqs_hz[k]);
                 h.magnitude.push(None);
                 h.phase_deg.push(None);
-                g.magnitude.push(None);
-                g.phase_deg.push(None);
+                if let Some(g) = &mut g {
+                    g.magnitude.push(None);
+                    g.phase_deg.push(None);
+                }
                 for pt in points.iter_mut() {
                     pt.magnitude.push(None);
                     pt.phase_deg.push(None);

@@ -4128,6 +4128,20 @@ export interface components {
              */
             priority?: number | null;
         };
+        /** @description The tables a `transmissibility` report holds beside H. */
+        TransmissibilityOutputs: {
+            /**
+             * @description The 6×6 compliance G = (K* − Ω²M + iΩC)⁻¹ at every frequency (`compliance`), as many
+             *     numbers again as H; null in the report unless asked for.
+             * @default false
+             */
+            compliance: boolean;
+            /**
+             * @description The named points' translations per unit base motion (`points`).
+             * @default true
+             */
+            points: boolean;
+        };
         /**
          * TransmissibilityReport
          * @description The report of a `transmissibility` job.
@@ -4263,11 +4277,19 @@ export interface components {
             cabin_revision?: number;
             /** @description Frequencies [Hz]: a list, or `{start, stop, points, spacing}`. */
             frequencies_hz: components["schemas"]["GridSpec"];
+            /**
+             * @description What the report holds beside the 6×6 transmissibility H (always there): by default the
+             *     named points and not the compliance G.
+             */
+            outputs?: components["schemas"]["TransmissibilityOutputs"];
         };
         /** @description The `transmissibility` kind's result. */
         TransmissibilityResult: {
-            /** @description `G = (K* − Ω²M + iΩC)⁻¹`: m/N, m/(N·m), rad/N, rad/(N·m) by block. */
-            compliance: components["schemas"]["MatrixSeries"];
+            /**
+             * @description `G = (K* − Ω²M + iΩC)⁻¹`: m/N, m/(N·m), rad/N, rad/(N·m) by block; null unless the
+             *     input asked for it (`outputs.compliance`).
+             */
+            compliance?: null | components["schemas"]["MatrixSeries"];
             frequencies_hz: number[];
             /**
              * @description How H and G were evaluated: modal superposition for a frequency-independent viscous

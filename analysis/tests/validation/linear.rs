@@ -784,9 +784,30 @@ fn report_contract_and_determinism() {
         assert!(p.spec["data"]["values"].as_array().is_some());
     }
 
-    let input = json!({"cabin": input["cabin"], "frequencies_hz": {"start": 0.5, "stop": 50.0, "points": 7}});
+    // The default report holds H and the points; G is null unless `outputs` asks for it,
+    // and then it holds the same numbers it would alone (the outputs change no digit).
+    let default = json!({"cabin": input["cabin"], "frequencies_hz": {"start": 0.5, "stop": 50.0, "points": 7}});
+    let d = analysis::run(Kind::Transmissibility, &default, &NoControl).unwrap();
+    let d = d.result.to_value();
+    assert!(d["compliance"].is_null());
+    assert!(!d["points"].as_array().unwrap().is_empty());
+    let mut input = default.clone();
+    input["outputs"] = json!({"compliance": true});
     let t = analysis::run(Kind::Transmissibility, &input, &NoControl).unwrap();
     let r = &t.result.to_value();
+    assert_eq!(d["transmissibility"], r["transmissibility"]);
+    assert_eq!(d["points"], r["points"]);
+    let no_points = json!({"cabin": input["cabin"], "frequencies_hz": default["frequencies_hz"],
+                           "outputs": {"points": false}});
+    let n = analysis::run(Kind::Transmissibility, &no_points, &NoControl).unwrap();
+    assert_eq!(n.result.to_value()["points"], json!([]));
+    assert_eq!(
+        n.result.to_value()["transmissibility"],
+        d["transmissibility"]
+    );
+    let unknown = json!({"cabin": input["cabin"], "frequencies_hz": default["frequencies_hz"],
+                         "outputs": {"mobility": true}});
+    assert!(analysis::validate(Kind::Transmissibility, &unknown).is_err());
     assert_eq!(r["frequencies_hz"].as_array().unwrap().len(), 7);
     for key in ["transmissibility", "compliance"] {
         for part in ["magnitude", "phase_deg"] {

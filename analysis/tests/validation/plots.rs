@@ -317,8 +317,13 @@ fn every_plot() -> Vec<(String, Plot)> {
             report(Kind::Modal, json!({"cabin": coupled_cabin()})),
         ),
         (
+            // The full report (`outputs.compliance`), so the compliance plot is checked too.
             "transmissibility coupled".into(),
-            transmissibility(coupled_cabin(), 60),
+            report(
+                Kind::Transmissibility,
+                json!({"cabin": coupled_cabin(), "frequencies_hz": {"start": 0.2, "stop": 50.0, "points": 60},
+                       "outputs": {"compliance": true}}),
+            ),
         ),
         (
             "transmissibility decoupled".into(),

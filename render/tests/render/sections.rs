@@ -24,7 +24,9 @@ fn cabin(offset_m: [f64; 2]) -> Value {
 }
 
 fn transmissibility(offset_m: [f64; 2]) -> (Value, Report) {
-    let input = json!({"cabin": cabin(offset_m), "frequencies_hz": {"start": 0.5, "stop": 50.0, "points": 40}});
+    // The full report (the compliance too), so every table is read back.
+    let input = json!({"cabin": cabin(offset_m), "frequencies_hz": {"start": 0.5, "stop": 50.0, "points": 40},
+        "outputs": {"compliance": true}});
     let r = analysis::run(Kind::Transmissibility, &input, &NoControl).unwrap();
     (input, r)
 }
@@ -41,7 +43,9 @@ fn awkward_numbers_read_back_from_the_stored_text_bit_for_bit() {
     t.transmissibility.phase_deg[2] = None;
     let specials = [-0.0, 5e-324, f64::MAX, 1e-7, 0.1 + 0.2, 1e21];
     for (n, x) in specials.iter().enumerate() {
-        t.compliance.magnitude[5].as_mut().unwrap()[n][n] = *x;
+        t.compliance.as_mut().unwrap().magnitude[5]
+            .as_mut()
+            .unwrap()[n][n] = *x;
         t.points[0].phase_deg[7].as_mut().unwrap()[n % 3][n] = *x;
     }
     let text = serde_json::to_string(&r).unwrap();
@@ -60,10 +64,13 @@ fn awkward_numbers_read_back_from_the_stored_text_bit_for_bit() {
             .flat_map(|x| x.iter().flatten().map(|v| v.to_bits()))
             .collect()
     };
-    assert_eq!(bits(&a.compliance), bits(&b.compliance));
+    assert_eq!(
+        bits(a.compliance.as_ref().unwrap()),
+        bits(b.compliance.as_ref().unwrap())
+    );
     assert_eq!(bits(&a.transmissibility), bits(&b.transmissibility));
     assert!(b.transmissibility.magnitude[2].is_none());
-    assert!(b.compliance.magnitude[5].unwrap()[0][0].is_sign_negative());
+    assert!(b.compliance.as_ref().unwrap().magnitude[5].unwrap()[0][0].is_sign_negative());
     // And it writes the same text again.
     assert_eq!(
         serde_json::to_string(&back.result).unwrap(),

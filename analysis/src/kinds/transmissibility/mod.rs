@@ -29,6 +29,33 @@ pub struct TransmissibilityRequest {
     /// Frequencies [Hz]: a list, or `{start, stop, points, spacing}`.
     #[cfg_attr(feature = "openapi", schema(value_type = crate::grid::GridSpec))]
     pub frequencies_hz: Value,
+    /// What the report holds beside the 6×6 transmissibility H (always there): by default the
+    /// named points and not the compliance G.
+    #[serde(default)]
+    pub outputs: TransmissibilityOutputs,
+}
+
+/// The tables a `transmissibility` report holds beside H.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(deny_unknown_fields, default)]
+pub struct TransmissibilityOutputs {
+    /// The named points' translations per unit base motion (`points`).
+    #[cfg_attr(feature = "openapi", schema(default = true))]
+    pub points: bool,
+    /// The 6×6 compliance G = (K* − Ω²M + iΩC)⁻¹ at every frequency (`compliance`), as many
+    /// numbers again as H; null in the report unless asked for.
+    #[cfg_attr(feature = "openapi", schema(default = false))]
+    pub compliance: bool,
+}
+
+impl Default for TransmissibilityOutputs {
+    fn default() -> Self {
+        TransmissibilityOutputs {
+            points: true,
+            compliance: false,
+        }
+    }
 }
 
 /// A validated `transmissibility` input.
@@ -37,6 +64,7 @@ pub struct TransmissibilityInput {
     /// A cabin whose stiffness restrains all six DOFs.
     pub cabin: Cabin,
     pub grid: FrequencyGrid,
+    pub outputs: TransmissibilityOutputs,
 }
 
 impl AnalysisKind for TransmissibilityKind {
@@ -55,7 +83,11 @@ impl AnalysisKind for TransmissibilityKind {
                 // A mechanism has no transfer function at 0 Hz and no static equilibrium:
                 // reject it here, naming the free DOFs, rather than reporting singular points.
                 crate::modal::solve_cabin(&cabin, "/cabin")?;
-                Ok(TransmissibilityInput { cabin, grid })
+                Ok(TransmissibilityInput {
+                    cabin,
+                    grid,
+                    outputs: i.outputs,
+                })
             }
             (Err(mut a), Err(b)) => {
                 a.errors.extend(b.errors);
@@ -69,12 +101,16 @@ impl AnalysisKind for TransmissibilityKind {
         input: &TransmissibilityInput,
         ctl: &dyn Control,
     ) -> Result<TransmissibilityResult, AnalysisError> {
-        frf::analyse(&input.cabin, input.grid.as_slice(), ctl).map(|(r, _)| r)
+        let outputs = frf::FrfOutputs {
+            points: input.outputs.points,
+            compliance: input.outputs.compliance,
+        };
+        frf::analyse(&input.cabin, input.grid.as_slice(), outputs, ctl).map(|(r, _)| r)
     }
 
-    /// The derived serialisation, in three parts on rayon threads: H, G and the named points
-    /// are each about a third of the result's numbers (216,000 for 1,000 frequencies and two
-    /// points), so a free core takes what the other has not started.
+    /// The derived serialisation, in three parts on rayon threads: H, G (when asked for) and
+    /// the named points are each about a third of the full result's numbers (216,000 for 1,000
+    /// frequencies and two points), so a free core takes what the other has not started.
     fn result_json(r: &TransmissibilityResult) -> Vec<u8> {
         use super::put_json as put;
         // ~20 bytes a number: 72 numbers a frequency in H or G, 36 a point.
@@ -91,7 +127,8 @@ impl AnalysisKind for TransmissibilityKind {
             || {
                 rayon::join(
                     || {
-                        let mut b = Vec::with_capacity(64 + n * 72 * 21);
+                        let g_numbers = if r.compliance.is_some() { n * 72 } else { 0 };
+                        let mut b = Vec::with_capacity(64 + g_numbers * 21);
                         b.extend_from_slice(b",\"compliance\":");
                         put(&mut b, &r.compliance);
                         b
@@ -435,7 +472,9 @@ fn plots(r: &TransmissibilityResult) -> Vec<Plot> {
             heave_rotation,
         ));
     }
-    out.push(compliance_plot(r, x_scale));
+    if let Some(g) = &r.compliance {
+        out.push(compliance_plot(&r.frequencies_hz, g, x_scale));
+    }
     if !r.points.is_empty() {
         out.push(points_plot(r, x_scale));
     }
@@ -482,17 +521,9 @@ fn cross_term_curves(h: &frf::MatrixSeries, (i, j): (usize, usize)) -> (Curve, C
 }
 
 /// |G_ii| of the three translations (the rotations' compliances are not drawn).
-fn compliance_plot(r: &TransmissibilityResult, x_scale: Scale) -> Plot {
+fn compliance_plot(f: &[f64], g: &frf::MatrixSeries, x_scale: Scale) -> Plot {
     let compliance: Vec<Curve> = (0..3)
-        .map(|i| {
-            entry_curves(
-                DOF_NAMES[i].into(),
-                &r.compliance.magnitude,
-                &r.compliance.phase_deg,
-                (i, i),
-            )
-            .0
-        })
+        .map(|i| entry_curves(DOF_NAMES[i].into(), &g.magnitude, &g.phase_deg, (i, i)).0)
         .collect();
     LineChart {
         name: "compliance_translational",
@@ -502,7 +533,7 @@ fn compliance_plot(r: &TransmissibilityResult, x_scale: Scale) -> Plot {
         x_scale,
         y_scale: Scale::Log,
     }
-    .build(&r.frequencies_hz, &compliance)
+    .build(f, &compliance)
 }
 
 /// Each named point's translation per unit base translation on the same axis.
