@@ -120,15 +120,89 @@ function s(tag, attrs, ...children) {
 }
 let uid = 0;
 const nextId = (p) => `${p}-${++uid}`;
-/** A labelled input whose `data-pointer` is the JSON pointer of the value it edits. */
+// ---- numbers typed by people ----------------------------------------------------------------
+// Number fields are text inputs (inputmode decimal), not `type=number`: a focused number input
+// changes its value under the mouse wheel (1.2 → 2.2), and its parsing depends on the browser's
+// locale (`1,2e6` was read as 12,000,000). Every number is parsed here, by one rule, and its
+// parsed value is echoed beside the field in engineering notation with its unit.
+/** What a typed number means: `value` (undefined when empty), or `error` in plain words. */
+function parseNumber(raw) {
+    const t = raw.trim().replace(/[\s\u00a0\u202f]/g, "");
+    if (t === "")
+        return {};
+    let u = t;
+    const commas = (t.match(/,/g) || []).length;
+    if (commas > 0) {
+        if (t.includes("."))
+            return { error: `“${raw.trim()}” mixes a comma and a point: write it with a decimal point only (no thousands separators), e.g. 1200000 or 1.2e6` };
+        if (commas > 1)
+            return { error: `“${raw.trim()}”: thousands separators are not read; write 1200000 or 1.2e6` };
+        // One comma: a decimal comma, unless exactly three digits follow it and nothing else
+        // (then it may as well be a thousands separator: 1,200 is 1.2 in one country, 1200 in another).
+        const [int, frac] = t.split(",");
+        if (/^[+-]?\d{1,3}$/.test(int) && /^\d{3}$/.test(frac))
+            return { error: `“${raw.trim()}” could be ${int}.${frac} or ${int}${frac}: write it with a decimal point, or without the comma` };
+        u = `${int}.${frac}`;
+    }
+    if (!/^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(u))
+        return { error: `“${raw.trim()}” is not a number (write e.g. 1200000, 1.2e6 or 0.05)` };
+    const value = Number(u);
+    if (!Number.isFinite(value))
+        return { error: `“${raw.trim()}” is too large a number` };
+    return { value };
+}
+const SUPERSCRIPT = { "-": "⁻", 0: "⁰", 1: "¹", 2: "²", 3: "³", 4: "⁴", 5: "⁵", 6: "⁶", 7: "⁷", 8: "⁸", 9: "⁹" };
+/** Engineering notation: a mantissa in [1, 1000) to four significant digits and a power of ten
+ * that is a multiple of three (1.2 × 10⁶, 50 × 10⁻³, 4.5). */
+function engineering(x) {
+    if (x === 0 || !Number.isFinite(x))
+        return String(x);
+    let e = Math.floor(Math.log10(Math.abs(x)) / 3) * 3;
+    let m = Number((x / 10 ** e).toPrecision(4));
+    if (Math.abs(m) >= 1000) {
+        e += 3;
+        m = Number((m / 1000).toPrecision(4));
+    }
+    return e === 0 ? String(m) : `${m} × 10${String(e).split("").map((c) => SUPERSCRIPT[c]).join("")}`;
+}
+/** Shows what a number field holds: its parsed value with the unit, or why it is not one. */
+function echoNumber(input, echo, unit) {
+    const update = () => {
+        const r = parseNumber(input.value);
+        echo.classList.toggle("bad", !!r.error);
+        echo.textContent = r.error ? r.error : r.value === undefined ? "" : `= ${engineering(r.value)}${unit && unit !== "–" ? ` ${unit}` : ""}`;
+    };
+    input.addEventListener("input", update);
+    update();
+}
+/** A number input: text with a decimal keypad, parsed by [`parseNumber`]. */
+function numberInput(attrs) {
+    return h("input", { ...attrs, type: "text", inputmode: "decimal", autocomplete: "off", spellcheck: "false", class: `number ${attrs.class ?? ""}`.trim(), dataset: { ...attrs.dataset, number: "" } });
+}
+/** Every number field of `form` that holds no number: shown at each field at once (as the
+ * service's errors are); true when there was one, so the caller sends nothing. */
+function refuseBadNumbers(form) {
+    const errors = [];
+    for (const el of form.querySelectorAll("input[data-number]")) {
+        const r = parseNumber(el.value);
+        if (r.error)
+            errors.push({ pointer: el.dataset.pointer, detail: r.error });
+    }
+    if (errors.length)
+        showProblem(form, { title: "Some numbers could not be read", errors });
+    return errors.length > 0;
+}
+/** A labelled input whose `data-pointer` is the JSON pointer of the value it edits; a number
+ * field (the default) echoes its parsed value with the unit. */
 function field(label, pointer, value, opts = {}) {
     const id = nextId("f");
-    const input = h("input", {
-        id, type: opts.type || "number", step: opts.step || "any", value: value ?? "",
-        dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder,
-        inputmode: opts.type === "text" ? undefined : "decimal",
-    });
-    const box = h("div", { class: "field" }, h("label", { for: id }, label), h("span", { class: "inline" }, input, opts.unit ? h("span", { class: "unit" }, opts.unit) : null));
+    const attrs = { id, value: value ?? "", dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder };
+    const isNumber = !opts.type || opts.type === "number";
+    const input = isNumber ? numberInput(attrs) : h("input", { ...attrs, type: opts.type });
+    const echo = isNumber ? h("output", { class: "echo", for: id, "aria-live": "polite" }) : null;
+    if (echo)
+        echoNumber(input, echo, opts.unit);
+    const box = h("div", { class: "field" }, h("label", { for: id }, label), h("span", { class: "inline" }, input, opts.unit ? h("span", { class: "unit" }, opts.unit) : null), echo);
     return { box, input };
 }
 function selectField(label, pointer, options, value, opts = {}) {
@@ -141,14 +215,20 @@ function selectField(label, pointer, options, value, opts = {}) {
         sel.addEventListener("change", opts.onchange);
     return { box: h("div", { class: "field" }, h("label", { for: id }, label), sel), input: sel };
 }
-/** A cell input of a table row (labelled for screen readers by column and row). */
-function cell(pointer, value, aria, cls, type) {
-    return h("td", {}, h("input", {
-        type: type || "number", step: "any", value: value ?? "", class: cls, "aria-label": aria,
-        dataset: { pointer }, inputmode: type === "text" ? undefined : "decimal",
-    }));
+/** A cell input of a table row (labelled for screen readers by column and row); a number cell
+ * (the default) echoes its parsed value under it, with the unit of its column. */
+function cell(pointer, value, aria, cls, type, unit) {
+    const attrs = { value: value ?? "", class: cls, "aria-label": aria, dataset: { pointer } };
+    if (type === "text")
+        return h("td", {}, h("input", { ...attrs, type }));
+    const input = numberInput(attrs);
+    const echo = h("output", { class: "echo", "aria-live": "polite" });
+    echoNumber(input, echo, unit);
+    return h("td", {}, input, echo);
 }
-const num = (v) => (v === "" || v === undefined || v === null ? undefined : Number(v));
+/** The number a field holds (undefined when empty or unreadable: a submit refuses the latter
+ * first, [`refuseBadNumbers`]). */
+const num = (v) => (v === undefined || v === null ? undefined : parseNumber(v).value);
 const fmt = (x, d = 3) => (typeof x === "number" && Number.isFinite(x) ? Number(x.toPrecision(d + 1)).toString() : "–");
 const positive = (x) => typeof x === "number" && x > 0;
 function download(name, text, type = "application/json") {
@@ -344,13 +424,13 @@ async function cabinPage(id) {
     }
     function mountRow(mt, i, origin) {
         const p = `/mounts/${i}`;
-        return h("tr", { class: "mount", dataset: { origin } }, cell(`${p}/name`, mt.name, `mount ${i + 1} name`, "name", "text"), XYZ.map((j) => cell(`${p}/position_m/${j}`, mt.position_m?.[j], `mount ${i + 1} ${"xyz"[j]} [m]`)), XYZ.map((j) => cell(`${p}/stiffness_n_per_m/${j}`, mt.stiffness_n_per_m?.[j], `mount ${i + 1} k${"xyz"[j]} [N/m]`)), cell(`${p}/damping_ratio`, mt.damping_ratio, `mount ${i + 1} damping ratio`), h("td", {}, (mt.nsm || mt.dynamic_stiffness || mt.loss_factor)
+        return h("tr", { class: "mount", dataset: { origin } }, cell(`${p}/name`, mt.name, `mount ${i + 1} name`, "name", "text"), XYZ.map((j) => cell(`${p}/position_m/${j}`, mt.position_m?.[j], `mount ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m")), XYZ.map((j) => cell(`${p}/stiffness_n_per_m/${j}`, mt.stiffness_n_per_m?.[j], `mount ${i + 1} k${"xyz"[j]} [N/m]`, undefined, undefined, "N/m")), cell(`${p}/damping_ratio`, mt.damping_ratio, `mount ${i + 1} damping ratio`), h("td", {}, (mt.nsm || mt.dynamic_stiffness || mt.loss_factor)
             ? h("span", { class: "muted", title: "kept from the JSON; edit it there" }, [mt.nsm && "NSM", mt.dynamic_stiffness && "k(f)", mt.loss_factor && "η"].filter(Boolean).join(" "))
             : ""), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove mount ${i + 1}`, onclick: () => edit((c) => { c.mounts?.splice(i, 1); }) }, "×")));
     }
     function pointRow(pt, i) {
         const p = `/points/${i}`;
-        return h("tr", { class: "point" }, cell(`${p}/name`, pt.name, `point ${i + 1} name`, "name", "text"), XYZ.map((j) => cell(`${p}/position_m/${j}`, pt.position_m?.[j], `point ${i + 1} ${"xyz"[j]} [m]`)), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove point ${i + 1}`, onclick: () => edit((c) => { c.points?.splice(i, 1); }) }, "×")));
+        return h("tr", { class: "point" }, cell(`${p}/name`, pt.name, `point ${i + 1} name`, "name", "text"), XYZ.map((j) => cell(`${p}/position_m/${j}`, pt.position_m?.[j], `point ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m")), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove point ${i + 1}`, onclick: () => edit((c) => { c.points?.splice(i, 1); }) }, "×")));
     }
     function render() {
         const c = state.spec;
@@ -386,6 +466,8 @@ async function cabinPage(id) {
     form.addEventListener("input", redraw);
     form.addEventListener("submit", async (e) => {
         e.preventDefault();
+        if (refuseBadNumbers(form))
+            return;
         const body = submitted(read());
         const btn = form.querySelector("button[type=submit]");
         if (btn)
@@ -528,6 +610,8 @@ async function vesselPage(id) {
     }
     form.addEventListener("submit", async (e) => {
         e.preventDefault();
+        if (refuseBadNumbers(form))
+            return;
         const body = submitted(read());
         const r = saved
             ? await call(client.PUT("/api/v1/vessels/{id}", { params: { path: { id: saved.id } }, body }))
@@ -573,6 +657,8 @@ async function spectraPage() {
     const sea = h("form", { novalidate: true, "aria-label": "Sea state" }, h("fieldset", {}, h("legend", {}, "New sea state"), h("div", { class: "grid" }, field("Name", "/name", "", { type: "text" }).box, selectField("Spectrum", "/kind", [["jonswap", "JONSWAP"], ["pierson_moskowitz", "Pierson–Moskowitz"]], "jonswap").box, field("Significant wave height Hs", "/hs_m", 2, { unit: "m" }).box, field("Peak period Tp", "/tp_s", 8, { unit: "s" }).box, field("Peak enhancement γ (JONSWAP; empty: DNV's rule)", "/gamma", 3.3, { unit: "–" }).box), h("div", { class: "actions" }, h("button", { type: "submit" }, "Create sea state"))));
     sea.addEventListener("submit", async (e) => {
         e.preventDefault();
+        if (refuseBadNumbers(sea))
+            return;
         const q = (p) => inputAt(sea, p)?.value ?? "";
         const body = { name: q("/name"), kind: submitted(q("/kind")), hs_m: num(q("/hs_m")), tp_s: num(q("/tp_s")) };
         if (body.kind === "jonswap" && q("/gamma") !== "")
@@ -588,6 +674,8 @@ async function spectraPage() {
     const csv = h("form", { novalidate: true, "aria-label": "Measured spectrum" }, h("fieldset", {}, h("legend", {}, "Upload a measured spectrum (CSV with a header row)"), h("div", { class: "grid" }, field("Name", "/query/name", "", { type: "text" }).box, selectField("Quantity", "/query/quantity", quantities, "velocity").box, selectField("Metric", "/query/metric", metrics, "rms").box, field("Unit (as measured, e.g. mm/s)", "/query/unit", "mm/s", { type: "text" }).box, selectField("Direction", "/query/direction", directions, "z").box, field("Measurement point", "/query/measurement_point", "", { type: "text" }).box), h("div", { class: "field" }, h("label", { for: "csv-file" }, "CSV file"), h("input", { id: "csv-file", type: "file", accept: ".csv,text/csv", dataset: { pointer: "/body" } })), h("div", { class: "actions" }, h("button", { type: "submit" }, "Upload"))));
     csv.addEventListener("submit", async (e) => {
         e.preventDefault();
+        if (refuseBadNumbers(csv))
+            return;
         const query = {};
         for (const el of csv.querySelectorAll("[data-pointer^='/query/']"))
             if (el.value)

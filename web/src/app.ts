@@ -163,18 +163,83 @@ let uid = 0;
 const nextId = (p: string): string => `${p}-${++uid}`;
 
 type Value = string | number | null | undefined;
-interface FieldOpts { type?: string; step?: string; aria?: string; placeholder?: string; unit?: string | null }
-/** A labelled input whose `data-pointer` is the JSON pointer of the value it edits. */
+
+// ---- numbers typed by people ----------------------------------------------------------------
+// Number fields are text inputs (inputmode decimal), not `type=number`: a focused number input
+// changes its value under the mouse wheel (1.2 → 2.2), and its parsing depends on the browser's
+// locale (`1,2e6` was read as 12,000,000). Every number is parsed here, by one rule, and its
+// parsed value is echoed beside the field in engineering notation with its unit.
+
+/** What a typed number means: `value` (undefined when empty), or `error` in plain words. */
+function parseNumber(raw: string): { value?: number; error?: string } {
+  const t = raw.trim().replace(/[\s\u00a0\u202f]/g, "");
+  if (t === "") return {};
+  let u = t;
+  const commas = (t.match(/,/g) || []).length;
+  if (commas > 0) {
+    if (t.includes(".")) return { error: `“${raw.trim()}” mixes a comma and a point: write it with a decimal point only (no thousands separators), e.g. 1200000 or 1.2e6` };
+    if (commas > 1) return { error: `“${raw.trim()}”: thousands separators are not read; write 1200000 or 1.2e6` };
+    // One comma: a decimal comma, unless exactly three digits follow it and nothing else
+    // (then it may as well be a thousands separator: 1,200 is 1.2 in one country, 1200 in another).
+    const [int, frac] = t.split(",");
+    if (/^[+-]?\d{1,3}$/.test(int) && /^\d{3}$/.test(frac)) return { error: `“${raw.trim()}” could be ${int}.${frac} or ${int}${frac}: write it with a decimal point, or without the comma` };
+    u = `${int}.${frac}`;
+  }
+  if (!/^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(u)) return { error: `“${raw.trim()}” is not a number (write e.g. 1200000, 1.2e6 or 0.05)` };
+  const value = Number(u);
+  if (!Number.isFinite(value)) return { error: `“${raw.trim()}” is too large a number` };
+  return { value };
+}
+const SUPERSCRIPT: Record<string, string> = { "-": "⁻", 0: "⁰", 1: "¹", 2: "²", 3: "³", 4: "⁴", 5: "⁵", 6: "⁶", 7: "⁷", 8: "⁸", 9: "⁹" };
+/** Engineering notation: a mantissa in [1, 1000) to four significant digits and a power of ten
+ * that is a multiple of three (1.2 × 10⁶, 50 × 10⁻³, 4.5). */
+function engineering(x: number): string {
+  if (x === 0 || !Number.isFinite(x)) return String(x);
+  let e = Math.floor(Math.log10(Math.abs(x)) / 3) * 3;
+  let m = Number((x / 10 ** e).toPrecision(4));
+  if (Math.abs(m) >= 1000) { e += 3; m = Number((m / 1000).toPrecision(4)); }
+  return e === 0 ? String(m) : `${m} × 10${String(e).split("").map((c) => SUPERSCRIPT[c]).join("")}`;
+}
+/** Shows what a number field holds: its parsed value with the unit, or why it is not one. */
+function echoNumber(input: HTMLInputElement, echo: HTMLElement, unit: string | null | undefined): void {
+  const update = (): void => {
+    const r = parseNumber(input.value);
+    echo.classList.toggle("bad", !!r.error);
+    echo.textContent = r.error ? r.error : r.value === undefined ? "" : `= ${engineering(r.value)}${unit && unit !== "–" ? ` ${unit}` : ""}`;
+  };
+  input.addEventListener("input", update);
+  update();
+}
+/** A number input: text with a decimal keypad, parsed by [`parseNumber`]. */
+function numberInput(attrs: Record<string, AttrValue>): HTMLInputElement {
+  return h("input", { ...attrs, type: "text", inputmode: "decimal", autocomplete: "off", spellcheck: "false", class: `number ${attrs.class ?? ""}`.trim(), dataset: { ...(attrs.dataset as Record<string, string>), number: "" } });
+}
+/** Every number field of `form` that holds no number: shown at each field at once (as the
+ * service's errors are); true when there was one, so the caller sends nothing. */
+function refuseBadNumbers(form: HTMLElement): boolean {
+  const errors: ShownField[] = [];
+  for (const el of form.querySelectorAll<HTMLInputElement>("input[data-number]")) {
+    const r = parseNumber(el.value);
+    if (r.error) errors.push({ pointer: el.dataset.pointer, detail: r.error });
+  }
+  if (errors.length) showProblem(form, { title: "Some numbers could not be read", errors });
+  return errors.length > 0;
+}
+
+interface FieldOpts { type?: string; aria?: string; placeholder?: string; unit?: string | null }
+/** A labelled input whose `data-pointer` is the JSON pointer of the value it edits; a number
+ * field (the default) echoes its parsed value with the unit. */
 function field(label: string, pointer: string, value: Value, opts: FieldOpts = {}): { box: HTMLElement; input: HTMLInputElement } {
   const id = nextId("f");
-  const input = h("input", {
-    id, type: opts.type || "number", step: opts.step || "any", value: value ?? "",
-    dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder,
-    inputmode: opts.type === "text" ? undefined : "decimal",
-  });
+  const attrs = { id, value: value ?? "", dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder };
+  const isNumber = !opts.type || opts.type === "number";
+  const input = isNumber ? numberInput(attrs) : h("input", { ...attrs, type: opts.type });
+  const echo = isNumber ? h("output", { class: "echo", for: id, "aria-live": "polite" }) : null;
+  if (echo) echoNumber(input, echo, opts.unit);
   const box = h("div", { class: "field" },
     h("label", { for: id }, label),
-    h("span", { class: "inline" }, input, opts.unit ? h("span", { class: "unit" }, opts.unit) : null));
+    h("span", { class: "inline" }, input, opts.unit ? h("span", { class: "unit" }, opts.unit) : null),
+    echo);
   return { box, input };
 }
 type Option = string | readonly [string, string];
@@ -188,14 +253,19 @@ function selectField(label: string, pointer: string, options: readonly Option[],
   if (opts.onchange) sel.addEventListener("change", opts.onchange);
   return { box: h("div", { class: "field" }, h("label", { for: id }, label), sel), input: sel };
 }
-/** A cell input of a table row (labelled for screen readers by column and row). */
-function cell(pointer: string, value: Value, aria: string, cls?: string, type?: string): HTMLElement {
-  return h("td", {}, h("input", {
-    type: type || "number", step: "any", value: value ?? "", class: cls, "aria-label": aria,
-    dataset: { pointer }, inputmode: type === "text" ? undefined : "decimal",
-  }));
+/** A cell input of a table row (labelled for screen readers by column and row); a number cell
+ * (the default) echoes its parsed value under it, with the unit of its column. */
+function cell(pointer: string, value: Value, aria: string, cls?: string, type?: string, unit?: string): HTMLElement {
+  const attrs = { value: value ?? "", class: cls, "aria-label": aria, dataset: { pointer } };
+  if (type === "text") return h("td", {}, h("input", { ...attrs, type }));
+  const input = numberInput(attrs);
+  const echo = h("output", { class: "echo", "aria-live": "polite" });
+  echoNumber(input, echo, unit);
+  return h("td", {}, input, echo);
 }
-const num = (v: string | undefined): number | undefined => (v === "" || v === undefined || v === null ? undefined : Number(v));
+/** The number a field holds (undefined when empty or unreadable: a submit refuses the latter
+ * first, [`refuseBadNumbers`]). */
+const num = (v: string | undefined): number | undefined => (v === undefined || v === null ? undefined : parseNumber(v).value);
 const fmt = (x: unknown, d = 3): string => (typeof x === "number" && Number.isFinite(x) ? Number(x.toPrecision(d + 1)).toString() : "–");
 const positive = (x: number | null | undefined): boolean => typeof x === "number" && x > 0;
 function download(name: string, text: string, type = "application/json"): void {
@@ -391,8 +461,8 @@ async function cabinPage(id: string | null): Promise<void> {
     const p = `/mounts/${i}`;
     return h("tr", { class: "mount", dataset: { origin } },
       cell(`${p}/name`, mt.name, `mount ${i + 1} name`, "name", "text"),
-      XYZ.map((j) => cell(`${p}/position_m/${j}`, mt.position_m?.[j], `mount ${i + 1} ${"xyz"[j]} [m]`)),
-      XYZ.map((j) => cell(`${p}/stiffness_n_per_m/${j}`, mt.stiffness_n_per_m?.[j], `mount ${i + 1} k${"xyz"[j]} [N/m]`)),
+      XYZ.map((j) => cell(`${p}/position_m/${j}`, mt.position_m?.[j], `mount ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m")),
+      XYZ.map((j) => cell(`${p}/stiffness_n_per_m/${j}`, mt.stiffness_n_per_m?.[j], `mount ${i + 1} k${"xyz"[j]} [N/m]`, undefined, undefined, "N/m")),
       cell(`${p}/damping_ratio`, mt.damping_ratio, `mount ${i + 1} damping ratio`),
       h("td", {}, (mt.nsm || mt.dynamic_stiffness || mt.loss_factor)
         ? h("span", { class: "muted", title: "kept from the JSON; edit it there" }, [mt.nsm && "NSM", mt.dynamic_stiffness && "k(f)", mt.loss_factor && "η"].filter(Boolean).join(" "))
@@ -403,7 +473,7 @@ async function cabinPage(id: string | null): Promise<void> {
     const p = `/points/${i}`;
     return h("tr", { class: "point" },
       cell(`${p}/name`, pt.name, `point ${i + 1} name`, "name", "text"),
-      XYZ.map((j) => cell(`${p}/position_m/${j}`, pt.position_m?.[j], `point ${i + 1} ${"xyz"[j]} [m]`)),
+      XYZ.map((j) => cell(`${p}/position_m/${j}`, pt.position_m?.[j], `point ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m")),
       h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove point ${i + 1}`, onclick: () => edit((c) => { c.points?.splice(i, 1); }) }, "×")));
   }
   function render(): void {
@@ -462,6 +532,7 @@ async function cabinPage(id: string | null): Promise<void> {
   form.addEventListener("input", redraw);
   form.addEventListener("submit", async (e) => {
     e.preventDefault();
+    if (refuseBadNumbers(form)) return;
     const body = submitted<Schemas["CabinSpec"]>(read());
     const btn = form.querySelector<HTMLButtonElement>("button[type=submit]");
     if (btn) btn.disabled = true;
@@ -612,6 +683,7 @@ async function vesselPage(id: string | null): Promise<void> {
   }
   form.addEventListener("submit", async (e) => {
     e.preventDefault();
+    if (refuseBadNumbers(form)) return;
     const body = submitted<Schemas["VesselSpec"]>(read());
     const r = saved
       ? await call(client.PUT("/api/v1/vessels/{id}", { params: { path: { id: saved.id } }, body }))
@@ -670,6 +742,7 @@ async function spectraPage(): Promise<void> {
       h("div", { class: "actions" }, h("button", { type: "submit" }, "Create sea state"))));
   sea.addEventListener("submit", async (e) => {
     e.preventDefault();
+    if (refuseBadNumbers(sea)) return;
     const q = (p: string) => inputAt(sea, p)?.value ?? "";
     const body: Draft<Schemas["SpectrumSpec"]> = { name: q("/name"), kind: submitted<Schemas["SpectrumKind"]>(q("/kind")), hs_m: num(q("/hs_m")), tp_s: num(q("/tp_s")) };
     if (body.kind === "jonswap" && q("/gamma") !== "") body.gamma = num(q("/gamma"));
@@ -693,6 +766,7 @@ async function spectraPage(): Promise<void> {
       h("div", { class: "actions" }, h("button", { type: "submit" }, "Upload"))));
   csv.addEventListener("submit", async (e) => {
     e.preventDefault();
+    if (refuseBadNumbers(csv)) return;
     type CsvQuery = NonNullable<paths["/api/v1/spectra"]["post"]["parameters"]["query"]>;
     const query: Record<string, string> = {};
     for (const el of csv.querySelectorAll<HTMLInputElement>("[data-pointer^='/query/']")) if (el.value) query[(el.dataset.pointer ?? "").slice(7)] = el.value;

@@ -3,7 +3,9 @@
 // database and its in-process workers, then:
 //   1. creates a cabin through the form, runs a modal analysis, sees the frequency table and a
 //      rendered plot (an SVG with marks);
-//   2. types a negative mass and sees the API's error beside the mass field;
+//   2. types a negative mass and sees the API's error beside the mass field; types stiffnesses
+//      as people do (a decimal comma, an ambiguous 1,200, the wheel over a focused field) and
+//      sees what each was read as, or why not, beside it;
 //   3. uploads a measured spectrum as CSV (a bad cell shown by line and column, then a good file);
 //   4. opens the job's report.html with every network request but the page itself blocked;
 //   5. on a second server that requires keys: the page says a key is needed, takes one in the
@@ -123,6 +125,57 @@ await test("negative-mass-field-error", async (page) => {
   if (list.items.some((c) => c.spec.name === "Bad cabin")) throw new Error("the rejected cabin was stored");
 }, { width: 820, height: 1180 });
 
+await test("stiffness-entry", async (page) => {
+  // The ways a stiffness went 10× wrong unseen (issue 23): a decimal comma read as a thousands
+  // separator, the mouse wheel over a focused field, boxes too narrow to show the digits.
+  await page.goto(`${base}/#/cabins/new`);
+  await byPointer(page, "/name").fill("Entry cabin");
+  const kz = byPointer(page, "/mounts/0/stiffness_n_per_m/2");
+  const echo = async (loc) => (await loc.evaluate((el) => el.parentElement.querySelector(".echo").textContent)).trim();
+  // An unambiguous decimal comma is read as one, and the parsed value is echoed with its unit.
+  await kz.fill("1,2e6");
+  if (await echo(kz) !== "= 1.2 × 10⁶ N/m") throw new Error(`echo of 1,2e6: ${await echo(kz)}`);
+  await kz.fill("12000000");
+  if (await echo(kz) !== "= 12 × 10⁶ N/m") throw new Error(`echo of 12000000: ${await echo(kz)}`);
+  // The wheel over a focused field changes nothing.
+  await kz.fill("1.2e6");
+  await kz.focus();
+  await kz.hover();
+  await page.mouse.wheel(0, -300);
+  await page.mouse.wheel(0, 300);
+  if (await kz.inputValue() !== "1.2e6") throw new Error(`the wheel changed kz to ${await kz.inputValue()}`);
+  // Wide enough for 1.234e6: the text fits the box.
+  await kz.fill("1.234e6");
+  const fits = await kz.evaluate((el) => el.scrollWidth <= el.clientWidth);
+  if (!fits) throw new Error("1.234e6 does not fit the kz box");
+  // Ambiguous or malformed numbers are refused at their fields, all at once, and nothing is stored.
+  await kz.fill("1,200");
+  const kx = byPointer(page, "/mounts/1/stiffness_n_per_m/0");
+  await kx.fill("4e5e");
+  await byPointer(page, "/mass_kg").fill("4.000,5");
+  await page.getByRole("button", { name: "Create cabin" }).click();
+  await page.locator(".field-error").nth(2).waitFor();
+  const msgs = await page.locator(".field-error").allTextContents();
+  if (msgs.length !== 3) throw new Error(`expected 3 field errors, got ${msgs.length}: ${msgs.join(" | ")}`);
+  if (!/could be 1\.200 or 1200/.test(msgs.join(" "))) throw new Error(`no ambiguity message: ${msgs.join(" | ")}`);
+  for (const loc of [kz, kx, byPointer(page, "/mass_kg")]) {
+    if ((await loc.getAttribute("aria-invalid")) !== "true") throw new Error(`${await loc.getAttribute("data-pointer")} is not marked invalid`);
+  }
+  const none = await (await fetch(`${base}/api/v1/cabins`)).json();
+  if (none.items.some((c) => c.spec.name === "Entry cabin")) throw new Error("a cabin with unreadable numbers was stored");
+  // Mended, it is stored with the numbers as typed.
+  await kz.fill("1,2e6");
+  await kx.fill("4e5");
+  await byPointer(page, "/mass_kg").fill("4000,5");
+  await page.getByRole("button", { name: "Create cabin" }).click();
+  await page.waitForURL(/#\/cabins\/[0-9a-f-]{36}$/);
+  const id = page.url().split("/").pop();
+  const stored = await (await fetch(`${base}/api/v1/cabins/${id}`)).json();
+  if (stored.spec.mounts[0].stiffness_n_per_m[2] !== 1.2e6) throw new Error(`kz stored as ${stored.spec.mounts[0].stiffness_n_per_m[2]}`);
+  if (stored.spec.mounts[1].stiffness_n_per_m[0] !== 4e5) throw new Error(`kx stored as ${stored.spec.mounts[1].stiffness_n_per_m[0]}`);
+  if (stored.spec.mass_kg !== 4000.5) throw new Error(`mass stored as ${stored.spec.mass_kg}`);
+});
+
 await test("vessel-spectrum-transmissibility-pages", async (page) => {
   // The other forms on a tablet: a vessel with a source, a sea state, a transmissibility job.
   await page.goto(`${base}/#/vessels/new`);
@@ -135,7 +188,9 @@ await test("vessel-spectrum-transmissibility-pages", async (page) => {
   await plotsRendered(page);
   await page.screenshot({ path: join(shots, "vessel.png"), fullPage: true });
   await page.goto(`${base}/#/spectra`);
-  await byPointer(page, "/name").fill("Hs 2 m, Tp 8 s");
+  // A hash change: the vessel page's own /name field is there until the spectra page replaces it.
+  await page.getByRole("button", { name: "Create sea state" }).waitFor();
+  await byPointer(page, "/name").first().fill("Hs 2 m, Tp 8 s");
   await page.getByRole("button", { name: "Create sea state" }).click();
   await page.waitForURL(/#\/spectra\/[0-9a-f-]{36}$/);
   await plotsRendered(page);
