@@ -179,11 +179,16 @@ function parseNumber(raw: string): { value?: number; error?: string } {
   if (commas > 0) {
     if (t.includes(".")) return { error: `“${raw.trim()}” mixes a comma and a point: write it with a decimal point only (no thousands separators), e.g. 1200000 or 1.2e6` };
     if (commas > 1) return { error: `“${raw.trim()}”: thousands separators are not read; write 1200000 or 1.2e6` };
-    // One comma: a decimal comma, unless exactly three digits follow it and nothing else
-    // (then it may as well be a thousands separator: 1,200 is 1.2 in one country, 1200 in another).
-    const [int, frac] = t.split(",");
-    if (/^[+-]?\d{1,3}$/.test(int) && /^\d{3}$/.test(frac)) return { error: `“${raw.trim()}” could be ${int}.${frac} or ${int}${frac}: write it with a decimal point, or without the comma` };
-    u = `${int}.${frac}`;
+    // One comma: a decimal comma, unless it could as well separate thousands: one to three
+    // digits not starting with 0 before it and exactly three after it, before any exponent
+    // (1,200 is 1.2 in one country and 1200 in another; 1,500e3 is 1.5e3 or 1.5e6).
+    const [int, rest] = t.split(",");
+    const frac = rest.split(/[eE]/)[0];
+    if (/^[+-]?[1-9]\d{0,2}$/.test(int) && /^\d{3}$/.test(frac)) {
+      const exp = rest.slice(3);
+      return { error: `“${raw.trim()}” could be ${int}.${frac}${exp} or ${int}${frac}${exp}: write it with a decimal point, or without the comma` };
+    }
+    u = `${int}.${rest}`;
   }
   if (!/^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(u)) return { error: `“${raw.trim()}” is not a number (write e.g. 1200000, 1.2e6 or 0.05)` };
   const value = Number(u);
@@ -191,13 +196,14 @@ function parseNumber(raw: string): { value?: number; error?: string } {
   return { value };
 }
 const SUPERSCRIPT: Record<string, string> = { "-": "⁻", 0: "⁰", 1: "¹", 2: "²", 3: "³", 4: "⁴", 5: "⁵", 6: "⁶", 7: "⁷", 8: "⁸", 9: "⁹" };
-/** Engineering notation: a mantissa in [1, 1000) to four significant digits and a power of ten
- * that is a multiple of three (1.2 × 10⁶, 50 × 10⁻³, 4.5). */
+/** Engineering notation: a mantissa in [1, 1000) to six significant digits (trailing zeros
+ * dropped, so what was typed shows through: 4000.5 is 4.0005 × 10³) and a power of ten that is a
+ * multiple of three (1.2 × 10⁶, 50 × 10⁻³, 4.5). */
 function engineering(x: number): string {
   if (x === 0 || !Number.isFinite(x)) return String(x);
   let e = Math.floor(Math.log10(Math.abs(x)) / 3) * 3;
-  let m = Number((x / 10 ** e).toPrecision(4));
-  if (Math.abs(m) >= 1000) { e += 3; m = Number((m / 1000).toPrecision(4)); }
+  let m = Number((x / 10 ** e).toPrecision(6));
+  if (Math.abs(m) >= 1000) { e += 3; m = Number((m / 1000).toPrecision(6)); }
   return e === 0 ? String(m) : `${m} × 10${String(e).split("").map((c) => SUPERSCRIPT[c]).join("")}`;
 }
 /** Shows what a number field holds: its parsed value with the unit, or why it is not one. */

@@ -135,8 +135,18 @@ await test("stiffness-entry", async (page) => {
   // An unambiguous decimal comma is read as one, and the parsed value is echoed with its unit.
   await kz.fill("1,2e6");
   if (await echo(kz) !== "= 1.2 × 10⁶ N/m") throw new Error(`echo of 1,2e6: ${await echo(kz)}`);
-  await kz.fill("12000000");
-  if (await echo(kz) !== "= 12 × 10⁶ N/m") throw new Error(`echo of 12000000: ${await echo(kz)}`);
+  // What each way of writing a number is read as (or why not), as the field's echo says it.
+  for (const [typed, shown] of [
+    ["12000000", "= 12 × 10⁶ N/m"], ["1 200 000", "= 1.2 × 10⁶ N/m"], ["1.2E6", "= 1.2 × 10⁶ N/m"],
+    ["999999", "= 999.999 × 10³ N/m"], ["999999.9", "= 1 × 10⁶ N/m"], ["0,500", "= 500 × 10⁻³ N/m"],
+    ["-,5", "= -500 × 10⁻³ N/m"], ["4000,5", "= 4.0005 × 10³ N/m"], ["0", "= 0 N/m"], ["2.5e-5", "= 25 × 10⁻⁶ N/m"],
+    ["1,500e3", /could be 1\.500e3 or 1500e3/], ["1,200,000", /thousands separators/],
+    ["1.200,5", /mixes a comma and a point/], ["12e", /is not a number/], ["1e400", /too large/],
+  ]) {
+    await kz.fill(typed);
+    const got = await echo(kz);
+    if (typeof shown === "string" ? got !== shown : !shown.test(got)) throw new Error(`echo of ${typed}: ${got}`);
+  }
   // The wheel over a focused field changes nothing.
   await kz.fill("1.2e6");
   await kz.focus();
