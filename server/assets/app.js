@@ -184,14 +184,17 @@ function echoNumber(input, echo, unit) {
 function numberInput(attrs) {
     return h("input", { ...attrs, type: "text", inputmode: "decimal", autocomplete: "off", spellcheck: "false", class: `number ${attrs.class ?? ""}`.trim(), dataset: { ...attrs.dataset, number: "" } });
 }
-/** Every number field of `form` that holds no number: shown at each field at once (as the
- * service's errors are); true when there was one, so the caller sends nothing. */
+/** Every number field of `form` that holds no number (unreadable, or empty where required):
+ * shown at each field at once (as the service's errors are); true when there was one, so the
+ * caller sends nothing. */
 function refuseBadNumbers(form) {
     const errors = [];
     for (const el of form.querySelectorAll("input[data-number]")) {
         const r = parseNumber(el.value);
         if (r.error)
             errors.push({ pointer: el.dataset.pointer, detail: r.error });
+        else if (r.value === undefined && el.required)
+            errors.push({ pointer: el.dataset.pointer, detail: "required: give a number" });
     }
     if (errors.length)
         showProblem(form, { title: "Some numbers could not be read", errors });
@@ -201,13 +204,13 @@ function refuseBadNumbers(form) {
  * field (the default) echoes its parsed value with the unit. */
 function field(label, pointer, value, opts = {}) {
     const id = nextId("f");
-    const attrs = { id, value: value ?? "", dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder };
+    const attrs = { id, value: value ?? "", dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder, required: opts.required, "aria-required": opts.required ? "true" : undefined };
     const isNumber = !opts.type || opts.type === "number";
     const input = isNumber ? numberInput(attrs) : h("input", { ...attrs, type: opts.type });
     const echo = isNumber ? h("output", { class: "echo", for: id, "aria-live": "polite" }) : null;
     if (echo)
         echoNumber(input, echo, opts.unit);
-    const box = h("div", { class: "field" }, h("label", { for: id }, label), h("span", { class: "inline" }, input, opts.unit ? h("span", { class: "unit" }, opts.unit) : null), echo);
+    const box = h("div", { class: "field" }, h("label", { for: id }, label, opts.required ? h("span", { class: "required", title: "required" }, " *") : null), h("span", { class: "inline" }, input, opts.unit ? h("span", { class: "unit" }, opts.unit) : null), echo);
     return { box, input };
 }
 function selectField(label, pointer, options, value, opts = {}) {
@@ -222,8 +225,8 @@ function selectField(label, pointer, options, value, opts = {}) {
 }
 /** A cell input of a table row (labelled for screen readers by column and row); a number cell
  * (the default) echoes its parsed value under it, with the unit of its column. */
-function cell(pointer, value, aria, cls, type, unit) {
-    const attrs = { value: value ?? "", class: cls, "aria-label": aria, dataset: { pointer } };
+function cell(pointer, value, aria, cls, type, unit, required = false) {
+    const attrs = { value: value ?? "", class: cls, "aria-label": aria, dataset: { pointer }, required, "aria-required": required ? "true" : undefined };
     if (type === "text")
         return h("td", {}, h("input", { ...attrs, type }));
     const input = numberInput(attrs);
@@ -429,21 +432,21 @@ async function cabinPage(id) {
     }
     function mountRow(mt, i, origin) {
         const p = `/mounts/${i}`;
-        return h("tr", { class: "mount", dataset: { origin } }, cell(`${p}/name`, mt.name, `mount ${i + 1} name`, "name", "text"), XYZ.map((j) => cell(`${p}/position_m/${j}`, mt.position_m?.[j], `mount ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m")), XYZ.map((j) => cell(`${p}/stiffness_n_per_m/${j}`, mt.stiffness_n_per_m?.[j], `mount ${i + 1} k${"xyz"[j]} [N/m]`, undefined, undefined, "N/m")), cell(`${p}/damping_ratio`, mt.damping_ratio, `mount ${i + 1} damping ratio`), h("td", {}, (mt.nsm || mt.dynamic_stiffness || mt.loss_factor)
+        return h("tr", { class: "mount", dataset: { origin } }, cell(`${p}/name`, mt.name, `mount ${i + 1} name`, "name", "text"), XYZ.map((j) => cell(`${p}/position_m/${j}`, mt.position_m?.[j], `mount ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m", true)), XYZ.map((j) => cell(`${p}/stiffness_n_per_m/${j}`, mt.stiffness_n_per_m?.[j], `mount ${i + 1} k${"xyz"[j]} [N/m]`, undefined, undefined, "N/m", !mt.dynamic_stiffness)), cell(`${p}/damping_ratio`, mt.damping_ratio, `mount ${i + 1} damping ratio`), h("td", {}, (mt.nsm || mt.dynamic_stiffness || mt.loss_factor)
             ? h("span", { class: "muted", title: "kept from the JSON; edit it there" }, [mt.nsm && "NSM", mt.dynamic_stiffness && "k(f)", mt.loss_factor && "η"].filter(Boolean).join(" "))
             : ""), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove mount ${i + 1}`, onclick: () => edit((c) => { c.mounts?.splice(i, 1); }) }, "×")));
     }
     function pointRow(pt, i) {
         const p = `/points/${i}`;
-        return h("tr", { class: "point" }, cell(`${p}/name`, pt.name, `point ${i + 1} name`, "name", "text"), XYZ.map((j) => cell(`${p}/position_m/${j}`, pt.position_m?.[j], `point ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m")), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove point ${i + 1}`, onclick: () => edit((c) => { c.points?.splice(i, 1); }) }, "×")));
+        return h("tr", { class: "point" }, cell(`${p}/name`, pt.name, `point ${i + 1} name`, "name", "text"), XYZ.map((j) => cell(`${p}/position_m/${j}`, pt.position_m?.[j], `point ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m", true)), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove point ${i + 1}`, onclick: () => edit((c) => { c.points?.splice(i, 1); }) }, "×")));
     }
     function render() {
         const c = state.spec;
         const useBox = !c.inertia_kg_m2;
-        const vec3 = (label, ptr, vals, unit) => XYZ.map((i) => field(`${label} ${"xyz"[i]}`, `${ptr}/${i}`, vals?.[i], { unit }).box);
+        const vec3 = (label, ptr, vals, unit) => XYZ.map((i) => field(`${label} ${"xyz"[i]}`, `${ptr}/${i}`, vals?.[i], { unit, required: true }).box);
         const I = c.inertia_kg_m2 || {};
-        form.replaceChildren(h("fieldset", {}, h("legend", {}, "Cabin"), h("div", { class: "grid" }, field("Name", "/name", c.name, { type: "text" }).box, field("Description", "/description", c.description, { type: "text" }).box, field("Mass", "/mass_kg", c.mass_kg, { unit: "kg" }).box, field("Modal damping ratio (optional)", "/modal_damping_ratio", c.modal_damping_ratio, { unit: "–" }).box), h("h2", {}, "Centre of gravity"), h("div", { class: "grid" }, vec3("CoG", "/cog_m", c.cog_m, "m"))), h("fieldset", {}, h("legend", {}, "Inertia"), h("div", { class: "actions", role: "radiogroup", "aria-label": "inertia from" }, h("label", {}, h("input", { type: "radio", name: "inertia", value: "box", checked: useBox, onchange: () => edit((s) => { delete s.inertia_kg_m2; s.box_m = s.box_m || c.box_m || [3, 2.5, 2.4]; }) }), " uniform box"), h("label", {}, h("input", { type: "radio", name: "inertia", value: "tensor", checked: !useBox, onchange: () => edit((s) => { s.inertia_kg_m2 = s.inertia_kg_m2 || {}; }) }), " tensor about the CoG")), useBox
-            ? h("div", {}, h("div", { class: "grid" }, vec3("Box", "/box_m", c.box_m, "m").map((b, i) => { const l = b.querySelector("label"); if (l)
+        form.replaceChildren(h("fieldset", {}, h("legend", {}, "Cabin"), h("div", { class: "grid" }, field("Name", "/name", c.name, { type: "text" }).box, field("Description", "/description", c.description, { type: "text" }).box, field("Mass", "/mass_kg", c.mass_kg, { unit: "kg", required: true }).box, field("Modal damping ratio (optional)", "/modal_damping_ratio", c.modal_damping_ratio, { unit: "–" }).box), h("h2", {}, "Centre of gravity"), h("div", { class: "grid" }, vec3("CoG", "/cog_m", c.cog_m, "m"))), h("fieldset", {}, h("legend", {}, "Inertia"), h("div", { class: "actions", role: "radiogroup", "aria-label": "inertia from" }, h("label", {}, h("input", { type: "radio", name: "inertia", value: "box", checked: useBox, onchange: () => edit((s) => { delete s.inertia_kg_m2; s.box_m = s.box_m || c.box_m || [3, 2.5, 2.4]; }) }), " uniform box"), h("label", {}, h("input", { type: "radio", name: "inertia", value: "tensor", checked: !useBox, onchange: () => edit((s) => { s.inertia_kg_m2 = s.inertia_kg_m2 || {}; }) }), " tensor about the CoG")), useBox
+            ? h("div", {}, h("div", { class: "grid" }, vec3("Box", "/box_m", c.box_m, "m").map((b, i) => { const l = b.querySelector("label")?.firstChild; if (l)
                 l.textContent = `Box l${"xyz"[i]}`; return b; })), h("p", { class: "box-inertia muted", "aria-live": "polite" }), h("button", { type: "button", class: "secondary", onclick: () => {
                     const r = read();
                     const b = r.box_m, m = r.mass_kg;
@@ -455,7 +458,7 @@ async function cabinPage(id) {
                     state.spec.inertia_kg_m2 = { ixx: m * (ly ** 2 + lz ** 2) / 12, iyy: m * (lx ** 2 + lz ** 2) / 12, izz: m * (lx ** 2 + ly ** 2) / 12 };
                     render();
                 } }, "Use the box's inertia as a tensor"))
-            : h("div", { class: "grid" }, INERTIA_KEYS.map((k) => field(k.toUpperCase().replace("I", "I"), `/inertia_kg_m2/${k}`, I[k], { unit: "kg·m²" }).box))), h("fieldset", {}, h("legend", {}, "Mounts"), h("div", { class: "table-wrap" }, h("table", { class: "mounts" }, h("thead", {}, h("tr", {}, ["name", "x [m]", "y [m]", "z [m]", "kx [N/m]", "ky [N/m]", "kz [N/m]", "ζ [–]", "", ""].map((t) => h("th", {}, t)))), h("tbody", {}, (c.mounts || []).map((m, i) => mountRow(m, i, i))))), h("div", { class: "actions" }, h("button", { type: "button", class: "secondary", onclick: () => {
+            : h("div", { class: "grid" }, INERTIA_KEYS.map((k) => field(k.toUpperCase().replace("I", "I"), `/inertia_kg_m2/${k}`, I[k], { unit: "kg·m²", required: ["ixx", "iyy", "izz"].includes(k) }).box))), h("fieldset", {}, h("legend", {}, "Mounts"), h("div", { class: "table-wrap" }, h("table", { class: "mounts" }, h("thead", {}, h("tr", {}, ["name", "x [m]", "y [m]", "z [m]", "kx [N/m]", "ky [N/m]", "kz [N/m]", "ζ [–]", "", ""].map((t) => h("th", {}, t)))), h("tbody", {}, (c.mounts || []).map((m, i) => mountRow(m, i, i))))), h("div", { class: "actions" }, h("button", { type: "button", class: "secondary", onclick: () => {
                 state.spec = read();
                 const mounts = state.spec.mounts ??= [];
                 const last = mounts.at(-1);
@@ -607,7 +610,8 @@ async function vesselPage(id) {
     }
     function render() {
         const c = state.spec;
-        const f = (label, key, unit, type) => field(label, `/${key}`, c[key], { unit, type }).box;
+        const REQUIRED = ["length_overall_m", "beam_m", "depth_m", "draught_m"];
+        const f = (label, key, unit, type) => field(label, `/${key}`, c[key], { unit, type, required: REQUIRED.includes(key) }).box;
         form.replaceChildren(h("fieldset", {}, h("legend", {}, "Main particulars"), h("div", { class: "grid" }, f("Name", "name", null, "text"), selectField("Type", "/vessel_type", types, c.vessel_type ?? "").box, f("IMO number", "imo_number", null, "text"), f("Length over all", "length_overall_m", "m"), f("Length between perpendiculars", "length_between_perpendiculars_m", "m"), f("Beam", "beam_m", "m"), f("Depth", "depth_m", "m"), f("Draught", "draught_m", "m"), f("Displacement", "displacement_kg", "kg"))), h("fieldset", {}, h("legend", {}, "Rotating sources"), h("div", { class: "table-wrap" }, h("table", { class: "mounts" }, h("thead", {}, h("tr", {}, ["kind", "name", "rpm", "rpm min", "rpm max", "blades", "harmonics", "orders", ""].map((t) => h("th", {}, t)))), h("tbody", {}, (c.sources || []).map((src, i) => h("tr", { class: "source", dataset: { origin: i } }, h("td", {}, h("select", { dataset: { pointer: `/sources/${i}/kind` }, "aria-label": `source ${i + 1} kind` }, sourceKinds.map((k) => h("option", { value: k, selected: k === src.kind }, k)))), cell(`/sources/${i}/name`, src.name, `source ${i + 1} name`, "name", "text"), SOURCE_NUMBERS.map((k) => cell(`/sources/${i}/${k}`, src[k], `source ${i + 1} ${k}`)), cell(`/sources/${i}/orders`, (src.orders || []).join(", "), `source ${i + 1} orders`, "name", "text"), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove source ${i + 1}`, onclick: () => edit((s) => { s.sources?.splice(i, 1); }) }, "×"))))))), h("div", { class: "actions" }, h("button", { type: "button", class: "secondary", onclick: () => edit((s) => {
                 const sources = s.sources ??= [];
                 sources.push({ kind: "pump", name: `source ${sources.length + 1}`, rpm: 216, blades: 3 });
@@ -659,7 +663,7 @@ async function spectraPage() {
     if (!list.ok)
         return page("Spectra", failed(list));
     const items = list.data;
-    const sea = h("form", { novalidate: true, "aria-label": "Sea state" }, h("fieldset", {}, h("legend", {}, "New sea state"), h("div", { class: "grid" }, field("Name", "/name", "", { type: "text" }).box, selectField("Spectrum", "/kind", [["jonswap", "JONSWAP"], ["pierson_moskowitz", "Pierson–Moskowitz"]], "jonswap").box, field("Significant wave height Hs", "/hs_m", 2, { unit: "m" }).box, field("Peak period Tp", "/tp_s", 8, { unit: "s" }).box, field("Peak enhancement γ (JONSWAP; empty: DNV's rule)", "/gamma", 3.3, { unit: "–" }).box), h("div", { class: "actions" }, h("button", { type: "submit" }, "Create sea state"))));
+    const sea = h("form", { novalidate: true, "aria-label": "Sea state" }, h("fieldset", {}, h("legend", {}, "New sea state"), h("div", { class: "grid" }, field("Name", "/name", "", { type: "text" }).box, selectField("Spectrum", "/kind", [["jonswap", "JONSWAP"], ["pierson_moskowitz", "Pierson–Moskowitz"]], "jonswap").box, field("Significant wave height Hs", "/hs_m", 2, { unit: "m", required: true }).box, field("Peak period Tp", "/tp_s", 8, { unit: "s", required: true }).box, field("Peak enhancement γ (JONSWAP; empty: DNV's rule)", "/gamma", 3.3, { unit: "–" }).box), h("div", { class: "actions" }, h("button", { type: "submit" }, "Create sea state"))));
     sea.addEventListener("submit", async (e) => {
         e.preventDefault();
         if (refuseBadNumbers(sea))

@@ -220,30 +220,32 @@ function echoNumber(input: HTMLInputElement, echo: HTMLElement, unit: string | n
 function numberInput(attrs: Record<string, AttrValue>): HTMLInputElement {
   return h("input", { ...attrs, type: "text", inputmode: "decimal", autocomplete: "off", spellcheck: "false", class: `number ${attrs.class ?? ""}`.trim(), dataset: { ...(attrs.dataset as Record<string, string>), number: "" } });
 }
-/** Every number field of `form` that holds no number: shown at each field at once (as the
- * service's errors are); true when there was one, so the caller sends nothing. */
+/** Every number field of `form` that holds no number (unreadable, or empty where required):
+ * shown at each field at once (as the service's errors are); true when there was one, so the
+ * caller sends nothing. */
 function refuseBadNumbers(form: HTMLElement): boolean {
   const errors: ShownField[] = [];
   for (const el of form.querySelectorAll<HTMLInputElement>("input[data-number]")) {
     const r = parseNumber(el.value);
     if (r.error) errors.push({ pointer: el.dataset.pointer, detail: r.error });
+    else if (r.value === undefined && el.required) errors.push({ pointer: el.dataset.pointer, detail: "required: give a number" });
   }
   if (errors.length) showProblem(form, { title: "Some numbers could not be read", errors });
   return errors.length > 0;
 }
 
-interface FieldOpts { type?: string; aria?: string; placeholder?: string; unit?: string | null }
+interface FieldOpts { type?: string; aria?: string; placeholder?: string; unit?: string | null; required?: boolean }
 /** A labelled input whose `data-pointer` is the JSON pointer of the value it edits; a number
  * field (the default) echoes its parsed value with the unit. */
 function field(label: string, pointer: string, value: Value, opts: FieldOpts = {}): { box: HTMLElement; input: HTMLInputElement } {
   const id = nextId("f");
-  const attrs = { id, value: value ?? "", dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder };
+  const attrs = { id, value: value ?? "", dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder, required: opts.required, "aria-required": opts.required ? "true" : undefined };
   const isNumber = !opts.type || opts.type === "number";
   const input = isNumber ? numberInput(attrs) : h("input", { ...attrs, type: opts.type });
   const echo = isNumber ? h("output", { class: "echo", for: id, "aria-live": "polite" }) : null;
   if (echo) echoNumber(input, echo, opts.unit);
   const box = h("div", { class: "field" },
-    h("label", { for: id }, label),
+    h("label", { for: id }, label, opts.required ? h("span", { class: "required", title: "required" }, " *") : null),
     h("span", { class: "inline" }, input, opts.unit ? h("span", { class: "unit" }, opts.unit) : null),
     echo);
   return { box, input };
@@ -261,8 +263,8 @@ function selectField(label: string, pointer: string, options: readonly Option[],
 }
 /** A cell input of a table row (labelled for screen readers by column and row); a number cell
  * (the default) echoes its parsed value under it, with the unit of its column. */
-function cell(pointer: string, value: Value, aria: string, cls?: string, type?: string, unit?: string): HTMLElement {
-  const attrs = { value: value ?? "", class: cls, "aria-label": aria, dataset: { pointer } };
+function cell(pointer: string, value: Value, aria: string, cls?: string, type?: string, unit?: string, required = false): HTMLElement {
+  const attrs = { value: value ?? "", class: cls, "aria-label": aria, dataset: { pointer }, required, "aria-required": required ? "true" : undefined };
   if (type === "text") return h("td", {}, h("input", { ...attrs, type }));
   const input = numberInput(attrs);
   const echo = h("output", { class: "echo", "aria-live": "polite" });
@@ -467,8 +469,8 @@ async function cabinPage(id: string | null): Promise<void> {
     const p = `/mounts/${i}`;
     return h("tr", { class: "mount", dataset: { origin } },
       cell(`${p}/name`, mt.name, `mount ${i + 1} name`, "name", "text"),
-      XYZ.map((j) => cell(`${p}/position_m/${j}`, mt.position_m?.[j], `mount ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m")),
-      XYZ.map((j) => cell(`${p}/stiffness_n_per_m/${j}`, mt.stiffness_n_per_m?.[j], `mount ${i + 1} k${"xyz"[j]} [N/m]`, undefined, undefined, "N/m")),
+      XYZ.map((j) => cell(`${p}/position_m/${j}`, mt.position_m?.[j], `mount ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m", true)),
+      XYZ.map((j) => cell(`${p}/stiffness_n_per_m/${j}`, mt.stiffness_n_per_m?.[j], `mount ${i + 1} k${"xyz"[j]} [N/m]`, undefined, undefined, "N/m", !mt.dynamic_stiffness)),
       cell(`${p}/damping_ratio`, mt.damping_ratio, `mount ${i + 1} damping ratio`),
       h("td", {}, (mt.nsm || mt.dynamic_stiffness || mt.loss_factor)
         ? h("span", { class: "muted", title: "kept from the JSON; edit it there" }, [mt.nsm && "NSM", mt.dynamic_stiffness && "k(f)", mt.loss_factor && "η"].filter(Boolean).join(" "))
@@ -479,20 +481,20 @@ async function cabinPage(id: string | null): Promise<void> {
     const p = `/points/${i}`;
     return h("tr", { class: "point" },
       cell(`${p}/name`, pt.name, `point ${i + 1} name`, "name", "text"),
-      XYZ.map((j) => cell(`${p}/position_m/${j}`, pt.position_m?.[j], `point ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m")),
+      XYZ.map((j) => cell(`${p}/position_m/${j}`, pt.position_m?.[j], `point ${i + 1} ${"xyz"[j]} [m]`, undefined, undefined, "m", true)),
       h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove point ${i + 1}`, onclick: () => edit((c) => { c.points?.splice(i, 1); }) }, "×")));
   }
   function render(): void {
     const c = state.spec;
     const useBox = !c.inertia_kg_m2;
-    const vec3 = (label: string, ptr: string, vals: Value[] | null | undefined, unit: string) => XYZ.map((i) => field(`${label} ${"xyz"[i]}`, `${ptr}/${i}`, vals?.[i], { unit }).box);
+    const vec3 = (label: string, ptr: string, vals: Value[] | null | undefined, unit: string) => XYZ.map((i) => field(`${label} ${"xyz"[i]}`, `${ptr}/${i}`, vals?.[i], { unit, required: true }).box);
     const I = c.inertia_kg_m2 || {};
     form.replaceChildren(
       h("fieldset", {}, h("legend", {}, "Cabin"),
         h("div", { class: "grid" },
           field("Name", "/name", c.name, { type: "text" }).box,
           field("Description", "/description", c.description, { type: "text" }).box,
-          field("Mass", "/mass_kg", c.mass_kg, { unit: "kg" }).box,
+          field("Mass", "/mass_kg", c.mass_kg, { unit: "kg", required: true }).box,
           field("Modal damping ratio (optional)", "/modal_damping_ratio", c.modal_damping_ratio, { unit: "–" }).box),
         h("h2", {}, "Centre of gravity"),
         h("div", { class: "grid" }, vec3("CoG", "/cog_m", c.cog_m, "m"))),
@@ -501,7 +503,7 @@ async function cabinPage(id: string | null): Promise<void> {
           h("label", {}, h("input", { type: "radio", name: "inertia", value: "box", checked: useBox, onchange: () => edit((s) => { delete s.inertia_kg_m2; s.box_m = s.box_m || c.box_m || [3, 2.5, 2.4]; }) }), " uniform box"),
           h("label", {}, h("input", { type: "radio", name: "inertia", value: "tensor", checked: !useBox, onchange: () => edit((s) => { s.inertia_kg_m2 = s.inertia_kg_m2 || {}; }) }), " tensor about the CoG")),
         useBox
-          ? h("div", {}, h("div", { class: "grid" }, vec3("Box", "/box_m", c.box_m, "m").map((b, i) => { const l = b.querySelector("label"); if (l) l.textContent = `Box l${"xyz"[i]}`; return b; })),
+          ? h("div", {}, h("div", { class: "grid" }, vec3("Box", "/box_m", c.box_m, "m").map((b, i) => { const l = b.querySelector("label")?.firstChild; if (l) l.textContent = `Box l${"xyz"[i]}`; return b; })),
             h("p", { class: "box-inertia muted", "aria-live": "polite" }),
             h("button", { type: "button", class: "secondary", onclick: () => {
               const r = read(); const b = r.box_m, m = r.mass_kg;
@@ -511,7 +513,7 @@ async function cabinPage(id: string | null): Promise<void> {
               state.spec.inertia_kg_m2 = { ixx: m * (ly ** 2 + lz ** 2) / 12, iyy: m * (lx ** 2 + lz ** 2) / 12, izz: m * (lx ** 2 + ly ** 2) / 12 };
               render();
             } }, "Use the box's inertia as a tensor"))
-          : h("div", { class: "grid" }, INERTIA_KEYS.map((k) => field(k.toUpperCase().replace("I", "I"), `/inertia_kg_m2/${k}`, I[k], { unit: "kg·m²" }).box))),
+          : h("div", { class: "grid" }, INERTIA_KEYS.map((k) => field(k.toUpperCase().replace("I", "I"), `/inertia_kg_m2/${k}`, I[k], { unit: "kg·m²", required: ["ixx", "iyy", "izz"].includes(k) }).box))),
       h("fieldset", {}, h("legend", {}, "Mounts"),
         h("div", { class: "table-wrap" }, h("table", { class: "mounts" },
           h("thead", {}, h("tr", {}, ["name", "x [m]", "y [m]", "z [m]", "kx [N/m]", "ky [N/m]", "kz [N/m]", "ζ [–]", "", ""].map((t) => h("th", {}, t)))),
@@ -661,7 +663,8 @@ async function vesselPage(id: string | null): Promise<void> {
   }
   function render(): void {
     const c = state.spec;
-    const f = (label: string, key: "name" | "imo_number" | (typeof VESSEL_NUMBERS)[number], unit: string | null, type?: string) => field(label, `/${key}`, c[key], { unit, type }).box;
+    const REQUIRED = ["length_overall_m", "beam_m", "depth_m", "draught_m"];
+    const f = (label: string, key: "name" | "imo_number" | (typeof VESSEL_NUMBERS)[number], unit: string | null, type?: string) => field(label, `/${key}`, c[key], { unit, type, required: REQUIRED.includes(key) }).box;
     form.replaceChildren(
       h("fieldset", {}, h("legend", {}, "Main particulars"),
         h("div", { class: "grid" }, f("Name", "name", null, "text"),
@@ -742,8 +745,8 @@ async function spectraPage(): Promise<void> {
       h("div", { class: "grid" },
         field("Name", "/name", "", { type: "text" }).box,
         selectField("Spectrum", "/kind", [["jonswap", "JONSWAP"], ["pierson_moskowitz", "Pierson–Moskowitz"]] satisfies [Schemas["SpectrumKind"], string][], "jonswap").box,
-        field("Significant wave height Hs", "/hs_m", 2, { unit: "m" }).box,
-        field("Peak period Tp", "/tp_s", 8, { unit: "s" }).box,
+        field("Significant wave height Hs", "/hs_m", 2, { unit: "m", required: true }).box,
+        field("Peak period Tp", "/tp_s", 8, { unit: "s", required: true }).box,
         field("Peak enhancement γ (JONSWAP; empty: DNV's rule)", "/gamma", 3.3, { unit: "–" }).box),
       h("div", { class: "actions" }, h("button", { type: "submit" }, "Create sea state"))));
   sea.addEventListener("submit", async (e) => {

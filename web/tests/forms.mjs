@@ -163,11 +163,20 @@ await test("stiffness-entry", async (page) => {
   const kx = byPointer(page, "/mounts/1/stiffness_n_per_m/0");
   await kx.fill("4e5e");
   await byPointer(page, "/mass_kg").fill("4.000,5");
+  // Required numbers left empty are named at their fields in the same pass, in plain words.
+  const y2 = byPointer(page, "/mounts/2/position_m/1");
+  const cogZ = byPointer(page, "/cog_m/2");
+  await y2.fill("");
+  await cogZ.fill("");
   await page.getByRole("button", { name: "Create cabin" }).click();
-  await page.locator(".field-error").nth(2).waitFor();
+  await page.locator(".field-error").nth(4).waitFor();
   const msgs = await page.locator(".field-error").allTextContents();
-  if (msgs.length !== 3) throw new Error(`expected 3 field errors, got ${msgs.length}: ${msgs.join(" | ")}`);
+  if (msgs.length !== 5) throw new Error(`expected 5 field errors, got ${msgs.length}: ${msgs.join(" | ")}`);
   if (!/could be 1\.200 or 1200/.test(msgs.join(" "))) throw new Error(`no ambiguity message: ${msgs.join(" | ")}`);
+  if (msgs.filter((m) => m === "required: give a number").length !== 2) throw new Error(`empty required fields: ${msgs.join(" | ")}`);
+  if (/invalid type|expected f64/.test(msgs.join(" "))) throw new Error(`a parser's message reached the page: ${msgs.join(" | ")}`);
+  await y2.fill("1");
+  await cogZ.fill("1.2");
   for (const loc of [kz, kx, byPointer(page, "/mass_kg")]) {
     if ((await loc.getAttribute("aria-invalid")) !== "true") throw new Error(`${await loc.getAttribute("data-pointer")} is not marked invalid`);
   }
