@@ -895,17 +895,25 @@ async function newJobPage(query: URLSearchParams): Promise<void> {
   page("Run an analysis", cabins.length ? null : h("p", { class: "note" }, "No stored cabin yet: ", h("a", { href: "#/cabins/new" }, "create one"), " or give `cabin` in the parameters."), form);
 }
 
+/** A stored time as the reader's local date and time (the UTC text as its tooltip). */
+function localTime(iso: string): HTMLElement {
+  const d = new Date(iso);
+  return h("time", { datetime: iso, title: iso }, Number.isNaN(d.getTime()) ? iso : d.toLocaleString());
+}
 async function jobsPage(): Promise<void> {
-  const r = await call(client.GET("/api/v1/jobs", { params: { query: { limit: 100 } } }));
+  const [r, cabins] = await Promise.all([call(client.GET("/api/v1/jobs", { params: { query: { limit: 100 } } })), cabinsList()]);
   if (!r.ok) return page("Analyses", failed(r));
+  // Cabins by id, to name each job's cabin (a cabin the caller cannot list shows its revision only).
+  const names = new Map((cabins.ok ? cabins.data : []).map((c) => [c.id, c.spec.name || c.id] as const));
   page("Analyses",
     h("div", { class: "actions" }, h("a", { class: "button", href: "#/jobs/new" }, "Run an analysis")),
-    r.data.items.length ? h("div", { class: "table-wrap" }, h("table", {},
+    r.data.items.length ? h("div", { class: "table-wrap" }, h("table", { class: "jobs" },
       h("thead", {}, h("tr", {}, ["Job", "Kind", "Status", "Created", "Cabin"].map((t) => h("th", {}, t)))),
       h("tbody", {}, r.data.items.slice().reverse().map((j) => h("tr", {},
-        h("td", {}, h("a", { href: `#/jobs/${j.id}` }, h("code", {}, j.id.slice(0, 8)))), h("td", {}, j.kind),
-        h("td", {}, h("span", { class: `status ${j.status}` }, j.status)), h("td", {}, j.created_at),
-        h("td", {}, j.cabin_id ? h("a", { href: `#/cabins/${j.cabin_id}` }, `rev ${j.cabin_revision}`) : "inline"))))))
+        // The whole id: two jobs' first characters may be the same (UUIDv7 starts with the time).
+        h("td", {}, h("a", { href: `#/jobs/${j.id}` }, h("code", { class: "id" }, j.id))), h("td", {}, j.kind),
+        h("td", {}, h("span", { class: `status ${j.status}` }, j.status)), h("td", {}, localTime(j.created_at)),
+        h("td", {}, j.cabin_id ? h("a", { href: `#/cabins/${j.cabin_id}` }, `${names.get(j.cabin_id) ?? "cabin"} (revision ${j.cabin_revision})`) : "inline"))))))
       : h("p", { class: "muted" }, "No analyses yet."));
 }
 
@@ -920,7 +928,7 @@ async function jobPage(id: string): Promise<void> {
     if (!r.ok) { status.replaceChildren(failed(r)); return; }
     const j = r.data;
     const h1 = main().querySelector("h1");
-    if (h1) h1.textContent = `Analysis ${j.kind} · ${j.id.slice(0, 8)}`;
+    if (h1) h1.textContent = `Analysis ${j.kind} · ${j.id}`;
     const cancel = () => call(client.POST("/api/v1/jobs/{id}/cancel", { params: { path: { id: j.id } } }));
     status.replaceChildren(...[h("span", { class: `status ${j.status}` }, j.status), " ",
       j.status === "running" || j.status === "queued" ? h("progress", { max: 1, value: j.progress, "aria-label": "progress" }) : null,

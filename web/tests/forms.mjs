@@ -104,6 +104,14 @@ await test("cabin-form-modal-analysis", async (page) => {
   if (marks === 0) throw new Error("the plots have no marks");
   const plotsShown = await page.locator(".plot svg.marks").count();
   if (plotsShown !== rep.plots.length) throw new Error(`${plotsShown} plots rendered, the report has ${rep.plots.length}`);
+  // The analyses list names the job by its whole id and its cabin by name, at local time.
+  await page.goto(`${base}/#/jobs`);
+  const row = page.locator("table.jobs tbody tr", { hasText: jobId });
+  await row.waitFor();
+  const text = await row.textContent();
+  if (!text.includes("Browser cabin (revision 1)")) throw new Error(`the job's row does not name its cabin: ${text}`);
+  const when = await row.locator("time").evaluate((t) => [t.getAttribute("datetime"), t.textContent]);
+  if (when[1] === when[0] || !when[1]) throw new Error(`the creation time is not shown as local time: ${when}`);
 });
 
 await test("negative-mass-field-error", async (page) => {
