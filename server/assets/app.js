@@ -252,8 +252,10 @@ const isRecord = (x) => typeof x === "object" && x !== null && !Array.isArray(x)
 const chosenFile = (e) => (e.currentTarget instanceof HTMLInputElement ? e.currentTarget.files?.[0] : undefined);
 /** An "Import JSON" button: the chosen file's object is handed to `load` (it replaces the
  * form's spec); a file that is not a JSON object is shown as a problem on the form. */
+/** "Import JSON": a button (reachable by keyboard, unlike a label around a hidden file input)
+ * that opens the file chooser. */
 function importJson(form, load) {
-    return h("label", { class: "button secondary" }, "Import JSON", h("input", { type: "file", accept: ".json,application/json", hidden: true, onchange: async (e) => {
+    const input = h("input", { type: "file", accept: ".json,application/json", hidden: true, onchange: async (e) => {
             const file = chosenFile(e);
             if (!file)
                 return;
@@ -266,7 +268,8 @@ function importJson(form, load) {
             catch (err) {
                 showProblem(form, { title: "Not JSON", detail: String(err) });
             }
-        } }));
+        } });
+    return h("span", {}, h("button", { type: "button", class: "secondary", onclick: () => input.click() }, "Import JSON"), input);
 }
 // ---- problems beside their fields -----------------------------------------------------------
 function clearProblems(form) {

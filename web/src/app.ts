@@ -288,15 +288,18 @@ const chosenFile = (e: Event): File | undefined => (e.currentTarget instanceof H
 
 /** An "Import JSON" button: the chosen file's object is handed to `load` (it replaces the
  * form's spec); a file that is not a JSON object is shown as a problem on the form. */
+/** "Import JSON": a button (reachable by keyboard, unlike a label around a hidden file input)
+ * that opens the file chooser. */
 function importJson(form: HTMLElement, load: (spec: Record<string, unknown>) => void): HTMLElement {
-  return h("label", { class: "button secondary" }, "Import JSON", h("input", { type: "file", accept: ".json,application/json", hidden: true, onchange: async (e: Event) => {
+  const input = h("input", { type: "file", accept: ".json,application/json", hidden: true, onchange: async (e: Event) => {
     const file = chosenFile(e); if (!file) return;
     try {
       const spec: unknown = JSON.parse(await file.text());
       if (!isRecord(spec)) throw new Error("not a JSON object");
       load(spec);
     } catch (err) { showProblem(form, { title: "Not JSON", detail: String(err) }); }
-  } }));
+  } });
+  return h("span", {}, h("button", { type: "button", class: "secondary", onclick: () => input.click() }, "Import JSON"), input);
 }
 
 // ---- problems beside their fields -----------------------------------------------------------

@@ -137,6 +137,16 @@ await test("stiffness-entry", async (page) => {
   // The ways a stiffness went 10× wrong unseen (issue 23): a decimal comma read as a thousands
   // separator, the mouse wheel over a focused field, boxes too narrow to show the digits.
   await page.goto(`${base}/#/cabins/new`);
+  // After the load: no frame around the page's content, a favicon of its own, and "Import
+  // JSON" reachable by keyboard (it opens the file chooser).
+  const frame = await page.locator("main").evaluate((m) => [document.activeElement === m, getComputedStyle(m).outlineStyle]);
+  if (!frame[0]) throw new Error("the page's content does not have the focus after the load");
+  if (frame[1] !== "none") throw new Error(`the focused page has a ${frame[1]} outline`);
+  if (!(await page.locator("link[rel=icon]").getAttribute("href")).startsWith("data:image/svg+xml")) throw new Error("no favicon");
+  const chooser = page.waitForEvent("filechooser", { timeout: 5_000 });
+  await page.getByRole("button", { name: "Import JSON" }).focus();
+  await page.keyboard.press("Enter");
+  await chooser;
   await byPointer(page, "/name").fill("Entry cabin");
   const kz = byPointer(page, "/mounts/0/stiffness_n_per_m/2");
   const echo = async (loc) => (await loc.evaluate((el) => el.parentElement.querySelector(".echo").textContent)).trim();
