@@ -503,7 +503,7 @@ async function cabinPage(id) {
 function finite(p) {
     return p && p.every(Number.isFinite) ? p.map((x) => x ?? 0) : null;
 }
-/** Plan and side view of a cabin spec: box, CoG, mounts (name, kz), named points. */
+const overlaps = (p, q) => p.x0 < q.x1 && q.x0 < p.x1 && p.y0 < q.y1 && q.y0 < p.y1;
 function cabinPicture(c) {
     const W = 420, H = 230, pad = 34;
     const cog = (c.cog_m || [0, 0, 0]).map((x) => x ?? 0);
@@ -541,15 +541,34 @@ function cabinPicture(c) {
             g.append(s("circle", { cx: X(p[a]), cy: Y(p[b]), r: 5, fill: "#0b5cad", class: "mount" }));
             spots.set(key, [...(spots.get(key) || []), [m.name || "?", k]]);
         }
+        // Labels are placed where they overlap no label placed before them, the view's title or
+        // the CoG's, and stay inside the view: the first free spot of a few around the mark,
+        // then further out (the estimate of a label's width, 0.62 em a character, is generous: DejaVu Sans digits are 0.64 em, most letters less).
+        const taken = [{ x0: 0, y0: oy, x1: 6 + title.length * 7.5, y1: oy + 20 },
+            { x0: X(cog[a]) + 6, y0: Y(cog[b]) - 17, x1: X(cog[a]) + 32, y1: Y(cog[b]) - 3 }];
+        const place = (x, y, text, fill) => {
+            const w = text.length * 0.62 * 10.5, hgt = 12;
+            const spots2 = [];
+            for (const d of [0, 1, 2, 3, 4]) {
+                const dy = 13 + d * hgt;
+                spots2.push([x + 7, y + dy], [x - 7 - w, y + dy], [x + 7, y - dy + 9], [x - 7 - w, y - dy + 9], [x - w / 2, y + dy + 4], [x - w / 2, y - dy + 5]);
+            }
+            const inside = (b) => b.x0 >= 0 && b.x1 <= W && b.y0 >= oy && b.y1 <= oy + H;
+            const boxAt = ([lx, ly]) => ({ x0: lx, y0: ly - hgt + 2, x1: lx + w, y1: ly + 3 });
+            const free = spots2.map(boxAt).find((b) => inside(b) && !taken.some((t) => overlaps(b, t)))
+                ?? boxAt([Math.min(Math.max(x + 7, 0), W - w), y + 13]);
+            taken.push(free);
+            g.append(s("text", { x: free.x0, y: free.y1 - 3, "font-size": 10.5, fill, class: "label" }, text));
+        };
         for (const [key, ms] of spots) {
             const [x, y] = key.split(",").map(Number);
             const same = ms.every(([, k]) => k === ms[0][1]);
             const label = same ? `${ms.map(([n]) => n).join(", ")} ${ms[0][1]}` : ms.map(([n, k]) => `${n} ${k}`).join(" · ");
-            const right = x > W / 2;
-            g.append(s("text", { x: right ? x - 7 : x + 7, y: y + 13, "font-size": 10.5, fill: "#0b5cad", "text-anchor": right ? "end" : "start" }, label.trim()));
+            place(x, y, label.trim(), "#0b5cad");
         }
         for (const { name, p } of points) {
-            g.append(s("rect", { x: X(p[a]) - 3.5, y: Y(p[b]) - 3.5, width: 7, height: 7, fill: "#1e7b34" }), s("text", { x: X(p[a]) + 6, y: Y(p[b]) - 5, "font-size": 10.5, fill: "#1e7b34" }, name || "?"));
+            g.append(s("rect", { x: X(p[a]) - 3.5, y: Y(p[b]) - 3.5, width: 7, height: 7, fill: "#1e7b34" }));
+            place(X(p[a]), Y(p[b]), name || "?", "#1e7b34");
         }
         svg.append(g);
     };

@@ -58,6 +58,22 @@ async function test(name, fn, viewport = { width: 1280, height: 900 }) {
 }
 const byPointer = (page, p) => page.locator(`[data-pointer="${p}"]`);
 let jobId = null;
+/** The cabin picture's labels, as drawn (real font metrics): none overlaps another, and every
+ * one lies inside the picture. */
+async function labelsApart(page) {
+  const bad = await page.locator(".picture svg").evaluate((svg) => {
+    const vb = svg.viewBox.baseVal;
+    const boxes = [...svg.querySelectorAll("text")].map((t) => ({ text: t.textContent, b: t.getBBox() }));
+    const out = [];
+    for (const { text, b } of boxes) if (b.x < vb.x - 0.5 || b.y < vb.y - 0.5 || b.x + b.width > vb.x + vb.width + 0.5 || b.y + b.height > vb.y + vb.height + 0.5) out.push(`${text} outside`);
+    for (let i = 0; i < boxes.length; i++) for (let j = 0; j < i; j++) {
+      const [p, q] = [boxes[i].b, boxes[j].b];
+      if (p.x < q.x + q.width - 0.5 && q.x < p.x + p.width - 0.5 && p.y < q.y + q.height - 0.5 && q.y < p.y + p.height - 0.5) out.push(`${boxes[i].text} over ${boxes[j].text}`);
+    }
+    return out;
+  });
+  if (bad.length) throw new Error(`cabin picture labels: ${bad.join(" | ")}`);
+}
 /** Waits until every plot of the page has rendered (an SVG) or failed (its error, thrown). */
 async function plotsRendered(page) {
   await page.waitForFunction(() => {
@@ -81,6 +97,11 @@ await test("cabin-form-modal-analysis", async (page) => {
   // The picture follows the input: four mounts drawn in each view.
   const drawn = await page.locator(".picture svg circle.mount").count();
   if (drawn !== 8) throw new Error(`picture shows ${drawn} mount marks, expected 8 (4 per view)`);
+  await labelsApart(page);
+  // Mounts close together (a narrow cabin) still get labels that never print over each other.
+  for (const [i, y] of ["0.3", "-0.3", "0.3", "-0.3"].entries()) await byPointer(page, `/mounts/${i}/position_m/1`).fill(y);
+  await labelsApart(page);
+  for (const [i, y] of ["1", "-1", "1", "-1"].entries()) await byPointer(page, `/mounts/${i}/position_m/1`).fill(y);
   await page.getByRole("button", { name: "Create cabin" }).click();
   await page.waitForURL(/#\/cabins\/[0-9a-f-]{36}$/);
   await page.getByRole("link", { name: "Run an analysis" }).click();
