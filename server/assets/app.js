@@ -417,7 +417,7 @@ async function cabinPage(id) {
         catch (_) {
             return;
         }
-        picture.replaceChildren(cabinPicture(c), h("figcaption", {}, "Plan (x forward → right, y port ↑) and side view (x → right, z up ↑); mounts labelled with kz. Updates as you type."));
+        picture.replaceChildren(cabinPicture(c), h("figcaption", {}, "Plan (x forward → right, y port ↑) and side view (x → right, z up ↑), side by side; mounts labelled with kz. Updates as you type."));
         const box = c.box_m, m = c.mass_kg;
         const helper = form.querySelector(".box-inertia");
         if (helper) {
@@ -517,15 +517,16 @@ function cabinPicture(c) {
     const mounts = (c.mounts || []).flatMap((m) => { const p = finite(m.position_m); return p ? [{ m, p }] : []; });
     const points = (c.points || []).flatMap((pt) => { const p = finite(pt.position_m); return p ? [{ name: pt.name, p }] : []; });
     pts.push(cog, ...mounts.map(({ p }) => p), ...points.map(({ p }) => p));
-    const svg = s("svg", { viewBox: `0 0 ${W} ${2 * H}`, role: "img", "aria-label": "cabin plan and side view" });
-    const view = (oy, a, b, title) => {
+    // The two views side by side (not stacked): the picture takes half the height above a form.
+    const svg = s("svg", { viewBox: `0 0 ${2 * W} ${H}`, role: "img", "aria-label": "cabin plan and side view" });
+    const view = (ox, a, b, title) => {
         const xs = pts.map((p) => p[a]), ys = pts.map((p) => p[b]);
         const [x0, x1] = [Math.min(...xs), Math.max(...xs)], [y0, y1] = [Math.min(...ys), Math.max(...ys)];
         const k = Math.min((W - 2 * pad) / Math.max(x1 - x0, 1e-6), (H - 2 * pad) / Math.max(y1 - y0, 1e-6));
-        const X = (x) => pad + (x - x0) * k + ((W - 2 * pad) - (x1 - x0) * k) / 2;
-        const Y = (y) => oy + H - pad - (y - y0) * k - ((H - 2 * pad) - (y1 - y0) * k) / 2;
+        const X = (x) => ox + pad + (x - x0) * k + ((W - 2 * pad) - (x1 - x0) * k) / 2;
+        const Y = (y) => H - pad - (y - y0) * k - ((H - 2 * pad) - (y1 - y0) * k) / 2;
         const g = s("g", { class: title });
-        g.append(s("text", { x: 6, y: oy + 16, "font-size": 12, fill: "#5b6875" }, title));
+        g.append(s("text", { x: ox + 6, y: 16, "font-size": 12, fill: "#5b6875" }, title));
         if (box) {
             const lo = [cog[a] - box[a] / 2, cog[b] - box[b] / 2];
             g.append(s("rect", { x: X(lo[0]), y: Y(lo[1] + box[b]), width: box[a] * k, height: box[b] * k, fill: "#eef3f8", stroke: "#1d2733" }));
@@ -544,7 +545,7 @@ function cabinPicture(c) {
         // Labels are placed where they overlap no label placed before them, the view's title or
         // the CoG's, and stay inside the view: the first free spot of a few around the mark,
         // then further out (the estimate of a label's width, 0.62 em a character, is generous: DejaVu Sans digits are 0.64 em, most letters less).
-        const taken = [{ x0: 0, y0: oy, x1: 6 + title.length * 7.5, y1: oy + 20 },
+        const taken = [{ x0: ox, y0: 0, x1: ox + 6 + title.length * 7.5, y1: 20 },
             { x0: X(cog[a]) + 6, y0: Y(cog[b]) - 17, x1: X(cog[a]) + 32, y1: Y(cog[b]) - 3 }];
         const place = (x, y, text, fill) => {
             const w = text.length * 0.62 * 10.5, hgt = 12;
@@ -553,10 +554,10 @@ function cabinPicture(c) {
                 const dy = 13 + d * hgt;
                 spots2.push([x + 7, y + dy], [x - 7 - w, y + dy], [x + 7, y - dy + 9], [x - 7 - w, y - dy + 9], [x - w / 2, y + dy + 4], [x - w / 2, y - dy + 5]);
             }
-            const inside = (b) => b.x0 >= 0 && b.x1 <= W && b.y0 >= oy && b.y1 <= oy + H;
+            const inside = (b) => b.x0 >= ox && b.x1 <= ox + W && b.y0 >= 0 && b.y1 <= H;
             const boxAt = ([lx, ly]) => ({ x0: lx, y0: ly - hgt + 2, x1: lx + w, y1: ly + 3 });
             const free = spots2.map(boxAt).find((b) => inside(b) && !taken.some((t) => overlaps(b, t)))
-                ?? boxAt([Math.min(Math.max(x + 7, 0), W - w), y + 13]);
+                ?? boxAt([Math.min(Math.max(x + 7, ox), ox + W - w), y + 13]);
             taken.push(free);
             g.append(s("text", { x: free.x0, y: free.y1 - 3, "font-size": 10.5, fill, class: "label" }, text));
         };
@@ -573,7 +574,7 @@ function cabinPicture(c) {
         svg.append(g);
     };
     view(0, 0, 1, "plan (x–y)");
-    view(H, 0, 2, "side (x–z)");
+    view(W, 0, 2, "side (x–z)");
     return svg;
 }
 // ---- vessel ---------------------------------------------------------------------------------
