@@ -982,7 +982,8 @@ function reportView(job: Job, rep: ReportRead): HTMLElement[] {
       h("a", { class: "button secondary", href: `/api/v1/jobs/${id}/report.html`, target: "_blank",
         onclick: withKey(() => client.GET("/api/v1/jobs/{id}/report.html", { params: { path: { id } }, parseAs: "blob" })) }, "Printable HTML report")),
     h("p", {}, rep.summary),
-    h("p", { class: "muted" }, `input hash ${rep.input_hash}`, job.cabin_id ? ` · cabin ${job.cabin_id} revision ${job.cabin_revision}` : ""),
+    h("p", { class: "muted" }, `input hash ${rep.input_hash}`,
+      job.cabin_id ? [" · ", h("a", { href: `#/cabins/${job.cabin_id}`, class: "cabin-link" }, `the cabin ${job.cabin_id}`), ` at revision ${job.cabin_revision}`] : " · inline cabin"),
     ...rep.warnings.map((w) => h("div", { class: "warn" }, w)),
   ];
   const r = rep.result || {};

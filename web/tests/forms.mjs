@@ -125,6 +125,10 @@ await test("cabin-form-modal-analysis", async (page) => {
   if (marks === 0) throw new Error("the plots have no marks");
   const plotsShown = await page.locator(".plot svg.marks").count();
   if (plotsShown !== rep.plots.length) throw new Error(`${plotsShown} plots rendered, the report has ${rep.plots.length}`);
+  // The report links back to its cabin.
+  const job = await (await fetch(`${base}/api/v1/jobs/${jobId}`)).json();
+  const back = await page.locator("a.cabin-link").getAttribute("href");
+  if (!job.cabin_id || back !== `#/cabins/${job.cabin_id}`) throw new Error(`no link back to the cabin ${job.cabin_id}: ${back}`);
   // The analyses list names the job by its whole id and its cabin by name, at local time.
   await page.goto(`${base}/#/jobs`);
   const row = page.locator("table.jobs tbody tr", { hasText: jobId });
