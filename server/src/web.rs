@@ -26,6 +26,11 @@ const ASSETS: &[(&str, &str, &[u8])] = &[
         include_bytes!("../assets/app.css"),
     ),
     (
+        "favicon.svg",
+        "image/svg+xml",
+        include_bytes!("../assets/favicon.svg"),
+    ),
+    (
         "vendor/openapi-fetch.js",
         "text/javascript; charset=utf-8",
         include_bytes!("../assets/vendor/openapi-fetch.js"),

@@ -49,6 +49,8 @@ async fn the_forms_and_their_assets_are_served_from_the_binary() {
         assert!(
             ctype.starts_with(if r.ends_with(".css") {
                 "text/css"
+            } else if r.ends_with(".svg") {
+                "image/svg+xml"
             } else {
                 "text/javascript"
             }),

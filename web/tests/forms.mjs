@@ -167,7 +167,9 @@ await test("stiffness-entry", async (page) => {
   const frame = await page.locator("main").evaluate((m) => [document.activeElement === m, getComputedStyle(m).outlineStyle]);
   if (!frame[0]) throw new Error("the page's content does not have the focus after the load");
   if (frame[1] !== "none") throw new Error(`the focused page has a ${frame[1]} outline`);
-  if (!(await page.locator("link[rel=icon]").getAttribute("href")).startsWith("data:image/svg+xml")) throw new Error("no favicon");
+  const icon = await page.locator("link[rel=icon]").getAttribute("href");
+  const iconRes = await fetch(`${base}${icon}`);
+  if (icon !== "/assets/favicon.svg" || !iconRes.ok || !iconRes.headers.get("content-type").startsWith("image/svg+xml")) throw new Error(`no favicon: ${icon}`);
   const chooser = page.waitForEvent("filechooser", { timeout: 5_000 });
   await page.getByRole("button", { name: "Import JSON" }).focus();
   await page.keyboard.press("Enter");
