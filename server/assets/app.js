@@ -271,6 +271,31 @@ function importJson(form, load) {
         } });
     return h("span", {}, h("button", { type: "button", class: "secondary", onclick: () => input.click() }, "Import JSON"), input);
 }
+/** "Archive": the DELETE of a stored cabin, vessel or spectrum, after the reader confirms it.
+ * The record is kept with every revision (reports that used it keep their input) but is no
+ * longer listed or revisable; a refusal is shown in `where`. */
+function archiveButton(what, id, name, where) {
+    const remove = () => {
+        const path = { params: { path: { id } } };
+        return what === "cabins" ? client.DELETE("/api/v1/cabins/{id}", path)
+            : what === "vessels" ? client.DELETE("/api/v1/vessels/{id}", path)
+                : client.DELETE("/api/v1/spectra/{id}", path);
+    };
+    return h("button", { type: "button", class: "danger", onclick: async () => {
+            if (!confirm(`Archive “${name}”? It is kept with every revision, and the analyses that used it keep their reports, but it is no longer listed or revisable.`))
+                return;
+            let r;
+            try {
+                r = await remove();
+            }
+            catch (e) {
+                return showProblem(where, { title: "Network error", detail: String(e) });
+            }
+            if (!r.response.ok)
+                return showProblem(where, r.error ?? { title: "Error", status: r.response.status });
+            location.hash = `#/${what}`;
+        } }, "Archive");
+}
 // ---- problems beside their fields -----------------------------------------------------------
 function clearProblems(form) {
     form.querySelectorAll(".field-error").forEach((e) => e.remove());
@@ -471,7 +496,7 @@ async function cabinPage(id) {
             } }, "Add mount"))), h("fieldset", {}, h("legend", {}, "Named points (responses are reported there)"), h("div", { class: "table-wrap" }, h("table", { class: "mounts" }, h("thead", {}, h("tr", {}, ["name", "x [m]", "y [m]", "z [m]", ""].map((t) => h("th", {}, t)))), h("tbody", {}, (c.points || []).map(pointRow)))), h("div", { class: "actions" }, h("button", { type: "button", class: "secondary", onclick: () => edit((s) => {
                 const points = s.points ??= [];
                 points.push({ name: `p${points.length + 1}`, position_m: [0, 0, 0] });
-            }) }, "Add point"))), h("div", { class: "actions" }, h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create cabin"), h("button", { type: "button", class: "secondary", onclick: () => download(`${(read().name || "cabin").replace(/\W+/g, "_")}.json`, JSON.stringify(read(), null, 2)) }, "Export JSON"), importJson(form, (spec) => { state.spec = spec; render(); }), saved ? h("a", { class: "button secondary", href: `#/jobs/new?cabin=${saved.id}` }, "Run an analysis") : null));
+            }) }, "Add point"))), h("div", { class: "actions" }, h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create cabin"), h("button", { type: "button", class: "secondary", onclick: () => download(`${(read().name || "cabin").replace(/\W+/g, "_")}.json`, JSON.stringify(read(), null, 2)) }, "Export JSON"), importJson(form, (spec) => { state.spec = spec; render(); }), saved ? h("a", { class: "button secondary", href: `#/jobs/new?cabin=${saved.id}` }, "Run an analysis") : null, saved ? archiveButton("cabins", saved.id, saved.spec.name || saved.id, form) : null));
         redraw();
     }
     form.addEventListener("input", redraw);
@@ -638,7 +663,7 @@ async function vesselPage(id) {
         form.replaceChildren(h("fieldset", {}, h("legend", {}, "Main particulars"), h("div", { class: "grid" }, f("Name", "name", null, "text"), selectField("Type", "/vessel_type", types, c.vessel_type ?? "").box, f("IMO number", "imo_number", null, "text"), f("Length over all", "length_overall_m", "m"), f("Length between perpendiculars", "length_between_perpendiculars_m", "m"), f("Beam", "beam_m", "m"), f("Depth", "depth_m", "m"), f("Draught", "draught_m", "m"), f("Displacement", "displacement_kg", "kg"))), h("fieldset", {}, h("legend", {}, "Rotating sources"), h("div", { class: "table-wrap" }, h("table", { class: "mounts" }, h("thead", {}, h("tr", {}, ["kind", "name", "rpm", "rpm min", "rpm max", "blades", "harmonics", "orders", ""].map((t) => h("th", {}, t)))), h("tbody", {}, (c.sources || []).map((src, i) => h("tr", { class: "source", dataset: { origin: i } }, h("td", {}, h("select", { dataset: { pointer: `/sources/${i}/kind` }, "aria-label": `source ${i + 1} kind` }, sourceKinds.map((k) => h("option", { value: k, selected: k === src.kind }, k)))), cell(`/sources/${i}/name`, src.name, `source ${i + 1} name`, "name", "text"), SOURCE_NUMBERS.map((k) => cell(`/sources/${i}/${k}`, src[k], `source ${i + 1} ${k}`)), cell(`/sources/${i}/orders`, (src.orders || []).join(", "), `source ${i + 1} orders`, "name", "text"), h("td", {}, h("button", { type: "button", class: "danger", "aria-label": `remove source ${i + 1}`, onclick: () => edit((s) => { s.sources?.splice(i, 1); }) }, "×"))))))), h("div", { class: "actions" }, h("button", { type: "button", class: "secondary", onclick: () => edit((s) => {
                 const sources = s.sources ??= [];
                 sources.push({ kind: "pump", name: `source ${sources.length + 1}`, rpm: 216, blades: 3 });
-            }) }, "Add source"))), h("div", { class: "actions" }, h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create vessel"), h("button", { type: "button", class: "secondary", onclick: () => download("vessel.json", JSON.stringify(read(), null, 2)) }, "Export JSON"), importJson(form, (spec) => { state.spec = spec; render(); }), saved ? h("a", { class: "button secondary", href: `/api/v1/vessels/${saved.id}/excitation` }, "Excitation bands (JSON)") : null));
+            }) }, "Add source"))), h("div", { class: "actions" }, h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create vessel"), h("button", { type: "button", class: "secondary", onclick: () => download("vessel.json", JSON.stringify(read(), null, 2)) }, "Export JSON"), importJson(form, (spec) => { state.spec = spec; render(); }), saved ? h("a", { class: "button secondary", href: `/api/v1/vessels/${saved.id}/excitation` }, "Excitation bands (JSON)") : null, saved ? archiveButton("vessels", saved.id, saved.spec.name || saved.id, form) : null));
     }
     form.addEventListener("submit", async (e) => {
         e.preventDefault();
@@ -741,7 +766,9 @@ async function spectrumPage(id) {
     const stats = sp.spec.kind === "measured" && sp.spec.metric !== "psd" ? null
         : await call(client.GET("/api/v1/spectra/{id}/statistics", { params: { path: { id: sp.id }, query: { dof } } }));
     const rows = samples.ok ? samples.data.frequency_hz.map((f, i) => ({ f, v: samples.data.value[i] })).filter((x) => x.v !== null && x.v > 0) : [];
-    page(`Spectrum ${sp.spec.name} (revision ${sp.revision})`, h("p", { class: "muted" }, `${sp.spec.kind} · id ${sp.id}`), stats && stats.ok ? h("table", {}, h("tbody", {}, Object.entries(stats.data).flatMap(([k, v]) => (typeof v === "number" ? [h("tr", {}, h("th", {}, k), h("td", { class: "num" }, fmt(v, 4)))] : [])))) : null, samples.ok ? plots([{ name: "samples", title: `${samples.data.quantity} ${samples.data.metric} [${samples.data.unit}]`, spec: {
+    const actions = h("div", { class: "actions" });
+    actions.append(archiveButton("spectra", sp.id, sp.spec.name || sp.id, actions));
+    page(`Spectrum ${sp.spec.name} (revision ${sp.revision})`, h("p", { class: "muted" }, `${sp.spec.kind} · id ${sp.id}`), actions, stats && stats.ok ? h("table", {}, h("tbody", {}, Object.entries(stats.data).flatMap(([k, v]) => (typeof v === "number" ? [h("tr", {}, h("th", {}, k), h("td", { class: "num" }, fmt(v, 4)))] : [])))) : null, samples.ok ? plots([{ name: "samples", title: `${samples.data.quantity} ${samples.data.metric} [${samples.data.unit}]`, spec: {
                 $schema: "https://vega.github.io/schema/vega-lite/v5.json", width: 640, height: 260, data: { values: rows }, mark: { type: "line", point: sp.spec.kind === "measured" },
                 encoding: { x: { field: "f", type: "quantitative", scale: { type: "log" }, title: "frequency [Hz]" }, y: { field: "v", type: "quantitative", scale: { type: "log" }, title: samples.data.unit } }
             } }]) : failed(samples), h("h2", {}, "Stored body"), h("pre", {}, JSON.stringify(sp.spec, null, 2)));

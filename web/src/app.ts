@@ -302,6 +302,25 @@ function importJson(form: HTMLElement, load: (spec: Record<string, unknown>) => 
   return h("span", {}, h("button", { type: "button", class: "secondary", onclick: () => input.click() }, "Import JSON"), input);
 }
 
+/** "Archive": the DELETE of a stored cabin, vessel or spectrum, after the reader confirms it.
+ * The record is kept with every revision (reports that used it keep their input) but is no
+ * longer listed or revisable; a refusal is shown in `where`. */
+function archiveButton(what: "cabins" | "vessels" | "spectra", id: string, name: string, where: HTMLElement): HTMLElement {
+  const remove = () => {
+    const path = { params: { path: { id } } };
+    return what === "cabins" ? client.DELETE("/api/v1/cabins/{id}", path)
+      : what === "vessels" ? client.DELETE("/api/v1/vessels/{id}", path)
+      : client.DELETE("/api/v1/spectra/{id}", path);
+  };
+  return h("button", { type: "button", class: "danger", onclick: async () => {
+    if (!confirm(`Archive “${name}”? It is kept with every revision, and the analyses that used it keep their reports, but it is no longer listed or revisable.`)) return;
+    let r;
+    try { r = await remove(); } catch (e) { return showProblem(where, { title: "Network error", detail: String(e) }); }
+    if (!r.response.ok) return showProblem(where, (r.error as ShownProblem | undefined) ?? { title: "Error", status: r.response.status });
+    location.hash = `#/${what}`;
+  } }, "Archive");
+}
+
 // ---- problems beside their fields -----------------------------------------------------------
 
 function clearProblems(form: HTMLElement): void {
@@ -537,7 +556,8 @@ async function cabinPage(id: string | null): Promise<void> {
         h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create cabin"),
         h("button", { type: "button", class: "secondary", onclick: () => download(`${(read().name || "cabin").replace(/\W+/g, "_")}.json`, JSON.stringify(read(), null, 2)) }, "Export JSON"),
         importJson(form, (spec) => { state.spec = spec; render(); }),
-        saved ? h("a", { class: "button secondary", href: `#/jobs/new?cabin=${saved.id}` }, "Run an analysis") : null));
+        saved ? h("a", { class: "button secondary", href: `#/jobs/new?cabin=${saved.id}` }, "Run an analysis") : null,
+        saved ? archiveButton("cabins", saved.id, saved.spec.name || saved.id, form) : null));
     redraw();
   }
   form.addEventListener("input", redraw);
@@ -712,7 +732,8 @@ async function vesselPage(id: string | null): Promise<void> {
         h("button", { type: "submit" }, saved ? `Save as revision ${saved.latest_revision + 1}` : "Create vessel"),
         h("button", { type: "button", class: "secondary", onclick: () => download("vessel.json", JSON.stringify(read(), null, 2)) }, "Export JSON"),
         importJson(form, (spec) => { state.spec = spec; render(); }),
-        saved ? h("a", { class: "button secondary", href: `/api/v1/vessels/${saved.id}/excitation` }, "Excitation bands (JSON)") : null));
+        saved ? h("a", { class: "button secondary", href: `/api/v1/vessels/${saved.id}/excitation` }, "Excitation bands (JSON)") : null,
+        saved ? archiveButton("vessels", saved.id, saved.spec.name || saved.id, form) : null));
   }
   form.addEventListener("submit", async (e) => {
     e.preventDefault();
@@ -836,8 +857,10 @@ async function spectrumPage(id: string): Promise<void> {
   const stats = sp.spec.kind === "measured" && sp.spec.metric !== "psd" ? null
     : await call(client.GET("/api/v1/spectra/{id}/statistics", { params: { path: { id: sp.id }, query: { dof } } }));
   const rows = samples.ok ? samples.data.frequency_hz.map((f, i) => ({ f, v: samples.data.value[i] })).filter((x) => x.v !== null && x.v > 0) : [];
+  const actions = h("div", { class: "actions" });
+  actions.append(archiveButton("spectra", sp.id, sp.spec.name || sp.id, actions));
   page(`Spectrum ${sp.spec.name} (revision ${sp.revision})`,
-    h("p", { class: "muted" }, `${sp.spec.kind} · id ${sp.id}`),
+    h("p", { class: "muted" }, `${sp.spec.kind} · id ${sp.id}`), actions,
     stats && stats.ok ? h("table", {}, h("tbody", {}, Object.entries(stats.data).flatMap(([k, v]) => (typeof v === "number" ? [h("tr", {}, h("th", {}, k), h("td", { class: "num" }, fmt(v, 4)))] : [])))) : null,
     samples.ok ? plots([{ name: "samples", title: `${samples.data.quantity} ${samples.data.metric} [${samples.data.unit}]`, spec: {
       $schema: "https://vega.github.io/schema/vega-lite/v5.json", width: 640, height: 260, data: { values: rows }, mark: { type: "line", point: sp.spec.kind === "measured" },

@@ -5,7 +5,8 @@
 //      rendered plot (an SVG with marks);
 //   2. types a negative mass and sees the API's error beside the mass field; types stiffnesses
 //      as people do (a decimal comma, an ambiguous 1,200, the wheel over a focused field) and
-//      sees what each was read as, or why not, beside it;
+//      sees what each was read as, or why not, beside it; archives a cabin, a vessel and a
+//      spectrum from their pages;
 //   3. uploads a measured spectrum as CSV (a bad cell shown by line and column, then a good file);
 //   4. opens the job's report.html with every network request but the page itself blocked;
 //   5. on a second server that requires keys: the page says a key is needed, takes one in the
@@ -238,6 +239,30 @@ await test("stiffness-entry", async (page) => {
   if (stored.spec.mounts[0].stiffness_n_per_m[2] !== 1.2e6) throw new Error(`kz stored as ${stored.spec.mounts[0].stiffness_n_per_m[2]}`);
   if (stored.spec.mounts[1].stiffness_n_per_m[0] !== 4e5) throw new Error(`kx stored as ${stored.spec.mounts[1].stiffness_n_per_m[0]}`);
   if (stored.spec.mass_kg !== 4000.5) throw new Error(`mass stored as ${stored.spec.mass_kg}`);
+  // Archived from its page after a confirmation: no longer listed, kept with its revisions.
+  page.once("dialog", (d) => d.accept());
+  await page.getByRole("button", { name: "Archive" }).click();
+  await page.waitForURL(/#\/cabins$/);
+  const after = await (await fetch(`${base}/api/v1/cabins/${id}`)).json();
+  if (after.archived !== true) throw new Error(`not archived: ${JSON.stringify(after.archived)}`);
+  const listed = await (await fetch(`${base}/api/v1/cabins`)).json();
+  if (listed.items.some((c) => c.id === id)) throw new Error("an archived cabin is still listed");
+});
+
+await test("archive-vessel-and-spectrum", async (page) => {
+  // The other stored records are archived from their pages the same way.
+  const post = async (path, body) => (await fetch(`${base}${path}`, { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) })).json();
+  const vessel = await post("/api/v1/vessels", { name: "Old dredger", vessel_type: "cutter_suction_dredger", length_overall_m: 86, beam_m: 17, depth_m: 4.8, draught_m: 3.2 });
+  const sea = await post("/api/v1/spectra", { name: "Old sea", kind: "jonswap", hs_m: 1.5, tp_s: 7 });
+  for (const [what, rec] of [["vessels", vessel], ["spectra", sea]]) {
+    if (!rec.id) throw new Error(`${what}: not created: ${JSON.stringify(rec)}`);
+    await page.goto(`${base}/#/${what}/${rec.id}`);
+    page.once("dialog", (d) => d.accept());
+    await page.getByRole("button", { name: "Archive" }).click();
+    await page.waitForURL(new RegExp(`#/${what}$`));
+    const after = await (await fetch(`${base}/api/v1/${what}/${rec.id}`)).json();
+    if (after.archived !== true) throw new Error(`${what}: not archived: ${JSON.stringify(after)}`);
+  }
 });
 
 await test("vessel-spectrum-transmissibility-pages", async (page) => {
