@@ -144,14 +144,11 @@ fn benches(c: &mut Criterion) {
     for (name, outputs) in [
         (
             "frf/default_result_1000_freqs_2_points",
-            analysis::frf::FrfOutputs {
-                points: true,
-                compliance: false,
-            },
+            analysis::frf::TransmissibilityOutputs::default(),
         ),
         (
             "frf/full_result_1000_freqs_2_points",
-            analysis::frf::FrfOutputs::ALL,
+            analysis::frf::TransmissibilityOutputs::ALL,
         ),
     ] {
         c.bench_function(name, |b| {

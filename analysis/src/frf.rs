@@ -366,29 +366,44 @@ fn mag_phase<const R: usize>(m: &SMatrix<Complex<f64>, R, 6>) -> ([[f64; 6]; R],
     (mag, ph)
 }
 
-/// What a transmissibility result holds beside H (which it always holds: its peaks, summary
-/// and plots are drawn from it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FrfOutputs {
-    /// The named points' translations.
+// The kind's input `outputs`, taken by `analyse` as it is. H is always in the result: its
+// peaks, summary and plots are drawn from it.
+/// The tables a `transmissibility` report holds beside H.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(deny_unknown_fields, default)]
+pub struct TransmissibilityOutputs {
+    /// The named points' translations per unit base motion (`points`).
+    #[cfg_attr(feature = "openapi", schema(default = true))]
     pub points: bool,
-    /// The compliance G.
+    /// The 6×6 compliance G = (K* − Ω²M + iΩC)⁻¹ at every frequency (`compliance`), as many
+    /// numbers again as H; null in the report unless asked for.
+    #[cfg_attr(feature = "openapi", schema(default = false))]
     pub compliance: bool,
 }
 
-impl FrfOutputs {
+impl TransmissibilityOutputs {
     /// Everything: H, G and the points.
-    pub const ALL: FrfOutputs = FrfOutputs {
+    pub const ALL: TransmissibilityOutputs = TransmissibilityOutputs {
         points: true,
         compliance: true,
     };
+}
+
+impl Default for TransmissibilityOutputs {
+    fn default() -> Self {
+        TransmissibilityOutputs {
+            points: true,
+            compliance: false,
+        }
+    }
 }
 
 /// Computes the result for a cabin on a grid: H, and G and the points where `outputs` asks.
 pub fn analyse(
     cabin: &Cabin,
     freqs_hz: &[f64],
-    outputs: FrfOutputs,
+    outputs: TransmissibilityOutputs,
     ctl: &dyn Control,
 ) -> Result<(TransmissibilityResult, bool), AnalysisError> {
     let sys = LinearSystem::new(cabin)?;

@@ -9,7 +9,7 @@ use super::{AnalysisKind, Presentation, Reference};
 use crate::cabin::{Cabin, MountStiffness};
 use crate::dof::{AXIS_NAMES, DOF_NAMES};
 use crate::error::InputError;
-use crate::frf::{self, TransmissibilityResult};
+use crate::frf::{self, TransmissibilityOutputs, TransmissibilityResult};
 use crate::grid::FrequencyGrid;
 use crate::plot::{BodeChart, Curve, LineChart, Plot, Scale};
 use crate::stats::min_max;
@@ -33,29 +33,6 @@ pub struct TransmissibilityRequest {
     /// named points and not the compliance G.
     #[serde(default)]
     pub outputs: TransmissibilityOutputs,
-}
-
-/// The tables a `transmissibility` report holds beside H.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
-#[serde(deny_unknown_fields, default)]
-pub struct TransmissibilityOutputs {
-    /// The named points' translations per unit base motion (`points`).
-    #[cfg_attr(feature = "openapi", schema(default = true))]
-    pub points: bool,
-    /// The 6×6 compliance G = (K* − Ω²M + iΩC)⁻¹ at every frequency (`compliance`), as many
-    /// numbers again as H; null in the report unless asked for.
-    #[cfg_attr(feature = "openapi", schema(default = false))]
-    pub compliance: bool,
-}
-
-impl Default for TransmissibilityOutputs {
-    fn default() -> Self {
-        TransmissibilityOutputs {
-            points: true,
-            compliance: false,
-        }
-    }
 }
 
 /// A validated `transmissibility` input.
@@ -101,11 +78,7 @@ impl AnalysisKind for TransmissibilityKind {
         input: &TransmissibilityInput,
         ctl: &dyn Control,
     ) -> Result<TransmissibilityResult, AnalysisError> {
-        let outputs = frf::FrfOutputs {
-            points: input.outputs.points,
-            compliance: input.outputs.compliance,
-        };
-        frf::analyse(&input.cabin, input.grid.as_slice(), outputs, ctl).map(|(r, _)| r)
+        frf::analyse(&input.cabin, input.grid.as_slice(), input.outputs, ctl).map(|(r, _)| r)
     }
 
     /// The derived serialisation, in three parts on rayon threads: H, G (when asked for) and
