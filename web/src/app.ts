@@ -216,9 +216,13 @@ function echoNumber(input: HTMLInputElement, echo: HTMLElement, unit: string | n
   input.addEventListener("input", update);
   update();
 }
-/** A number input: text with a decimal keypad, parsed by [`parseNumber`]. */
-function numberInput(attrs: Record<string, AttrValue>): HTMLInputElement {
-  return h("input", { ...attrs, type: "text", inputmode: "decimal", autocomplete: "off", spellcheck: "false", class: `number ${attrs.class ?? ""}`.trim(), dataset: { ...(attrs.dataset as Record<string, string>), number: "" } });
+/** A number input (text with a decimal keypad, parsed by [`parseNumber`]) and the echo of its
+ * parsed value with `unit`. */
+function numberInput(attrs: Record<string, AttrValue>, unit: string | null | undefined): { input: HTMLInputElement; echo: HTMLElement } {
+  const input = h("input", { ...attrs, type: "text", inputmode: "decimal", autocomplete: "off", spellcheck: "false", class: `number ${attrs.class ?? ""}`.trim(), dataset: { ...(attrs.dataset as Record<string, string>), number: "" } });
+  const echo = h("output", { class: "echo", for: attrs.id as string | undefined, "aria-live": "polite" });
+  echoNumber(input, echo, unit);
+  return { input, echo };
 }
 /** Every number field of `form` that holds no number (unreadable, or empty where required):
  * shown at each field at once (as the service's errors are); true when there was one, so the
@@ -240,10 +244,9 @@ interface FieldOpts { type?: string; aria?: string; placeholder?: string; unit?:
 function field(label: string, pointer: string, value: Value, opts: FieldOpts = {}): { box: HTMLElement; input: HTMLInputElement } {
   const id = nextId("f");
   const attrs = { id, value: value ?? "", dataset: { pointer }, "aria-label": opts.aria || label, placeholder: opts.placeholder, required: opts.required, "aria-required": opts.required ? "true" : undefined };
-  const isNumber = !opts.type || opts.type === "number";
-  const input = isNumber ? numberInput(attrs) : h("input", { ...attrs, type: opts.type });
-  const echo = isNumber ? h("output", { class: "echo", for: id, "aria-live": "polite" }) : null;
-  if (echo) echoNumber(input, echo, opts.unit);
+  const { input, echo } = !opts.type || opts.type === "number"
+    ? numberInput(attrs, opts.unit)
+    : { input: h("input", { ...attrs, type: opts.type }), echo: null };
   const box = h("div", { class: "field" },
     h("label", { for: id }, label, opts.required ? h("span", { class: "required", title: "required" }, " *") : null),
     h("span", { class: "inline" }, input, opts.unit ? h("span", { class: "unit" }, opts.unit) : null),
@@ -266,9 +269,7 @@ function selectField(label: string, pointer: string, options: readonly Option[],
 function cell(pointer: string, value: Value, aria: string, cls?: string, type?: string, unit?: string, required = false): HTMLElement {
   const attrs = { value: value ?? "", class: cls, "aria-label": aria, dataset: { pointer }, required, "aria-required": required ? "true" : undefined };
   if (type === "text") return h("td", {}, h("input", { ...attrs, type }));
-  const input = numberInput(attrs);
-  const echo = h("output", { class: "echo", "aria-live": "polite" });
-  echoNumber(input, echo, unit);
+  const { input, echo } = numberInput(attrs, unit);
   return h("td", {}, input, echo);
 }
 /** The number a field holds (undefined when empty or unreadable: a submit refuses the latter
@@ -631,14 +632,14 @@ function cabinPicture(c: CabinDraft): SVGElement {
       { x0: X(cog[a]) + 6, y0: Y(cog[b]) - 17, x1: X(cog[a]) + 32, y1: Y(cog[b]) - 3 }];
     const place = (x: number, y: number, text: string, fill: string): void => {
       const w = text.length * 0.62 * 10.5, hgt = 12;
-      const spots2: [number, number][] = [];
+      const candidates: [number, number][] = [];
       for (const d of [0, 1, 2, 3, 4]) {
         const dy = 13 + d * hgt;
-        spots2.push([x + 7, y + dy], [x - 7 - w, y + dy], [x + 7, y - dy + 9], [x - 7 - w, y - dy + 9], [x - w / 2, y + dy + 4], [x - w / 2, y - dy + 5]);
+        candidates.push([x + 7, y + dy], [x - 7 - w, y + dy], [x + 7, y - dy + 9], [x - 7 - w, y - dy + 9], [x - w / 2, y + dy + 4], [x - w / 2, y - dy + 5]);
       }
       const inside = (b: Box) => b.x0 >= ox && b.x1 <= ox + W && b.y0 >= 0 && b.y1 <= H;
       const boxAt = ([lx, ly]: [number, number]): Box => ({ x0: lx, y0: ly - hgt + 2, x1: lx + w, y1: ly + 3 });
-      const free = spots2.map(boxAt).find((b) => inside(b) && !taken.some((t) => overlaps(b, t)))
+      const free = candidates.map(boxAt).find((b) => inside(b) && !taken.some((t) => overlaps(b, t)))
         ?? boxAt([Math.min(Math.max(x + 7, ox), ox + W - w), y + 13]);
       taken.push(free);
       g.append(s("text", { x: free.x0, y: free.y1 - 3, "font-size": 10.5, fill, class: "label" }, text));

@@ -279,7 +279,7 @@ await test("vessel-spectrum-transmissibility-pages", async (page) => {
   await page.goto(`${base}/#/spectra`);
   // A hash change: the vessel page's own /name field is there until the spectra page replaces it.
   await page.getByRole("button", { name: "Create sea state" }).waitFor();
-  await byPointer(page, "/name").first().fill("Hs 2 m, Tp 8 s");
+  await byPointer(page, "/name").fill("Hs 2 m, Tp 8 s");
   await page.getByRole("button", { name: "Create sea state" }).click();
   await page.waitForURL(/#\/spectra\/[0-9a-f-]{36}$/);
   await plotsRendered(page);
